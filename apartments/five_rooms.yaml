@@ -1,0 +1,19 @@
+# yaml-language-server: $schema=../schema/apartment.schema.json
+# The article's first test apartment: five rooms, dust in the living room,
+# and the robot may stay in the living room (R[living room][living room] = 1).
+name: Five-room test apartment
+rooms: [hallway, bathroom, bedroom, kitchen, living room]
+doors:
+  - [hallway, bathroom]
+  - [hallway, bedroom]
+  - [hallway, living room]
+  - [bedroom, living room]
+  - [kitchen, living room]
+dusty: [living room]
+stay: true
+training:
+  alpha: 0.8
+  gamma: 0.95
+  episodes: 1000
+  max_steps: 100
+  seed: 0

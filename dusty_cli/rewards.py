@@ -1,0 +1,92 @@
+"""The reward graph: what the trainer and the solver read.
+
+An apartment compiles once into three plain arrays, one entry per *move* (a
+door seen from one side, or the "stay" move of a dusty room):
+
+- ``indptr`` (``n + 1`` ints): the moves out of room ``s`` are the slots
+  ``indptr[s]:indptr[s + 1]``, ordered by target room;
+- ``target`` (one int per move): the room the move leads into;
+- ``reward`` (one float per move): the reward the move earns, 0 or 1.
+
+This is the article's reward matrix R without its ``-1`` cells: ``R[s][a]`` is
+``reward`` at the slot of move ``s -> a``, and ``-1`` where no such slot exists.
+Storing moves instead of an N x N matrix keeps memory proportional to the doors.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from dusty_cli.errors import DustyError
+
+NO_DOOR = -1.0
+"""The value the article's matrix uses for a move that does not exist."""
+
+
+@dataclass(frozen=True, eq=False)
+class Rewards:
+    """Moves and their rewards in compressed sparse row form (see the module doc)."""
+
+    indptr: np.ndarray
+    target: np.ndarray
+    reward: np.ndarray
+
+    @property
+    def n_rooms(self) -> int:
+        return len(self.indptr) - 1
+
+    @property
+    def n_moves(self) -> int:
+        return len(self.target)
+
+    def moves(self, room: int) -> slice:
+        """The slots of the moves out of ``room``."""
+        return slice(int(self.indptr[room]), int(self.indptr[room + 1]))
+
+    def source(self) -> np.ndarray:
+        """The room each move starts from (one int per move)."""
+        return np.repeat(np.arange(self.n_rooms), np.diff(self.indptr))
+
+    def dense(self) -> np.ndarray:
+        """The N x N reward matrix, ``-1`` where there is no move. For small apartments."""
+        matrix = np.full((self.n_rooms, self.n_rooms), NO_DOOR)
+        matrix[self.source(), self.target] = self.reward
+        return matrix
+
+    @classmethod
+    def from_edges(cls, n_rooms: int, source, target, reward) -> Rewards:
+        """Build from parallel arrays of moves, in any order (duplicates are not allowed)."""
+        source = np.asarray(source, dtype=np.int64)
+        target = np.asarray(target, dtype=np.int64)
+        reward = np.asarray(reward, dtype=np.float64)
+        order = np.lexsort((target, source))
+        counts = np.bincount(source, minlength=n_rooms)
+        indptr = np.zeros(n_rooms + 1, dtype=np.int64)
+        np.cumsum(counts, out=indptr[1:])
+        return cls._frozen(indptr, target[order], reward[order])
+
+    @classmethod
+    def from_matrix(cls, matrix) -> Rewards:
+        """Build from a square reward matrix in the article's convention.
+
+        ``-1`` marks a move that does not exist; any other cell is a move with
+        that reward, which must be 0 or more.
+        """
+        matrix = np.asarray(matrix, dtype=np.float64)
+        if matrix.ndim != 2 or matrix.shape[0] != matrix.shape[1]:
+            raise DustyError(f"a reward matrix must be square, not of shape {matrix.shape}")
+        if not np.all(np.isfinite(matrix)):
+            raise DustyError("a reward matrix must hold finite numbers only")
+        exists = matrix != NO_DOOR
+        if np.any(matrix[exists] < 0):
+            raise DustyError("a reward matrix holds -1 for no door and rewards of 0 or more elsewhere")
+        source, target = np.nonzero(exists)
+        return cls.from_edges(matrix.shape[0], source, target, matrix[exists])
+
+    @classmethod
+    def _frozen(cls, indptr, target, reward) -> Rewards:
+        for array in (indptr, target, reward):
+            array.setflags(write=False)
+        return cls(indptr=indptr, target=target, reward=reward)

@@ -1,0 +1,65 @@
+"""Training settings: one frozen dataclass, and the checks shared by flags and files."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, replace
+from typing import Any
+
+from dusty_cli.errors import SettingsError
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Hyperparameters of one training run. Defaults are the article's."""
+
+    alpha: float = 0.8
+    """Learning rate α in (0, 1]: how far one update moves Q towards its target."""
+    gamma: float = 0.95
+    """Discount factor γ in [0, 1): the weight of the best value one move further on."""
+    episodes: int = 1000
+    """Number of episodes; each starts in a uniformly random room."""
+    max_steps: int = 100
+    """Moves per episode at most; an episode also ends when a move finds dust."""
+    seed: int = 0
+    """Seed of the PCG64 stream that decides every random draw of the run."""
+
+    def with_overrides(self, overrides: dict[str, Any]) -> Settings:
+        """A copy with the given (already checked) fields replaced; None values are ignored."""
+        return replace(self, **{k: v for k, v in overrides.items() if v is not None})
+
+    def as_dict(self) -> dict[str, Any]:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+SETTING_NAMES = tuple(f.name for f in fields(Settings))
+
+_RULES = {
+    "alpha": ("a number in (0, 1]", float, lambda v: 0 < v <= 1),
+    "gamma": ("a number in [0, 1)", float, lambda v: 0 <= v < 1),
+    "episodes": ("a whole number of at least 1", int, lambda v: v >= 1),
+    "max_steps": ("a whole number of at least 1", int, lambda v: v >= 1),
+    "seed": ("a whole number of at least 0", int, lambda v: v >= 0),
+}
+
+
+def describe(name: str) -> str:
+    """What a valid value of setting ``name`` is, e.g. 'a number in (0, 1]'."""
+    return _RULES[name][0]
+
+
+def check_setting(name: str, value: Any) -> Any:
+    """Return ``value`` as the setting's type, or raise SettingsError naming the valid range."""
+    what, kind, ok = _RULES[name]
+    bad = SettingsError(f"{name} must be {what}, not {value!r}")
+    if isinstance(value, bool):
+        raise bad
+    if kind is float:
+        if not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise bad
+        value = float(value)
+    elif not isinstance(value, int):
+        raise bad
+    if not ok(value):
+        raise bad
+    return value
