@@ -1,0 +1,3 @@
+from dusty_cli.cli import main
+
+main()

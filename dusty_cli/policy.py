@@ -1,0 +1,295 @@
+"""Learned values and what follows from them: normalization, greedy routes, save and load.
+
+A ``Policy`` keeps the raw Q value of every move (the reward graph's slots) with
+the facts needed to use it later without the apartment file: room names, the
+dusty rooms, the settings and where it came from.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from dusty_cli import __version__
+from dusty_cli.errors import PolicyError, SettingsError
+from dusty_cli.files import write_atomic
+from dusty_cli.settings import SETTING_NAMES, Settings, check_setting
+
+DECIMALS = 4
+"""Values are shown, and greedy ties are judged, at this many decimals."""
+
+FORMAT = "dusty-policy"
+FORMAT_VERSION = 1
+DEFAULT_POLICY_PATH = Path(".dusty") / "policy.json"
+
+
+class PolicyNotFound(PolicyError):
+    """There is no policy file at the given path."""
+
+
+@dataclass(frozen=True)
+class Route:
+    """The greedy walk from one room.
+
+    ``outcome`` is ``"dust"`` (it reaches a dusty room), ``"already there"``
+    (it starts in one), ``"loop"`` (it comes back to a room it visited) or
+    ``"no path"`` (a room on the way has no move with a positive value).
+    ``ties`` lists, for each room where several moves are equally good at
+    ``DECIMALS`` decimals, that room and all of those moves' target rooms.
+    """
+
+    rooms: tuple[int, ...]
+    outcome: str
+    ties: tuple[tuple[int, tuple[int, ...]], ...] = ()
+
+    @property
+    def moves(self) -> int:
+        return len(self.rooms) - 1
+
+    @property
+    def reaches_dust(self) -> bool:
+        return self.outcome in ("dust", "already there")
+
+
+@dataclass(frozen=True, eq=False)
+class Policy:
+    """Raw learned values per move, with the apartment facts needed to use them."""
+
+    apartment: str
+    rooms: tuple[str, ...]
+    dusty: tuple[int, ...]
+    indptr: np.ndarray
+    target: np.ndarray
+    q: np.ndarray
+    settings: Settings
+    steps: int
+    episodes: int
+    source: str | None = None
+    digest: str | None = None
+    version: str = __version__
+    _norm: dict = field(default_factory=dict, repr=False)
+
+    @classmethod
+    def from_training(cls, apartment, training, settings: Settings) -> Policy:
+        rewards = apartment.rewards
+        return cls(
+            apartment=apartment.name,
+            rooms=apartment.rooms,
+            dusty=tuple(sorted(apartment.dusty)),
+            indptr=rewards.indptr,
+            target=rewards.target,
+            q=training.q,
+            settings=settings,
+            steps=training.steps,
+            episodes=training.episodes,
+            source=apartment.source,
+            digest=apartment.digest,
+        )
+
+    @property
+    def n_rooms(self) -> int:
+        return len(self.rooms)
+
+    def normalized(self) -> np.ndarray:
+        """Q / max Q per move; all zeros while nothing has been learned."""
+        if "q" not in self._norm:
+            top = float(self.q.max()) if len(self.q) else 0.0
+            self._norm["q"] = self.q / top if top > 0 else np.zeros_like(self.q)
+        return self._norm["q"]
+
+    def row(self, room: int) -> dict[int, float]:
+        """Normalized value of each move out of ``room``, keyed by target room."""
+        lo, hi = int(self.indptr[room]), int(self.indptr[room + 1])
+        values = self.normalized()
+        return {int(self.target[i]): float(values[i]) for i in range(lo, hi)}
+
+    def dense(self) -> np.ndarray:
+        """The normalized N x N table, NaN where there is no move. For small apartments."""
+        table = np.full((self.n_rooms, self.n_rooms), np.nan)
+        source = np.repeat(np.arange(self.n_rooms), np.diff(self.indptr))
+        table[source, self.target] = self.normalized()
+        return table
+
+    def best_moves(self, room: int) -> tuple[int, ...]:
+        """The greedy next rooms from ``room``: the best first, then any tied with it
+        at ``DECIMALS`` decimals in room order. Empty when no move has a positive value."""
+        lo, hi = int(self.indptr[room]), int(self.indptr[room + 1])
+        if lo == hi:
+            return ()
+        raw = self.q[lo:hi]
+        best = int(np.argmax(raw))
+        if raw[best] <= 0:
+            return ()
+        values = np.round(self.normalized()[lo:hi], DECIMALS)
+        tied = [int(self.target[lo + i]) for i in np.flatnonzero(values == values[best]) if i != best]
+        return (int(self.target[lo + best]), *tied)
+
+    def route(self, start: int) -> Route:
+        """Follow the best move from ``start`` until dust, a loop or a dead end."""
+        dusty = set(self.dusty)
+        if start in dusty:
+            return Route((start,), "already there")
+        path, seen, ties = [start], {start}, []
+        room = start
+        while True:
+            choices = self.best_moves(room)
+            if not choices:
+                return Route(tuple(path), "no path", tuple(ties))
+            if len(choices) > 1:
+                ties.append((room, choices))
+            room = choices[0]
+            path.append(room)
+            if room in dusty:
+                return Route(tuple(path), "dust", tuple(ties))
+            if room in seen:
+                return Route(tuple(path), "loop", tuple(ties))
+            seen.add(room)
+
+    def routes(self) -> list[Route]:
+        return [self.route(room) for room in range(self.n_rooms)]
+
+    # ------------------------------------------------------------------
+    # The file format
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "format": FORMAT,
+            "format_version": FORMAT_VERSION,
+            "dusty_version": self.version,
+            "apartment": {"name": self.apartment, "source": self.source, "sha256": self.digest},
+            "rooms": list(self.rooms),
+            "dusty": [self.rooms[i] for i in self.dusty],
+            "settings": self.settings.as_dict(),
+            "steps": self.steps,
+            "episodes": self.episodes,
+            "moves": {"indptr": self.indptr.tolist(), "target": self.target.tolist()},
+            "q": self.q.tolist(),
+        }
+
+    @classmethod
+    def from_json(cls, data: Any, where: str) -> Policy:
+        return _parse_policy(data, where)
+
+    def is_stale(self) -> bool:
+        """True when the apartment file it was trained on exists and has changed since."""
+        if not self.source or not self.digest:
+            return False
+        try:
+            data = Path(self.source).read_bytes()
+        except OSError:
+            return False
+        return hashlib.sha256(data).hexdigest() != self.digest
+
+
+def save_policy(policy: Policy, path: str | Path) -> None:
+    """Write ``policy`` as JSON to ``path`` atomically."""
+    text = json.dumps(policy.to_json(), ensure_ascii=False, indent=1)
+    try:
+        write_atomic(path, text + "\n")
+    except OSError as error:
+        raise PolicyError(f"{path}: cannot write the policy ({error.strerror}); choose another place with --out") from None
+
+
+def load_policy(path: str | Path) -> Policy:
+    """Read a policy written by ``save_policy``; any problem is a PolicyError."""
+    where = str(path)
+    path = Path(path)
+    if not path.exists():
+        raise PolicyNotFound(f"{where}: no saved policy here")
+    if path.is_dir():
+        raise PolicyError(f"{where}: is a directory, not a policy file; pass the policy's JSON file with --policy")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise PolicyError(f"{where}: not a dusty policy (not UTF-8 text); retrain to replace it") from None
+    except OSError as error:
+        raise PolicyError(f"{where}: cannot read the policy ({error.strerror}); check its permissions") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise PolicyError(
+            f"{where}:{error.lineno}:{error.colno}: the policy is not valid JSON ({error.msg}), "
+            "perhaps truncated; retrain to replace it"
+        ) from None
+    return _parse_policy(data, where)
+
+
+def _parse_policy(data: Any, where: str) -> Policy:
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise PolicyError(f"{where}: not a dusty policy file (it lacks \"format\": \"{FORMAT}\"); "
+                          "pass a file written by 'dusty train'")
+    version = data.get("format_version")
+    if version != FORMAT_VERSION:
+        raise PolicyError(
+            f"{where}: policy format version {version!r} is not supported; dusty {__version__} reads version "
+            f"{FORMAT_VERSION}, so retrain with this dusty"
+        )
+
+    def bad(what: str) -> PolicyError:
+        return PolicyError(f"{where}: damaged policy: {what}; retrain to replace it")
+
+    try:
+        rooms = data["rooms"]
+        if not isinstance(rooms, list) or not rooms or not all(isinstance(r, str) for r in rooms):
+            raise bad("'rooms' must be a non-empty list of names")
+        index = {name: i for i, name in enumerate(rooms)}
+        dusty = data["dusty"]
+        if not isinstance(dusty, list) or not all(isinstance(d, str) and d in index for d in dusty):
+            raise bad("'dusty' must list room names")
+        moves = data["moves"]
+        indptr = _int_array(moves["indptr"], bad, "'moves.indptr'")
+        target = _int_array(moves["target"], bad, "'moves.target'")
+        q = data["q"]
+        if not isinstance(q, list) or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in q):
+            raise bad("'q' must be a list of numbers")
+        q = np.asarray(q, dtype=np.float64)
+        n = len(rooms)
+        if len(indptr) != n + 1 or indptr[0] != 0 or np.any(np.diff(indptr) < 0):
+            raise bad(f"'moves.indptr' must rise from 0 in {n + 1} entries for {n} rooms, it has {len(indptr)}")
+        if len(target) != indptr[-1] or len(q) != indptr[-1]:
+            raise bad(f"Q has {len(q)} values and {len(target)} targets, but the rooms' moves need {indptr[-1]}")
+        if len(target) and (target.min() < 0 or target.max() >= n):
+            raise bad("a move leads to a room that does not exist")
+        if not np.all(np.isfinite(q)):
+            raise bad("Q holds a value that is not a finite number")
+        raw_settings = data["settings"]
+        if not isinstance(raw_settings, dict):
+            raise bad("'settings' must be a mapping")
+        settings = Settings(**{k: check_setting(k, raw_settings[k]) for k in SETTING_NAMES})
+        apartment = data["apartment"]
+        steps, episodes = data["steps"], data["episodes"]
+        if not isinstance(steps, int) or not isinstance(episodes, int):
+            raise bad("'steps' and 'episodes' must be whole numbers")
+        for array in (indptr, target, q):
+            array.setflags(write=False)
+        return Policy(
+            apartment=str(apartment["name"]),
+            rooms=tuple(rooms),
+            dusty=tuple(sorted(index[d] for d in dusty)),
+            indptr=indptr,
+            target=target,
+            q=q,
+            settings=settings,
+            steps=steps,
+            episodes=episodes,
+            source=apartment.get("source"),
+            digest=apartment.get("sha256"),
+            version=str(data.get("dusty_version", "?")),
+        )
+    except KeyError as error:
+        raise bad(f"the key {error} is missing") from None
+    except SettingsError as error:
+        raise bad(f"in 'settings': {error}") from None
+    except (TypeError, AttributeError):
+        raise bad("a field has the wrong type") from None
+
+
+def _int_array(value: Any, bad, what: str) -> np.ndarray:
+    if not isinstance(value, list) or not all(isinstance(v, int) and not isinstance(v, bool) for v in value):
+        raise bad(f"{what} must be a list of whole numbers")
+    return np.asarray(value, dtype=np.int64)
