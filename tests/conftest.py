@@ -1,0 +1,46 @@
+"""Shared fixtures: the article's numbers, the bundled apartments, a CLI runner at fixed width."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import settings as hypothesis_settings
+from typer.testing import CliRunner
+
+ROOT = Path(__file__).resolve().parent.parent
+APARTMENTS = ROOT / "apartments"
+DATA = Path(__file__).resolve().parent / "data"
+
+hypothesis_settings.register_profile("dusty", derandomize=True, deadline=None, print_blob=True)
+hypothesis_settings.load_profile("dusty")
+
+# Output must not depend on the terminal: fixed width, no colour, nothing forced.
+CLI_ENV = {"COLUMNS": "100", "LINES": "50", "NO_COLOR": "1", "TERM": "dumb", "FORCE_COLOR": None,
+           "TTY_COMPATIBLE": None, "TTY_INTERACTIVE": None, "DUSTY_DEBUG": None}
+
+
+@pytest.fixture(scope="session")
+def article() -> dict:
+    return json.loads((DATA / "article_numbers.json").read_text(encoding="utf-8"))
+
+
+@pytest.fixture
+def runner() -> CliRunner:
+    return CliRunner(env=CLI_ENV)
+
+
+@pytest.fixture
+def workdir(tmp_path, monkeypatch) -> Path:
+    """An empty current directory, so the default policy path lands in it."""
+    monkeypatch.chdir(tmp_path)
+    return tmp_path
+
+
+def dense(rewards, values) -> np.ndarray:
+    """Per-move values laid out as an N x N matrix, 0 where there is no move."""
+    table = np.zeros((rewards.n_rooms, rewards.n_rooms))
+    table[rewards.source(), rewards.target] = values
+    return table

@@ -1,0 +1,24 @@
+"""The project's front door: the README's commands and what CI runs."""
+
+import re
+
+from conftest import ROOT
+
+
+def quick_start_commands() -> list[str]:
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = readme.split("## Quick start", 1)[1]
+    block = re.search(r"```sh\n(.*?)```", section, re.S).group(1)
+    return [line for line in block.splitlines() if line.strip()]
+
+
+def test_quick_start_is_two_commands_train_then_test():
+    commands = quick_start_commands()
+    assert len(commands) == 2
+    assert commands[0].endswith("dusty train apartments/seven_rooms.yaml")
+    assert "[test]" in commands[1] and commands[1].endswith("pytest")
+
+
+def test_ci_runs_exactly_the_readme_test_command():
+    script = (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
+    assert quick_start_commands()[1] in script
