@@ -45,15 +45,18 @@ class _DustyGroup(TyperGroup):
             if debug:
                 raise
             _fail(
-                f"dusty: internal error: {type(error).__name__}: {error}; this is a bug in dusty, "
-                f"rerun with --debug (or {DEBUG_ENV}=1) to see the traceback",
+                f"dusty: internal error: {type(error).__name__}: {' '.join(str(error).split())}; this is a bug in "
+                f"dusty, rerun with --debug (or {DEBUG_ENV}=1) to see the traceback",
                 1,
             )
+        if code == 130:  # typer turns Ctrl-C outside training into a silent exit 130
+            _fail("dusty: interrupted", 130)
         sys.exit(code if isinstance(code, int) else 0)
 
 
 def _fail(message: str, code: int) -> None:
-    typer.echo(message, err=True)
+    # One line, whatever a file name or a value holds.
+    typer.echo(message.replace("\r", "\\r").replace("\n", "\\n"), err=True)
     sys.exit(code)
 
 
@@ -81,6 +84,10 @@ def _options(
 
 
 def _checked(name: str):
+    """Check a flag with the setting's rule. As a ``parser`` it gets the text typed, so that
+    '--seed 1.5' or '--alpha x' also get the message stating the valid range; as a
+    ``callback`` it gets the value typer converted."""
+
     def callback(value):
         if value is None:
             return None
@@ -88,11 +95,21 @@ def _checked(name: str):
         from dusty_cli.settings import check_setting
 
         try:
-            return check_setting(name, value)
+            return check_setting(name, _as_number(value) if isinstance(value, str) else value)
         except SettingsError as error:
             raise typer.BadParameter(str(error)) from None
 
     return callback
+
+
+def _as_number(text: str) -> Any:
+    """The int or float a flag's text spells, else the text unchanged."""
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
 
 
 def _console(stderr: bool = False):
@@ -105,29 +122,94 @@ def _print_json(data: Any) -> None:
     typer.echo(json.dumps(data, indent=2, ensure_ascii=False))
 
 
-ALPHA = typer.Option(None, "--alpha", help="Learning rate α in (0, 1]. Default 0.8.", callback=_checked("alpha"))
-GAMMA = typer.Option(None, "--gamma", help="Discount factor γ in [0, 1). Default 0.95.", callback=_checked("gamma"))
-EPISODES = typer.Option(None, "--episodes", help="Episodes to train, at least 1. Default 1000.", callback=_checked("episodes"))
+ALPHA = typer.Option(None, "--alpha", help="Learning rate α in (0, 1]. Default 0.8.", parser=_checked("alpha"))
+GAMMA = typer.Option(None, "--gamma", help="Discount factor γ in [0, 1). Default 0.95.", parser=_checked("gamma"))
+EPISODES = typer.Option(None, "--episodes", help="Episodes to train, at least 1. Default 1000.", parser=_checked("episodes"))
 MAX_STEPS = typer.Option(
-    None, "--max-steps", help="Moves per episode at most, at least 1. Default 100.", callback=_checked("max_steps")
+    None, "--max-steps", help="Moves per episode at most, at least 1. Default 100.", parser=_checked("max_steps")
 )
-SEED = typer.Option(None, "--seed", help="Seed of the random stream, an integer ≥ 0. Default 0.", callback=_checked("seed"))
+SEED = typer.Option(None, "--seed", help="Seed of the random stream, an integer ≥ 0. Default 0.", parser=_checked("seed"))
+EPSILON = typer.Option(
+    None, "--epsilon", help="Exploration rate ε in [0, 1]; 1 (default) is uniform random moves.", callback=_checked("epsilon")
+)
+EPSILON_DECAY = typer.Option(
+    None, "--epsilon-decay", help="Decay ε per episode: none, linear or exponential.", callback=_checked("epsilon_decay")
+)
+EPSILON_MIN = typer.Option(
+    None, "--epsilon-min", help="The floor ε decays to by the last episode. Default 0.05.", callback=_checked("epsilon_min")
+)
+ALPHA_DECAY = typer.Option(
+    None, "--alpha-decay", help="Decay α per episode: none, linear or exponential.", callback=_checked("alpha_decay")
+)
+ALPHA_MIN = typer.Option(
+    None, "--alpha-min", help="The floor α decays to by the last episode. Default 0.05.", callback=_checked("alpha_min")
+)
+UNTIL_CONVERGED = typer.Option(
+    False, "--until-converged", help="Stop once the normalized table changes less than --tol over a check window."
+)
+TOL = typer.Option(None, "--tol", help="Early-stopping threshold in (0, 1). Default 0.0001.", callback=_checked("tol"))
+CHECK_EVERY = typer.Option(
+    None, "--check-every", help="Episodes per check window (and learning-curve point). Default 100.",
+    callback=_checked("check_every"),
+)
+
+
+def _settings(apartment, flags: dict[str, Any]):
+    """The run's settings: flags over the file's training section over the defaults."""
+    from dusty_cli.errors import ApartmentError, SettingsError
+    from dusty_cli.settings import Settings
+
+    try:
+        from_file = Settings().with_overrides(dict(apartment.training))
+    except SettingsError as error:
+        raise ApartmentError(f"{apartment.source}: in 'training': {error}") from None
+    try:
+        return from_file.with_overrides(flags)
+    except SettingsError as error:
+        raise UsageError(str(error)) from None
 
 
 def _train(apartment_path: Path, flags: dict[str, Any]):
-    """Load the apartment and train; returns (apartment, policy)."""
+    """Load the apartment, train it and compare with the exact solution.
+
+    Returns (apartment, policy, training, convergence).
+    """
     from dusty_cli.apartment import load_apartment
     from dusty_cli.policy import Policy
-    from dusty_cli.settings import Settings
+    from dusty_cli.solver import compare, normalize, solve
     from dusty_cli.trainer import train
 
     apartment = load_apartment(apartment_path)
-    settings = Settings().with_overrides(dict(apartment.training)).with_overrides(flags)
+    settings = _settings(apartment, flags)
+    exact = solve(apartment.rewards, settings.gamma).q
     try:
-        training = train(apartment.rewards, settings)
+        training = train(apartment.rewards, settings, reference=normalize(exact))
     except KeyboardInterrupt:
         raise Interrupted("training interrupted; no policy file was changed") from None
-    return apartment, Policy.from_training(apartment, training, settings)
+    convergence = compare(apartment.rewards, training.q, exact, training.episodes)
+    return apartment, Policy.from_training(apartment, training, settings), training, convergence
+
+
+def _train_seeds(apartment_path: Path, flags: dict[str, Any], count: int):
+    """Train ``count`` runs on streams spawned from the seed; returns (apartment, settings, convergences)."""
+    import numpy as np
+
+    from dusty_cli.apartment import load_apartment
+    from dusty_cli.solver import compare, normalize, solve
+    from dusty_cli.trainer import train
+
+    apartment = load_apartment(apartment_path)
+    settings = _settings(apartment, flags)
+    exact = solve(apartment.rewards, settings.gamma).q
+    reference = normalize(exact)
+    runs = []
+    try:
+        for child in np.random.SeedSequence(settings.seed).spawn(count):
+            training = train(apartment.rewards, settings, reference=reference, seed=child)
+            runs.append(compare(apartment.rewards, training.q, exact, training.episodes))
+    except KeyboardInterrupt:
+        raise Interrupted("training interrupted; no policy file was changed") from None
+    return apartment, settings, runs
 
 
 @app.command("train")
@@ -138,24 +220,90 @@ def train_command(
     episodes: Optional[int] = EPISODES,
     max_steps: Optional[int] = MAX_STEPS,
     seed: Optional[int] = SEED,
+    epsilon: Optional[float] = EPSILON,
+    epsilon_decay: Optional[str] = EPSILON_DECAY,
+    epsilon_min: Optional[float] = EPSILON_MIN,
+    alpha_decay: Optional[str] = ALPHA_DECAY,
+    alpha_min: Optional[float] = ALPHA_MIN,
+    until_converged: bool = UNTIL_CONVERGED,
+    tol: Optional[float] = TOL,
+    check_every: Optional[int] = CHECK_EVERY,
+    seeds: Optional[int] = typer.Option(
+        None, "--seeds", min=1, help="Train N independent runs (streams spawned from --seed) and compare them; saves nothing."
+    ),
     out: Path = typer.Option(Path(".dusty/policy.json"), "--out", help="Where to save the trained policy."),
     as_json: bool = typer.Option(False, "--json", help="Print the result as JSON instead of text."),
 ) -> None:
     """Train Q-learning on APARTMENT, print the normalized Q-table and routes, and save the policy.
 
     Settings come from the flags, then the file's training section, then the article's defaults.
+    The result is compared with the exact solution (see 'dusty solve').
     """
-    from dusty_cli.policy import save_policy
-    from dusty_cli.render import print_training, print_warnings, training_json
+    from dusty_cli.policy import Policy, save_policy
+    from dusty_cli.render import print_seeds, print_training, print_warnings, seeds_json, training_json
 
-    flags = {"alpha": alpha, "gamma": gamma, "episodes": episodes, "max_steps": max_steps, "seed": seed}
-    apartment_data, policy = _train(apartment, flags)
+    flags = {
+        "alpha": alpha, "gamma": gamma, "episodes": episodes, "max_steps": max_steps, "seed": seed,
+        "epsilon": epsilon, "epsilon_decay": epsilon_decay, "epsilon_min": epsilon_min,
+        "alpha_decay": alpha_decay, "alpha_min": alpha_min, "until_converged": True if until_converged else None,
+        "tol": tol, "check_every": check_every,
+    }  # fmt: skip
+    if seeds is not None:
+        apartment_data, settings, runs = _train_seeds(apartment, flags, seeds)
+        print_warnings(_console(stderr=True), apartment_data.source, apartment_data.warnings)
+        summary = Policy.from_training(apartment_data, _Untrained(apartment_data.rewards.n_moves), settings)
+        if as_json:
+            _print_json(seeds_json(summary, runs, settings.seed))
+        else:
+            print_seeds(_console(), summary, len(apartment_data.doors), runs, settings.seed)
+        return
+    apartment_data, policy, training, convergence = _train(apartment, flags)
     save_policy(policy, out)
     print_warnings(_console(stderr=True), apartment_data.source, apartment_data.warnings)
     if as_json:
-        _print_json(training_json(policy))
+        _print_json(training_json(policy, convergence, training.curve))
     else:
-        print_training(_console(), policy, len(apartment_data.doors), str(out))
+        print_training(
+            _console(), policy, len(apartment_data.doors), str(out), convergence, training.curve, training.stopped_early
+        )
+
+
+class _Untrained:
+    """Stands in for a training result where only the apartment facts matter."""
+
+    def __init__(self, n_moves: int) -> None:
+        import numpy as np
+
+        self.q = np.zeros(n_moves)
+        self.steps = 0
+        self.episodes = 0
+
+
+@app.command("solve")
+def solve_command(
+    apartment: Path = typer.Argument(..., help="The apartment YAML file.", show_default=False),
+    gamma: Optional[float] = GAMMA,
+    as_json: bool = typer.Option(False, "--json", help="Print the result as JSON instead of text."),
+) -> None:
+    """Compute the exact Q-table the trainer converges to, and every optimal route.
+
+    Value iteration on Q*(s,a) = R(s,a) + γ·max Q*(a,·) until no value changes by more than 1e-12.
+    """
+    from dusty_cli.apartment import load_apartment
+    from dusty_cli.policy import Policy
+    from dusty_cli.render import print_solution, print_warnings, solution_json
+    from dusty_cli.solver import OPTIMAL_TOLERANCE, solve
+
+    apartment_data = load_apartment(apartment)
+    settings = _settings(apartment_data, {"gamma": gamma})
+    solution = solve(apartment_data.rewards, settings.gamma)
+    exact = Policy.from_training(apartment_data, _Untrained(0), settings)
+    exact = Policy(**{**exact.__dict__, "q": solution.q, "tie_tolerance": OPTIMAL_TOLERANCE, "_norm": {}})
+    print_warnings(_console(stderr=True), apartment_data.source, apartment_data.warnings)
+    if as_json:
+        _print_json(solution_json(exact, solution))
+    else:
+        print_solution(_console(), exact, len(apartment_data.doors), solution)
 
 
 def _missing_policy_hint(path: Path) -> str:
@@ -183,7 +331,7 @@ def route_command(
 
     err = _console(stderr=True)
     if apartment is not None:
-        _, policy = _train(apartment, {})
+        policy = _train(apartment, {})[1]
     else:
         try:
             policy = load_policy(policy_path)

@@ -72,6 +72,8 @@ class Policy:
     source: str | None = None
     digest: str | None = None
     version: str = __version__
+    tie_tolerance: float | None = None
+    """Moves within this of the best normalized value tie; None: equal at ``DECIMALS`` decimals."""
     _norm: dict = field(default_factory=dict, repr=False)
 
     @classmethod
@@ -117,7 +119,7 @@ class Policy:
 
     def best_moves(self, room: int) -> tuple[int, ...]:
         """The greedy next rooms from ``room``: the best first, then any tied with it
-        at ``DECIMALS`` decimals in room order. Empty when no move has a positive value."""
+        (see ``tie_tolerance``) in room order. Empty when no move has a positive value."""
         lo, hi = int(self.indptr[room]), int(self.indptr[room + 1])
         if lo == hi:
             return ()
@@ -125,8 +127,13 @@ class Policy:
         best = int(np.argmax(raw))
         if raw[best] <= 0:
             return ()
-        values = np.round(self.normalized()[lo:hi], DECIMALS)
-        tied = [int(self.target[lo + i]) for i in np.flatnonzero(values == values[best]) if i != best]
+        values = self.normalized()[lo:hi]
+        if self.tie_tolerance is None:
+            values = np.round(values, DECIMALS)
+            close = values == values[best]
+        else:
+            close = values >= values[best] - self.tie_tolerance
+        tied = [int(self.target[lo + i]) for i in np.flatnonzero(close) if i != best]
         return (int(self.target[lo + best]), *tied)
 
     def route(self, start: int) -> Route:
@@ -260,7 +267,9 @@ def _parse_policy(data: Any, where: str) -> Policy:
         raw_settings = data["settings"]
         if not isinstance(raw_settings, dict):
             raise bad("'settings' must be a mapping")
-        settings = Settings(**{k: check_setting(k, raw_settings[k]) for k in SETTING_NAMES})
+        for key in ("alpha", "gamma", "episodes", "max_steps", "seed"):
+            raw_settings[key]  # these five are in every policy file; the rest have defaults
+        settings = Settings(**{k: check_setting(k, raw_settings[k]) for k in SETTING_NAMES if k in raw_settings})
         apartment = data["apartment"]
         steps, episodes = data["steps"], data["episodes"]
         if not isinstance(steps, int) or not isinstance(episodes, int):

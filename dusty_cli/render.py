@@ -6,6 +6,7 @@ render at a fixed width without colour.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from rich import box
@@ -16,6 +17,7 @@ from rich.table import Table
 from rich.text import Text
 
 from dusty_cli.policy import DECIMALS, Policy, Route
+from dusty_cli.solver import Convergence, Solution
 
 NO_DOOR = "·"
 BEST = "*"
@@ -25,14 +27,68 @@ _LOW = Color.from_rgb(40, 40, 40)
 _HIGH = Color.from_rgb(0, 110, 60)
 
 
+def _schedule_text(name: str, start: float, decay: str, floor: float) -> str:
+    return f"{name}={start:g}" if decay == "none" else f"{name}={start:g}→{floor:g} {decay}"
+
+
 def settings_text(policy: Policy, n_doors: int | None = None) -> str:
     """One line: the apartment and the settings of the run."""
     s = policy.settings
     dusty = ", ".join(policy.rooms[i] for i in policy.dusty)
     doors = f", {n_doors} doors" if n_doors is not None else ""
+    parts = [
+        _schedule_text("alpha", s.alpha, s.alpha_decay, s.alpha_min),
+        f"gamma={s.gamma:g}",
+        f"episodes={s.episodes}",
+        f"max_steps={s.max_steps}",
+        f"seed={s.seed}",
+        _schedule_text("epsilon", s.epsilon, s.epsilon_decay, s.epsilon_min),
+    ]
+    if s.until_converged:
+        parts.append(f"until converged (tol={s.tol:g}, check every {s.check_every})")
+    return f"{policy.apartment}: {policy.n_rooms} rooms{doors}, dust in {dusty} | " + " ".join(parts)
+
+
+def trained_text(policy: Policy, stopped_early: bool) -> str:
+    """How much training ran, and why it stopped."""
+    s = policy.settings
+    text = f"Trained {policy.steps} moves in {policy.episodes} episodes"
+    if stopped_early:
+        return (
+            f"{text}: stopped early, the table changed by less than {s.tol:g} over the last "
+            f"{s.check_every} episodes (cap {s.episodes})."
+        )
+    if s.until_converged:
+        return f"{text}: reached the cap before the table settled (tol {s.tol:g})."
+    return text + "."
+
+
+SPARKS = "▁▂▃▄▅▆▇█"
+
+
+def sparkline(values: list[float], width: int = 60) -> str:
+    """Errors as bars on a log scale, at most ``width`` of them (evenly sampled)."""
+    if not values:
+        return ""
+    if len(values) > width:
+        picks = [round(i * (len(values) - 1) / (width - 1)) for i in range(width)]
+        values = [values[i] for i in picks]
+    floor = 1e-12
+    logs = [math.log10(max(v, floor)) for v in values]
+    low, high = min(logs), max(logs)
+    if high - low < 1e-9:
+        return SPARKS[-1 if values[0] > floor else 0] * len(values)
+    return "".join(SPARKS[round((x - low) / (high - low) * (len(SPARKS) - 1))] for x in logs)
+
+
+def curve_text(curve: tuple[tuple[int, float], ...]) -> str:
+    """The learning curve on one line: bars of the largest error, then its first and last values."""
+    if not curve:
+        return ""
+    (first_episode, first), (last_episode, last) = curve[0], curve[-1]
     return (
-        f"{policy.apartment}: {policy.n_rooms} rooms{doors}, dust in {dusty} | "
-        f"alpha={s.alpha:g} gamma={s.gamma:g} episodes={s.episodes} max_steps={s.max_steps} seed={s.seed}"
+        f"Learning curve (largest error vs exact, log scale, episodes {first_episode}–{last_episode}): "
+        f"{sparkline([e for _, e in curve])} {first:.4f} → {last:.4f}"
     )
 
 
@@ -78,12 +134,12 @@ def _column_width(room: str) -> int:
     return max(DECIMALS + 3, *(len(word) for word in room.split()))
 
 
-def fitted_q_table(console: Console, policy: Policy) -> Table:
+def fitted_q_table(console: Console, policy: Policy, title: str = "Normalized Q (Q / max Q)") -> Table:
     """The table with room names as column heads if it fits the console (heads may wrap), else with numbers."""
     label = max(len("from \\ to"), *(len(room) for room in policy.rooms))
     # Each column is as wide as its widest cell, plus one separator; the box adds its edges.
     needed = label + sum(_column_width(room) + 1 for room in policy.rooms) + 3
-    return q_table(policy, numbered=needed > console.width)
+    return q_table(policy, title=title, numbered=needed > console.width)
 
 
 def legend() -> str:
@@ -110,24 +166,81 @@ def route_text(policy: Policy, route: Route) -> str:
     return f"{path}: no path to dust from {stuck} (no learned move)" if len(names) > 1 else f"{start}: no path to dust"
 
 
-def print_routes(console: Console, policy: Policy, routes: list[Route], title: str = "Greedy routes") -> None:
-    console.print(Text(title, style="bold"))
+def print_routes(
+    console: Console, policy: Policy, routes: list[Route], title: str = "Greedy routes", optimal=None
+) -> None:
+    """One line per route; with ``optimal`` (a flag per room), each starts with ✓ or ✗."""
+    if optimal is not None:
+        title += " (✓ first move optimal, ✗ not, per the exact solution)"
+    console.print(Text(title, style="bold"), soft_wrap=True)
     for route in routes:
-        console.print(Text("  " + route_text(policy, route)), soft_wrap=True)
+        mark = "" if optimal is None else ("✓ " if optimal[route.rooms[0]] else "✗ ")
+        console.print(Text("  " + mark + route_text(policy, route)), soft_wrap=True)
 
 
-def print_training(console: Console, policy: Policy, n_doors: int, saved_to: str | None) -> None:
+def print_training(
+    console: Console,
+    policy: Policy,
+    n_doors: int,
+    saved_to: str | None,
+    convergence: Convergence | None = None,
+    curve: tuple[tuple[int, float], ...] = (),
+    stopped_early: bool = False,
+) -> None:
     """The text output of ``dusty train``."""
     console.print(Text(settings_text(policy, n_doors)), soft_wrap=True)
-    console.print(Text(f"Trained {policy.steps} moves in {policy.episodes} episodes."))
+    console.print(Text(trained_text(policy, stopped_early)), soft_wrap=True)
     console.print()
     console.print(fitted_q_table(console, policy))
     console.print(Text(legend(), style="dim"))
     console.print()
-    print_routes(console, policy, policy.routes())
+    print_routes(console, policy, policy.routes(), optimal=convergence.optimal if convergence else None)
+    if convergence is not None:
+        console.print()
+        console.print(Text(f"Convergence: {convergence.verdict()}", style="bold"), soft_wrap=True)
+        if curve:
+            console.print(Text(curve_text(curve)), soft_wrap=True)
     if saved_to is not None:
         console.print()
         console.print(Text(f"Saved the policy to {saved_to}; 'dusty route --from ROOM' reads it."), soft_wrap=True)
+
+
+def print_solution(console: Console, policy: Policy, n_doors: int, solution: Solution) -> None:
+    """The text output of ``dusty solve``: the exact table and every optimal route."""
+    dusty = ", ".join(policy.rooms[i] for i in policy.dusty)
+    console.print(
+        Text(f"{policy.apartment}: {policy.n_rooms} rooms, {n_doors} doors, dust in {dusty} | gamma={policy.settings.gamma:g}"),
+        soft_wrap=True,
+    )
+    if solution.converged:
+        status = f"Exact solution by value iteration: converged in {solution.iterations} iterations."
+    else:
+        status = (
+            f"Value iteration did NOT converge within {solution.iterations} iterations; "
+            "the values below are its last sweep."
+        )
+    console.print(Text(status), soft_wrap=True)
+    console.print()
+    console.print(fitted_q_table(console, policy, title="Exact normalized Q* (Q* / max Q*)"))
+    console.print(Text(legend(), style="dim"))
+    console.print()
+    print_routes(console, policy, policy.routes(), title="Optimal routes (every equally good move is named)")
+
+
+def print_seeds(console: Console, policy: Policy, n_doors: int, runs: list, spawn_of: int) -> None:
+    """The text output of ``dusty train --seeds N``: how the runs agree."""
+    console.print(Text(settings_text(policy, n_doors)), soft_wrap=True)
+    errors = sorted(run.max_error for run in runs)
+    perfect = sum(run.optimal_rooms == run.rooms for run in runs)
+    console.print(
+        Text(f"{len(runs)} runs, streams from SeedSequence({spawn_of}).spawn({len(runs)}); nothing saved."),
+        soft_wrap=True,
+    )
+    console.print(Text(f"Optimal from every room in {perfect} of {len(runs)} runs.", style="bold"), soft_wrap=True)
+    console.print(
+        Text(f"Largest error: min {errors[0]:.4f}, median {_median(errors):.4f}, max {errors[-1]:.4f}."),
+        soft_wrap=True,
+    )
 
 
 def warn(console: Console, message: str) -> None:
@@ -148,22 +261,72 @@ def route_names(policy: Policy, route: Route) -> list[str]:
     return [policy.rooms[i] for i in route.rooms]
 
 
-def training_json(policy: Policy) -> dict[str, Any]:
-    """The object ``dusty train --json`` prints."""
+def _table_json(policy: Policy) -> dict[str, dict[str, float]]:
     values = policy.normalized()
     q: dict[str, dict[str, float]] = {}
     for room in range(policy.n_rooms):
         lo, hi = int(policy.indptr[room]), int(policy.indptr[room + 1])
         q[policy.rooms[room]] = {policy.rooms[int(policy.target[i])]: float(values[i]) for i in range(lo, hi)}
-    return {
+    return q
+
+
+def training_json(
+    policy: Policy, convergence: Convergence | None = None, curve: tuple[tuple[int, float], ...] = ()
+) -> dict[str, Any]:
+    """The object ``dusty train --json`` prints."""
+    data = {
         "apartment": policy.apartment,
         "rooms": list(policy.rooms),
         "dusty": [policy.rooms[i] for i in policy.dusty],
         "settings": policy.settings.as_dict(),
         "steps": policy.steps,
-        "q": q,
+        "q": _table_json(policy),
         "routes": {policy.rooms[r.rooms[0]]: route_names(policy, r) for r in policy.routes()},
     }
+    if convergence is not None:
+        data["convergence"] = convergence.as_dict()
+        data["curve"] = [[episode, error] for episode, error in curve]
+    return data
+
+
+def solution_json(policy: Policy, solution: Solution) -> dict[str, Any]:
+    """The object ``dusty solve --json`` prints: the keys of ``train --json`` that apply, and iterations."""
+    return {
+        "apartment": policy.apartment,
+        "rooms": list(policy.rooms),
+        "dusty": [policy.rooms[i] for i in policy.dusty],
+        "settings": {"gamma": policy.settings.gamma},
+        "q": _table_json(policy),
+        "routes": {policy.rooms[r.rooms[0]]: route_names(policy, r) for r in policy.routes()},
+        "optimal_next": {
+            policy.rooms[room]: [policy.rooms[i] for i in policy.best_moves(room)] for room in range(policy.n_rooms)
+        },
+        "iterations": solution.iterations,
+        "converged": solution.converged,
+    }
+
+
+def seeds_json(policy: Policy, runs: list, spawn_of: int) -> dict[str, Any]:
+    """The object ``dusty train --seeds N --json`` prints."""
+    errors = [run.max_error for run in runs]
+    return {
+        "apartment": policy.apartment,
+        "rooms": list(policy.rooms),
+        "settings": policy.settings.as_dict(),
+        "seeds": {
+            "spawned_from": spawn_of,
+            "runs": len(runs),
+            "optimal_runs": sum(run.optimal_rooms == run.rooms for run in runs),
+            "max_error": {"min": min(errors), "median": float(_median(errors)), "max": max(errors)},
+            "per_run": [run.as_dict() for run in runs],
+        },
+    }
+
+
+def _median(values: list[float]) -> float:
+    ordered = sorted(values)
+    middle = len(ordered) // 2
+    return ordered[middle] if len(ordered) % 2 else (ordered[middle - 1] + ordered[middle]) / 2
 
 
 def route_json(policy: Policy, route: Route) -> dict[str, Any]:

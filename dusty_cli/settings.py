@@ -23,6 +23,30 @@ class Settings:
     """Moves per episode at most; an episode also ends when a move finds dust."""
     seed: int = 0
     """Seed of the PCG64 stream that decides every random draw of the run."""
+    epsilon: float = 1.0
+    """Exploration rate ε in [0, 1]: the chance of a uniformly random move; 1 is the article's."""
+    epsilon_decay: str = "none"
+    """Per-episode schedule of ε: none, linear or exponential, reaching epsilon_min at the last episode."""
+    epsilon_min: float = 0.05
+    """The floor ε decays to, in [0, 1] and at most epsilon (above 0 for exponential)."""
+    alpha_decay: str = "none"
+    """Per-episode schedule of α: none, linear or exponential, reaching alpha_min at the last episode."""
+    alpha_min: float = 0.05
+    """The floor α decays to, in (0, 1] and at most alpha."""
+    until_converged: bool = False
+    """Stop early once the normalized table changes by less than tol over a check window."""
+    tol: float = 1e-4
+    """Early-stopping threshold on the largest change of the normalized table, in (0, 1)."""
+    check_every: int = 100
+    """Episodes per check window for early stopping (and per point of the learning curve)."""
+
+    def __post_init__(self) -> None:
+        for name, floor, start in (("epsilon", self.epsilon_min, self.epsilon), ("alpha", self.alpha_min, self.alpha)):
+            decay = getattr(self, f"{name}_decay")
+            if decay != "none" and floor > start:
+                raise SettingsError(f"{name}_min ({floor:g}) must not exceed {name} ({start:g}) when {name} decays")
+            if decay == "exponential" and floor <= 0:
+                raise SettingsError(f"{name}_min must be above 0 for an exponential decay of {name}")
 
     def with_overrides(self, overrides: dict[str, Any]) -> Settings:
         """A copy with the given (already checked) fields replaced; None values are ignored."""
@@ -40,7 +64,17 @@ _RULES = {
     "episodes": ("a whole number of at least 1", int, lambda v: v >= 1),
     "max_steps": ("a whole number of at least 1", int, lambda v: v >= 1),
     "seed": ("a whole number of at least 0", int, lambda v: v >= 0),
+    "epsilon": ("a number in [0, 1]", float, lambda v: 0 <= v <= 1),
+    "epsilon_decay": ("one of none, linear, exponential", str, lambda v: v in DECAYS),
+    "epsilon_min": ("a number in [0, 1]", float, lambda v: 0 <= v <= 1),
+    "alpha_decay": ("one of none, linear, exponential", str, lambda v: v in DECAYS),
+    "alpha_min": ("a number in (0, 1]", float, lambda v: 0 < v <= 1),
+    "until_converged": ("true or false", bool, lambda v: True),
+    "tol": ("a number in (0, 1)", float, lambda v: 0 < v < 1),
+    "check_every": ("a whole number of at least 1", int, lambda v: v >= 1),
 }
+
+DECAYS = ("none", "linear", "exponential")
 
 
 def describe(name: str) -> str:
@@ -52,6 +86,10 @@ def check_setting(name: str, value: Any) -> Any:
     """Return ``value`` as the setting's type, or raise SettingsError naming the valid range."""
     what, kind, ok = _RULES[name]
     bad = SettingsError(f"{name} must be {what}, not {value!r}")
+    if kind is bool or kind is str:
+        if not isinstance(value, kind) or not ok(value):
+            raise bad
+        return value
     if isinstance(value, bool):
         raise bad
     if kind is float:

@@ -8,21 +8,39 @@ where the max runs over the moves out of room a (0 when a has none).
 
 Episodes:
     Q starts at zero. Each episode starts in a uniformly random room. Each move
-    is drawn uniformly among the current room's moves, and the robot goes into
-    the room it chose. The episode ends after a move that earns 1 or more (it
-    found dust), after ``max_steps`` moves, or in a room with no move at all.
+    is chosen among the current room's moves (see Exploration), and the robot
+    goes into the room it chose. The episode ends after a move that earns 1 or
+    more (it found dust), after ``max_steps`` moves, or in a room with no move.
 
     The article's code listing keeps the start room for the whole episode
     instead of moving the robot; both versions reach the same fixed point.
+
+Exploration:
+    With probability epsilon the move is uniformly random; otherwise it is
+    greedy: a move with the room's largest Q, ties broken by the random stream.
+    epsilon = 1 (the default) is the article's uniform random exploration.
+    epsilon and alpha may decay per episode (linear or exponential) from their
+    start value to a floor reached at the last episode.
 
 Random draws:
     Every draw is one raw 64-bit output ``x`` of numpy's PCG64 bit generator
     seeded with ``seed``; numpy keeps that raw stream stable across versions.
     A draw picks one of ``k`` choices as ``((x >> 32) * k) >> 32``, the high
-    32 bits scaled to ``[0, k)``. An episode takes one draw for its start room
-    (``k`` = number of rooms), then one per move (``k`` = the room's moves, in
-    room order). Draws are fetched in chunks, consumed in this fixed order, so
-    the chunk size never changes a result.
+    32 bits scaled to ``[0, k)``, and is a uniform number ``u`` in [0, 1) as
+    ``(x >> 11) * 2**-53``. An episode takes one draw for its start room (``k``
+    = number of rooms). Then each move takes, while epsilon is below 1, one
+    ``u`` (explore when ``u < epsilon``); then, when exploring, one draw for the
+    move (``k`` = the room's moves, in room order), or, when greedy and several
+    moves tie for the largest Q, one draw among the tied moves (in room order).
+    While epsilon is 1 no ``u`` is drawn, so each move takes exactly one draw.
+    Draws are fetched in chunks and consumed in this fixed order, so the chunk
+    size never changes a result.
+
+Early stopping:
+    With ``until_converged``, training checks every ``check_every`` episodes
+    and stops once the normalized table (Q / max Q) changed by less than
+    ``tol`` since the previous check; ``episodes`` stays the cap. This is the
+    learner's own criterion; the exact solution is never consulted.
 
 Cost:
     One move costs O(1) plus, rarely, O(moves of the room): the best value of
@@ -31,6 +49,7 @@ Cost:
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,23 +60,28 @@ from dusty_cli.settings import Settings
 CHUNK = 1 << 16
 """Raw draws fetched from the bit generator at a time."""
 
+UNIT = 2.0**-53
+
 
 @dataclass(frozen=True, eq=False)
 class Training:
-    """The outcome of one run: raw learned values, one per move, and counts."""
+    """The outcome of one run: raw learned values, one per move, and how the run went."""
 
     q: np.ndarray
     """Learned Q value of each move, aligned with ``Rewards.target``."""
     steps: int
     """Moves made (Q updates) over the whole run."""
     episodes: int
-    """Episodes run."""
+    """Episodes run (fewer than ``settings.episodes`` when training stopped early)."""
+    curve: tuple[tuple[int, float], ...] = ()
+    """(episodes run, largest error against the reference) at each check, when a reference was given."""
+    stopped_early: bool = False
 
 
 class Draws:
     """The run's raw PCG64 stream, handed out in chunks."""
 
-    def __init__(self, seed: int, chunk: int | None = None) -> None:
+    def __init__(self, seed: int | np.random.SeedSequence, chunk: int | None = None) -> None:
         self._bits = np.random.PCG64(seed)
         self._chunk = chunk or CHUNK
         self.buffer: list[int] = []
@@ -73,47 +97,123 @@ class Draws:
         self.pos = 0
 
 
-def train(rewards: Rewards, settings: Settings = Settings()) -> Training:
-    """Run Q-learning on ``rewards`` with ``settings``; pure and deterministic in the seed."""
-    q = [0.0] * rewards.n_moves
-    best = [0.0] * rewards.n_rooms
-    draws = Draws(settings.seed)
-    steps = _run_python(rewards, q, best, draws, settings.episodes, settings)
-    return Training(q=np.array(q, dtype=np.float64), steps=steps, episodes=settings.episodes)
+def schedule(start: float, floor: float, decay: str, episodes: int, first: int = 0, stop: int | None = None) -> list[float]:
+    """The value of a decaying setting at episodes ``first``..``stop - 1`` of ``episodes``.
+
+    It is ``start`` at the first episode and ``floor`` at the last; linear moves
+    by equal steps, exponential by equal factors. Plain Python floats, so the
+    values never depend on numpy's vectorized math.
+    """
+    stop = episodes if stop is None else stop
+    if decay == "none" or episodes == 1:
+        return [float(start)] * (stop - first)
+    last = episodes - 1
+    if decay == "linear":
+        return [start + (floor - start) * (e / last) for e in range(first, stop)]
+    ratio = floor / start
+    return [start * ratio ** (e / last) for e in range(first, stop)]
 
 
-def _run_python(rewards: Rewards, q: list[float], best: list[float], draws: Draws, episodes: int, s: Settings) -> int:
-    """Run ``episodes`` episodes, updating ``q`` and ``best`` in place; return the moves made."""
-    indptr = rewards.indptr.tolist()
-    target = rewards.target.tolist()
-    reward = rewards.reward.tolist()
-    n_rooms = rewards.n_rooms
-    alpha, keep, gamma, max_steps = s.alpha, 1.0 - s.alpha, s.gamma, s.max_steps
-    steps = 0
-    for _ in range(episodes):
-        draws.ensure(max_steps + 1)
-        buffer, pos = draws.buffer, draws.pos
-        room = ((buffer[pos] >> 32) * n_rooms) >> 32
-        pos += 1
-        for _ in range(max_steps):
-            lo = indptr[room]
-            k = indptr[room + 1] - lo
-            if k == 0:
-                break
-            move = lo + (((buffer[pos] >> 32) * k) >> 32)
+def train(
+    rewards: Rewards,
+    settings: Settings = Settings(),
+    *,
+    reference: np.ndarray | None = None,
+    seed: int | np.random.SeedSequence | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> Training:
+    """Run Q-learning on ``rewards`` with ``settings``; pure and deterministic in the seed.
+
+    ``reference`` (exact normalized values per move) makes the run record its
+    learning curve. ``seed`` replaces ``settings.seed`` (for spawned streams).
+    ``progress`` is told the number of episodes run after each check window.
+    """
+    kernel = PythonKernel(rewards)
+    draws = Draws(settings.seed if seed is None else seed)
+    checking = settings.until_converged or reference is not None or progress is not None
+    window = settings.check_every if checking else settings.episodes
+    done = steps = 0
+    previous = np.zeros(rewards.n_moves)
+    curve: list[tuple[int, float]] = []
+    stopped_early = False
+    while done < settings.episodes:
+        end = min(done + window, settings.episodes)
+        alphas = schedule(settings.alpha, settings.alpha_min, settings.alpha_decay, settings.episodes, done, end)
+        epsilons = schedule(settings.epsilon, settings.epsilon_min, settings.epsilon_decay, settings.episodes, done, end)
+        steps += kernel.run(draws, alphas, epsilons, settings)
+        done = end
+        if not checking:
+            continue
+        q = kernel.values()
+        top = q.max() if q.size else 0.0
+        normalized = q / top if top > 0 else np.zeros_like(q)
+        if reference is not None:
+            curve.append((done, float(np.max(np.abs(normalized - reference))) if q.size else 0.0))
+        if progress is not None:
+            progress(done)
+        if settings.until_converged and top > 0 and float(np.max(np.abs(normalized - previous))) < settings.tol:
+            stopped_early = done < settings.episodes
+            break
+        previous = normalized
+    return Training(q=kernel.values(), steps=steps, episodes=done, curve=tuple(curve), stopped_early=stopped_early)
+
+
+class PythonKernel:
+    """The reference kernel: plain Python over lists, one loop iteration per move."""
+
+    def __init__(self, rewards: Rewards) -> None:
+        self.indptr = rewards.indptr.tolist()
+        self.target = rewards.target.tolist()
+        self.reward = rewards.reward.tolist()
+        self.n_rooms = rewards.n_rooms
+        self.q = [0.0] * rewards.n_moves
+        self.best = [0.0] * rewards.n_rooms
+
+    def values(self) -> np.ndarray:
+        return np.array(self.q, dtype=np.float64)
+
+    def run(self, draws: Draws, alphas: list[float], epsilons: list[float], s: Settings) -> int:
+        """Run one episode per entry of ``alphas``/``epsilons``; return the moves made."""
+        indptr, target, reward, q, best = self.indptr, self.target, self.reward, self.q, self.best
+        n_rooms, gamma, max_steps = self.n_rooms, s.gamma, s.max_steps
+        steps = 0
+        for alpha, epsilon in zip(alphas, epsilons):
+            keep = 1.0 - alpha
+            draws.ensure(1 + 2 * max_steps)
+            buffer, pos = draws.buffer, draws.pos
+            room = ((buffer[pos] >> 32) * n_rooms) >> 32
             pos += 1
-            nxt = target[move]
-            r = reward[move]
-            old = q[move]
-            new = keep * old + alpha * (r + gamma * best[nxt])
-            q[move] = new
-            if new > best[room]:
-                best[room] = new
-            elif old == best[room] and new < old:
-                best[room] = max(q[lo : lo + k])
-            steps += 1
-            if r >= 1.0:
-                break
-            room = nxt
-        draws.pos = pos
-    return steps
+            for _ in range(max_steps):
+                lo = indptr[room]
+                k = indptr[room + 1] - lo
+                if k == 0:
+                    break
+                if epsilon >= 1.0 or (buffer[pos] >> 11) * UNIT < epsilon:
+                    if epsilon < 1.0:
+                        pos += 1
+                    move = lo + (((buffer[pos] >> 32) * k) >> 32)
+                    pos += 1
+                else:
+                    pos += 1
+                    top = best[room]
+                    tied = [i for i in range(lo, lo + k) if q[i] == top]
+                    if len(tied) == 1:
+                        move = tied[0]
+                    else:
+                        move = tied[((buffer[pos] >> 32) * len(tied)) >> 32]
+                        pos += 1
+                nxt = target[move]
+                r = reward[move]
+                old = q[move]
+                new = keep * old + alpha * (r + gamma * best[nxt])
+                q[move] = new
+                if new > best[room]:
+                    best[room] = new
+                elif old == best[room] and new < old:
+                    best[room] = max(q[lo : lo + k])
+                steps += 1
+                if r >= 1.0:
+                    break
+                room = nxt
+            draws.pos = pos
+        return steps

@@ -33,7 +33,7 @@ def test_train_json(runner, workdir, snapshot, name):
     result = runner.invoke(app, ["train", copy_apartment(workdir, name), "--json"])
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
-    assert list(data) == ["apartment", "rooms", "dusty", "settings", "steps", "q", "routes"]
+    assert list(data) == ["apartment", "rooms", "dusty", "settings", "steps", "q", "routes", "convergence", "curve"]
     assert result.stdout == snapshot
 
 
@@ -96,7 +96,11 @@ def test_flags_override_the_file_and_out_moves_the_policy(runner, workdir):
     result = runner.invoke(app, ["train", path, "--episodes", "50", "--seed", "3", "--alpha", "0.5",
                                  "--gamma", "0.9", "--max-steps", "20", "--out", "p/q.json", "--json"])
     assert result.exit_code == 0
-    assert json.loads(result.stdout)["settings"] == {"alpha": 0.5, "gamma": 0.9, "episodes": 50, "max_steps": 20, "seed": 3}
+    settings = json.loads(result.stdout)["settings"]
+    assert {k: settings[k] for k in ("alpha", "gamma", "episodes", "max_steps", "seed")} == {
+        "alpha": 0.5, "gamma": 0.9, "episodes": 50, "max_steps": 20, "seed": 3
+    }
+    assert settings["epsilon"] == 1.0 and settings["until_converged"] is False
     saved = json.loads((workdir / "p" / "q.json").read_text())
     assert saved["settings"]["seed"] == 3
     routed = runner.invoke(app, ["route", "--policy", "p/q.json", "--from", "study", "--json"])

@@ -56,7 +56,7 @@ def test_settings_line_shows_the_apartment_and_every_setting():
     line = settings_text(seven_rooms_policy(), 8)
     assert line == (
         "Seven-room test apartment: 7 rooms, 8 doors, dust in children's room | "
-        "alpha=0.8 gamma=0.95 episodes=1000 max_steps=100 seed=0"
+        "alpha=0.8 gamma=0.95 episodes=1000 max_steps=100 seed=0 epsilon=1"
     )
 
 

@@ -90,3 +90,144 @@ def test_values_never_go_negative_or_exceed_the_bound(article):
     rewards = Rewards.from_matrix(article["five_rooms"]["R"])
     result = train(rewards, Settings(episodes=3000))
     assert result.q.min() >= 0 and result.q.max() <= 1 / (1 - 0.95) + 1e-9
+
+
+# ---------------------------------------------------------------------------
+# Exploration, schedules and early stopping, checked against a plain re-implementation
+# of the documented algorithm (dense matrix, one draw at a time).
+
+
+def reference_run(matrix, s: Settings):
+    R = np.asarray(matrix, dtype=float)
+    n = len(R)
+    doors = [[a for a in range(n) if R[room, a] != -1] for room in range(n)]
+    Q = np.zeros((n, n))
+    bits = np.random.PCG64(s.seed)
+
+    def draw():
+        return int(bits.random_raw())
+
+    def pick(k):
+        return ((draw() >> 32) * k) >> 32
+
+    def value(start, floor, decay, e):
+        if decay == "none" or s.episodes == 1:
+            return start
+        f = e / (s.episodes - 1)
+        return start + (floor - start) * f if decay == "linear" else start * (floor / start) ** f
+
+    steps = 0
+    for e in range(s.episodes):
+        alpha = value(s.alpha, s.alpha_min, s.alpha_decay, e)
+        epsilon = value(s.epsilon, s.epsilon_min, s.epsilon_decay, e)
+        room = pick(n)
+        for _ in range(s.max_steps):
+            if not doors[room]:
+                break
+            explore = True if epsilon >= 1 else (draw() >> 11) * 2.0**-53 < epsilon
+            if explore:
+                a = doors[room][pick(len(doors[room]))]
+            else:
+                top = max(Q[room, d] for d in doors[room])
+                tied = [d for d in doors[room] if Q[room, d] == top]
+                a = tied[0] if len(tied) == 1 else tied[pick(len(tied))]
+            ahead = max((Q[a, d] for d in doors[a]), default=0.0)
+            Q[room, a] = (1.0 - alpha) * Q[room, a] + alpha * (R[room, a] + s.gamma * ahead)
+            steps += 1
+            if R[room, a] >= 1:
+                break
+            room = a
+    return Q, steps
+
+
+@pytest.mark.parametrize(
+    "settings",
+    [
+        Settings(episodes=300, seed=2),
+        Settings(episodes=300, seed=2, epsilon=0.3),
+        Settings(episodes=300, seed=5, epsilon=0.0),
+        Settings(episodes=300, seed=1, epsilon=1.0, epsilon_decay="linear", epsilon_min=0.0),
+        Settings(episodes=300, seed=1, epsilon=0.9, epsilon_decay="exponential", epsilon_min=0.01),
+        Settings(episodes=300, seed=3, alpha=0.9, alpha_decay="linear", alpha_min=0.1, epsilon=0.5),
+        Settings(episodes=300, seed=4, alpha_decay="exponential", alpha_min=0.2),
+    ],
+    ids=["uniform", "eps0.3", "greedy", "eps-linear", "eps-exp", "alpha-linear", "alpha-exp"],
+)
+@pytest.mark.parametrize("key", ["five_rooms", "seven_rooms"])
+def test_trainer_is_bit_identical_to_the_documented_algorithm(article, key, settings):
+    rewards = Rewards.from_matrix(article[key]["R"])
+    expected, steps = reference_run(article[key]["R"], settings)
+    result = train(rewards, settings)
+    assert result.steps == steps
+    assert np.array_equal(dense(rewards, result.q), expected)
+
+
+def test_greedy_ties_are_broken_by_the_stream_not_the_door_order():
+    # A hub with four doors into dusty rooms. Greedy from the start (epsilon 0): the first move out of
+    # the hub is a four-way tie, and the door it takes is the only one ever valued. Door order would
+    # always pick the first door; the stream must spread the choice over the seeds.
+    matrix = np.full((5, 5), -1.0)
+    for leaf in range(1, 5):
+        matrix[0, leaf] = 1
+        matrix[leaf, 0] = 0
+    rewards = Rewards.from_matrix(matrix)
+    favourites = set()
+    for seed in range(40):
+        result = train(rewards, Settings(epsilon=0.0, episodes=30, max_steps=1, seed=seed))
+        hub = result.q[rewards.moves(0)]
+        assert np.count_nonzero(hub) <= 1
+        if hub.any():
+            favourites.add(int(np.argmax(hub)))
+    assert favourites == {0, 1, 2, 3}
+
+
+def test_schedules_start_and_end_where_documented():
+    from dusty_cli.trainer import schedule
+
+    assert schedule(0.8, 0.1, "none", 4) == [0.8] * 4
+    linear = schedule(1.0, 0.2, "linear", 5)
+    assert isinstance(linear, list)
+    assert linear[0] == 1.0 and abs(linear[-1] - 0.2) < 1e-15 and all(a > b for a, b in zip(linear, linear[1:]))
+    exponential = schedule(1.0, 0.01, "exponential", 3)
+    assert exponential[0] == 1.0 and abs(exponential[1] - 0.1) < 1e-12 and abs(exponential[-1] - 0.01) < 1e-15
+    assert schedule(0.5, 0.1, "linear", 1) == [0.5]
+    assert schedule(1.0, 0.2, "linear", 5, 2, 4) == linear[2:4]
+
+
+def test_epsilon_one_spends_exactly_one_draw_per_move(article):
+    rewards = Rewards.from_matrix(article["seven_rooms"]["R"])
+    result = train(rewards, Settings(episodes=100, epsilon=1.0))
+    assert np.array_equal(result.q, train(rewards, Settings(episodes=100)).q)
+    expected, steps = reference_run(article["seven_rooms"]["R"], Settings(episodes=100))
+    assert result.steps == steps
+
+
+@pytest.mark.parametrize("key, cap", [("five_rooms", 100_000), ("seven_rooms", 100_000)])
+def test_early_stopping_stops_well_before_a_generous_cap_with_a_small_error(article, key, cap):
+    from dusty_cli.solver import normalize, solve
+
+    rewards = Rewards.from_matrix(article[key]["R"])
+    exact = normalize(solve(rewards, 0.95).q)
+    result = train(rewards, Settings(episodes=cap, until_converged=True), reference=exact)
+    assert result.stopped_early and result.episodes < cap // 10
+    assert result.episodes % 100 == 0
+    assert result.curve[-1][0] == result.episodes and result.curve[-1][1] < 1e-3
+
+
+def test_early_stopping_never_consults_the_reference(article):
+    from dusty_cli.solver import normalize, solve
+
+    rewards = Rewards.from_matrix(article["seven_rooms"]["R"])
+    settings = Settings(episodes=50_000, until_converged=True)
+    with_reference = train(rewards, settings, reference=normalize(solve(rewards, 0.95).q))
+    without = train(rewards, settings)
+    assert with_reference.episodes == without.episodes and np.array_equal(with_reference.q, without.q)
+
+
+def test_a_spawned_seed_sequence_gives_an_independent_reproducible_stream(article):
+    rewards = Rewards.from_matrix(article["seven_rooms"]["R"])
+    children = np.random.SeedSequence(0).spawn(2)
+    first = train(rewards, Settings(episodes=100), seed=children[0])
+    again = train(rewards, Settings(episodes=100), seed=np.random.SeedSequence(0).spawn(2)[0])
+    other = train(rewards, Settings(episodes=100), seed=children[1])
+    assert np.array_equal(first.q, again.q) and first.steps != other.steps

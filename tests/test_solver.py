@@ -1,0 +1,56 @@
+import numpy as np
+import pytest
+
+from conftest import APARTMENTS, dense
+from dusty_cli.apartment import load_apartment
+from dusty_cli.rewards import Rewards
+from dusty_cli.settings import Settings
+from dusty_cli.solver import compare, normalize, room_max, solve
+from dusty_cli.trainer import train
+
+
+@pytest.mark.parametrize("key", ["five_rooms", "seven_rooms"])
+def test_solve_matches_the_exact_fixed_point_of_the_article_matrices(article, key):
+    rewards = Rewards.from_matrix(article[key]["R"])
+    solution = solve(rewards, 0.95)
+    assert solution.converged and solution.iterations > 1
+    assert np.abs(dense(rewards, normalize(solution.q)) - article[key]["exact_normalized_Q"]).max() < 1e-6
+
+
+def test_the_solution_is_a_fixed_point_of_the_rule(article):
+    rewards = Rewards.from_matrix(article["seven_rooms"]["R"])
+    q = solve(rewards, 0.9).q
+    assert np.allclose(q, rewards.reward + 0.9 * room_max(q, rewards.indptr)[rewards.target], rtol=0, atol=1e-10)
+
+
+def test_non_convergence_is_reported():
+    rewards = Rewards.from_matrix([[-1, 1], [0, -1]])
+    solution = solve(rewards, 0.99, max_iterations=5)
+    assert not solution.converged and solution.iterations == 5
+
+
+def test_room_max_handles_rooms_without_moves():
+    rewards = Rewards.from_matrix([[-1, 0, 1], [-1, -1, -1], [0, -1, -1]])
+    assert room_max(np.array([3.0, 5.0, 2.0]), rewards.indptr).tolist() == [5.0, 0.0, 2.0]
+
+
+def test_report_is_honest_after_three_episodes_and_after_the_default_run():
+    apartment = load_apartment(APARTMENTS / "seven_rooms.yaml")
+    exact = solve(apartment.rewards, 0.95).q
+    early = compare(apartment.rewards, train(apartment.rewards, Settings(episodes=3)).q, exact, 3)
+    assert early.optimal_rooms < early.rooms == 7
+    assert early.verdict().startswith(f"greedy route optimal from {early.optimal_rooms} of 7 rooms")
+    full = compare(apartment.rewards, train(apartment.rewards, Settings()).q, exact, 1000)
+    assert full.optimal_rooms == 7 and full.max_error < 1e-3
+    assert full.as_dict() == {"max_error": full.max_error, "optimal_rooms": 7, "rooms": 7, "episodes_run": 1000}
+
+
+def test_a_room_never_updated_is_not_optimal_and_a_wrong_move_is_caught():
+    rewards = Rewards.from_matrix([[-1, 0, 1], [0, -1, -1], [-1, -1, -1]])  # 0 -> 2 is the dust
+    exact = solve(rewards, 0.9).q
+    learned = np.zeros(rewards.n_moves)
+    learned[0] = 1.0  # room 0 prefers room 1: wrong; room 1 never updated; room 2 has no move
+    report = compare(rewards, learned, exact, 1)
+    assert report.optimal == (False, False, False)
+    learned[1] = 2.0  # now room 0 prefers the dust
+    assert compare(rewards, learned, exact, 1).optimal == (True, False, False)
