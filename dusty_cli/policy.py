@@ -136,26 +136,56 @@ class Policy:
         tied = [int(self.target[lo + i]) for i in np.flatnonzero(close) if i != best]
         return (int(self.target[lo + best]), *tied)
 
-    def route(self, start: int) -> Route:
-        """Follow the best move from ``start`` until dust, a loop or a dead end."""
-        dusty = set(self.dusty)
+    def greedy_next(self) -> list[int]:
+        """For every room, the room its best move leads into (-1 when no move has a positive value).
+
+        The best move is the largest raw value, the first in room order on an exact tie.
+        """
+        if "next" not in self._norm:
+            source = np.repeat(np.arange(self.n_rooms), np.diff(self.indptr))
+            top = np.zeros(self.n_rooms)
+            has_moves = self.indptr[:-1] < self.indptr[1:]
+            if self.q.size:
+                top[has_moves] = np.maximum.reduceat(self.q, self.indptr[:-1][has_moves])
+            at_top = np.flatnonzero((self.q == top[source]) & (self.q > 0))
+            rooms, first = np.unique(source[at_top], return_index=True)
+            result = np.full(self.n_rooms, -1, dtype=np.int64)
+            result[rooms] = self.target[at_top[first]]
+            self._norm["next"] = result.tolist()
+        return self._norm["next"]
+
+    def path(self, start: int) -> tuple[tuple[int, ...], str]:
+        """The rooms of the greedy walk from ``start`` and its outcome (see ``Route``); O(its length)."""
+        dusty = self._dusty_set()
         if start in dusty:
-            return Route((start,), "already there")
-        path, seen, ties = [start], {start}, []
-        room = start
+            return (start,), "already there"
+        following = self.greedy_next()
+        path, seen, room = [start], {start}, start
         while True:
-            choices = self.best_moves(room)
-            if not choices:
-                return Route(tuple(path), "no path", tuple(ties))
-            if len(choices) > 1:
-                ties.append((room, choices))
-            room = choices[0]
+            room = following[room]
+            if room < 0:
+                return tuple(path), "no path"
             path.append(room)
             if room in dusty:
-                return Route(tuple(path), "dust", tuple(ties))
+                return tuple(path), "dust"
             if room in seen:
-                return Route(tuple(path), "loop", tuple(ties))
+                return tuple(path), "loop"
             seen.add(room)
+
+    def route(self, start: int) -> Route:
+        """Follow the best move from ``start`` until dust, a loop or a dead end, noting ties."""
+        rooms, outcome = self.path(start)
+        ties = []
+        for room in rooms[:-1]:  # the last room is dust, a repeat, or has no move
+            choices = self.best_moves(room)
+            if len(choices) > 1:
+                ties.append((room, choices))
+        return Route(rooms, outcome, tuple(ties))
+
+    def _dusty_set(self) -> set[int]:
+        if "dusty" not in self._norm:
+            self._norm["dusty"] = set(self.dusty)
+        return self._norm["dusty"]
 
     def routes(self) -> list[Route]:
         return [self.route(room) for room in range(self.n_rooms)]
@@ -223,6 +253,8 @@ def load_policy(path: str | Path) -> Policy:
             f"{where}:{error.lineno}:{error.colno}: the policy is not valid JSON ({error.msg}), "
             "perhaps truncated; retrain to replace it"
         ) from None
+    except (ValueError, RecursionError):  # a number too long to read, or arrays nested too deeply
+        raise PolicyError(f"{where}: not a dusty policy file (JSON that dusty cannot read); retrain to replace it") from None
     return _parse_policy(data, where)
 
 
@@ -296,6 +328,8 @@ def _parse_policy(data: Any, where: str) -> Policy:
         raise bad(f"in 'settings': {error}") from None
     except (TypeError, AttributeError):
         raise bad("a field has the wrong type") from None
+    except (OverflowError, ValueError):
+        raise bad("a number is out of range") from None
 
 
 def _int_array(value: Any, bad, what: str) -> np.ndarray:

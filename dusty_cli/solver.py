@@ -50,13 +50,23 @@ def room_max(values: np.ndarray, indptr: np.ndarray) -> np.ndarray:
 def solve(rewards: Rewards, gamma: float, tolerance: float = TOLERANCE, max_iterations: int = MAX_ITERATIONS) -> Solution:
     """Value iteration from Q = 0 until the largest change is below ``tolerance``."""
     q = np.zeros(rewards.n_moves)
+    updated = np.empty_like(q)
+    change = np.empty_like(q)
     value = np.zeros(rewards.n_rooms)
+    has_moves = rewards.indptr[:-1] < rewards.indptr[1:]
+    starts = rewards.indptr[:-1][has_moves]
+    if not q.size:
+        return Solution(q=q, iterations=1, converged=True)
     for iteration in range(1, max_iterations + 1):
-        updated = rewards.reward + gamma * value[rewards.target]
-        change = float(np.max(np.abs(updated - q))) if q.size else 0.0
-        q = updated
-        value = room_max(q, rewards.indptr)
-        if change <= tolerance * max(1.0, float(np.max(np.abs(q))) if q.size else 1.0):
+        np.take(value, rewards.target, out=updated)
+        updated *= gamma
+        updated += rewards.reward
+        np.subtract(updated, q, out=change)
+        np.abs(change, out=change)
+        largest = float(change.max())
+        q, updated = updated, q
+        value[has_moves] = np.maximum.reduceat(q, starts)
+        if largest <= tolerance * max(1.0, float(value.max())):
             return Solution(q=q, iterations=iteration, converged=True)
     return Solution(q=q, iterations=max_iterations, converged=False)
 

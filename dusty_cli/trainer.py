@@ -54,6 +54,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dusty_cli.errors import DustyError
 from dusty_cli.rewards import Rewards
 from dusty_cli.settings import Settings
 
@@ -96,6 +97,50 @@ class Draws:
         self.buffer = rest + self._bits.random_raw(size).tolist()
         self.pos = 0
 
+    def array(self, needed: int) -> tuple[np.ndarray, int]:
+        """Like ``ensure``, for the compiled kernel: the buffer as a uint64 array, and ``pos``."""
+        if not isinstance(self.buffer, np.ndarray):
+            self.buffer = np.asarray(self.buffer, dtype=np.uint64)
+        if len(self.buffer) - self.pos < needed:
+            fresh = self._bits.random_raw(max(self._chunk, needed))
+            self.buffer = np.concatenate([self.buffer[self.pos :], fresh])
+            self.pos = 0
+        return self.buffer, self.pos
+
+
+KERNELS = ("auto", "python", "compiled")
+
+AUTO_COMPILED_MOVES = 4_000_000
+"""With ``kernel="auto"``, the compiled kernel is used when numba is installed and
+``episodes * max_steps`` (a bound on the moves) reaches this; below it, numba's
+import and cached-compile load cost more than they save."""
+
+
+def compiled_available() -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec("numba") is not None
+
+
+def choose_kernel(kernel: str, settings: Settings) -> str:
+    """Resolve ``auto`` to ``python`` or ``compiled``; refuse ``compiled`` without numba."""
+    if kernel not in KERNELS:
+        raise DustyError(f"unknown kernel '{kernel}'; use one of {', '.join(KERNELS)}")
+    if kernel == "compiled" and not compiled_available():
+        raise DustyError("the compiled kernel needs numba; install it with: pip install 'dusty[fast]'")
+    if kernel == "auto":
+        big = settings.episodes * settings.max_steps >= AUTO_COMPILED_MOVES
+        return "compiled" if big and compiled_available() else "python"
+    return kernel
+
+
+def make_kernel(kernel: str, rewards: Rewards):
+    if kernel == "compiled":
+        from dusty_cli.kernel_compiled import CompiledKernel
+
+        return CompiledKernel(rewards)
+    return PythonKernel(rewards)
+
 
 def schedule(start: float, floor: float, decay: str, episodes: int, first: int = 0, stop: int | None = None) -> list[float]:
     """The value of a decaying setting at episodes ``first``..``stop - 1`` of ``episodes``.
@@ -121,14 +166,16 @@ def train(
     reference: np.ndarray | None = None,
     seed: int | np.random.SeedSequence | None = None,
     progress: Callable[[int], None] | None = None,
+    kernel: str = "auto",
 ) -> Training:
     """Run Q-learning on ``rewards`` with ``settings``; pure and deterministic in the seed.
 
     ``reference`` (exact normalized values per move) makes the run record its
     learning curve. ``seed`` replaces ``settings.seed`` (for spawned streams).
     ``progress`` is told the number of episodes run after each check window.
+    ``kernel`` is ``python``, ``compiled`` (numba) or ``auto``; all give identical results.
     """
-    kernel = PythonKernel(rewards)
+    kernel = make_kernel(choose_kernel(kernel, settings), rewards)
     draws = Draws(settings.seed if seed is None else seed)
     checking = settings.until_converged or reference is not None or progress is not None
     window = settings.check_every if checking else settings.episodes

@@ -16,7 +16,7 @@ def test_quick_start_is_two_commands_train_then_test():
     commands = quick_start_commands()
     assert len(commands) == 2
     assert commands[0].endswith("dusty train apartments/seven_rooms.yaml")
-    assert "[test]" in commands[1] and commands[1].endswith("pytest")
+    assert "[test," in commands[1] and commands[1].endswith("pytest")
 
 
 def test_ci_runs_exactly_the_readme_test_command():

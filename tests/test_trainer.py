@@ -231,3 +231,12 @@ def test_a_spawned_seed_sequence_gives_an_independent_reproducible_stream(articl
     again = train(rewards, Settings(episodes=100), seed=np.random.SeedSequence(0).spawn(2)[0])
     other = train(rewards, Settings(episodes=100), seed=children[1])
     assert np.array_equal(first.q, again.q) and first.steps != other.steps
+
+
+def test_the_compiled_kernel_is_refused_clearly_without_numba(monkeypatch):
+    from dusty_cli.errors import DustyError
+
+    monkeypatch.setattr(trainer, "compiled_available", lambda: False)
+    assert trainer.choose_kernel("auto", Settings(episodes=10**7)) == "python"
+    with pytest.raises(DustyError, match=r"needs numba; install it with: pip install 'dusty\[fast\]'"):
+        trainer.choose_kernel("compiled", Settings())

@@ -1,0 +1,66 @@
+"""The compiled kernel gives bit-identical tables and step counts to the Python kernel.
+
+Runs wherever the `fast` extra (numba) is installed; CI installs it.
+"""
+
+import numpy as np
+import pytest
+
+from conftest import APARTMENTS
+from dusty_cli import trainer
+from dusty_cli.apartment import load_apartment
+from dusty_cli.errors import DustyError
+from dusty_cli.rewards import Rewards
+from dusty_cli.settings import Settings
+from dusty_cli.trainer import choose_kernel, train
+
+numba = pytest.importorskip("numba")
+
+SETTINGS = [
+    Settings(episodes=500),
+    Settings(episodes=500, seed=9, epsilon=0.25),
+    Settings(episodes=500, seed=2, epsilon=0.0, max_steps=7),
+    Settings(episodes=2000, seed=3, epsilon_decay="exponential", epsilon_min=0.01, alpha_decay="linear", alpha_min=0.1),
+    Settings(episodes=50_000, until_converged=True, check_every=50),
+]
+
+
+def grid(width, height):
+    n = width * height
+    source, target = [], []
+    for row in range(height):
+        for col in range(width):
+            room = row * width + col
+            for other in ([room + 1] if col + 1 < width else []) + ([room + width] if row + 1 < height else []):
+                source += [room, other]
+                target += [other, room]
+    dusty = n - 1
+    reward = [1.0 if t == dusty else 0.0 for t in target]
+    return Rewards.from_edges(n, source, target, reward)
+
+
+@pytest.mark.parametrize("settings", SETTINGS, ids=lambda s: f"eps{s.epsilon}-ep{s.episodes}")
+@pytest.mark.parametrize("which", ["five_rooms", "seven_rooms", "grid"])
+def test_compiled_equals_python_bit_for_bit(settings, which):
+    rewards = grid(12, 9) if which == "grid" else load_apartment(APARTMENTS / f"{which}.yaml").rewards
+    python = train(rewards, settings, kernel="python")
+    compiled = train(rewards, settings, kernel="compiled")
+    assert compiled.steps == python.steps and compiled.episodes == python.episodes
+    assert np.array_equal(compiled.q, python.q)
+
+
+@pytest.mark.parametrize("chunk", [5, 203, 1 << 18])
+def test_compiled_results_do_not_depend_on_the_chunk_size(monkeypatch, chunk):
+    rewards = grid(6, 6)
+    reference = train(rewards, Settings(episodes=300, epsilon=0.5), kernel="python")
+    monkeypatch.setattr(trainer, "CHUNK", chunk)
+    result = train(rewards, Settings(episodes=300, epsilon=0.5), kernel="compiled")
+    assert np.array_equal(result.q, reference.q) and result.steps == reference.steps
+
+
+def test_auto_picks_the_compiled_kernel_only_for_big_jobs():
+    assert choose_kernel("auto", Settings()) == "python"
+    assert choose_kernel("auto", Settings(episodes=100_000)) == "compiled"
+    assert choose_kernel("python", Settings(episodes=100_000)) == "python"
+    with pytest.raises(DustyError, match="unknown kernel 'gpu'"):
+        choose_kernel("gpu", Settings())
