@@ -1,15 +1,18 @@
 """Apartment files: YAML text -> a validated, immutable ``Apartment`` -> rewards.
 
-The loader never constructs Python objects from YAML tags. It composes the
-document into YAML nodes (which keep their line and column), checks the nodes,
-and reads every value from the text it was written as. So a room called ``no``
-stays the text ``no``, and every error can point at ``file:line:column``.
+The loader never constructs Python objects from YAML tags. It first reads the
+parser's events and refuses any anchor, alias or tag where it appears (so an
+alias bomb is stopped at its first anchor), then composes the document into
+YAML nodes (which keep their line and column), checks them, and reads every
+value from the text it was written as. So a room called ``no`` stays the text
+``no``, and every error can point at ``file:line:column``.
 """
 
 from __future__ import annotations
 
 import gc
 import hashlib
+import re
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -22,7 +25,7 @@ import yaml
 from dusty_cli.errors import ApartmentError, SettingsError
 from dusty_cli.names import normalize_name, suggestion
 from dusty_cli.rewards import Rewards
-from dusty_cli.settings import SETTING_NAMES, check_setting
+from dusty_cli.settings import SETTING_NAMES, check_setting, describe
 
 MAX_FILE_BYTES = 32 * 1024 * 1024
 """Apartment files larger than this (32 MiB) are refused before parsing."""
@@ -86,51 +89,95 @@ class Apartment:
 
 
 def load_apartment(path: str | Path) -> Apartment:
-    """Read, parse and validate the apartment file at ``path``."""
+    """Read, parse and validate the apartment file at ``path``.
+
+    At most ``MAX_FILE_BYTES`` (plus one) bytes are ever read, so a huge file,
+    a device or a pipe that never ends is refused without filling the memory.
+    """
     path = Path(path)
     where = str(path)
-    if not path.exists():
-        raise ApartmentError(f"{where}: no such file; check the path (bundled examples are in apartments/)")
-    if path.is_dir():
-        raise ApartmentError(f"{where}: is a directory, not an apartment file; give the path of a .yaml file")
     try:
+        if not path.exists():
+            raise ApartmentError(f"{where}: no such file; check the path (bundled examples are in apartments/)")
+        if path.is_dir():
+            raise ApartmentError(f"{where}: is a directory, not an apartment file; give the path of a .yaml file")
         size = path.stat().st_size
         if size > MAX_FILE_BYTES:
-            raise ApartmentError(
-                f"{where}: file is {size / 2**20:.1f} MiB, larger than the {MAX_FILE_BYTES // 2**20} MiB "
-                "limit for apartment files; split the apartment or check that this is the right file"
-            )
-        data = path.read_bytes()
+            raise ApartmentError(_too_big(where, size))
+        with path.open("rb") as handle:
+            data = handle.read(MAX_FILE_BYTES + 1)
+        if len(data) > MAX_FILE_BYTES:  # not a regular file (a device, a pipe) and still too long
+            raise ApartmentError(_too_big(where, None))
     except PermissionError:
         raise ApartmentError(f"{where}: permission denied; make the file readable") from None
     except OSError as error:
-        raise ApartmentError(f"{where}: cannot read the file ({error.strerror}); check the path") from None
+        reason = error.strerror or type(error).__name__
+        raise ApartmentError(f"{where}: cannot read the file ({reason}); check the path") from None
     return parse_apartment(data, source=where)
+
+
+def _too_big(where: str, size: int | None) -> str:
+    how_big = f"is {size / 2**20:.1f} MiB, " if size is not None else "is "
+    return (
+        f"{where}: the file {how_big}larger than the {MAX_FILE_BYTES // 2**20} MiB limit for apartment files; "
+        "check that this is the right file"
+    )
 
 
 def parse_apartment(data: bytes | str, source: str = "<apartment>") -> Apartment:
     """Parse and validate apartment YAML given as bytes or text."""
     raw = data.encode("utf-8") if isinstance(data, str) else data
     if len(raw) > MAX_FILE_BYTES:
-        raise ApartmentError(f"{source}: larger than the {MAX_FILE_BYTES // 2**20} MiB limit for apartment files")
+        raise ApartmentError(_too_big(source, len(raw)))
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as error:
-        line = raw[: error.start].count(b"\n") + 1
+        start = raw.rfind(b"\n", 0, error.start) + 1
+        line = raw[:start].count(b"\n") + 1
+        column = len(raw[start : error.start].decode("utf-8", errors="replace")) + 1
         raise ApartmentError(
-            f"{source}:{line}: the file is not UTF-8 text (byte {error.start}); save it as UTF-8"
+            f"{source}:{line}:{column}: the file is not UTF-8 text (the byte 0x{raw[error.start]:02x} here); "
+            "save it as UTF-8"
         ) from None
     if not text.strip():
         raise ApartmentError(f"{source}: the file is empty; an apartment needs rooms, doors and dusty")
+    _check_characters(text, source)
     _check_tabs(text, source)
-    root = _compose(text, source)
-    if root is None:
-        raise ApartmentError(f"{source}: the file holds only comments; an apartment needs rooms, doors and dusty")
-    _check_nodes(root, source)
-    return _Reader(source, hashlib.sha256(raw).hexdigest()).apartment(root)
+    collecting = gc.isenabled()
+    gc.disable()
+    try:
+        root = _compose(text, source)
+        if root is None:
+            raise ApartmentError(f"{source}: the file holds only comments; an apartment needs rooms, doors and dusty")
+        _check_nodes(root, source)
+        return _Reader(source, hashlib.sha256(raw).hexdigest()).apartment(root)
+    finally:
+        if collecting:
+            gc.enable()
+
+
+# The characters a YAML stream may not hold (YAML 1.1, section 5.1), as PyYAML checks them.
+_NOT_PRINTABLE = re.compile("[^\x09\x0a\x0d\x20-\x7e\x85\xa0-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
+
+
+def _position(text: str, index: int) -> tuple[int, int]:
+    """The 1-based line and column of character ``index`` in ``text``."""
+    start = text.rfind("\n", 0, index) + 1
+    return text.count("\n", 0, start) + 1, index - start + 1
+
+
+def _check_characters(text: str, source: str) -> None:
+    found = _NOT_PRINTABLE.search(text)
+    if found:
+        line, column = _position(text, found.start())
+        code = ord(found.group())
+        what = "control character" if code < 0x20 or 0x7F <= code < 0xA0 else "character"
+        raise ApartmentError(f"{source}:{line}:{column}: the {what} U+{code:04X} is not allowed in YAML; remove it")
 
 
 def _check_tabs(text: str, source: str) -> None:
+    if "\t" not in text:
+        return
     for number, line in enumerate(text.split("\n"), start=1):
         indent = line[: len(line) - len(line.lstrip(" \t"))]
         if "\t" in indent:
@@ -147,22 +194,70 @@ def _compose(text: str, source: str) -> yaml.Node | None:
     collecting = gc.isenabled()
     gc.disable()
     try:
+        _refuse_anchors_and_tags(text, source)
         return yaml.compose(text, Loader=_Loader)
     except yaml.MarkedYAMLError as error:
         mark = error.problem_mark or error.context_mark
         place = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark else source
-        problem = error.problem or error.context or "invalid YAML"
+        line = text.split("\n", mark.line + 1)[mark.line] if mark and text.count("\n") >= mark.line else ""
+        if mark and line[mark.column : mark.column + 1] == "\t":
+            raise ApartmentError(
+                f"{place}: a tab is used here, where YAML allows only spaces; replace the tab with spaces"
+            ) from None
+        problem = " ".join((error.problem or error.context or "invalid YAML").split())
+        if error.problem and error.context and error.context_mark and error.context_mark is not mark:
+            context = error.context_mark
+            problem += f" ({error.context.strip()} at {context.line + 1}:{context.column + 1})"
         raise ApartmentError(f"{place}: YAML syntax error: {problem}; fix the YAML at that place") from None
     except yaml.YAMLError as error:
-        raise ApartmentError(f"{source}: YAML error: {error}; fix the YAML") from None
+        problem = " ".join(str(error).split())
+        raise ApartmentError(f"{source}: YAML error: {problem}; fix the YAML") from None
+    except RecursionError:
+        raise ApartmentError(
+            f"{source}: lists and mappings are nested too deeply to read; an apartment needs only a few levels"
+        ) from None
     finally:
         if collecting:
             gc.enable()
 
 
-def _place(source: str, node: yaml.Node) -> str:
-    mark = node.start_mark
+def _refuse_anchors_and_tags(text: str, source: str) -> None:
+    """Refuse the first anchor, alias or explicit tag, as the parser meets it.
+
+    This runs on the event stream, before any node is built: an alias bomb
+    ends at its first anchor, and no tag (``!!python/object``, ``!!str``, ``!x``)
+    ever reaches a constructor.
+    """
+    if not _INDICATORS.search(text):
+        return
+    for event in yaml.parse(text, Loader=_Loader):
+        if isinstance(event, yaml.AliasEvent):
+            raise ApartmentError(
+                f"{_mark(source, event.start_mark)}: the alias '*{event.anchor}' is not supported "
+                "(dusty reads no anchors or aliases); write the value out in full"
+            )
+        if getattr(event, "anchor", None) is not None:
+            raise ApartmentError(
+                f"{_mark(source, event.start_mark)}: the anchor '&{event.anchor}' is not supported "
+                "(dusty reads no anchors or aliases); remove it and write values out in full"
+            )
+        tag = getattr(event, "tag", None)
+        if tag is not None:
+            raise ApartmentError(
+                f"{_mark(source, event.start_mark)}: the YAML tag '{tag.replace(_YAML, '!!')}' is not allowed "
+                "(dusty reads plain values only); remove the tag"
+            )
+
+
+_INDICATORS = re.compile("[&*!]")
+
+
+def _mark(source: str, mark: yaml.Mark) -> str:
     return f"{source}:{mark.line + 1}:{mark.column + 1}"
+
+
+def _place(source: str, node: yaml.Node) -> str:
+    return _mark(source, node.start_mark)
 
 
 def _line(node: yaml.Node) -> int:
@@ -170,7 +265,11 @@ def _line(node: yaml.Node) -> int:
 
 
 def _check_nodes(root: yaml.Node, source: str) -> None:
-    """Refuse anchors, aliases and tags anywhere in the document, before reading it."""
+    """Second guard, on the composed nodes: no shared node, and no value YAML gives a special meaning.
+
+    Explicit tags and aliases were refused on the event stream already; what is
+    left are plain words PyYAML resolves to special tags, like the merge key ``<<``.
+    """
     seen: set[int] = set()
     stack = [root]
     while stack:
@@ -181,11 +280,14 @@ def _check_nodes(root: yaml.Node, source: str) -> None:
                 "write the value out in full"
             )
         seen.add(id(node))
+        if node.tag == _YAML + "merge":
+            raise ApartmentError(
+                f"{_place(source, node)}: '<<' (a YAML merge key) is not supported; write the keys out in full"
+            )
         if node.tag not in _PLAIN_TAGS:
             tag = node.tag.replace(_YAML, "!!")
             raise ApartmentError(
-                f"{_place(source, node)}: the YAML tag '{tag}' is not allowed (dusty reads plain values only); "
-                "remove the tag"
+                f"{_place(source, node)}: '{node.value}' has a special meaning in YAML ({tag}); put it in quotes"
             )
         if isinstance(node, yaml.SequenceNode):
             stack.extend(node.value)
@@ -202,11 +304,16 @@ def _kind(node: yaml.Node) -> str:
         return "a list"
     if node.tag == _YAML + "null":
         return "empty"
+    if node.style in ("'", '"'):
+        return f"the quoted text '{node.value}'"
     return f"'{node.value}'"
 
 
 # ----------------------------------------------------------------------------
 # Checking the structure
+
+
+_CONTROL = re.compile("[\x00-\x1f\x7f-\x9f]")
 
 
 class _Reader:
@@ -215,6 +322,7 @@ class _Reader:
     def __init__(self, source: str, digest: str) -> None:
         self.source = source
         self.digest = digest
+        self.exact: dict[str, int] = {}
 
     def fail(self, node: yaml.Node | None, message: str) -> ApartmentError:
         place = _place(self.source, node) if node is not None else self.source
@@ -232,16 +340,19 @@ class _Reader:
                 first = _line(entries[name][0])
                 raise self.fail(key, f"duplicate key '{name}' (first on line {first}); keep only one of them")
             if name not in allowed:
-                raise self.fail(key, f"unknown key '{name}' in {what}; {suggestion(name, allowed)}")
+                hint = suggestion(name, allowed, noun="keys", limit=len(allowed))
+                raise self.fail(key, f"unknown key '{name}' in {what}; {hint}")
             entries[name] = (key, value)
         return entries
 
     def text(self, node: yaml.Node, what: str) -> str:
         if not isinstance(node, yaml.ScalarNode):
-            raise self.fail(node, f"{what} must be a name, not {_kind(node)}")
+            raise self.fail(node, f"{what} must be plain text, not {_kind(node)}")
         value = node.value.strip()
         if not value:
             raise self.fail(node, f"{what} is empty; give it a name")
+        if _CONTROL.search(node.value):
+            raise self.fail(node, f"{what} {node.value!r} holds a line break or control character; write it on one line")
         return value
 
     def sequence(self, node: yaml.Node, what: str, example: str) -> list[yaml.Node]:
@@ -282,21 +393,28 @@ class _Reader:
             room = self.text(item, "a room name")
             key = normalize_name(room)
             if not key:
-                raise self.fail(item, f"room name '{room}' has no letters or digits; give it a real name")
+                raise self.fail(item, f"room name '{room}' is nothing but '-', '_' and spaces; give it a real name")
             if key in index:
                 first, first_node = index[key]
-                same = "is listed twice" if rooms[first] == room else f"is the same name as '{rooms[first]}'"
+                if rooms[first] == room:
+                    raise self.fail(
+                        item, f"room '{room}' is listed twice (first on line {_line(first_node)}); list each room once"
+                    )
                 raise self.fail(
                     item,
-                    f"room '{room}' {same} (line {_line(first_node)}) once case, spaces, '-' and '_' "
-                    "are ignored; give each room its own name",
+                    f"room '{room}' is the same name as '{rooms[first]}' (line {_line(first_node)}) once case, "
+                    "spaces, '-' and '_' are ignored; give each room its own name",
                 )
             index[key] = (len(rooms), item)
+            self.exact[room] = len(rooms)
             rooms.append(room)
         return rooms, index
 
     def room(self, node: yaml.Node, rooms: list[str], index: dict, what: str) -> int:
         name = self.text(node, "a room name")
+        exact = self.exact.get(name)
+        if exact is not None:
+            return exact
         found = index.get(normalize_name(name))
         if found is None:
             raise self.fail(node, f"unknown room '{name}' in {what}; {suggestion(name, rooms)}")
@@ -307,7 +425,8 @@ class _Reader:
         seen: dict[tuple[int, int], int] = {}
         for item in self.sequence(node, "doors", "[[hallway, kitchen]]"):
             if not isinstance(item, yaml.SequenceNode) or len(item.value) != 2:
-                count = f"has {len(item.value)} items" if isinstance(item, yaml.SequenceNode) else f"is {_kind(item)}"
+                size = len(item.value) if isinstance(item, yaml.SequenceNode) else 0
+                count = f"has {size} item{'s' * (size != 1)}" if isinstance(item, yaml.SequenceNode) else f"is {_kind(item)}"
                 raise self.fail(item, f"a door must be a pair of two room names, like [hallway, kitchen]; this one {count}")
             a = self.room(item.value[0], rooms, index, "a door")
             b = self.room(item.value[1], rooms, index, "a door")
@@ -354,10 +473,14 @@ class _Reader:
         entries = self.mapping(node, "'training'", SETTING_NAMES)
         checked: dict[str, Any] = {}
         for name, (_, value) in entries.items():
+            if value.tag == _YAML + "null":
+                raise self.fail(value, f"in 'training': {name} has no value; give {describe(name)} or remove the line")
             try:
                 checked[name] = check_setting(name, self.number(value))
-            except SettingsError as error:
-                raise self.fail(value, f"in 'training': {error}") from None
+            except SettingsError:  # said with the value as written, not as Python read it
+                number = value.tag in (_YAML + "int", _YAML + "float")
+                shown = value.value if number else _kind(value)
+                raise self.fail(value, f"in 'training': {name} must be {describe(name)}, not {shown}") from None
         return checked
 
     def number(self, node: yaml.Node) -> Any:

@@ -21,16 +21,18 @@ def closest(query: str, candidates: Sequence[str]) -> str | None:
     return by_key[found[0]] if found else None
 
 
-def suggestion(query: str, candidates: Sequence[str], *, listing: bool = True) -> str:
-    """A sentence that helps after an unknown name: the closest match and the choices."""
+def suggestion(
+    query: str, candidates: Sequence[str], *, listing: bool = True, noun: str = "rooms", limit: int = 12
+) -> str:
+    """A sentence that helps after an unknown name: the closest match and the first ``limit`` choices (``noun``)."""
     parts = []
     near = closest(query, candidates)
     if near is not None:
         parts.append(f"did you mean '{near}'?")
     if listing:
-        shown = ", ".join(f"'{c}'" for c in candidates[:12])
-        more = f" and {len(candidates) - 12} more" if len(candidates) > 12 else ""
-        parts.append(f"the rooms are {shown}{more}")
+        shown = ", ".join(f"'{c}'" for c in candidates[:limit])
+        more = f" and {len(candidates) - limit} more" if len(candidates) > limit else ""
+        parts.append(f"the {noun} are {shown}{more}")
     return " ".join(parts) if near is None else f"{parts[0]} ({'; '.join(parts[1:])})" if len(parts) > 1 else parts[0]
 
 

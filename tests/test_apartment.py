@@ -67,7 +67,11 @@ def test_name_defaults_to_the_file_stem(tmp_path):
 @pytest.mark.parametrize(
     "text, message",
     [
-        ("rooms: [a, b\n", "t.yaml:2:1: YAML syntax error: did not find expected ',' or ']'; fix the YAML at that place"),
+        (
+            "rooms: [a, b\n",
+            "t.yaml:2:1: YAML syntax error: did not find expected ',' or ']' (while parsing a flow sequence at 1:8); "
+            "fix the YAML at that place",
+        ),
         (
             "rooms: [a, b]\ndoors: [[a, c]]\ndusty: [b]\n",
             "t.yaml:2:13: unknown room 'c' in a door; the rooms are 'a', 'b'",
@@ -78,8 +82,7 @@ def test_name_defaults_to_the_file_stem(tmp_path):
         ),
         (
             "rooms: [a, b, a]\ndoors: []\ndusty: [a]\n",
-            "t.yaml:1:15: room 'a' is listed twice (line 1) once case, spaces, '-' and '_' are ignored; "
-            "give each room its own name",
+            "t.yaml:1:15: room 'a' is listed twice (first on line 1); list each room once",
         ),
     ],
 )

@@ -1,0 +1,5 @@
+# expect: unknown_key.yaml:4:1: unknown key 'door' in the apartment file; did you mean 'doors'? (the keys are 'name', 'rooms', 'doors', 'dusty', 'stay', 'training')
+# schema: rejects
+rooms: [hallway, kitchen]
+door: [[hallway, kitchen]]
+dusty: [kitchen]

@@ -1,0 +1,4 @@
+rooms: [a, b]
+doors: [[a, b]]
+dusty: [a]
+training: {}
