@@ -18,6 +18,8 @@ def write_atomic(path: str | Path, text: str) -> None:
     handle, temp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(handle, "w", encoding="utf-8", newline="\n") as out:
+            # mkstemp makes the file private (0600); give it the mode a plain open() would have.
+            os.fchmod(out.fileno(), _existing_mode(path))
             out.write(text)
             out.flush()
             os.fsync(out.fileno())
@@ -28,3 +30,13 @@ def write_atomic(path: str | Path, text: str) -> None:
         except FileNotFoundError:
             pass
         raise
+
+
+def _existing_mode(path: Path) -> int:
+    """The mode of the file being replaced, or the default for a new file (0666 less the umask)."""
+    try:
+        return path.stat().st_mode & 0o7777
+    except FileNotFoundError:
+        umask = os.umask(0)
+        os.umask(umask)
+        return 0o666 & ~umask

@@ -37,8 +37,8 @@ class Settings:
     """Stop early once the normalized table changes by less than tol over a check window."""
     tol: float = 1e-4
     """Early-stopping threshold on the largest change of the normalized table, in (0, 1)."""
-    check_every: int = 100
-    """Episodes per check window for early stopping (and per point of the learning curve)."""
+    check_every: int | None = None
+    """Episodes per check window; None: max(100, 10 x rooms) for early stopping, else max(100, episodes / 100)."""
 
     def __post_init__(self) -> None:
         for name, floor, start in (("epsilon", self.epsilon_min, self.epsilon), ("alpha", self.alpha_min, self.alpha)):
@@ -71,7 +71,7 @@ _RULES = {
     "alpha_min": ("a number in (0, 1]", float, lambda v: 0 < v <= 1),
     "until_converged": ("true or false", bool, lambda v: True),
     "tol": ("a number in (0, 1)", float, lambda v: 0 < v < 1),
-    "check_every": ("a whole number of at least 1", int, lambda v: v >= 1),
+    "check_every": ("a whole number of at least 1", int, lambda v: v >= 1),  # None (auto) is the default
 }
 
 DECAYS = ("none", "linear", "exponential")
@@ -84,6 +84,8 @@ def describe(name: str) -> str:
 
 def check_setting(name: str, value: Any) -> Any:
     """Return ``value`` as the setting's type, or raise SettingsError naming the valid range."""
+    if name == "check_every" and value is None:
+        return None  # automatic window
     what, kind, ok = _RULES[name]
     bad = SettingsError(f"{name} must be {what}, not {value!r}")
     if kind is bool or kind is str:

@@ -38,9 +38,13 @@ Random draws:
 
 Early stopping:
     With ``until_converged``, training checks every ``check_every`` episodes
-    and stops once the normalized table (Q / max Q) changed by less than
-    ``tol`` since the previous check; ``episodes`` stays the cap. This is the
-    learner's own criterion; the exact solution is never consulted.
+    (by default max(100, 10 x rooms), so that every room is a start room about
+    ten times per window) and stops once the normalized table (Q / max Q)
+    changed by less than ``tol`` since the previous check, and every move from
+    which the map lets the robot reach dust has a value above 0 (a move never
+    valued means part of the table has not been explored yet). ``episodes``
+    stays the cap. This is the learner's own criterion: it reads the reward
+    map and its own table, never the exact solution.
 
 Cost:
     One move costs O(1) plus, rarely, O(moves of the room): the best value of
@@ -59,7 +63,9 @@ from dusty_cli.rewards import Rewards
 from dusty_cli.settings import Settings
 
 CHUNK = 1 << 16
-"""Raw draws fetched from the bit generator at a time."""
+"""Raw draws fetched from the bit generator at a time, at most."""
+FIRST_CHUNK = 1 << 12
+"""The first fetch is this small (a short run needs few draws); each next one doubles, up to CHUNK."""
 
 UNIT = 2.0**-53
 
@@ -85,16 +91,21 @@ class Draws:
     def __init__(self, seed: int | np.random.SeedSequence, chunk: int | None = None) -> None:
         self._bits = np.random.PCG64(seed)
         self._chunk = chunk or CHUNK
+        self._next = min(FIRST_CHUNK, self._chunk)
         self.buffer: list[int] = []
         self.pos = 0
+
+    def _fetch(self, needed: int) -> np.ndarray:
+        size = max(self._next, needed)
+        self._next = min(2 * self._next, self._chunk)
+        return self._bits.random_raw(size)
 
     def ensure(self, needed: int) -> None:
         """Make at least ``needed`` unread draws available in ``buffer`` from ``pos``."""
         if len(self.buffer) - self.pos >= needed:
             return
         rest = self.buffer[self.pos :]
-        size = max(self._chunk, needed)
-        self.buffer = rest + self._bits.random_raw(size).tolist()
+        self.buffer = rest + self._fetch(needed).tolist()
         self.pos = 0
 
     def array(self, needed: int) -> tuple[np.ndarray, int]:
@@ -102,8 +113,7 @@ class Draws:
         if not isinstance(self.buffer, np.ndarray):
             self.buffer = np.asarray(self.buffer, dtype=np.uint64)
         if len(self.buffer) - self.pos < needed:
-            fresh = self._bits.random_raw(max(self._chunk, needed))
-            self.buffer = np.concatenate([self.buffer[self.pos :], fresh])
+            self.buffer = np.concatenate([self.buffer[self.pos :], self._fetch(needed)])
             self.pos = 0
         return self.buffer, self.pos
 
@@ -178,7 +188,8 @@ def train(
     kernel = make_kernel(choose_kernel(kernel, settings), rewards)
     draws = Draws(settings.seed if seed is None else seed)
     checking = settings.until_converged or reference is not None or progress is not None
-    window = settings.check_every if checking else settings.episodes
+    window = check_window(settings, rewards.n_rooms) if checking else settings.episodes
+    must_learn = leads_to_reward(rewards) if settings.until_converged else None
     done = steps = 0
     previous = np.zeros(rewards.n_moves)
     curve: list[tuple[int, float]] = []
@@ -198,11 +209,43 @@ def train(
             curve.append((done, float(np.max(np.abs(normalized - reference))) if q.size else 0.0))
         if progress is not None:
             progress(done)
-        if settings.until_converged and top > 0 and float(np.max(np.abs(normalized - previous))) < settings.tol:
+        settled = top > 0 and float(np.max(np.abs(normalized - previous))) < settings.tol
+        if settings.until_converged and settled and bool(np.all(q[must_learn] > 0)):
             stopped_early = done < settings.episodes
             break
         previous = normalized
     return Training(q=kernel.values(), steps=steps, episodes=done, curve=tuple(curve), stopped_early=stopped_early)
+
+
+def check_window(settings: Settings, n_rooms: int) -> int:
+    """Episodes between two checks (early stopping, learning curve, progress)."""
+    if settings.check_every is not None:
+        return settings.check_every
+    if settings.until_converged:
+        return max(100, 10 * n_rooms)
+    return max(100, settings.episodes // 100)
+
+
+def leads_to_reward(rewards: Rewards) -> np.ndarray:
+    """Per move: can a reward be earned by this move or by some walk after it? (From the map alone.)"""
+    source = rewards.source()
+    # Moves grouped by the room they lead into, to walk the map backwards.
+    order = np.argsort(rewards.target, kind="stable")
+    into = np.zeros(rewards.n_rooms + 1, dtype=np.int64)
+    np.cumsum(np.bincount(rewards.target, minlength=rewards.n_rooms), out=into[1:])
+    came_from = source[order].tolist()
+    into = into.tolist()
+    reaches = [False] * rewards.n_rooms
+    stack = sorted(set(source[rewards.reward > 0].tolist()))
+    for room in stack:
+        reaches[room] = True
+    while stack:
+        room = stack.pop()
+        for previous in came_from[into[room] : into[room + 1]]:
+            if not reaches[previous]:
+                reaches[previous] = True
+                stack.append(previous)
+    return (rewards.reward > 0) | np.array(reaches, dtype=bool)[rewards.target]
 
 
 class PythonKernel:

@@ -63,6 +63,7 @@ def test_chunk_size_never_changes_a_result(article, monkeypatch, chunk):
     rewards = Rewards.from_matrix(article["seven_rooms"]["R"])
     reference = train(rewards, Settings(episodes=200))
     monkeypatch.setattr(trainer, "CHUNK", chunk)
+    monkeypatch.setattr(trainer, "FIRST_CHUNK", max(1, chunk // 3))
     result = train(rewards, Settings(episodes=200))
     assert np.array_equal(result.q, reference.q) and result.steps == reference.steps
 
@@ -240,3 +241,59 @@ def test_the_compiled_kernel_is_refused_clearly_without_numba(monkeypatch):
     assert trainer.choose_kernel("auto", Settings(episodes=10**7)) == "python"
     with pytest.raises(DustyError, match=r"needs numba; install it with: pip install 'dusty\[fast\]'"):
         trainer.choose_kernel("compiled", Settings())
+
+
+def grid_rewards(width, height, dusty):
+    source, target = [], []
+    for row in range(height):
+        for col in range(width):
+            room = row * width + col
+            for other in ([room + 1] if col + 1 < width else []) + ([room + width] if row + 1 < height else []):
+                source += [room, other]
+                target += [other, room]
+    return Rewards.from_edges(width * height, source, target, [1.0 if t == dusty else 0.0 for t in target])
+
+
+def test_the_check_window_scales_with_the_rooms_when_stopping_early():
+    from dusty_cli.trainer import check_window
+
+    assert check_window(Settings(until_converged=True), 7) == 100
+    assert check_window(Settings(until_converged=True), 400) == 4000
+    assert check_window(Settings(until_converged=True, check_every=30), 400) == 30
+    assert check_window(Settings(episodes=1000), 400) == 100
+    assert check_window(Settings(episodes=10**6), 7) == 10**4
+
+
+def test_leads_to_reward_reads_the_map_only():
+    from dusty_cli.trainer import leads_to_reward
+
+    # 0 <-> 1 -> dust in 2; 3 <-> 4 cannot reach any reward.
+    matrix = np.full((5, 5), -1.0)
+    matrix[0, 1] = matrix[1, 0] = 0
+    matrix[1, 2] = 1
+    matrix[2, 1] = 0
+    matrix[3, 4] = matrix[4, 3] = 0
+    rewards = Rewards.from_matrix(matrix)
+    expected = {(0, 1): True, (1, 0): True, (1, 2): True, (2, 1): True, (3, 4): False, (4, 3): False}
+    mask = leads_to_reward(rewards)
+    assert {(int(s), int(t)): bool(m) for s, t, m in zip(rewards.source(), rewards.target, mask)} == expected
+
+
+def test_early_stopping_waits_until_every_move_towards_dust_is_valued():
+    # In a 10 x 10 grid the moves out of the dusty room are only valued after an episode starts there:
+    # until then the rest of the table looks settled. Stopping must wait for them, and be accurate.
+    from dusty_cli.solver import compare, solve
+
+    rewards = grid_rewards(10, 10, dusty=63)
+    result = train(rewards, Settings(episodes=200_000, until_converged=True))
+    assert result.stopped_early and result.episodes < 50_000
+    assert np.all(result.q > 0)
+    report = compare(rewards, result.q, solve(rewards, 0.95).q, result.episodes)
+    assert report.optimal_rooms == 100 and report.max_error < 2e-3
+
+
+def test_stranded_rooms_do_not_keep_early_stopping_from_stopping():
+    # Rooms 2 and 3 have a door between them and no way to dust: their values stay 0 for ever.
+    rewards = Rewards.from_matrix([[-1, 1, -1, -1], [0, -1, -1, -1], [-1, -1, -1, 0], [-1, -1, 0, -1]])
+    result = train(rewards, Settings(episodes=100_000, until_converged=True))
+    assert result.stopped_early and result.episodes < 5_000
