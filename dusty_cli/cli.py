@@ -5,7 +5,7 @@ Commands import their modules when they run, so ``dusty --help`` stays quick.
 
 from __future__ import annotations
 
-import json
+import contextlib
 import os
 import sys
 from pathlib import Path
@@ -118,7 +118,49 @@ def _console(stderr: bool = False):
     return Console(stderr=stderr, highlight=False)
 
 
+PROGRESS_AFTER = 1.0
+"""Seconds of training before a progress bar appears (on an interactive terminal only)."""
+
+
+@contextlib.contextmanager
+def _progress(enabled: bool):
+    """Yield a factory of progress callbacks; a rich bar appears once training passes PROGRESS_AFTER
+    seconds, only on an interactive terminal and never in CI or for --json."""
+    console = _console(stderr=True)
+    if not enabled or not console.is_terminal or os.environ.get("CI"):
+        yield None
+        return
+    import time
+
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    bar = Progress(TextColumn("training"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
+                   console=console, transient=True)  # fmt: skip
+    state: dict[str, Any] = {}
+
+    def factory(total: int):
+        started = time.monotonic()
+
+        def report(done: int) -> None:
+            if "task" not in state:
+                if time.monotonic() - started < PROGRESS_AFTER:
+                    return
+                bar.start()
+                state["task"] = bar.add_task("training", total=total)
+            bar.update(state["task"], completed=done)
+
+        return report
+
+    try:
+        yield factory
+    finally:
+        if "task" in state:
+            bar.stop()
+
+
 def _print_json(data: Any) -> None:
+    import json
+
     typer.echo(json.dumps(data, indent=2, ensure_ascii=False))
 
 
@@ -130,28 +172,46 @@ MAX_STEPS = typer.Option(
 )
 SEED = typer.Option(None, "--seed", help="Seed of the random stream, an integer ≥ 0. Default 0.", parser=_checked("seed"))
 EPSILON = typer.Option(
-    None, "--epsilon", help="Exploration rate ε in [0, 1]; 1 (default) is uniform random moves.", callback=_checked("epsilon")
+    None, "--epsilon", help="Exploration rate ε in [0, 1]; 1 (default) is uniform random moves.", parser=_checked("epsilon")
 )
 EPSILON_DECAY = typer.Option(
-    None, "--epsilon-decay", help="Decay ε per episode: none, linear or exponential.", callback=_checked("epsilon_decay")
+    None, "--epsilon-decay", help="Decay ε per episode: none, linear or exponential.", parser=_checked("epsilon_decay")
 )
 EPSILON_MIN = typer.Option(
-    None, "--epsilon-min", help="The floor ε decays to by the last episode. Default 0.05.", callback=_checked("epsilon_min")
+    None, "--epsilon-min", help="The floor ε decays to by the last episode. Default 0.05.", parser=_checked("epsilon_min")
 )
 ALPHA_DECAY = typer.Option(
-    None, "--alpha-decay", help="Decay α per episode: none, linear or exponential.", callback=_checked("alpha_decay")
+    None, "--alpha-decay", help="Decay α per episode: none, linear or exponential.", parser=_checked("alpha_decay")
 )
 ALPHA_MIN = typer.Option(
-    None, "--alpha-min", help="The floor α decays to by the last episode. Default 0.05.", callback=_checked("alpha_min")
+    None, "--alpha-min", help="The floor α decays to by the last episode. Default 0.05.", parser=_checked("alpha_min")
 )
 UNTIL_CONVERGED = typer.Option(
     False, "--until-converged", help="Stop once the normalized table changes less than --tol over a check window."
 )
-TOL = typer.Option(None, "--tol", help="Early-stopping threshold in (0, 1). Default 0.0001.", callback=_checked("tol"))
+TOL = typer.Option(None, "--tol", help="Early-stopping threshold in (0, 1). Default 0.0001.", parser=_checked("tol"))
 CHECK_EVERY = typer.Option(
     None, "--check-every", help="Episodes per check window (and learning-curve point). Default 100.",
-    callback=_checked("check_every"),
+    parser=_checked("check_every"),
 )
+
+
+def _routes_choice(value: str) -> str:
+    if value not in ("auto", "all"):
+        raise typer.BadParameter(f"routes must be auto or all, not {value!r}")
+    return value
+
+
+ROUTES = typer.Option(
+    "auto", "--routes", callback=_routes_choice,
+    help="auto: every route only up to 1000 rooms (a few above); all: every route at any size.",
+)
+
+
+def _kernel_choice(value: str) -> str:
+    if value not in ("auto", "python", "compiled"):
+        raise typer.BadParameter(f"kernel must be one of auto, python, compiled, not {value!r}")
+    return value
 
 
 def _settings(apartment, flags: dict[str, Any]):
@@ -169,7 +229,7 @@ def _settings(apartment, flags: dict[str, Any]):
         raise UsageError(str(error)) from None
 
 
-def _train(apartment_path: Path, flags: dict[str, Any]):
+def _train(apartment_path: Path, flags: dict[str, Any], kernel: str = "auto", progress=None):
     """Load the apartment, train it and compare with the exact solution.
 
     Returns (apartment, policy, training, convergence).
@@ -183,14 +243,17 @@ def _train(apartment_path: Path, flags: dict[str, Any]):
     settings = _settings(apartment, flags)
     exact = solve(apartment.rewards, settings.gamma).q
     try:
-        training = train(apartment.rewards, settings, reference=normalize(exact))
+        training = train(
+            apartment.rewards, settings, reference=normalize(exact), kernel=kernel,
+            progress=progress(settings.episodes) if progress else None,
+        )  # fmt: skip
     except KeyboardInterrupt:
         raise Interrupted("training interrupted; no policy file was changed") from None
     convergence = compare(apartment.rewards, training.q, exact, training.episodes)
     return apartment, Policy.from_training(apartment, training, settings), training, convergence
 
 
-def _train_seeds(apartment_path: Path, flags: dict[str, Any], count: int):
+def _train_seeds(apartment_path: Path, flags: dict[str, Any], count: int, kernel: str = "auto"):
     """Train ``count`` runs on streams spawned from the seed; returns (apartment, settings, convergences)."""
     import numpy as np
 
@@ -205,7 +268,7 @@ def _train_seeds(apartment_path: Path, flags: dict[str, Any], count: int):
     runs = []
     try:
         for child in np.random.SeedSequence(settings.seed).spawn(count):
-            training = train(apartment.rewards, settings, reference=reference, seed=child)
+            training = train(apartment.rewards, settings, reference=reference, seed=child, kernel=kernel)
             runs.append(compare(apartment.rewards, training.q, exact, training.episodes))
     except KeyboardInterrupt:
         raise Interrupted("training interrupted; no policy file was changed") from None
@@ -231,6 +294,11 @@ def train_command(
     seeds: Optional[int] = typer.Option(
         None, "--seeds", min=1, help="Train N independent runs (streams spawned from --seed) and compare them; saves nothing."
     ),
+    kernel: str = typer.Option(
+        "auto", "--kernel", help="Training loop: python, compiled (needs dusty[fast]) or auto. Results are identical.",
+        callback=_kernel_choice,
+    ),
+    routes: str = ROUTES,
     out: Path = typer.Option(Path(".dusty/policy.json"), "--out", help="Where to save the trained policy."),
     as_json: bool = typer.Option(False, "--json", help="Print the result as JSON instead of text."),
 ) -> None:
@@ -249,7 +317,7 @@ def train_command(
         "tol": tol, "check_every": check_every,
     }  # fmt: skip
     if seeds is not None:
-        apartment_data, settings, runs = _train_seeds(apartment, flags, seeds)
+        apartment_data, settings, runs = _train_seeds(apartment, flags, seeds, kernel)
         print_warnings(_console(stderr=True), apartment_data.source, apartment_data.warnings)
         summary = Policy.from_training(apartment_data, _Untrained(apartment_data.rewards.n_moves), settings)
         if as_json:
@@ -257,11 +325,12 @@ def train_command(
         else:
             print_seeds(_console(), summary, len(apartment_data.doors), runs, settings.seed)
         return
-    apartment_data, policy, training, convergence = _train(apartment, flags)
+    with _progress(enabled=not as_json) as progress:
+        apartment_data, policy, training, convergence = _train(apartment, flags, kernel, progress)
     save_policy(policy, out)
     print_warnings(_console(stderr=True), apartment_data.source, apartment_data.warnings)
     if as_json:
-        _print_json(training_json(policy, convergence, training.curve))
+        _print_json(training_json(policy, convergence, training.curve, all_routes=routes == "all"))
     else:
         print_training(
             _console(), policy, len(apartment_data.doors), str(out), convergence, training.curve, training.stopped_early
@@ -283,6 +352,7 @@ class _Untrained:
 def solve_command(
     apartment: Path = typer.Argument(..., help="The apartment YAML file.", show_default=False),
     gamma: Optional[float] = GAMMA,
+    routes: str = ROUTES,
     as_json: bool = typer.Option(False, "--json", help="Print the result as JSON instead of text."),
 ) -> None:
     """Compute the exact Q-table the trainer converges to, and every optimal route.
@@ -301,7 +371,7 @@ def solve_command(
     exact = Policy(**{**exact.__dict__, "q": solution.q, "tie_tolerance": OPTIMAL_TOLERANCE, "_norm": {}})
     print_warnings(_console(stderr=True), apartment_data.source, apartment_data.warnings)
     if as_json:
-        _print_json(solution_json(exact, solution))
+        _print_json(solution_json(exact, solution, all_routes=routes == "all"))
     else:
         print_solution(_console(), exact, len(apartment_data.doors), solution)
 
@@ -322,16 +392,26 @@ def route_command(
         None, "--from", help="The room to start from (case, spaces, '-' and '_' don't matter). Default: every room."
     ),
     policy_path: Path = typer.Option(Path(".dusty/policy.json"), "--policy", help="The policy file to read."),
+    routes: str = ROUTES,
     as_json: bool = typer.Option(False, "--json", help="Print the route as JSON instead of text."),
 ) -> None:
     """Print the greedy route from a room, read from the saved policy without retraining."""
     from dusty_cli.names import find_room, suggestion
     from dusty_cli.policy import PolicyNotFound, load_policy
-    from dusty_cli.render import print_routes, route_json, route_text, warn
+    from dusty_cli.render import (
+        ROUTES_JSON_ROOMS,
+        print_routes,
+        print_warnings,
+        route_json,
+        route_text,
+        summary_rooms,
+        warn,
+    )
 
     err = _console(stderr=True)
     if apartment is not None:
-        policy = _train(apartment, {})[1]
+        trained_on, policy = _train(apartment, {})[:2]
+        print_warnings(err, trained_on.source, trained_on.warnings)
     else:
         try:
             policy = load_policy(policy_path)
@@ -353,11 +433,133 @@ def route_command(
         else:
             _console().print(route_text(policy, route), highlight=False, markup=False, soft_wrap=True)
         return
-    routes = policy.routes()
+    title = f"Greedy routes in {policy.apartment}"
+    starts = range(policy.n_rooms)
+    if routes != "all" and policy.n_rooms > ROUTES_JSON_ROOMS:
+        starts = summary_rooms(policy.n_rooms)
+        title += f", from {len(starts)} of {policy.n_rooms} rooms (--from ROOM for one, --routes all for every room)"
+    found = [policy.route(room) for room in starts]
     if as_json:
-        _print_json([route_json(policy, r) for r in routes])
+        _print_json([route_json(policy, r) for r in found])
     else:
-        print_routes(_console(), policy, routes, title=f"Greedy routes in {policy.apartment}")
+        print_routes(_console(), policy, found, title=title)
+
+
+generate_app = typer.Typer(
+    name="generate",
+    help="Write a generated apartment file: a grid, a building or a random floor plan.",
+    no_args_is_help=True,
+)
+app.add_typer(generate_app, name="generate")
+
+GEN_SEED = typer.Option(0, "--seed", help="Seed that picks the dusty rooms (and a random plan's doors), ≥ 0.")
+GEN_DUSTY = typer.Option(None, "--dusty", help="How many dusty rooms the seed picks. Default 1.", show_default=False)
+GEN_DUSTY_ROOM = typer.Option(
+    None, "--dusty-room", metavar="NAME", help="A dusty room by name, instead of --dusty (repeat for more).",
+    show_default=False,
+)
+GEN_NAME = typer.Option(None, "--name", help="The apartment's name. Default: describes the plan.", show_default=False)
+GEN_OUT = typer.Option(
+    None, "--out", help="Write the apartment file here (atomically). Default: print it.", show_default=False
+)
+
+
+def _write_generated(plan, out: Optional[Path]) -> None:
+    """Print the plan's YAML, or write it to ``out`` and say so."""
+    from dusty_cli.apartment import MAX_FILE_BYTES
+
+    text = plan.to_yaml()
+    size = len(text.encode("utf-8"))
+    if size > MAX_FILE_BYTES:
+        raise UsageError(
+            f"the apartment file would be {size / 2**20:.1f} MiB, more than the {MAX_FILE_BYTES // 2**20} MiB "
+            "dusty loads; ask for fewer rooms or doors"
+        )
+    if out is None:
+        typer.echo(text, nl=False)
+        return
+    from dusty_cli.files import write_atomic
+
+    try:
+        write_atomic(out, text)
+    except OSError as error:
+        raise DustyError(f"{out}: cannot write the apartment file ({error.strerror}); check the path") from None
+    dust = ", ".join(plan.rooms[d] for d in plan.dusty[:3])
+    if len(plan.dusty) > 3:
+        dust += f" and {len(plan.dusty) - 3} more"
+    typer.echo(f"Wrote {out}: {len(plan.rooms)} rooms, {len(plan.doors)} doors, dust in {dust}.")
+
+
+@generate_app.command("grid")
+def generate_grid_command(
+    width: int = typer.Argument(..., metavar="W", help="Rooms per row, at least 1.", show_default=False),
+    height: int = typer.Argument(..., metavar="H", help="Rows, at least 1.", show_default=False),
+    seed: int = GEN_SEED,
+    dusty: Optional[int] = GEN_DUSTY,
+    dusty_room: Optional[list[str]] = GEN_DUSTY_ROOM,
+    name: Optional[str] = GEN_NAME,
+    out: Optional[Path] = GEN_OUT,
+) -> None:
+    """A W x H grid of rooms r1c1 … rHcW, each with a door to its neighbours."""
+    from dusty_cli.generate import grid_plan
+
+    plan = grid_plan(width, height, seed=seed, dusty=dusty, dusty_rooms=dusty_room or (), name=name)
+    _write_generated(plan, out)
+
+
+@generate_app.command("building")
+def generate_building_command(
+    floors: int = typer.Option(..., "--floors", help="Floors, at least 1.", show_default=False),
+    rooms_per_floor: int = typer.Option(
+        ..., "--rooms-per-floor", help="Rooms on each floor, at least 1.", show_default=False
+    ),
+    seed: int = GEN_SEED,
+    dusty: Optional[int] = GEN_DUSTY,
+    dusty_room: Optional[list[str]] = GEN_DUSTY_ROOM,
+    name: Optional[str] = GEN_NAME,
+    out: Optional[Path] = GEN_OUT,
+) -> None:
+    """A building: on each floor a hallway with doors to the floor's rooms and to the stairs, which join the floors."""
+    from dusty_cli.generate import building_plan
+
+    plan = building_plan(floors, rooms_per_floor, seed=seed, dusty=dusty, dusty_rooms=dusty_room or (), name=name)
+    _write_generated(plan, out)
+
+
+@generate_app.command("random")
+def generate_random_command(
+    rooms: int = typer.Option(..., "--rooms", help="Rooms, at least 1.", show_default=False),
+    extra_doors: int = typer.Option(0, "--extra-doors", help="Doors beyond the random tree that connects the rooms."),
+    seed: int = GEN_SEED,
+    dusty: Optional[int] = GEN_DUSTY,
+    dusty_room: Optional[list[str]] = GEN_DUSTY_ROOM,
+    name: Optional[str] = GEN_NAME,
+    out: Optional[Path] = GEN_OUT,
+) -> None:
+    """A random connected floor plan: a random tree of doors between the rooms, plus extra random doors."""
+    from dusty_cli.generate import random_plan
+
+    plan = random_plan(rooms, extra_doors, seed=seed, dusty=dusty, dusty_rooms=dusty_room or (), name=name)
+    _write_generated(plan, out)
+
+
+@app.command("show")
+def show_command(
+    apartment: Path = typer.Argument(..., help="The apartment YAML file to check.", show_default=False),
+    as_json: bool = typer.Option(False, "--json", help="Print the same facts as JSON instead of text."),
+) -> None:
+    """Check APARTMENT and print what dusty understood: rooms, doors, the reward matrix R, warnings.
+
+    Nothing is trained or saved. Run it while writing an apartment file.
+    """
+    from dusty_cli.apartment import load_apartment
+    from dusty_cli.render import apartment_json_text, print_apartment
+
+    checked = load_apartment(apartment)
+    if as_json:
+        typer.echo(apartment_json_text(checked))
+    else:
+        print_apartment(_console(), checked)
 
 
 def main() -> None:

@@ -224,7 +224,9 @@ class Policy:
 
 
 def save_policy(policy: Policy, path: str | Path) -> None:
-    """Write ``policy`` as JSON to ``path`` atomically."""
+    """Write ``policy`` as JSON to ``path`` atomically (never over the apartment file it was trained on)."""
+    if policy.source and Path(policy.source).resolve() == Path(path).resolve():
+        raise PolicyError(f"{path}: is the apartment file itself, not a place for the policy; choose another --out")
     text = json.dumps(policy.to_json(), ensure_ascii=False, indent=1)
     try:
         write_atomic(path, text + "\n")

@@ -6,8 +6,9 @@ render at a fixed width without colour.
 
 from __future__ import annotations
 
+import json
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rich import box
 from rich.color import Color
@@ -18,6 +19,19 @@ from rich.text import Text
 
 from dusty_cli.policy import DECIMALS, Policy, Route
 from dusty_cli.solver import Convergence, Solution
+from dusty_cli.trainer import check_window
+
+if TYPE_CHECKING:
+    from dusty_cli.apartment import Apartment
+
+TABLE_ROOMS = 30
+"""Above this many rooms, ``train`` prints a summary instead of the full table and every route."""
+ROUTES_JSON_ROOMS = 1000
+"""Above this many rooms, ``--json`` leaves out the full routes (``--routes all`` puts them back)."""
+SUMMARY_ROUTES = 5
+"""How many routes a summary shows, from evenly spaced rooms."""
+LONG_ROUTE = 12
+"""Routes of more rooms show their first and last few, with a count of the rest."""
 
 NO_DOOR = "·"
 BEST = "*"
@@ -45,7 +59,7 @@ def settings_text(policy: Policy, n_doors: int | None = None) -> str:
         _schedule_text("epsilon", s.epsilon, s.epsilon_decay, s.epsilon_min),
     ]
     if s.until_converged:
-        parts.append(f"until converged (tol={s.tol:g}, check every {s.check_every})")
+        parts.append(f"until converged (tol={s.tol:g}, check every {check_window(s, policy.n_rooms)})")
     return f"{policy.apartment}: {policy.n_rooms} rooms{doors}, dust in {dusty} | " + " ".join(parts)
 
 
@@ -56,7 +70,7 @@ def trained_text(policy: Policy, stopped_early: bool) -> str:
     if stopped_early:
         return (
             f"{text}: stopped early, the table changed by less than {s.tol:g} over the last "
-            f"{s.check_every} episodes (cap {s.episodes})."
+            f"{check_window(s, policy.n_rooms)} episodes (cap {s.episodes})."
         )
     if s.until_converged:
         return f"{text}: reached the cap before the table settled (tol {s.tol:g})."
@@ -152,11 +166,18 @@ def route_text(policy: Policy, route: Route) -> str:
     start = names[0]
     if route.outcome == "already there":
         return f"{start}: already there (dusty room)"
-    path = ARROW.join(names)
+    if len(names) > LONG_ROUTE:
+        hidden = len(names) - LONG_ROUTE + 2
+        path = ARROW.join([*names[: LONG_ROUTE // 2 - 1], f"… {hidden} more …", *names[-(LONG_ROUTE // 2 - 1) :]])
+    else:
+        path = ARROW.join(names)
     notes = []
-    for room, choices in route.ties:
+    shown_ties = route.ties[:3]
+    for room, choices in shown_ties:
         alternatives = " or ".join(policy.rooms[i] for i in choices)
         notes.append(f"via {alternatives}" if room == route.rooms[0] else f"from {policy.rooms[room]} via {alternatives}")
+    if len(route.ties) > len(shown_ties):
+        notes.append(f"{len(route.ties) - len(shown_ties)} more ties")
     if route.outcome == "dust":
         moves = f"{route.moves} move" + ("s" if route.moves != 1 else "")
         return f"{path} ({'; '.join([moves, *notes])})"
@@ -191,10 +212,18 @@ def print_training(
     console.print(Text(settings_text(policy, n_doors)), soft_wrap=True)
     console.print(Text(trained_text(policy, stopped_early)), soft_wrap=True)
     console.print()
-    console.print(fitted_q_table(console, policy))
-    console.print(Text(legend(), style="dim"))
-    console.print()
-    print_routes(console, policy, policy.routes(), optimal=convergence.optimal if convergence else None)
+    optimal = convergence.optimal if convergence else None
+    if policy.n_rooms > TABLE_ROOMS:
+        console.print(Text(summary_note(policy)), soft_wrap=True)
+        console.print()
+        sample = summary_rooms(policy.n_rooms)
+        title = f"Greedy routes from {len(sample)} of {policy.n_rooms} rooms"
+        print_routes(console, policy, [policy.route(room) for room in sample], title=title, optimal=optimal)
+    else:
+        console.print(fitted_q_table(console, policy))
+        console.print(Text(legend(), style="dim"))
+        console.print()
+        print_routes(console, policy, policy.routes(), optimal=optimal)
     if convergence is not None:
         console.print()
         console.print(Text(f"Convergence: {convergence.verdict()}", style="bold"), soft_wrap=True)
@@ -203,6 +232,20 @@ def print_training(
     if saved_to is not None:
         console.print()
         console.print(Text(f"Saved the policy to {saved_to}; 'dusty route --from ROOM' reads it."), soft_wrap=True)
+
+
+def summary_rooms(n_rooms: int, count: int = SUMMARY_ROUTES) -> list[int]:
+    """``count`` evenly spaced rooms, first and last included."""
+    if n_rooms <= count:
+        return list(range(n_rooms))
+    return sorted({round(i * (n_rooms - 1) / (count - 1)) for i in range(count)})
+
+
+def summary_note(policy: Policy) -> str:
+    return (
+        f"{policy.n_rooms} rooms is more than {TABLE_ROOMS}: showing a summary instead of the table. "
+        "'dusty route --from ROOM' gives any room's route; --json gives every value."
+    )
 
 
 def print_solution(console: Console, policy: Policy, n_doors: int, solution: Solution) -> None:
@@ -221,10 +264,17 @@ def print_solution(console: Console, policy: Policy, n_doors: int, solution: Sol
         )
     console.print(Text(status), soft_wrap=True)
     console.print()
+    title = "Optimal routes (every equally good move is named)"
+    if policy.n_rooms > TABLE_ROOMS:
+        console.print(Text(summary_note(policy)), soft_wrap=True)
+        console.print()
+        sample = summary_rooms(policy.n_rooms)
+        print_routes(console, policy, [policy.route(room) for room in sample], title=f"{title}, from {len(sample)} rooms")
+        return
     console.print(fitted_q_table(console, policy, title="Exact normalized Q* (Q* / max Q*)"))
     console.print(Text(legend(), style="dim"))
     console.print()
-    print_routes(console, policy, policy.routes(), title="Optimal routes (every equally good move is named)")
+    print_routes(console, policy, policy.routes(), title=title)
 
 
 def print_seeds(console: Console, policy: Policy, n_doors: int, runs: list, spawn_of: int) -> None:
@@ -254,6 +304,161 @@ def print_warnings(console: Console, source: str, warnings: tuple[str, ...]) -> 
 
 
 # ----------------------------------------------------------------------------
+# dusty show: what dusty understood of an apartment file
+
+MAX_MATRIX_ROOMS = 1000
+"""``show --json`` gives R as a list of lists up to this many rooms (a million cells), else null."""
+
+REWARD_TITLE = "Reward matrix R"
+
+
+def _neighbours(apartment: Apartment) -> list[list[int]]:
+    """Each room's doors, as room indices in room order (read from the compiled moves: linear time)."""
+    rewards = apartment.rewards
+    indptr, target = rewards.indptr.tolist(), rewards.target.tolist()
+    return [[t for t in target[indptr[r] : indptr[r + 1]] if t != r] for r in range(len(apartment.rooms))]
+
+
+def apartment_text(apartment: Apartment) -> str:
+    """One line: the apartment's name, its file and what it holds."""
+    dusty = ", ".join(apartment.rooms[i] for i in apartment.dusty)
+    rooms, doors = len(apartment.rooms), len(apartment.doors)
+    return (
+        f"{apartment.name} ({apartment.source}): {rooms} room{'s' * (rooms != 1)}, {doors} door{'s' * (doors != 1)}, "
+        f"dust in {dusty}, stay: {'true' if apartment.stay else 'false'}"
+    )
+
+
+def rooms_table(apartment: Apartment) -> Table:
+    """A row per room, in file order: its number, its name, whether it is dusty, and its doors."""
+    table = Table(
+        title="Rooms and doors", title_justify="left", header_style="bold", box=box.SIMPLE_HEAD, pad_edge=False
+    )
+    table.add_column("#", justify="right", no_wrap=True)
+    table.add_column("room", no_wrap=True)
+    table.add_column("dust", no_wrap=True)
+    table.add_column("doors to")
+    dusty = set(apartment.dusty)
+    for room, others in enumerate(_neighbours(apartment)):
+        mark = ("dusty, may stay" if apartment.stay else "dusty") if room in dusty else ""
+        doors = Text(", ".join(apartment.rooms[i] for i in others)) if others else Text("no door", style="dim")
+        table.add_row(str(room), apartment.rooms[room], mark, doors)
+    return table
+
+
+def _room_lines(apartment: Apartment) -> list[str]:
+    dusty, width = set(apartment.dusty), len(str(len(apartment.rooms) - 1))
+    lines = []
+    for room, others in enumerate(_neighbours(apartment)):
+        mark = (" [dusty, may stay]" if apartment.stay else " [dusty]") if room in dusty else ""
+        doors = ", ".join(apartment.rooms[i] for i in others) if others else "no door"
+        lines.append(f"  {room:>{width}} {apartment.rooms[room]}{mark}: {doors}")
+    return lines
+
+
+def _reward_width(room: str) -> int:
+    return max(2, *(len(word) for word in room.split()))
+
+
+def reward_table(apartment: Apartment, numbered: bool = False) -> Table:
+    """The article's reward matrix R, labelled like the Q table: -1 no door, 0 into a clean room, 1 into dust."""
+    table = Table(
+        title=REWARD_TITLE, title_justify="left", header_style="bold", box=box.SIMPLE_HEAD, pad_edge=False, padding=0
+    )
+    n = len(apartment.rooms)
+    table.add_column("from \\ to", style="bold", no_wrap=True)
+    for number, room in enumerate(apartment.rooms):
+        width = max(2, len(str(n - 1))) if numbered else _reward_width(room)
+        table.add_column(str(number) if numbered else room, justify="right", min_width=width)
+    matrix = apartment.rewards.dense()
+    for room in range(n):
+        cells = []
+        for value in matrix[room].tolist():
+            cell = int(value)
+            style = "dim" if cell < 0 else "bold" if cell > 0 else ""
+            cells.append(Text(str(cell), style=style))
+        label = f"{room} {apartment.rooms[room]}" if numbered else apartment.rooms[room]
+        table.add_row(label, *cells)
+    return table
+
+
+def fitted_reward_table(console: Console, apartment: Apartment) -> Table | None:
+    """R with room names as column heads if they fit the console, else with numbers; None if neither fits."""
+    rooms = apartment.rooms
+    label = max(len("from \\ to"), *(len(room) for room in rooms))
+    if label + sum(_reward_width(room) + 1 for room in rooms) + 3 <= console.width:
+        return reward_table(apartment)
+    number = max(2, len(str(len(rooms) - 1)))
+    label = max(len("from \\ to"), *(len(f"{i} {room}") for i, room in enumerate(rooms)))
+    if len(rooms) <= MAX_MATRIX_ROOMS and label + len(rooms) * (number + 1) + 3 <= console.width:
+        return reward_table(apartment, numbered=True)
+    return None
+
+
+def reward_legend(apartment: Apartment) -> str:
+    stay = "R[d][d] = 1 (stay: true)" if apartment.stay else "R[d][d] = -1 (stay: false)"
+    return f"-1 no door   0 door into a clean room   1 door into a dusty room   {stay}"
+
+
+def print_apartment(console: Console, apartment: Apartment) -> None:
+    """The text output of ``dusty show``."""
+    console.print(Text(apartment_text(apartment)), soft_wrap=True)
+    console.print()
+    n = len(apartment.rooms)
+    if n <= MAX_MATRIX_ROOMS:
+        console.print(rooms_table(apartment))
+    else:  # one plain line per room: a table of this size would take rich seconds to lay out
+        console.print(Text("Rooms and doors (# room [dusty]: doors to)", style="bold"))
+        console.print(Text("\n".join(_room_lines(apartment))), soft_wrap=True)
+    console.print()
+    table = fitted_reward_table(console, apartment)
+    if table is None:
+        where = "'dusty show --json' gives R as a list of rows" if n <= MAX_MATRIX_ROOMS else "the doors above give it"
+        console.print(Text(REWARD_TITLE, style="bold"), soft_wrap=True)
+        console.print(Text(f"  {n} x {n} cells do not fit {console.width} columns; {where}"), soft_wrap=True)
+    else:
+        console.print(table)
+        console.print(Text(reward_legend(apartment), style="dim"))
+    console.print()
+    if apartment.warnings:
+        console.print(Text("Warnings", style="bold"))
+        for warning in apartment.warnings:
+            console.print(Text(f"  {warning}", style="yellow"), soft_wrap=True)
+    else:
+        console.print(Text("No warnings: every room has a door and a way to dust."))
+
+
+def apartment_json(apartment: Apartment) -> dict[str, Any]:
+    """The object ``dusty show --json`` prints: the same facts as the text, R as a list of rows."""
+    rooms = apartment.rooms
+    small = len(rooms) <= MAX_MATRIX_ROOMS
+    return {
+        "name": apartment.name,
+        "source": apartment.source,
+        "rooms": list(rooms),
+        "dusty": [rooms[i] for i in apartment.dusty],
+        "stay": apartment.stay,
+        "doors": {rooms[room]: [rooms[i] for i in others] for room, others in enumerate(_neighbours(apartment))},
+        "R": apartment.rewards.dense().astype(int).tolist() if small else None,
+        "training": dict(apartment.training),
+        "warnings": list(apartment.warnings),
+    }
+
+
+def apartment_json_text(apartment: Apartment) -> str:
+    """``apartment_json`` as indented JSON text, each row of R on one line like the article's matrix."""
+    data = apartment_json(apartment)
+    matrix = data["R"]
+    if matrix is None:
+        return json.dumps(data, indent=2, ensure_ascii=False)
+    # No name can hold a control character, so this marker stands only for R.
+    data["R"] = "\0R\0"
+    text = json.dumps(data, indent=2, ensure_ascii=False)
+    rows = ",\n".join("    " + json.dumps(row) for row in matrix)
+    return text.replace(json.dumps("\0R\0"), "[\n" + rows + "\n  ]", 1)
+
+
+# ----------------------------------------------------------------------------
 # --json
 
 
@@ -270,10 +475,25 @@ def _table_json(policy: Policy) -> dict[str, dict[str, float]]:
     return q
 
 
+def next_json(policy: Policy) -> dict[str, str | None]:
+    """Each room's best next room (None where no move has a positive value)."""
+    rooms = policy.rooms
+    return {rooms[room]: (rooms[nxt] if nxt >= 0 else None) for room, nxt in enumerate(policy.greedy_next())}
+
+
+def routes_json(policy: Policy) -> dict[str, list[str]]:
+    """Every room's greedy route as room names; a dusty room's is [room]."""
+    rooms = policy.rooms
+    return {rooms[start]: [rooms[i] for i in policy.path(start)[0]] for start in range(policy.n_rooms)}
+
+
 def training_json(
-    policy: Policy, convergence: Convergence | None = None, curve: tuple[tuple[int, float], ...] = ()
+    policy: Policy,
+    convergence: Convergence | None = None,
+    curve: tuple[tuple[int, float], ...] = (),
+    all_routes: bool = False,
 ) -> dict[str, Any]:
-    """The object ``dusty train --json`` prints."""
+    """The object ``dusty train --json`` prints; ``routes`` only up to ROUTES_JSON_ROOMS rooms or with ``all_routes``."""
     data = {
         "apartment": policy.apartment,
         "rooms": list(policy.rooms),
@@ -281,29 +501,34 @@ def training_json(
         "settings": policy.settings.as_dict(),
         "steps": policy.steps,
         "q": _table_json(policy),
-        "routes": {policy.rooms[r.rooms[0]]: route_names(policy, r) for r in policy.routes()},
+        "next": next_json(policy),
     }
+    if all_routes or policy.n_rooms <= ROUTES_JSON_ROOMS:
+        data["routes"] = routes_json(policy)
     if convergence is not None:
         data["convergence"] = convergence.as_dict()
         data["curve"] = [[episode, error] for episode, error in curve]
     return data
 
 
-def solution_json(policy: Policy, solution: Solution) -> dict[str, Any]:
+def solution_json(policy: Policy, solution: Solution, all_routes: bool = False) -> dict[str, Any]:
     """The object ``dusty solve --json`` prints: the keys of ``train --json`` that apply, and iterations."""
-    return {
+    data = {
         "apartment": policy.apartment,
         "rooms": list(policy.rooms),
         "dusty": [policy.rooms[i] for i in policy.dusty],
         "settings": {"gamma": policy.settings.gamma},
         "q": _table_json(policy),
-        "routes": {policy.rooms[r.rooms[0]]: route_names(policy, r) for r in policy.routes()},
-        "optimal_next": {
-            policy.rooms[room]: [policy.rooms[i] for i in policy.best_moves(room)] for room in range(policy.n_rooms)
-        },
-        "iterations": solution.iterations,
-        "converged": solution.converged,
+        "next": next_json(policy),
     }
+    if all_routes or policy.n_rooms <= ROUTES_JSON_ROOMS:
+        data["routes"] = routes_json(policy)
+        data["optimal_next"] = {
+            policy.rooms[room]: [policy.rooms[i] for i in policy.best_moves(room)] for room in range(policy.n_rooms)
+        }
+    data["iterations"] = solution.iterations
+    data["converged"] = solution.converged
+    return data
 
 
 def seeds_json(policy: Policy, runs: list, spawn_of: int) -> dict[str, Any]:

@@ -101,7 +101,8 @@ def test_exploration_settings_can_come_from_the_file(runner, workdir):
         (["--epsilon", "1.5"], "epsilon must be a number in [0, 1], not 1.5"),
         (["--epsilon", "nan"], "epsilon must be a number in [0, 1], not nan"),
         (["--epsilon-decay", "cubic"], "epsilon_decay must be one of none, linear, exponential, not 'cubic'"),
-        (["--tol", "0"], "tol must be a number in (0, 1), not 0.0"),
+        (["--tol", "0"], "tol must be a number in (0, 1), not 0"),
+        (["--tol", "x"], "tol must be a number in (0, 1), not 'x'"),
         (["--check-every", "0"], "check_every must be a whole number of at least 1, not 0"),
     ],
 )

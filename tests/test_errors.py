@@ -1,0 +1,776 @@
+"""Every bad input gets one clear line and the right exit code, and nothing the user keeps is lost.
+
+Apartment files: each case of the loader's contract has its own exact message (through
+``parse_apartment``/``load_apartment``, and a representative subset through the CLI). Then the
+flags (exit 2, the valid range), the policy files ``route`` reads, the atomic policy write under
+a crash and under Ctrl-C, and the last-resort handler for bugs.
+"""
+
+from __future__ import annotations
+
+import errno
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tracemalloc
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import APARTMENTS, ROOT
+from dusty_cli.apartment import MAX_FILE_BYTES, load_apartment, parse_apartment
+from dusty_cli.cli import app
+from dusty_cli.errors import ApartmentError
+from dusty_cli.settings import SETTING_NAMES
+
+BASE = "rooms: [hallway, kitchen, bedroom]\ndoors:\n  - [hallway, kitchen]\n  - [hallway, bedroom]\ndusty: [kitchen]\n"
+TWO = "rooms: [hallway, kitchen]\ndoors: [[hallway, kitchen]]\n"
+ALL_TRAINING_KEYS = ", ".join(f"'{name}'" for name in SETTING_NAMES)
+
+# (case, the file's text, the exact message); the file is called flat.yaml.
+APARTMENT_CASES = [
+    # --- YAML
+    ("syntax-error", "rooms: [hallway, kitchen\ndoors: []\ndusty: [kitchen]\n",
+     "flat.yaml:2:6: YAML syntax error: did not find expected ',' or ']' (while parsing a flow sequence at 1:8); "
+     "fix the YAML at that place"),
+    ("syntax-error-mapping", "rooms: hallway: kitchen\n",
+     "flat.yaml:1:15: YAML syntax error: mapping values are not allowed in this context; fix the YAML at that place"),
+    ("two-documents", "rooms: [hallway]\ndoors: []\ndusty: [hallway]\n---\nrooms: [kitchen]\n",
+     "flat.yaml:4:1: YAML syntax error: but found another document (expected a single document in the stream "
+     "at 1:1); fix the YAML at that place"),
+    ("tab-indentation", "rooms:\n\t- hallway\ndoors: []\ndusty: [hallway]\n",
+     "flat.yaml:2:1: a tab is used for indentation; YAML allows spaces only, so replace the tab with spaces"),
+    ("tab-after-spaces", "rooms:\n  \t- hallway\ndoors: []\ndusty: [hallway]\n",
+     "flat.yaml:2:3: a tab is used for indentation; YAML allows spaces only, so replace the tab with spaces"),
+    ("tab-after-a-dash", "rooms:\n  -\thallway\ndoors: []\ndusty: [hallway]\n",
+     "flat.yaml:2:4: a tab is used here, where YAML allows only spaces; replace the tab with spaces"),
+    ("duplicate-key", "rooms: [hallway, kitchen]\ndoors: []\ndusty: [kitchen]\nrooms: [hallway]\n",
+     "flat.yaml:4:1: duplicate key 'rooms' (first on line 1); keep only one of them"),
+    ("duplicate-key-in-training", BASE + "training:\n  seed: 1\n  episodes: 5\n  seed: 2\n",
+     "flat.yaml:9:3: duplicate key 'seed' (first on line 7); keep only one of them"),
+    ("anchor", "rooms: &all [hallway, kitchen]\ndoors: []\ndusty: [kitchen]\n",
+     "flat.yaml:1:8: the anchor '&all' is not supported (dusty reads no anchors or aliases); "
+     "remove it and write values out in full"),
+    ("anchor-on-a-door", "rooms: [hallway, kitchen]\ndoors:\n  - &door [hallway, kitchen]\ndusty: [kitchen]\n",
+     "flat.yaml:3:5: the anchor '&door' is not supported (dusty reads no anchors or aliases); "
+     "remove it and write values out in full"),
+    ("alias", "rooms: [hallway, kitchen]\ndoors: []\ndusty: *kitchen\n",
+     "flat.yaml:3:8: the alias '*kitchen' is not supported (dusty reads no anchors or aliases); "
+     "write the value out in full"),
+    ("tag-python-object", "rooms: !!python/object/apply:os.system ['echo pwned']\ndoors: []\ndusty: [kitchen]\n",
+     "flat.yaml:1:8: the YAML tag '!!python/object/apply:os.system' is not allowed (dusty reads plain values "
+     "only); remove the tag"),
+    ("tag-str", "rooms: [!!str hallway, kitchen]\ndoors: []\ndusty: [kitchen]\n",
+     "flat.yaml:1:9: the YAML tag '!!str' is not allowed (dusty reads plain values only); remove the tag"),
+    ("tag-local", "rooms: [hallway, kitchen]\ndoors: !doors []\ndusty: [kitchen]\n",
+     "flat.yaml:2:8: the YAML tag '!doors' is not allowed (dusty reads plain values only); remove the tag"),
+    ("merge-key", "rooms: [hallway, kitchen]\ndoors: []\ndusty: [kitchen]\n<<: {stay: true}\n",
+     "flat.yaml:4:1: '<<' (a YAML merge key) is not supported; write the keys out in full"),
+    ("top-level-list", "- hallway\n- kitchen\n",
+     "flat.yaml:1:1: the apartment file must be a mapping of keys to values, not a list"),
+    ("top-level-text", "hallway, kitchen\n",
+     "flat.yaml:1:1: the apartment file must be a mapping of keys to values, not 'hallway, kitchen'"),
+    ("control-character", "rooms: [hallway, kit\x07chen]\ndoors: []\ndusty: [hallway]\n",
+     "flat.yaml:1:21: the control character U+0007 is not allowed in YAML; remove it"),
+    ("nul-character", "rooms: [hallway]\ndoors: []\ndusty: [hall\x00way]\n",
+     "flat.yaml:3:13: the control character U+0000 is not allowed in YAML; remove it"),
+    ("only-comments", "# an apartment, one day\n",
+     "flat.yaml: the file holds only comments; an apartment needs rooms, doors and dusty"),
+    ("empty", "", "flat.yaml: the file is empty; an apartment needs rooms, doors and dusty"),
+    ("blank", "  \n\n", "flat.yaml: the file is empty; an apartment needs rooms, doors and dusty"),
+    # --- Structure
+    ("unknown-key", "rooms: [hallway, kitchen]\ndoor: []\ndusty: [kitchen]\n",
+     "flat.yaml:2:1: unknown key 'door' in the apartment file; did you mean 'doors'? (the keys are 'name', "
+     "'rooms', 'doors', 'dusty', 'stay', 'training')"),
+    ("unknown-key-unlike-any", "rooms: [hallway, kitchen]\ndoors: []\ndusty: [kitchen]\nwindows: 3\n",
+     "flat.yaml:4:1: unknown key 'windows' in the apartment file; the keys are 'name', 'rooms', 'doors', 'dusty', "
+     "'stay', 'training'"),
+    ("unknown-training-key", BASE + "training:\n  sed: 3\n",
+     f"flat.yaml:7:3: unknown key 'sed' in 'training'; did you mean 'seed'? (the keys are {ALL_TRAINING_KEYS})"),
+    ("missing-rooms", "doors: []\ndusty: [kitchen]\n",
+     "flat.yaml: missing key 'rooms'; add the list of rooms, like rooms: [hallway, kitchen]"),
+    ("missing-doors", "rooms: [hallway, kitchen]\ndusty: [kitchen]\n",
+     "flat.yaml: missing key 'doors'; add the list of doors, like doors: [[hallway, kitchen]] (doors: [] for none)"),
+    ("missing-dusty", TWO, "flat.yaml: missing key 'dusty'; add the dusty rooms, like dusty: [kitchen]"),
+    ("rooms-not-a-list", "rooms: hallway\ndoors: []\ndusty: [hallway]\n",
+     "flat.yaml:1:8: 'rooms' must be a list, like rooms: [hallway, kitchen], not 'hallway'"),
+    ("rooms-a-mapping", "rooms: {hallway: 1}\ndoors: []\ndusty: [hallway]\n",
+     "flat.yaml:1:8: 'rooms' must be a list, like rooms: [hallway, kitchen], not a mapping"),
+    ("rooms-no-value", "rooms:\ndoors: []\ndusty: [hallway]\n",
+     "flat.yaml:1:7: 'rooms' must be a list, like rooms: [hallway, kitchen], not empty"),
+    ("rooms-empty", "rooms: []\ndoors: []\ndusty: [kitchen]\n",
+     "flat.yaml:1:8: 'rooms' is empty; list at least one room"),
+    ("doors-not-a-list", "rooms: [hallway, kitchen]\ndoors: hallway-kitchen\ndusty: [kitchen]\n",
+     "flat.yaml:2:8: 'doors' must be a list, like doors: [[hallway, kitchen]], not 'hallway-kitchen'"),
+    ("name-not-text", "name: [my, flat]\n" + BASE, "flat.yaml:1:7: 'name' must be plain text, not a list"),
+    ("name-empty", "name: ''\n" + BASE, "flat.yaml:1:7: 'name' is empty; give it a name"),
+    ("stay-not-a-bool", BASE + "stay: 2\n", "flat.yaml:6:7: 'stay' must be true or false, not '2'"),
+    ("stay-quoted", BASE + "stay: 'true'\n",
+     "flat.yaml:6:7: 'stay' must be true or false, not the quoted text 'true'"),
+    ("training-not-a-mapping", BASE + "training: fast\n",
+     "flat.yaml:6:11: 'training' must be a mapping of keys to values, not 'fast'"),
+    ("key-not-a-word", "[rooms]: [hallway]\n",
+     "flat.yaml:1:1: keys of the apartment file must be plain words, not a list"),
+    # --- Room names
+    ("room-name-empty", "rooms: [hallway, '']\ndoors: []\ndusty: [hallway]\n",
+     "flat.yaml:1:18: a room name is empty; give it a name"),
+    ("room-name-blank", "rooms: [hallway, '   ']\ndoors: []\ndusty: [hallway]\n",
+     "flat.yaml:1:18: a room name is empty; give it a name"),
+    ("room-name-missing", "rooms:\n  - hallway\n  -\ndoors: []\ndusty: [hallway]\n",
+     "flat.yaml:3:4: a room name is empty; give it a name"),
+    ("room-name-no-letters", "rooms: [hallway, '-_-']\ndoors: []\ndusty: [hallway]\n",
+     "flat.yaml:1:18: room name '-_-' is nothing but '-', '_' and spaces; give it a real name"),
+    ("room-name-a-list", "rooms: [hallway, [kitchen]]\ndoors: []\ndusty: [hallway]\n",
+     "flat.yaml:1:18: a room name must be plain text, not a list"),
+    ("room-name-two-lines", 'rooms: [hallway, "kit\\nchen"]\ndoors: []\ndusty: [hallway]\n',
+     "flat.yaml:1:18: a room name 'kit\\nchen' holds a line break or control character; write it on one line"),
+    ("room-names-collide", "rooms: [Living room, hallway, living_room]\ndoors: []\ndusty: [hallway]\n",
+     "flat.yaml:1:31: room 'living_room' is the same name as 'Living room' (line 1) once case, spaces, '-' and "
+     "'_' are ignored; give each room its own name"),
+    ("room-listed-twice", "rooms:\n  - hallway\n  - kitchen\n  - hallway\ndoors: []\ndusty: [kitchen]\n",
+     "flat.yaml:4:5: room 'hallway' is listed twice (first on line 2); list each room once"),
+    # --- Doors
+    ("door-unknown-room", "rooms: [hallway, kitchen]\ndoors: [[hallway, kichen]]\ndusty: [kitchen]\n",
+     "flat.yaml:2:19: unknown room 'kichen' in a door; did you mean 'kitchen'? (the rooms are 'hallway', "
+     "'kitchen')"),
+    ("door-unknown-room-unlike-any", "rooms: [hallway, kitchen]\ndoors: [[hallway, garage]]\ndusty: [kitchen]\n",
+     "flat.yaml:2:19: unknown room 'garage' in a door; the rooms are 'hallway', 'kitchen'"),
+    ("door-to-itself", "rooms: [hallway, kitchen]\ndoors: [[kitchen, Kitchen]]\ndusty: [kitchen]\n",
+     "flat.yaml:2:9: door from 'kitchen' to itself; remove it (with stay: true the robot may stay in a dusty room)"),
+    ("door-duplicate", "rooms: [hallway, kitchen]\ndoors:\n  - [hallway, kitchen]\n  - [hallway, kitchen]\n"
+     "dusty: [kitchen]\n",
+     "flat.yaml:4:5: duplicate door between 'hallway' and 'kitchen' (first on line 3); doors go both ways, "
+     "so list each one once"),
+    ("door-duplicate-reversed", "rooms: [hallway, kitchen]\ndoors:\n  - [hallway, kitchen]\n  - [kitchen, hallway]\n"
+     "dusty: [kitchen]\n",
+     "flat.yaml:4:5: duplicate door between 'kitchen' and 'hallway' (first on line 3); doors go both ways, "
+     "so list each one once"),
+    ("door-of-three-rooms", "rooms: [hallway, kitchen, bedroom]\ndoors: [[hallway, kitchen, bedroom]]\ndusty: [kitchen]\n",
+     "flat.yaml:2:9: a door must be a pair of two room names, like [hallway, kitchen]; this one has 3 items"),
+    ("door-of-one-room", "rooms: [hallway, kitchen]\ndoors: [[hallway]]\ndusty: [kitchen]\n",
+     "flat.yaml:2:9: a door must be a pair of two room names, like [hallway, kitchen]; this one has 1 item"),
+    ("door-not-a-list", "rooms: [hallway, kitchen]\ndoors: [hallway]\ndusty: [kitchen]\n",
+     "flat.yaml:2:9: a door must be a pair of two room names, like [hallway, kitchen]; this one is 'hallway'"),
+    ("door-a-mapping", "rooms: [hallway, kitchen]\ndoors:\n  - hallway: kitchen\ndusty: [kitchen]\n",
+     "flat.yaml:3:5: a door must be a pair of two room names, like [hallway, kitchen]; this one is a mapping"),
+    # --- Dust
+    ("no-dusty-room", TWO + "dusty: []\n", "flat.yaml:3:8: no dusty room; list at least one room under 'dusty'"),
+    ("dusty-no-value", TWO + "dusty:\n", "flat.yaml:3:7: 'dusty' must be a list, like dusty: [kitchen], not empty"),
+    ("dusty-unknown-room", TWO + "dusty: [kitchn]\n",
+     "flat.yaml:3:9: unknown room 'kitchn' in 'dusty'; did you mean 'kitchen'? (the rooms are 'hallway', 'kitchen')"),
+    ("dusty-listed-twice", TWO + "dusty: [kitchen, Kitchen]\n",
+     "flat.yaml:3:18: 'kitchen' is listed twice under 'dusty' (first on line 3); list it once"),
+    ("dusty-a-mapping", TWO + "dusty: {kitchen: 1}\n",
+     "flat.yaml:3:8: 'dusty' must be a list, like dusty: [kitchen], not a mapping"),
+    # --- The training section: the ranges of the flags, said with the value as written
+    ("training-alpha-too-big", BASE + "training:\n  alpha: 1.5\n",
+     "flat.yaml:7:10: in 'training': alpha must be a number in (0, 1], not 1.5"),
+    ("training-alpha-zero", BASE + "training:\n  alpha: 0\n",
+     "flat.yaml:7:10: in 'training': alpha must be a number in (0, 1], not 0"),
+    ("training-gamma-one", BASE + "training:\n  gamma: 1\n",
+     "flat.yaml:7:10: in 'training': gamma must be a number in [0, 1), not 1"),
+    ("training-episodes-zero", BASE + "training:\n  episodes: 0\n",
+     "flat.yaml:7:13: in 'training': episodes must be a whole number of at least 1, not 0"),
+    ("training-max-steps-zero", BASE + "training:\n  max_steps: 0\n",
+     "flat.yaml:7:14: in 'training': max_steps must be a whole number of at least 1, not 0"),
+    ("training-seed-negative", BASE + "training:\n  seed: -1\n",
+     "flat.yaml:7:9: in 'training': seed must be a whole number of at least 0, not -1"),
+    ("training-episodes-fraction", BASE + "training:\n  episodes: 2.5\n",
+     "flat.yaml:7:13: in 'training': episodes must be a whole number of at least 1, not 2.5"),
+    ("training-episodes-text", BASE + "training:\n  episodes: many\n",
+     "flat.yaml:7:13: in 'training': episodes must be a whole number of at least 1, not 'many'"),
+    ("training-seed-yaml-bool", BASE + "training:\n  seed: yes\n",
+     "flat.yaml:7:9: in 'training': seed must be a whole number of at least 0, not 'yes'"),
+    ("training-seed-quoted", BASE + "training:\n  seed: '3'\n",
+     "flat.yaml:7:9: in 'training': seed must be a whole number of at least 0, not the quoted text '3'"),
+    ("training-seed-list", BASE + "training:\n  seed: [1, 2]\n",
+     "flat.yaml:7:9: in 'training': seed must be a whole number of at least 0, not a list"),
+    ("training-alpha-nan", BASE + "training:\n  alpha: .nan\n",
+     "flat.yaml:7:10: in 'training': alpha must be a number in (0, 1], not .nan"),
+    ("training-gamma-inf", BASE + "training:\n  gamma: .inf\n",
+     "flat.yaml:7:10: in 'training': gamma must be a number in [0, 1), not .inf"),
+    ("training-alpha-minus-inf", BASE + "training:\n  alpha: -.inf\n",
+     "flat.yaml:7:10: in 'training': alpha must be a number in (0, 1], not -.inf"),
+    ("training-no-value", BASE + "training:\n  seed:\n",
+     "flat.yaml:7:8: in 'training': seed has no value; give a whole number of at least 0 or remove the line"),
+]  # fmt: skip
+MESSAGES = {case: message for case, _, message in APARTMENT_CASES}
+TEXTS = {case: text for case, text, _ in APARTMENT_CASES}
+
+
+@pytest.mark.parametrize("text, message", [c[1:] for c in APARTMENT_CASES], ids=[c[0] for c in APARTMENT_CASES])
+def test_each_bad_apartment_has_its_exact_message(text, message):
+    with pytest.raises(ApartmentError) as caught:
+        parse_apartment(text, source="flat.yaml")
+    assert str(caught.value) == message
+    assert "\n" not in str(caught.value)
+
+
+def test_messages_are_the_same_from_a_file(tmp_path):
+    (tmp_path / "flat.yaml").write_text(TEXTS["door-unknown-room"], encoding="utf-8")
+    with pytest.raises(ApartmentError) as caught:
+        load_apartment(tmp_path / "flat.yaml")
+    assert str(caught.value) == MESSAGES["door-unknown-room"].replace("flat.yaml", str(tmp_path / "flat.yaml"))
+
+
+# ----------------------------------------------------------------------------
+# The file itself
+
+
+def file_error(path) -> str:
+    with pytest.raises(ApartmentError) as caught:
+        load_apartment(path)
+    return str(caught.value)
+
+
+def test_missing_file(tmp_path):
+    path = tmp_path / "nope.yaml"
+    assert file_error(path) == f"{path}: no such file; check the path (bundled examples are in apartments/)"
+
+
+def test_a_directory(tmp_path):
+    assert file_error(tmp_path) == f"{tmp_path}: is a directory, not an apartment file; give the path of a .yaml file"
+
+
+def test_an_unreadable_file(tmp_path, monkeypatch):
+    path = tmp_path / "flat.yaml"
+    path.write_text(BASE)
+    real_open = Path.open
+
+    def refuse(self, *args, **kwargs):  # tests may run as root, where chmod 000 still reads
+        if self == path:
+            raise PermissionError(errno.EACCES, "Permission denied", str(self))
+        return real_open(self, *args, **kwargs)
+
+    monkeypatch.setattr(Path, "open", refuse)
+    assert file_error(path) == f"{path}: permission denied; make the file readable"
+
+
+def test_an_unreadable_file_for_real_when_not_root(tmp_path):
+    if hasattr(os, "geteuid") and os.geteuid() == 0:
+        pytest.skip("root reads files whatever their mode")
+    path = tmp_path / "flat.yaml"
+    path.write_text(BASE)
+    path.chmod(0)
+    try:
+        assert file_error(path) == f"{path}: permission denied; make the file readable"
+    finally:
+        path.chmod(0o644)
+
+
+def test_not_utf8(tmp_path):
+    path = tmp_path / "flat.yaml"
+    path.write_bytes("rooms: [hallway, küche]\n".encode("latin-1"))
+    assert file_error(path) == f"{path}:1:19: the file is not UTF-8 text (the byte 0xfc here); save it as UTF-8"
+
+
+def test_utf16_is_not_utf8(tmp_path):
+    path = tmp_path / "flat.yaml"
+    path.write_bytes(BASE.encode("utf-16"))
+    assert file_error(path) == f"{path}:1:1: the file is not UTF-8 text (the byte 0xff here); save it as UTF-8"
+
+
+def test_a_utf8_byte_order_mark_is_fine(tmp_path):
+    path = tmp_path / "flat.yaml"
+    path.write_bytes(b"\xef\xbb\xbf" + BASE.encode())
+    assert load_apartment(path).rooms == ("hallway", "kitchen", "bedroom")
+
+
+def test_empty_file(tmp_path):
+    path = tmp_path / "flat.yaml"
+    path.write_bytes(b"")
+    assert file_error(path) == f"{path}: the file is empty; an apartment needs rooms, doors and dusty"
+
+
+def test_larger_than_the_cap_is_refused_before_reading(tmp_path, monkeypatch):
+    path = tmp_path / "huge.yaml"
+    with path.open("wb") as out:  # sparse: nothing is written but the size
+        out.truncate(MAX_FILE_BYTES + 1024**2)
+
+    def no_reading(self, *args, **kwargs):
+        raise AssertionError("a file over the cap must not be read")
+
+    monkeypatch.setattr(Path, "open", no_reading)
+    assert file_error(path) == (
+        f"{path}: the file is 33.0 MiB, larger than the 32 MiB limit for apartment files; "
+        "check that this is the right file"
+    )
+
+
+def test_a_stream_that_never_ends_is_cut_at_the_cap():
+    if not Path("/dev/zero").exists():
+        pytest.skip("needs /dev/zero")
+    assert file_error("/dev/zero") == (
+        "/dev/zero: the file is larger than the 32 MiB limit for apartment files; check that this is the right file"
+    )
+
+
+def test_text_larger_than_the_cap():
+    with pytest.raises(ApartmentError) as caught:
+        parse_apartment(b"#" * (MAX_FILE_BYTES + 1), source="big.yaml")
+    assert str(caught.value) == (
+        "big.yaml: the file is 32.0 MiB, larger than the 32 MiB limit for apartment files; "
+        "check that this is the right file"
+    )
+
+
+# ----------------------------------------------------------------------------
+# Safe loading: no tag is ever constructed, an alias bomb costs nothing
+
+
+def test_a_python_tag_is_refused_and_never_run(tmp_path):
+    marker = tmp_path / "pwned"
+    text = f"rooms: !!python/object/apply:os.system ['touch {marker}']\ndoors: []\ndusty: [a]\n"
+    with pytest.raises(ApartmentError, match=r"^flat\.yaml:1:8: the YAML tag '!!python/object/apply:os\.system'"):
+        parse_apartment(text, source="flat.yaml")
+    text = "rooms: [a]\ndoors: []\ndusty: [a]\nname: !!python/object:collections.OrderedDict {}\n"
+    with pytest.raises(ApartmentError, match=r"^flat\.yaml:4:7: the YAML tag '!!python/object:collections"):
+        parse_apartment(text, source="flat.yaml")
+    assert not marker.exists()
+
+
+def billion_laughs(levels: int = 9, width: int = 9) -> str:
+    """The classic alias bomb: expanded, it would hold width**levels strings (387 420 489 here)."""
+    lines = [f"l0: &l0 [{', '.join(['lol'] * width)}]"]
+    for level in range(1, levels):
+        lines.append(f"l{level}: &l{level} [{', '.join([f'*l{level - 1}'] * width)}]")
+    lines.append(f"rooms: *l{levels - 1}\ndoors: []\ndusty: [lol]\n")
+    return "\n".join(lines)
+
+
+def test_an_alias_bomb_is_refused_at_its_first_anchor_without_expanding():
+    text = billion_laughs()
+    tracemalloc.start()
+    try:
+        with pytest.raises(ApartmentError) as caught:
+            parse_apartment(text, source="bomb.yaml")
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert str(caught.value) == (
+        "bomb.yaml:1:5: the anchor '&l0' is not supported (dusty reads no anchors or aliases); "
+        "remove it and write values out in full"
+    )
+    assert peak < 2 * 1024**2  # expanded, it would need gigabytes
+
+
+def test_an_alias_bomb_through_the_cli(runner, workdir):
+    (workdir / "bomb.yaml").write_text(billion_laughs())
+    result = runner.invoke(app, ["show", "bomb.yaml"])
+    assert result.exit_code == 1
+    assert result.stderr.startswith("dusty: error: bomb.yaml:1:5: the anchor '&l0' is not supported")
+    assert result.stderr.count("\n") == 1
+
+
+def test_yaml_booleans_and_numbers_stay_the_names_written():
+    text = "rooms: [no, yes, on, off, 12, 1.5, null]\ndoors: [[no, yes], [on, off], [off, 12], [yes, on], [12, 1.5]]\n"
+    apartment = parse_apartment(text + "dusty: [no]\n", source="flat.yaml")
+    assert apartment.rooms == ("no", "yes", "on", "off", "12", "1.5", "null")
+    assert apartment.dusty == (0,) and (0, 1) in apartment.doors
+
+
+# ----------------------------------------------------------------------------
+# Rooms without a door, or without a way to dust: accepted, with a warning that names them
+
+STRANDED = "rooms: [hall, kitchen, attic, loft, cellar]\ndoors: [[hall, kitchen], [attic, loft]]\ndusty: [kitchen]\n"
+STRANDED_WARNINGS = (
+    "'cellar' has no door; add doors or remove the room",
+    "no dusty room can be reached from 'attic', 'loft'; their routes say 'no path'",
+)
+
+
+def test_stranded_rooms_are_accepted_with_warnings_naming_them():
+    assert parse_apartment(STRANDED, source="flat.yaml").warnings == STRANDED_WARNINGS
+
+
+def test_stranded_rooms_do_not_crash_train_route_or_show(runner, workdir):
+    (workdir / "flat.yaml").write_text(STRANDED)
+    trained = runner.invoke(app, ["train", "flat.yaml", "--episodes", "50", "--json"])
+    assert trained.exit_code == 0, trained.output
+    assert trained.stderr == "".join(f"dusty: warning: flat.yaml: {w}\n" for w in STRANDED_WARNINGS)
+    routes = json.loads(runner.invoke(app, ["route", "--json"]).stdout)
+    outcomes = {r["from"]: r["outcome"] for r in routes}
+    assert outcomes == {"hall": "dust", "kitchen": "already there", "attic": "no path", "loft": "no path",
+                        "cellar": "no path"}
+    text = runner.invoke(app, ["route", "--from", "attic"])
+    assert (text.exit_code, text.stdout) == (0, "attic: no path to dust\n")
+    shown = runner.invoke(app, ["show", "flat.yaml", "--json"])
+    assert shown.exit_code == 0 and json.loads(shown.stdout)["warnings"] == list(STRANDED_WARNINGS)
+    on_the_fly = runner.invoke(app, ["route", "flat.yaml", "--from", "cellar"])
+    assert (on_the_fly.exit_code, on_the_fly.stdout) == (0, "cellar: no path to dust\n")
+    assert on_the_fly.stderr == trained.stderr
+    solved = runner.invoke(app, ["solve", "flat.yaml"])
+    assert solved.exit_code == 0 and solved.stderr == trained.stderr
+
+
+def test_an_apartment_without_any_door_trains(runner, workdir):
+    (workdir / "flat.yaml").write_text("rooms: [a, b]\ndoors: []\ndusty: [a]\n")
+    result = runner.invoke(app, ["train", "flat.yaml", "--episodes", "5"])
+    assert result.exit_code == 0, result.output
+    assert "b: no path to dust" in result.stdout and "a: already there (dusty room)" in result.stdout
+
+
+# ----------------------------------------------------------------------------
+# The same messages through the command line: one line on stderr, exit 1, nothing saved
+
+CLI_CASES = ["syntax-error", "tab-indentation", "duplicate-key", "alias", "tag-python-object", "top-level-list",
+             "unknown-key", "missing-dusty", "rooms-empty", "room-names-collide", "door-unknown-room",
+             "door-duplicate-reversed", "door-of-three-rooms", "no-dusty-room", "dusty-listed-twice",
+             "training-alpha-nan", "training-seed-yaml-bool", "control-character"]  # fmt: skip
+
+
+@pytest.mark.parametrize("command", ["train", "show", "route", "solve"])
+@pytest.mark.parametrize("case", CLI_CASES)
+def test_bad_apartments_through_the_cli(runner, workdir, case, command):
+    (workdir / "flat.yaml").write_text(TEXTS[case], encoding="utf-8")
+    result = runner.invoke(app, [command, "flat.yaml"])
+    assert result.exit_code == 1
+    assert result.stderr == f"dusty: error: {MESSAGES[case]}\n"
+    assert result.stdout == "" and "Traceback" not in result.output
+    assert not (workdir / ".dusty").exists()
+
+
+@pytest.mark.parametrize(
+    "make, message",
+    [
+        (lambda w: None, "nope.yaml: no such file; check the path (bundled examples are in apartments/)"),
+        (lambda w: (w / "nope.yaml").mkdir(), "nope.yaml: is a directory, not an apartment file; give the path of a .yaml file"),
+        (lambda w: (w / "nope.yaml").write_bytes(b"rooms: [\xff]\n"),
+         "nope.yaml:1:9: the file is not UTF-8 text (the byte 0xff here); save it as UTF-8"),
+        (lambda w: (w / "nope.yaml").write_bytes(b""), "nope.yaml: the file is empty; an apartment needs rooms, doors and dusty"),
+    ],
+    ids=["missing", "directory", "not-utf8", "empty"],
+)
+def test_bad_files_through_the_cli(runner, workdir, make, message):
+    make(workdir)
+    result = runner.invoke(app, ["train", "nope.yaml"])
+    assert (result.exit_code, result.stderr, result.stdout) == (1, f"dusty: error: {message}\n", "")
+
+
+# ----------------------------------------------------------------------------
+# Flags: exit 2 and the valid range
+
+ALPHA = "alpha must be a number in (0, 1]"
+GAMMA = "gamma must be a number in [0, 1)"
+EPISODES = "episodes must be a whole number of at least 1"
+MAX_STEPS = "max_steps must be a whole number of at least 1"
+SEED = "seed must be a whole number of at least 0"
+
+BAD_FLAGS = [
+    ("--alpha", "0", f"{ALPHA}, not 0"), ("--alpha", "1.5", f"{ALPHA}, not 1.5"), ("--alpha", "-0.1", f"{ALPHA}, not -0.1"),
+    ("--alpha", "nan", f"{ALPHA}, not nan"), ("--alpha", "inf", f"{ALPHA}, not inf"), ("--alpha", "-inf", f"{ALPHA}, not -inf"),
+    ("--alpha", "fast", f"{ALPHA}, not 'fast'"),
+    ("--gamma", "1", f"{GAMMA}, not 1"), ("--gamma", "-0.5", f"{GAMMA}, not -0.5"), ("--gamma", "nan", f"{GAMMA}, not nan"),
+    ("--gamma", "inf", f"{GAMMA}, not inf"), ("--gamma", "", f"{GAMMA}, not ''"),
+    ("--episodes", "0", f"{EPISODES}, not 0"), ("--episodes", "-3", f"{EPISODES}, not -3"),
+    ("--episodes", "2.5", f"{EPISODES}, not 2.5"), ("--episodes", "nan", f"{EPISODES}, not nan"),
+    ("--episodes", "inf", f"{EPISODES}, not inf"), ("--episodes", "many", f"{EPISODES}, not 'many'"),
+    ("--max-steps", "0", f"{MAX_STEPS}, not 0"), ("--max-steps", "1e9", f"{MAX_STEPS}, not 1000000000.0"),
+    ("--seed", "-1", f"{SEED}, not -1"), ("--seed", "1.5", f"{SEED}, not 1.5"), ("--seed", "nan", f"{SEED}, not nan"),
+    ("--seed", "x", f"{SEED}, not 'x'"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("flag, value, message", BAD_FLAGS, ids=[f"{f}={v}" for f, v, _ in BAD_FLAGS])
+def test_each_invalid_flag_exits_2_and_states_the_valid_range(runner, workdir, flag, value, message):
+    shutil.copy(APARTMENTS / "five_rooms.yaml", workdir / "flat.yaml")
+    result = runner.invoke(app, ["train", "flat.yaml", flag, value])
+    assert result.exit_code == 2
+    assert result.stderr == (
+        f"dusty train: error: Invalid value for '{flag}': {message} (see 'dusty train --help')\n"
+    )
+    assert result.stdout == "" and not (workdir / ".dusty").exists()
+
+
+def test_gamma_is_checked_for_solve_too(runner, workdir):
+    shutil.copy(APARTMENTS / "five_rooms.yaml", workdir / "flat.yaml")
+    result = runner.invoke(app, ["solve", "flat.yaml", "--gamma", "nan"])
+    assert result.exit_code == 2
+    assert result.stderr == f"dusty solve: error: Invalid value for '--gamma': {GAMMA}, not nan (see 'dusty solve --help')\n"
+
+
+def test_the_edges_of_every_range_are_accepted(runner, workdir):
+    shutil.copy(APARTMENTS / "five_rooms.yaml", workdir / "flat.yaml")
+    result = runner.invoke(app, ["train", "flat.yaml", "--alpha", "1", "--gamma", "0", "--episodes", "1",
+                                 "--max-steps", "1", "--seed", "0", "--json"])  # fmt: skip
+    assert result.exit_code == 0, result.output
+    settings = json.loads(result.stdout)["settings"]
+    assert [settings[k] for k in ("alpha", "gamma", "episodes", "max_steps", "seed")] == [1.0, 0.0, 1, 1, 0]
+
+
+def test_an_unknown_option_exits_2(runner, workdir):
+    result = runner.invoke(app, ["train", "flat.yaml", "--alpah", "0.5"])
+    assert result.exit_code == 2
+    assert result.stderr.startswith("dusty train: error: No such option: --alpah")
+    assert result.stderr.count("\n") == 1
+
+
+# ----------------------------------------------------------------------------
+# Policy files: route refuses each damaged one with one line, exit 1
+
+
+@pytest.fixture
+def trained(runner, workdir) -> Path:
+    """A policy trained on the five-room apartment, at the default path."""
+    shutil.copy(APARTMENTS / "five_rooms.yaml", workdir / "flat.yaml")
+    assert runner.invoke(app, ["train", "flat.yaml", "--episodes", "50"]).exit_code == 0
+    return workdir / ".dusty" / "policy.json"
+
+
+def edited(policy: Path, change) -> str:
+    data = json.loads(policy.read_text())
+    change(data)
+    return json.dumps(data)
+
+
+POLICY_CASES = [
+    ("not-json", lambda p: "this is not JSON\n",
+     "p.json:1:1: the policy is not valid JSON (Expecting value), perhaps truncated; retrain to replace it"),
+    ("empty", lambda p: "",
+     "p.json:1:1: the policy is not valid JSON (Expecting value), perhaps truncated; retrain to replace it"),
+    ("not-a-policy", lambda p: '{"rooms": ["a"]}',
+     "p.json: not a dusty policy file (it lacks \"format\": \"dusty-policy\"); pass a file written by 'dusty train'"),
+    ("a-json-list", lambda p: "[1, 2, 3]",
+     "p.json: not a dusty policy file (it lacks \"format\": \"dusty-policy\"); pass a file written by 'dusty train'"),
+    ("unsupported-version", lambda p: edited(p, lambda d: d.update(format_version=2)),
+     "p.json: policy format version 2 is not supported; dusty 0.1.0 reads version 1, so retrain with this dusty"),
+    ("no-version", lambda p: edited(p, lambda d: d.pop("format_version")),
+     "p.json: policy format version None is not supported; dusty 0.1.0 reads version 1, so retrain with this dusty"),
+    ("q-too-short", lambda p: edited(p, lambda d: d.update(q=d["q"][:-1])),
+     "p.json: damaged policy: Q has 10 values and 11 targets, but the rooms' moves need 11; retrain to replace it"),
+    ("q-for-other-rooms", lambda p: edited(p, lambda d: d.update(rooms=d["rooms"][1:])),
+     "p.json: damaged policy: 'moves.indptr' must rise from 0 in 5 entries for 4 rooms, it has 6; "
+     "retrain to replace it"),
+    ("q-not-numbers", lambda p: edited(p, lambda d: d.update(q=["x"] * len(d["q"]))),
+     "p.json: damaged policy: 'q' must be a list of numbers; retrain to replace it"),
+    ("q-nan", lambda p: edited(p, lambda d: d.update(q=[float("nan")] * len(d["q"]))),
+     "p.json: damaged policy: Q holds a value that is not a finite number; retrain to replace it"),
+    ("missing-key", lambda p: edited(p, lambda d: d.pop("moves")),
+     "p.json: damaged policy: the key 'moves' is missing; retrain to replace it"),
+    ("nested-too-deeply", lambda p: "[" * 100_000,
+     "p.json: not a dusty policy file (JSON that dusty cannot read); retrain to replace it"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("make, message", [c[1:] for c in POLICY_CASES], ids=[c[0] for c in POLICY_CASES])
+def test_route_refuses_each_damaged_policy(runner, trained, make, message):
+    (trained.parent.parent / "p.json").write_text(make(trained), encoding="utf-8")
+    result = runner.invoke(app, ["route", "--policy", "p.json"])
+    assert result.exit_code == 1
+    assert result.stderr == f"dusty: error: {message}\n"
+    assert result.stdout == ""
+
+
+@pytest.mark.parametrize("keep", [0.25, 0.5, 0.99])
+def test_route_refuses_a_truncated_policy(runner, trained, keep):
+    text = trained.read_text()
+    cut = text[: int(len(text) * keep)]
+    (trained.parent.parent / "p.json").write_text(cut, encoding="utf-8")
+    with pytest.raises(json.JSONDecodeError) as where:  # where the cut falls decides the place in the message
+        json.loads(cut)
+    error = where.value
+    result = runner.invoke(app, ["route", "--policy", "p.json"])
+    assert result.exit_code == 1
+    assert result.stderr == (
+        f"dusty: error: p.json:{error.lineno}:{error.colno}: the policy is not valid JSON ({error.msg}), "
+        "perhaps truncated; retrain to replace it\n"
+    )
+
+
+def test_route_refuses_a_binary_file_and_a_directory(runner, trained):
+    work = trained.parent.parent
+    (work / "p.json").write_bytes(bytes(range(256)))
+    result = runner.invoke(app, ["route", "--policy", "p.json"])
+    assert (result.exit_code, result.stderr) == (
+        1, "dusty: error: p.json: not a dusty policy (not UTF-8 text); retrain to replace it\n")
+    result = runner.invoke(app, ["route", "--policy", ".dusty"])
+    assert (result.exit_code, result.stderr) == (
+        1, "dusty: error: .dusty: is a directory, not a policy file; pass the policy's JSON file with --policy\n")
+
+
+def test_route_without_the_policy_file_names_the_train_command(runner, workdir):
+    result = runner.invoke(app, ["route", "--policy", "elsewhere/p.json"])
+    assert result.exit_code == 1
+    assert result.stderr == (
+        "dusty: error: elsewhere/p.json: no saved policy here; train one first with "
+        "'dusty train APARTMENT.yaml --out elsewhere/p.json'\n"
+    )
+
+
+# ----------------------------------------------------------------------------
+# A failed or interrupted train never changes the saved policy
+
+
+def test_a_crash_in_the_middle_of_writing_leaves_the_old_policy(runner, trained, monkeypatch):
+    before = trained.read_bytes()
+    import dusty_cli.files as files
+
+    real_fdopen = files.os.fdopen
+
+    class HalfWriter:
+        """Writes half of the text to the temp file, then the disk fails."""
+
+        def __init__(self, handle):
+            self.handle = handle
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            self.handle.close()
+
+        def fileno(self):
+            return self.handle.fileno()
+
+        def write(self, text):
+            self.handle.write(text[: len(text) // 2])
+            self.handle.flush()
+            raise OSError(errno.EIO, "Input/output error")
+
+    monkeypatch.setattr(files.os, "fdopen", lambda *a, **k: HalfWriter(real_fdopen(*a, **k)))
+    result = runner.invoke(app, ["train", "flat.yaml", "--seed", "7"])
+    assert result.exit_code == 1
+    assert result.stderr == (
+        "dusty: error: .dusty/policy.json: cannot write the policy (Input/output error); "
+        "choose another place with --out\n"
+    )
+    assert trained.read_bytes() == before
+    assert sorted(p.name for p in trained.parent.iterdir()) == ["policy.json"]  # the half-written temp is gone
+
+
+def test_a_failing_rename_leaves_the_old_policy(runner, trained, monkeypatch):
+    before = trained.read_bytes()
+    import dusty_cli.files as files
+
+    def full_disk(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(files.os, "replace", full_disk)
+    result = runner.invoke(app, ["train", "flat.yaml", "--seed", "7"])
+    assert result.exit_code == 1
+    assert result.stderr == (
+        "dusty: error: .dusty/policy.json: cannot write the policy (No space left on device); "
+        "choose another place with --out\n"
+    )
+    assert trained.read_bytes() == before
+    assert sorted(p.name for p in trained.parent.iterdir()) == ["policy.json"]
+
+
+def test_out_may_not_overwrite_the_apartment_file(runner, workdir):
+    shutil.copy(APARTMENTS / "five_rooms.yaml", workdir / "flat.yaml")
+    before = (workdir / "flat.yaml").read_bytes()
+    result = runner.invoke(app, ["train", "flat.yaml", "--episodes", "5", "--out", "./flat.yaml"])
+    assert result.exit_code == 1
+    assert result.stderr == (
+        "dusty: error: flat.yaml: is the apartment file itself, not a place for the policy; choose another --out\n"
+    )
+    assert (workdir / "flat.yaml").read_bytes() == before
+
+
+def test_out_that_is_a_directory(runner, workdir):
+    shutil.copy(APARTMENTS / "five_rooms.yaml", workdir / "flat.yaml")
+    (workdir / "policies").mkdir()
+    result = runner.invoke(app, ["train", "flat.yaml", "--episodes", "5", "--out", "policies"])
+    assert result.exit_code == 1
+    assert result.stderr == (
+        "dusty: error: policies: cannot write the policy (Is a directory); choose another place with --out\n"
+    )
+    assert list((workdir / "policies").iterdir()) == []
+
+
+def test_ctrl_c_in_the_middle_of_training_exits_130_and_keeps_the_old_policy(runner, trained, monkeypatch):
+    before = trained.read_bytes()
+    import dusty_cli.trainer as trainer
+
+    calls = []
+    real_ensure = trainer.Draws.ensure
+
+    def interrupt_later(self, needed):
+        calls.append(needed)
+        if len(calls) == 200:  # well into the run: episodes have been played and Q has values
+            raise KeyboardInterrupt
+        return real_ensure(self, needed)
+
+    monkeypatch.setattr(trainer.Draws, "ensure", interrupt_later)
+    result = runner.invoke(app, ["train", "flat.yaml", "--episodes", "1000", "--seed", "7"])
+    assert len(calls) == 200
+    assert result.exit_code == 130
+    assert result.stderr == "dusty: error: training interrupted; no policy file was changed\n"
+    assert result.stdout == ""
+    assert trained.read_bytes() == before
+    assert sorted(p.name for p in trained.parent.iterdir()) == ["policy.json"]
+
+
+def test_ctrl_c_outside_training_exits_130_with_a_short_message(runner, workdir, monkeypatch):
+    import dusty_cli.apartment as apartment
+
+    def interrupted(path):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(apartment, "load_apartment", interrupted)
+    result = runner.invoke(app, ["show", "flat.yaml"])
+    assert (result.exit_code, result.stderr, result.stdout) == (130, "dusty: interrupted\n", "")
+
+
+# ----------------------------------------------------------------------------
+# The last resort: a bug is one line, and its traceback only on request
+
+BUG = (
+    "import sys\n"
+    "import dusty_cli.apartment as apartment\n"
+    "def bug(path):\n"
+    "    raise RuntimeError('the loader broke')\n"
+    "apartment.load_apartment = bug\n"
+    "from dusty_cli.cli import main\n"
+    "main()\n"
+)
+INTERNAL = (
+    "dusty: internal error: RuntimeError: the loader broke; this is a bug in dusty, rerun with --debug "
+    "(or DUSTY_DEBUG=1) to see the traceback\n"
+)
+
+
+def test_an_unexpected_exception_is_one_line_and_exit_1(runner, workdir, monkeypatch):
+    import dusty_cli.apartment as apartment
+
+    def bug(path):
+        raise RuntimeError("the loader\nbroke")
+
+    monkeypatch.setattr(apartment, "load_apartment", bug)
+    result = runner.invoke(app, ["show", "flat.yaml"])
+    assert result.exit_code == 1
+    assert result.stderr == INTERNAL
+    assert result.stdout == ""
+
+
+def run_bug(*args: str, debug_env: str | None = None) -> subprocess.CompletedProcess:
+    env = {k: v for k, v in os.environ.items() if k != "DUSTY_DEBUG"}
+    if debug_env is not None:
+        env["DUSTY_DEBUG"] = debug_env
+    return subprocess.run([sys.executable, "-c", BUG, *args], capture_output=True, text=True, env=env, cwd=ROOT,
+                          check=False, timeout=60)  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    "args, debug_env, traceback",
+    [((), None, False), (("--debug",), None, True), ((), "1", True), ((), "0", False)],
+    ids=["plain", "--debug", "DUSTY_DEBUG=1", "DUSTY_DEBUG=0"],
+)
+def test_the_traceback_appears_only_with_debug(args, debug_env, traceback):
+    done = run_bug(*args, "show", "apartments/five_rooms.yaml", debug_env=debug_env)
+    assert done.returncode == 1 and done.stdout == ""
+    if traceback:
+        assert done.stderr.startswith("Traceback (most recent call last):")
+        assert done.stderr.rstrip().endswith("RuntimeError: the loader broke")
+    else:
+        assert done.stderr == INTERNAL
+
+
+def test_good_input_still_works_after_all_this(runner, workdir):
+    shutil.copy(APARTMENTS / "seven_rooms.yaml", workdir / "flat.yaml")
+    result = runner.invoke(app, ["show", "flat.yaml", "--json"])
+    assert result.exit_code == 0
+    assert np.array(json.loads(result.stdout)["R"]).shape == (7, 7)

@@ -1,0 +1,51 @@
+"""Start-up stays light: the CLI imports numpy, yaml and the trainer only when a command needs them.
+
+Each check runs in a fresh interpreter, since this test process has imported everything already.
+"""
+
+import subprocess
+import sys
+
+import pytest
+
+HEAVY = ("numpy", "yaml", "dusty_cli.trainer", "dusty_cli.apartment", "dusty_cli.generate")
+
+# After the command has run (help exits through SystemExit), print the heavy modules that got imported.
+_REPORT = f"""
+import atexit, sys
+atexit.register(lambda: print("heavy:" + ",".join(m for m in {HEAVY!r} if m in sys.modules)))
+sys.argv = ["dusty", *sys.argv[1:]]
+from dusty_cli.cli import main
+main()
+"""
+
+
+def test_importing_the_cli_leaves_numpy_out():
+    check = "import dusty_cli.cli, sys; assert 'numpy' not in sys.modules, 'numpy was imported'"
+    result = subprocess.run([sys.executable, "-c", check], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+
+
+def test_importing_the_cli_leaves_every_heavy_module_out():
+    check = f"import dusty_cli.cli, sys; print(','.join(m for m in {HEAVY!r} if m in sys.modules))"
+    result = subprocess.run([sys.executable, "-c", check], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout == "\n"
+
+
+HELP = [["--help"], ["train", "--help"], ["generate", "--help"], ["generate", "grid", "--help"]]
+
+
+@pytest.mark.parametrize("args", HELP)
+def test_help_imports_no_heavy_module(args):
+    result = subprocess.run([sys.executable, "-c", _REPORT, *args], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert "Usage: dusty" in result.stdout
+    assert result.stdout.splitlines()[-1] == "heavy:"
+
+
+def test_the_report_sees_heavy_modules_when_a_command_needs_them():
+    command = [sys.executable, "-c", _REPORT, "generate", "grid", "2", "2"]
+    result = subprocess.run(command, capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.splitlines()[-1] == "heavy:numpy,yaml,dusty_cli.apartment,dusty_cli.generate"
