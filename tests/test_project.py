@@ -22,3 +22,18 @@ def test_quick_start_is_two_commands_train_then_test():
 def test_ci_runs_exactly_the_readme_test_command():
     script = (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
     assert quick_start_commands()[1] in script
+
+
+def test_the_readme_shows_the_real_output_of_the_quick_start(runner, workdir):
+    import shutil
+
+    from dusty_cli.cli import app
+
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = readme.split("## Reading the output", 1)[1]
+    shown = re.search(r"```text\n(.*?)```", section, re.S).group(1)
+    (workdir / "apartments").mkdir()
+    shutil.copy(ROOT / "apartments" / "seven_rooms.yaml", workdir / "apartments")
+    result = runner.invoke(app, ["train", "apartments/seven_rooms.yaml"])
+    printed = "\n".join(line.rstrip() for line in result.stdout.splitlines()) + "\n"
+    assert printed == shown

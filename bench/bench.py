@@ -1,0 +1,617 @@
+"""Benchmarks for dusty (a script, not a test): run ``python bench/bench.py`` from the repository.
+
+It measures, on this machine, and prints markdown tables:
+
+1. **Side by side on seven_rooms:** a literal implementation of the article's code listing
+   (dense R, ``np.where`` over the row, ``np.random.choice`` at every move, the start room kept for the
+   whole episode) against ``dusty_cli.trainer.train``, same apartment, same settings, same run:
+   ns per move (one move is one Q update), medians over repeats, and the ratio.
+2. **Size sweep:** generated grids of 7 to 100,000 rooms. For each size, fresh subprocesses load the
+   generated file with ``load_apartment`` and train 2,000 episodes; they report the load time, ns per
+   move, total time and peak RSS (``ru_maxrss``, the whole process). The article's dense N x N
+   baseline runs only up to ``--article-max`` rooms (default 1,000): at 10,000 rooms its R and Q alone
+   would take 1.6 GB.
+3. **Start-up:** ``dusty --help`` against ``python -c "import typer, typer.rich_utils"``, and
+   ``dusty train apartments/seven_rooms.yaml`` against
+   ``python -c "import numpy, yaml, pydantic, typer, rich.console, rich.table"``, interleaved runs, medians.
+
+``--quick`` runs a small subset (fewer repeats, sizes up to 10,000).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import resource
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+SEVEN_ROOMS = ROOT / "apartments" / "seven_rooms.yaml"
+ARTICLE_NUMBERS = ROOT / "tests" / "data" / "article_numbers.json"
+SIZES = (7, 100, 1_000, 10_000, 100_000)
+SWEEP_EPISODES = 2_000
+ARTICLE_SWEEP_EPISODES = 200
+
+
+# ----------------------------------------------------------------------------
+# The article's algorithm, as its listing has it
+
+
+def article_q_learning(R, gamma: float, alpha: float, episodes: int, max_steps: int = 100):
+    """The article's listing, literally: returns (Q, moves).
+
+    Dense Q of R's shape; each episode draws a start room with ``np.random.randint``; each of its
+    up to ``max_steps`` moves finds the room's doors with ``np.where`` over the row of R, picks one
+    with ``np.random.choice``, and updates Q. As in the listing, the current room is never changed
+    inside an episode, which ends when a move earns 1. ``moves`` counts the Q updates.
+    """
+    import numpy as np
+
+    rooms, columns = R.shape
+    Q = np.zeros((rooms, columns))
+    moves = 0
+    for _ in range(episodes):
+        here = np.random.randint(0, rooms, 1)
+        for _ in range(max_steps):
+            row = R[here]
+            doors = np.where(row[0] > -1)[0]
+            there = np.random.choice(doors, 1)
+            Q[here, there] = (1 - alpha) * Q[here, there] + alpha * (R[here, there] + gamma * np.max(Q[there, :]))
+            moves += 1
+            if R[here, there] == 1:
+                break
+    return Q, moves
+
+
+def time_article(R, settings, repeats: int) -> dict:
+    import numpy as np
+
+    runs = []
+    for repeat in range(repeats):
+        np.random.seed(settings.seed + repeat)
+        start = time.perf_counter_ns()
+        Q, moves = article_q_learning(R, settings.gamma, settings.alpha, settings.episodes, settings.max_steps)
+        runs.append(((time.perf_counter_ns() - start) / moves, moves))
+    return {"ns_per_move": statistics.median(r[0] for r in runs), "moves": statistics.median(r[1] for r in runs), "q": Q}
+
+
+def settings_for(episodes: int, seed: int = 0):
+    from dusty_cli.settings import Settings
+
+    return Settings(alpha=0.8, gamma=0.95, episodes=episodes, max_steps=100, seed=seed)
+
+
+def compiled_installed() -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec("numba") is not None
+
+
+def median_ns_per_move(run, runs: int) -> tuple[float, int]:
+    """``run()`` returns (ns, moves); the median ns per move over ``runs`` calls, and the moves of the last."""
+    per_move = []
+    for _ in range(runs):
+        ns, moves = run()
+        per_move.append(ns / moves)
+    return statistics.median(per_move), moves
+
+
+class Contenders:
+    """Everything the side by side times, on one apartment and one settings, each as a ``run() -> (ns, moves)``."""
+
+    def __init__(self, rewards, settings, c_loop) -> None:
+        import numpy as np
+
+        from dusty_cli.trainer import schedule
+
+        self.rewards, self.settings = rewards, settings
+        s = settings
+        self.alphas = np.array(schedule(s.alpha, s.alpha_min, s.alpha_decay, s.episodes), dtype=np.float64)
+        self.epsilons = np.array(schedule(s.epsilon, s.epsilon_min, s.epsilon_decay, s.episodes), dtype=np.float64)
+        # Enough raw draws for any run of these settings, made once: the loops below read them instead of
+        # running the generator, so they do the kernels' work minus the generator.
+        self.draws = np.random.PCG64(s.seed).random_raw(s.episodes * (1 + 2 * s.max_steps))
+        self.indptr = np.ascontiguousarray(rewards.indptr, dtype=np.int64)
+        self.target = np.ascontiguousarray(rewards.target, dtype=np.int64)
+        self.reward = np.ascontiguousarray(rewards.reward, dtype=np.float64)
+        self.tied = np.empty(max(1, int(np.diff(self.indptr).max(initial=0))), dtype=np.int64)
+        self.c_loop = c_loop
+        self.results: dict[str, np.ndarray] = {}
+        self.used = 0
+
+    def train(self, kernel: str):
+        from dusty_cli.trainer import train
+
+        def run():
+            start = time.perf_counter_ns()
+            training = train(self.rewards, self.settings, kernel=kernel)
+            ns = time.perf_counter_ns() - start
+            self.results[kernel] = training.q
+            return ns, training.steps
+
+        return run
+
+    def compiled_loop(self):
+        """The compiled kernel's loop alone, on the pre-generated draws (what the C loop does)."""
+        import numpy as np
+
+        from dusty_cli.kernel_compiled import _episodes
+
+        s = self.settings
+
+        def run():
+            q, best = np.zeros(self.rewards.n_moves), np.zeros(self.rewards.n_rooms)
+            start = time.perf_counter_ns()
+            done, _, steps = _episodes(
+                self.indptr, self.target, self.reward, q, best, self.draws, 0, self.alphas, self.epsilons,
+                s.gamma, s.max_steps, self.rewards.n_rooms,
+            )  # fmt: skip
+            ns = time.perf_counter_ns() - start
+            assert done == s.episodes
+            self.results["compiled loop"] = q
+            return ns, steps
+
+        return run
+
+    def c(self):
+        import ctypes
+
+        import numpy as np
+
+        s = self.settings
+        used = ctypes.c_int64(0)
+
+        def run():
+            q, best = np.zeros(self.rewards.n_moves), np.zeros(self.rewards.n_rooms)
+            start = time.perf_counter_ns()
+            steps = self.c_loop(
+                self.indptr.ctypes.data, self.target.ctypes.data, self.reward.ctypes.data, q.ctypes.data,
+                best.ctypes.data, self.draws.ctypes.data, len(self.draws), self.alphas.ctypes.data,
+                self.epsilons.ctypes.data, s.episodes, s.gamma, s.max_steps, self.rewards.n_rooms,
+                self.tied.ctypes.data, ctypes.byref(used),
+            )  # fmt: skip
+            ns = time.perf_counter_ns() - start
+            assert steps >= 0, "the C loop ran out of draws"
+            self.results["C loop"] = q
+            self.used = used.value
+            return ns, steps
+
+        return run
+
+    def generator(self, moves: int):
+        """numpy's PCG64 making the draws one run reads, charged per move of that run."""
+        import numpy as np
+
+        bits = np.random.PCG64(self.settings.seed)
+
+        def run():
+            start = time.perf_counter_ns()
+            bits.random_raw(self.used)
+            return time.perf_counter_ns() - start, moves
+
+        return run
+
+
+C_SOURCE = Path(__file__).resolve().parent / "c_loop.c"
+C_FLAGS = ("-O2", "-ffp-contract=off", "-shared", "-fPIC")
+
+
+def build_c_loop(folder: Path):
+    """Compile bench/c_loop.c into ``folder`` and load it; returns (function, how it was built) or (None, why not)."""
+    import ctypes
+
+    compiler = shutil.which("cc") or shutil.which("gcc")
+    if compiler is None:
+        return None, "no C compiler (cc) found"
+    library = folder / "c_loop.so"
+    built = subprocess.run([compiler, *C_FLAGS, "-o", str(library), str(C_SOURCE)], capture_output=True, text=True)
+    if built.returncode != 0:
+        return None, f"cc failed: {built.stderr.strip().splitlines()[-1] if built.stderr.strip() else built.returncode}"
+    version = subprocess.run([compiler, "--version"], capture_output=True, text=True).stdout.splitlines()
+    function = ctypes.CDLL(str(library)).dusty_c_train
+    pointer, i64 = ctypes.c_void_p, ctypes.c_int64
+    function.argtypes = [pointer] * 6 + [i64, pointer, pointer, i64, ctypes.c_double, i64, i64, pointer, pointer]
+    function.restype = i64
+    return function, f"`cc {' '.join(C_FLAGS)}` ({version[0] if version else compiler})"
+
+
+def first_call_child() -> None:
+    """In a fresh process: the one-time costs of the compiled kernel on seven_rooms; prints JSON."""
+    from dusty_cli.apartment import load_apartment
+    from dusty_cli.trainer import train
+
+    rewards = load_apartment(SEVEN_ROOMS).rewards
+    settings = settings_for(1000)
+    start = time.perf_counter()
+    import dusty_cli.kernel_compiled  # noqa: F401  (numba and the kernel's module)
+
+    imported = time.perf_counter()
+    train(rewards, settings, kernel="compiled")
+    first = time.perf_counter()
+    train(rewards, settings, kernel="compiled")
+    second = time.perf_counter()
+    print(json.dumps({"import_s": imported - start, "first_s": first - imported, "warm_s": second - first}))
+
+
+def first_call(runs: int) -> dict:
+    """Medians of the compiled kernel's one-time costs: with an empty numba cache, and with a filled one."""
+    result = {}
+    with tempfile.TemporaryDirectory(prefix="dusty-bench-numba-") as folder:
+        for kind in ("compile", "cached"):
+            measured = []
+            for run in range(runs):
+                # An empty cache for each compiling run; the compiling runs leave it filled for the cached ones.
+                cache = Path(folder) / (f"empty{run}" if kind == "compile" else "empty0")
+                env = {**os.environ, "NUMBA_CACHE_DIR": str(cache)}
+                out = subprocess.run([sys.executable, __file__, "--first-call"], env=env, capture_output=True,
+                                     text=True, check=True)  # fmt: skip
+                measured.append(json.loads(out.stdout))
+            result[kind] = {key: statistics.median(m[key] for m in measured) for key in measured[0]}
+    return result
+
+
+def side_by_side(repeats: int, folder: Path) -> list[str]:
+    import numpy as np
+
+    from dusty_cli.apartment import load_apartment
+
+    apartment = load_apartment(SEVEN_ROOMS)
+    settings = settings_for(1000)
+    R = apartment.rewards.dense()
+    compiled = compiled_installed()
+    c_loop, c_how = build_c_loop(folder)
+    contenders = Contenders(apartment.rewards, settings, c_loop)
+    # name -> (run, runs per round); every round runs each once (the article) or many times (the quick ones),
+    # so that all of them meet the same state of this shared machine.
+    plan: dict[str, tuple] = {"python": (contenders.train("python"), 10)}
+    if compiled:
+        plan["compiled"] = (contenders.train("compiled"), 100)
+        plan["compiled loop"] = (contenders.compiled_loop(), 100)
+    if c_loop is not None:
+        plan["C loop"] = (contenders.c(), 100)
+    for run, _ in plan.values():  # warm-up, not timed: numba loads (or compiles) its kernel here
+        _, moves = run()
+    if c_loop is not None:
+        plan["generator"] = (contenders.generator(moves), 100)
+    article_runs = []
+    timed: dict[str, list[float]] = {name: [] for name in plan}
+    for repeat in range(repeats):
+        np.random.seed(settings.seed + repeat)
+        start = time.perf_counter_ns()
+        Q, article_moves = article_q_learning(R, settings.gamma, settings.alpha, settings.episodes, settings.max_steps)
+        article_runs.append(((time.perf_counter_ns() - start) / article_moves, article_moves))
+        for name, (run, runs) in plan.items():
+            timed[name].append(median_ns_per_move(run, runs)[0])
+    article = statistics.median(r[0] for r in article_runs)
+    ns = {name: statistics.median(values) for name, values in timed.items()}
+    same = {name: bool(np.array_equal(q, contenders.results["python"])) for name, q in contenders.results.items()}
+    # A check that the baseline is the article's algorithm: on the article's own R it prints the article's table.
+    numbers = json.loads(ARTICLE_NUMBERS.read_text(encoding="utf-8"))["seven_rooms"]
+    np.random.seed(0)
+    q, _ = article_q_learning(np.array(numbers["R"], dtype=float), 0.95, 0.8, 1000)
+    gap = float(np.max(np.abs(np.round(q / q.max(), 4) - np.array(numbers["article_normalized_Q"]))))
+
+    c_ns = ns.get("C loop")
+
+    def row(label: str, name: str) -> str:
+        versus_c = f"{ns[name] / c_ns:.2f}x" if c_ns else "-"
+        identical = {True: "yes", False: "**no**"}[same[name]] if name in same else "-"
+        return (f"| {label} | {moves:,} | {ns[name]:,.1f} | {article / ns[name]:,.0f}x | {versus_c} | {identical} |")
+
+    lines = [
+        "### Side by side: seven_rooms, alpha 0.8, gamma 0.95, 1000 episodes, max_steps 100",
+        "",
+        "| implementation | moves per run | ns per move (median) | vs article | vs C loop | same Q as python |",
+        "| --- | ---: | ---: | ---: | ---: | --- |",
+        f"| article listing (dense R, np.where, np.random.choice) | {statistics.median(r[1] for r in article_runs):,.0f} "
+        f"| {article:,.0f} | 1x | - | - |",
+        row('dusty `train(kernel="python")`', "python"),
+    ]
+    if compiled:
+        lines.append(row('dusty `train(kernel="compiled")`, warm', "compiled"))
+        lines.append(row("compiled loop alone (`kernel_compiled._episodes` on pre-made draws)", "compiled loop"))
+    if c_loop is not None:
+        lines.append(row("C loop (`bench/c_loop.c` on pre-made draws)", "C loop"))
+        lines.append(
+            f"| numpy `PCG64.random_raw` making one run's {contenders.used:,} draws "
+            f"({ns['generator'] * moves / contenders.used:.2f} ns per draw) | {moves:,} | {ns['generator']:,.1f} | - | - | - |"
+        )
+    lines += [
+        "",
+        f"Medians over {repeats} rounds, measured together: each round runs the article listing once and each "
+        "other line many times (10 for the Python kernel, 100 for the others) and keeps that median. All run on "
+        f"the R that dusty compiles from apartments/seven_rooms.yaml. *vs article* is the article's ns per move "
+        "over the line's; *vs C loop* the line's over the C loop's. *ns per move* of a `train` line is the whole "
+        "call (making the kernel, the random draws in chunks, the loop) divided by its moves.",
+        "",
+    ]
+    if compiled:
+        cost = first_call(max(1, min(repeats, 3)))
+        lines += [
+            f"The compiled line is **warm**: its first call in the process, which loads numba's cached machine code "
+            f"(or compiles it), is not timed. Measured apart, in fresh processes (medians of "
+            f"{max(1, min(repeats, 3))}): importing numba and the kernel module takes "
+            f"{cost['cached']['import_s'] * 1000:,.0f} ms; the first `train(kernel=\"compiled\")` then takes "
+            f"{cost['cached']['first_s'] * 1000:,.0f} ms with numba's cache filled (the usual case after the first run) "
+            f"and {cost['compile']['first_s']:,.1f} s with an empty cache (compiling); the second call takes "
+            f"{cost['cached']['warm_s'] * 1000:,.2f} ms.",
+            "",
+        ]
+    else:
+        lines += ["The compiled kernel was not measured: numba is not installed (`pip install -e '.[fast]'`).", ""]
+    if c_loop is not None:
+        lines += [
+            f"The C loop is built at bench time with {c_how} into a temporary folder and called through ctypes. It "
+            "makes the same episodes with the same floating-point operations as the kernels, but reads its draws "
+            "from an array made beforehand by numpy's `PCG64(seed).random_raw`; the last line is what making those "
+            "draws costs, per move. The C loop plus that line is the whole job done in C with numpy's generator.",
+            "",
+        ]
+    else:
+        lines += [f"The C loop was not measured: {c_how}.", ""]
+    if compiled and c_loop is not None:
+        lines += [
+            f"Against dusty's targets: the compiled kernel is {article / ns['compiled']:,.0f}x the article's listing "
+            f"per move (target: at least 1000x) and {ns['compiled'] / c_ns:.2f}x the C loop "
+            f"({ns['compiled'] / (c_ns + ns['generator']):.2f}x the C loop plus the generator; target: within about "
+            f"2x); its loop alone is {ns['compiled loop'] / c_ns:.2f}x the C loop. The default Python kernel is "
+            f"{article / ns['python']:,.0f}x the article's listing (target: at least 30x).",
+            "",
+        ]
+    lines += [
+        f"Check of the baseline: run on the article's printed R (seed 0), the listing's normalized table is within "
+        f"{gap:.4f} of the article's printed one.",
+        "",
+    ]
+    return lines
+
+
+# ----------------------------------------------------------------------------
+# The size sweep
+
+
+def grid_shape(rooms: int) -> tuple[int, int]:
+    """The most nearly square W x H grid with exactly ``rooms`` rooms (a row when ``rooms`` is prime)."""
+    height = max(h for h in range(1, int(rooms**0.5) + 1) if rooms % h == 0)
+    return rooms // height, height
+
+
+def child(path: str, episodes: int) -> None:
+    """One measurement in a fresh process: load, train, peak memory; prints JSON."""
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    from dusty_cli.apartment import load_apartment
+    from dusty_cli.trainer import train
+
+    settings = settings_for(episodes)
+    imported = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    start = time.perf_counter_ns()
+    apartment = load_apartment(path)
+    loaded = time.perf_counter_ns()
+    rewards = apartment.rewards
+    compiled = time.perf_counter_ns()
+    training = train(rewards, settings, kernel="python")
+    trained = time.perf_counter_ns()
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+
+    def warm(kernel: str) -> float:
+        """The cost per move once the process is warm: three more runs, the median."""
+        runs = []
+        for _ in range(3):
+            start_warm = time.perf_counter_ns()
+            again = train(rewards, settings, kernel=kernel)
+            runs.append((time.perf_counter_ns() - start_warm) / again.steps)
+            assert again.steps == training.steps and bool((again.q == training.q).all()), kernel
+        return statistics.median(runs)
+
+    python_ns = warm("python")
+    compiled_ns = None
+    if compiled_installed():  # after the peak was read: numba's import is not dusty's default path
+        train(rewards, settings, kernel="compiled")  # loads (or compiles) the kernel; not timed
+        compiled_ns = warm("compiled")
+    print(json.dumps({
+        "rooms": len(apartment.rooms),
+        "doors": len(apartment.doors),
+        "load_s": (loaded - start) / 1e9,
+        "compile_s": (compiled - loaded) / 1e9,
+        "train_s": (trained - compiled) / 1e9,
+        "total_s": (trained - start) / 1e9,
+        "steps": training.steps,
+        "ns_per_move": python_ns,
+        "compiled_ns_per_move": compiled_ns,
+        "cold_ns_per_move": (trained - compiled) / training.steps,
+        "rss_start_mib": before / 1024,
+        "rss_imported_mib": imported / 1024,
+        "peak_rss_mib": peak / 1024,
+    }))
+
+
+def sweep(sizes: list[int], repeats: int, article_max: int, article_repeats: int) -> list[str]:
+    from dusty_cli.apartment import load_apartment
+    from dusty_cli.files import write_atomic
+    from dusty_cli.generate import grid
+
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="dusty-bench-") as folder:
+        for size in sizes:
+            width, height = grid_shape(size)
+            path = Path(folder) / f"grid_{width}x{height}.yaml"
+            write_atomic(path, grid(width, height, seed=0))
+            runs = []
+            for _ in range(repeats):
+                out = subprocess.run(
+                    [sys.executable, __file__, "--child", str(path), str(SWEEP_EPISODES)],
+                    capture_output=True, text=True, check=True,
+                )
+                runs.append(json.loads(out.stdout))
+            row = {key: statistics.median(run[key] for run in runs) if runs[0][key] is not None else None
+                   for key in runs[0]}  # fmt: skip
+            row["shape"] = f"{width} x {height}"
+            row["mib"] = path.stat().st_size / 2**20
+            row["article"] = None
+            if size <= article_max:
+                rewards = load_apartment(path).rewards
+                row["article"] = time_article(rewards.dense(), settings_for(ARTICLE_SWEEP_EPISODES), article_repeats)
+            rows.append(row)
+    fastest = min(row["ns_per_move"] for row in rows)
+    compiled = [row["compiled_ns_per_move"] for row in rows if row["compiled_ns_per_move"] is not None]
+    fastest_compiled = min(compiled) if compiled else None
+    lines = [
+        f"### Size sweep: generated grids, one dusty room, {SWEEP_EPISODES:,} episodes, max_steps 100",
+        "",
+        "| rooms | grid | doors | file MiB | load s | train s | ns/move | vs fastest | compiled ns/move | vs fastest "
+        "| load + train s | peak RSS MiB | article ns/move | speed-up |",
+        "| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+    ]
+    for row in rows:
+        article = row["article"]
+        versus = f"{article['ns_per_move']:,.0f} | {article['ns_per_move'] / row['ns_per_move']:,.1f}x" if article else (
+            "skipped (dense N x N) | -"
+        )
+        fast = row["compiled_ns_per_move"]
+        fast_text = f"{fast:,.1f} | {fast / fastest_compiled:.2f}x" if fast is not None else "not installed | -"
+        lines.append(
+            f"| {row['rooms']:,.0f} | {row['shape']} | {row['doors']:,.0f} | {row['mib']:.2f} | {row['load_s']:.3f} "
+            f"| {row['train_s']:.3f} | {row['ns_per_move']:,.0f} | {row['ns_per_move'] / fastest:.2f}x | {fast_text} "
+            f"| {row['total_s']:.2f} | {row['peak_rss_mib']:,.0f} | {versus} |"
+        )
+    imported = statistics.median(row["rss_imported_mib"] for row in rows)
+    lines += [
+        "",
+        f"Each size: medians over {repeats} fresh processes. *load s* is `load_apartment` on the generated file "
+        "(read, YAML compose, checks); *train s* is the first `trainer.train` of the process (the Python kernel); "
+        "*ns/move* is the time per move (Q update), the median of three more runs in the same process (the first run "
+        "pays one-time costs such as the first chunk of draws); *compiled ns/move* the same for "
+        "`train(kernel=\"compiled\")` after one untimed call that loads numba's cached kernel, with the same Q and "
+        "steps (checked); *load + train s* is load, compiling the reward arrays and the first "
+        f"run. *peak RSS* is the process's `ru_maxrss` up to then (before numba is imported), about {imported:.0f} MiB "
+        "of which is the interpreter with numpy and yaml imported. The article column runs the listing on the "
+        f"same grid's dense R for {ARTICLE_SWEEP_EPISODES} episodes (medians over {article_repeats} repeats), only up "
+        f"to {article_max:,} rooms.",
+        "",
+    ]
+    return lines
+
+
+# ----------------------------------------------------------------------------
+# Start-up
+
+
+def dusty_command() -> list[str]:
+    script = Path(sys.executable).with_name("dusty")
+    return [str(script)] if script.exists() else [sys.executable, "-m", "dusty_cli"]
+
+
+def startup(runs: int) -> list[str]:
+    dusty = dusty_command()
+    train = [*dusty, "train", "apartments/seven_rooms.yaml"]
+    floor = "import numpy, yaml, pydantic, typer, rich.console, rich.table"
+    pairs = [
+        ("`dusty --help`", [*dusty, "--help"], '`python -c "import typer, typer.rich_utils"`',
+         [sys.executable, "-c", "import typer, typer.rich_utils"]),
+        ("`dusty train apartments/seven_rooms.yaml`", train, f'`python -c "{floor}"`', [sys.executable, "-c", floor]),
+        # For information: `import pydantic` is lazy, while parsing options makes typer import typer._adapters,
+        # which loads the pydantic modules it needs; this floor includes them.
+        ("(same)", train, "the same + `typer._adapters`", [sys.executable, "-c", floor + ", typer._adapters"]),
+    ]
+    lines = [
+        "### Start-up",
+        "",
+        "| command | median ms | floor | floor median ms | ratio |",
+        "| --- | ---: | --- | ---: | ---: |",
+    ]
+    with tempfile.TemporaryDirectory(prefix="dusty-bench-") as folder:
+        (Path(folder) / "apartments").mkdir()
+        shutil.copy(SEVEN_ROOMS, Path(folder) / "apartments" / "seven_rooms.yaml")
+        # A private bytecode cache, written in the warm-up round: every module then loads from bytecode, as
+        # after a normal install, even where PYTHONDONTWRITEBYTECODE is set (it would make Python compile
+        # dusty's sources on every run, but not the dependencies' installed bytecode).
+        env = {key: value for key, value in os.environ.items() if key != "PYTHONDONTWRITEBYTECODE"}
+        env.update(COLUMNS="100", NO_COLOR="1", PYTHONPYCACHEPREFIX=str(Path(folder) / "pycache"))
+        for name, command, floor_name, floor in pairs:
+            times: dict[str, list[float]] = {"command": [], "floor": []}
+            for _ in range(runs + 1):  # the first round only warms the caches
+                for key, argv in (("command", command), ("floor", floor)):
+                    start = time.perf_counter()
+                    subprocess.run(argv, cwd=folder, env=env, check=True, capture_output=True)
+                    times[key].append(time.perf_counter() - start)
+            mine, base = statistics.median(times["command"][1:]), statistics.median(times["floor"][1:])
+            lines.append(f"| {name} | {mine * 1000:.0f} | {floor_name} | {base * 1000:.0f} | {mine / base:.2f}x |")
+    lines += [
+        "",
+        f"Medians over {runs} runs of each, interleaved, after one warm-up round that also fills a private "
+        "bytecode cache (PYTHONPYCACHEPREFIX), so both sides load compiled modules.",
+        "",
+    ]
+    return lines
+
+
+# ----------------------------------------------------------------------------
+
+
+def machine() -> list[str]:
+    import numpy as np
+
+    cpu = platform.processor() or "unknown CPU"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return [
+        f"Machine: {cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}; "
+        f"Python {platform.python_version()}, numpy {np.__version__}.",
+        "",
+    ]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--quick", action="store_true", help="fewer repeats and sizes up to 10,000 rooms")
+    parser.add_argument("--sizes", help="comma-separated room counts for the sweep, e.g. 7,100,1000")
+    parser.add_argument("--repeats", type=int, help="repeats per measurement (default 5, quick 2)")
+    parser.add_argument("--runs", type=int, help="start-up runs per command (default 15, quick 5)")
+    parser.add_argument("--article-max", type=int, default=1_000, help="largest sweep size for the article baseline")
+    parser.add_argument("--skip", action="append", default=[], choices=["side", "sweep", "startup"],
+                        help="leave a part out (repeatable)")
+    parser.add_argument("--child", nargs=2, metavar=("PATH", "EPISODES"), help=argparse.SUPPRESS)
+    parser.add_argument("--first-call", action="store_true", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    sys.path.insert(0, str(ROOT))  # dusty_cli from this checkout, installed or not
+    if args.child:
+        child(args.child[0], int(args.child[1]))
+        return
+    if args.first_call:
+        first_call_child()
+        return
+    repeats = args.repeats or (2 if args.quick else 5)
+    runs = args.runs or (5 if args.quick else 15)
+    if args.sizes:
+        sizes = [int(s.replace("_", "")) for s in args.sizes.split(",") if s.strip()]
+    else:
+        sizes = [s for s in SIZES if not args.quick or s <= 10_000]
+    lines = ["## dusty benchmarks", "", *machine()]
+    if "side" not in args.skip:
+        with tempfile.TemporaryDirectory(prefix="dusty-bench-c-") as folder:
+            lines += side_by_side(repeats, Path(folder))
+        print("\n".join(lines), flush=True)
+        lines = []
+    if "sweep" not in args.skip:
+        lines += sweep(sizes, max(1, min(repeats, 3)), args.article_max, max(1, min(repeats, 3)))
+        print("\n".join(lines), flush=True)
+        lines = []
+    if "startup" not in args.skip:
+        print("\n".join(startup(runs)), flush=True)
+
+
+if __name__ == "__main__":
+    main()
