@@ -1,0 +1,50 @@
+import math
+
+import pytest
+
+from dusty_cli.errors import SettingsError
+from dusty_cli.settings import SETTING_NAMES, Settings, check_setting, describe
+
+
+def test_defaults_are_the_articles():
+    s = Settings()
+    assert (s.alpha, s.gamma, s.episodes, s.max_steps, s.seed, s.epsilon) == (0.8, 0.95, 1000, 100, 0, 1.0)
+    assert SETTING_NAMES[:5] == ("alpha", "gamma", "episodes", "max_steps", "seed")
+
+
+@pytest.mark.parametrize(
+    "name, good, bad",
+    [
+        ("alpha", [1, 0.5, 1e-9], [0, 1.01, -0.1, math.nan, math.inf, True, "0.5"]),
+        ("gamma", [0, 0.999], [1, -0.01, math.nan]),
+        ("episodes", [1, 10**7], [0, -3, 1.5, 2.0, True]),
+        ("max_steps", [1], [0]),
+        ("seed", [0, 2**70], [-1, 0.5]),
+        ("epsilon", [0, 1, 0.3], [1.1, -0.1, -math.inf]),
+        ("epsilon_decay", ["none", "linear", "exponential"], ["cubic", 1, None]),
+        ("tol", [0.5], [0, 1]),
+        ("check_every", [None, 1], [0, 1.5]),
+        ("until_converged", [True, False], [1, "yes"]),
+    ],
+)
+def test_each_setting_accepts_its_range_and_refuses_the_rest(name, good, bad):
+    for value in good:
+        assert check_setting(name, value) == value
+    for value in bad:
+        with pytest.raises(SettingsError, match=f"^{name} must be "):
+            check_setting(name, value)
+
+
+def test_ints_become_floats_where_a_number_is_expected():
+    assert check_setting("alpha", 1) == 1.0 and isinstance(check_setting("alpha", 1), float)
+    assert describe("gamma") == "a number in [0, 1)"
+
+
+def test_overrides_skip_none_and_cross_checks_hold():
+    s = Settings().with_overrides({"alpha": 0.5, "gamma": None})
+    assert s.alpha == 0.5 and s.gamma == 0.95
+    with pytest.raises(SettingsError, match=r"alpha_min \(0.9\) must not exceed alpha \(0.5\)"):
+        Settings(alpha=0.5, alpha_min=0.9, alpha_decay="linear")
+    with pytest.raises(SettingsError, match="above 0 for an exponential decay of epsilon"):
+        Settings(epsilon_min=0.0, epsilon_decay="exponential")
+    assert Settings(alpha=0.5, alpha_min=0.9).alpha_min == 0.9  # no decay: the floor is unused
