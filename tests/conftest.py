@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -44,3 +45,25 @@ def dense(rewards, values) -> np.ndarray:
     table = np.zeros((rewards.n_rooms, rewards.n_rooms))
     table[rewards.source(), rewards.target] = values
     return table
+
+
+def copy_apartment(workdir: Path, name: str) -> str:
+    """Copy a bundled apartment into ``workdir``/apartments; return the relative path, stable in output."""
+    target = workdir / "apartments" / f"{name}.yaml"
+    target.parent.mkdir(exist_ok=True)
+    shutil.copy(APARTMENTS / f"{name}.yaml", target)
+    return f"apartments/{name}.yaml"
+
+
+def grid_rewards(width: int, height: int, dusty: int):
+    """The reward graph of a width x height grid of rooms with one dusty room (numbered row by row)."""
+    from dusty_cli.rewards import Rewards
+
+    source, target = [], []
+    for row in range(height):
+        for col in range(width):
+            room = row * width + col
+            for other in ([room + 1] if col + 1 < width else []) + ([room + width] if row + 1 < height else []):
+                source += [room, other]
+                target += [other, room]
+    return Rewards.from_edges(width * height, source, target, [1.0 if t == dusty else 0.0 for t in target])

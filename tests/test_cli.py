@@ -1,22 +1,13 @@
 """The command line as a user meets it: exact output (snapshots), exit codes, help."""
 
 import json
-import shutil
 
 import pytest
 
-from conftest import APARTMENTS
+from conftest import copy_apartment
 from dusty_cli.cli import app
 
 BUNDLED = ["five_rooms", "seven_rooms"]
-
-
-def copy_apartment(workdir, name):
-    """The bundled apartment copied into the working directory, so paths in output are stable."""
-    target = workdir / "apartments" / f"{name}.yaml"
-    target.parent.mkdir(exist_ok=True)
-    shutil.copy(APARTMENTS / f"{name}.yaml", target)
-    return f"apartments/{name}.yaml"
 
 
 @pytest.mark.parametrize("name", BUNDLED)

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from test_cli import copy_apartment
+from conftest import copy_apartment
 from dusty_cli.cli import app
 
 

@@ -6,7 +6,7 @@ Runs wherever the `fast` extra (numba) is installed; CI installs it.
 import numpy as np
 import pytest
 
-from conftest import APARTMENTS
+from conftest import APARTMENTS, grid_rewards
 from dusty_cli import trainer
 from dusty_cli.apartment import load_apartment
 from dusty_cli.errors import DustyError
@@ -25,24 +25,10 @@ SETTINGS = [
 ]
 
 
-def grid(width, height):
-    n = width * height
-    source, target = [], []
-    for row in range(height):
-        for col in range(width):
-            room = row * width + col
-            for other in ([room + 1] if col + 1 < width else []) + ([room + width] if row + 1 < height else []):
-                source += [room, other]
-                target += [other, room]
-    dusty = n - 1
-    reward = [1.0 if t == dusty else 0.0 for t in target]
-    return Rewards.from_edges(n, source, target, reward)
-
-
 @pytest.mark.parametrize("settings", SETTINGS, ids=lambda s: f"eps{s.epsilon}-ep{s.episodes}")
 @pytest.mark.parametrize("which", ["five_rooms", "seven_rooms", "grid"])
 def test_compiled_equals_python_bit_for_bit(settings, which):
-    rewards = grid(12, 9) if which == "grid" else load_apartment(APARTMENTS / f"{which}.yaml").rewards
+    rewards = grid_rewards(12, 9, dusty=12 * 9 - 1) if which == "grid" else load_apartment(APARTMENTS / f"{which}.yaml").rewards
     python = train(rewards, settings, kernel="python")
     compiled = train(rewards, settings, kernel="compiled")
     assert compiled.steps == python.steps and compiled.episodes == python.episodes
@@ -51,7 +37,7 @@ def test_compiled_equals_python_bit_for_bit(settings, which):
 
 @pytest.mark.parametrize("chunk", [5, 203, 1 << 18])
 def test_compiled_results_do_not_depend_on_the_chunk_size(monkeypatch, chunk):
-    rewards = grid(6, 6)
+    rewards = grid_rewards(6, 6, dusty=35)
     reference = train(rewards, Settings(episodes=300, epsilon=0.5), kernel="python")
     monkeypatch.setattr(trainer, "CHUNK", chunk)
     result = train(rewards, Settings(episodes=300, epsilon=0.5), kernel="compiled")

@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import io
 import json
-import shutil
 
 import numpy as np
 import pytest
 from rich.console import Console
 
-from conftest import APARTMENTS
+from conftest import APARTMENTS, copy_apartment
 from dusty_cli.apartment import load_apartment, parse_apartment
 from dusty_cli.cli import app
 from dusty_cli.render import (
@@ -22,14 +21,6 @@ from dusty_cli.render import (
 )
 
 BUNDLED = ["five_rooms", "seven_rooms"]
-
-
-def copy_apartment(workdir, name):
-    """The bundled apartment copied into the working directory, so the path in the output is stable."""
-    target = workdir / "apartments" / f"{name}.yaml"
-    target.parent.mkdir(exist_ok=True)
-    shutil.copy(APARTMENTS / f"{name}.yaml", target)
-    return f"apartments/{name}.yaml"
 
 
 def rendered(apartment, width=100) -> str:

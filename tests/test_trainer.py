@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from conftest import dense
+from conftest import dense, grid_rewards
 from dusty_cli import trainer
 from dusty_cli.rewards import Rewards
 from dusty_cli.settings import Settings
@@ -241,17 +241,6 @@ def test_the_compiled_kernel_is_refused_clearly_without_numba(monkeypatch):
     assert trainer.choose_kernel("auto", Settings(episodes=10**7)) == "python"
     with pytest.raises(DustyError, match=r"needs numba; install it with: pip install 'dusty\[fast\]'"):
         trainer.choose_kernel("compiled", Settings())
-
-
-def grid_rewards(width, height, dusty):
-    source, target = [], []
-    for row in range(height):
-        for col in range(width):
-            room = row * width + col
-            for other in ([room + 1] if col + 1 < width else []) + ([room + width] if row + 1 < height else []):
-                source += [room, other]
-                target += [other, room]
-    return Rewards.from_edges(width * height, source, target, [1.0 if t == dusty else 0.0 for t in target])
 
 
 def test_the_check_window_scales_with_the_rooms_when_stopping_early():
