@@ -431,7 +431,7 @@ def route_command(
         if as_json:
             _print_json(route_json(policy, route))
         else:
-            _console().print(route_text(policy, route), highlight=False, markup=False, soft_wrap=True)
+            _console().print(route_text(policy, route), highlight=False, markup=False, emoji=False, soft_wrap=True)
         return
     title = f"Greedy routes in {policy.apartment}"
     starts = range(policy.n_rooms)

@@ -117,15 +117,18 @@ def q_table(policy: Policy, title: str = "Normalized Q (Q / max Q)", numbered: b
     """The normalized table: a row per room the robot is in, a column per room it moves into.
 
     Room names head the columns; with ``numbered``, room numbers do, for
-    narrow terminals, and the rows say which number is which room.
+    narrow terminals, and the rows say which number is which room. Every
+    label is a ``Text``, so a name is shown as written, never read as rich
+    markup or emoji codes (``[storage]``, ``:bulb:``).
     """
     table = Table(
-        title=title, title_justify="left", header_style="bold", box=box.SIMPLE_HEAD, pad_edge=False, padding=0
-    )
-    table.add_column("from \\ to", style="bold", no_wrap=True)
+        title=Text(title, style="table.title"), title_justify="left", header_style="bold", box=box.SIMPLE_HEAD,
+        pad_edge=False, padding=0,
+    )  # fmt: skip
+    table.add_column(Text("from \\ to"), style="bold", no_wrap=True)
     for number, room in enumerate(policy.rooms):
         width = DECIMALS + 3 if numbered else _column_width(room)
-        table.add_column(str(number) if numbered else room, justify="right", min_width=width)
+        table.add_column(Text(str(number) if numbered else room), justify="right", min_width=width)
     for room in range(policy.n_rooms):
         values = policy.row(room)
         best = set(policy.best_moves(room))
@@ -140,7 +143,7 @@ def q_table(policy: Policy, title: str = "Normalized Q (Q / max Q)", numbered: b
                 style += Style(bold=True)
             cells.append(Text(f"{value:.{DECIMALS}f}{BEST if other in best else ' '}", style=style))
         label = f"{room} {policy.rooms[room]}" if numbered else policy.rooms[room]
-        table.add_row(label, *cells)
+        table.add_row(Text(label), *cells)
     return table
 
 
@@ -342,7 +345,7 @@ def rooms_table(apartment: Apartment) -> Table:
     for room, others in enumerate(_neighbours(apartment)):
         mark = ("dusty, may stay" if apartment.stay else "dusty") if room in dusty else ""
         doors = Text(", ".join(apartment.rooms[i] for i in others)) if others else Text("no door", style="dim")
-        table.add_row(str(room), apartment.rooms[room], mark, doors)
+        table.add_row(str(room), Text(apartment.rooms[room]), mark, doors)  # Text: a name is never markup
     return table
 
 
@@ -369,7 +372,7 @@ def reward_table(apartment: Apartment, numbered: bool = False) -> Table:
     table.add_column("from \\ to", style="bold", no_wrap=True)
     for number, room in enumerate(apartment.rooms):
         width = max(2, len(str(n - 1))) if numbered else _reward_width(room)
-        table.add_column(str(number) if numbered else room, justify="right", min_width=width)
+        table.add_column(Text(str(number) if numbered else room), justify="right", min_width=width)
     matrix = apartment.rewards.dense()
     for room in range(n):
         cells = []
@@ -378,7 +381,7 @@ def reward_table(apartment: Apartment, numbered: bool = False) -> Table:
             style = "dim" if cell < 0 else "bold" if cell > 0 else ""
             cells.append(Text(str(cell), style=style))
         label = f"{room} {apartment.rooms[room]}" if numbered else apartment.rooms[room]
-        table.add_row(label, *cells)
+        table.add_row(Text(label), *cells)
     return table
 
 
