@@ -227,11 +227,34 @@ def save_policy(policy: Policy, path: str | Path) -> None:
     """Write ``policy`` as JSON to ``path`` atomically (never over the apartment file it was trained on)."""
     if policy.source and Path(policy.source).resolve() == Path(path).resolve():
         raise PolicyError(f"{path}: is the apartment file itself, not a place for the policy; choose another --out")
-    text = json.dumps(policy.to_json(), ensure_ascii=False, indent=1)
+    text = policy_text(policy.to_json())
     try:
         write_atomic(path, text + "\n")
     except OSError as error:
         raise PolicyError(f"{path}: cannot write the policy ({error.strerror}); choose another place with --out") from None
+
+
+def policy_text(data: dict[str, Any]) -> str:
+    """The policy as JSON text: one field per line, indented, and each list on one line.
+
+    Lists go through json's C encoder (an indented dump is pure Python: about 5x slower on the
+    400,000 values of a 100,000-room policy), and the file stays short and readable at any size.
+    """
+    lists: dict[str, str] = {}
+
+    def marked(value: Any) -> Any:
+        if isinstance(value, dict):
+            return {key: marked(item) for key, item in value.items()}
+        if isinstance(value, list):
+            marker = f"\0{len(lists)}\0"  # no name holds a control character, so a marker stands only for its list
+            lists[json.dumps(marker)] = json.dumps(value, ensure_ascii=False)
+            return marker
+        return value
+
+    text = json.dumps(marked(data), ensure_ascii=False, indent=1)
+    for marker, value in lists.items():
+        text = text.replace(marker, value, 1)
+    return text
 
 
 def load_policy(path: str | Path) -> Policy:
