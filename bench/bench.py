@@ -4,16 +4,23 @@ It measures, on this machine, and prints markdown tables:
 
 1. **Side by side on seven_rooms:** a literal implementation of the article's code listing
    (dense R, ``np.where`` over the row, ``np.random.choice`` at every move, the start room kept for the
-   whole episode) against ``dusty_cli.trainer.train``, same apartment, same settings, same run:
-   ns per move (one move is one Q update), medians over repeats, and the ratio.
+   whole episode) against ``dusty_cli.trainer.train`` with the Python kernel and, when numba is installed,
+   the compiled kernel (warm: its first call, which loads or compiles the machine code, is timed apart in
+   fresh processes); and two baselines that read pre-made draws: the compiled kernel's loop alone, and the
+   same loop in plain C (``bench/c_loop.c``, built at bench time with ``cc -O2`` into a temporary folder,
+   called through ctypes), with the cost of numpy's PCG64 making those draws. Same apartment, same
+   settings, same run, interleaved rounds: ns per move (one move is one Q update), medians, and ratios.
+   Every line that learns a table checks that it is bit-identical to the Python kernel's.
 2. **Size sweep:** generated grids of 7 to 100,000 rooms. For each size, fresh subprocesses load the
    generated file with ``load_apartment`` and train 2,000 episodes; they report the load time, ns per
-   move, total time and peak RSS (``ru_maxrss``, the whole process). The article's dense N x N
-   baseline runs only up to ``--article-max`` rooms (default 1,000): at 10,000 rooms its R and Q alone
-   would take 1.6 GB.
+   move of both kernels, total time and peak RSS (VmHWM). The article's dense N x N baseline runs only up
+   to ``--article-max`` rooms (default 1,000): at 10,000 rooms its R and Q alone would take 1.6 GB. Then
+   ``dusty train FILE --episodes 2000`` end to end on each file: wall clock and peak RSS.
 3. **Start-up:** ``dusty --help`` against ``python -c "import typer, typer.rich_utils"``, and
    ``dusty train apartments/seven_rooms.yaml`` against
-   ``python -c "import numpy, yaml, pydantic, typer, rich.console, rich.table"``, interleaved runs, medians.
+   ``python -c "import numpy, yaml, pydantic, typer, rich.console, rich.table"``, interleaved runs, medians;
+   the same floor followed by typer parsing ``train``'s options for a no-op body (what typer's parsing
+   costs), and the parts of one ``dusty train`` timed inside the process.
 
 ``--quick`` runs a small subset (fewer repeats, sizes up to 10,000).
 """
@@ -21,6 +28,8 @@ It measures, on this machine, and prints markdown tables:
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import json
 import os
 import platform
@@ -303,7 +312,9 @@ def side_by_side(repeats: int, folder: Path) -> list[str]:
 
     def row(label: str, name: str) -> str:
         versus_c = f"{ns[name] / c_ns:.2f}x" if c_ns else "-"
-        identical = {True: "yes", False: "**no**"}[same[name]] if name in same else "-"
+        identical = "-" if name not in same else "yes" if same[name] else "**no**"
+        if name == "python":
+            identical = "(itself)"
         return (f"| {label} | {moves:,} | {ns[name]:,.1f} | {article / ns[name]:,.0f}x | {versus_c} | {identical} |")
 
     lines = [
@@ -311,7 +322,8 @@ def side_by_side(repeats: int, folder: Path) -> list[str]:
         "",
         "| implementation | moves per run | ns per move (median) | vs article | vs C loop | same Q as python |",
         "| --- | ---: | ---: | ---: | ---: | --- |",
-        f"| article listing (dense R, np.where, np.random.choice) | {statistics.median(r[1] for r in article_runs):,.0f} "
+        f"| article listing (dense R, np.where, np.random.choice) "
+        f"| {statistics.median(r[1] for r in article_runs):,.0f} "
         f"| {article:,.0f} | 1x | - | - |",
         row('dusty `train(kernel="python")`', "python"),
     ]
@@ -322,7 +334,8 @@ def side_by_side(repeats: int, folder: Path) -> list[str]:
         lines.append(row("C loop (`bench/c_loop.c` on pre-made draws)", "C loop"))
         lines.append(
             f"| numpy `PCG64.random_raw` making one run's {contenders.used:,} draws "
-            f"({ns['generator'] * moves / contenders.used:.2f} ns per draw) | {moves:,} | {ns['generator']:,.1f} | - | - | - |"
+            f"({ns['generator'] * moves / contenders.used:.2f} ns per draw) | {moves:,} | {ns['generator']:,.1f} "
+            "| - | - | - |"
         )
     lines += [
         "",
@@ -340,7 +353,8 @@ def side_by_side(repeats: int, folder: Path) -> list[str]:
             f"(or compiles it), is not timed. Measured apart, in fresh processes (medians of "
             f"{max(1, min(repeats, 3))}): importing numba and the kernel module takes "
             f"{cost['cached']['import_s'] * 1000:,.0f} ms; the first `train(kernel=\"compiled\")` then takes "
-            f"{cost['cached']['first_s'] * 1000:,.0f} ms with numba's cache filled (the usual case after the first run) "
+            f"{cost['cached']['first_s'] * 1000:,.0f} ms with numba's cache filled (the usual case after the first "
+            "run) "
             f"and {cost['compile']['first_s']:,.1f} s with an empty cache (compiling); the second call takes "
             f"{cost['cached']['warm_s'] * 1000:,.2f} ms.",
             "",
@@ -384,14 +398,26 @@ def grid_shape(rooms: int) -> tuple[int, int]:
     return rooms // height, height
 
 
+def peak_rss_mib() -> float:
+    """This process's peak resident memory, MiB. On Linux VmHWM: ``ru_maxrss`` there also counts the memory the
+    parent process had when it forked this one (the benchmark's own, numba and all)."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
 def child(path: str, episodes: int) -> None:
     """One measurement in a fresh process: load, train, peak memory; prints JSON."""
-    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    before = peak_rss_mib()
     from dusty_cli.apartment import load_apartment
     from dusty_cli.trainer import train
 
     settings = settings_for(episodes)
-    imported = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    imported = peak_rss_mib()
     start = time.perf_counter_ns()
     apartment = load_apartment(path)
     loaded = time.perf_counter_ns()
@@ -399,7 +425,7 @@ def child(path: str, episodes: int) -> None:
     compiled = time.perf_counter_ns()
     training = train(rewards, settings, kernel="python")
     trained = time.perf_counter_ns()
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    peak = peak_rss_mib()
 
     def warm(kernel: str) -> float:
         """The cost per move once the process is warm: three more runs, the median."""
@@ -427,10 +453,42 @@ def child(path: str, episodes: int) -> None:
         "ns_per_move": python_ns,
         "compiled_ns_per_move": compiled_ns,
         "cold_ns_per_move": (trained - compiled) / training.steps,
-        "rss_start_mib": before / 1024,
-        "rss_imported_mib": imported / 1024,
-        "peak_rss_mib": peak / 1024,
+        "rss_start_mib": before,
+        "rss_imported_mib": imported,
+        "peak_rss_mib": peak,
     }))
+
+
+def cli_env(folder: str) -> dict[str, str]:
+    """The environment for timing the CLI: 100 columns, no colour, and a private bytecode cache in ``folder``, so
+    that every module loads from bytecode as after a normal install, even where PYTHONDONTWRITEBYTECODE is set
+    (it would make Python compile dusty's sources on every run, but not the dependencies' installed bytecode)."""
+    env = {key: value for key, value in os.environ.items() if key not in ("PYTHONDONTWRITEBYTECODE", "CI")}
+    env.update(COLUMNS="100", NO_COLOR="1", PYTHONPYCACHEPREFIX=str(Path(folder) / "pycache"))
+    return env
+
+
+# Runs a command and prints its wall clock and peak RSS (wait4's ru_maxrss). A small launcher, because a child's
+# ru_maxrss starts from the memory of the process that forked it: this one is small, the benchmark is not.
+LAUNCHER = """
+import json, os, subprocess, sys, time
+start = time.perf_counter()
+process = subprocess.Popen(sys.argv[1:], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+error = process.stderr.read().decode(errors="replace")
+_, status, usage = os.wait4(process.pid, 0)
+print(json.dumps({"s": time.perf_counter() - start, "mib": usage.ru_maxrss / 1024,
+                  "code": os.waitstatus_to_exitcode(status), "error": error}))
+"""
+
+
+def run_measured(argv: list[str], cwd: str) -> tuple[float, float]:
+    """Run a command; return its wall-clock seconds and its own peak RSS in MiB."""
+    out = subprocess.run([sys.executable, "-c", LAUNCHER, *argv], cwd=cwd, env=cli_env(cwd), capture_output=True,
+                         text=True, check=True)  # fmt: skip
+    result = json.loads(out.stdout)
+    if result["code"] != 0:
+        raise RuntimeError(f"{' '.join(argv)} failed ({result['code']}): {result['error']}")
+    return result["s"], result["mib"]
 
 
 def sweep(sizes: list[int], repeats: int, article_max: int, article_repeats: int) -> list[str]:
@@ -453,6 +511,11 @@ def sweep(sizes: list[int], repeats: int, article_max: int, article_repeats: int
                 runs.append(json.loads(out.stdout))
             row = {key: statistics.median(run[key] for run in runs) if runs[0][key] is not None else None
                    for key in runs[0]}  # fmt: skip
+            command = [*dusty_command(), "train", path.name, "--episodes", str(SWEEP_EPISODES), "--out", "policy.json"]
+            ends = [run_measured(command, folder) for _ in range(repeats + 1)][1:]  # the first fills the bytecode cache
+            row["cli_s"] = statistics.median(end[0] for end in ends)
+            row["cli_mib"] = statistics.median(end[1] for end in ends)
+            row["policy_mib"] = (Path(folder) / "policy.json").stat().st_size / 2**20
             row["shape"] = f"{width} x {height}"
             row["mib"] = path.stat().st_size / 2**20
             row["article"] = None
@@ -491,10 +554,20 @@ def sweep(sizes: list[int], repeats: int, article_max: int, article_repeats: int
         "pays one-time costs such as the first chunk of draws); *compiled ns/move* the same for "
         "`train(kernel=\"compiled\")` after one untimed call that loads numba's cached kernel, with the same Q and "
         "steps (checked); *load + train s* is load, compiling the reward arrays and the first "
-        f"run. *peak RSS* is the process's `ru_maxrss` up to then (before numba is imported), about {imported:.0f} MiB "
+        f"run. *peak RSS* is the process's peak resident memory up to then (VmHWM; before numba is imported), about "
+        f"{imported:.0f} MiB "
         "of which is the interpreter with numpy and yaml imported. The article column runs the listing on the "
         f"same grid's dense R for {ARTICLE_SWEEP_EPISODES} episodes (medians over {article_repeats} repeats), only up "
         f"to {article_max:,} rooms.",
+        "",
+        f"End to end, `dusty train FILE --episodes {SWEEP_EPISODES}` on the same files: loading, the exact solution, "
+        "training with the learning curve, saving the policy and printing (a summary above 30 rooms), as a user "
+        f"runs it; the process's wall clock and its own peak RSS, medians over {repeats} runs.",
+        "",
+        "| rooms | `dusty train` s | peak RSS MiB | policy file MiB |",
+        "| ---: | ---: | ---: | ---: |",
+        *(f"| {row['rooms']:,.0f} | {row['cli_s']:.2f} | {row['cli_mib']:,.0f} | {row['policy_mib']:.2f} |"
+          for row in rows),
         "",
     ]
     return lines
@@ -509,47 +582,138 @@ def dusty_command() -> list[str]:
     return [str(script)] if script.exists() else [sys.executable, "-m", "dusty_cli"]
 
 
+FLOOR_IMPORTS = "import numpy, yaml, pydantic, typer, rich.console, rich.table"
+
+# The `train` floor, then `dusty train` with the command's body replaced by a no-op: typer still builds the command
+# and turns every option into its value. So this run costs the floor plus typer's parsing, and nothing of dusty's
+# work but importing dusty_cli.cli (about a millisecond).
+PARSE_ONLY = FLOOR_IMPORTS + """
+import functools, sys
+import dusty_cli.cli as cli
+for command in cli.app.registered_commands:
+    if command.callback.__name__ == "train_command":
+        command.callback = functools.wraps(command.callback)(lambda **options: None)
+sys.argv = ["dusty", *sys.argv[1:]]
+cli.main()
+"""
+
+# (module, function, what it is) for the in-process breakdown of one `dusty train`.
+STAGES = (
+    ("typer.core", "build_runtime_param", "typer turning the options into values (it imports typer._adapters and "
+     "builds a pydantic TypeAdapter per option, given or not)"),
+    ("dusty_cli.apartment", "load_apartment", "dusty: load the apartment file"),
+    ("dusty_cli.solver", "solve", "dusty: exact solution (value iteration) for the convergence report"),
+    ("dusty_cli.trainer", "train", "dusty: train, recording the learning curve (its first call imports numpy.random)"),
+    ("dusty_cli.solver", "compare", "dusty: compare with the exact solution"),
+    ("dusty_cli.policy", "save_policy", "dusty: save the policy"),
+    ("dusty_cli.render", "print_training", "dusty: print the table, routes and report"),
+)
+DUSTY_MODULES = ("dusty_cli.apartment", "dusty_cli.solver", "dusty_cli.trainer", "dusty_cli.policy", "dusty_cli.render")
+
+
+def stages_child(args: list[str]) -> None:
+    """One `dusty train` in this process with its parts timed; prints JSON {part: seconds}. Not for wall time."""
+    import functools
+    import importlib
+
+    spent: dict[str, float] = {}
+    start = time.perf_counter()
+    exec(FLOOR_IMPORTS)
+    spent["the floor's imports (numpy, yaml, pydantic, typer, rich.console, rich.table)"] = time.perf_counter() - start
+    start = time.perf_counter()
+    import dusty_cli.cli as cli
+
+    spent["dusty: import dusty_cli.cli"] = time.perf_counter() - start
+    start = time.perf_counter()
+    for name in DUSTY_MODULES:  # imported here, not inside the command, so that their functions can be timed
+        importlib.import_module(name)
+    spent["dusty: import the modules `train` needs (" + ", ".join(DUSTY_MODULES) + ")"] = time.perf_counter() - start
+    for module_name, function_name, label in STAGES:
+        module = importlib.import_module(module_name)
+        function = getattr(module, function_name)
+
+        def timed(*a, _function=function, _label=label, **k):
+            began = time.perf_counter()
+            try:
+                return _function(*a, **k)
+            finally:
+                spent[_label] = spent.get(_label, 0.0) + time.perf_counter() - began
+
+        setattr(module, function_name, functools.wraps(function)(timed))
+    sys.argv = ["dusty", *args]
+    start = time.perf_counter()
+    try:
+        with contextlib.redirect_stdout(io.StringIO()):
+            cli.main()
+    except SystemExit as done:
+        assert not done.code, done.code
+    spent["total: the command, from typer's start to its end"] = time.perf_counter() - start
+    print(json.dumps(spent))
+
+
 def startup(runs: int) -> list[str]:
     dusty = dusty_command()
-    train = [*dusty, "train", "apartments/seven_rooms.yaml"]
-    floor = "import numpy, yaml, pydantic, typer, rich.console, rich.table"
-    pairs = [
-        ("`dusty --help`", [*dusty, "--help"], '`python -c "import typer, typer.rich_utils"`',
-         [sys.executable, "-c", "import typer, typer.rich_utils"]),
-        ("`dusty train apartments/seven_rooms.yaml`", train, f'`python -c "{floor}"`', [sys.executable, "-c", floor]),
+    seven = ["train", "apartments/seven_rooms.yaml"]
+    floor = FLOOR_IMPORTS
+    commands = {  # all run in the same rounds, interleaved
+        "help": [*dusty, "--help"],
+        "help floor": [sys.executable, "-c", "import typer, typer.rich_utils"],
+        "train": [*dusty, *seven],
+        "train floor": [sys.executable, "-c", floor],
         # For information: `import pydantic` is lazy, while parsing options makes typer import typer._adapters,
         # which loads the pydantic modules it needs; this floor includes them.
-        ("(same)", train, "the same + `typer._adapters`", [sys.executable, "-c", floor + ", typer._adapters"]),
+        "train floor + adapters": [sys.executable, "-c", floor + ", typer._adapters"],
+        "parse only": [sys.executable, "-c", PARSE_ONLY, *seven],
+    }
+    rows = [
+        ("`dusty --help`", "help", '`python -c "import typer, typer.rich_utils"`', "help floor"),
+        ("`dusty train apartments/seven_rooms.yaml`", "train", f'`python -c "{floor}"`', "train floor"),
+        ("(same)", "train", "the same + `typer._adapters`", "train floor + adapters"),
+        ("the `train` floor, then `dusty train …` with a no-op body (typer's parsing)", "parse only", "the `train` floor",
+         "train floor"),
     ]
+    with tempfile.TemporaryDirectory(prefix="dusty-bench-") as folder:
+        (Path(folder) / "apartments").mkdir()
+        shutil.copy(SEVEN_ROOMS, Path(folder) / "apartments" / "seven_rooms.yaml")
+        env = cli_env(folder)  # its bytecode cache is written in the warm-up round
+        times: dict[str, list[float]] = {key: [] for key in commands}
+        for _ in range(runs + 1):  # the first round only warms the caches
+            for key, argv in commands.items():
+                start = time.perf_counter()
+                subprocess.run(argv, cwd=folder, env=env, check=True, capture_output=True)
+                times[key].append(time.perf_counter() - start)
+        parts = []
+        for _ in range(runs):
+            out = subprocess.run([sys.executable, __file__, "--stages", *seven], cwd=folder, env=env, check=True,
+                                 capture_output=True, text=True)  # fmt: skip
+            parts.append(json.loads(out.stdout))
+    ms = {key: statistics.median(values[1:]) * 1000 for key, values in times.items()}
     lines = [
         "### Start-up",
         "",
         "| command | median ms | floor | floor median ms | ratio |",
         "| --- | ---: | --- | ---: | ---: |",
     ]
-    with tempfile.TemporaryDirectory(prefix="dusty-bench-") as folder:
-        (Path(folder) / "apartments").mkdir()
-        shutil.copy(SEVEN_ROOMS, Path(folder) / "apartments" / "seven_rooms.yaml")
-        # A private bytecode cache, written in the warm-up round: every module then loads from bytecode, as
-        # after a normal install, even where PYTHONDONTWRITEBYTECODE is set (it would make Python compile
-        # dusty's sources on every run, but not the dependencies' installed bytecode).
-        env = {key: value for key, value in os.environ.items() if key != "PYTHONDONTWRITEBYTECODE"}
-        env.update(COLUMNS="100", NO_COLOR="1", PYTHONPYCACHEPREFIX=str(Path(folder) / "pycache"))
-        for name, command, floor_name, floor in pairs:
-            times: dict[str, list[float]] = {"command": [], "floor": []}
-            for _ in range(runs + 1):  # the first round only warms the caches
-                for key, argv in (("command", command), ("floor", floor)):
-                    start = time.perf_counter()
-                    subprocess.run(argv, cwd=folder, env=env, check=True, capture_output=True)
-                    times[key].append(time.perf_counter() - start)
-            mine, base = statistics.median(times["command"][1:]), statistics.median(times["floor"][1:])
-            lines.append(f"| {name} | {mine * 1000:.0f} | {floor_name} | {base * 1000:.0f} | {mine / base:.2f}x |")
+    for name, key, floor_name, floor_key in rows:
+        ratio = ms[key] / ms[floor_key]
+        lines.append(f"| {name} | {ms[key]:.0f} | {floor_name} | {ms[floor_key]:.0f} | {ratio:.2f}x |")
     lines += [
         "",
         f"Medians over {runs} runs of each, interleaved, after one warm-up round that also fills a private "
-        "bytecode cache (PYTHONPYCACHEPREFIX), so both sides load compiled modules.",
+        "bytecode cache (PYTHONPYCACHEPREFIX), so both sides load compiled modules. Of `dusty train`'s "
+        f"{ms['train'] - ms['train floor']:.0f} ms above its floor, {ms['parse only'] - ms['train floor']:.0f} ms "
+        "is typer parsing the command line (the no-op row) and "
+        f"{ms['train'] - ms['parse only']:.0f} ms is dusty's own work.",
         "",
+        f"Where the time of one `dusty train apartments/seven_rooms.yaml` goes, measured inside the process (medians "
+        f"of {runs} runs; the parts are timed apart, so they do not add up exactly to the total):",
+        "",
+        "| part | ms |",
+        "| --- | ---: |",
     ]
+    for label in parts[0]:
+        lines.append(f"| {label} | {statistics.median(part.get(label, 0.0) for part in parts) * 1000:.1f} |")
+    lines.append("")
     return lines
 
 
@@ -585,6 +749,7 @@ def main() -> None:
                         help="leave a part out (repeatable)")
     parser.add_argument("--child", nargs=2, metavar=("PATH", "EPISODES"), help=argparse.SUPPRESS)
     parser.add_argument("--first-call", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--stages", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
     args = parser.parse_args()
     sys.path.insert(0, str(ROOT))  # dusty_cli from this checkout, installed or not
     if args.child:
@@ -592,6 +757,9 @@ def main() -> None:
         return
     if args.first_call:
         first_call_child()
+        return
+    if args.stages is not None:
+        stages_child(args.stages)
         return
     repeats = args.repeats or (2 if args.quick else 5)
     runs = args.runs or (5 if args.quick else 15)
