@@ -158,9 +158,10 @@ class Contenders:
 
         def run():
             q, best = np.zeros(self.rewards.n_moves), np.zeros(self.rewards.n_rooms)
+            tied = np.empty(max(1, int(np.max(np.diff(self.indptr)))), dtype=np.int64)
             start = time.perf_counter_ns()
             done, _, steps = _episodes(
-                self.indptr, self.target, self.reward, q, best, self.draws, 0, self.alphas, self.epsilons,
+                self.indptr, self.target, self.reward, q, best, tied, self.draws, 0, self.alphas, self.epsilons,
                 s.gamma, s.max_steps, self.rewards.n_rooms,
             )  # fmt: skip
             ns = time.perf_counter_ns() - start

@@ -24,12 +24,14 @@ def _pick(x, k):
 
 
 @njit(cache=True, nogil=True)
-def _episodes(indptr, target, reward, q, best, buffer, pos, alphas, epsilons, gamma, max_steps, n_rooms):
-    """Run episodes until the schedule ends or the buffer may run short; return (episodes, pos, steps)."""
+def _episodes(indptr, target, reward, q, best, tied, buffer, pos, alphas, epsilons, gamma, max_steps, n_rooms):
+    """Run episodes until the schedule ends or the buffer may run short; return (episodes, pos, steps).
+
+    ``tied`` is scratch space for the moves tied for a room's best value (as long as the most moves of a room).
+    """
     steps = 0
     done = 0
     need = 1 + 2 * max_steps
-    tied = np.empty(np.int64(np.max(np.diff(indptr))) if len(indptr) > 1 else 1, dtype=np.int64)
     for e in range(len(alphas)):
         if len(buffer) - pos < need:
             break
@@ -92,21 +94,29 @@ class CompiledKernel:
         self.n_rooms = rewards.n_rooms
         self.q = np.zeros(rewards.n_moves)
         self.best = np.zeros(rewards.n_rooms)
+        self.tied = np.empty(max(1, int(np.max(np.diff(self.indptr)))), dtype=np.int64)
 
     def values(self) -> np.ndarray:
         return self.q.copy()
 
     def run(self, draws, alphas: list[float], epsilons: list[float], s) -> int:
-        alphas_left = np.asarray(alphas, dtype=np.float64)
-        epsilons_left = np.asarray(epsilons, dtype=np.float64)
+        alphas_left = _as_array(alphas)
+        epsilons_left = _as_array(epsilons)
         steps = 0
         while len(alphas_left):
             buffer, pos = draws.array(1 + 2 * s.max_steps)
             done, pos, moved = _episodes(
-                self.indptr, self.target, self.reward, self.q, self.best, buffer, pos,
+                self.indptr, self.target, self.reward, self.q, self.best, self.tied, buffer, pos,
                 alphas_left, epsilons_left, s.gamma, s.max_steps, self.n_rooms,
             )  # fmt: skip
             draws.pos = pos
             steps += moved
             alphas_left, epsilons_left = alphas_left[done:], epsilons_left[done:]
         return steps
+
+
+def _as_array(values: list[float]) -> np.ndarray:
+    """A schedule as an array; a constant one (equal ends of a monotone schedule) without a Python loop."""
+    if values and values[0] == values[-1]:
+        return np.full(len(values), values[0])
+    return np.asarray(values, dtype=np.float64)

@@ -53,6 +53,7 @@ Cost:
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -126,7 +127,9 @@ AUTO_COMPILED_MOVES = 4_000_000
 import and cached-compile load cost more than they save."""
 
 
+@functools.cache
 def compiled_available() -> bool:
+    """Is numba installed? (Looked up once per process.)"""
     import importlib.util
 
     return importlib.util.find_spec("numba") is not None
