@@ -438,11 +438,27 @@ def child(path: str, episodes: int) -> None:
             assert again.steps == training.steps and bool((again.q == training.q).all()), kernel
         return statistics.median(runs)
 
+    def marginal(kernel: str) -> float:
+        """The cost of one more move, without the per-run setup (turning the arrays into lists, the
+        first draws): (time at twice the episodes - time at the episodes) / (the moves they add)."""
+        double = settings_for(2 * episodes)
+        single_ns, double_ns = [], []
+        for _ in range(3):
+            start_single = time.perf_counter_ns()
+            once = train(rewards, settings, kernel=kernel)
+            single_ns.append(time.perf_counter_ns() - start_single)
+            start_double = time.perf_counter_ns()
+            twice = train(rewards, double, kernel=kernel)
+            double_ns.append(time.perf_counter_ns() - start_double)
+        return (statistics.median(double_ns) - statistics.median(single_ns)) / (twice.steps - once.steps)
+
     python_ns = warm("python")
-    compiled_ns = None
+    python_marginal = marginal("python")
+    compiled_ns = compiled_marginal = None
     if compiled_installed():  # after the peak was read: numba's import is not dusty's default path
         train(rewards, settings, kernel="compiled")  # loads (or compiles) the kernel; not timed
         compiled_ns = warm("compiled")
+        compiled_marginal = marginal("compiled")
     print(json.dumps({
         "rooms": len(apartment.rooms),
         "doors": len(apartment.doors),
@@ -453,6 +469,8 @@ def child(path: str, episodes: int) -> None:
         "steps": training.steps,
         "ns_per_move": python_ns,
         "compiled_ns_per_move": compiled_ns,
+        "marginal_ns_per_move": python_marginal,
+        "compiled_marginal_ns_per_move": compiled_marginal,
         "cold_ns_per_move": (trained - compiled) / training.steps,
         "rss_start_mib": before,
         "rss_imported_mib": imported,
@@ -527,12 +545,17 @@ def sweep(sizes: list[int], repeats: int, article_max: int, article_repeats: int
     fastest = min(row["ns_per_move"] for row in rows)
     compiled = [row["compiled_ns_per_move"] for row in rows if row["compiled_ns_per_move"] is not None]
     fastest_compiled = min(compiled) if compiled else None
+    cheapest_marginal = min(row["marginal_ns_per_move"] for row in rows)
+    compiled_marginals = [row["compiled_marginal_ns_per_move"] for row in rows if row["compiled_marginal_ns_per_move"]]
+    cheapest_compiled_marginal = min(compiled_marginals) if compiled_marginals else None
     lines = [
         f"### Size sweep: generated grids, one dusty room, {SWEEP_EPISODES:,} episodes, max_steps 100",
         "",
         "| rooms | grid | doors | file MiB | load s | train s | ns/move | vs fastest | compiled ns/move | vs fastest "
+        "| marginal ns/move | vs cheapest | compiled marginal | vs cheapest "
         "| load + train s | peak RSS MiB | article ns/move | speed-up |",
-        "| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+        "| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: "
+        "| ---: | ---: |",
     ]
     for row in rows:
         article = row["article"]
@@ -541,10 +564,15 @@ def sweep(sizes: list[int], repeats: int, article_max: int, article_repeats: int
         )
         fast = row["compiled_ns_per_move"]
         fast_text = f"{fast:,.1f} | {fast / fastest_compiled:.2f}x" if fast is not None else "not installed | -"
+        extra = row["marginal_ns_per_move"]
+        fast_extra = row["compiled_marginal_ns_per_move"]
+        extra_text = f"{extra:,.0f} | {extra / cheapest_marginal:.2f}x | " + (
+            f"{fast_extra:,.1f} | {fast_extra / cheapest_compiled_marginal:.2f}x" if fast_extra else "not installed | -"
+        )
         lines.append(
             f"| {row['rooms']:,.0f} | {row['shape']} | {row['doors']:,.0f} | {row['mib']:.2f} | {row['load_s']:.3f} "
             f"| {row['train_s']:.3f} | {row['ns_per_move']:,.0f} | {row['ns_per_move'] / fastest:.2f}x | {fast_text} "
-            f"| {row['total_s']:.2f} | {row['peak_rss_mib']:,.0f} | {versus} |"
+            f"| {extra_text} | {row['total_s']:.2f} | {row['peak_rss_mib']:,.0f} | {versus} |"
         )
     imported = statistics.median(row["rss_imported_mib"] for row in rows)
     lines += [
@@ -554,7 +582,10 @@ def sweep(sizes: list[int], repeats: int, article_max: int, article_repeats: int
         "*ns/move* is the time per move (Q update), the median of three more runs in the same process (the first run "
         "pays one-time costs such as the first chunk of draws); *compiled ns/move* the same for "
         "`train(kernel=\"compiled\")` after one untimed call that loads numba's cached kernel, with the same Q and "
-        "steps (checked); *load + train s* is load, compiling the reward arrays and the first "
+        "steps (checked); *marginal ns/move* is what one more move costs, without the per-run setup that a whole "
+        "run's ns/move spreads over its moves (turning the reward arrays into lists, fetching the first draws): the "
+        f"time of a {2 * SWEEP_EPISODES:,}-episode run less that of a {SWEEP_EPISODES:,}-episode one, over the moves "
+        "it adds; *load + train s* is load, compiling the reward arrays and the first "
         f"run. *peak RSS* is the process's peak resident memory up to then (VmHWM; before numba is imported), about "
         f"{imported:.0f} MiB "
         "of which is the interpreter with numpy and yaml imported. The article column runs the listing on the "
