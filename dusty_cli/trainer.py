@@ -63,8 +63,9 @@ from dusty_cli.errors import DustyError
 from dusty_cli.rewards import Rewards
 from dusty_cli.settings import Settings
 
-CHUNK = 1 << 16
-"""Raw draws fetched from the bit generator at a time, at most."""
+CHUNK = 1 << 13
+"""Raw draws fetched from the bit generator at a time, at most: 64 KiB, small enough for the
+allocator to reuse memory instead of mapping fresh pages for every chunk."""
 FIRST_CHUNK = 1 << 12
 """The first fetch is this small (a short run needs few draws); each next one doubles, up to CHUNK."""
 
