@@ -88,13 +88,15 @@ class CompiledKernel:
     """Same interface as ``trainer.PythonKernel``; state lives in numpy arrays."""
 
     def __init__(self, rewards: Rewards) -> None:
-        self.indptr = np.ascontiguousarray(rewards.indptr, dtype=np.int64)
-        self.target = np.ascontiguousarray(rewards.target, dtype=np.int64)
+        # 32-bit room and move numbers halve the memory the loop walks through (apartments stay far
+        # below 2**31 moves); the values stay float64, so results are unchanged.
+        self.indptr = np.ascontiguousarray(rewards.indptr, dtype=np.int32)
+        self.target = np.ascontiguousarray(rewards.target, dtype=np.int32)
         self.reward = np.ascontiguousarray(rewards.reward, dtype=np.float64)
         self.n_rooms = rewards.n_rooms
         self.q = np.zeros(rewards.n_moves)
         self.best = np.zeros(rewards.n_rooms)
-        self.tied = np.empty(max(1, int(np.max(np.diff(self.indptr)))), dtype=np.int64)
+        self.tied = np.empty(max(1, int(np.max(np.diff(rewards.indptr)))), dtype=np.int64)
 
     def values(self) -> np.ndarray:
         return self.q.copy()
