@@ -17,6 +17,8 @@ from typer.core import TyperGroup
 from dusty_cli.errors import DustyError, UsageError
 
 DEBUG_ENV = "DUSTY_DEBUG"
+DEFAULT_POLICY = Path(".dusty/policy.json")
+"""Where ``train`` saves the policy and ``route`` reads it, relative to the current directory."""
 
 
 class _DustyGroup(TyperGroup):
@@ -191,7 +193,9 @@ UNTIL_CONVERGED = typer.Option(
 )
 TOL = typer.Option(None, "--tol", help="Early-stopping threshold in (0, 1). Default 0.0001.", parser=_checked("tol"))
 CHECK_EVERY = typer.Option(
-    None, "--check-every", help="Episodes per check window (and learning-curve point). Default 100.",
+    None, "--check-every",
+    help="Episodes per check window (and learning-curve point). Default: max(100, 10 x rooms) with "
+    "--until-converged, else max(100, episodes / 100).",
     parser=_checked("check_every"),
 )
 
@@ -229,27 +233,40 @@ def _settings(apartment, flags: dict[str, Any]):
         raise UsageError(str(error)) from None
 
 
-def _train(apartment_path: Path, flags: dict[str, Any], kernel: str = "auto", progress=None):
-    """Load the apartment, train it and compare with the exact solution.
+@contextlib.contextmanager
+def _interruptible():
+    """Ctrl-C while training becomes a short message and exit code 130; nothing has been saved yet."""
+    try:
+        yield
+    except KeyboardInterrupt:
+        raise Interrupted("training interrupted; no policy file was changed") from None
 
-    Returns (apartment, policy, training, convergence).
-    """
+
+def _prepare(apartment_path: Path, flags: dict[str, Any]):
+    """Load the apartment and settle its settings; returns (apartment, settings)."""
     from dusty_cli.apartment import load_apartment
+
+    apartment = load_apartment(apartment_path)
+    return apartment, _settings(apartment, flags)
+
+
+def _train(apartment_path: Path, flags: dict[str, Any], kernel: str = "auto", progress=None, report: bool = True):
+    """Load the apartment, train it and, with ``report``, compare with the exact solution.
+
+    Returns (apartment, policy, training, convergence); convergence is None without ``report``.
+    """
     from dusty_cli.policy import Policy
     from dusty_cli.solver import compare, normalize, solve
     from dusty_cli.trainer import train
 
-    apartment = load_apartment(apartment_path)
-    settings = _settings(apartment, flags)
-    exact = solve(apartment.rewards, settings.gamma).q
-    try:
+    apartment, settings = _prepare(apartment_path, flags)
+    exact = solve(apartment.rewards, settings.gamma).q if report else None
+    with _interruptible():
         training = train(
-            apartment.rewards, settings, reference=normalize(exact), kernel=kernel,
+            apartment.rewards, settings, reference=normalize(exact) if report else None, kernel=kernel,
             progress=progress(settings.episodes) if progress else None,
         )  # fmt: skip
-    except KeyboardInterrupt:
-        raise Interrupted("training interrupted; no policy file was changed") from None
-    convergence = compare(apartment.rewards, training.q, exact, training.episodes)
+    convergence = compare(apartment.rewards, training.q, exact, training.episodes) if report else None
     return apartment, Policy.from_training(apartment, training, settings), training, convergence
 
 
@@ -257,21 +274,17 @@ def _train_seeds(apartment_path: Path, flags: dict[str, Any], count: int, kernel
     """Train ``count`` runs on streams spawned from the seed; returns (apartment, settings, convergences)."""
     import numpy as np
 
-    from dusty_cli.apartment import load_apartment
     from dusty_cli.solver import compare, normalize, solve
     from dusty_cli.trainer import train
 
-    apartment = load_apartment(apartment_path)
-    settings = _settings(apartment, flags)
+    apartment, settings = _prepare(apartment_path, flags)
     exact = solve(apartment.rewards, settings.gamma).q
     reference = normalize(exact)
     runs = []
-    try:
+    with _interruptible():
         for child in np.random.SeedSequence(settings.seed).spawn(count):
             training = train(apartment.rewards, settings, reference=reference, seed=child, kernel=kernel)
             runs.append(compare(apartment.rewards, training.q, exact, training.episodes))
-    except KeyboardInterrupt:
-        raise Interrupted("training interrupted; no policy file was changed") from None
     return apartment, settings, runs
 
 
@@ -299,7 +312,7 @@ def train_command(
         callback=_kernel_choice,
     ),
     routes: str = ROUTES,
-    out: Path = typer.Option(Path(".dusty/policy.json"), "--out", help="Where to save the trained policy."),
+    out: Path = typer.Option(DEFAULT_POLICY, "--out", help="Where to save the trained policy."),
     as_json: bool = typer.Option(False, "--json", help="Print the result as JSON instead of text."),
 ) -> None:
     """Train Q-learning on APARTMENT, print the normalized Q-table and routes, and save the policy.
@@ -307,6 +320,8 @@ def train_command(
     Settings come from the flags, then the file's training section, then the article's defaults.
     The result is compared with the exact solution (see 'dusty solve').
     """
+    import numpy as np
+
     from dusty_cli.policy import Policy, save_policy
     from dusty_cli.render import print_seeds, print_training, print_warnings, seeds_json, training_json
 
@@ -319,7 +334,7 @@ def train_command(
     if seeds is not None:
         apartment_data, settings, runs = _train_seeds(apartment, flags, seeds, kernel)
         print_warnings(_console(stderr=True), apartment_data.source, apartment_data.warnings)
-        summary = Policy.from_training(apartment_data, _Untrained(apartment_data.rewards.n_moves), settings)
+        summary = Policy.from_values(apartment_data, np.zeros(apartment_data.rewards.n_moves), settings)
         if as_json:
             _print_json(seeds_json(summary, runs, settings.seed))
         else:
@@ -335,17 +350,6 @@ def train_command(
         print_training(
             _console(), policy, len(apartment_data.doors), str(out), convergence, training.curve, training.stopped_early
         )
-
-
-class _Untrained:
-    """Stands in for a training result where only the apartment facts matter."""
-
-    def __init__(self, n_moves: int) -> None:
-        import numpy as np
-
-        self.q = np.zeros(n_moves)
-        self.steps = 0
-        self.episodes = 0
 
 
 @app.command("solve")
@@ -367,8 +371,7 @@ def solve_command(
     apartment_data = load_apartment(apartment)
     settings = _settings(apartment_data, {"gamma": gamma})
     solution = solve(apartment_data.rewards, settings.gamma)
-    exact = Policy.from_training(apartment_data, _Untrained(0), settings)
-    exact = Policy(**{**exact.__dict__, "q": solution.q, "tie_tolerance": OPTIMAL_TOLERANCE, "_norm": {}})
+    exact = Policy.from_values(apartment_data, solution.q, settings, tie_tolerance=OPTIMAL_TOLERANCE)
     print_warnings(_console(stderr=True), apartment_data.source, apartment_data.warnings)
     if as_json:
         _print_json(solution_json(exact, solution, all_routes=routes == "all"))
@@ -379,7 +382,7 @@ def solve_command(
 def _missing_policy_hint(path: Path) -> str:
     examples = sorted(Path("apartments").glob("*.yaml")) or sorted(Path(".").glob("*.yaml"))
     apartment = str(examples[0]) if examples else "APARTMENT.yaml"
-    out = "" if path == Path(".dusty/policy.json") else f" --out {path}"
+    out = "" if path == DEFAULT_POLICY else f" --out {path}"
     return f"{path}: no saved policy here; train one first with 'dusty train {apartment}{out}'"
 
 
@@ -391,7 +394,7 @@ def route_command(
     start: Optional[str] = typer.Option(
         None, "--from", help="The room to start from (case, spaces, '-' and '_' don't matter). Default: every room."
     ),
-    policy_path: Path = typer.Option(Path(".dusty/policy.json"), "--policy", help="The policy file to read."),
+    policy_path: Path = typer.Option(DEFAULT_POLICY, "--policy", help="The policy file to read."),
     routes: str = ROUTES,
     as_json: bool = typer.Option(False, "--json", help="Print the route as JSON instead of text."),
 ) -> None:
@@ -410,7 +413,7 @@ def route_command(
 
     err = _console(stderr=True)
     if apartment is not None:
-        trained_on, policy = _train(apartment, {})[:2]
+        trained_on, policy = _train(apartment, {}, report=False)[:2]  # routes only: no exact solution needed
         print_warnings(err, trained_on.source, trained_on.warnings)
     else:
         try:

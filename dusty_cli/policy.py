@@ -19,13 +19,13 @@ from dusty_cli import __version__
 from dusty_cli.errors import PolicyError, SettingsError
 from dusty_cli.files import write_atomic
 from dusty_cli.settings import SETTING_NAMES, Settings, check_setting
+from dusty_cli.solver import greedy_slots, normalize
 
 DECIMALS = 4
 """Values are shown, and greedy ties are judged, at this many decimals."""
 
 FORMAT = "dusty-policy"
 FORMAT_VERSION = 1
-DEFAULT_POLICY_PATH = Path(".dusty") / "policy.json"
 
 
 class PolicyNotFound(PolicyError):
@@ -51,10 +51,6 @@ class Route:
     def moves(self) -> int:
         return len(self.rooms) - 1
 
-    @property
-    def reaches_dust(self) -> bool:
-        return self.outcome in ("dust", "already there")
-
 
 @dataclass(frozen=True, eq=False)
 class Policy:
@@ -78,6 +74,14 @@ class Policy:
 
     @classmethod
     def from_training(cls, apartment, training, settings: Settings) -> Policy:
+        return cls.from_values(apartment, training.q, settings, steps=training.steps, episodes=training.episodes)
+
+    @classmethod
+    def from_values(
+        cls, apartment, q: np.ndarray, settings: Settings, *, steps: int = 0, episodes: int = 0,
+        tie_tolerance: float | None = None,
+    ) -> Policy:
+        """A policy of the given per-move values (learned, exact, or zeros) on ``apartment``."""
         rewards = apartment.rewards
         return cls(
             apartment=apartment.name,
@@ -85,13 +89,14 @@ class Policy:
             dusty=tuple(sorted(apartment.dusty)),
             indptr=rewards.indptr,
             target=rewards.target,
-            q=training.q,
+            q=q,
             settings=settings,
-            steps=training.steps,
-            episodes=training.episodes,
+            steps=steps,
+            episodes=episodes,
             source=apartment.source,
             digest=apartment.digest,
-        )
+            tie_tolerance=tie_tolerance,
+        )  # fmt: skip
 
     @property
     def n_rooms(self) -> int:
@@ -100,8 +105,7 @@ class Policy:
     def normalized(self) -> np.ndarray:
         """Q / max Q per move; all zeros while nothing has been learned."""
         if "q" not in self._norm:
-            top = float(self.q.max()) if len(self.q) else 0.0
-            self._norm["q"] = self.q / top if top > 0 else np.zeros_like(self.q)
+            self._norm["q"] = normalize(self.q)
         return self._norm["q"]
 
     def row(self, room: int) -> dict[int, float]:
@@ -142,16 +146,11 @@ class Policy:
         The best move is the largest raw value, the first in room order on an exact tie.
         """
         if "next" not in self._norm:
-            source = np.repeat(np.arange(self.n_rooms), np.diff(self.indptr))
-            top = np.zeros(self.n_rooms)
-            has_moves = self.indptr[:-1] < self.indptr[1:]
-            if self.q.size:
-                top[has_moves] = np.maximum.reduceat(self.q, self.indptr[:-1][has_moves])
-            at_top = np.flatnonzero((self.q == top[source]) & (self.q > 0))
-            rooms, first = np.unique(source[at_top], return_index=True)
-            result = np.full(self.n_rooms, -1, dtype=np.int64)
-            result[rooms] = self.target[at_top[first]]
-            self._norm["next"] = result.tolist()
+            slots = greedy_slots(self.q, self.indptr)
+            chosen = slots >= 0
+            following = np.full(self.n_rooms, -1, dtype=np.int64)
+            following[chosen] = self.target[slots[chosen]]
+            self._norm["next"] = following.tolist()
         return self._norm["next"]
 
     def path(self, start: int) -> tuple[tuple[int, ...], str]:
@@ -207,10 +206,6 @@ class Policy:
             "moves": {"indptr": self.indptr.tolist(), "target": self.target.tolist()},
             "q": self.q.tolist(),
         }
-
-    @classmethod
-    def from_json(cls, data: Any, where: str) -> Policy:
-        return _parse_policy(data, where)
 
     def is_stale(self) -> bool:
         """True when the apartment file it was trained on exists and has changed since."""

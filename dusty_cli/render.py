@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import statistics
 from typing import TYPE_CHECKING, Any
 
 from rich import box
@@ -216,17 +217,7 @@ def print_training(
     console.print(Text(trained_text(policy, stopped_early)), soft_wrap=True)
     console.print()
     optimal = convergence.optimal if convergence else None
-    if policy.n_rooms > TABLE_ROOMS:
-        console.print(Text(summary_note(policy)), soft_wrap=True)
-        console.print()
-        sample = summary_rooms(policy.n_rooms)
-        title = f"Greedy routes from {len(sample)} of {policy.n_rooms} rooms"
-        print_routes(console, policy, [policy.route(room) for room in sample], title=title, optimal=optimal)
-    else:
-        console.print(fitted_q_table(console, policy))
-        console.print(Text(legend(), style="dim"))
-        console.print()
-        print_routes(console, policy, policy.routes(), optimal=optimal)
+    _print_table_and_routes(console, policy, "Normalized Q (Q / max Q)", "Greedy routes", optimal)
     if convergence is not None:
         console.print()
         console.print(Text(f"Convergence: {convergence.verdict()}", style="bold"), soft_wrap=True)
@@ -235,6 +226,21 @@ def print_training(
     if saved_to is not None:
         console.print()
         console.print(Text(f"Saved the policy to {saved_to}; 'dusty route --from ROOM' reads it."), soft_wrap=True)
+
+
+def _print_table_and_routes(console: Console, policy: Policy, table_title: str, routes_title: str, optimal=None):
+    """The table, its legend and every route; above TABLE_ROOMS rooms a note and a few routes instead."""
+    if policy.n_rooms > TABLE_ROOMS:
+        console.print(Text(summary_note(policy)), soft_wrap=True)
+        console.print()
+        sample = summary_rooms(policy.n_rooms)
+        title = f"{routes_title} from {len(sample)} of {policy.n_rooms} rooms"
+        print_routes(console, policy, [policy.route(room) for room in sample], title=title, optimal=optimal)
+        return
+    console.print(fitted_q_table(console, policy, title=table_title))
+    console.print(Text(legend(), style="dim"))
+    console.print()
+    print_routes(console, policy, policy.routes(), title=routes_title, optimal=optimal)
 
 
 def summary_rooms(n_rooms: int, count: int = SUMMARY_ROUTES) -> list[int]:
@@ -267,17 +273,9 @@ def print_solution(console: Console, policy: Policy, n_doors: int, solution: Sol
         )
     console.print(Text(status), soft_wrap=True)
     console.print()
-    title = "Optimal routes (every equally good move is named)"
-    if policy.n_rooms > TABLE_ROOMS:
-        console.print(Text(summary_note(policy)), soft_wrap=True)
-        console.print()
-        sample = summary_rooms(policy.n_rooms)
-        print_routes(console, policy, [policy.route(room) for room in sample], title=f"{title}, from {len(sample)} rooms")
-        return
-    console.print(fitted_q_table(console, policy, title="Exact normalized Q* (Q* / max Q*)"))
-    console.print(Text(legend(), style="dim"))
-    console.print()
-    print_routes(console, policy, policy.routes(), title=title)
+    _print_table_and_routes(
+        console, policy, "Exact normalized Q* (Q* / max Q*)", "Optimal routes (every equally good move is named)"
+    )
 
 
 def print_seeds(console: Console, policy: Policy, n_doors: int, runs: list, spawn_of: int) -> None:
@@ -291,7 +289,7 @@ def print_seeds(console: Console, policy: Policy, n_doors: int, runs: list, spaw
     )
     console.print(Text(f"Optimal from every room in {perfect} of {len(runs)} runs.", style="bold"), soft_wrap=True)
     console.print(
-        Text(f"Largest error: min {errors[0]:.4f}, median {_median(errors):.4f}, max {errors[-1]:.4f}."),
+        Text(f"Largest error: min {errors[0]:.4f}, median {statistics.median(errors):.4f}, max {errors[-1]:.4f}."),
         soft_wrap=True,
     )
 
@@ -490,6 +488,22 @@ def routes_json(policy: Policy) -> dict[str, list[str]]:
     return {rooms[start]: [rooms[i] for i in policy.path(start)[0]] for start in range(policy.n_rooms)}
 
 
+def _values_json(policy: Policy, settings: dict[str, Any], all_routes: bool, **extra: Any) -> dict[str, Any]:
+    """The keys ``train --json`` and ``solve --json`` share, in their order; ``extra`` goes after ``settings``."""
+    data = {
+        "apartment": policy.apartment,
+        "rooms": list(policy.rooms),
+        "dusty": [policy.rooms[i] for i in policy.dusty],
+        "settings": settings,
+        **extra,
+        "q": _table_json(policy),
+        "next": next_json(policy),
+    }
+    if all_routes or policy.n_rooms <= ROUTES_JSON_ROOMS:
+        data["routes"] = routes_json(policy)
+    return data
+
+
 def training_json(
     policy: Policy,
     convergence: Convergence | None = None,
@@ -497,17 +511,7 @@ def training_json(
     all_routes: bool = False,
 ) -> dict[str, Any]:
     """The object ``dusty train --json`` prints; ``routes`` only up to ROUTES_JSON_ROOMS rooms or with ``all_routes``."""
-    data = {
-        "apartment": policy.apartment,
-        "rooms": list(policy.rooms),
-        "dusty": [policy.rooms[i] for i in policy.dusty],
-        "settings": policy.settings.as_dict(),
-        "steps": policy.steps,
-        "q": _table_json(policy),
-        "next": next_json(policy),
-    }
-    if all_routes or policy.n_rooms <= ROUTES_JSON_ROOMS:
-        data["routes"] = routes_json(policy)
+    data = _values_json(policy, policy.settings.as_dict(), all_routes, steps=policy.steps)
     if convergence is not None:
         data["convergence"] = convergence.as_dict()
         data["curve"] = [[episode, error] for episode, error in curve]
@@ -516,16 +520,8 @@ def training_json(
 
 def solution_json(policy: Policy, solution: Solution, all_routes: bool = False) -> dict[str, Any]:
     """The object ``dusty solve --json`` prints: the keys of ``train --json`` that apply, and iterations."""
-    data = {
-        "apartment": policy.apartment,
-        "rooms": list(policy.rooms),
-        "dusty": [policy.rooms[i] for i in policy.dusty],
-        "settings": {"gamma": policy.settings.gamma},
-        "q": _table_json(policy),
-        "next": next_json(policy),
-    }
-    if all_routes or policy.n_rooms <= ROUTES_JSON_ROOMS:
-        data["routes"] = routes_json(policy)
+    data = _values_json(policy, {"gamma": policy.settings.gamma}, all_routes)
+    if "routes" in data:
         data["optimal_next"] = {
             policy.rooms[room]: [policy.rooms[i] for i in policy.best_moves(room)] for room in range(policy.n_rooms)
         }
@@ -545,16 +541,10 @@ def seeds_json(policy: Policy, runs: list, spawn_of: int) -> dict[str, Any]:
             "spawned_from": spawn_of,
             "runs": len(runs),
             "optimal_runs": sum(run.optimal_rooms == run.rooms for run in runs),
-            "max_error": {"min": min(errors), "median": float(_median(errors)), "max": max(errors)},
+            "max_error": {"min": min(errors), "median": float(statistics.median(errors)), "max": max(errors)},
             "per_run": [run.as_dict() for run in runs],
         },
     }
-
-
-def _median(values: list[float]) -> float:
-    ordered = sorted(values)
-    middle = len(ordered) // 2
-    return ordered[middle] if len(ordered) % 2 else (ordered[middle - 1] + ordered[middle]) / 2
 
 
 def route_json(policy: Policy, route: Route) -> dict[str, Any]:

@@ -48,6 +48,18 @@ def room_max(values: np.ndarray, indptr: np.ndarray) -> np.ndarray:
     return result
 
 
+def greedy_slots(values: np.ndarray, indptr: np.ndarray) -> np.ndarray:
+    """For each room, the slot of its greedy move: the largest value, the first in room order on an
+    exact tie; -1 for a room whose moves are all 0 or below (or that has none)."""
+    n_rooms = len(indptr) - 1
+    source = np.repeat(np.arange(n_rooms), np.diff(indptr))
+    at_max = np.flatnonzero((values == room_max(values, indptr)[source]) & (values > 0))
+    rooms, first = np.unique(source[at_max], return_index=True)
+    slots = np.full(n_rooms, -1, dtype=np.int64)
+    slots[rooms] = at_max[first]
+    return slots
+
+
 PADDED_MIN_MOVES = 256
 """From this many moves on, ``solve`` sweeps the padded layout (``_solve_padded``) when it fits."""
 
@@ -186,15 +198,13 @@ def compare(rewards: Rewards, learned: np.ndarray, exact: np.ndarray, episodes_r
     no dust reachable) counts as not optimal.
     """
     learned_norm, exact_norm = normalize(learned), normalize(exact)
-    source = rewards.source()
-    learned_best = room_max(learned, rewards.indptr)
     exact_best = room_max(exact_norm, rewards.indptr)
-    # The first move of each room that holds the room's largest learned value.
-    at_max = np.flatnonzero((learned == learned_best[source]) & (learned > 0))
-    rooms_with_greedy, first = np.unique(source[at_max], return_index=True)
-    greedy = at_max[first]
+    greedy = greedy_slots(learned, rewards.indptr)
+    rooms_with_greedy = np.flatnonzero(greedy >= 0)
     optimal = np.zeros(rewards.n_rooms, dtype=bool)
-    optimal[rooms_with_greedy] = exact_norm[greedy] >= exact_best[rooms_with_greedy] - OPTIMAL_TOLERANCE
+    optimal[rooms_with_greedy] = (
+        exact_norm[greedy[rooms_with_greedy]] >= exact_best[rooms_with_greedy] - OPTIMAL_TOLERANCE
+    )
     return Convergence(
         max_error=max_error(learned_norm, exact_norm),
         optimal=tuple(bool(o) for o in optimal),

@@ -62,6 +62,7 @@ import numpy as np
 from dusty_cli.errors import DustyError
 from dusty_cli.rewards import Rewards
 from dusty_cli.settings import Settings
+from dusty_cli.solver import max_error, normalize
 
 CHUNK = 1 << 13
 """Raw draws fetched from the bit generator at a time, at most: 64 KiB, small enough for the
@@ -207,13 +208,12 @@ def train(
         if not checking:
             continue
         q = kernel.values()
-        top = q.max() if q.size else 0.0
-        normalized = q / top if top > 0 else np.zeros_like(q)
+        normalized = normalize(q)
         if reference is not None:
-            curve.append((done, float(np.max(np.abs(normalized - reference))) if q.size else 0.0))
+            curve.append((done, max_error(normalized, reference)))
         if progress is not None:
             progress(done)
-        settled = top > 0 and float(np.max(np.abs(normalized - previous))) < settings.tol
+        settled = bool(normalized.any()) and max_error(normalized, previous) < settings.tol
         if settings.until_converged and settled and bool(np.all(q[must_learn] > 0)):
             stopped_early = done < settings.episodes
             break
