@@ -47,7 +47,12 @@ class Apartment:
     Doors:    ``doors`` as pairs of room indices; each door goes both ways.
     Dust:     ``dusty`` room indices; entering one earns reward 1.
     Stay:     with ``stay``, the robot may also stay in a dusty room (reward 1).
-    Training: ``training`` holds the checked defaults from the file's section.
+    Training: ``training`` holds the checked values of the file's section, each
+              alone; ``training_places`` says where each was written
+              (``file:line:col``), so a combination found invalid later can
+              point at the file. Settings are resolved in ``settings.resolve``.
+    Places:   ``positions`` gives each room's ``(x, y)`` (x to the right, y
+              downward), in room order, or is None when the file has none.
     """
 
     name: str
@@ -56,6 +61,8 @@ class Apartment:
     dusty: tuple[int, ...]
     stay: bool = False
     training: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+    training_places: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
+    positions: tuple[tuple[float, float], ...] | None = None
     source: str = "<apartment>"
     digest: str = ""
     warnings: tuple[str, ...] = ()
@@ -370,7 +377,7 @@ class _Reader:
         doors = self.doors(top["doors"][1], rooms, index)
         dusty = self.dusty(top["dusty"][1], rooms, index)
         stay = self.flag(top["stay"][1], "stay") if "stay" in top else False
-        training = self.training(top["training"][1]) if "training" in top else {}
+        training, training_places = self.training(top["training"][1]) if "training" in top else ({}, {})
         return Apartment(
             name=name,
             rooms=tuple(rooms),
@@ -378,6 +385,7 @@ class _Reader:
             dusty=tuple(dusty),
             stay=stay,
             training=MappingProxyType(training),
+            training_places=MappingProxyType(training_places),
             source=self.source,
             digest=self.digest,
             warnings=tuple(_reachability_warnings(rooms, doors, dusty)),
@@ -469,10 +477,13 @@ class _Reader:
             return node.value.lower() in ("true", "yes", "on", "y")
         raise self.fail(node, f"'{what}' must be true or false, not {_kind(node)}")
 
-    def training(self, node: yaml.Node) -> dict[str, Any]:
+    def training(self, node: yaml.Node) -> tuple[dict[str, Any], dict[str, str]]:
+        """The section's values, each checked alone, and where each was written."""
         entries = self.mapping(node, "'training'", SETTING_NAMES)
         checked: dict[str, Any] = {}
+        places: dict[str, str] = {}
         for name, (_, value) in entries.items():
+            places[name] = _place(self.source, value)
             if value.tag == _YAML + "null":
                 raise self.fail(value, f"in 'training': {name} has no value; give {describe(name)} or remove the line")
             try:
@@ -481,7 +492,7 @@ class _Reader:
                 number = value.tag in (_YAML + "int", _YAML + "float")
                 shown = value.value if number else _kind(value)
                 raise self.fail(value, f"in 'training': {name} must be {describe(name)}, not {shown}") from None
-        return checked
+        return checked, places
 
     def number(self, node: yaml.Node) -> Any:
         if isinstance(node, yaml.ScalarNode):
