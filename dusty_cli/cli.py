@@ -1,32 +1,40 @@
-"""The ``dusty`` command line: parse, call, render, and turn errors into one-line messages.
+"""The ``dusty`` command line: parse, call the run layer, render its report, map errors to exit codes.
 
-Commands import their modules when they run, so ``dusty --help`` stays quick.
+Each command is a few lines: it hands what typer parsed to one function of
+``dusty_cli.run``, and the report it gets back to a renderer. Commands import
+those modules when they run, so ``dusty --help`` stays quick. Every failure
+ends as one line on stderr with exit code 1 (a user's or the environment's
+problem), 2 (a wrong command line) or 130 (Ctrl-C).
 """
 
-from __future__ import annotations
-
 import contextlib
+import functools
+import inspect
 import os
 import sys
+from enum import StrEnum
 from pathlib import Path
-from typing import Any, Optional
+from typing import Annotated, Any, Optional
 
 import typer
-from typer.core import TyperGroup
+from typer.core import TyperCommand, TyperGroup
 
+from dusty_cli import __version__
 from dusty_cli.errors import DustyError, UsageError
+from dusty_cli.settings import DEFAULTS, DOCS, Decay
 
 DEBUG_ENV = "DUSTY_DEBUG"
 DEFAULT_POLICY = Path(".dusty/policy.json")
 """Where ``train`` saves the policy and ``route`` reads it, relative to the current directory."""
+
+_state = {"debug": os.environ.get(DEBUG_ENV, "") not in ("", "0")}
 
 
 class _DustyGroup(TyperGroup):
     """Runs a command and reports every failure as one line on stderr, with exit codes 0, 1, 2, 130."""
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):  # noqa: ARG002
-        args = list(sys.argv[1:] if args is None else args)
-        debug = "--debug" in args or os.environ.get(DEBUG_ENV, "") not in ("", "0")
+        _state["debug"] = os.environ.get(DEBUG_ENV, "") not in ("", "0")
         try:
             code = super().main(
                 args=args, prog_name=prog_name or "dusty", complete_var=complete_var, standalone_mode=False, **extra
@@ -36,15 +44,16 @@ class _DustyGroup(TyperGroup):
             where = context.command_path if context is not None else "dusty"
             if not error.format_message():  # 'dusty' alone: the help was shown
                 sys.exit(error.exit_code)
+            message = error.format_message().replace(": Value error, ", ": ")  # pydantic's prefix says nothing
             if error.exit_code == 2:
-                _fail(f"{where}: error: {error.format_message()} (see '{where} --help')", 2)
-            _fail(f"{where}: error: {error.format_message()}", error.exit_code)
+                _fail(f"{where}: error: {message} (see '{where} --help')", 2)
+            _fail(f"{where}: error: {message}", error.exit_code)
         except typer.Abort:
             _fail("dusty: aborted", 1)
         except DustyError as error:
             _fail(f"dusty: error: {error}", error.exit_code)
         except Exception as error:  # the last resort: never a traceback unless asked for
-            if debug:
+            if _state["debug"]:
                 raise
             _fail(
                 f"dusty: internal error: {type(error).__name__}: {' '.join(str(error).split())}; this is a bug in "
@@ -62,6 +71,24 @@ def _fail(message: str, code: int) -> None:
     sys.exit(code)
 
 
+class _DustyCommand(TyperCommand):
+    """A command whose usage line names its arguments in plain words: ``dusty train [OPTIONS] APARTMENT``."""
+
+    def collect_usage_pieces(self, ctx: typer.Context) -> list[str]:
+        pieces = [self.options_metavar] if self.options_metavar else []
+        for param in self.get_params(ctx):
+            if param.param_type_name == "argument":
+                name = param.metavar or param.human_readable_name
+                pieces.append(name if param.required else f"[{name.strip('[]')}]")
+        return pieces
+
+
+def _command(group: typer.Typer, name: str, *examples: str):
+    """Register a command on ``group``; its help ends with an Examples section listing ``examples``."""
+    examples_text = "\n".join(f"  {example}" for example in examples)
+    return group.command(name, cls=_DustyCommand, epilog=f"Examples:\n\n\b\n{examples_text}")  # \b: click keeps the lines
+
+
 class Interrupted(DustyError):
     """Ctrl-C stopped the command."""
 
@@ -75,33 +102,63 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,
 )
+
+
+def _show_version(value: bool) -> None:
+    if value:
+        typer.echo(f"dusty {__version__}")
+        raise typer.Exit()
 
 
 @app.callback()
 def _options(
-    debug: bool = typer.Option(False, "--debug", help=f"Show the full traceback of an internal error (or set {DEBUG_ENV}=1)."),
+    debug: Annotated[
+        bool, typer.Option("--debug", help=f"Show the full traceback of an internal error (or set {DEBUG_ENV}=1).")
+    ] = False,
+    version: Annotated[
+        bool, typer.Option("--version", "-V", help="Print dusty's version and exit.", callback=_show_version, is_eager=True)
+    ] = False,
 ) -> None:
     """Calibrate the Dusty3000 vacuum robot: train tabular Q-learning on an apartment and read its routes."""
+    if debug:
+        _state["debug"] = True
+
+
+# ----------------------------------------------------------------------------
+# Options shared by several commands
+
+
+class Kernel(StrEnum):
+    """Which training loop runs: the results are identical."""
+
+    AUTO = "auto"
+    PYTHON = "python"
+    COMPILED = "compiled"
+
+
+class Routes(StrEnum):
+    """Which routes a big apartment's output lists."""
+
+    AUTO = "auto"
+    ALL = "all"
 
 
 def _checked(name: str):
-    """Check a flag with the setting's rule. As a ``parser`` it gets the text typed, so that
-    '--seed 1.5' or '--alpha x' also get the message stating the valid range; as a
-    ``callback`` it gets the value typer converted."""
+    """A parser for a setting's flag that checks the text typed with the setting's own rule, so that
+    '--seed 1.5' or '--alpha x' get the message stating the valid range."""
 
-    def callback(value):
-        if value is None:
-            return None
+    def parse(text: str):
         from dusty_cli.errors import SettingsError
         from dusty_cli.settings import check_setting
 
         try:
-            return check_setting(name, _as_number(value) if isinstance(value, str) else value)
+            return check_setting(name, _as_number(text) if isinstance(text, str) else text)
         except SettingsError as error:
             raise typer.BadParameter(str(error)) from None
 
-    return callback
+    return parse
 
 
 def _as_number(text: str) -> Any:
@@ -114,123 +171,80 @@ def _as_number(text: str) -> Any:
     return text
 
 
+def _flag(name: str) -> str:
+    return "--" + name.replace("_", "-")
+
+
+def _setting_option(name: str) -> Any:
+    """The typed option of setting ``name``: its help, default and check come from ``dusty_cli.settings``."""
+    default = getattr(DEFAULTS, name)
+    if name.endswith("_decay"):
+        choices = "|".join(Decay)
+        option = typer.Option(_flag(name), help=DOCS[name], parser=_checked(name), metavar=f"[{choices}]")
+        return Annotated[Decay, option]
+    if isinstance(default, bool):
+        return Annotated[bool, typer.Option(f"{_flag(name)}/--no-{_flag(name)[2:]}", help=DOCS[name])]
+    kind, metavar = (int, "INTEGER") if name in ("episodes", "max_steps", "seed", "check_every") else (float, "NUMBER")
+    option = typer.Option(_flag(name), help=DOCS[name], parser=_checked(name), metavar=metavar, show_default=default is not None)
+    return Annotated[Optional[kind], option]
+
+
+def _given(context: typer.Context, name: str) -> bool:
+    """Was option ``name`` typed (or set from the environment), rather than left at its default?"""
+    source = context.get_parameter_source(name)
+    return source is not None and source.name != "DEFAULT"
+
+
+def with_settings(*names: str):
+    """Add an option per setting in ``names`` to a command, handed to it as ``flags``.
+
+    An option shows the setting's default in its help; a flag left out is None in ``flags`` (click's
+    parameter source tells), so the apartment file's training section can decide it.
+    """
+
+    def decorate(command):
+        signature = inspect.signature(command)
+        kept = [p for p in signature.parameters.values() if p.name != "flags"]
+        added = [
+            inspect.Parameter(name, inspect.Parameter.KEYWORD_ONLY, default=getattr(DEFAULTS, name),
+                              annotation=_setting_option(name))
+            for name in names
+        ]  # fmt: skip
+        context = inspect.Parameter("_context", inspect.Parameter.POSITIONAL_OR_KEYWORD, annotation=typer.Context)
+
+        @functools.wraps(command)
+        def wrapper(_context: typer.Context, **kwargs: Any) -> Any:
+            given = {name: kwargs.pop(name) for name in names}
+            flags = {name: value if _given(_context, name) else None
+                     for name, value in given.items()}  # fmt: skip
+            return command(flags=flags, **kwargs)
+
+        wrapper.__signature__ = signature.replace(parameters=[context, *kept, *added])
+        wrapper.__annotations__ = {p.name: p.annotation for p in wrapper.__signature__.parameters.values()}
+        return wrapper
+
+    return decorate
+
+
+TRAINING_SETTINGS = tuple(DOCS)
+
+ApartmentArg = Annotated[Path, typer.Argument(help="The apartment YAML file.", show_default=False, metavar="APARTMENT")]
+RoutesOpt = Annotated[
+    Routes, typer.Option("--routes", help="auto: every route up to 1000 rooms (a few above); all: every route at any size.")
+]
+JsonOpt = Annotated[bool, typer.Option("--json", help="Print the result as JSON instead of text.")]
+
+
 def _console(stderr: bool = False):
     from rich.console import Console
 
     return Console(stderr=stderr, highlight=False)
 
 
-PROGRESS_AFTER = 1.0
-"""Seconds of training before a progress bar appears (on an interactive terminal only)."""
-
-
-@contextlib.contextmanager
-def _progress(enabled: bool):
-    """Yield a factory of progress callbacks; a rich bar appears once training passes PROGRESS_AFTER
-    seconds, only on an interactive terminal and never in CI or for --json."""
-    console = _console(stderr=True)
-    if not enabled or not console.is_terminal or os.environ.get("CI"):
-        yield None
-        return
-    import time
-
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
-
-    bar = Progress(TextColumn("training"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
-                   console=console, transient=True)  # fmt: skip
-    state: dict[str, Any] = {}
-
-    def factory(total: int):
-        started = time.monotonic()
-
-        def report(done: int) -> None:
-            if "task" not in state:
-                if time.monotonic() - started < PROGRESS_AFTER:
-                    return
-                bar.start()
-                state["task"] = bar.add_task("training", total=total)
-            bar.update(state["task"], completed=done)
-
-        return report
-
-    try:
-        yield factory
-    finally:
-        if "task" in state:
-            bar.stop()
-
-
 def _print_json(data: Any) -> None:
-    import json
+    from dusty_cli.render import dumps
 
-    typer.echo(json.dumps(data, indent=2, ensure_ascii=False))
-
-
-ALPHA = typer.Option(None, "--alpha", help="Learning rate α in (0, 1]. Default 0.8.", parser=_checked("alpha"))
-GAMMA = typer.Option(None, "--gamma", help="Discount factor γ in [0, 1). Default 0.95.", parser=_checked("gamma"))
-EPISODES = typer.Option(None, "--episodes", help="Episodes to train, at least 1. Default 1000.", parser=_checked("episodes"))
-MAX_STEPS = typer.Option(
-    None, "--max-steps", help="Moves per episode at most, at least 1. Default 100.", parser=_checked("max_steps")
-)
-SEED = typer.Option(None, "--seed", help="Seed of the random stream, an integer ≥ 0. Default 0.", parser=_checked("seed"))
-EPSILON = typer.Option(
-    None, "--epsilon", help="Exploration rate ε in [0, 1]; 1 (default) is uniform random moves.", parser=_checked("epsilon")
-)
-EPSILON_DECAY = typer.Option(
-    None, "--epsilon-decay", help="Decay ε per episode: none, linear or exponential.", parser=_checked("epsilon_decay")
-)
-EPSILON_MIN = typer.Option(
-    None, "--epsilon-min", help="The floor ε decays to by the last episode. Default 0.05.", parser=_checked("epsilon_min")
-)
-ALPHA_DECAY = typer.Option(
-    None, "--alpha-decay", help="Decay α per episode: none, linear or exponential.", parser=_checked("alpha_decay")
-)
-ALPHA_MIN = typer.Option(
-    None, "--alpha-min", help="The floor α decays to by the last episode. Default 0.05.", parser=_checked("alpha_min")
-)
-UNTIL_CONVERGED = typer.Option(
-    False, "--until-converged", help="Stop once the normalized table changes less than --tol over a check window."
-)
-TOL = typer.Option(None, "--tol", help="Early-stopping threshold in (0, 1). Default 0.0001.", parser=_checked("tol"))
-CHECK_EVERY = typer.Option(
-    None, "--check-every",
-    help="Episodes per check window (and learning-curve point). Default: max(100, 10 x rooms) with "
-    "--until-converged, else max(100, episodes / 100).",
-    parser=_checked("check_every"),
-)
-
-
-def _routes_choice(value: str) -> str:
-    if value not in ("auto", "all"):
-        raise typer.BadParameter(f"routes must be auto or all, not {value!r}")
-    return value
-
-
-ROUTES = typer.Option(
-    "auto", "--routes", callback=_routes_choice,
-    help="auto: every route only up to 1000 rooms (a few above); all: every route at any size.",
-)
-
-
-def _kernel_choice(value: str) -> str:
-    if value not in ("auto", "python", "compiled"):
-        raise typer.BadParameter(f"kernel must be one of auto, python, compiled, not {value!r}")
-    return value
-
-
-def _settings(apartment, flags: dict[str, Any]):
-    """The run's settings: flags over the file's training section over the defaults."""
-    from dusty_cli.errors import ApartmentError, SettingsError
-    from dusty_cli.settings import Settings
-
-    try:
-        from_file = Settings().with_overrides(dict(apartment.training))
-    except SettingsError as error:
-        raise ApartmentError(f"{apartment.source}: in 'training': {error}") from None
-    try:
-        return from_file.with_overrides(flags)
-    except SettingsError as error:
-        raise UsageError(str(error)) from None
+    typer.echo(dumps(data))
 
 
 @contextlib.contextmanager
@@ -242,141 +256,81 @@ def _interruptible():
         raise Interrupted("training interrupted; no policy file was changed") from None
 
 
-def _prepare(apartment_path: Path, flags: dict[str, Any]):
-    """Load the apartment and settle its settings; returns (apartment, settings)."""
-    from dusty_cli.apartment import load_apartment
+def _progress(as_json: bool):
+    """The progress bar's factory: on an interactive terminal only, never in CI or for --json."""
+    from dusty_cli.progress import progress_bar
 
-    apartment = load_apartment(apartment_path)
-    return apartment, _settings(apartment, flags)
-
-
-def _train(apartment_path: Path, flags: dict[str, Any], kernel: str = "auto", progress=None, report: bool = True):
-    """Load the apartment, train it and, with ``report``, compare with the exact solution.
-
-    Returns (apartment, policy, training, convergence); convergence is None without ``report``.
-    """
-    from dusty_cli.policy import Policy
-    from dusty_cli.solver import compare, normalize, solve
-    from dusty_cli.trainer import train
-
-    apartment, settings = _prepare(apartment_path, flags)
-    exact = solve(apartment.rewards, settings.gamma).q if report else None
-    with _interruptible():
-        training = train(
-            apartment.rewards, settings, reference=normalize(exact) if report else None, kernel=kernel,
-            progress=progress(settings.episodes) if progress else None,
-        )  # fmt: skip
-    convergence = compare(apartment.rewards, training.q, exact, training.episodes) if report else None
-    return apartment, Policy.from_training(apartment, training, settings), training, convergence
+    err = _console(stderr=True)
+    return progress_bar(err, enabled=not as_json and err.is_terminal and not os.environ.get("CI"))
 
 
-def _train_seeds(apartment_path: Path, flags: dict[str, Any], count: int, kernel: str = "auto"):
-    """Train ``count`` runs on streams spawned from the seed; returns (apartment, settings, convergences)."""
-    import numpy as np
-
-    from dusty_cli.solver import compare, normalize, solve
-    from dusty_cli.trainer import train
-
-    apartment, settings = _prepare(apartment_path, flags)
-    exact = solve(apartment.rewards, settings.gamma).q
-    reference = normalize(exact)
-    runs = []
-    with _interruptible():
-        for child in np.random.SeedSequence(settings.seed).spawn(count):
-            training = train(apartment.rewards, settings, reference=reference, seed=child, kernel=kernel)
-            runs.append(compare(apartment.rewards, training.q, exact, training.episodes))
-    return apartment, settings, runs
+# ----------------------------------------------------------------------------
+# Commands
 
 
-@app.command("train")
+@_command(
+    app, "train", "dusty train apartments/seven_rooms.yaml",
+    "dusty train apartments/seven_rooms.yaml --epsilon 0.5 --epsilon-decay linear --until-converged",
+    "dusty train apartments/five_rooms.yaml --seeds 20 --json",
+)
+@with_settings(*TRAINING_SETTINGS)
 def train_command(
-    apartment: Path = typer.Argument(..., help="The apartment YAML file.", show_default=False),
-    alpha: Optional[float] = ALPHA,
-    gamma: Optional[float] = GAMMA,
-    episodes: Optional[int] = EPISODES,
-    max_steps: Optional[int] = MAX_STEPS,
-    seed: Optional[int] = SEED,
-    epsilon: Optional[float] = EPSILON,
-    epsilon_decay: Optional[str] = EPSILON_DECAY,
-    epsilon_min: Optional[float] = EPSILON_MIN,
-    alpha_decay: Optional[str] = ALPHA_DECAY,
-    alpha_min: Optional[float] = ALPHA_MIN,
-    until_converged: bool = UNTIL_CONVERGED,
-    tol: Optional[float] = TOL,
-    check_every: Optional[int] = CHECK_EVERY,
-    seeds: Optional[int] = typer.Option(
-        None, "--seeds", min=1, help="Train N independent runs (streams spawned from --seed) and compare them; saves nothing."
-    ),
-    kernel: str = typer.Option(
-        "auto", "--kernel", help="Training loop: python, compiled (needs dusty[fast]) or auto. Results are identical.",
-        callback=_kernel_choice,
-    ),
-    routes: str = ROUTES,
-    out: Path = typer.Option(DEFAULT_POLICY, "--out", help="Where to save the trained policy."),
-    as_json: bool = typer.Option(False, "--json", help="Print the result as JSON instead of text."),
-) -> None:
+    apartment: ApartmentArg,
+    flags: dict[str, Any],
+    seeds: Annotated[
+        Optional[int],
+        typer.Option("--seeds", min=1, max=1_000_000, metavar="N",
+                     help="Train N independent runs (streams spawned from --seed) and compare them; saves nothing."),
+    ] = None,
+    kernel: Annotated[
+        Kernel, typer.Option("--kernel", help="Training loop: python, compiled (needs the fast extra) or auto. Results are identical.")
+    ] = Kernel.AUTO,
+    routes: RoutesOpt = Routes.AUTO,
+    out: Annotated[Path, typer.Option("--out", help="Where to save the trained policy.")] = DEFAULT_POLICY,
+    no_save: Annotated[bool, typer.Option("--no-save", help="Save nothing (the saved policy stays as it is).")] = False,
+    as_json: JsonOpt = False,
+) -> None:  # fmt: skip
     """Train Q-learning on APARTMENT, print the normalized Q-table and routes, and save the policy.
 
     Settings come from the flags, then the file's training section, then the article's defaults.
     The result is compared with the exact solution (see 'dusty solve').
     """
-    import numpy as np
+    from dusty_cli import render, run
 
-    from dusty_cli.policy import Policy, save_policy
-    from dusty_cli.render import print_seeds, print_training, print_warnings, seeds_json, training_json
-
-    flags = {
-        "alpha": alpha, "gamma": gamma, "episodes": episodes, "max_steps": max_steps, "seed": seed,
-        "epsilon": epsilon, "epsilon_decay": epsilon_decay, "epsilon_min": epsilon_min,
-        "alpha_decay": alpha_decay, "alpha_min": alpha_min, "until_converged": True if until_converged else None,
-        "tol": tol, "check_every": check_every,
-    }  # fmt: skip
+    err = _console(stderr=True)
     if seeds is not None:
-        apartment_data, settings, runs = _train_seeds(apartment, flags, seeds, kernel)
-        print_warnings(_console(stderr=True), apartment_data.source, apartment_data.warnings)
-        summary = Policy.from_values(apartment_data, np.zeros(apartment_data.rewards.n_moves), settings)
+        with _interruptible():
+            seeds_report = run.train_seeds(apartment, flags, seeds, kernel=kernel)
+        render.print_warnings(err, seeds_report.apartment)
         if as_json:
-            _print_json(seeds_json(summary, runs, settings.seed))
+            _print_json(render.seeds_json(seeds_report))
         else:
-            print_seeds(_console(), summary, len(apartment_data.doors), runs, settings.seed)
+            render.print_seeds(_console(), seeds_report)
         return
-    with _progress(enabled=not as_json) as progress:
-        apartment_data, policy, training, convergence = _train(apartment, flags, kernel, progress)
-    save_policy(policy, out)
-    print_warnings(_console(stderr=True), apartment_data.source, apartment_data.warnings)
+    with _progress(as_json) as progress, _interruptible():
+        report = run.train(apartment, flags, kernel=kernel, progress=progress, save_to=None if no_save else out)
+    render.print_warnings(err, report.apartment)
     if as_json:
-        _print_json(training_json(policy, convergence, training.curve, all_routes=routes == "all"))
+        _print_json(render.training_json(report, all_routes=routes == Routes.ALL))
     else:
-        print_training(
-            _console(), policy, len(apartment_data.doors), str(out), convergence, training.curve, training.stopped_early
-        )
+        render.print_training(_console(), report)
 
 
-@app.command("solve")
-def solve_command(
-    apartment: Path = typer.Argument(..., help="The apartment YAML file.", show_default=False),
-    gamma: Optional[float] = GAMMA,
-    routes: str = ROUTES,
-    as_json: bool = typer.Option(False, "--json", help="Print the result as JSON instead of text."),
-) -> None:
+@_command(app, "solve", "dusty solve apartments/seven_rooms.yaml", "dusty solve apartments/seven_rooms.yaml --gamma 0.8 --json")
+@with_settings("gamma")
+def solve_command(apartment: ApartmentArg, flags: dict[str, Any], routes: RoutesOpt = Routes.AUTO, as_json: JsonOpt = False) -> None:
     """Compute the exact Q-table the trainer converges to, and every optimal route.
 
     Value iteration on Q*(s,a) = R(s,a) + γ·max Q*(a,·) until no value changes by more than 1e-12.
     """
-    from dusty_cli.apartment import load_apartment
-    from dusty_cli.policy import Policy
-    from dusty_cli.render import print_solution, print_warnings, solution_json
-    from dusty_cli.solver import OPTIMAL_TOLERANCE, solve
+    from dusty_cli import render, run
 
-    apartment_data = load_apartment(apartment)
-    settings = _settings(apartment_data, {"gamma": gamma})
-    solution = solve(apartment_data.rewards, settings.gamma)
-    exact = Policy.from_values(apartment_data, solution.q, settings, tie_tolerance=OPTIMAL_TOLERANCE)
-    print_warnings(_console(stderr=True), apartment_data.source, apartment_data.warnings)
+    report = run.solve(apartment, flags)
+    render.print_warnings(_console(stderr=True), report.apartment)
     if as_json:
-        _print_json(solution_json(exact, solution, all_routes=routes == "all"))
+        _print_json(render.solution_json(report, all_routes=routes == Routes.ALL))
     else:
-        print_solution(_console(), exact, len(apartment_data.doors), solution)
+        render.print_solution(_console(), report)
 
 
 def _missing_policy_hint(path: Path) -> str:
@@ -386,90 +340,114 @@ def _missing_policy_hint(path: Path) -> str:
     return f"{path}: no saved policy here; train one first with 'dusty train {apartment}{out}'"
 
 
-@app.command("route")
+def _complete_room(ctx: typer.Context, incomplete: str) -> list[str]:
+    """Room names of the saved policy (``--policy``, else the default) that start like ``incomplete``."""
+    import json
+
+    path = Path(ctx.params.get("policy_path") or DEFAULT_POLICY)
+    try:
+        if path.stat().st_size > 64 * 2**20:
+            return []
+        rooms = json.loads(path.read_text(encoding="utf-8"))["rooms"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return []
+    typed = incomplete.casefold()
+    return [room for room in rooms if isinstance(room, str) and room.casefold().startswith(typed)]
+
+
+@_command(
+    app, "route", "dusty route --from kitchen", "dusty route",
+    "dusty route apartments/five_rooms.yaml --from bathroom --json",
+)
 def route_command(
-    apartment: Optional[Path] = typer.Argument(
-        None, help="Train on this apartment file first (nothing is saved) instead of reading the saved policy."
-    ),
-    start: Optional[str] = typer.Option(
-        None, "--from", help="The room to start from (case, spaces, '-' and '_' don't matter). Default: every room."
-    ),
-    policy_path: Path = typer.Option(DEFAULT_POLICY, "--policy", help="The policy file to read."),
-    routes: str = ROUTES,
-    as_json: bool = typer.Option(False, "--json", help="Print the route as JSON instead of text."),
-) -> None:
+    apartment: Annotated[
+        Optional[Path],
+        typer.Argument(help="Train on this apartment file first (nothing is saved) instead of reading the saved policy.",
+                       metavar="[APARTMENT]", show_default=False),
+    ] = None,
+    start: Annotated[
+        Optional[str],
+        typer.Option("--from", metavar="ROOM", autocompletion=_complete_room, show_default="every room",
+                     help="The room to start from (case, spaces, '-' and '_' don't matter)."),
+    ] = None,
+    policy_path: Annotated[Path, typer.Option("--policy", help="The policy file to read.")] = DEFAULT_POLICY,
+    routes: RoutesOpt = Routes.AUTO,
+    as_json: JsonOpt = False,
+) -> None:  # fmt: skip
     """Print the greedy route from a room, read from the saved policy without retraining."""
-    from dusty_cli.names import find_room, suggestion
-    from dusty_cli.policy import PolicyNotFound, load_policy
-    from dusty_cli.render import (
-        ROUTES_JSON_ROOMS,
-        print_routes,
-        print_warnings,
-        route_json,
-        route_text,
-        summary_rooms,
-        warn,
-    )
+    from dusty_cli import render, run
+    from dusty_cli.policy import PolicyNotFound
 
     err = _console(stderr=True)
-    if apartment is not None:
-        trained_on, policy = _train(apartment, {}, report=False)[:2]  # routes only: no exact solution needed
-        print_warnings(err, trained_on.source, trained_on.warnings)
-    else:
-        try:
-            policy = load_policy(policy_path)
-        except PolicyNotFound:
-            raise DustyError(_missing_policy_hint(policy_path)) from None
-        if policy.is_stale():
-            warn(
-                err,
-                f"the policy is stale: {policy.source} changed since training; "
-                f"retrain with 'dusty train {policy.source}'",
-            )
-    if start is not None:
-        index = find_room(policy.rooms, start)
-        if index is None:
-            raise UsageError(f"unknown room '{start}' for --from; {suggestion(start, policy.rooms)}")
-        route = policy.route(index)
-        if as_json:
-            _print_json(route_json(policy, route))
-        else:
-            _console().print(route_text(policy, route), highlight=False, markup=False, emoji=False, soft_wrap=True)
-        return
-    title = f"Greedy routes in {policy.apartment}"
-    starts = range(policy.n_rooms)
-    if routes != "all" and policy.n_rooms > ROUTES_JSON_ROOMS:
-        starts = summary_rooms(policy.n_rooms)
-        title += f", from {len(starts)} of {policy.n_rooms} rooms (--from ROOM for one, --routes all for every room)"
-    found = [policy.route(room) for room in starts]
+    try:
+        report = run.route(policy_path=policy_path, apartment=apartment, start=start, all_routes=routes == Routes.ALL)
+    except PolicyNotFound:
+        raise DustyError(_missing_policy_hint(policy_path)) from None
+    except run.UnknownRoom as error:
+        raise UsageError(f"unknown room '{error.name}' for --from; {error.hint}") from None
+    if report.trained_now is not None:
+        render.print_warnings(err, report.trained_now)
+    if report.stale:
+        source = report.policy.source
+        render.warn(err, f"the policy is stale: {source} changed since training; retrain with 'dusty train {source}'")
     if as_json:
-        _print_json([route_json(policy, r) for r in found])
+        _print_json(render.route_report_json(report))
     else:
-        print_routes(_console(), policy, found, title=title)
+        render.print_route_report(_console(), report)
+
+
+@_command(app, "show", "dusty show apartments/seven_rooms.yaml", "dusty show apartments/seven_rooms.yaml --json")
+def show_command(
+    apartment: Annotated[Path, typer.Argument(help="The apartment YAML file to check.", show_default=False, metavar="APARTMENT")],
+    as_json: Annotated[bool, typer.Option("--json", help="Print the same facts as JSON instead of text.")] = False,
+) -> None:
+    """Check APARTMENT and print what dusty understood: rooms, doors, the reward matrix R, warnings.
+
+    Nothing is trained or saved. Run it while writing an apartment file.
+    """
+    from dusty_cli import render, run
+
+    report = run.show(apartment)
+    if as_json:
+        typer.echo(render.apartment_json_text(report.apartment))
+    else:
+        render.print_apartment(_console(), report)
+
+
+# ----------------------------------------------------------------------------
+# dusty generate
 
 
 generate_app = typer.Typer(
     name="generate",
     help="Write a generated apartment file: a grid, a building or a random floor plan.",
     no_args_is_help=True,
+    rich_markup_mode=None,
 )
 app.add_typer(generate_app, name="generate")
 
-GEN_SEED = typer.Option(0, "--seed", help="Seed that picks the dusty rooms (and a random plan's doors), ≥ 0.")
-GEN_DUSTY = typer.Option(None, "--dusty", help="How many dusty rooms the seed picks. Default 1.", show_default=False)
-GEN_DUSTY_ROOM = typer.Option(
-    None, "--dusty-room", metavar="NAME", help="A dusty room by name, instead of --dusty (repeat for more).",
-    show_default=False,
-)
-GEN_NAME = typer.Option(None, "--name", help="The apartment's name. Default: describes the plan.", show_default=False)
-GEN_OUT = typer.Option(
-    None, "--out", help="Write the apartment file here (atomically). Default: print it.", show_default=False
-)
+GenSeed = Annotated[int, typer.Option("--seed", help="Seed that picks the dusty rooms (and a random plan's doors).")]
+GenDusty = Annotated[
+    Optional[int], typer.Option("--dusty", metavar="N", help="How many dusty rooms the seed picks.", show_default="1")
+]
+GenDustyRoom = Annotated[
+    Optional[list[str]],
+    typer.Option("--dusty-room", metavar="NAME", help="A dusty room by name, instead of --dusty (repeat for more).",
+                 show_default=False),
+]  # fmt: skip
+GenName = Annotated[
+    Optional[str], typer.Option("--name", help="The apartment's name.", show_default="describes the plan")
+]
+GenOut = Annotated[
+    Optional[Path],
+    typer.Option("--out", help="Write the apartment file here (atomically).", show_default="print it"),
+]
 
 
 def _write_generated(plan, out: Optional[Path]) -> None:
     """Print the plan's YAML, or write it to ``out`` and say so."""
     from dusty_cli.apartment import MAX_FILE_BYTES
+    from dusty_cli.render import listing
 
     text = plan.to_yaml()
     size = len(text.encode("utf-8"))
@@ -487,21 +465,19 @@ def _write_generated(plan, out: Optional[Path]) -> None:
         write_atomic(out, text)
     except OSError as error:
         raise DustyError(f"{out}: cannot write the apartment file ({error.strerror}); check the path") from None
-    dust = ", ".join(plan.rooms[d] for d in plan.dusty[:3])
-    if len(plan.dusty) > 3:
-        dust += f" and {len(plan.dusty) - 3} more"
+    dust = listing([plan.rooms[d] for d in plan.dusty])
     typer.echo(f"Wrote {out}: {len(plan.rooms)} rooms, {len(plan.doors)} doors, dust in {dust}.")
 
 
-@generate_app.command("grid")
+@_command(generate_app, "grid", "dusty generate grid 5 5 --out grid.yaml", "dusty generate grid 20 10 --dusty 3 --seed 7")
 def generate_grid_command(
-    width: int = typer.Argument(..., metavar="W", help="Rooms per row, at least 1.", show_default=False),
-    height: int = typer.Argument(..., metavar="H", help="Rows, at least 1.", show_default=False),
-    seed: int = GEN_SEED,
-    dusty: Optional[int] = GEN_DUSTY,
-    dusty_room: Optional[list[str]] = GEN_DUSTY_ROOM,
-    name: Optional[str] = GEN_NAME,
-    out: Optional[Path] = GEN_OUT,
+    width: Annotated[int, typer.Argument(metavar="W", help="Rooms per row, at least 1.", show_default=False)],
+    height: Annotated[int, typer.Argument(metavar="H", help="Rows, at least 1.", show_default=False)],
+    seed: GenSeed = 0,
+    dusty: GenDusty = None,
+    dusty_room: GenDustyRoom = None,
+    name: GenName = None,
+    out: GenOut = None,
 ) -> None:
     """A W x H grid of rooms r1c1 … rHcW, each with a door to its neighbours."""
     from dusty_cli.generate import grid_plan
@@ -510,17 +486,18 @@ def generate_grid_command(
     _write_generated(plan, out)
 
 
-@generate_app.command("building")
+@_command(
+    generate_app, "building", "dusty generate building --floors 3 --rooms-per-floor 6 --out house.yaml",
+    "dusty generate building --floors 10 --rooms-per-floor 20 --dusty 4",
+)
 def generate_building_command(
-    floors: int = typer.Option(..., "--floors", help="Floors, at least 1.", show_default=False),
-    rooms_per_floor: int = typer.Option(
-        ..., "--rooms-per-floor", help="Rooms on each floor, at least 1.", show_default=False
-    ),
-    seed: int = GEN_SEED,
-    dusty: Optional[int] = GEN_DUSTY,
-    dusty_room: Optional[list[str]] = GEN_DUSTY_ROOM,
-    name: Optional[str] = GEN_NAME,
-    out: Optional[Path] = GEN_OUT,
+    floors: Annotated[int, typer.Option("--floors", help="Floors, at least 1.", show_default=False)],
+    rooms_per_floor: Annotated[int, typer.Option("--rooms-per-floor", help="Rooms on each floor, at least 1.", show_default=False)],
+    seed: GenSeed = 0,
+    dusty: GenDusty = None,
+    dusty_room: GenDustyRoom = None,
+    name: GenName = None,
+    out: GenOut = None,
 ) -> None:
     """A building: on each floor a hallway with doors to the floor's rooms and to the stairs, which join the floors."""
     from dusty_cli.generate import building_plan
@@ -529,40 +506,24 @@ def generate_building_command(
     _write_generated(plan, out)
 
 
-@generate_app.command("random")
+@_command(
+    generate_app, "random", "dusty generate random --rooms 40 --extra-doors 10 --out plan.yaml",
+    "dusty generate random --rooms 200 --seed 3 --dusty 2",
+)
 def generate_random_command(
-    rooms: int = typer.Option(..., "--rooms", help="Rooms, at least 1.", show_default=False),
-    extra_doors: int = typer.Option(0, "--extra-doors", help="Doors beyond the random tree that connects the rooms."),
-    seed: int = GEN_SEED,
-    dusty: Optional[int] = GEN_DUSTY,
-    dusty_room: Optional[list[str]] = GEN_DUSTY_ROOM,
-    name: Optional[str] = GEN_NAME,
-    out: Optional[Path] = GEN_OUT,
+    rooms: Annotated[int, typer.Option("--rooms", help="Rooms, at least 1.", show_default=False)],
+    extra_doors: Annotated[int, typer.Option("--extra-doors", help="Doors beyond the random tree that connects the rooms.")] = 0,
+    seed: GenSeed = 0,
+    dusty: GenDusty = None,
+    dusty_room: GenDustyRoom = None,
+    name: GenName = None,
+    out: GenOut = None,
 ) -> None:
     """A random connected floor plan: a random tree of doors between the rooms, plus extra random doors."""
     from dusty_cli.generate import random_plan
 
     plan = random_plan(rooms, extra_doors, seed=seed, dusty=dusty, dusty_rooms=dusty_room or (), name=name)
     _write_generated(plan, out)
-
-
-@app.command("show")
-def show_command(
-    apartment: Path = typer.Argument(..., help="The apartment YAML file to check.", show_default=False),
-    as_json: bool = typer.Option(False, "--json", help="Print the same facts as JSON instead of text."),
-) -> None:
-    """Check APARTMENT and print what dusty understood: rooms, doors, the reward matrix R, warnings.
-
-    Nothing is trained or saved. Run it while writing an apartment file.
-    """
-    from dusty_cli.apartment import load_apartment
-    from dusty_cli.render import apartment_json_text, print_apartment
-
-    checked = load_apartment(apartment)
-    if as_json:
-        typer.echo(apartment_json_text(checked))
-    else:
-        print_apartment(_console(), checked)
 
 
 def main() -> None:

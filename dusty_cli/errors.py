@@ -21,11 +21,20 @@ class PolicyError(DustyError):
     """A saved policy file is missing, damaged or not a dusty policy."""
 
 
-class SettingsError(DustyError):
-    """A training setting is out of range or of the wrong type."""
-
-
 class UsageError(DustyError):
-    """The command line asks for something that cannot be done (exit code 2)."""
+    """The command line (or an API call) asks for something that cannot be done (exit code 2)."""
 
     exit_code = 2
+
+
+class SettingsError(UsageError):
+    """A training setting is out of range, of the wrong type, or does not fit with the others.
+
+    ``settings`` names the settings involved, the one to change first, so that a caller can point
+    at where it was written. Raised for flags and keyword arguments; the loader and the policy
+    reader turn it into their own errors, with the file's place.
+    """
+
+    def __init__(self, message: str, settings: tuple[str, ...] = ()) -> None:
+        super().__init__(message)
+        self.settings = settings

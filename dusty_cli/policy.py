@@ -10,7 +10,9 @@ from __future__ import annotations
 import hashlib
 import json
 from dataclasses import dataclass, field
+from collections.abc import Mapping
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -19,7 +21,7 @@ from dusty_cli import __version__
 from dusty_cli.errors import PolicyError, SettingsError
 from dusty_cli.files import write_atomic
 from dusty_cli.settings import SETTING_NAMES, Settings, check_setting
-from dusty_cli.solver import greedy_slots, normalize
+from dusty_cli.values import greedy_slots, normalize
 
 DECIMALS = 4
 """Values are shown, and greedy ties are judged, at this many decimals."""
@@ -70,16 +72,22 @@ class Policy:
     version: str = __version__
     tie_tolerance: float | None = None
     """Moves within this of the best normalized value tie; None: equal at ``DECIMALS`` decimals."""
+    quality: Mapping[str, Any] | None = None
+    """How the table compared with the exact one when it was trained (``Convergence.as_dict``), if it was."""
     _norm: dict = field(default_factory=dict, repr=False)
 
     @classmethod
-    def from_training(cls, apartment, training, settings: Settings) -> Policy:
-        return cls.from_values(apartment, training.q, settings, steps=training.steps, episodes=training.episodes)
+    def from_training(cls, apartment, training, settings: Settings, convergence=None) -> Policy:
+        """The policy a training run learned; ``convergence`` (if the run was compared) is kept as its quality."""
+        return cls.from_values(
+            apartment, training.q, settings, steps=training.steps, episodes=training.episodes,
+            quality=MappingProxyType(convergence.as_dict()) if convergence is not None else None,
+        )  # fmt: skip
 
     @classmethod
     def from_values(
         cls, apartment, q: np.ndarray, settings: Settings, *, steps: int = 0, episodes: int = 0,
-        tie_tolerance: float | None = None,
+        tie_tolerance: float | None = None, quality: Mapping[str, Any] | None = None,
     ) -> Policy:
         """A policy of the given per-move values (learned, exact, or zeros) on ``apartment``."""
         rewards = apartment.rewards
@@ -96,6 +104,7 @@ class Policy:
             source=apartment.source,
             digest=apartment.digest,
             tie_tolerance=tie_tolerance,
+            quality=quality,
         )  # fmt: skip
 
     @property
@@ -122,8 +131,8 @@ class Policy:
         return table
 
     def best_moves(self, room: int) -> tuple[int, ...]:
-        """The greedy next rooms from ``room``: the best first, then any tied with it
-        (see ``tie_tolerance``) in room order. Empty when no move has a positive value."""
+        """The greedy next rooms from ``room``: the best and any tied with it (see ``tie_tolerance``),
+        in room order, so learned and exact tables list a tie alike. Empty when no move has a positive value."""
         lo, hi = int(self.indptr[room]), int(self.indptr[room + 1])
         if lo == hi:
             return ()
@@ -137,8 +146,7 @@ class Policy:
             close = values == values[best]
         else:
             close = values >= values[best] - self.tie_tolerance
-        tied = [int(self.target[lo + i]) for i in np.flatnonzero(close) if i != best]
-        return (int(self.target[lo + best]), *tied)
+        return tuple(int(self.target[lo + i]) for i in np.flatnonzero(close))
 
     def greedy_next(self) -> list[int]:
         """For every room, the room its best move leads into (-1 when no move has a positive value).
@@ -205,6 +213,7 @@ class Policy:
             "episodes": self.episodes,
             "moves": {"indptr": self.indptr.tolist(), "target": self.target.tolist()},
             "q": self.q.tolist(),
+            **({"quality": dict(self.quality)} if self.quality is not None else {}),
         }
 
     def is_stale(self) -> bool:
@@ -324,6 +333,11 @@ def _parse_policy(data: Any, where: str) -> Policy:
         settings = Settings(**{k: check_setting(k, raw_settings[k]) for k in SETTING_NAMES if k in raw_settings})
         apartment = data["apartment"]
         steps, episodes = data["steps"], data["episodes"]
+        quality = data.get("quality")
+        if quality is not None and not (
+            isinstance(quality, dict) and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in quality.values())
+        ):
+            raise bad("'quality' must be a mapping of numbers")
         if not isinstance(steps, int) or not isinstance(episodes, int):
             raise bad("'steps' and 'episodes' must be whole numbers")
         for array in (indptr, target, q):
@@ -341,6 +355,7 @@ def _parse_policy(data: Any, where: str) -> Policy:
             source=apartment.get("source"),
             digest=apartment.get("sha256"),
             version=str(data.get("dusty_version", "?")),
+            quality=MappingProxyType(quality) if quality is not None else None,
         )
     except KeyError as error:
         raise bad(f"the key {error} is missing") from None
@@ -356,3 +371,14 @@ def _int_array(value: Any, bad, what: str) -> np.ndarray:
     if not isinstance(value, list) or not all(isinstance(v, int) and not isinstance(v, bool) for v in value):
         raise bad(f"{what} must be a list of whole numbers")
     return np.asarray(value, dtype=np.int64)
+
+
+SUMMARY_ROUTES = 5
+"""How many routes a summary of a big apartment shows, from evenly spaced rooms."""
+
+
+def summary_rooms(n_rooms: int, count: int = SUMMARY_ROUTES) -> list[int]:
+    """``count`` evenly spaced rooms, first and last included: the start rooms of a summary's routes."""
+    if n_rooms <= count:
+        return list(range(n_rooms))
+    return sorted({round(i * (n_rooms - 1) / (count - 1)) for i in range(count)})

@@ -1,7 +1,8 @@
-"""Everything dusty shows: rich tables and routes for people, plain data for ``--json``.
+"""Everything dusty shows people: rich text for terminals, plain data for ``--json``.
 
-Nothing here creates a ``Console``: the caller passes one in, so tests can
-render at a fixed width without colour.
+Renderers read run reports (``dusty_cli.run``) and never redo a decision of the
+trainer, the solver or the run layer. Nothing here creates a ``Console``: the
+caller passes one in, so tests render at a fixed width without colour.
 """
 
 from __future__ import annotations
@@ -9,30 +10,33 @@ from __future__ import annotations
 import json
 import math
 import statistics
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
 from rich import box
 from rich.color import Color
 from rich.console import Console
+from rich.measure import Measurement
 from rich.style import Style
 from rich.table import Table
 from rich.text import Text
 
-from dusty_cli.policy import DECIMALS, Policy, Route
-from dusty_cli.solver import Convergence, Solution
-from dusty_cli.trainer import check_window
+from dusty_cli.policy import DECIMALS, Policy, Route, summary_rooms
+from dusty_cli.solver import Convergence
 
 if TYPE_CHECKING:
     from dusty_cli.apartment import Apartment
+    from dusty_cli.run import Advice, RouteReport, SeedsReport, ShowReport, SolveReport, TrainReport
+    from dusty_cli.settings import Settings
 
 TABLE_ROOMS = 30
-"""Above this many rooms, ``train`` prints a summary instead of the full table and every route."""
+"""Above this many rooms, ``train`` and ``solve`` print a summary instead of the full table and every route."""
 ROUTES_JSON_ROOMS = 1000
 """Above this many rooms, ``--json`` leaves out the full routes (``--routes all`` puts them back)."""
-SUMMARY_ROUTES = 5
-"""How many routes a summary shows, from evenly spaced rooms."""
 LONG_ROUTE = 12
 """Routes of more rooms show their first and last few, with a count of the rest."""
+NARROWEST = 40
+"""Tables are split into column blocks down to this width; below it, a line says what was left out."""
 
 NO_DOOR = "·"
 BEST = "*"
@@ -42,39 +46,65 @@ _LOW = Color.from_rgb(40, 40, 40)
 _HIGH = Color.from_rgb(0, 110, 60)
 
 
+def listing(items: Sequence[str], limit: int = 3) -> str:
+    """'a, b, c', or 'a, b, c and 4 more' past ``limit`` items."""
+    more = f" and {len(items) - limit} more" if len(items) > limit else ""
+    return ", ".join(items[:limit]) + more
+
+
+def plural(count: int, noun: str) -> str:
+    """'1 door', '2 doors'."""
+    return f"{count} {noun}{'' if count == 1 else 's'}"
+
+
+def number(value: float) -> str:
+    """A setting's value, short but never rounded into another value (0.9999999 is not 'gamma=1')."""
+    text = f"{value:g}"
+    return text if float(text) == value else repr(float(value))
+
+
 def _schedule_text(name: str, start: float, decay: str, floor: float) -> str:
-    return f"{name}={start:g}" if decay == "none" else f"{name}={start:g}→{floor:g} {decay}"
+    return f"{name}={number(start)}" if decay == "none" else f"{name}={number(start)}→{number(floor)} {decay}"
 
 
-def settings_text(policy: Policy, n_doors: int | None = None) -> str:
-    """One line: the apartment and the settings of the run."""
-    s = policy.settings
-    dusty = ", ".join(policy.rooms[i] for i in policy.dusty)
-    doors = f", {n_doors} doors" if n_doors is not None else ""
+def _dust_text(apartment: Apartment) -> str:
+    return listing([apartment.rooms[i] for i in apartment.dusty])
+
+
+def settings_text(apartment: Apartment, settings: Settings, window: int | None = None) -> str:
+    """One line: the apartment and the settings of the run (``window``: the check window of early stopping)."""
+    s = settings
     parts = [
         _schedule_text("alpha", s.alpha, s.alpha_decay, s.alpha_min),
-        f"gamma={s.gamma:g}",
+        f"gamma={number(s.gamma)}",
         f"episodes={s.episodes}",
         f"max_steps={s.max_steps}",
         f"seed={s.seed}",
         _schedule_text("epsilon", s.epsilon, s.epsilon_decay, s.epsilon_min),
     ]
     if s.until_converged:
-        parts.append(f"until converged (tol={s.tol:g}, check every {check_window(s, policy.n_rooms)})")
-    return f"{policy.apartment}: {policy.n_rooms} rooms{doors}, dust in {dusty} | " + " ".join(parts)
+        parts.append(f"until converged (tol={number(s.tol)}, check every {window})")
+    return f"{_apartment_facts(apartment)} | " + " ".join(parts)
 
 
-def trained_text(policy: Policy, stopped_early: bool) -> str:
+def _apartment_facts(apartment: Apartment) -> str:
+    return (
+        f"{apartment.name}: {plural(len(apartment.rooms), 'room')}, {plural(len(apartment.doors), 'door')}, "
+        f"dust in {_dust_text(apartment)}"
+    )
+
+
+def trained_text(report: TrainReport) -> str:
     """How much training ran, and why it stopped."""
-    s = policy.settings
-    text = f"Trained {policy.steps} moves in {policy.episodes} episodes"
-    if stopped_early:
+    s, training = report.settings, report.training
+    text = f"Trained {training.steps} moves in {training.episodes} episodes"
+    if training.stopped_early:
         return (
-            f"{text}: stopped early, the table changed by less than {s.tol:g} over the last "
-            f"{check_window(s, policy.n_rooms)} episodes (cap {s.episodes})."
+            f"{text}: stopped early, the table changed by less than {number(s.tol)} over the last "
+            f"{report.window} episodes (cap {s.episodes})."
         )
     if s.until_converged:
-        return f"{text}: reached the cap before the table settled (tol {s.tol:g})."
+        return f"{text}: reached the cap before the table settled (tol {number(s.tol)})."
     return text + "."
 
 
@@ -97,14 +127,37 @@ def sparkline(values: list[float], width: int = 60) -> str:
 
 
 def curve_text(curve: tuple[tuple[int, float], ...]) -> str:
-    """The learning curve on one line: bars of the largest error, then its first and last values."""
+    """The learning curve on one line: bars of the largest error, then its first and last values.
+
+    One point is no curve: it is said in words.
+    """
     if not curve:
         return ""
     (first_episode, first), (last_episode, last) = curve[0], curve[-1]
+    if len(curve) == 1:
+        return f"Learning curve: one check, after {first_episode} episodes: largest error vs exact {first:.4f}"
     return (
         f"Learning curve (largest error vs exact, log scale, episodes {first_episode}–{last_episode}): "
         f"{sparkline([e for _, e in curve])} {first:.4f} → {last:.4f}"
     )
+
+
+def verdict_text(convergence: Convergence) -> str:
+    """'greedy route optimal from 7 of 7 rooms; largest error 0.0001', counting apart rooms that cannot reach dust."""
+    counted = f"{convergence.optimal_rooms} of {plural(convergence.rooms, 'room')}"
+    if convergence.cannot_reach:
+        counted += f" that can reach dust; {convergence.cannot_reach} cannot"
+    return f"greedy route optimal from {counted}; largest error {convergence.max_error:.4f}"
+
+
+def advice_text(advice: Advice) -> str:
+    """The advice line, naming the flags to try."""
+    why = (
+        "The table had not settled when the episode cap was reached"
+        if advice.reason == "cap reached"
+        else "Not every room's greedy move is optimal yet"
+    )
+    return f"Advice: {why}; try --episodes {advice.episodes} --max-steps {advice.max_steps}."
 
 
 def _shade(value: float) -> Style:
@@ -114,50 +167,94 @@ def _shade(value: float) -> Style:
     return Style(bgcolor=blend)
 
 
-def q_table(policy: Policy, title: str = "Normalized Q (Q / max Q)", numbered: bool = False) -> Table:
-    """The normalized table: a row per room the robot is in, a column per room it moves into.
+# ----------------------------------------------------------------------------
+# Labelled matrices (the Q table and R), split into column blocks that fit
 
-    Room names head the columns; with ``numbered``, room numbers do, for
-    narrow terminals, and the rows say which number is which room. Every
-    label is a ``Text``, so a name is shown as written, never read as rich
-    markup or emoji codes (``[storage]``, ``:bulb:``).
+
+def matrix_tables(
+    console: Console,
+    title: str,
+    labels: Sequence[str],
+    cell: Callable[[int, int], Text],
+    cell_width: int,
+) -> tuple[list[Table], str | None]:
+    """A labelled N x N matrix as tables of column blocks, each fitting ``console``, one after the other.
+
+    ``cell(row, column)`` gives each cell; ``cell_width`` is the widest a cell's text is. Column heads
+    are room names (wrapped at spaces). Returns the tables and, when even one column per block does not
+    fit (a console narrower than ``NARROWEST`` or a name too long), a line saying what was left out.
     """
-    table = Table(
-        title=Text(title, style="table.title"), title_justify="left", header_style="bold", box=box.SIMPLE_HEAD,
-        pad_edge=False, padding=0,
-    )  # fmt: skip
+    n = len(labels)
+    blocks: list[tuple[int, int]] = []
+    start = 0
+    while start < n:
+        stop = start + 1
+        while stop < n and _fits(console, _matrix(title, labels, cell, cell_width, start, stop + 1)):
+            stop += 1
+        if not _fits(console, _matrix(title, labels, cell, cell_width, start, stop)):
+            shown = blocks[-1][1] if blocks else 0
+            return [_matrix(_block_title(title, a, b, n), labels, cell, cell_width, a, b) for a, b in blocks], (
+                f"{title}: {n - shown} of {n} columns do not fit {console.width} columns; "
+                "widen the terminal or use --json"
+            )
+        blocks.append((start, stop))
+        start = stop
+    return [_matrix(_block_title(title, a, b, len(labels)) if len(blocks) > 1 else title, labels, cell, cell_width, a, b)
+            for a, b in blocks], None  # fmt: skip
+
+
+def _block_title(title: str, start: int, stop: int, n: int) -> str:
+    return f"{title}, columns {start + 1}–{stop} of {n}" if stop - start > 1 else f"{title}, column {start + 1} of {n}"
+
+
+def _fits(console: Console, table: Table) -> bool:
+    unbounded = console.options.update_width(10**6)  # measure the table's own width, not the console's
+    return Measurement.get(console, unbounded, table).maximum <= console.width
+
+
+def _matrix(
+    title: str, labels: Sequence[str], cell: Callable[[int, int], Text], cell_width: int, start: int, stop: int
+) -> Table:
+    table = Table(header_style="bold", box=box.SIMPLE_HEAD, pad_edge=False, padding=0)
+    table.title = title  # printed above the table by print_matrix, wrapped at the console's width
     table.add_column(Text("from \\ to"), style="bold", no_wrap=True)
-    for number, room in enumerate(policy.rooms):
-        width = DECIMALS + 3 if numbered else _column_width(room)
-        table.add_column(Text(str(number) if numbered else room), justify="right", min_width=width)
-    for room in range(policy.n_rooms):
-        values = policy.row(room)
-        best = set(policy.best_moves(room))
-        cells: list[Text] = []
-        for other in range(policy.n_rooms):
-            if other not in values:
-                cells.append(Text(NO_DOOR + " ", style="dim"))
-                continue
-            value = values[other]
-            style = _shade(max(0.0, min(1.0, value)))
-            if other in best:
-                style += Style(bold=True)
-            cells.append(Text(f"{value:.{DECIMALS}f}{BEST if other in best else ' '}", style=style))
-        label = f"{room} {policy.rooms[room]}" if numbered else policy.rooms[room]
-        table.add_row(Text(label), *cells)
+    for column in range(start, stop):
+        width = max(cell_width, *(len(word) for word in labels[column].split()))
+        table.add_column(Text(labels[column]), justify="right", min_width=width)
+    for row, label in enumerate(labels):
+        table.add_row(Text(label), *(cell(row, column) for column in range(start, stop)))
     return table
 
 
-def _column_width(room: str) -> int:
-    return max(DECIMALS + 3, *(len(word) for word in room.split()))
+def print_matrix(console: Console, tables: list[Table], left_out: str | None) -> None:
+    """Each block under its title, a blank line between blocks, then what was left out, if anything."""
+    for index, table in enumerate(tables):
+        if index:
+            console.print()
+        title, table.title = table.title, None
+        console.print(Text(str(title), style="bold"))
+        console.print(table)
+        table.title = title
+    if left_out is not None:
+        console.print(Text(left_out), soft_wrap=True)
 
 
-def fitted_q_table(console: Console, policy: Policy, title: str = "Normalized Q (Q / max Q)") -> Table:
-    """The table with room names as column heads if it fits the console (heads may wrap), else with numbers."""
-    label = max(len("from \\ to"), *(len(room) for room in policy.rooms))
-    # Each column is as wide as its widest cell, plus one separator; the box adds its edges.
-    needed = label + sum(_column_width(room) + 1 for room in policy.rooms) + 3
-    return q_table(policy, title=title, numbered=needed > console.width)
+def q_tables(console: Console, policy: Policy, title: str) -> tuple[list[Table], str | None]:
+    """The normalized table: a row per room the robot is in, a column per room it moves into, best moves starred."""
+    rows = [policy.row(room) for room in range(policy.n_rooms)]
+    best = [set(policy.best_moves(room)) for room in range(policy.n_rooms)]
+
+    def cell(room: int, other: int) -> Text:
+        if other not in rows[room]:
+            return Text(NO_DOOR + " ", style="dim")
+        value = rows[room][other]
+        style = _shade(max(0.0, min(1.0, value)))
+        starred = other in best[room]
+        if starred:
+            style += Style(bold=True)
+        return Text(f"{value:.{DECIMALS}f}{BEST if starred else ' '}", style=style)
+
+    return matrix_tables(console, title, policy.rooms, cell, DECIMALS + 3)
 
 
 def legend() -> str:
@@ -177,77 +274,96 @@ def route_text(policy: Policy, route: Route) -> str:
         path = ARROW.join(names)
     notes = []
     shown_ties = route.ties[:3]
+    last = route.rooms[-2] if len(route.rooms) > 1 else None
     for room, choices in shown_ties:
         alternatives = " or ".join(policy.rooms[i] for i in choices)
-        notes.append(f"via {alternatives}" if room == route.rooms[0] else f"from {policy.rooms[room]} via {alternatives}")
+        if room == last and route.outcome == "dust":  # the last move: into dust, not via it
+            notes.append(f"from {policy.rooms[room]} equally good: {alternatives}")
+        elif room == route.rooms[0]:
+            notes.append(f"via {alternatives}")
+        else:
+            notes.append(f"from {policy.rooms[room]} via {alternatives}")
     if len(route.ties) > len(shown_ties):
         notes.append(f"{len(route.ties) - len(shown_ties)} more ties")
     if route.outcome == "dust":
-        moves = f"{route.moves} move" + ("s" if route.moves != 1 else "")
-        return f"{path} ({'; '.join([moves, *notes])})"
+        return f"{path} ({'; '.join([plural(route.moves, 'move'), *notes])})"
     if route.outcome == "loop":
         return f"{path}: loops back to {names[-1]} without reaching dust" + (f" ({'; '.join(notes)})" if notes else "")
     stuck = names[-1]
     return f"{path}: no path to dust from {stuck} (no learned move)" if len(names) > 1 else f"{start}: no path to dust"
 
 
+def _mark(convergence: Convergence | None, room: int) -> str:
+    if convergence is None:
+        return ""
+    if not convergence.reachable[room]:
+        return "· "
+    return "✓ " if convergence.optimal[room] else "✗ "
+
+
 def print_routes(
-    console: Console, policy: Policy, routes: list[Route], title: str = "Greedy routes", optimal=None
+    console: Console, policy: Policy, routes: Sequence[Route], title: str, convergence: Convergence | None = None
 ) -> None:
-    """One line per route; with ``optimal`` (a flag per room), each starts with ✓ or ✗."""
-    if optimal is not None:
+    """One line per route; with ``convergence``, each starts with ✓ or ✗ (· where no dust can be reached)."""
+    if convergence is not None:
         title += " (✓ first move optimal, ✗ not, per the exact solution)"
     console.print(Text(title, style="bold"), soft_wrap=True)
     for route in routes:
-        mark = "" if optimal is None else ("✓ " if optimal[route.rooms[0]] else "✗ ")
-        console.print(Text("  " + mark + route_text(policy, route)), soft_wrap=True)
+        console.print(Text("  " + _mark(convergence, route.rooms[0]) + route_text(policy, route)), soft_wrap=True)
 
 
-def print_training(
-    console: Console,
-    policy: Policy,
-    n_doors: int,
-    saved_to: str | None,
-    convergence: Convergence | None = None,
-    curve: tuple[tuple[int, float], ...] = (),
-    stopped_early: bool = False,
-) -> None:
+def print_training(console: Console, report: TrainReport, map_lines: Callable[[Policy, int], list[str]] | None = None) -> None:
     """The text output of ``dusty train``."""
-    console.print(Text(settings_text(policy, n_doors)), soft_wrap=True)
-    console.print(Text(trained_text(policy, stopped_early)), soft_wrap=True)
+    console.print(Text(settings_text(report.apartment, report.settings, report.window)), soft_wrap=True)
+    console.print(Text(trained_text(report)), soft_wrap=True)
     console.print()
-    optimal = convergence.optimal if convergence else None
-    _print_table_and_routes(console, policy, "Normalized Q (Q / max Q)", "Greedy routes", optimal)
-    if convergence is not None:
+    convergence = report.convergence
+    if report.exact is not None and not report.exact.converged:
+        convergence = None  # no ✓/✗ against an exact solution that is not one
+    _print_table_and_routes(console, report.apartment, report.policy, "Normalized Q (Q / max Q)", "Greedy routes", convergence)
+    if report.exact is not None and not report.exact.converged:
         console.print()
-        console.print(Text(f"Convergence: {convergence.verdict()}", style="bold"), soft_wrap=True)
-        if curve:
-            console.print(Text(curve_text(curve)), soft_wrap=True)
-    if saved_to is not None:
+        console.print(
+            Text(
+                f"Convergence: not judged; the exact solution did not converge within {report.exact.iterations} "
+                "iterations (see 'dusty solve')",
+                style="bold",
+            ),
+            soft_wrap=True,
+        )
+    elif report.convergence is not None:
         console.print()
-        console.print(Text(f"Saved the policy to {saved_to}; 'dusty route --from ROOM' reads it."), soft_wrap=True)
+        console.print(Text(f"Convergence: {verdict_text(report.convergence)}", style="bold"), soft_wrap=True)
+        if report.training.curve:
+            console.print(Text(curve_text(report.training.curve)), soft_wrap=True)
+    if report.advice is not None:
+        console.print(Text(advice_text(report.advice)), soft_wrap=True)
+    console.print()
+    if report.saved_to is None:
+        console.print(Text("Nothing saved (--no-save)."), soft_wrap=True)
+        return
+    replaced = f" (it replaced the policy of {report.replaced})" if report.replaced else ""
+    console.print(
+        Text(f"Saved the policy to {report.saved_to}{replaced}; 'dusty route --from ROOM' reads it."), soft_wrap=True
+    )
 
 
-def _print_table_and_routes(console: Console, policy: Policy, table_title: str, routes_title: str, optimal=None):
+def _print_table_and_routes(
+    console: Console, apartment: Apartment, policy: Policy, table_title: str, routes_title: str,
+    convergence: Convergence | None = None,
+) -> None:  # fmt: skip
     """The table, its legend and every route; above TABLE_ROOMS rooms a note and a few routes instead."""
     if policy.n_rooms > TABLE_ROOMS:
         console.print(Text(summary_note(policy)), soft_wrap=True)
         console.print()
         sample = summary_rooms(policy.n_rooms)
         title = f"{routes_title} from {len(sample)} of {policy.n_rooms} rooms"
-        print_routes(console, policy, [policy.route(room) for room in sample], title=title, optimal=optimal)
+        print_routes(console, policy, [policy.route(room) for room in sample], title, convergence)
         return
-    console.print(fitted_q_table(console, policy, title=table_title))
+    print_matrix(console, *q_tables(console, policy, table_title))
     console.print(Text(legend(), style="dim"))
     console.print()
-    print_routes(console, policy, policy.routes(), title=routes_title, optimal=optimal)
-
-
-def summary_rooms(n_rooms: int, count: int = SUMMARY_ROUTES) -> list[int]:
-    """``count`` evenly spaced rooms, first and last included."""
-    if n_rooms <= count:
-        return list(range(n_rooms))
-    return sorted({round(i * (n_rooms - 1) / (count - 1)) for i in range(count)})
+    print_routes(console, policy, policy.routes(), routes_title, convergence)
 
 
 def summary_note(policy: Policy) -> str:
@@ -257,13 +373,10 @@ def summary_note(policy: Policy) -> str:
     )
 
 
-def print_solution(console: Console, policy: Policy, n_doors: int, solution: Solution) -> None:
+def print_solution(console: Console, report: SolveReport) -> None:
     """The text output of ``dusty solve``: the exact table and every optimal route."""
-    dusty = ", ".join(policy.rooms[i] for i in policy.dusty)
-    console.print(
-        Text(f"{policy.apartment}: {policy.n_rooms} rooms, {n_doors} doors, dust in {dusty} | gamma={policy.settings.gamma:g}"),
-        soft_wrap=True,
-    )
+    console.print(Text(f"{_apartment_facts(report.apartment)} | gamma={number(report.settings.gamma)}"), soft_wrap=True)
+    solution = report.solution
     if solution.converged:
         status = f"Exact solution by value iteration: converged in {solution.iterations} iterations."
     else:
@@ -274,24 +387,57 @@ def print_solution(console: Console, policy: Policy, n_doors: int, solution: Sol
     console.print(Text(status), soft_wrap=True)
     console.print()
     _print_table_and_routes(
-        console, policy, "Exact normalized Q* (Q* / max Q*)", "Optimal routes (every equally good move is named)"
-    )
+        console, report.apartment, report.policy, "Exact normalized Q* (Q* / max Q*)",
+        "Optimal routes (every equally good move is named)",
+    )  # fmt: skip
 
 
-def print_seeds(console: Console, policy: Policy, n_doors: int, runs: list, spawn_of: int) -> None:
+def print_seeds(console: Console, report: SeedsReport) -> None:
     """The text output of ``dusty train --seeds N``: how the runs agree."""
-    console.print(Text(settings_text(policy, n_doors)), soft_wrap=True)
+    runs = report.runs
+    console.print(Text(settings_text(report.apartment, report.settings)), soft_wrap=True)
     errors = sorted(run.max_error for run in runs)
-    perfect = sum(run.optimal_rooms == run.rooms for run in runs)
     console.print(
-        Text(f"{len(runs)} runs, streams from SeedSequence({spawn_of}).spawn({len(runs)}); nothing saved."),
+        Text(f"{len(runs)} runs, streams from SeedSequence({report.settings.seed}).spawn({len(runs)}); nothing saved."),
         soft_wrap=True,
     )
-    console.print(Text(f"Optimal from every room in {perfect} of {len(runs)} runs.", style="bold"), soft_wrap=True)
+    console.print(Text(f"Optimal from every room in {report.optimal_runs} of {len(runs)} runs.", style="bold"), soft_wrap=True)
     console.print(
         Text(f"Largest error: min {errors[0]:.4f}, median {statistics.median(errors):.4f}, max {errors[-1]:.4f}."),
         soft_wrap=True,
     )
+
+
+def print_route_report(console: Console, report: RouteReport) -> None:
+    """The text output of ``dusty route``: one route, or every route under a heading naming the policy."""
+    policy = report.policy
+    if report.one:
+        console.print(Text(route_text(policy, report.routes[0])), soft_wrap=True)
+        return
+    title = f"Greedy routes in {policy.apartment}"
+    if len(report.routes) < policy.n_rooms:
+        title += (
+            f", from {len(report.routes)} of {policy.n_rooms} rooms (--from ROOM for one, --routes all for every room)"
+        )
+    console.print(Text(policy_origin_text(report)), soft_wrap=True)
+    print_routes(console, policy, report.routes, title)
+
+
+def policy_origin_text(report: RouteReport) -> str:
+    """Which apartment the routes' policy belongs to, and how good it was when it was trained."""
+    policy = report.policy
+    if report.trained_now is not None:
+        return f"Policy: trained just now on {policy.source} ({policy.episodes} episodes), not saved."
+    quality = policy.quality
+    how = ""
+    if quality is not None:
+        cannot = int(quality.get("cannot_reach", 0))
+        reach = " that can reach dust" if cannot else ""
+        how = (
+            f"; optimal from {int(quality['optimal_rooms'])} of {plural(int(quality['rooms']), 'room')}{reach}, "
+            f"largest error {float(quality['max_error']):.4f}"
+        )
+    return f"Policy: {policy.apartment} ({policy.source}), {policy.episodes} episodes{how}."
 
 
 def warn(console: Console, message: str) -> None:
@@ -299,9 +445,9 @@ def warn(console: Console, message: str) -> None:
     console.print(Text(f"dusty: warning: {message}", style="yellow"), soft_wrap=True)
 
 
-def print_warnings(console: Console, source: str, warnings: tuple[str, ...]) -> None:
-    for warning in warnings:
-        warn(console, f"{source}: {warning}")
+def print_warnings(console: Console, apartment: Apartment) -> None:
+    for warning in apartment.warnings:
+        warn(console, f"{apartment.source}: {warning}")
 
 
 # ----------------------------------------------------------------------------
@@ -336,8 +482,8 @@ def rooms_table(apartment: Apartment) -> Table:
         title="Rooms and doors", title_justify="left", header_style="bold", box=box.SIMPLE_HEAD, pad_edge=False
     )
     table.add_column("#", justify="right", no_wrap=True)
-    table.add_column("room", no_wrap=True)
-    table.add_column("dust", no_wrap=True)
+    table.add_column("room")
+    table.add_column("dust")
     table.add_column("doors to")
     dusty = set(apartment.dusty)
     for room, others in enumerate(_neighbours(apartment)):
@@ -357,43 +503,15 @@ def _room_lines(apartment: Apartment) -> list[str]:
     return lines
 
 
-def _reward_width(room: str) -> int:
-    return max(2, *(len(word) for word in room.split()))
-
-
-def reward_table(apartment: Apartment, numbered: bool = False) -> Table:
+def reward_tables(console: Console, apartment: Apartment) -> tuple[list[Table], str | None]:
     """The article's reward matrix R, labelled like the Q table: -1 no door, 0 into a clean room, 1 into dust."""
-    table = Table(
-        title=REWARD_TITLE, title_justify="left", header_style="bold", box=box.SIMPLE_HEAD, pad_edge=False, padding=0
-    )
-    n = len(apartment.rooms)
-    table.add_column("from \\ to", style="bold", no_wrap=True)
-    for number, room in enumerate(apartment.rooms):
-        width = max(2, len(str(n - 1))) if numbered else _reward_width(room)
-        table.add_column(Text(str(number) if numbered else room), justify="right", min_width=width)
-    matrix = apartment.rewards.dense()
-    for room in range(n):
-        cells = []
-        for value in matrix[room].tolist():
-            cell = int(value)
-            style = "dim" if cell < 0 else "bold" if cell > 0 else ""
-            cells.append(Text(str(cell), style=style))
-        label = f"{room} {apartment.rooms[room]}" if numbered else apartment.rooms[room]
-        table.add_row(Text(label), *cells)
-    return table
+    matrix = apartment.rewards.dense().astype(int).tolist()
 
+    def cell(room: int, other: int) -> Text:
+        value = matrix[room][other]
+        return Text(str(value), style="dim" if value < 0 else "bold" if value > 0 else "")
 
-def fitted_reward_table(console: Console, apartment: Apartment) -> Table | None:
-    """R with room names as column heads if they fit the console, else with numbers; None if neither fits."""
-    rooms = apartment.rooms
-    label = max(len("from \\ to"), *(len(room) for room in rooms))
-    if label + sum(_reward_width(room) + 1 for room in rooms) + 3 <= console.width:
-        return reward_table(apartment)
-    number = max(2, len(str(len(rooms) - 1)))
-    label = max(len("from \\ to"), *(len(f"{i} {room}") for i, room in enumerate(rooms)))
-    if len(rooms) <= MAX_MATRIX_ROOMS and label + len(rooms) * (number + 1) + 3 <= console.width:
-        return reward_table(apartment, numbered=True)
-    return None
+    return matrix_tables(console, REWARD_TITLE, apartment.rooms, cell, 2)
 
 
 def reward_legend(apartment: Apartment) -> str:
@@ -401,8 +519,9 @@ def reward_legend(apartment: Apartment) -> str:
     return f"-1 no door   0 door into a clean room   1 door into a dusty room   {stay}"
 
 
-def print_apartment(console: Console, apartment: Apartment) -> None:
+def print_apartment(console: Console, report: ShowReport) -> None:
     """The text output of ``dusty show``."""
+    apartment = report.apartment
     console.print(Text(apartment_text(apartment)), soft_wrap=True)
     console.print()
     n = len(apartment.rooms)
@@ -412,13 +531,12 @@ def print_apartment(console: Console, apartment: Apartment) -> None:
         console.print(Text("Rooms and doors (# room [dusty]: doors to)", style="bold"))
         console.print(Text("\n".join(_room_lines(apartment))), soft_wrap=True)
     console.print()
-    table = fitted_reward_table(console, apartment)
-    if table is None:
+    if n > TABLE_ROOMS:
         where = "'dusty show --json' gives R as a list of rows" if n <= MAX_MATRIX_ROOMS else "the doors above give it"
         console.print(Text(REWARD_TITLE, style="bold"), soft_wrap=True)
-        console.print(Text(f"  {n} x {n} cells do not fit {console.width} columns; {where}"), soft_wrap=True)
+        console.print(Text(f"  {n} x {n} cells are more than a terminal shows; {where}"), soft_wrap=True)
     else:
-        console.print(table)
+        print_matrix(console, *reward_tables(console, apartment))
         console.print(Text(reward_legend(apartment), style="dim"))
     console.print()
     if apartment.warnings:
@@ -488,10 +606,12 @@ def routes_json(policy: Policy) -> dict[str, list[str]]:
     return {rooms[start]: [rooms[i] for i in policy.path(start)[0]] for start in range(policy.n_rooms)}
 
 
-def _values_json(policy: Policy, settings: dict[str, Any], all_routes: bool, **extra: Any) -> dict[str, Any]:
+def _values_json(
+    apartment_name: str, policy: Policy, settings: dict[str, Any], all_routes: bool, **extra: Any
+) -> dict[str, Any]:
     """The keys ``train --json`` and ``solve --json`` share, in their order; ``extra`` goes after ``settings``."""
     data = {
-        "apartment": policy.apartment,
+        "apartment": apartment_name,
         "rooms": list(policy.rooms),
         "dusty": [policy.rooms[i] for i in policy.dusty],
         "settings": settings,
@@ -504,43 +624,50 @@ def _values_json(policy: Policy, settings: dict[str, Any], all_routes: bool, **e
     return data
 
 
-def training_json(
-    policy: Policy,
-    convergence: Convergence | None = None,
-    curve: tuple[tuple[int, float], ...] = (),
-    all_routes: bool = False,
-) -> dict[str, Any]:
+def advice_json(advice: Advice | None) -> dict[str, Any] | None:
+    if advice is None:
+        return None
+    return {"episodes": advice.episodes, "max_steps": advice.max_steps, "reason": advice.reason,
+            "text": advice_text(advice)}  # fmt: skip
+
+
+def training_json(report: TrainReport, all_routes: bool = False) -> dict[str, Any]:
     """The object ``dusty train --json`` prints; ``routes`` only up to ROUTES_JSON_ROOMS rooms or with ``all_routes``."""
-    data = _values_json(policy, policy.settings.as_dict(), all_routes, steps=policy.steps)
-    if convergence is not None:
-        data["convergence"] = convergence.as_dict()
-        data["curve"] = [[episode, error] for episode, error in curve]
+    policy = report.policy
+    data = _values_json(policy.apartment, policy, report.settings.as_dict(), all_routes, steps=report.training.steps)
+    if report.convergence is not None:
+        data["convergence"] = report.convergence.as_dict()
+        data["curve"] = [[episode, error] for episode, error in report.training.curve]
+    data["advice"] = advice_json(report.advice)
+    data["saved_to"] = report.saved_to
     return data
 
 
-def solution_json(policy: Policy, solution: Solution, all_routes: bool = False) -> dict[str, Any]:
+def solution_json(report: SolveReport, all_routes: bool = False) -> dict[str, Any]:
     """The object ``dusty solve --json`` prints: the keys of ``train --json`` that apply, and iterations."""
-    data = _values_json(policy, {"gamma": policy.settings.gamma}, all_routes)
+    policy = report.policy
+    data = _values_json(policy.apartment, policy, {"gamma": report.settings.gamma}, all_routes)
     if "routes" in data:
         data["optimal_next"] = {
             policy.rooms[room]: [policy.rooms[i] for i in policy.best_moves(room)] for room in range(policy.n_rooms)
         }
-    data["iterations"] = solution.iterations
-    data["converged"] = solution.converged
+    data["iterations"] = report.solution.iterations
+    data["converged"] = report.solution.converged
     return data
 
 
-def seeds_json(policy: Policy, runs: list, spawn_of: int) -> dict[str, Any]:
+def seeds_json(report: SeedsReport) -> dict[str, Any]:
     """The object ``dusty train --seeds N --json`` prints."""
+    runs = report.runs
     errors = [run.max_error for run in runs]
     return {
-        "apartment": policy.apartment,
-        "rooms": list(policy.rooms),
-        "settings": policy.settings.as_dict(),
+        "apartment": report.apartment.name,
+        "rooms": list(report.apartment.rooms),
+        "settings": report.settings.as_dict(),
         "seeds": {
-            "spawned_from": spawn_of,
+            "spawned_from": report.settings.seed,
             "runs": len(runs),
-            "optimal_runs": sum(run.optimal_rooms == run.rooms for run in runs),
+            "optimal_runs": report.optimal_runs,
             "max_error": {"min": min(errors), "median": float(statistics.median(errors)), "max": max(errors)},
             "per_run": [run.as_dict() for run in runs],
         },
@@ -555,3 +682,14 @@ def route_json(policy: Policy, route: Route) -> dict[str, Any]:
         "moves": route.moves,
         "outcome": route.outcome,
     }
+
+
+def route_report_json(report: RouteReport) -> Any:
+    """``dusty route --json``: one route's object with ``--from``, else a list of them."""
+    found = [route_json(report.policy, route) for route in report.routes]
+    return found[0] if report.one else found
+
+
+def dumps(data: Any) -> str:
+    """JSON text as every ``--json`` prints it: indented, names as written (not escaped to ASCII)."""
+    return json.dumps(data, indent=2, ensure_ascii=False)

@@ -1,62 +1,84 @@
-"""Training settings: one frozen dataclass, and the checks shared by flags and files."""
+"""Training settings: one frozen dataclass, the checks shared by flags and files, and their resolution.
+
+A run's settings come from three places, in this order of precedence: the
+command line's flags (or the Python API's keyword arguments), the apartment
+file's ``training`` section, then the defaults below. ``resolve`` is the one
+place that merges them, and it checks the combination as a whole once.
+"""
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields, replace
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields, replace
+from enum import StrEnum
 from typing import Any
 
-from dusty_cli.errors import SettingsError
+from dusty_cli.errors import ApartmentError, SettingsError
+
+
+class Decay(StrEnum):
+    """How a setting moves from its start value to its floor over the episodes."""
+
+    NONE = "none"
+    LINEAR = "linear"
+    EXPONENTIAL = "exponential"
+
+
+def _setting(default: Any, doc: str) -> Any:
+    """A settings field whose one-line description is also the help of its flag."""
+    return field(default=default, metadata={"doc": doc})
 
 
 @dataclass(frozen=True)
 class Settings:
     """Hyperparameters of one training run. Defaults are the article's."""
 
-    alpha: float = 0.8
-    """Learning rate α in (0, 1]: how far one update moves Q towards its target."""
-    gamma: float = 0.95
-    """Discount factor γ in [0, 1): the weight of the best value one move further on."""
-    episodes: int = 1000
-    """Number of episodes; each starts in a uniformly random room."""
-    max_steps: int = 100
-    """Moves per episode at most; an episode also ends when a move finds dust."""
-    seed: int = 0
-    """Seed of the PCG64 stream that decides every random draw of the run."""
-    epsilon: float = 1.0
-    """Exploration rate ε in [0, 1]: the chance of a uniformly random move; 1 is the article's."""
-    epsilon_decay: str = "none"
-    """Per-episode schedule of ε: none, linear or exponential, reaching epsilon_min at the last episode."""
-    epsilon_min: float = 0.05
-    """The floor ε decays to, in [0, 1] and at most epsilon (above 0 for exponential)."""
-    alpha_decay: str = "none"
-    """Per-episode schedule of α: none, linear or exponential, reaching alpha_min at the last episode."""
-    alpha_min: float = 0.05
-    """The floor α decays to, in (0, 1] and at most alpha."""
-    until_converged: bool = False
-    """Stop early once the normalized table changes by less than tol over a check window."""
-    tol: float = 1e-4
-    """Early-stopping threshold on the largest change of the normalized table, in (0, 1)."""
-    check_every: int | None = None
-    """Episodes per check window; None: max(100, 10 x rooms) for early stopping, else max(100, episodes / 100)."""
+    alpha: float = _setting(0.8, "Learning rate α in (0, 1]: how far one update moves Q towards its target.")
+    gamma: float = _setting(0.95, "Discount factor γ in [0, 1): the weight of the best value one move further on.")
+    episodes: int = _setting(1000, "Number of episodes; each starts in a uniformly random room.")
+    max_steps: int = _setting(100, "Moves per episode at most; an episode also ends when a move finds dust.")
+    seed: int = _setting(0, "Seed of the PCG64 stream that decides every random draw of the run.")
+    epsilon: float = _setting(1.0, "Exploration rate ε in [0, 1]: the chance of a uniformly random move; 1 is the article's.")
+    epsilon_decay: Decay = _setting(Decay.NONE, "Per-episode schedule of ε, reaching epsilon_min at the last episode.")
+    epsilon_min: float = _setting(0.05, "The floor ε decays to, in [0, 1] and at most epsilon (above 0 for exponential).")
+    alpha_decay: Decay = _setting(Decay.NONE, "Per-episode schedule of α, reaching alpha_min at the last episode.")
+    alpha_min: float = _setting(0.05, "The floor α decays to, in (0, 1] and at most alpha.")
+    until_converged: bool = _setting(False, "Stop early once the normalized table changes by less than tol over a check window.")
+    tol: float = _setting(1e-4, "Early-stopping threshold on the largest change of the normalized table, in (0, 1).")
+    check_every: int | None = _setting(
+        None, "Episodes per check window; default max(100, 10 x rooms) for early stopping, else max(100, episodes / 100)."
+    )
 
     def __post_init__(self) -> None:
+        for spec in fields(self):  # one type per setting, whatever spelling it came in (1 and 1.0 are 1.0)
+            value = getattr(self, spec.name)
+            if _RULES[spec.name][1] is float and isinstance(value, int) and not isinstance(value, bool):
+                object.__setattr__(self, spec.name, float(value))
         for name, floor, start in (("epsilon", self.epsilon_min, self.epsilon), ("alpha", self.alpha_min, self.alpha)):
             decay = getattr(self, f"{name}_decay")
-            if decay != "none" and floor > start:
-                raise SettingsError(f"{name}_min ({floor:g}) must not exceed {name} ({start:g}) when {name} decays")
-            if decay == "exponential" and floor <= 0:
-                raise SettingsError(f"{name}_min must be above 0 for an exponential decay of {name}")
-
-    def with_overrides(self, overrides: dict[str, Any]) -> Settings:
-        """A copy with the given (already checked) fields replaced; None values are ignored."""
-        return replace(self, **{k: v for k, v in overrides.items() if v is not None})
+            involved = (f"{name}_min", name, f"{name}_decay")
+            if decay != Decay.NONE and floor > start:
+                raise SettingsError(
+                    f"{name}_min ({floor:g}) must not exceed {name} ({start:g}) when {name} decays", involved
+                )
+            if decay == Decay.EXPONENTIAL and floor <= 0:
+                raise SettingsError(f"{name}_min must be above 0 for an exponential decay of {name}", involved)
 
     def as_dict(self) -> dict[str, Any]:
-        return {f.name: getattr(self, f.name) for f in fields(self)}
+        """Every setting by name, as plain JSON values (decays as their names)."""
+        return {f.name: _plain(getattr(self, f.name)) for f in fields(self)}
+
+
+def _plain(value: Any) -> Any:
+    return str(value) if isinstance(value, StrEnum) else value
 
 
 SETTING_NAMES = tuple(f.name for f in fields(Settings))
+DOCS = {f.name: f.metadata["doc"] for f in fields(Settings)}
+"""The one-line description of each setting (the help text of its flag)."""
+
+DECAYS = tuple(d.value for d in Decay)
 
 _RULES = {
     "alpha": ("a number in (0, 1]", float, lambda v: 0 < v <= 1),
@@ -74,7 +96,10 @@ _RULES = {
     "check_every": ("a whole number of at least 1", int, lambda v: v >= 1),  # None (auto) is the default
 }
 
-DECAYS = ("none", "linear", "exponential")
+DEFAULTS = Settings()
+
+_CHOICES = {"epsilon_decay": Decay, "alpha_decay": Decay}
+"""Settings whose values are names, and the enum that holds them."""
 
 
 def describe(name: str) -> str:
@@ -87,11 +112,11 @@ def check_setting(name: str, value: Any) -> Any:
     if name == "check_every" and value is None:
         return None  # automatic window
     what, kind, ok = _RULES[name]
-    bad = SettingsError(f"{name} must be {what}, not {value!r}")
+    bad = SettingsError(f"{name} must be {what}, not {value!r}", (name,))
     if kind is bool or kind is str:
         if not isinstance(value, kind) or not ok(value):
             raise bad
-        return value
+        return _CHOICES[name](value) if name in _CHOICES else value
     if isinstance(value, bool):
         raise bad
     if kind is float:
@@ -103,3 +128,33 @@ def check_setting(name: str, value: Any) -> Any:
     if not ok(value):
         raise bad
     return value
+
+
+def resolve(
+    flags: Mapping[str, Any] | None = None,
+    file_values: Mapping[str, Any] | None = None,
+    places: Mapping[str, str] | None = None,
+    source: str = "<apartment>",
+) -> Settings:
+    """The run's settings: each of ``flags`` (None: not given) over ``file_values`` over the defaults.
+
+    Every value was checked alone already (``check_setting``); here the combination is checked once.
+    When the file's section is invalid by itself and the flags do not make it valid, the error is the
+    file's (an ``ApartmentError`` at the place of the setting to change, from ``places``); when the
+    flags make a valid section invalid, it is theirs (a ``SettingsError``).
+    """
+    file_values = dict(file_values or {})
+    given = {name: value for name, value in (flags or {}).items() if value is not None}
+    unknown = sorted(set(given) - set(SETTING_NAMES))
+    if unknown:
+        raise SettingsError(f"unknown setting '{unknown[0]}'; the settings are {', '.join(SETTING_NAMES)}", tuple(unknown))
+    try:
+        return replace(DEFAULTS, **{**file_values, **given})
+    except SettingsError as error:
+        combined = error
+    try:
+        replace(DEFAULTS, **file_values)
+    except SettingsError as error:
+        at = next((places[name] for name in error.settings if places and name in places), source)
+        raise ApartmentError(f"{at}: in 'training': {error}; change the file's training section") from None
+    raise combined

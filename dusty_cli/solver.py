@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dusty_cli.rewards import Rewards
+from dusty_cli.values import greedy_slots, max_error, normalize, room_max
 
 TOLERANCE = 1e-12
 """Value iteration stops once no value changes by more than this (times max(1, max |Q|))."""
@@ -36,28 +37,6 @@ class Solution:
     q: np.ndarray
     iterations: int
     converged: bool
-
-
-def room_max(values: np.ndarray, indptr: np.ndarray) -> np.ndarray:
-    """The largest value of each room's moves; 0 for a room without moves."""
-    n_rooms = len(indptr) - 1
-    result = np.zeros(n_rooms)
-    has_moves = indptr[:-1] < indptr[1:]
-    if values.size:
-        result[has_moves] = np.maximum.reduceat(values, indptr[:-1][has_moves])
-    return result
-
-
-def greedy_slots(values: np.ndarray, indptr: np.ndarray) -> np.ndarray:
-    """For each room, the slot of its greedy move: the largest value, the first in room order on an
-    exact tie; -1 for a room whose moves are all 0 or below (or that has none)."""
-    n_rooms = len(indptr) - 1
-    source = np.repeat(np.arange(n_rooms), np.diff(indptr))
-    at_max = np.flatnonzero((values == room_max(values, indptr)[source]) & (values > 0))
-    rooms, first = np.unique(source[at_max], return_index=True)
-    slots = np.full(n_rooms, -1, dtype=np.int64)
-    slots[rooms] = at_max[first]
-    return slots
 
 
 PADDED_MIN_MOVES = 256
@@ -147,55 +126,59 @@ def _solve_padded(
     return Solution(q=np.take(previous, target), iterations=iterations, converged=converged)
 
 
-def normalize(q: np.ndarray) -> np.ndarray:
-    """Q / max Q, or zeros when nothing is positive."""
-    top = float(q.max()) if q.size else 0.0
-    return q / top if top > 0 else np.zeros_like(q)
-
-
 @dataclass(frozen=True)
 class Convergence:
-    """How a learned table compares with the exact one."""
+    """How a learned table compares with the exact one.
+
+    Rooms from which no dust can be reached are counted apart: no route from
+    them can be right or wrong. A dusty room counts as optimal (the robot is
+    already there).
+    """
 
     max_error: float
     """Largest difference between the learned and the exact normalized values."""
     optimal: tuple[bool, ...]
-    """Per room: is the learned greedy move one of the exact optimal moves?"""
+    """Per room: is the learned greedy move one of the exact optimal moves (always True in a dusty room)?"""
+    reachable: tuple[bool, ...]
+    """Per room: can dust be reached from it at all (per the exact solution)?"""
     episodes_run: int
 
     @property
     def optimal_rooms(self) -> int:
-        return sum(self.optimal)
+        """Rooms that can reach dust and whose greedy move is optimal."""
+        return sum(o and r for o, r in zip(self.optimal, self.reachable))
 
     @property
     def rooms(self) -> int:
-        return len(self.optimal)
+        """Rooms that can reach dust (the ones a verdict counts)."""
+        return sum(self.reachable)
 
-    def verdict(self) -> str:
-        return (
-            f"greedy route optimal from {self.optimal_rooms} of {self.rooms} rooms; "
-            f"largest error {self.max_error:.4f}"
-        )
+    @property
+    def cannot_reach(self) -> int:
+        return len(self.reachable) - self.rooms
 
-    def as_dict(self) -> dict:
+    @property
+    def all_optimal(self) -> bool:
+        return self.optimal_rooms == self.rooms
+
+    def as_dict(self) -> dict[str, float | int]:
         return {
             "max_error": self.max_error,
             "optimal_rooms": self.optimal_rooms,
             "rooms": self.rooms,
+            "cannot_reach": self.cannot_reach,
             "episodes_run": self.episodes_run,
         }
 
 
-def max_error(learned_normalized: np.ndarray, exact_normalized: np.ndarray) -> float:
-    return float(np.max(np.abs(learned_normalized - exact_normalized))) if learned_normalized.size else 0.0
-
-
-def compare(rewards: Rewards, learned: np.ndarray, exact: np.ndarray, episodes_run: int) -> Convergence:
+def compare(
+    rewards: Rewards, learned: np.ndarray, exact: np.ndarray, episodes_run: int, dusty: tuple[int, ...] = ()
+) -> Convergence:
     """Compare raw learned values with raw exact values, move by move.
 
     A room's greedy move is its largest learned value (the first in room order
     on an exact tie). A room whose learned row is all zero (never updated, or
-    no dust reachable) counts as not optimal.
+    no dust reachable) counts as not optimal; a room in ``dusty`` as optimal.
     """
     learned_norm, exact_norm = normalize(learned), normalize(exact)
     exact_best = room_max(exact_norm, rewards.indptr)
@@ -205,8 +188,12 @@ def compare(rewards: Rewards, learned: np.ndarray, exact: np.ndarray, episodes_r
     optimal[rooms_with_greedy] = (
         exact_norm[greedy[rooms_with_greedy]] >= exact_best[rooms_with_greedy] - OPTIMAL_TOLERANCE
     )
+    reachable = exact_best > 0
+    optimal[list(dusty)] = True
+    reachable[list(dusty)] = True
     return Convergence(
         max_error=max_error(learned_norm, exact_norm),
         optimal=tuple(bool(o) for o in optimal),
+        reachable=tuple(bool(r) for r in reachable),
         episodes_run=episodes_run,
     )

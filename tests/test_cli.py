@@ -24,7 +24,8 @@ def test_train_json(runner, workdir, snapshot, name):
     result = runner.invoke(app, ["train", copy_apartment(workdir, name), "--json"])
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
-    assert list(data) == ["apartment", "rooms", "dusty", "settings", "steps", "q", "next", "routes", "convergence", "curve"]
+    assert list(data) == ["apartment", "rooms", "dusty", "settings", "steps", "q", "next", "routes", "convergence", "curve",
+                          "advice", "saved_to"]
     assert result.stdout == snapshot
 
 

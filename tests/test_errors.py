@@ -705,12 +705,12 @@ def test_ctrl_c_in_the_middle_of_training_exits_130_and_keeps_the_old_policy(run
 
 
 def test_ctrl_c_outside_training_exits_130_with_a_short_message(runner, workdir, monkeypatch):
-    import dusty_cli.apartment as apartment
+    import dusty_cli.run as run
 
     def interrupted(path):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(apartment, "load_apartment", interrupted)
+    monkeypatch.setattr(run, "load_apartment", interrupted)
     result = runner.invoke(app, ["show", "flat.yaml"])
     assert (result.exit_code, result.stderr, result.stdout) == (130, "dusty: interrupted\n", "")
 
@@ -734,12 +734,12 @@ INTERNAL = (
 
 
 def test_an_unexpected_exception_is_one_line_and_exit_1(runner, workdir, monkeypatch):
-    import dusty_cli.apartment as apartment
+    import dusty_cli.run as run
 
     def bug(path):
         raise RuntimeError("the loader\nbroke")
 
-    monkeypatch.setattr(apartment, "load_apartment", bug)
+    monkeypatch.setattr(run, "load_apartment", bug)
     result = runner.invoke(app, ["show", "flat.yaml"])
     assert result.exit_code == 1
     assert result.stderr == INTERNAL

@@ -10,7 +10,7 @@ from rich.console import Console
 from dusty_cli.apartment import load_apartment
 from dusty_cli.cli import app
 from dusty_cli.policy import Policy
-from dusty_cli.render import q_table
+from dusty_cli.render import q_tables
 from dusty_cli.settings import Settings
 from dusty_cli.trainer import train
 
@@ -67,9 +67,9 @@ def test_q_table_on_a_colour_terminal_keeps_the_names(workdir, odd_names):
     settings = Settings(episodes=200)
     policy = Policy.from_training(apartment, train(apartment.rewards, settings), settings)
     console = Console(file=io.StringIO(), width=100, force_terminal=True, color_system="truecolor", highlight=False)
-    console.print(q_table(policy))
+    console.print(*q_tables(console, policy, "Q")[0])
     plain = Console(file=io.StringIO(), width=100, color_system=None, highlight=False)
-    plain.print(q_table(policy))
+    plain.print(*q_tables(plain, policy, "Q")[0])
     text = plain.file.getvalue()
     for name in NAMES:
         assert text.count(name) == 2  # its column head and its row

@@ -57,8 +57,8 @@ def test_ties_at_display_precision_name_every_alternative():
     policy = make_policy(star, [[0, 0.95, 0.95000001, 0], [0, 0, 0, 1], [0, 0, 0, 1], [0, 0, 0, 0]], dusty=[3])
     route = policy.route(0)
     assert route.rooms == (0, 2, 3)  # the higher raw value leads
-    assert route.ties == ((0, (2, 1)),)
-    assert policy.best_moves(0) == (2, 1)
+    assert route.ties == ((0, (1, 2)),)  # in room order, as the exact table lists them
+    assert policy.best_moves(0) == (1, 2)
 
 
 def test_save_and_load_round_trip(tmp_path):

@@ -2,8 +2,8 @@ import math
 
 import pytest
 
-from dusty_cli.errors import SettingsError
-from dusty_cli.settings import SETTING_NAMES, Settings, check_setting, describe
+from dusty_cli.errors import ApartmentError, SettingsError
+from dusty_cli.settings import SETTING_NAMES, Settings, check_setting, describe, resolve
 
 
 def test_defaults_are_the_articles():
@@ -40,9 +40,40 @@ def test_ints_become_floats_where_a_number_is_expected():
     assert describe("gamma") == "a number in [0, 1)"
 
 
-def test_overrides_skip_none_and_cross_checks_hold():
-    s = Settings().with_overrides({"alpha": 0.5, "gamma": None})
-    assert s.alpha == 0.5 and s.gamma == 0.95
+def test_flags_given_override_the_file_and_none_leaves_it_to_the_file():
+    s = resolve({"alpha": 0.5, "gamma": None}, {"gamma": 0.9, "episodes": 7})
+    assert (s.alpha, s.gamma, s.episodes, s.seed) == (0.5, 0.9, 7, 0)
+
+
+PLACES = {"alpha": "f.yaml:3:10", "alpha_min": "f.yaml:4:14", "alpha_decay": "f.yaml:5:16"}
+BAD_FILE = {"alpha": 0.5, "alpha_min": 0.9, "alpha_decay": "linear"}
+
+
+def test_an_invalid_file_section_is_the_files_error_at_the_setting_to_change():
+    with pytest.raises(ApartmentError) as raised:
+        resolve({}, BAD_FILE, PLACES, "f.yaml")
+    assert str(raised.value) == (
+        "f.yaml:4:14: in 'training': alpha_min (0.9) must not exceed alpha (0.5) when alpha decays; "
+        "change the file's training section"
+    )
+
+
+def test_a_flag_that_makes_the_file_valid_is_accepted():
+    assert resolve({"alpha": 0.95}, BAD_FILE, PLACES, "f.yaml").alpha == 0.95
+
+
+def test_a_flag_that_makes_a_valid_file_invalid_is_the_flags_error_with_exit_2():
+    with pytest.raises(SettingsError) as raised:
+        resolve({"alpha_min": 0.9}, {"alpha": 0.5, "alpha_decay": "linear"}, PLACES, "f.yaml")
+    assert raised.value.exit_code == 2 and raised.value.settings[0] == "alpha_min"
+
+
+def test_float_settings_hold_floats_whatever_was_typed():
+    s = resolve({"epsilon": 1}, {"alpha": 1})
+    assert type(s.epsilon) is float and type(s.alpha) is float and s.as_dict()["epsilon_decay"] == "none"
+
+
+def test_cross_checks_hold():
     with pytest.raises(SettingsError, match=r"alpha_min \(0.9\) must not exceed alpha \(0.5\)"):
         Settings(alpha=0.5, alpha_min=0.9, alpha_decay="linear")
     with pytest.raises(SettingsError, match="above 0 for an exponential decay of epsilon"):

@@ -16,16 +16,17 @@ from dusty_cli.render import (
     MAX_MATRIX_ROOMS,
     apartment_json,
     apartment_json_text,
-    fitted_reward_table,
     print_apartment,
 )
+from dusty_cli.run import ShowReport
+from dusty_cli.settings import Settings
 
 BUNDLED = ["five_rooms", "seven_rooms"]
 
 
 def rendered(apartment, width=100) -> str:
     console = Console(file=io.StringIO(), width=width, color_system=None, highlight=False)
-    print_apartment(console, apartment)
+    print_apartment(console, ShowReport(apartment, Settings()))
     return console.file.getvalue()
 
 
@@ -91,25 +92,37 @@ def test_the_text_marks_dusty_rooms_and_labels_the_matrix():
     assert study.split()[1:] == ["-1", "-1", "-1", "-1", "0", "1", "-1"]
 
 
-def test_a_narrow_console_numbers_the_matrix_columns():
-    text = rendered(load_apartment(APARTMENTS / "seven_rooms.yaml"), width=60)
-    lines = text.splitlines()
-    start = next(i for i, line in enumerate(lines) if line.lstrip().startswith("from \\ to"))
-    end = next(i for i in range(start, len(lines)) if not lines[i].strip())
-    matrix = [line for line in lines[start:end] if "─" not in line]
-    assert matrix[0].split()[3:] == ["0", "1", "2", "3", "4", "5", "6"]
-    assert matrix[-1].split() == ["6", "study", "-1", "-1", "-1", "-1", "0", "1", "-1"]
-    # Everything but the first line (one long line by design, like train's settings line) fits.
-    assert max(len(line) for line in lines[1:]) <= 60 and "…" not in text
+def matrix_blocks(text: str) -> list[list[str]]:
+    """The blocks of R as printed: each its head line and one line per room (rules and blanks left out)."""
+    lines, blocks = text.splitlines(), []
+    for start, line in enumerate(lines):
+        if line.lstrip().startswith("from \\ to"):
+            end = next(i for i in range(start, len(lines)) if not lines[i].strip())
+            blocks.append([row for row in lines[start:end] if "─" not in row])
+    return blocks
 
 
-def test_a_matrix_too_wide_for_any_console_says_so_and_points_to_json():
+def test_a_narrow_console_splits_the_matrix_into_column_blocks_that_keep_every_cell():
+    text = rendered(load_apartment(APARTMENTS / "seven_rooms.yaml"), width=40)
+    blocks = matrix_blocks(text)
+    assert len(blocks) > 1
+    study_cells = [cell for block in blocks for cell in block[-1].split()[1:]]
+    assert study_cells == ["-1", "-1", "-1", "-1", "0", "1", "-1"]  # every column, in order, once
+    assert "Reward matrix R, columns 1–" in text
+    assert max(len(line) for line in text.splitlines()[1:]) <= 40 and "…" not in text
+
+
+def test_below_the_narrowest_width_a_line_says_what_was_left_out():
+    text = rendered(load_apartment(APARTMENTS / "seven_rooms.yaml"), width=16)
+    assert "Reward matrix R: 7 of 7 columns do not fit 16 columns; widen the terminal or use --json" in text
+
+
+def test_a_matrix_of_more_than_thirty_rooms_points_to_json():
     rooms = [f"room {i}" for i in range(40)]
     doors = "".join(f"  - [room {i}, room {i + 1}]\n" for i in range(39))
     apartment = parse_apartment(f"rooms: [{', '.join(rooms)}]\ndoors:\n{doors}dusty: [room 0]\n", source="long.yaml")
-    assert fitted_reward_table(Console(file=io.StringIO(), width=80), apartment) is None
     text = rendered(apartment, width=80)
-    assert "  40 x 40 cells do not fit 80 columns; 'dusty show --json' gives R as a list of rows" in text
+    assert "  40 x 40 cells are more than a terminal shows; 'dusty show --json' gives R as a list of rows" in text
     assert len(apartment_json(apartment)["R"]) == 40
 
 
@@ -122,7 +135,7 @@ def test_beyond_the_cap_json_leaves_out_R_and_the_rooms_are_plain_lines():
     lines = rendered(apartment).splitlines()
     assert lines[2:5] == ["Rooms and doors (# room [dusty]: doors to)", "     0 r0 [dusty]: r1", "     1 r1: r0, r2"]
     assert lines[2 + n] == "  1000 r1000: r999"
-    assert "  1001 x 1001 cells do not fit 100 columns; the doors above give it" in lines
+    assert "  1001 x 1001 cells are more than a terminal shows; the doors above give it" in lines
 
 
 def test_show_lists_the_warnings_and_rooms_without_doors(runner, workdir):

@@ -5,6 +5,7 @@ from conftest import APARTMENTS, dense
 from dusty_cli.apartment import load_apartment
 from dusty_cli.rewards import Rewards
 from dusty_cli.settings import Settings
+from dusty_cli.render import verdict_text
 from dusty_cli.solver import compare, normalize, room_max, solve
 from dusty_cli.trainer import train
 
@@ -37,12 +38,13 @@ def test_room_max_handles_rooms_without_moves():
 def test_report_is_honest_after_three_episodes_and_after_the_default_run():
     apartment = load_apartment(APARTMENTS / "seven_rooms.yaml")
     exact = solve(apartment.rewards, 0.95).q
-    early = compare(apartment.rewards, train(apartment.rewards, Settings(episodes=3)).q, exact, 3)
+    early = compare(apartment.rewards, train(apartment.rewards, Settings(episodes=3)).q, exact, 3, apartment.dusty)
     assert early.optimal_rooms < early.rooms == 7
-    assert early.verdict().startswith(f"greedy route optimal from {early.optimal_rooms} of 7 rooms")
-    full = compare(apartment.rewards, train(apartment.rewards, Settings()).q, exact, 1000)
+    assert verdict_text(early).startswith(f"greedy route optimal from {early.optimal_rooms} of 7 rooms")
+    full = compare(apartment.rewards, train(apartment.rewards, Settings()).q, exact, 1000, apartment.dusty)
     assert full.optimal_rooms == 7 and full.max_error < 1e-3
-    assert full.as_dict() == {"max_error": full.max_error, "optimal_rooms": 7, "rooms": 7, "episodes_run": 1000}
+    assert full.as_dict() == {"max_error": full.max_error, "optimal_rooms": 7, "rooms": 7, "cannot_reach": 0,
+                              "episodes_run": 1000}
 
 
 def test_a_room_never_updated_is_not_optimal_and_a_wrong_move_is_caught():
@@ -54,3 +56,16 @@ def test_a_room_never_updated_is_not_optimal_and_a_wrong_move_is_caught():
     assert report.optimal == (False, False, False)
     learned[1] = 2.0  # now room 0 prefers the dust
     assert compare(rewards, learned, exact, 1).optimal == (True, False, False)
+
+
+def test_rooms_that_cannot_reach_dust_are_counted_apart_and_dusty_rooms_are_never_wrong():
+    from dusty_cli.apartment import parse_apartment
+
+    apartment = parse_apartment("rooms: [a, b, c, d]\ndoors: [[a, b], [c, d]]\ndusty: [a]\n", source="x.yaml")
+    exact = solve(apartment.rewards, 0.95).q
+    nothing = compare(apartment.rewards, np.zeros_like(exact), exact, 0, apartment.dusty)
+    assert nothing.reachable == (True, True, False, False) and nothing.optimal[0]
+    assert (nothing.optimal_rooms, nothing.rooms, nothing.cannot_reach) == (1, 2, 2)
+    assert verdict_text(nothing) == (
+        "greedy route optimal from 1 of 2 rooms that can reach dust; 2 cannot; largest error 1.0000"
+    )

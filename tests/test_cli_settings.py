@@ -1,0 +1,88 @@
+"""Settings are resolved once: a flag, else the file's training section, else the default; checked as a whole."""
+
+import json
+
+import pytest
+
+from dusty_cli.cli import app
+
+FILE = """\
+rooms: [a, b]
+doors: [[a, b]]
+dusty: [b]
+training:
+  alpha: 0.5
+  alpha_min: 0.9
+  alpha_decay: linear
+"""
+MESSAGE = (
+    "dusty: error: flat.yaml:6:14: in 'training': alpha_min (0.9) must not exceed alpha (0.5) when alpha decays; "
+    "change the file's training section\n"
+)
+
+
+@pytest.fixture
+def flat(workdir):
+    (workdir / "flat.yaml").write_text(FILE, encoding="utf-8")
+    return "flat.yaml"
+
+
+@pytest.mark.parametrize("command", [["show"], ["train"], ["solve"], ["train", "--seeds", "2"], ["train", "--alpha", "0.7"]])
+def test_an_invalid_combination_in_the_file_is_the_files_error_everywhere(runner, flat, command):
+    result = runner.invoke(app, [command[0], flat, *command[1:]])
+    assert (result.exit_code, result.stderr, result.stdout) == (1, MESSAGE, "")
+
+
+def test_a_flag_that_makes_the_combination_valid_is_accepted(runner, flat):
+    result = runner.invoke(app, ["train", flat, "--alpha", "0.95", "--json", "--no-save"])
+    assert result.exit_code == 0, result.output
+    settings = json.loads(result.stdout)["settings"]
+    assert (settings["alpha"], settings["alpha_min"], settings["alpha_decay"]) == (0.95, 0.9, "linear")
+
+
+def test_a_flag_that_makes_a_valid_file_invalid_is_a_command_line_error(runner, workdir):
+    (workdir / "ok.yaml").write_text(FILE.replace("alpha_min: 0.9", "alpha_min: 0.1"), encoding="utf-8")
+    result = runner.invoke(app, ["train", "ok.yaml", "--alpha-min", "0.9"])
+    assert result.exit_code == 2
+    assert result.stderr == (
+        "dusty: error: alpha_min (0.9) must not exceed alpha (0.5) when alpha decays\n"
+    )
+
+
+def test_no_save_saves_nothing_and_json_says_where_it_saved(runner, flat, workdir):
+    assert runner.invoke(app, ["train", flat, "--alpha", "0.95", "--no-save"]).exit_code == 0
+    assert not (workdir / ".dusty").exists()
+    result = runner.invoke(app, ["train", flat, "--alpha", "0.95", "--json"])
+    assert json.loads(result.stdout)["saved_to"] == ".dusty/policy.json"
+
+
+def test_replacing_another_apartments_policy_says_which_one(runner, flat, workdir):
+    (workdir / "other.yaml").write_text("name: Other flat\nrooms: [x, y]\ndoors: [[x, y]]\ndusty: [y]\n", encoding="utf-8")
+    assert runner.invoke(app, ["train", "other.yaml"]).exit_code == 0
+    result = runner.invoke(app, ["train", flat, "--alpha", "0.95"])
+    assert result.stdout.splitlines()[-1] == (
+        "Saved the policy to .dusty/policy.json (it replaced the policy of Other flat); "
+        "'dusty route --from ROOM' reads it."
+    )
+    again = runner.invoke(app, ["train", flat, "--alpha", "0.95"])
+    assert "replaced" not in again.stdout
+
+
+def test_version(runner):
+    from dusty_cli import __version__
+
+    for flag in ("--version", "-V"):
+        result = runner.invoke(app, [flag])
+        assert (result.exit_code, result.stdout) == (0, f"dusty {__version__}\n")
+
+
+@pytest.mark.parametrize("command", [["train"], ["solve"], ["route"], ["show"], ["generate", "grid"],
+                                     ["generate", "building"], ["generate", "random"]])
+def test_every_help_ends_with_examples_and_reads_plainly(runner, command):
+    result = runner.invoke(app, [*command, "--help"])
+    assert result.exit_code == 0
+    text = result.stdout
+    examples = text.rsplit("Examples:", 1)[1].strip().splitlines()
+    assert 2 <= len(examples) <= 3 and all(line.strip().startswith("dusty " + command[0]) for line in examples)
+    usage = text.splitlines()[0]
+    assert "{" not in usage and "<bool>" not in text
