@@ -100,7 +100,7 @@ app = typer.Typer(
     name="dusty",
     help="Calibrate the Dusty3000 vacuum robot: train tabular Q-learning on an apartment and read its routes.",
     no_args_is_help=True,
-    add_completion=False,
+    add_completion=True,
     pretty_exceptions_enable=False,
     rich_markup_mode=None,
 )
@@ -228,7 +228,31 @@ def with_settings(*names: str):
 
 TRAINING_SETTINGS = tuple(DOCS)
 
-ApartmentArg = Annotated[Path, typer.Argument(help="The apartment YAML file.", show_default=False, metavar="APARTMENT")]
+def _complete_apartment(incomplete: str) -> list[str]:
+    """Apartment files (``.yaml``, ``.yml``) and folders that start like ``incomplete``."""
+    folder, _, stem = incomplete.rpartition("/")
+    base = Path(folder or ".")
+    try:
+        entries = sorted(base.iterdir())
+    except OSError:
+        return []
+    found = []
+    for entry in entries:
+        if not entry.name.startswith(stem) or (entry.name.startswith(".") and not stem.startswith(".")):
+            continue
+        shown = f"{folder}/{entry.name}" if folder else entry.name
+        if entry.is_dir():
+            found.append(shown + "/")
+        elif entry.suffix in (".yaml", ".yml"):
+            found.append(shown)
+    return found
+
+
+ApartmentArg = Annotated[
+    Path,
+    typer.Argument(help="The apartment YAML file.", show_default=False, metavar="APARTMENT",
+                   autocompletion=_complete_apartment),
+]  # fmt: skip
 RoutesOpt = Annotated[
     Routes, typer.Option("--routes", help="auto: every route up to 1000 rooms (a few above); all: every route at any size.")
 ]
@@ -412,6 +436,22 @@ def show_command(
         typer.echo(render.apartment_json_text(report.apartment))
     else:
         render.print_apartment(_console(), report)
+
+
+@_command(app, "init", "dusty init", "dusty init apartments/my_flat.yaml")
+def init_command(
+    path: Annotated[
+        Path, typer.Argument(help="Where to write the new apartment file.", metavar="[PATH]", show_default=False)
+    ] = Path("apartment.yaml"),
+) -> None:
+    """Write a commented apartment file to start from (apartment.yaml by default); never overwrites a file."""
+    from dusty_cli import render, run
+
+    report = run.init(path)
+    typer.echo(
+        f"Wrote {report.path}: {render.plural(len(report.apartment.rooms), 'room')}, "
+        f"{render.plural(len(report.apartment.doors), 'door')}. Check it with 'dusty show {report.path}'."
+    )
 
 
 # ----------------------------------------------------------------------------

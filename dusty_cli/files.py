@@ -40,3 +40,25 @@ def _existing_mode(path: Path) -> int:
         umask = os.umask(0)
         os.umask(umask)
         return 0o666 & ~umask
+
+
+def write_new(path: str | Path, text: str) -> None:
+    """Write ``text`` to a file that must not exist yet, atomically: a complete file appears, or none.
+
+    The text goes to a temp file beside ``path``; a hard link then gives it its name, which fails
+    (``FileExistsError``) if something is there already, so an existing file is never replaced.
+    """
+    path = Path(path)
+    handle, temp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8", newline="\n") as out:
+            os.fchmod(out.fileno(), _existing_mode(path))
+            out.write(text)
+            out.flush()
+            os.fsync(out.fileno())
+        os.link(temp, path)
+    finally:
+        try:
+            os.unlink(temp)
+        except FileNotFoundError:
+            pass

@@ -298,7 +298,37 @@ class UnknownRoom(UsageError):
         self.name, self.hint = name, hint
 
 
+# ----------------------------------------------------------------------------
+# init
+
+
+@dataclass(frozen=True)
+class InitReport:
+    """The apartment file ``init`` wrote, checked by the loader like any other."""
+
+    path: str
+    apartment: Apartment
+
+
+def init(path: str | Path) -> InitReport:
+    """Write the commented template to ``path``, which must not exist yet."""
+    from dusty_cli.files import write_new
+    from dusty_cli.template import template
+
+    where = str(path)
+    target = Path(path)
+    if target.exists() or target.is_symlink():
+        raise DustyError(f"{where}: already exists; dusty init never overwrites a file, so choose another path")
+    try:
+        write_new(target, template(target))
+    except FileExistsError:
+        raise DustyError(f"{where}: already exists; dusty init never overwrites a file, so choose another path") from None
+    except OSError as error:
+        raise DustyError(f"{where}: cannot write the file ({error.strerror}); check the path") from None
+    return InitReport(where, load_apartment(target))
+
+
 __all__ = [
-    "Advice", "PolicyError", "PolicyNotFound", "RouteReport", "SeedsReport", "ShowReport", "SolveReport",
-    "TrainReport", "UnknownRoom", "apartment_of", "route", "settings_for", "show", "solve", "train", "train_seeds",
+    "Advice", "InitReport", "PolicyError", "PolicyNotFound", "RouteReport", "SeedsReport", "ShowReport", "SolveReport",
+    "TrainReport", "UnknownRoom", "apartment_of", "init", "route", "settings_for", "show", "solve", "train", "train_seeds",
 ]  # fmt: skip

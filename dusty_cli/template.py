@@ -1,0 +1,48 @@
+"""The commented apartment file ``dusty init`` writes: a small, valid start to edit."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+SCHEMA = Path(__file__).resolve().parent.parent / "schema" / "apartment.schema.json"
+
+BODY = """\
+# An apartment for the Dusty3000: rooms, the doors between them, and where the dust is.
+# Check it with 'dusty show {name}', train with 'dusty train {name}'.
+name: My apartment
+
+# Every room, once. Names are matched loosely elsewhere: case, spaces, '-' and '_' don't matter.
+rooms: [hallway, kitchen, living room, bedroom, bathroom]
+
+# Each door joins two rooms and goes both ways.
+doors:
+  - [hallway, kitchen]
+  - [hallway, living room]
+  - [hallway, bathroom]
+  - [living room, bedroom]
+
+# Entering a dusty room earns reward 1; a list of one or more rooms.
+dusty: [bedroom]
+
+# With stay: true the robot may also stay in a dusty room (reward 1).
+stay: false
+
+# Optional training settings; a flag on the command line overrides each of them.
+training:
+  alpha: 0.8        # learning rate, in (0, 1]
+  gamma: 0.95       # discount factor, in [0, 1)
+  episodes: 1000    # episodes to train
+  max_steps: 100    # moves per episode at most
+  seed: 0           # the seed that decides every random draw
+"""
+
+
+def template(path: str | Path) -> str:
+    """The template for a file at ``path``, its schema line pointing at dusty's JSON Schema when it is at hand."""
+    path = Path(path)
+    body = BODY.format(name=str(path))
+    if not SCHEMA.is_file():
+        return body
+    schema = os.path.relpath(SCHEMA, path.resolve().parent)
+    return f"# yaml-language-server: $schema={schema}\n{body}"

@@ -1,0 +1,46 @@
+"""The conventions of a well-made command line: init, shell completion."""
+
+import os
+
+from conftest import copy_apartment
+from dusty_cli.cli import app
+
+
+def test_init_writes_a_commented_file_that_show_accepts_and_never_overwrites(runner, workdir):
+    result = runner.invoke(app, ["init"])
+    assert (result.exit_code, result.stdout) == (
+        0, "Wrote apartment.yaml: 5 rooms, 4 doors. Check it with 'dusty show apartment.yaml'.\n"
+    )
+    text = (workdir / "apartment.yaml").read_text(encoding="utf-8")
+    assert text.startswith("# yaml-language-server: $schema=") and text.count("\n# ") >= 5
+    assert runner.invoke(app, ["show", "apartment.yaml"]).exit_code == 0
+    (workdir / "apartment.yaml").write_text("mine", encoding="utf-8")
+    again = runner.invoke(app, ["init"])
+    assert (again.exit_code, again.stderr) == (
+        1, "dusty: error: apartment.yaml: already exists; dusty init never overwrites a file, so choose another path\n"
+    )
+    assert (workdir / "apartment.yaml").read_text(encoding="utf-8") == "mine"
+    assert sorted(p.name for p in workdir.iterdir()) == ["apartment.yaml"]  # no temp file left
+
+
+def complete(runner, words: str) -> list[str]:
+    env = {"_DUSTY_COMPLETE": "complete_bash", "COMP_WORDS": words, "COMP_CWORD": str(len(words.split()) - 1)}
+    result = runner.invoke(app, [], env=env, prog_name="dusty")
+    assert result.exit_code == 0, result.output
+    return result.stdout.split()
+
+
+def test_completion_offers_commands_options_apartment_files_and_rooms_of_the_saved_policy(runner, workdir):
+    path = copy_apartment(workdir, "seven_rooms")
+    assert complete(runner, "dusty tr") == ["train"]
+    assert "--episodes" in complete(runner, f"dusty train {path} --epi")
+    assert complete(runner, "dusty train apartments/sev") == ["apartments/seven_rooms.yaml"]
+    assert complete(runner, "dusty train apa") == ["apartments/"]
+    assert runner.invoke(app, ["train", path]).exit_code == 0
+    assert complete(runner, "dusty route --from ki") == ["kitchen"]
+    assert complete(runner, "dusty route --from b") == ["bathroom", "bedroom"]
+
+
+def test_room_completion_without_a_policy_offers_nothing(runner, workdir):
+    assert complete(runner, "dusty route --from ki") == []
+    assert not os.path.exists(workdir / ".dusty")
