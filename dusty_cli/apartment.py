@@ -90,6 +90,39 @@ class Apartment:
         """The rooms one door away from ``room``, in room order."""
         return sorted(b if a == room else a for a, b in self.doors if room in (a, b))
 
+    @cached_property
+    def by_name(self) -> ByName:
+        """The same apartment with rooms named instead of numbered (for scripts; see ``ByName``)."""
+        return ByName.of(self)
+
+
+@dataclass(frozen=True)
+class ByName:
+    """An apartment's facts by room name: ``Apartment.by_name``.
+
+    The fields of ``Apartment`` itself stay index-based (they are what the matrices use);
+    this view names every room, for the Python API and for people.
+    """
+
+    rooms: tuple[str, ...]
+    dusty: tuple[str, ...]
+    """The dusty rooms, in the order the file lists them."""
+    doors: tuple[tuple[str, str], ...]
+    """Each door as the pair of rooms it joins, as the file writes it."""
+    positions: Mapping[str, tuple[float, float]] | None
+    """Each room's ``(x, y)`` by name, or None when the file gives no positions."""
+
+    @classmethod
+    def of(cls, apartment: Apartment) -> ByName:
+        rooms = apartment.rooms
+        places = apartment.positions
+        return cls(
+            rooms=rooms,
+            dusty=tuple(rooms[i] for i in apartment.dusty),
+            doors=tuple((rooms[a], rooms[b]) for a, b in apartment.doors),
+            positions=MappingProxyType(dict(zip(rooms, places))) if places is not None else None,
+        )
+
 
 # ----------------------------------------------------------------------------
 # Reading the file
