@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import dataclasses
+import doctest
 import json
+import re
 import subprocess
 import sys
 import typing
@@ -11,7 +13,7 @@ import typing
 import pytest
 
 import dusty_cli
-from conftest import APARTMENTS, copy_apartment
+from conftest import APARTMENTS, ROOT, copy_apartment
 from dusty_cli.cli import app
 from dusty_cli.errors import ApartmentError, PolicyError, SettingsError, UsageError
 from dusty_cli.settings import SETTING_NAMES
@@ -196,3 +198,31 @@ def test_every_export_resolves_and_an_unknown_name_is_an_attribute_error():
     assert set(dusty_cli.__all__) <= set(dir(dusty_cli))
     with pytest.raises(AttributeError, match="has no attribute 'trian'"):
         dusty_cli.trian  # noqa: B018
+
+
+# ----------------------------------------------------------------------------
+# the README's examples
+
+
+def readme_python_blocks() -> list[str]:
+    """The python blocks of the README's section "Use from Python", in order."""
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = readme.split("\n## Use from Python\n", 1)[1].split("\n## ", 1)[0]
+    return re.findall(r"```python\n(.*?)```", section, re.S)
+
+
+def run_doctest(text: str, monkeypatch) -> None:
+    """Run ``text`` as a doctest from the repository's root (its paths are relative to it)."""
+    monkeypatch.chdir(ROOT)
+    test = doctest.DocTestParser().get_doctest(text, {}, "README: Use from Python", "README.md", 0)
+    output: list[str] = []
+    runner = doctest.DocTestRunner(optionflags=doctest.DONT_ACCEPT_TRUE_FOR_1)
+    result = runner.run(test, out=output.append)
+    assert result.attempted > 0
+    assert result.failed == 0, "".join(output)
+
+
+def test_the_readme_api_example_runs_as_shown(monkeypatch):
+    blocks = readme_python_blocks()
+    assert len(blocks) == 2  # the API, then the Gymnasium agent (tests/test_gym.py runs both)
+    run_doctest(blocks[0], monkeypatch)

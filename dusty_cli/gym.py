@@ -1,0 +1,318 @@
+"""An apartment as a Gymnasium environment (the ``gym`` extra): ``dusty/Apartment-v0``.
+
+Any agent written for Gymnasium can learn an apartment's routes, and ``dusty_cli.solve``
+gives the exact values to check it against. Importing this module registers the
+environment, so ``gymnasium.make("dusty_cli.gym:dusty/Apartment-v0", apartment=PATH)`` works.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, SupportsFloat
+
+import numpy as np
+from numpy.typing import NDArray
+
+try:
+    import gymnasium
+    from gymnasium import spaces
+    from gymnasium.envs.registration import WrapperSpec
+    from gymnasium.wrappers import TimeLimit
+except ModuleNotFoundError as missing:  # pragma: no cover - exercised without the extra only
+    raise ModuleNotFoundError(
+        "dusty_cli.gym needs Gymnasium; install it with: pip install 'dusty[gym]'", name=missing.name
+    ) from None
+
+from dusty_cli import run
+from dusty_cli.apartment import Apartment
+from dusty_cli.errors import UsageError
+from dusty_cli.names import find_room, suggestion
+from dusty_cli.settings import DEFAULTS
+
+ENV_ID = "dusty/Apartment-v0"
+
+NO_DOOR_REWARD = -1.0
+"""The reward of a move into a room with no door from here (the article's -1 in R); the robot stays."""
+
+Transition = tuple[float, int, float, bool]
+"""(probability, next room, reward, terminated), as toy-text environments list them in ``P``."""
+
+
+class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
+    """
+    The Dusty3000 robot in an apartment: it moves through doors until it finds a dusty room.
+
+    ## Description
+    The apartment file's rooms are the states and the rooms to move into are the actions,
+    as in the article's reward matrix R. The robot moves through a door into a neighbouring
+    room; a move into a room with no door from here leaves it where it is. With ``stay: true``
+    in the file, the robot may also "move" into the dusty room it is in. The table a tabular
+    agent learns here is the one ``dusty train`` learns, and ``dusty_cli.solve`` gives it exactly.
+
+    ## Action Space
+    ``Discrete(n_rooms)``: the index (in the file's order) of the room to move into.
+    ``info["action_mask"]`` (int8, one per room, a new array at every step) is 1 for the
+    rooms with a door from the robot's room, so ``action_space.sample(info["action_mask"])``
+    draws only moves that exist.
+
+    ## Observation Space
+    ``Discrete(n_rooms)``: the index of the room the robot is in. ``info["room"]`` names it.
+
+    ## Rewards
+    The rewards of R: 1 for a move into a dusty room, 0 for a move into a clean room,
+    -1 for a move into a room with no door from here (and the robot stays).
+
+    ## Starting State
+    A uniformly random room (from ``self.np_random``), the way each episode of ``dusty train``
+    starts; ``reset(options={"start": room})`` starts in ``room``, a name (matched as loosely
+    as on the command line) or an index.
+
+    ## Episode End
+    Terminated after a move that earns 1 (the robot found dust). Truncated after
+    ``max_episode_steps`` moves (Gymnasium's ``TimeLimit``, given to ``gymnasium.make``),
+    by default the apartment's ``max_steps`` (its training section, else 100). An environment
+    built directly (``ApartmentEnv(...)``) has no time limit; ``max_steps`` says the default.
+
+    ## Arguments
+    ```python
+    import gymnasium
+    import dusty_cli.gym
+
+    env = gymnasium.make("dusty/Apartment-v0", apartment="apartments/seven_rooms.yaml")
+    ```
+    * ``apartment``: the path of an apartment file, or an ``Apartment`` from ``dusty_cli.load``.
+    * ``render_mode``: ``"ansi"`` (text) or ``"rgb_array"`` (the apartment's rooms as tiles,
+      the robot's room highlighted), or None.
+    """
+
+    metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 4}
+
+    def __init__(self, apartment: Apartment | str | Path, render_mode: str | None = None) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise UsageError(f"unknown render mode '{render_mode}'; use one of 'ansi', 'rgb_array' or None")
+        self.apartment = run.apartment_of(apartment)
+        self.rooms = self.apartment.rooms
+        self.max_steps = run.settings_for(self.apartment).max_steps
+        """The episode length ``gymnasium.make`` gives by default: the apartment's ``max_steps``."""
+        rewards = self.apartment.rewards  # the map, compiled once: each room's moves, their targets and rewards
+        self._indptr: NDArray[np.int64] = rewards.indptr
+        self._target: NDArray[np.int64] = rewards.target
+        self._reward: NDArray[np.float64] = rewards.reward
+        self._dusty = np.zeros(len(self.rooms), dtype=bool)
+        self._dusty[list(self.apartment.dusty)] = True
+        self.observation_space = spaces.Discrete(len(self.rooms))
+        self.action_space = spaces.Discrete(len(self.rooms))
+        self.render_mode = render_mode
+        self._room: int | None = None
+        self._last: tuple[int, float] | None = None
+        self._steps = 0
+        self._transitions: dict[int, dict[int, list[Transition]]] | None = None
+        self._background: NDArray[np.uint8] | None = None
+        self._centres: NDArray[np.int64] = np.zeros((0, 2), dtype=np.int64)
+        self._tile = 0
+
+    # ------------------------------------------------------------------
+    # The dynamics
+
+    def _move(self, room: int, action: int) -> tuple[int, float, bool]:
+        """Where ``action`` from ``room`` leads, what it earns, and whether that ends the episode."""
+        lo, hi = int(self._indptr[room]), int(self._indptr[room + 1])
+        slot = lo + int(np.searchsorted(self._target[lo:hi], action))
+        if slot == hi or int(self._target[slot]) != action:
+            return room, NO_DOOR_REWARD, False
+        reward = float(self._reward[slot])
+        return action, reward, reward >= 1.0
+
+    def action_mask(self, room: int) -> NDArray[np.int8]:
+        """1 for each room a door leads into from ``room`` (its own index too with ``stay`` in a dusty room)."""
+        mask = np.zeros(len(self.rooms), dtype=np.int8)
+        mask[self._target[self._indptr[room] : self._indptr[room + 1]]] = 1
+        return mask
+
+    @property
+    def P(self) -> dict[int, dict[int, list[Transition]]]:
+        """``P[room][action] = [(1.0, next room, reward, terminated)]`` for planners (built on first use).
+
+        It holds rooms x rooms entries: for a big apartment, read ``dusty_cli.solve`` instead.
+        """
+        if self._transitions is None:
+            n = len(self.rooms)
+            self._transitions = {
+                room: {action: [(1.0, *self._move(room, action))] for action in range(n)} for room in range(n)
+            }
+        return self._transitions
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.int64, dict[str, Any]]:
+        super().reset(seed=seed)
+        unknown = sorted(set(options or {}) - {"start"})
+        if unknown:
+            raise UsageError(f"unknown reset option '{unknown[0]}'; the only option is 'start' (a room)")
+        start = (options or {}).get("start")
+        self._room = int(self.np_random.integers(len(self.rooms))) if start is None else self._start_room(start)
+        self._last, self._steps = None, 0
+        return np.int64(self._room), self._info()
+
+    def _start_room(self, start: object) -> int:
+        if isinstance(start, str):
+            index = find_room(self.rooms, start)
+            if index is None:
+                raise run.UnknownRoom(start, suggestion(start, self.rooms))
+            return index
+        if isinstance(start, (int, np.integer)) and not isinstance(start, bool) and 0 <= start < len(self.rooms):
+            return int(start)
+        raise UsageError(
+            f"the start room must be a room's name or an index from 0 to {len(self.rooms) - 1}, not {start!r}"
+        )
+
+    def step(self, action: int | np.integer[Any]) -> tuple[np.int64, SupportsFloat, bool, bool, dict[str, Any]]:
+        if self._room is None:
+            raise gymnasium.error.ResetNeeded("call reset() before step()")
+        if not isinstance(action, (int, np.integer)) or isinstance(action, bool) or not 0 <= action < len(self.rooms):
+            raise UsageError(f"the action must be a room index from 0 to {len(self.rooms) - 1}, not {action!r}")
+        room, reward, terminated = self._move(self._room, int(action))
+        self._last = (self._room, reward)
+        self._room, self._steps = room, self._steps + 1
+        # truncated is False: the time limit is the TimeLimit wrapper's, added by gymnasium.make
+        return np.int64(room), reward, terminated, False, self._info()
+
+    def _info(self) -> dict[str, Any]:
+        assert self._room is not None
+        return {"action_mask": self.action_mask(self._room), "room": self.rooms[self._room]}
+
+    # ------------------------------------------------------------------
+    # Rendering
+
+    def render(self) -> str | NDArray[np.uint8] | None:  # the type of the render mode's frames
+        if self.render_mode is None:
+            gymnasium.logger.warn(
+                "render() was called without a render mode; create the environment with "
+                'render_mode="ansi" or "rgb_array"'
+            )
+            return None
+        if self._room is None:
+            raise gymnasium.error.ResetNeeded("call reset() before render()")
+        if self.render_mode == "ansi":
+            return self._text()
+        return self._pixels()
+
+    def _text(self) -> str:
+        assert self._room is not None
+        rooms, room = self.rooms, self._room
+        where = f"{rooms[room]} (dusty)" if self._dusty[room] else rooms[room]
+        lines = [f"{self.apartment.name}: the robot is in the {where}, after {self._steps} moves"]
+        if self._last is not None:
+            before, reward = self._last
+            moved = "stayed (no door there)" if reward == NO_DOOR_REWARD else f"came from the {rooms[before]}"
+            lines.append(f"last move: {moved}, reward {reward:g}")
+        doors = [rooms[i] for i in np.flatnonzero(self.action_mask(room))]
+        lines.append(f"doors to: {_listing(doors)}")
+        lines.append(f"dust in: {_listing([rooms[i] for i in self.apartment.dusty])}")
+        return "\n".join(lines) + "\n"
+
+    def _pixels(self) -> NDArray[np.uint8]:
+        assert self._room is not None
+        if self._background is None:
+            self._centres, self._tile, size = _layout(self.apartment)
+            self._background = _raster(self._centres, self._tile, size, self.apartment, self._dusty)
+        image = self._background.copy()
+        _square(image, self._centres[self._room], self._tile, ROBOT, border=DUST if self._dusty[self._room] else EDGE)
+        return image
+
+    def close(self) -> None:
+        self._background = None
+
+
+def _listing(names: list[str], limit: int = 6) -> str:
+    if not names:
+        return "none"
+    shown = ", ".join(names[:limit])
+    return shown + (f" and {len(names) - limit} more" if len(names) > limit else "")
+
+
+# ----------------------------------------------------------------------------
+# rgb_array: rooms as tiles (at the file's positions, else on a grid in room order), doors as lines
+
+PAPER = (255, 255, 255)
+CLEAN = (214, 214, 214)
+DUST = (196, 140, 40)
+ROBOT = (30, 100, 200)
+EDGE = (70, 70, 70)
+DOOR = (150, 150, 150)
+LARGEST = 640
+"""The image's side is at most about this many pixels, whatever the number of rooms."""
+
+
+def _layout(apartment: Apartment) -> tuple[NDArray[np.int64], int, tuple[int, int]]:
+    """Each room's tile centre in pixels, the tile's side, and the image's (width, height)."""
+    n = len(apartment.rooms)
+    across = math.ceil(math.sqrt(n))
+    cell = max(4, min(64, LARGEST // across))
+    if apartment.positions is not None:
+        places = np.asarray(apartment.positions, dtype=np.float64)
+        low = places.min(axis=0)
+        span = float((places.max(axis=0) - low).max()) or 1.0
+        units = np.rint((places - low) / span * (across - 1) * 2) / 2  # half a cell apart at least
+    else:
+        index = np.arange(n)
+        units = np.stack([index % across, index // across], axis=1).astype(np.float64)
+    centres = np.rint(units * cell + cell / 2).astype(np.int64)
+    width, height = (np.ceil(units.max(axis=0) + 1) * cell).astype(np.int64).tolist()
+    return centres, max(2, int(cell * 0.6)), (width, height)
+
+
+def _raster(
+    centres: NDArray[np.int64], tile: int, size: tuple[int, int], apartment: Apartment, dusty: NDArray[np.bool_]
+) -> NDArray[np.uint8]:
+    """The apartment without the robot: white paper, grey doors, grey clean and amber dusty tiles."""
+    width, height = size
+    image = np.empty((height, width, 3), dtype=np.uint8)
+    image[:] = PAPER
+    thick = max(1, tile // 12)
+    for a, b in apartment.doors:
+        (x0, y0), (x1, y1) = centres[a], centres[b]
+        count = int(max(abs(x1 - x0), abs(y1 - y0))) + 1
+        xs = np.rint(np.linspace(x0, x1, count)).astype(np.int64)
+        ys = np.rint(np.linspace(y0, y1, count)).astype(np.int64)
+        for dx in range(-(thick // 2), thick - thick // 2):
+            for dy in range(-(thick // 2), thick - thick // 2):
+                image[np.clip(ys + dy, 0, height - 1), np.clip(xs + dx, 0, width - 1)] = DOOR
+    for room, centre in enumerate(centres):
+        _square(image, centre, tile, DUST if dusty[room] else CLEAN, border=EDGE)
+    return image
+
+
+def _square(
+    image: NDArray[np.uint8], centre: NDArray[np.int64], side: int, fill: tuple[int, int, int], border: tuple[int, int, int]
+) -> None:
+    x, y = int(centre[0]) - side // 2, int(centre[1]) - side // 2
+    edge = max(1, side // 10)
+    image[max(0, y) : y + side, max(0, x) : x + side] = border
+    image[max(0, y + edge) : y + side - edge, max(0, x + edge) : x + side - edge] = fill
+
+
+# ----------------------------------------------------------------------------
+# Registration
+
+
+def default_time_limit(env: gymnasium.Env[Any, Any]) -> gymnasium.Env[Any, Any]:
+    """The apartment's ``max_steps`` as the time limit, unless ``gymnasium.make`` was given ``max_episode_steps``."""
+    inner: Any = env
+    while isinstance(inner, gymnasium.Wrapper):
+        if isinstance(inner, TimeLimit):
+            return env
+        inner = inner.env
+    steps = env.unwrapped.max_steps if isinstance(env.unwrapped, ApartmentEnv) else DEFAULTS.max_steps
+    return TimeLimit(env, steps)
+
+
+if ENV_ID not in gymnasium.registry:
+    gymnasium.register(
+        id=ENV_ID,
+        entry_point="dusty_cli.gym:ApartmentEnv",
+        additional_wrappers=(WrapperSpec("DefaultTimeLimit", "dusty_cli.gym:default_time_limit", {}),),
+    )
+
+__all__ = ["ENV_ID", "NO_DOOR_REWARD", "ApartmentEnv", "Transition", "default_time_limit"]

@@ -1,0 +1,190 @@
+"""The Gymnasium environment: Gymnasium's own checker, the article's R as dynamics, and dusty's exact table."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+gymnasium = pytest.importorskip("gymnasium")
+
+from gymnasium.utils.env_checker import check_env  # noqa: E402
+
+import dusty_cli  # noqa: E402
+from conftest import APARTMENTS  # noqa: E402
+from dusty_cli.errors import UsageError  # noqa: E402
+from dusty_cli.gym import DUST, ENV_ID, ROBOT, ApartmentEnv  # noqa: E402
+from test_api import readme_python_blocks, run_doctest  # noqa: E402
+
+SEVEN = str(APARTMENTS / "seven_rooms.yaml")
+KITCHEN, LIVING, CHILDREN, STUDY = 3, 4, 5, 6
+
+
+def make(apartment=SEVEN, **kwargs):
+    return gymnasium.make(f"dusty_cli.gym:{ENV_ID}", apartment=apartment, **kwargs)
+
+
+def write(tmp_path, text: str) -> str:
+    path = tmp_path / "flat.yaml"
+    path.write_text(text, encoding="utf-8")
+    return str(path)
+
+
+def test_check_env_passes_without_a_warning():
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        env = make()
+        check_env(env.unwrapped)  # every declared render mode, through the spec
+        env.reset(seed=0)
+        env.step(env.action_space.sample())  # the passive checker of make's wrappers, too
+    assert [str(w.message) for w in caught] == []
+
+
+def test_spaces_are_the_rooms():
+    env = ApartmentEnv(dusty_cli.load(SEVEN))
+    assert env.observation_space == gymnasium.spaces.Discrete(7)
+    assert env.action_space == gymnasium.spaces.Discrete(7)
+
+
+def test_moves_earn_what_r_says():
+    env = ApartmentEnv(SEVEN)
+    env.reset(seed=0, options={"start": "kitchen"})
+    assert env.step(LIVING)[:4] == (LIVING, 0.0, False, False)
+    assert env.step(CHILDREN)[:4] == (LIVING, -1.0, False, False)  # no door: the robot stays
+    assert env.step(STUDY)[:4] == (STUDY, 0.0, False, False)
+    assert env.step(CHILDREN)[:4] == (CHILDREN, 1.0, True, False)
+    assert env.step(CHILDREN)[:4] == (CHILDREN, -1.0, False, False)  # no stay: true in this file
+
+
+def test_with_stay_the_robot_may_stay_in_a_dusty_room(tmp_path):
+    env = ApartmentEnv(write(tmp_path, "rooms: [a, b]\ndoors: [[a, b]]\ndusty: [b]\nstay: true\n"))
+    _, info = env.reset(seed=0, options={"start": "b"})
+    assert info["action_mask"].tolist() == [1, 1]
+    assert env.step(1)[:3] == (1, 1.0, True)
+    assert env.step(0)[:3] == (0, 0.0, False)
+    assert env.step(0)[:3] == (0, -1.0, False)
+
+
+def test_the_action_mask_marks_the_doors_and_is_a_new_array_each_time():
+    env = ApartmentEnv(SEVEN)
+    _, first = env.reset(seed=0, options={"start": "living room"})
+    assert first["action_mask"].dtype == np.int8
+    assert first["action_mask"].tolist() == [1, 0, 1, 1, 0, 0, 1]
+    first["action_mask"][:] = 0
+    _, _, _, _, second = env.step(KITCHEN)
+    _, _, _, _, third = env.step(KITCHEN)  # no door from the kitchen to itself: same room, same mask
+    assert second["action_mask"].tolist() == third["action_mask"].tolist() == [0, 0, 0, 0, 1, 0, 0]
+    assert second["action_mask"] is not third["action_mask"] and third["room"] == "kitchen"
+
+
+def test_masked_sampling_only_moves_through_doors():
+    env = ApartmentEnv(SEVEN)
+    env.action_space.seed(0)
+    room, info = env.reset(seed=0)
+    for _ in range(300):
+        after, reward, terminated, _, info = env.step(env.action_space.sample(info["action_mask"]))
+        assert reward >= 0 and after != room
+        room = after
+        if terminated:
+            room, info = env.reset()
+
+
+def test_p_is_the_article_r_in_toy_text_form():
+    env = ApartmentEnv(SEVEN)
+    r = env.apartment.rewards.dense()
+    for room in range(7):
+        for action in range(7):
+            door = r[room, action] >= 0
+            expected = (1.0, action if door else room, float(r[room, action]), bool(r[room, action] == 1))
+            assert env.P[room][action] == [expected]
+            env.reset(options={"start": room})
+            assert env.step(action)[:3] == expected[1:]
+
+
+def test_planning_on_p_gives_dustys_exact_table():
+    """Value iteration on P with the trainer's rule (see dusty_cli.solver) gives the values dusty solves."""
+    env = ApartmentEnv(SEVEN)
+    moves = [env.P[room][a][0] for room in range(7) for a in range(7)]  # one outcome each: (1.0, next, r, done)
+    following = np.reshape([move[1] for move in moves], (7, 7))
+    reward = np.reshape([move[2] for move in moves], (7, 7))
+    q = np.zeros((7, 7))
+    for _ in range(1000):
+        q = reward + 0.95 * q.max(axis=1)[following]
+    exact = dusty_cli.solve(SEVEN).q
+    planned = {env.rooms[s]: {env.rooms[a]: q[s, a] / q.max() for a in np.flatnonzero(env.action_mask(s))} for s in range(7)}
+    assert planned.keys() == exact.keys()
+    for room, row in exact.items():
+        assert planned[room] == pytest.approx(row, abs=1e-9)
+
+
+def test_the_time_limit_is_the_apartments_max_steps_unless_make_is_given_one(tmp_path):
+    flat = write(tmp_path, "rooms: [a, b, c]\ndoors: [[a, b]]\ndusty: [b]\ntraining: {max_steps: 4}\n")
+    assert make().spec.max_episode_steps == 100
+    for env, steps in ((make(flat), 4), (make(flat, max_episode_steps=2), 2), (make(flat, max_episode_steps=9), 9)):
+        env.reset(seed=0, options={"start": "c"})  # a room without doors: nothing ends the episode but time
+        truncated = [env.step(0)[3] for _ in range(steps)]
+        assert truncated == [False] * (steps - 1) + [True]
+        assert env.spec.max_episode_steps == steps
+
+
+def test_reset_starts_in_a_seeded_uniformly_random_room_or_the_one_asked_for():
+    env = ApartmentEnv(SEVEN)
+    starts = [int(env.reset(seed=seed)[0]) for seed in range(300)]
+    assert starts == [int(env.reset(seed=seed)[0]) for seed in range(300)]
+    assert sorted(set(starts)) == list(range(7)) and max(np.bincount(starts)) < 70
+    assert env.reset(options={"start": "LIVING-ROOM"})[0] == LIVING
+    assert env.reset(options={"start": np.int64(2)})[1]["room"] == "bedroom"
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (lambda env: env.reset(options={"start": "attic"}),
+         "unknown room 'attic'; the rooms are 'hallway', 'bathroom', 'bedroom', 'kitchen', 'living room', "
+         "'children's room', 'study'"),
+        (lambda env: env.reset(options={"start": 7}), "the start room must be a room's name or an index from 0 to 6, not 7"),
+        (lambda env: env.reset(options={"from": 1}), "unknown reset option 'from'; the only option is 'start' (a room)"),
+        (lambda env: (env.reset(), env.step(-1)), "the action must be a room index from 0 to 6, not -1"),
+        (lambda env: ApartmentEnv(SEVEN, render_mode="human"),
+         "unknown render mode 'human'; use one of 'ansi', 'rgb_array' or None"),
+    ],
+)  # fmt: skip
+def test_bad_calls_are_refused_in_one_line(call, message):
+    with pytest.raises(UsageError) as caught:
+        call(ApartmentEnv(SEVEN))
+    assert str(caught.value) == message
+
+
+def test_ansi_says_where_the_robot_is_and_where_it_can_go():
+    env = make(render_mode="ansi")
+    env.reset(seed=0, options={"start": "kitchen"})
+    env.step(LIVING)
+    assert env.render() == (
+        "Seven-room test apartment: the robot is in the living room, after 1 moves\n"
+        "last move: came from the kitchen, reward 0\n"
+        "doors to: hallway, bedroom, kitchen, study\n"
+        "dust in: children's room\n"
+    )
+    env.step(CHILDREN)
+    assert "last move: stayed (no door there), reward -1\n" in env.render()
+
+
+def test_rgb_array_highlights_the_robots_room_the_same_way_every_time():
+    env = make(render_mode="rgb_array")
+    env.reset(seed=0, options={"start": "kitchen"})
+    kitchen = env.render()
+    assert kitchen.dtype == np.uint8 and kitchen.ndim == 3 and kitchen.shape[2] == 3
+    env.step(LIVING)
+    living = env.render()
+    assert living.shape == kitchen.shape and not np.array_equal(living, kitchen)
+    robot = np.all(living == ROBOT, axis=2)
+    assert robot.any() and not np.all(kitchen == ROBOT, axis=2)[robot].all()
+    assert np.all(living == DUST, axis=2).any()  # the dusty room stands out too
+    again = make(render_mode="rgb_array")
+    again.reset(seed=5, options={"start": "living room"})
+    assert np.array_equal(again.render(), living)
+
+
+def test_the_readmes_tabular_agent_learns_what_solve_says(monkeypatch):
+    run_doctest("".join(readme_python_blocks()), monkeypatch)
