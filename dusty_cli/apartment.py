@@ -53,6 +53,8 @@ class Apartment:
               point at the file. Settings are resolved in ``settings.resolve``.
     Places:   ``positions`` gives each room's ``(x, y)`` (x to the right, y
               downward), in room order, or is None when the file has none.
+    Names:    ``by_name`` gives rooms, dusty rooms, doors and positions by room
+              name (for the Python API); the fields above stay index-based.
     """
 
     name: str

@@ -75,21 +75,20 @@ class Convergence:
         )  # fmt: skip
 
 
+@dataclass(frozen=True, eq=False)
 class Result:
     """A trained, solved or loaded policy, read by room name.
 
     ``q``, ``next`` and ``route`` give exactly what ``--json`` prints under ``q``, ``next``
-    and ``routes``. ``policy`` is the underlying index-based ``dusty_cli.policy.Policy``.
+    and ``routes``.
     """
 
-    def __init__(
-        self, policy: _policy.Policy, convergence: Convergence | None = None, report: run.TrainReport | None = None
-    ) -> None:
-        self.policy = policy
-        self.convergence = convergence
-        """How training compared with the exact table (None for ``solve``, or a policy trained without it)."""
-        self.report = report
-        """The run layer's report of a training (None for ``solve`` and ``load_policy``)."""
+    policy: _policy.Policy
+    """The underlying index-based policy (what ``save`` writes)."""
+    convergence: Convergence | None = None
+    """How training compared with the exact table (None for ``solve``, or a policy trained without it)."""
+    report: run.TrainReport | None = None
+    """The run layer's report of a training (None for ``solve`` and ``load_policy``)."""
 
     def __repr__(self) -> str:
         return f"<dusty Result: {self.apartment!r}, {self.policy.n_rooms} rooms>"

@@ -202,7 +202,8 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
         assert self._room is not None
         rooms, room = self.rooms, self._room
         where = f"{rooms[room]} (dusty)" if self._dusty[room] else rooms[room]
-        lines = [f"{self.apartment.name}: the robot is in the {where}, after {self._steps} moves"]
+        moves = f"{self._steps} move{'s' * (self._steps != 1)}"
+        lines = [f"{self.apartment.name}: the robot is in the {where}, after {moves}"]
         if self._last is not None:
             before, reward = self._last
             moved = "stayed (no door there)" if reward == NO_DOOR_REWARD else f"came from the {rooms[before]}"

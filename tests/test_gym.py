@@ -161,13 +161,16 @@ def test_ansi_says_where_the_robot_is_and_where_it_can_go():
     env.reset(seed=0, options={"start": "kitchen"})
     env.step(LIVING)
     assert env.render() == (
-        "Seven-room test apartment: the robot is in the living room, after 1 moves\n"
+        "Seven-room test apartment: the robot is in the living room, after 1 move\n"
         "last move: came from the kitchen, reward 0\n"
         "doors to: hallway, bedroom, kitchen, study\n"
         "dust in: children's room\n"
     )
     env.step(CHILDREN)
-    assert "last move: stayed (no door there), reward -1\n" in env.render()
+    assert env.render().splitlines()[:2] == [
+        "Seven-room test apartment: the robot is in the living room, after 2 moves",
+        "last move: stayed (no door there), reward -1",
+    ]
 
 
 def test_rgb_array_highlights_the_robots_room_the_same_way_every_time():

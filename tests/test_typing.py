@@ -6,6 +6,7 @@ takes a second instead of ten.
 
 from __future__ import annotations
 
+import importlib.util
 import subprocess
 import sys
 import tomllib
@@ -34,6 +35,9 @@ count: int = dusty_cli.solve(apartment).q
 
 def test_the_public_api_is_strictly_typed_and_checks_its_callers(tmp_path):
     files = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["tool"]["mypy"]["files"]
+    assert "dusty_cli/gym.py" in files
+    if importlib.util.find_spec("gymnasium") is None:  # without the gym extra, the rest is still checked
+        files.remove("dusty_cli/gym.py")
     script = tmp_path / "script.py"
     script.write_text(SCRIPT, encoding="utf-8")
     command = [sys.executable, "-m", "mypy", "--cache-dir", str(Path(sys.prefix) / ".mypy_cache"),
