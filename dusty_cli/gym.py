@@ -171,7 +171,8 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
         if self._room is None:
             raise gymnasium.error.ResetNeeded("call reset() before step()")
         if not isinstance(action, (int, np.integer)) or isinstance(action, bool) or not 0 <= action < len(self.rooms):
-            raise UsageError(f"the action must be a room index from 0 to {len(self.rooms) - 1}, not {action!r}")
+            shown = int(action) if isinstance(action, np.integer) else action
+            raise UsageError(f"the action must be a room index from 0 to {len(self.rooms) - 1}, not {shown!r}")
         room, reward, terminated = self._move(self._room, int(action))
         self._last = (self._room, reward)
         self._room, self._steps = room, self._steps + 1

@@ -146,6 +146,8 @@ def test_reset_starts_in_a_seeded_uniformly_random_room_or_the_one_asked_for():
         (lambda env: env.reset(options={"start": 7}), "the start room must be a room's name or an index from 0 to 6, not 7"),
         (lambda env: env.reset(options={"from": 1}), "unknown reset option 'from'; the only option is 'start' (a room)"),
         (lambda env: (env.reset(), env.step(-1)), "the action must be a room index from 0 to 6, not -1"),
+        (lambda env: (env.reset(), env.step(np.int64(7))), "the action must be a room index from 0 to 6, not 7"),
+        (lambda env: (env.reset(), env.step("study")), "the action must be a room index from 0 to 6, not 'study'"),
         (lambda env: ApartmentEnv(SEVEN, render_mode="human"),
          "unknown render mode 'human'; use one of 'ansi', 'rgb_array' or None"),
     ],
