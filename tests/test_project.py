@@ -1,4 +1,4 @@
-"""The project's front door: the README's commands and what CI runs."""
+"""The project's front door: the README's commands, what CI runs, and the output the docs show."""
 
 import re
 
@@ -24,13 +24,13 @@ def test_ci_runs_exactly_the_readme_test_command():
     assert quick_start_commands()[1] in script
 
 
-def test_the_readme_shows_the_real_output_of_the_quick_start(runner, workdir):
+def test_the_docs_show_the_real_output_of_the_quick_start(runner, workdir):
     import shutil
 
     from dusty_cli.cli import app
 
-    readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    section = readme.split("## Reading the output", 1)[1]
+    page = (ROOT / "docs" / "output.md").read_text(encoding="utf-8")
+    section = page.split("## Reading the output", 1)[1]
     shown = re.search(r"```text\n(.*?)```", section, re.S).group(1)
     (workdir / "apartments").mkdir()
     shutil.copy(ROOT / "apartments" / "seven_rooms.yaml", workdir / "apartments")
