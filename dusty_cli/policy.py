@@ -20,6 +20,7 @@ import numpy as np
 from dusty_cli import __version__
 from dusty_cli.errors import PolicyError, SettingsError
 from dusty_cli.files import write_atomic
+from dusty_cli.jsontext import json_text
 from dusty_cli.settings import SETTING_NAMES, Settings, check_setting
 from dusty_cli.values import greedy_slots, normalize
 
@@ -239,26 +240,8 @@ def save_policy(policy: Policy, path: str | Path) -> None:
 
 
 def policy_text(data: dict[str, Any]) -> str:
-    """The policy as JSON text: one field per line, indented, and each list on one line.
-
-    Lists go through json's C encoder (an indented dump is pure Python: about 5x slower on the
-    400,000 values of a 100,000-room policy), and the file stays short and readable at any size.
-    """
-    lists: dict[str, str] = {}
-
-    def marked(value: Any) -> Any:
-        if isinstance(value, dict):
-            return {key: marked(item) for key, item in value.items()}
-        if isinstance(value, list):
-            marker = f"\0{len(lists)}\0"  # no name holds a control character, so a marker stands only for its list
-            lists[json.dumps(marker)] = json.dumps(value, ensure_ascii=False)
-            return marker
-        return value
-
-    text = json.dumps(marked(data), ensure_ascii=False, indent=1)
-    for marker, value in lists.items():
-        text = text.replace(marker, value, 1)
-    return text
+    """The policy as JSON text: one field per line, indented, and each list on one line."""
+    return json_text(data, indent=1, one_line=lambda value: True)
 
 
 def load_policy(path: str | Path) -> Policy:

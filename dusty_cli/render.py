@@ -7,7 +7,6 @@ caller passes one in, so tests render at a fixed width without colour.
 
 from __future__ import annotations
 
-import json
 import math
 import statistics
 from collections.abc import Callable, Sequence
@@ -21,6 +20,7 @@ from rich.style import Style
 from rich.table import Table
 from rich.text import Text
 
+from dusty_cli.jsontext import json_text
 from dusty_cli.policy import DECIMALS, Policy, Route, summary_rooms
 from dusty_cli.solver import Convergence
 
@@ -566,15 +566,11 @@ def apartment_json(apartment: Apartment) -> dict[str, Any]:
 
 def apartment_json_text(apartment: Apartment) -> str:
     """``apartment_json`` as indented JSON text, each row of R on one line like the article's matrix."""
-    data = apartment_json(apartment)
-    matrix = data["R"]
-    if matrix is None:
-        return json.dumps(data, indent=2, ensure_ascii=False)
-    # No name can hold a control character, so this marker stands only for R.
-    data["R"] = "\0R\0"
-    text = json.dumps(data, indent=2, ensure_ascii=False)
-    rows = ",\n".join("    " + json.dumps(row) for row in matrix)
-    return text.replace(json.dumps("\0R\0"), "[\n" + rows + "\n  ]", 1)
+    return json_text(apartment_json(apartment), one_line=_is_row_of_r)
+
+
+def _is_row_of_r(value: list[Any]) -> bool:
+    return bool(value) and all(type(cell) is int for cell in value)
 
 
 # ----------------------------------------------------------------------------
@@ -692,4 +688,4 @@ def route_report_json(report: RouteReport) -> Any:
 
 def dumps(data: Any) -> str:
     """JSON text as every ``--json`` prints it: indented, names as written (not escaped to ASCII)."""
-    return json.dumps(data, indent=2, ensure_ascii=False)
+    return json_text(data)
