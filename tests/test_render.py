@@ -151,3 +151,22 @@ def test_the_progress_bar_appears_only_after_its_delay():
 def test_no_progress_bar_when_disabled():
     with progress_bar(console(), False) as factory:
         assert factory is None
+
+
+def test_above_thirty_rooms_train_prints_a_summary_with_routes_from_evenly_spaced_rooms():
+    from dusty_cli.apartment import parse_apartment
+    from dusty_cli.generate import grid_plan
+
+    apartment = parse_apartment(grid_plan(6, 6, seed=0).to_yaml(), source="grid.yaml")
+    report = run.train(apartment, {"episodes": 300})
+    out = console(100)
+    print_training(out, report)
+    lines = out.file.getvalue().splitlines()
+    assert lines[3] == (
+        "36 rooms is more than 30: showing a summary instead of the table. 'dusty route --from ROOM' gives any "
+        "room's route; --json gives every value."
+    )
+    assert "from \\ to" not in out.file.getvalue()
+    heading = next(i for i, line in enumerate(lines) if line.startswith("Greedy routes from 5 of 36 rooms"))
+    starts = [line.split()[1] for line in lines[heading + 1 : heading + 6]]
+    assert starts == [apartment.rooms[i] for i in (0, 9, 18, 26, 35)]
