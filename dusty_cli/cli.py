@@ -11,6 +11,7 @@ import contextlib
 import functools
 import inspect
 import os
+import re
 import sys
 from enum import StrEnum
 from pathlib import Path
@@ -72,7 +73,11 @@ def _fail(message: str, code: int) -> None:
 
 
 class _DustyCommand(TyperCommand):
-    """A command whose usage line names its arguments in plain words: ``dusty train [OPTIONS] APARTMENT``."""
+    """A command whose usage line names its arguments in plain words (``dusty train [OPTIONS] APARTMENT``)
+    and whose help shows every default one way, ``[default: …]``."""
+
+    def get_help(self, ctx: typer.Context) -> str:
+        return re.sub(r"\[default:(\s+)\(([^)]*)\)\]", r"[default:\1\2]", super().get_help(ctx))
 
     def collect_usage_pieces(self, ctx: typer.Context) -> list[str]:
         pieces = [self.options_metavar] if self.options_metavar else []
@@ -180,11 +185,11 @@ def _setting_option(name: str) -> Any:
     default = getattr(DEFAULTS, name)
     if name.endswith("_decay"):
         choices = "|".join(Decay)
-        option = typer.Option(_flag(name), help=DOCS[name], parser=_checked(name), metavar=f"[{choices}]")
+        option = typer.Option(_flag(name), help=DOCS[name], parser=_checked(name), metavar=f"<{choices}>")
         return Annotated[Decay, option]
     if isinstance(default, bool):
         return Annotated[bool, typer.Option(f"{_flag(name)}/--no-{_flag(name)[2:]}", help=DOCS[name])]
-    kind, metavar = (int, "INTEGER") if name in ("episodes", "max_steps", "seed", "check_every") else (float, "NUMBER")
+    kind, metavar = (int, "<int>") if name in ("episodes", "max_steps", "seed", "check_every") else (float, "<float>")
     option = typer.Option(_flag(name), help=DOCS[name], parser=_checked(name), metavar=metavar, show_default=default is not None)
     return Annotated[Optional[kind], option]
 
@@ -307,7 +312,7 @@ def train_command(
                      help="Train N independent runs (streams spawned from --seed) and compare them; saves nothing."),
     ] = None,
     kernel: Annotated[
-        Kernel, typer.Option("--kernel", help="Training loop: python, compiled (needs the fast extra) or auto. Results are identical.")
+        Kernel, typer.Option("--kernel", help="Training loop: python, compiled (needs dusty[fast]) or auto. Results are identical.")
     ] = Kernel.AUTO,
     routes: RoutesOpt = Routes.AUTO,
     out: Annotated[Path, typer.Option("--out", help="Where to save the trained policy.")] = DEFAULT_POLICY,

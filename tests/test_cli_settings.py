@@ -86,3 +86,8 @@ def test_every_help_ends_with_examples_and_reads_plainly(runner, command):
     assert 2 <= len(examples) <= 3 and all(line.strip().startswith("dusty " + command[0]) for line in examples)
     usage = text.splitlines()[0]
     assert "{" not in usage and "<bool>" not in text
+    assert "[default: (" not in text and "(default" not in text.lower()  # every default shown one way
+
+
+def test_help_text_keeps_brackets(runner):
+    assert "dusty[fast]" in runner.invoke(app, ["train", "--help"]).stdout
