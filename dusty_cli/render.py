@@ -394,18 +394,21 @@ def print_solution(console: Console, report: SolveReport) -> None:
 
 def print_seeds(console: Console, report: SeedsReport) -> None:
     """The text output of ``dusty train --seeds N``: how the runs agree."""
-    runs = report.runs
+    count = report.count
     console.print(Text(settings_text(report.apartment, report.settings)), soft_wrap=True)
-    errors = sorted(run.max_error for run in runs)
+    low, middle, high = _spread(report.max_error)
     console.print(
-        Text(f"{len(runs)} runs, streams from SeedSequence({report.settings.seed}).spawn({len(runs)}); nothing saved."),
+        Text(f"{count} runs, streams from SeedSequence({report.settings.seed}).spawn({count}); nothing saved."),
         soft_wrap=True,
     )
-    console.print(Text(f"Optimal from every room in {report.optimal_runs} of {len(runs)} runs.", style="bold"), soft_wrap=True)
-    console.print(
-        Text(f"Largest error: min {errors[0]:.4f}, median {statistics.median(errors):.4f}, max {errors[-1]:.4f}."),
-        soft_wrap=True,
-    )
+    every = "every room that can reach dust" if report.cannot_reach else "every room"
+    console.print(Text(f"Optimal from {every} in {report.optimal_runs} of {count} runs.", style="bold"), soft_wrap=True)
+    console.print(Text(f"Largest error: min {low:.4f}, median {middle:.4f}, max {high:.4f}."), soft_wrap=True)
+
+
+def _spread(values) -> tuple[float, float, float]:
+    """Min, median and max of an array of numbers."""
+    return float(values.min()), float(statistics.median(values.tolist())), float(values.max())
 
 
 def print_route_report(console: Console, report: RouteReport) -> None:
@@ -654,18 +657,17 @@ def solution_json(report: SolveReport, all_routes: bool = False) -> dict[str, An
 
 def seeds_json(report: SeedsReport) -> dict[str, Any]:
     """The object ``dusty train --seeds N --json`` prints."""
-    runs = report.runs
-    errors = [run.max_error for run in runs]
+    low, middle, high = _spread(report.max_error)
     return {
         "apartment": report.apartment.name,
         "rooms": list(report.apartment.rooms),
         "settings": report.settings.as_dict(),
         "seeds": {
             "spawned_from": report.settings.seed,
-            "runs": len(runs),
+            "runs": report.count,
             "optimal_runs": report.optimal_runs,
-            "max_error": {"min": min(errors), "median": float(statistics.median(errors)), "max": max(errors)},
-            "per_run": [run.as_dict() for run in runs],
+            "max_error": {"min": low, "median": middle, "max": high},
+            "per_run": [report.run(index) for index in range(report.count)],
         },
     }
 

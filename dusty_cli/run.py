@@ -189,35 +189,75 @@ def farthest_dust(apartment: Apartment) -> int:
     return max(distance)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class SeedsReport:
-    """Several runs on streams spawned from one seed, each compared with the exact solution."""
+    """Several runs on streams spawned from one seed, each compared with the exact solution.
+
+    Per run it keeps four numbers in arrays (memory stays small whatever the count), and the
+    learning curves only when they were asked for.
+    """
 
     apartment: Apartment
     settings: Settings
-    runs: tuple[Convergence, ...]
-    curves: tuple[tuple[tuple[int, float], ...], ...]
-    """Each run's learning curve: (episodes run, largest error) per check window."""
+    max_error: np.ndarray
+    """Per run: the largest error of its final table against the exact one."""
+    optimal_rooms: np.ndarray
+    """Per run: rooms that can reach dust whose greedy move is optimal."""
+    episodes_run: np.ndarray
+    """Per run: episodes it ran (fewer than the cap when it stopped early)."""
+    rooms: int
+    """Rooms that can reach dust (the same for every run: it depends on the exact solution only)."""
+    cannot_reach: int
+    curves: tuple[tuple[tuple[int, float], ...], ...] | None
+    """Each run's learning curve, when ``keep_curves`` asked for them."""
+
+    @property
+    def count(self) -> int:
+        return len(self.max_error)
 
     @property
     def optimal_runs(self) -> int:
-        return sum(run.all_optimal for run in self.runs)
+        """Runs whose greedy route is optimal from every room that can reach dust."""
+        return int(np.count_nonzero(self.optimal_rooms == self.rooms))
+
+    def run(self, index: int) -> dict[str, float | int]:
+        """Run ``index``'s numbers, with the keys of ``Convergence.as_dict``."""
+        return {
+            "max_error": float(self.max_error[index]),
+            "optimal_rooms": int(self.optimal_rooms[index]),
+            "rooms": self.rooms,
+            "cannot_reach": self.cannot_reach,
+            "episodes_run": int(self.episodes_run[index]),
+        }
 
 
 def train_seeds(
-    apartment: Apartment | str | Path, flags: Mapping[str, Any] | None, count: int, *, kernel: str = "auto"
+    apartment: Apartment | str | Path,
+    flags: Mapping[str, Any] | None,
+    count: int,
+    *,
+    kernel: str = "auto",
+    keep_curves: bool = False,
 ) -> SeedsReport:
     """``count`` runs; run i uses ``SeedSequence(seed).spawn(count)[i]``. Nothing is saved."""
     apartment = apartment_of(apartment)
     settings = settings_for(apartment, flags)
     exact = exact_solution(apartment.rewards, settings.gamma).q
     reference = normalize(exact)
-    runs, curves = [], []
-    for child in spawned(settings.seed, count):
+    errors, optimal, episodes = np.zeros(count), np.zeros(count, dtype=np.int64), np.zeros(count, dtype=np.int64)
+    curves = []
+    judged = None
+    for index, child in enumerate(spawned(settings.seed, count)):
         training = train_q(apartment.rewards, settings, reference=reference, seed=child, kernel=kernel)
-        runs.append(compare(apartment.rewards, training.q, exact, training.episodes, apartment.dusty))
-        curves.append(training.curve)
-    return SeedsReport(apartment, settings, tuple(runs), tuple(curves))
+        judged = compare(apartment.rewards, training.q, exact, training.episodes, apartment.dusty)
+        errors[index], optimal[index], episodes[index] = judged.max_error, judged.optimal_rooms, training.episodes
+        if keep_curves:
+            curves.append(training.curve)
+    assert judged is not None  # count >= 1
+    return SeedsReport(
+        apartment, settings, errors, optimal, episodes, judged.rooms, judged.cannot_reach,
+        tuple(curves) if keep_curves else None,
+    )  # fmt: skip
 
 
 def spawned(seed: int, count: int):
