@@ -72,6 +72,18 @@ _RULES = {
     "until_converged": ("true or false", bool, lambda v: True),
     "tol": ("a number in (0, 1)", float, lambda v: 0 < v < 1),
     "check_every": ("a whole number of at least 1", int, lambda v: v >= 1),  # None (auto) is the default
+    "seeds": ("a whole number of at least 1", int, lambda v: v >= 1),  # the flag --seeds, not a setting
+}
+
+# Every count has a maximum (exclusive), so that no run is asked for what no integer type holds:
+# episode and step counts fit a signed 64-bit integer, a seed fits the 128 bits SeedSequence keeps,
+# and --seeds stays small enough for its summary.
+_MAXIMA = {
+    "episodes": (2**63, "below 2**63"),
+    "max_steps": (2**63, "below 2**63"),
+    "check_every": (2**63, "below 2**63"),
+    "seed": (2**128, "below 2**128"),
+    "seeds": (1_000_001, "at most 1,000,000"),
 }
 
 DECAYS = ("none", "linear", "exponential")
@@ -82,12 +94,37 @@ def describe(name: str) -> str:
     return _RULES[name][0]
 
 
+def maximum(name: str) -> str | None:
+    """The upper limit of a count in words, e.g. 'below 2**63'; None for other settings."""
+    return _MAXIMA[name][1] if name in _MAXIMA else None
+
+
+def upper_bound(name: str) -> int | None:
+    """The first value too large for a count (exclusive maximum); None for other settings."""
+    return _MAXIMA[name][0] if name in _MAXIMA else None
+
+
+def _shown(value: Any) -> str:
+    """A value for a message: a long integer by its number of digits, anything long shortened."""
+    if isinstance(value, str) and len(value) > 40 and value.lstrip("+-").isdigit():
+        return f"a number of {len(value.lstrip('+-')):,} digits"
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**40:
+        return f"a number of about {int(math.log10(abs(value))) + 1:,} digits"
+    text = repr(value)
+    return text if len(text) <= 60 else f"{text[:40]}… ({len(text):,} characters)"
+
+
 def check_setting(name: str, value: Any) -> Any:
     """Return ``value`` as the setting's type, or raise SettingsError naming the valid range."""
     if name == "check_every" and value is None:
         return None  # automatic window
     what, kind, ok = _RULES[name]
-    bad = SettingsError(f"{name} must be {what}, not {value!r}")
+    if name in _MAXIMA and (
+        (isinstance(value, int) and not isinstance(value, bool) and value >= _MAXIMA[name][0])
+        or (isinstance(value, str) and len(value) > 40 and value.lstrip("+").isdigit())
+    ):
+        raise SettingsError(f"{name} must be {what} and {_MAXIMA[name][1]}, not {_shown(value)}")
+    bad = SettingsError(f"{name} must be {what}, not {_shown(value)}")
     if kind is bool or kind is str:
         if not isinstance(value, kind) or not ok(value):
             raise bad

@@ -69,8 +69,7 @@ def test_name_defaults_to_the_file_stem(tmp_path):
     [
         (
             "rooms: [a, b\n",
-            "t.yaml:2:1: YAML syntax error: did not find expected ',' or ']' (while parsing a flow sequence at 1:8); "
-            "fix the YAML at that place",
+            "t.yaml:1:8: the '[' here is never closed; end the list with ']' on this line (or put each item on its own '- ' line)",
         ),
         (
             "rooms: [a, b]\ndoors: [[a, c]]\ndusty: [b]\n",

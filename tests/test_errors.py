@@ -34,13 +34,11 @@ ALL_TRAINING_KEYS = ", ".join(f"'{name}'" for name in SETTING_NAMES)
 APARTMENT_CASES = [
     # --- YAML
     ("syntax-error", "rooms: [hallway, kitchen\ndoors: []\ndusty: [kitchen]\n",
-     "flat.yaml:2:6: YAML syntax error: did not find expected ',' or ']' (while parsing a flow sequence at 1:8); "
-     "fix the YAML at that place"),
+     "flat.yaml:1:8: the '[' here is never closed; end the list with ']' on this line (or put each item on its own '- ' line)"),
     ("syntax-error-mapping", "rooms: hallway: kitchen\n",
-     "flat.yaml:1:15: YAML syntax error: mapping values are not allowed in this context; fix the YAML at that place"),
+     "flat.yaml:1:15: a second ':' on this line; write one key: value per line, and put a value that holds ': ' in quotes"),
     ("two-documents", "rooms: [hallway]\ndoors: []\ndusty: [hallway]\n---\nrooms: [kitchen]\n",
-     "flat.yaml:4:1: YAML syntax error: but found another document (expected a single document in the stream "
-     "at 1:1); fix the YAML at that place"),
+     "flat.yaml:4:1: a second YAML document starts here; an apartment file holds one, so remove the '---' line and what follows (or move it to a file of its own)"),
     ("tab-indentation", "rooms:\n\t- hallway\ndoors: []\ndusty: [hallway]\n",
      "flat.yaml:2:1: a tab is used for indentation; YAML allows spaces only, so replace the tab with spaces"),
     ("tab-after-spaces", "rooms:\n  \t- hallway\ndoors: []\ndusty: [hallway]\n",
@@ -238,27 +236,17 @@ def test_a_directory(tmp_path):
 def test_an_unreadable_file(tmp_path, monkeypatch):
     path = tmp_path / "flat.yaml"
     path.write_text(BASE)
-    real_open = Path.open
+    import dusty_cli.files as files
 
-    def refuse(self, *args, **kwargs):  # tests may run as root, where chmod 000 still reads
-        if self == path:
-            raise PermissionError(errno.EACCES, "Permission denied", str(self))
-        return real_open(self, *args, **kwargs)
+    real_open = files.os.open
 
-    monkeypatch.setattr(Path, "open", refuse)
+    def refuse(name, *args, **kwargs):  # tests may run as root, where chmod 000 still reads
+        if str(name) == str(path):
+            raise PermissionError(errno.EACCES, "Permission denied", str(name))
+        return real_open(name, *args, **kwargs)
+
+    monkeypatch.setattr(files.os, "open", refuse)
     assert file_error(path) == f"{path}: permission denied; make the file readable"
-
-
-def test_an_unreadable_file_for_real_when_not_root(tmp_path):
-    if hasattr(os, "geteuid") and os.geteuid() == 0:
-        pytest.skip("root reads files whatever their mode")
-    path = tmp_path / "flat.yaml"
-    path.write_text(BASE)
-    path.chmod(0)
-    try:
-        assert file_error(path) == f"{path}: permission denied; make the file readable"
-    finally:
-        path.chmod(0o644)
 
 
 def test_not_utf8(tmp_path):
@@ -290,12 +278,14 @@ def test_larger_than_the_cap_is_refused_before_reading(tmp_path, monkeypatch):
     with path.open("wb") as out:  # sparse: nothing is written but the size
         out.truncate(MAX_FILE_BYTES + 1024**2)
 
-    def no_reading(self, *args, **kwargs):
-        raise AssertionError("a file over the cap must not be read")
+    import dusty_cli.files as files
 
-    monkeypatch.setattr(Path, "open", no_reading)
+    def no_reading(*args, **kwargs):
+        raise AssertionError("a file over the cap must not be opened")
+
+    monkeypatch.setattr(files.os, "open", no_reading)
     assert file_error(path) == (
-        f"{path}: the file is 33.0 MiB, larger than the 32 MiB limit for apartment files; "
+        f"{path}: the file is 34,603,008 bytes, larger than the limit for apartment files (32 MiB, 33,554,432 bytes); "
         "check that this is the right file"
     )
 
@@ -304,7 +294,8 @@ def test_a_stream_that_never_ends_is_cut_at_the_cap():
     if not Path("/dev/zero").exists():
         pytest.skip("needs /dev/zero")
     assert file_error("/dev/zero") == (
-        "/dev/zero: the file is larger than the 32 MiB limit for apartment files; check that this is the right file"
+        "/dev/zero: the file is larger than the limit for apartment files (32 MiB, 33,554,432 bytes); "
+        "check that this is the right file"
     )
 
 
@@ -312,7 +303,7 @@ def test_text_larger_than_the_cap():
     with pytest.raises(ApartmentError) as caught:
         parse_apartment(b"#" * (MAX_FILE_BYTES + 1), source="big.yaml")
     assert str(caught.value) == (
-        "big.yaml: the file is 32.0 MiB, larger than the 32 MiB limit for apartment files; "
+        "big.yaml: the file is 33,554,433 bytes, larger than the limit for apartment files (32 MiB, 33,554,432 bytes); "
         "check that this is the right file"
     )
 
@@ -676,7 +667,8 @@ def test_out_that_is_a_directory(runner, workdir):
     result = runner.invoke(app, ["train", "flat.yaml", "--episodes", "5", "--out", "policies"])
     assert result.exit_code == 1
     assert result.stderr == (
-        "dusty: error: policies: cannot write the policy (Is a directory); choose another place with --out\n"
+        "dusty: error: policies: cannot write the policy (it is a directory, not a regular file); "
+        "choose another place with --out\n"
     )
     assert list((workdir / "policies").iterdir()) == []
 

@@ -1,4 +1,4 @@
-# expect: syntax_error.yaml:4:6: YAML syntax error: did not find expected ',' or ']' (while parsing a flow sequence at 3:8); fix the YAML at that place
+# expect: syntax_error.yaml:3:8: the '[' here is never closed; end the list with ']' on this line (or put each item on its own '- ' line)
 # schema: rejects
 rooms: [hallway, kitchen
 doors: []

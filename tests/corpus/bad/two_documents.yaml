@@ -1,4 +1,4 @@
-# expect: two_documents.yaml:6:1: YAML syntax error: but found another document (expected a single document in the stream at 3:1); fix the YAML at that place
+# expect: two_documents.yaml:6:1: a second YAML document starts here; an apartment file holds one, so remove the '---' line and what follows (or move it to a file of its own)
 # schema: rejects
 rooms: [hallway]
 doors: []
