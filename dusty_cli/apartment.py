@@ -329,6 +329,22 @@ def _kind(node: yaml.Node) -> str:
 
 _CONTROL = re.compile("[\x00-\x1f\x7f-\x9f]")
 _NULLS = {"", "~", "null", "Null", "NULL"}
+_PLAIN_EVENTS = (yaml.SequenceEndEvent, yaml.MappingEndEvent, yaml.DocumentStartEvent, yaml.DocumentEndEvent,
+                 yaml.StreamStartEvent, yaml.StreamEndEvent)  # fmt: skip
+_VALUE_EVENTS = (yaml.ScalarEvent, yaml.SequenceStartEvent, yaml.MappingStartEvent)
+_SPECIAL_WORDS = ("<<", "=")
+
+
+def _simple(event: yaml.ScalarEvent, flow: bool) -> bool:
+    """True for the common room name that needs no check: ASCII, printable, trimmed, one line, no special word."""
+    value = event.value
+    return bool(
+        value and value.isascii() and value.isprintable() and value[0] != " " and value[-1] != " "
+        and not (event.implicit[0] and value in _SPECIAL_WORDS)
+        and (flow or event.start_mark.line == event.end_mark.line)
+    )  # fmt: skip
+
+
 _SCALARS_IN_A_SHORT_LIST = 3
 """A list inside a small section (name, stay, training, positions, ...) keeps this many items
 as nodes; the rest are only counted. No key of the format needs more."""
@@ -365,7 +381,11 @@ class _Reader:
     def next(self) -> yaml.Event:
         """The next event; refuses the first anchor, alias or explicit tag as the parser meets it
         (so an alias bomb ends at its first anchor, and no tag ever reaches a constructor)."""
-        return self.check(self.loader.get_event())
+        event = self.loader.get_event()
+        kind = event.__class__
+        if kind in _PLAIN_EVENTS or (kind in _VALUE_EVENTS and event.anchor is None and event.tag is None):
+            return event
+        return self.check(event)
 
     def check(self, event: yaml.Event) -> yaml.Event:
         if isinstance(event, yaml.AliasEvent):
@@ -579,9 +599,13 @@ class _Reader:
         start, flow = self.stub(event), bool(event.flow_style)
         rooms, index, lines = self.rooms, self.index, self.room_lines
         while not isinstance(event := self.next(), yaml.SequenceEndEvent):
-            item = self.room_item(event, flow)
-            room = self.text(item, "a room name", room=True)
-            key = normalize_name(room)
+            if event.__class__ is yaml.ScalarEvent and _simple(event, flow):
+                item, room = event, event.value
+                key = room if room.isalnum() and room.lower() == room else normalize_name(room)
+            else:
+                item = self.room_item(event, flow)
+                room = self.text(item, "a room name", room=True)
+                key = normalize_name(room)
             if key == room:
                 key = room  # one string for both
             if not key:
@@ -622,14 +646,44 @@ class _Reader:
             raise self.fail(node, f"'doors' must be a list, like doors: [[hallway, kitchen]], not {_kind(node)}")
         start = self.stub(event)
         count = 0
-        while not isinstance(event := self.next(), yaml.SequenceEndEvent):
-            door = self.stub(event) if not isinstance(event, yaml.ScalarEvent) else self.scalar(event)
-            if not isinstance(event, yaml.SequenceStartEvent):
+        index, keys, step = self.index, self.door_keys, self.next
+        while not isinstance(event := step(), yaml.SequenceEndEvent):
+            if event.__class__ is not yaml.SequenceStartEvent:
+                door = self.stub(event) if not isinstance(event, yaml.ScalarEvent) else self.scalar(event)
                 raise self.fail(
                     door, f"a door must be a pair of two room names, like [hallway, kitchen]; this one is {_kind(door)}"
                 )
-            items, size, flow = [], 0, bool(event.flow_style)
-            while not isinstance(event := self.next(), yaml.SequenceEndEvent):
+            door, items, size, flow = event, [], 0, bool(event.flow_style)
+            if self.rooms_read and count < MAX_DOORS:  # the common door: two known rooms, a new pair
+                first = step()
+                if first.__class__ is yaml.ScalarEvent:
+                    second = step()
+                    if second.__class__ is yaml.ScalarEvent:
+                        a, b = index.get(first.value), index.get(second.value)
+                        end = step()
+                        if (
+                            end.__class__ is yaml.SequenceEndEvent and a is not None and b is not None and a != b
+                            and _simple(first, flow) and _simple(second, flow)
+                            and ((min(a, b) << 21) | max(a, b)) not in keys
+                        ):  # fmt: skip
+                            keys.add((min(a, b) << 21) | max(a, b))
+                            self.door_a.append(a)
+                            self.door_b.append(b)
+                            self.door_lines.append(door.start_mark.line + 1)
+                            count += 1
+                            continue
+                        pending = [first, second, end]
+                    else:
+                        pending = [first, second]
+                else:
+                    pending = [first]
+            else:
+                pending = []
+            while pending or not isinstance(event := step(), yaml.SequenceEndEvent):
+                if pending:
+                    event = pending.pop(0)
+                    if isinstance(event, yaml.SequenceEndEvent):
+                        break
                 size += 1
                 if isinstance(event, yaml.ScalarEvent):
                     item = self.room_item(event, flow)
@@ -640,7 +694,7 @@ class _Reader:
                     items.append(item)
             if size != 2:
                 raise self.fail(
-                    door, f"a door must be a pair of two room names, like [hallway, kitchen]; "
+                    self.stub(door), f"a door must be a pair of two room names, like [hallway, kitchen]; "
                     f"this one has {size} item{'s' * (size != 1)}",
                 )  # fmt: skip
             count += 1
