@@ -118,8 +118,8 @@ def raise_on_signal(signum: int, frame: object) -> None:  # noqa: ARG001
     raise Signalled(signum)
 
 
-def write_atomic(path: str | Path, text: str) -> None:
-    """Write ``text`` to ``path``: a temp file beside it, fsync, then ``os.replace``.
+def write_atomic(path: str | Path, text: str | bytes) -> None:
+    """Write ``text`` (UTF-8; bytes as they are) to ``path``: a temp file beside it, fsync, then ``os.replace``.
 
     Until the final rename, an existing file at ``path`` is untouched; if anything fails
     before it (an error, Ctrl-C, SIGTERM/SIGHUP/SIGQUIT), the temp file is removed and the
@@ -138,26 +138,42 @@ def write_atomic(path: str | Path, text: str) -> None:
     _make_parents(path.parent)
     _remove_stale_temps(path)
     old_handlers = _catch_terminating_signals()
-    temp = None
     try:
-        handle, temp = tempfile.mkstemp(prefix=f".{path.name}.{os.getpid()}.", suffix=".tmp", dir=path.parent)
-        with os.fdopen(handle, "w", encoding="utf-8", newline="\n") as out:
-            # mkstemp makes the file private (0600); give it the mode a plain open() would have.
-            os.fchmod(out.fileno(), _existing_mode(info))
-            out.write(text)
-            out.flush()
-            os.fsync(out.fileno())
-        os.replace(temp, path)
-    except BaseException:
-        if temp is not None:
-            try:
-                os.unlink(temp)
-            except FileNotFoundError:
-                pass
-        raise
+        temp = _temp_beside(path, text, _existing_mode(info))
+        try:
+            os.replace(temp, path)
+        except BaseException:
+            _unlink(temp)
+            raise
     finally:
         for signum, handler in old_handlers.items():
             signal.signal(signum, handler)
+
+
+def _temp_beside(path: Path, text: str | bytes, mode: int) -> str:
+    """A complete, fsynced temp file beside ``path`` holding ``text``, with ``mode``; removed if that fails.
+
+    Its name (``.NAME.PID.*.tmp``) tells ``_remove_stale_temps`` which process wrote it.
+    """
+    handle, temp = tempfile.mkstemp(prefix=f".{path.name}.{os.getpid()}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(handle, "wb") as out:
+            # mkstemp makes the file private (0600); give it the mode a plain open() would have.
+            os.fchmod(out.fileno(), mode)
+            out.write(text.encode("utf-8") if isinstance(text, str) else text)
+            out.flush()
+            os.fsync(out.fileno())
+    except BaseException:
+        _unlink(temp)
+        raise
+    return temp
+
+
+def _unlink(temp: str) -> None:
+    try:
+        os.unlink(temp)
+    except FileNotFoundError:
+        pass
 
 
 def _through_links(path: Path) -> Path:
@@ -236,16 +252,8 @@ def write_new(path: str | Path, text: str) -> None:
     (``FileExistsError``) if anything is there already, so an existing file is never replaced.
     """
     path = Path(path)
-    handle, temp = tempfile.mkstemp(prefix=f".{path.name}.{os.getpid()}.", suffix=".tmp", dir=path.parent)
+    temp = _temp_beside(path, text, _existing_mode(None))
     try:
-        with os.fdopen(handle, "w", encoding="utf-8", newline="\n") as out:
-            os.fchmod(out.fileno(), _existing_mode(None))
-            out.write(text)
-            out.flush()
-            os.fsync(out.fileno())
         os.link(temp, path)
     finally:
-        try:
-            os.unlink(temp)
-        except FileNotFoundError:
-            pass
+        _unlink(temp)
