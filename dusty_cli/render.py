@@ -199,8 +199,19 @@ def matrix_tables(
             )
         blocks.append((start, stop))
         start = stop
+    blocks = _balanced(blocks, n, lambda a, b: _fits(console, _matrix(title, labels, cell, cell_width, a, b)))
     return [_matrix(_block_title(title, a, b, len(labels)) if len(blocks) > 1 else title, labels, cell, cell_width, a, b)
             for a, b in blocks], None  # fmt: skip
+
+
+def _balanced(blocks: list[tuple[int, int]], n: int, fits: Callable[[int, int], bool]) -> list[tuple[int, int]]:
+    """The same number of blocks with the columns shared out evenly, when each block still fits."""
+    count = len(blocks)
+    if count < 2:
+        return blocks
+    edges = [round(i * n / count) for i in range(count + 1)]
+    even = list(zip(edges[:-1], edges[1:]))
+    return even if all(fits(a, b) for a, b in even) else blocks
 
 
 def _block_title(title: str, start: int, stop: int, n: int) -> str:
