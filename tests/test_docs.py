@@ -151,6 +151,12 @@ def test_every_flag_is_in_its_commands_section():
     assert missing == []
 
 
+def test_every_module_is_in_the_code_layout():
+    layout = section((ROOT / "docs" / "development.md").read_text(encoding="utf-8"), "Code layout")
+    modules = sorted(p.name for p in (ROOT / "dusty_cli").glob("*.py") if p.name != "__init__.py")
+    assert [name for name in modules if f"`{name}`" not in layout] == []
+
+
 def yaml_blocks(path: Path) -> list[str]:
     return re.findall(r"^```yaml\n(.*?)^```", path.read_text(encoding="utf-8"), re.S | re.M)
 
