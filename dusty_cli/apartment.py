@@ -20,7 +20,7 @@ import os
 import re
 from array import array
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from functools import cached_property
 from pathlib import Path
 from types import MappingProxyType
@@ -105,10 +105,24 @@ class Apartment:
         """The rooms one door away from ``room``, in room order."""
         return sorted(b if a == room else a for a, b in self.doors if room in (a, b))
 
+    def __deepcopy__(self, memo: dict) -> Apartment:
+        return self  # immutable, so a copy is the apartment itself (Gymnasium deep-copies make's arguments)
+
+    def __reduce__(self) -> tuple:
+        """Pickle the fields, the read-only mappings as plain dicts (a mappingproxy does not pickle)."""
+        values = {spec.name: getattr(self, spec.name) for spec in fields(self)}
+        values["training"], values["training_places"] = dict(self.training), dict(self.training_places)
+        return _unpickled, (values,)
+
     @cached_property
     def by_name(self) -> ByName:
         """The same apartment with rooms named instead of numbered (for scripts; see ``ByName``)."""
         return ByName.of(self)
+
+
+def _unpickled(values: dict[str, Any]) -> Apartment:
+    training, places = MappingProxyType(values.pop("training")), MappingProxyType(values.pop("training_places"))
+    return Apartment(**values, training=training, training_places=places)
 
 
 @dataclass(frozen=True)

@@ -50,6 +50,12 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
     in the file, the robot may also "move" into the dusty room it is in. The table a tabular
     agent learns here is the one ``dusty train`` learns, and ``dusty_cli.solve`` gives it exactly.
 
+    On a slippery floor (the file's ``slip``, p in a room) the floor slips as in
+    ``dusty_cli.trainer``: with probability p the move made is a uniformly random one of the
+    room's moves (possibly the chosen one) instead of the chosen one, a move into a room with no
+    door included; the reward and the room are those of the move made. ``P`` lists each outcome
+    with its probability; a step draws from ``self.np_random``.
+
     ## Action Space
     ``Discrete(n_rooms)``: the index (in the file's order) of the room to move into.
     ``info["action_mask"]`` (int8, one per room, a new array at every step) is 1 for the
@@ -99,6 +105,7 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
         self._indptr: NDArray[np.int64] = rewards.indptr
         self._target: NDArray[np.int64] = rewards.target
         self._reward: NDArray[np.float64] = rewards.reward
+        self._slip = _slip_per_room(self.apartment)
         self._dusty = np.zeros(len(self.rooms), dtype=bool)
         self._dusty[list(self.apartment.dusty)] = True
         self.observation_space = spaces.Discrete(len(self.rooms))
@@ -130,17 +137,31 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
         mask[self._target[self._indptr[room] : self._indptr[room + 1]]] = 1
         return mask
 
+    def outcomes(self, room: int, action: int) -> list[Transition]:
+        """Every outcome of ``action`` in ``room`` with its probability: the chosen move first, then the
+        other moves a slippery floor may make instead, in room order."""
+        chosen = self._move(room, action)
+        p = float(self._slip[room])
+        lo, hi = int(self._indptr[room]), int(self._indptr[room + 1])
+        if p == 0.0 or lo == hi:
+            return [(1.0, *chosen)]
+        share = p / (hi - lo)
+        found = {chosen: 1.0 - p}
+        for slot in range(lo, hi):
+            made = (int(self._target[slot]), float(self._reward[slot]), float(self._reward[slot]) >= 1.0)
+            found[made] = found.get(made, 0.0) + share
+        return [(probability, *made) for made, probability in found.items()]
+
     @property
     def P(self) -> dict[int, dict[int, list[Transition]]]:
-        """``P[room][action] = [(1.0, next room, reward, terminated)]`` for planners (built on first use).
+        """``P[room][action] = [(probability, next room, reward, terminated), ...]`` for planners: one
+        outcome of probability 1.0 on a floor that does not slip. Built on first use.
 
         It holds rooms x rooms entries: for a big apartment, read ``dusty_cli.solve`` instead.
         """
         if self._transitions is None:
             n = len(self.rooms)
-            self._transitions = {
-                room: {action: [(1.0, *self._move(room, action))] for action in range(n)} for room in range(n)
-            }
+            self._transitions = {room: {action: self.outcomes(room, action) for action in range(n)} for room in range(n)}
         return self._transitions
 
     def reset(
@@ -174,6 +195,13 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
             shown = int(action) if isinstance(action, np.integer) else action
             raise UsageError(f"the action must be a room index from 0 to {len(self.rooms) - 1}, not {shown!r}")
         room, reward, terminated = self._move(self._room, int(action))
+        p = float(self._slip[self._room])
+        if p > 0.0 and self.np_random.random() < p:  # the floor slips: a random move of the room instead
+            lo, hi = int(self._indptr[self._room]), int(self._indptr[self._room + 1])
+            if hi > lo:
+                slot = lo + int(self.np_random.integers(hi - lo))
+                room, reward = int(self._target[slot]), float(self._reward[slot])
+                terminated = reward >= 1.0
         self._last = (self._room, reward)
         self._room, self._steps = room, self._steps + 1
         # truncated is False: the time limit is the TimeLimit wrapper's, added by gymnasium.make
@@ -225,6 +253,12 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
 
     def close(self) -> None:
         self._background = None
+
+
+def _slip_per_room(apartment: Apartment) -> NDArray[np.float64]:
+    """Each room's slip probability: the file's ``slip`` (one number or one per room), 0 without one."""
+    slip = np.asarray(getattr(apartment, "slip", 0.0), dtype=np.float64)
+    return np.broadcast_to(slip, (len(apartment.rooms),)).copy()
 
 
 def _listing(names: list[str], limit: int = 6) -> str:

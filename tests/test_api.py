@@ -226,3 +226,16 @@ def test_the_readme_api_example_runs_as_shown(monkeypatch):
     blocks = readme_python_blocks()
     assert len(blocks) == 2  # the API, then the Gymnasium agent (tests/test_gym.py runs both)
     run_doctest(blocks[0], monkeypatch)
+
+
+def test_an_apartment_copies_as_itself_and_pickles_whole():
+    import copy
+    import pickle
+
+    apartment = dusty_cli.load(SEVEN)
+    assert copy.deepcopy(apartment) is apartment
+    back = pickle.loads(pickle.dumps(apartment))
+    assert (back.rooms, back.doors, back.dusty, dict(back.training)) == (
+        apartment.rooms, apartment.doors, apartment.dusty, dict(apartment.training))
+    assert back.training_places == apartment.training_places and back.by_name == apartment.by_name
+    assert dusty_cli.solve(back).q == dusty_cli.solve(apartment).q

@@ -193,3 +193,47 @@ def test_rgb_array_highlights_the_robots_room_the_same_way_every_time():
 
 def test_the_readmes_tabular_agent_learns_what_solve_says(monkeypatch):
     run_doctest("".join(readme_python_blocks()), monkeypatch)
+
+
+def slippery(p):
+    """The seven-room apartment with slip ``p`` (one number or one per room)."""
+    apartment = dusty_cli.load(SEVEN)
+    object.__setattr__(apartment, "slip", p)  # until the loader reads 'slip' (issue 12), set it as it will
+    return apartment
+
+
+def test_a_slippery_floor_lists_every_outcome_in_p():
+    env = ApartmentEnv(slippery(tuple(0.3 if room == LIVING else 0.0 for room in range(7))))
+    assert env.P[KITCHEN][LIVING] == [(1.0, LIVING, 0.0, False)]  # the kitchen's floor does not slip
+    to_kitchen = env.P[LIVING][KITCHEN]
+    assert to_kitchen[0] == (pytest.approx(0.7 + 0.3 / 4), KITCHEN, 0.0, False)
+    assert [outcome[1:] for outcome in to_kitchen[1:]] == [(0, 0.0, False), (2, 0.0, False), (STUDY, 0.0, False)]
+    to_nowhere = env.P[LIVING][CHILDREN]  # no door: the robot stays unless the floor slips
+    assert to_nowhere[0] == (pytest.approx(0.7), LIVING, -1.0, False) and len(to_nowhere) == 5
+    for room in range(7):
+        for action in range(7):
+            assert sum(outcome[0] for outcome in env.P[room][action]) == pytest.approx(1.0)
+
+
+def test_a_slippery_step_draws_outcomes_as_often_as_p_says():
+    env = ApartmentEnv(slippery(0.4))
+    env.reset(seed=3)
+    counts: dict[int, int] = {}
+    for _ in range(4000):
+        env.reset(options={"start": "living room"})
+        after = int(env.step(KITCHEN)[0])
+        counts[after] = counts.get(after, 0) + 1
+    expected = {int(s): p for p, s, _, _ in env.P[LIVING][KITCHEN]}
+    assert counts.keys() == expected.keys()
+    for room, p in expected.items():
+        assert counts[room] / 4000 == pytest.approx(p, abs=0.03)
+    again = ApartmentEnv(slippery(0.4))
+    again.reset(seed=3)
+    assert [int(again.step(KITCHEN)[0]) for _ in range(50)] != [KITCHEN] * 50
+
+
+def test_a_slippery_env_passes_check_env_too():
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(make(slippery(0.25)).unwrapped)
+    assert [str(w.message) for w in caught] == []
