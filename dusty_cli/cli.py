@@ -287,10 +287,10 @@ def _interruptible():
 
 def _progress(as_json: bool):
     """The progress bar's factory: on an interactive terminal only, never in CI or for --json."""
-    from dusty_cli.progress import progress_bar
+    from dusty_cli.progress import progress_bar, wanted
 
     err = _console(stderr=True)
-    return progress_bar(err, enabled=not as_json and err.is_terminal and not os.environ.get("CI"))
+    return progress_bar(err, enabled=wanted(as_json, err.is_terminal, os.environ))
 
 
 # ----------------------------------------------------------------------------

@@ -9,13 +9,18 @@ from __future__ import annotations
 
 import contextlib
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from typing import Any
 
 from rich.console import Console
 
 PROGRESS_AFTER = 1.0
 """Seconds of training before a progress bar appears."""
+
+
+def wanted(as_json: bool, is_terminal: bool, environ: Mapping[str, str]) -> bool:
+    """Should a progress bar be offered? Only on an interactive terminal, never for JSON or in CI."""
+    return is_terminal and not as_json and not environ.get("CI")
 
 
 @contextlib.contextmanager

@@ -295,7 +295,7 @@ def route_text(policy: Policy, route: Route) -> str:
         else:
             notes.append(f"from {policy.rooms[room]} via {alternatives}")
     if len(route.ties) > len(shown_ties):
-        notes.append(f"{len(route.ties) - len(shown_ties)} more ties")
+        notes.append(plural(len(route.ties) - len(shown_ties), "more tie"))
     if route.outcome == "dust":
         return f"{path} ({'; '.join([plural(route.moves, 'move'), *notes])})"
     if route.outcome == "loop":

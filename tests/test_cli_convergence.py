@@ -78,11 +78,18 @@ def test_exploration_flags_show_in_the_settings_line_and_change_the_run(runner, 
     assert text.splitlines()[0].endswith(
         "alpha=0.8→0.2 exponential gamma=0.95 episodes=1000 max_steps=100 seed=0 epsilon=0.9→0.1 linear"
     )
-    uniform = json.loads(runner.invoke(app, ["train", path, "--json"]).stdout)
-    explicit = json.loads(runner.invoke(app, ["train", path, "--json", "--epsilon", "1"]).stdout)
-    greedy = json.loads(runner.invoke(app, ["train", path, "--json", "--epsilon", "0.2"]).stdout)
-    assert explicit["q"] == uniform["q"] and explicit["steps"] == uniform["steps"]
-    assert greedy["steps"] != uniform["steps"]
+    file = workdir / path
+    file.write_text(file.read_text(encoding="utf-8") + "  epsilon: 0.5\n", encoding="utf-8")
+    from_file = json.loads(runner.invoke(app, ["train", path, "--json", "--no-save"]).stdout)
+    uniform = json.loads(runner.invoke(app, ["train", path, "--json", "--no-save", "--epsilon", "1"]).stdout)
+    greedy = json.loads(runner.invoke(app, ["train", path, "--json", "--no-save", "--epsilon", "0.2"]).stdout)
+    from dusty_cli import run
+    from dusty_cli.render import training_json
+
+    assert from_file["settings"]["epsilon"] == 0.5 and uniform["settings"]["epsilon"] == 1.0
+    assert uniform["q"] == training_json(run.train(file, {"epsilon": 1.0}))["q"] != from_file["q"]
+    assert greedy["q"] == training_json(run.train(file, {"epsilon": 0.2}))["q"]
+    assert len({from_file["steps"], uniform["steps"], greedy["steps"]}) == 3
 
 
 def test_exploration_settings_can_come_from_the_file(runner, workdir):

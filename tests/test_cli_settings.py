@@ -66,6 +66,9 @@ def test_replacing_another_apartments_policy_says_which_one(runner, flat, workdi
     )
     again = runner.invoke(app, ["train", flat, "--alpha", "0.95"])
     assert "replaced" not in again.stdout
+    (workdir / flat).write_text(FILE.replace("dusty: [b]", "dusty: [a]"), encoding="utf-8")  # edited, same file
+    edited = runner.invoke(app, ["train", flat, "--alpha", "0.95"])
+    assert edited.exit_code == 0 and "replaced" not in edited.stdout
 
 
 def test_version(runner):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import re
 
 import pytest
 from rich.console import Console
@@ -71,6 +72,9 @@ def test_q_table_on_a_colour_terminal_keeps_the_names(workdir, odd_names):
     plain = Console(file=io.StringIO(), width=100, color_system=None, highlight=False)
     plain.print(*q_tables(plain, policy, "Q")[0])
     text = plain.file.getvalue()
+    coloured = console.file.getvalue()
+    stripped = re.sub("\x1b\\[[0-9;]*m", "", coloured)
     for name in NAMES:
-        assert text.count(name) == 2  # its column head and its row
-    assert "\x1b[" in console.file.getvalue()  # the colour console did shade the cells
+        assert text.count(name) == 2 and stripped.count(name) == 2  # its column head and its row
+    shades = set(re.findall("\x1b\\[[0-9;]*48;2;([0-9;]+)m", coloured))
+    assert len(shades) >= 3  # cells are shaded by value: several background colours, not one

@@ -49,7 +49,7 @@ def test_a_narrow_console_gets_column_blocks_with_every_value_and_star(report, w
     assert max(len(line) for line in text.splitlines()) <= width and "…" not in text
     kitchen = [cell for line in text.splitlines() if line.strip().startswith("kitchen") for cell in line.split()[1:]]
     assert kitchen == ["·", "·", "·", "·", "0.9025*", "·", "·"]
-    assert text.count("*") == sum(len(report.policy.best_moves(room)) for room in range(7))
+    assert text.count("*") == 8  # one best move per room, two from the living room (a tie)
 
 
 def test_below_forty_columns_a_line_says_what_was_left_out(report):
@@ -105,7 +105,8 @@ def test_training_json_lists_only_existing_moves_at_full_precision(report):
 
 def test_advice_appears_when_training_is_not_good_enough():
     bad = run.train(APARTMENTS / "seven_rooms.yaml", {"episodes": 3})
-    assert bad.advice is not None and bad.advice.episodes >= 6 and bad.advice.reason == "not optimal"
+    # 20 x 7 rooms x 3 doors to the farthest dust (bathroom); max_steps stays at least what it was
+    assert bad.advice == run.Advice(episodes=420, max_steps=100, reason="not optimal")
     out = console()
     print_training(out, bad)
     advice = [line for line in out.file.getvalue().splitlines() if line.startswith("Advice: ")]
@@ -114,6 +115,45 @@ def test_advice_appears_when_training_is_not_good_enough():
         f"--max-steps {bad.advice.max_steps}."
     ]
     assert training_json(bad)["advice"]["episodes"] == bad.advice.episodes
+
+
+def test_advice_numbers_round_up_to_two_digits_and_distance_counts_doors():
+    from dusty_cli.apartment import parse_apartment
+
+    assert [run._round_up(v) for v in (7, 99, 421, 12_345)] == [7, 99, 430, 13_000]
+    line = parse_apartment("rooms: [a, b, c, d]\ndoors: [[a, b], [b, c], [c, d]]\ndusty: [a]\n")
+    assert run.farthest_dust(line) == 3
+
+
+def test_advice_when_early_stopping_reaches_its_cap():
+    capped = run.train(APARTMENTS / "five_rooms.yaml", {"until_converged": True, "episodes": 150, "tol": 1e-9})
+    assert not capped.training.stopped_early and capped.convergence.all_optimal
+    assert capped.advice.reason == "cap reached"
+    out = console()
+    print_training(out, capped)
+    assert "Advice: The table had not settled when the episode cap was reached; try --episodes" in out.file.getvalue()
+
+
+def test_no_advice_when_every_room_is_optimal(report):
+    assert report.convergence.all_optimal and report.advice is None
+
+
+def test_a_long_route_shows_its_ends_and_many_ties_are_counted():
+    from dusty_cli.apartment import parse_apartment
+
+    rooms = [f"r{i}" for i in range(20)]
+    doors = ", ".join(f"[r{i}, r{i + 1}]" for i in range(19))
+    line = parse_apartment(f"rooms: [{', '.join(rooms)}]\ndoors: [{doors}]\ndusty: [r19]\n")
+    solved = run.solve(line)
+    text = route_text(solved.policy, solved.policy.route(0))
+    assert text == "r0 → r1 → r2 → r3 → r4 → … 10 more … → r15 → r16 → r17 → r18 → r19 (19 moves)"
+    from dusty_cli.generate import grid_plan
+
+    grid = run.solve(parse_apartment(grid_plan(5, 5, dusty_rooms=["r5c5"]).to_yaml()))
+    assert route_text(grid.policy, grid.policy.route(0)) == (
+        "r1c1 → r1c2 → r1c3 → r1c4 → r1c5 → r2c5 → r3c5 → r4c5 → r5c5 "
+        "(8 moves; via r1c2 or r2c1; from r1c2 via r1c3 or r2c2; from r1c3 via r1c4 or r2c3; 1 more tie)"
+    )
 
 
 def test_an_unconverged_exact_solution_is_not_used_to_judge_routes(monkeypatch):
@@ -145,7 +185,18 @@ def test_the_progress_bar_appears_only_after_its_delay():
         assert terminal.file.getvalue() == ""  # before the delay: nothing
         clock.now = 2.0
         report(500)
-    assert "training" in terminal.file.getvalue()
+    assert "training" in terminal.file.getvalue() and "500/1000" in terminal.file.getvalue()
+
+
+@pytest.mark.parametrize(
+    "as_json, terminal, environ, shown",
+    [(False, True, {}, True), (True, True, {}, False), (False, False, {}, False), (False, True, {"CI": "true"}, False),
+     (False, True, {"CI": ""}, True)],
+)  # fmt: skip
+def test_a_bar_is_offered_only_on_a_terminal_outside_ci_and_not_for_json(as_json, terminal, environ, shown):
+    from dusty_cli.progress import wanted
+
+    assert wanted(as_json, terminal, environ) is shown
 
 
 def test_no_progress_bar_when_disabled():

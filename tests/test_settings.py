@@ -73,6 +73,10 @@ def test_float_settings_hold_floats_whatever_was_typed():
     assert type(s.epsilon) is float and type(s.alpha) is float and s.as_dict()["epsilon_decay"] == "none"
 
 
+def test_a_floor_equal_to_the_start_is_allowed():
+    assert Settings(alpha=0.5, alpha_min=0.5, alpha_decay="linear").alpha_min == 0.5
+
+
 def test_cross_checks_hold():
     with pytest.raises(SettingsError, match=r"alpha_min \(0.9\) must not exceed alpha \(0.5\)"):
         Settings(alpha=0.5, alpha_min=0.9, alpha_decay="linear")
