@@ -22,7 +22,9 @@ It measures, on this machine, and prints markdown tables:
    the same floor followed by typer parsing ``train``'s options for a no-op body (what typer's parsing
    costs), and the parts of one ``dusty train`` timed inside the process.
 
-``--quick`` runs a small subset (fewer repeats, sizes up to 10,000).
+``--quick`` runs a small subset (fewer repeats, sizes up to 10,000). ``--smoke`` only checks that the
+benchmark runs: the side by side with one short round, no first-call or sweep or start-up parts (seconds;
+the test suite runs it and reads its "same Q" columns).
 """
 
 from __future__ import annotations
@@ -125,9 +127,9 @@ class Contenders:
         s = settings
         self.alphas = np.array(schedule(s.alpha, s.alpha_min, s.alpha_decay, s.episodes), dtype=np.float64)
         self.epsilons = np.array(schedule(s.epsilon, s.epsilon_min, s.epsilon_decay, s.episodes), dtype=np.float64)
-        # Enough raw draws for any run of these settings, made once: the loops below read them instead of
-        # running the generator, so they do the kernels' work minus the generator.
-        self.draws = np.random.PCG64(s.seed).random_raw(s.episodes * (1 + 2 * s.max_steps))
+        # Enough raw draws for any run of these settings, made once (with the margin the loop keeps at its end):
+        # the loops below read them instead of running the generator, so they do the kernels' work minus it.
+        self.draws = np.random.PCG64(s.seed).random_raw(s.episodes * (1 + 2 * s.max_steps) + 6 * s.max_steps)
         self.indptr = np.ascontiguousarray(rewards.indptr, dtype=np.int64)
         self.target = np.ascontiguousarray(rewards.target, dtype=np.int64)
         self.reward = np.ascontiguousarray(rewards.reward, dtype=np.float64)
@@ -149,24 +151,25 @@ class Contenders:
         return run
 
     def compiled_loop(self):
-        """The compiled kernel's loop alone, on the pre-generated draws (what the C loop does)."""
+        """The compiled kernel's loop alone (``loop.run`` compiled), on the pre-generated draws (as the C loop)."""
         import numpy as np
 
-        from dusty_cli.kernel_compiled import _episodes
+        from dusty_cli import loop
+        from dusty_cli.kernel_compiled import run as compiled_run
 
         s = self.settings
+        graph = (self.indptr.astype(np.int32), self.target.astype(np.int32), self.reward, np.zeros(0))
+        stream = (self.draws >> np.uint64(11)).astype(np.int64)
+        plan = (self.alphas, self.epsilons, s.gamma, s.max_steps, loop.Q_LEARNING)
 
         def run():
-            q, best = np.zeros(self.rewards.n_moves), np.zeros(self.rewards.n_rooms)
-            tied = np.empty(max(1, int(np.max(np.diff(self.indptr)))), dtype=np.int64)
+            table = (np.zeros(self.rewards.n_moves), np.zeros(self.rewards.n_rooms), np.zeros(0), self.tied.copy())
+            state = np.array(loop.new_state(), dtype=np.int64)
             start = time.perf_counter_ns()
-            done, _, steps = _episodes(
-                self.indptr, self.target, self.reward, q, best, tied, self.draws, 0, self.alphas, self.epsilons,
-                s.gamma, s.max_steps, self.rewards.n_rooms,
-            )  # fmt: skip
+            steps = compiled_run(graph, table, stream, state, plan)
             ns = time.perf_counter_ns() - start
-            assert done == s.episodes
-            self.results["compiled loop"] = q
+            assert state[loop.EPISODE] == s.episodes
+            self.results["compiled loop"] = table[0]
             return ns, steps
 
         return run
@@ -268,7 +271,7 @@ def first_call(runs: int) -> dict:
     return result
 
 
-def side_by_side(repeats: int, folder: Path) -> list[str]:
+def side_by_side(repeats: int, folder: Path, smoke: bool = False) -> list[str]:
     import numpy as np
 
     from dusty_cli.apartment import load_apartment
@@ -281,16 +284,17 @@ def side_by_side(repeats: int, folder: Path) -> list[str]:
     contenders = Contenders(apartment.rewards, settings, c_loop)
     # name -> (run, runs per round); every round runs each once (the article) or many times (the quick ones),
     # so that all of them meet the same state of this shared machine.
-    plan: dict[str, tuple] = {"python": (contenders.train("python"), 10)}
+    slow, quick = (2, 5) if smoke else (10, 100)
+    plan: dict[str, tuple] = {"python": (contenders.train("python"), slow)}
     if compiled:
-        plan["compiled"] = (contenders.train("compiled"), 100)
-        plan["compiled loop"] = (contenders.compiled_loop(), 100)
+        plan["compiled"] = (contenders.train("compiled"), quick)
+        plan["compiled loop"] = (contenders.compiled_loop(), quick)
     if c_loop is not None:
-        plan["C loop"] = (contenders.c(), 100)
+        plan["C loop"] = (contenders.c(), quick)
     for run, _ in plan.values():  # warm-up, not timed: numba loads (or compiles) its kernel here
         _, moves = run()
     if c_loop is not None:
-        plan["generator"] = (contenders.generator(moves), 100)
+        plan["generator"] = (contenders.generator(moves), quick)
     article_runs = []
     timed: dict[str, list[float]] = {name: [] for name in plan}
     for repeat in range(repeats):
@@ -330,7 +334,7 @@ def side_by_side(repeats: int, folder: Path) -> list[str]:
     ]
     if compiled:
         lines.append(row('dusty `train(kernel="compiled")`, warm', "compiled"))
-        lines.append(row("compiled loop alone (`kernel_compiled._episodes` on pre-made draws)", "compiled loop"))
+        lines.append(row("compiled loop alone (`kernel_compiled.run` on pre-made draws)", "compiled loop"))
     if c_loop is not None:
         lines.append(row("C loop (`bench/c_loop.c` on pre-made draws)", "C loop"))
         lines.append(
@@ -341,13 +345,15 @@ def side_by_side(repeats: int, folder: Path) -> list[str]:
     lines += [
         "",
         f"Medians over {repeats} rounds, measured together: each round runs the article listing once and each "
-        "other line many times (10 for the Python kernel, 100 for the others) and keeps that median. All run on "
+        f"other line many times ({slow} for the Python kernel, {quick} for the others) and keeps that median. All run on "
         f"the R that dusty compiles from apartments/seven_rooms.yaml. *vs article* is the article's ns per move "
         "over the line's; *vs C loop* the line's over the C loop's. *ns per move* of a `train` line is the whole "
         "call (making the kernel, the random draws in chunks, the loop) divided by its moves.",
         "",
     ]
-    if compiled:
+    if compiled and smoke:
+        lines += ["The compiled kernel's first call is not measured in a smoke run.", ""]
+    elif compiled:
         cost = first_call(max(1, min(repeats, 3)))
         lines += [
             f"The compiled line is **warm**: its first call in the process, which loads numba's cached machine code "
@@ -773,6 +779,7 @@ def machine() -> list[str]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="fewer repeats and sizes up to 10,000 rooms")
+    parser.add_argument("--smoke", action="store_true", help="a few seconds: does the benchmark run, bit-identically?")
     parser.add_argument("--sizes", help="comma-separated room counts for the sweep, e.g. 7,100,1000")
     parser.add_argument("--repeats", type=int, help="repeats per measurement (default 5, quick 2)")
     parser.add_argument("--runs", type=int, help="start-up runs per command (default 15, quick 5)")
@@ -799,10 +806,12 @@ def main() -> None:
         sizes = [int(s.replace("_", "")) for s in args.sizes.split(",") if s.strip()]
     else:
         sizes = [s for s in SIZES if not args.quick or s <= 10_000]
+    if args.smoke:
+        repeats, args.skip = 1, ["sweep", "startup"]
     lines = ["## dusty benchmarks", "", *machine()]
     if "side" not in args.skip:
         with tempfile.TemporaryDirectory(prefix="dusty-bench-c-") as folder:
-            lines += side_by_side(repeats, Path(folder))
+            lines += side_by_side(repeats, Path(folder), smoke=args.smoke)
         print("\n".join(lines), flush=True)
         lines = []
     if "sweep" not in args.skip:

@@ -1,5 +1,5 @@
-/* The training loop of dusty's kernels (dusty_cli/trainer.py PythonKernel, dusty_cli/kernel_compiled.py),
- * written once more in plain C as a baseline for bench/bench.py. It is not part of dusty.
+/* The Q-learning path of dusty's training loop (dusty_cli/loop.py, which both kernels run), written in plain C
+ * as a speed baseline for bench/bench.py. It is not part of dusty: it only shows what the loop costs in C.
  *
  * It runs the same episodes over the same CSR arrays (indptr, target, reward), makes the same floating-point
  * operations in the same order, and reads its random draws from `draws`, an array of raw PCG64 outputs that

@@ -4,12 +4,11 @@ Every generator is a pure function of its arguments: the same arguments give
 the same bytes, on any machine and with any numpy version.
 
 Random draws:
-    Like the trainer, a generator draws raw 64-bit outputs ``x`` of numpy's
-    PCG64 bit generator seeded with ``seed`` (the raw stream is stable across
-    numpy versions; ``Generator`` methods are not used). A draw picks one of
-    ``k`` choices as ``((x >> 32) * k) >> 32``. Draws are consumed in a fixed
-    order: first the topology's (only the random floor plan has any), then the
-    dusty rooms'.
+    Like the trainer, a generator picks among ``k`` choices from the seed's
+    PCG64 stream with ``dusty_cli.draws.Draws``: the high 32 bits of a raw
+    64-bit output ``x`` scaled to ``[0, k)``, ``((x >> 32) * k) >> 32``. Draws
+    are consumed in a fixed order: first the topology's (only the random floor
+    plan has any), then the dusty rooms'.
 
 Dusty rooms:
     Either named (matched loosely, like every room name), or ``dusty`` of them
@@ -25,6 +24,7 @@ import shlex
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
+from dusty_cli.draws import Draws
 from dusty_cli.errors import UsageError
 from dusty_cli.names import normalize_name, suggestion
 
@@ -34,7 +34,6 @@ MAX_DOORS = 2_000_000
 """The most doors a generator writes."""
 
 SCHEMA_LINE = "# yaml-language-server: $schema=../schema/apartment.schema.json"
-_CHUNK = 4096
 
 
 @dataclass(frozen=True, eq=False)
@@ -68,26 +67,6 @@ class Floorplan:
         return "\n".join(lines)
 
 
-class _Draws:
-    """The raw PCG64 stream, one draw at a time (fetched in chunks; the chunk size changes nothing)."""
-
-    def __init__(self, seed: int) -> None:
-        import numpy as np
-
-        self._bits = np.random.PCG64(seed)
-        self._buffer: list[int] = []
-        self._pos = 0
-
-    def __call__(self, k: int) -> int:
-        """One of ``k`` choices, ``0 <= draw < k``."""
-        if self._pos == len(self._buffer):
-            self._buffer = self._bits.random_raw(_CHUNK).tolist()
-            self._pos = 0
-        x = self._buffer[self._pos]
-        self._pos += 1
-        return ((x >> 32) * k) >> 32
-
-
 # ----------------------------------------------------------------------------
 # The generators
 
@@ -116,7 +95,7 @@ def grid_plan(
                 doors.append((room, room + width))
     command = f"dusty generate grid {width} {height}"
     default_name = f"{width} x {height} grid"
-    return _finish(name, default_name, rooms, doors, _Draws(seed), seed, dusty, dusty_rooms, command)
+    return _finish(name, default_name, rooms, doors, Draws(seed), seed, dusty, dusty_rooms, command)
 
 
 def building_plan(
@@ -152,7 +131,7 @@ def building_plan(
         stairs_below = stairs
     command = f"dusty generate building --floors {floors} --rooms-per-floor {rooms_per_floor}"
     default_name = f"{floors}-floor building, {rooms_per_floor} rooms per floor"
-    return _finish(name, default_name, tuple(rooms), doors, _Draws(seed), seed, dusty, dusty_rooms, command)
+    return _finish(name, default_name, tuple(rooms), doors, Draws(seed), seed, dusty, dusty_rooms, command)
 
 
 def random_plan(
@@ -178,7 +157,7 @@ def random_plan(
             f"the {rooms - 1} that connect them; ask for at most {free}"
         )
     _door_limit(rooms - 1 + extra_doors, f"{rooms} rooms with {extra_doors} extra doors")
-    draw = _Draws(seed)
+    draw = Draws(seed)
     doors = [(draw(room), room) for room in range(1, rooms)]
     taken = set(doors)
     if extra_doors * 4 > free:
@@ -241,7 +220,7 @@ def _finish(given_name, default_name, rooms, doors, draw, seed, dusty, dusty_roo
     return Floorplan(name=name, rooms=rooms, doors=tuple(doors), dusty=tuple(chosen), command=command)
 
 
-def _shuffled(n: int, draw: _Draws) -> Iterator[int]:
+def _shuffled(n: int, draw: Draws) -> Iterator[int]:
     """The indices ``range(n)`` in a random order, lazily: a Fisher-Yates shuffle, one draw each."""
     moved: dict[int, int] = {}
     for i in range(n):

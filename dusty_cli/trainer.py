@@ -1,4 +1,4 @@
-"""Tabular Q-learning on a reward graph, as the article's text describes it.
+"""Tabular Q-learning on a reward graph, as the article's text describes it, and its relatives.
 
 Update rule, applied after every move s -> a that earns reward r::
 
@@ -23,18 +23,46 @@ Exploration:
     start value to a floor reached at the last episode.
 
 Random draws:
-    Every draw is one raw 64-bit output ``x`` of numpy's PCG64 bit generator
-    seeded with ``seed``; numpy keeps that raw stream stable across versions.
-    A draw picks one of ``k`` choices as ``((x >> 32) * k) >> 32``, the high
-    32 bits scaled to ``[0, k)``, and is a uniform number ``u`` in [0, 1) as
-    ``(x >> 11) * 2**-53``. An episode takes one draw for its start room (``k``
-    = number of rooms). Then each move takes, while epsilon is below 1, one
-    ``u`` (explore when ``u < epsilon``); then, when exploring, one draw for the
-    move (``k`` = the room's moves, in room order), or, when greedy and several
-    moves tie for the largest Q, one draw among the tied moves (in room order).
-    While epsilon is 1 no ``u`` is drawn, so each move takes exactly one draw.
+    Every draw comes from the seed's PCG64 stream (see ``dusty_cli.draws``): a
+    pick among ``k`` choices, or a uniform number ``u`` in [0, 1). An episode
+    takes one pick for its start room (``k`` = number of rooms). Then each move
+    takes, in this order:
+
+    1. its choice: while epsilon is below 1, one ``u`` (explore when
+       ``u < epsilon``); then, when exploring, one pick among the room's moves
+       (in room order), or, when greedy and several moves tie for the largest
+       value, one pick among the tied moves (in room order). While epsilon is 1
+       no ``u`` is drawn, so the choice is exactly one pick.
+    2. with a slippery room (slip p > 0), one ``u``: the floor slips when
+       ``u < p``, and then one pick among the room's doors (possibly the chosen
+       one) gives the move actually made. With p = 0 nothing is drawn.
+    3. Double Q-learning only: one pick among 2, the table to update.
+    4. SARSA only: the choice of the next move in the room reached (as in 1),
+       also after the move that earns 1 and after the last move of an episode
+       (its update bootstraps there too; that choice is then dropped). SARSA's
+       first move of an episode is chosen right after the start room.
+
     Draws are fetched in chunks and consumed in this fixed order, so the chunk
-    size never changes a result.
+    size never changes a result, and an episode may go on across chunks: memory
+    never depends on ``max_steps`` or ``episodes``.
+
+Slippery floors:
+    With slip p in a room, the move actually made is the chosen one with
+    probability 1 - p and a uniformly random door of the room otherwise. Its
+    reward and room are those of the move made, the episode ends when that
+    move earns 1, and the update is applied to the chosen move.
+
+Learners (``learner``), each in the one loop of ``dusty_cli.loop``:
+    - ``q``: the update above (the article's, the default);
+    - ``sarsa``: bootstraps on the value of the next move it chose (step 4)
+      instead of the best one; 0 from a room without moves;
+    - ``expected-sarsa``: bootstraps on the epsilon-greedy policy's mean,
+      ``(1 - epsilon) * max_b Q(a, b) + epsilon * (sum_b Q(a, b) / doors)``
+      (the sum in room order); it costs O(moves of the room reached) per move;
+    - ``double-q``: two tables A and B, zero at the start; the behaviour is
+      epsilon-greedy on A + B; the coin (step 3) picks the table to update, which
+      bootstraps on the other table's value of its own best move in the room
+      reached (the first in room order on a tie). The run reports (A + B) / 2.
 
 Early stopping:
     With ``until_converged``, training checks every ``check_every`` episodes
@@ -54,23 +82,27 @@ Cost:
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from dusty_cli import draws as draws_module
+from dusty_cli import loop
+from dusty_cli.draws import Draws
 from dusty_cli.errors import DustyError
 from dusty_cli.rewards import Rewards
 from dusty_cli.settings import Settings
 from dusty_cli.solver import max_error, normalize
 
-CHUNK = 1 << 13
-"""Raw draws fetched from the bit generator at a time, at most: 64 KiB, small enough for the
-allocator to reuse memory instead of mapping fresh pages for every chunk."""
-FIRST_CHUNK = 1 << 12
-"""The first fetch is this small (a short run needs few draws); each next one doubles, up to CHUNK."""
+SCHEDULE_CHUNK = 1 << 12
+"""Episodes whose alpha and epsilon are computed at a time, at most: memory never grows with ``episodes``."""
 
-UNIT = 2.0**-53
+MAX_CURVE_POINTS = 10_000
+"""The learning curve keeps at most this many points: past it, every second point goes and the
+curve records every second check from then on (its last point is always the run's end)."""
+
+LEARNERS = tuple(loop.LEARNERS)
 
 
 @dataclass(frozen=True, eq=False)
@@ -84,41 +116,8 @@ class Training:
     episodes: int
     """Episodes run (fewer than ``settings.episodes`` when training stopped early)."""
     curve: tuple[tuple[int, float], ...] = ()
-    """(episodes run, largest error against the reference) at each check, when a reference was given."""
+    """(episodes run, largest error against the reference) at checks, when a reference was given."""
     stopped_early: bool = False
-
-
-class Draws:
-    """The run's raw PCG64 stream, handed out in chunks."""
-
-    def __init__(self, seed: int | np.random.SeedSequence, chunk: int | None = None) -> None:
-        self._bits = np.random.PCG64(seed)
-        self._chunk = chunk or CHUNK
-        self._next = min(FIRST_CHUNK, self._chunk)
-        self.buffer: list[int] = []
-        self.pos = 0
-
-    def _fetch(self, needed: int) -> np.ndarray:
-        size = max(self._next, needed)
-        self._next = min(2 * self._next, self._chunk)
-        return self._bits.random_raw(size)
-
-    def ensure(self, needed: int) -> None:
-        """Make at least ``needed`` unread draws available in ``buffer`` from ``pos``."""
-        if len(self.buffer) - self.pos >= needed:
-            return
-        rest = self.buffer[self.pos :]
-        self.buffer = rest + self._fetch(needed).tolist()
-        self.pos = 0
-
-    def array(self, needed: int) -> tuple[np.ndarray, int]:
-        """Like ``ensure``, for the compiled kernel: the buffer as a uint64 array, and ``pos``."""
-        if not isinstance(self.buffer, np.ndarray):
-            self.buffer = np.asarray(self.buffer, dtype=np.uint64)
-        if len(self.buffer) - self.pos < needed:
-            self.buffer = np.concatenate([self.buffer[self.pos :], self._fetch(needed)])
-            self.pos = 0
-        return self.buffer, self.pos
 
 
 KERNELS = ("auto", "python", "compiled")
@@ -149,20 +148,13 @@ def choose_kernel(kernel: str, settings: Settings) -> str:
     return kernel
 
 
-def make_kernel(kernel: str, rewards: Rewards):
-    if kernel == "compiled":
-        from dusty_cli.kernel_compiled import CompiledKernel
-
-        return CompiledKernel(rewards)
-    return PythonKernel(rewards)
-
-
 def schedule(start: float, floor: float, decay: str, episodes: int, first: int = 0, stop: int | None = None) -> list[float]:
     """The value of a decaying setting at episodes ``first``..``stop - 1`` of ``episodes``.
 
     It is ``start`` at the first episode and ``floor`` at the last; linear moves
     by equal steps, exponential by equal factors. Plain Python floats, so the
-    values never depend on numpy's vectorized math.
+    values never depend on numpy's vectorized math. The trainer asks for at most
+    ``SCHEDULE_CHUNK`` episodes at a time.
     """
     stop = episodes if stop is None else stop
     if decay == "none" or episodes == 1:
@@ -174,43 +166,54 @@ def schedule(start: float, floor: float, decay: str, episodes: int, first: int =
     return [start * ratio ** (e / last) for e in range(first, stop)]
 
 
+def slip_per_room(slip: float | Sequence[float] | None, n_rooms: int) -> tuple[float, ...]:
+    """The slip probability of each room from one number or one per room; () when no room slips."""
+    if slip is None:
+        return ()
+    rooms = tuple(float(slip) for _ in range(n_rooms)) if np.isscalar(slip) else tuple(float(p) for p in slip)
+    if len(rooms) != n_rooms or not all(0.0 <= p < 1.0 for p in rooms):
+        raise DustyError(f"slip must be one probability in [0, 1) or one per room ({n_rooms})")
+    return rooms if any(rooms) else ()
+
+
 def train(
     rewards: Rewards,
     settings: Settings = Settings(),
     *,
+    slip: float | Sequence[float] | None = None,
     reference: np.ndarray | None = None,
     seed: int | np.random.SeedSequence | None = None,
     progress: Callable[[int], None] | None = None,
     kernel: str = "auto",
 ) -> Training:
-    """Run Q-learning on ``rewards`` with ``settings``; pure and deterministic in the seed.
+    """Run the settings' learner on ``rewards``; pure and deterministic in the seed.
 
+    ``slip`` is the apartment's slip probability (one number, or one per room).
     ``reference`` (exact normalized values per move) makes the run record its
     learning curve. ``seed`` replaces ``settings.seed`` (for spawned streams).
     ``progress`` is told the number of episodes run after each check window.
     ``kernel`` is ``python``, ``compiled`` (numba) or ``auto``; all give identical results.
     """
-    kernel = make_kernel(choose_kernel(kernel, settings), rewards)
+    learner = getattr(settings, "learner", "q")
+    kernel = Kernel(rewards, learner, slip_per_room(slip, rewards.n_rooms), choose_kernel(kernel, settings))
     draws = Draws(settings.seed if seed is None else seed)
     checking = settings.until_converged or reference is not None or progress is not None
     window = check_window(settings, rewards.n_rooms) if checking else settings.episodes
     must_learn = leads_to_reward(rewards) if settings.until_converged else None
     done = steps = 0
     previous = np.zeros(rewards.n_moves)
-    curve: list[tuple[int, float]] = []
+    curve = Curve()
     stopped_early = False
     while done < settings.episodes:
         end = min(done + window, settings.episodes)
-        alphas = schedule(settings.alpha, settings.alpha_min, settings.alpha_decay, settings.episodes, done, end)
-        epsilons = schedule(settings.epsilon, settings.epsilon_min, settings.epsilon_decay, settings.episodes, done, end)
-        steps += kernel.run(draws, alphas, epsilons, settings)
+        steps += kernel.run(draws, settings, done, end)
         done = end
         if not checking:
             continue
         q = kernel.values()
         normalized = normalize(q)
         if reference is not None:
-            curve.append((done, max_error(normalized, reference)))
+            curve.add(done, max_error(normalized, reference))
         if progress is not None:
             progress(done)
         settled = bool(normalized.any()) and max_error(normalized, previous) < settings.tol
@@ -218,7 +221,36 @@ def train(
             stopped_early = done < settings.episodes
             break
         previous = normalized
-    return Training(q=kernel.values(), steps=steps, episodes=done, curve=tuple(curve), stopped_early=stopped_early)
+    return Training(q=kernel.values(), steps=steps, episodes=done, curve=curve.points(), stopped_early=stopped_early)
+
+
+class Curve:
+    """The learning curve's points, thinned past ``MAX_CURVE_POINTS`` so that it never grows without bound."""
+
+    def __init__(self) -> None:
+        self._points: list[tuple[int, float]] = []
+        self._stride = 1
+        self._checks = 0
+        self._last: tuple[int, float] | None = None
+
+    def add(self, episodes: int, error: float) -> None:
+        self._last = (episodes, error)
+        if self._checks % self._stride == 0:
+            self._points.append(self._last)
+            if len(self._points) == MAX_CURVE_POINTS:
+                del self._points[1::2]
+                self._stride *= 2
+        self._checks += 1
+
+    def points(self) -> tuple[tuple[int, float], ...]:
+        if self._last is not None and (not self._points or self._points[-1] != self._last):
+            return (*self._points, self._last)
+        return tuple(self._points)
+
+
+def spawned_seeds(seed: int, count: int) -> Iterator[np.random.SeedSequence]:
+    """The streams of ``SeedSequence(seed).spawn(count)``, one at a time (constant memory for any count)."""
+    return draws_module.spawned(seed, count)
 
 
 def check_window(settings: Settings, n_rooms: int) -> int:
@@ -252,62 +284,72 @@ def leads_to_reward(rewards: Rewards) -> np.ndarray:
     return (rewards.reward > 0) | np.array(reaches, dtype=bool)[rewards.target]
 
 
-class PythonKernel:
-    """The reference kernel: plain Python over lists, one loop iteration per move."""
+class Kernel:
+    """One run's graph and tables, stepped by ``loop.run``: as lists with the Python kernel, as arrays
+    with the compiled one (``loop.run`` compiled by numba). Both give bit-identical results."""
 
-    def __init__(self, rewards: Rewards) -> None:
-        self.indptr = rewards.indptr.tolist()
-        self.target = rewards.target.tolist()
-        self.reward = rewards.reward.tolist()
-        self.n_rooms = rewards.n_rooms
-        self.q = [0.0] * rewards.n_moves
-        self.best = [0.0] * rewards.n_rooms
+    def __init__(self, rewards: Rewards, learner: str, slip: tuple[float, ...], kernel: str) -> None:
+        if learner not in loop.LEARNERS:
+            raise DustyError(f"unknown learner '{learner}'; use one of {', '.join(loop.LEARNERS)}")
+        self.learner = loop.LEARNERS[learner]
+        self.compiled = kernel == "compiled"
+        n_rooms, n_moves = rewards.n_rooms, rewards.n_moves
+        twin = 2 * n_moves if self.learner == loop.DOUBLE_Q else 0
+        tied = max(1, int(np.diff(rewards.indptr).max(initial=0)))
+        if self.compiled:
+            from dusty_cli.kernel_compiled import run
+
+            # 32-bit room and move numbers halve the memory the loop walks through (apartments stay far
+            # below 2**31 moves); the values stay float64, so results are unchanged.
+            self.graph = (
+                np.ascontiguousarray(rewards.indptr, dtype=np.int32),
+                np.ascontiguousarray(rewards.target, dtype=np.int32),
+                np.ascontiguousarray(rewards.reward, dtype=np.float64),
+                np.array(slip, dtype=np.float64),
+            )
+            self.table = (np.zeros(n_moves), np.zeros(n_rooms), np.zeros(twin), np.zeros(tied, dtype=np.int64))
+            self._run = run
+        else:
+            self.graph = (rewards.indptr.tolist(), rewards.target.tolist(), rewards.reward.tolist(), list(slip))
+            self.table = ([0.0] * n_moves, [0.0] * n_rooms, [0.0] * twin, [0] * tied)
+            self._run = loop.run
 
     def values(self) -> np.ndarray:
-        return np.array(self.q, dtype=np.float64)
+        q = np.array(self.table[0], dtype=np.float64)
+        return q * 0.5 if self.learner == loop.DOUBLE_Q else q  # Double Q's table holds A + B
 
-    def run(self, draws: Draws, alphas: list[float], epsilons: list[float], s: Settings) -> int:
-        """Run one episode per entry of ``alphas``/``epsilons``; return the moves made."""
-        indptr, target, reward, q, best = self.indptr, self.target, self.reward, self.q, self.best
-        n_rooms, gamma, max_steps = self.n_rooms, s.gamma, s.max_steps
-        steps = 0
-        for alpha, epsilon in zip(alphas, epsilons):
-            keep = 1.0 - alpha
-            draws.ensure(1 + 2 * max_steps)
-            buffer, pos = draws.buffer, draws.pos
-            room = ((buffer[pos] >> 32) * n_rooms) >> 32
-            pos += 1
-            for _ in range(max_steps):
-                lo = indptr[room]
-                k = indptr[room + 1] - lo
-                if k == 0:
-                    break
-                if epsilon >= 1.0 or (buffer[pos] >> 11) * UNIT < epsilon:
-                    if epsilon < 1.0:
-                        pos += 1
-                    move = lo + (((buffer[pos] >> 32) * k) >> 32)
-                    pos += 1
-                else:
-                    pos += 1
-                    top = best[room]
-                    tied = [i for i in range(lo, lo + k) if q[i] == top]
-                    if len(tied) == 1:
-                        move = tied[0]
-                    else:
-                        move = tied[((buffer[pos] >> 32) * len(tied)) >> 32]
-                        pos += 1
-                nxt = target[move]
-                r = reward[move]
-                old = q[move]
-                new = keep * old + alpha * (r + gamma * best[nxt])
-                q[move] = new
-                if new > best[room]:
-                    best[room] = new
-                elif old == best[room] and new < old:
-                    best[room] = max(q[lo : lo + k])
-                steps += 1
-                if r >= 1.0:
-                    break
-                room = nxt
-            draws.pos = pos
-        return steps
+    def run(self, draws: Draws, s: Settings, first: int, stop: int) -> int:
+        """Run episodes ``first``..``stop - 1`` of the settings' schedule; return the moves made."""
+        moves = 0
+        for start in range(first, stop, SCHEDULE_CHUNK):
+            end = min(start + SCHEDULE_CHUNK, stop)
+            alphas = schedule(s.alpha, s.alpha_min, s.alpha_decay, s.episodes, start, end)
+            epsilons = schedule(s.epsilon, s.epsilon_min, s.epsilon_decay, s.episodes, start, end)
+            if self.compiled:
+                alphas, epsilons = _as_array(alphas), _as_array(epsilons)
+            moves += self._episodes(draws, (alphas, epsilons, s.gamma, s.max_steps, self.learner))
+        return moves
+
+    def _episodes(self, draws: Draws, plan: tuple) -> int:
+        """Every episode of ``plan``, fetching draws whenever the loop stops short of them."""
+        state = loop.new_state()
+        if self.compiled:
+            state = np.array(state, dtype=np.int64)
+        moves = 0
+        while state[loop.EPISODE] < len(plan[0]):
+            if self.compiled:
+                stream = draws.array(loop.MOST_DRAWS)
+            else:
+                draws.ensure(loop.MOST_DRAWS)
+                stream = draws.buffer
+            state[loop.POS] = draws.pos
+            moves += self._run(self.graph, self.table, stream, state, plan)
+            draws.pos = int(state[loop.POS])
+        return moves
+
+
+def _as_array(values: list[float]) -> np.ndarray:
+    """A schedule as an array; a constant one (equal ends of a monotone schedule) without a Python loop."""
+    if values and values[0] == values[-1]:
+        return np.full(len(values), values[0])
+    return np.asarray(values, dtype=np.float64)

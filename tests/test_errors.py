@@ -690,13 +690,13 @@ def test_ctrl_c_in_the_middle_of_training_exits_130_and_keeps_the_old_policy(run
 
     def interrupt_later(self, needed):
         calls.append(needed)
-        if len(calls) == 200:  # well into the run: episodes have been played and Q has values
+        if len(calls) == 5:  # well into the run (the draws are fetched per check window): Q has values
             raise KeyboardInterrupt
         return real_ensure(self, needed)
 
     monkeypatch.setattr(trainer.Draws, "ensure", interrupt_later)
     result = runner.invoke(app, ["train", "flat.yaml", "--episodes", "1000", "--seed", "7"])
-    assert len(calls) == 200
+    assert len(calls) == 5
     assert result.exit_code == 130
     assert result.stderr == "dusty: error: training interrupted; no policy file was changed\n"
     assert result.stdout == ""

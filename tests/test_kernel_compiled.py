@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from conftest import APARTMENTS, grid_rewards
-from dusty_cli import trainer
+from dusty_cli import draws
 from dusty_cli.apartment import load_apartment
 from dusty_cli.errors import DustyError
 from dusty_cli.rewards import Rewards
@@ -39,7 +39,7 @@ def test_compiled_equals_python_bit_for_bit(settings, which):
 def test_compiled_results_do_not_depend_on_the_chunk_size(monkeypatch, chunk):
     rewards = grid_rewards(6, 6, dusty=35)
     reference = train(rewards, Settings(episodes=300, epsilon=0.5), kernel="python")
-    monkeypatch.setattr(trainer, "CHUNK", chunk)
+    monkeypatch.setattr(draws, "CHUNK", chunk)
     result = train(rewards, Settings(episodes=300, epsilon=0.5), kernel="compiled")
     assert np.array_equal(result.q, reference.q) and result.steps == reference.steps
 
@@ -50,3 +50,9 @@ def test_auto_picks_the_compiled_kernel_only_for_big_jobs():
     assert choose_kernel("python", Settings(episodes=100_000)) == "python"
     with pytest.raises(DustyError, match="unknown kernel 'gpu'"):
         choose_kernel("gpu", Settings())
+
+
+def test_the_compiled_kernel_is_the_loop_itself_compiled():
+    from dusty_cli import kernel_compiled, loop
+
+    assert kernel_compiled.run.py_func is loop.run

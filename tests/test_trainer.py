@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from conftest import dense, grid_rewards
-from dusty_cli import trainer
+from dusty_cli import draws, trainer
 from dusty_cli.rewards import Rewards
 from dusty_cli.settings import Settings
 from dusty_cli.trainer import train
@@ -62,8 +62,8 @@ def test_the_same_seed_gives_the_same_run_and_another_seed_another(article):
 def test_chunk_size_never_changes_a_result(article, monkeypatch, chunk):
     rewards = Rewards.from_matrix(article["seven_rooms"]["R"])
     reference = train(rewards, Settings(episodes=200))
-    monkeypatch.setattr(trainer, "CHUNK", chunk)
-    monkeypatch.setattr(trainer, "FIRST_CHUNK", max(1, chunk // 3))
+    monkeypatch.setattr(draws, "CHUNK", chunk)
+    monkeypatch.setattr(draws, "FIRST_CHUNK", max(1, chunk // 3))
     result = train(rewards, Settings(episodes=200))
     assert np.array_equal(result.q, reference.q) and result.steps == reference.steps
 

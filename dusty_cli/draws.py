@@ -1,0 +1,88 @@
+"""Random draws: a seed's raw PCG64 stream, shared by training and the generators.
+
+Every draw starts as one raw 64-bit output ``x`` of numpy's PCG64 bit generator
+(numpy keeps that raw stream stable across versions; ``Generator`` methods are
+not used). The stream holds ``y = x >> 11``, its high 53 bits, which fit a
+signed 64-bit integer, so the same arithmetic runs in plain Python and in numba
+without unsigned types:
+
+- a pick among ``k`` choices is ``((y >> 21) * k) >> 32``: the high 32 bits of
+  ``x`` scaled to ``[0, k)`` (``pick``);
+- a uniform number in [0, 1) is ``y * UNIT`` (``UNIT`` = 2**-53).
+
+Draws are fetched in chunks and consumed in a fixed order, so the chunk size
+never changes a result. numpy is imported only when a stream is made.
+"""
+
+from __future__ import annotations
+
+from dusty_cli.loop import UNIT, pick  # they live with the loop, so that numba's cache sees their changes
+
+__all__ = ["CHUNK", "FIRST_CHUNK", "UNIT", "Draws", "pick", "spawned"]
+
+CHUNK = 1 << 13
+"""Raw draws fetched from the bit generator at a time, at most: 64 KiB, small enough for the
+allocator to reuse memory instead of mapping fresh pages for every chunk."""
+FIRST_CHUNK = 1 << 12
+"""The first fetch is this small (a short run needs few draws); each next one doubles, up to the chunk."""
+
+
+class Draws:
+    """A seed's stream of draws ``y``, fetched in chunks.
+
+    Generators call it for one pick at a time; the training loop reads ``buffer``
+    from ``pos`` (a list for the Python kernel, an int64 array for the compiled one)
+    after ``ensure`` or ``array`` made enough draws available, and moves ``pos`` on.
+    """
+
+    def __init__(self, seed) -> None:
+        import numpy as np
+
+        self._np = np
+        self._bits = np.random.PCG64(seed)
+        self._chunk = CHUNK
+        self._next = min(FIRST_CHUNK, CHUNK)
+        self.buffer: list[int] = []
+        self.pos = 0
+
+    def _fetch(self, needed: int):
+        size = max(self._next, needed)
+        self._next = min(2 * self._next, self._chunk)
+        return (self._bits.random_raw(size) >> self._np.uint64(11)).astype(self._np.int64)
+
+    def __call__(self, k: int) -> int:
+        """One of ``k`` choices, ``0 <= draw < k``."""
+        self.ensure(1)
+        y = self.buffer[self.pos]
+        self.pos += 1
+        return pick(y, k)
+
+    def ensure(self, needed: int) -> None:
+        """Make at least ``needed`` unread draws available in ``buffer`` (a list) from ``pos``."""
+        if len(self.buffer) - self.pos >= needed:
+            return
+        rest = list(self.buffer[self.pos :])
+        self.buffer = rest + self._fetch(needed).tolist()
+        self.pos = 0
+
+    def array(self, needed: int):
+        """Like ``ensure``, for the compiled kernel: ``buffer`` becomes an int64 array."""
+        np = self._np
+        if not isinstance(self.buffer, np.ndarray):
+            self.buffer = np.asarray(self.buffer, dtype=np.int64)
+        if len(self.buffer) - self.pos < needed:
+            self.buffer = np.concatenate([self.buffer[self.pos :], self._fetch(needed)])
+            self.pos = 0
+        return self.buffer
+
+
+def spawned(seed: int, count: int):
+    """The ``count`` child seeds of ``SeedSequence(seed).spawn(count)``, made one at a time.
+
+    A spawned child is ``SeedSequence(seed, spawn_key=(i,))``; making them lazily keeps
+    memory constant for any count.
+    """
+    import numpy as np
+
+    for i in range(count):
+        yield np.random.SeedSequence(seed, spawn_key=(i,))

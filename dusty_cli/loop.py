@@ -1,0 +1,218 @@
+"""The training loop, written once: plain Python over lists, and compiled as it is by numba.
+
+``run`` is the whole learner: the Python kernel calls it on lists, and
+``kernel_compiled`` hands this same function to ``numba.njit`` and calls it on
+arrays. Both make the same draws and the same floating-point operations in the
+same order, so they give bit-identical tables and step counts. The rules it
+follows (update, exploration, slip, learners, the order of the draws) are
+documented in ``dusty_cli.trainer``.
+
+The loop reads four small groups, so that it stays one readable function:
+
+- ``graph`` = (indptr, target, reward, slip): the reward graph (``Rewards``) and
+  the slip probability of each room (empty when no room slips);
+- ``table`` = (q, best, twin, tied): the learned value of each move, each room's
+  largest value (a cache), Double Q-learning's two tables one after the other
+  (empty for the other learners), and scratch room for the moves tied for a
+  room's best value;
+- ``stream``: the draws ``y`` (see ``dusty_cli.draws``);
+- ``plan`` = (alphas, epsilons, gamma, max_steps, learner): one alpha and one
+  epsilon per episode to run, and the run's constants;
+
+and keeps where it is in ``state`` (see the slots below), so that it can stop
+when the stream runs short, even in the middle of an episode, and go on after
+the caller fetched more draws: memory never depends on ``max_steps``.
+
+Everything numba compiles lives in this file (numba's cache only notices a
+change of the file that holds the function it compiles).
+"""
+
+from __future__ import annotations
+
+UNIT = 2.0**-53
+"""A draw ``y`` as a uniform number in [0, 1) is ``y * UNIT`` (see ``dusty_cli.draws``)."""
+
+
+def pick(y, k):
+    """One of ``k`` choices (``0 <= pick < k``, for ``k < 2**31``) from the draw ``y``: the only
+    draw-to-index rule, for the loop and the generators alike."""
+    return ((y >> 21) * k) >> 32
+
+
+Q_LEARNING, SARSA, EXPECTED_SARSA, DOUBLE_Q = 0, 1, 2, 3
+LEARNERS = {"q": Q_LEARNING, "sarsa": SARSA, "expected-sarsa": EXPECTED_SARSA, "double-q": DOUBLE_Q}
+
+MOST_DRAWS = 6
+"""The most draws one move takes (choice 2, slip 2, SARSA's next choice 2 or Double Q's coin 1);
+an episode's start takes one. ``run`` only starts a move with this many draws in the stream."""
+
+# Slots of ``state``: where the run is.
+POS = 0
+"""The next unread draw of ``stream``."""
+EPISODE = 1
+"""The episode being run, an index into the plan's alphas and epsilons."""
+ROOM = 2
+"""The robot's room, or -1 between episodes."""
+STEP = 3
+"""Moves made in this episode."""
+CHOSEN = 4
+"""SARSA's move chosen for the next step, or -1 (none yet)."""
+STATE_SIZE = 5
+
+
+def new_state() -> list[int]:
+    """The state before the first episode of a plan (the caller sets ``POS``)."""
+    return [0, 0, -1, 0, -1]
+
+
+def choose(stream, pos, q, best, tied, room, lo, k, epsilon):
+    """An epsilon-greedy choice among the moves ``lo .. lo + k - 1`` of ``room``; returns (move, pos).
+
+    While epsilon is 1, one pick among the moves. Otherwise one ``u`` (explore when
+    ``u < epsilon``), then a pick among the moves when exploring, or, when greedy and
+    several moves tie for the room's largest value, a pick among the tied moves.
+    """
+    if epsilon >= 1.0:
+        return lo + pick(stream[pos], k), pos + 1
+    if stream[pos] * UNIT < epsilon:
+        return lo + pick(stream[pos + 1], k), pos + 2
+    top = best[room]
+    count = 0
+    for i in range(lo, lo + k):
+        if q[i] == top:
+            tied[count] = i
+            count += 1
+    if count == 1:
+        return tied[0], pos + 1
+    return tied[pick(stream[pos + 1], count)], pos + 2
+
+
+def room_max(values, lo, k):
+    """The largest of ``values[lo : lo + k]`` (``k`` >= 1), scanning in room order."""
+    top = values[lo]
+    for i in range(lo + 1, lo + k):
+        if values[i] > top:
+            top = values[i]
+    return top
+
+
+def first_argmax(values, lo, k):
+    """The first slot of ``lo .. lo + k - 1`` holding their largest value (``k`` >= 1)."""
+    found = lo
+    for i in range(lo + 1, lo + k):
+        if values[i] > values[found]:
+            found = i
+    return found
+
+
+def run(graph, table, stream, state, plan):
+    """Run the plan's episodes from ``state`` until they end or the stream runs short; return the moves made.
+
+    On return ``state`` says where to go on: ``state[EPISODE] == len(alphas)`` when every
+    episode ran, else the caller makes ``MOST_DRAWS`` more draws available and calls again.
+    """
+    indptr, target, reward, slip = graph
+    q, best, twin, tied = table
+    alphas, epsilons, gamma, max_steps, learner = plan
+    n_rooms = len(indptr) - 1
+    n_moves = len(target)
+    slippery = len(slip) > 0
+    plain = learner == Q_LEARNING
+    pos, episode, room, step, chosen = state[POS], state[EPISODE], state[ROOM], state[STEP], state[CHOSEN]
+    moves = 0
+    while episode < len(alphas):
+        if room < 0:  # a new episode: its start room
+            if len(stream) - pos < MOST_DRAWS:
+                break
+            room = pick(stream[pos], n_rooms)
+            pos += 1
+            step = 0
+            chosen = -1
+        budget = (len(stream) - pos) // MOST_DRAWS
+        if budget == 0:
+            break
+        if budget > max_steps - step:
+            budget = max_steps - step
+        alpha = alphas[episode]
+        epsilon = epsilons[episode]
+        keep = 1.0 - alpha
+        made = 0
+        ended = False
+        for _ in range(budget):
+            lo = indptr[room]
+            k = indptr[room + 1] - lo
+            if k == 0:
+                ended = True
+                break
+            if chosen < 0:
+                if epsilon >= 1.0:  # choose's first case, spelled out: a call per move costs plain Python 15%
+                    move = lo + pick(stream[pos], k)
+                    pos += 1
+                else:
+                    move, pos = choose(stream, pos, q, best, tied, room, lo, k, epsilon)
+            else:
+                move = chosen
+                chosen = -1
+            taken = move  # the move actually made: the chosen one, unless the floor slips
+            if slippery:
+                p = slip[room]
+                if p > 0.0:
+                    if stream[pos] * UNIT < p:
+                        taken = lo + pick(stream[pos + 1], k)
+                        pos += 2
+                    else:
+                        pos += 1
+            nxt = target[taken]
+            r = reward[taken]
+            old = q[move]
+            if plain:
+                new = keep * old + alpha * (r + gamma * best[nxt])
+            else:
+                ahead_lo = indptr[nxt]
+                ahead_k = indptr[nxt + 1] - ahead_lo
+                if learner == DOUBLE_Q:
+                    # One coin: 0 updates the first table, 1 the second; each bootstraps on the
+                    # other table's value of its own best move (the first one in room order).
+                    if pick(stream[pos], 2) == 0:
+                        own, other = 0, n_moves
+                    else:
+                        own, other = n_moves, 0
+                    pos += 1
+                    ahead = 0.0
+                    if ahead_k > 0:
+                        ahead = twin[other + first_argmax(twin, own + ahead_lo, ahead_k) - own]
+                    twin[own + move] = keep * twin[own + move] + alpha * (r + gamma * ahead)
+                    new = twin[move] + twin[n_moves + move]
+                else:
+                    ahead = 0.0
+                    if ahead_k > 0:
+                        if learner == SARSA:
+                            chosen, pos = choose(stream, pos, q, best, tied, nxt, ahead_lo, ahead_k, epsilon)
+                            ahead = q[chosen]
+                        else:  # Expected SARSA: the mean of the epsilon-greedy policy's values
+                            total = 0.0
+                            for i in range(ahead_lo, ahead_lo + ahead_k):
+                                total += q[i]
+                            ahead = (1.0 - epsilon) * best[nxt] + epsilon * (total / ahead_k)
+                    new = keep * old + alpha * (r + gamma * ahead)
+            q[move] = new
+            if new > best[room]:
+                best[room] = new
+            elif old == best[room] and new < old:
+                best[room] = room_max(q, lo, k)
+            made += 1
+            if r >= 1.0:
+                ended = True
+                break
+            room = nxt
+        step += made
+        moves += made
+        if ended or step == max_steps:
+            room = -1
+            episode += 1
+    state[POS] = pos
+    state[EPISODE] = episode
+    state[ROOM] = room
+    state[STEP] = step
+    state[CHOSEN] = chosen
+    return moves

@@ -1,0 +1,18 @@
+"""bench/bench.py cannot rot: its smoke mode runs in seconds and every table it prints is bit-identical."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_the_benchmark_smoke_run_works_and_its_tables_agree():
+    done = subprocess.run([sys.executable, str(ROOT / "bench" / "bench.py"), "--smoke"], capture_output=True,
+                          text=True, timeout=300, cwd=ROOT)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    rows = [line for line in done.stdout.splitlines() if line.startswith("| ") and "---" not in line]
+    trained = [row for row in rows if row.rstrip().endswith(("| yes |", "| **no** |", "| (itself) |"))]
+    assert trained, done.stdout
+    assert "**no**" not in done.stdout, done.stdout
+    assert "| dusty `train(kernel=\"python\")` |" in done.stdout
