@@ -22,6 +22,9 @@ It measures, on this machine, and prints markdown tables:
    the same floor followed by typer parsing ``train``'s options for a no-op body (what typer's parsing
    costs), and the parts of one ``dusty train`` timed inside the process.
 
+4. **Learners and slip:** the ns per move of each learner (q, sarsa, expected-sarsa, double-q), with and
+   without slip, both kernels, next to Q-learning's, with the draws each move takes (part of "side").
+
 ``--quick`` runs a small subset (fewer repeats, sizes up to 10,000). ``--smoke`` only checks that the
 benchmark runs: the side by side with one short round, no first-call or sweep or start-up parts (seconds;
 the test suite runs it and reads its "same Q" columns).
@@ -390,6 +393,99 @@ def side_by_side(repeats: int, folder: Path, smoke: bool = False) -> list[str]:
     lines += [
         f"Check of the baseline: run on the article's printed R (seed 0), the listing's normalized table is within "
         f"{gap:.4f} of the article's printed one.",
+        "",
+    ]
+    return lines
+
+
+# ----------------------------------------------------------------------------
+# The learners and slip
+
+
+def draws_per_move(rewards, settings, slip: float) -> float:
+    """The draws one move takes on average: the Python loop run once over a pre-made stream."""
+    import numpy as np
+
+    from dusty_cli import loop
+    from dusty_cli.trainer import LEARNER_CODES, schedule
+
+    s = settings
+    stream = [x >> 11 for x in np.random.PCG64(s.seed).random_raw(s.episodes * (1 + 6 * s.max_steps)).tolist()]
+    n_moves, n_rooms = rewards.n_moves, rewards.n_rooms
+    twin = 2 * n_moves if s.learner == "double-q" else 0
+    graph = (rewards.indptr.tolist(), rewards.target.tolist(), rewards.reward.tolist(), [slip] * n_rooms if slip else [])
+    table = ([0.0] * n_moves, [0.0] * n_rooms, [0.0] * twin, [0] * n_moves)
+    plan = (schedule(s.alpha, s.alpha_min, s.alpha_decay, s.episodes),
+            schedule(s.epsilon, s.epsilon_min, s.epsilon_decay, s.episodes), s.gamma, s.max_steps,
+            LEARNER_CODES[s.learner])  # fmt: skip
+    state = loop.new_state()
+    moves = loop.run(graph, table, stream, state, plan)
+    assert state[loop.EPISODE] == s.episodes
+    return state[loop.POS] / moves
+
+
+def learners(repeats: int, smoke: bool = False) -> list[str]:
+    """Per-move cost of each learner, without and with slip, both kernels, measured in the same rounds."""
+    from dataclasses import replace
+
+    import numpy as np
+
+    from dusty_cli.apartment import load_apartment
+    from dusty_cli.settings import LEARNERS
+    from dusty_cli.trainer import train
+
+    rewards = load_apartment(SEVEN_ROOMS).rewards
+    kernels = ["python", "compiled"] if compiled_installed() else ["python"]
+    runs = {"python": 1 if smoke else 10, "compiled": 2 if smoke else 100}
+    epsilons = (0.3,) if smoke else (1.0, 0.3)
+    cases = [(learner, slip, epsilon) for epsilon in epsilons for learner in LEARNERS for slip in (0.0, 0.2)]
+    timed: dict[tuple, list[float]] = {(*case, kernel): [] for case in cases for kernel in kernels}
+    same: dict[tuple, bool] = {}
+    for case in cases:  # warm-up (numba compiles or loads here) and the bit-identity check
+        learner, slip, epsilon = case
+        settings = replace(settings_for(1000), learner=learner, epsilon=epsilon)
+        results = [train(rewards, settings, slip=slip, kernel=kernel) for kernel in kernels]
+        same[case] = all(np.array_equal(r.q, results[0].q) and r.steps == results[0].steps for r in results)
+    for _ in range(repeats):
+        for case in cases:
+            learner, slip, epsilon = case
+            settings = replace(settings_for(1000), learner=learner, epsilon=epsilon)
+            for kernel in kernels:
+
+                def run(settings=settings, slip=slip, kernel=kernel):
+                    start = time.perf_counter_ns()
+                    result = train(rewards, settings, slip=slip, kernel=kernel)
+                    return time.perf_counter_ns() - start, result.steps
+
+                timed[(*case, kernel)].append(median_ns_per_move(run, runs[kernel])[0])
+    ns = {key: statistics.median(values) for key, values in timed.items()}
+    lines = [
+        "### Learners and slip: seven_rooms, alpha 0.8, gamma 0.95, 1000 episodes, max_steps 100",
+        "",
+        "| learner | epsilon | slip | draws per move | Python ns/move | vs q | compiled ns/move | vs q | "
+        "compiled same Q |",
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |",
+    ]
+    for learner, slip, epsilon in cases:
+        settings = replace(settings_for(1000), learner=learner, epsilon=epsilon)
+        cells = []
+        for kernel in kernels:
+            mine, q = ns[(learner, slip, epsilon, kernel)], ns[("q", 0.0, epsilon, kernel)]
+            cells.append(f"{mine:,.1f} | {mine / q:.2f}x")
+        if len(kernels) == 1:
+            cells.append("not installed | -")
+        identical = "yes" if same[(learner, slip, epsilon)] else "**no**"
+        if len(kernels) == 1:
+            identical = "-"
+        lines.append(f"| {learner} | {epsilon:g} | {slip:g} | {draws_per_move(rewards, settings, slip):.2f} | "
+                     f"{' | '.join(cells)} | {identical} |")  # fmt: skip
+    lines += [
+        "",
+        f"Medians over {repeats} rounds; each round runs every line {runs['python']} times with the Python kernel"
+        + (f" and {runs['compiled']} times with the compiled one (warm)" if len(kernels) > 1 else "")
+        + ", and keeps the median. *vs q* is the line's cost over Q-learning's at the same epsilon without "
+        "slip. *draws per move* counts every draw of the run (start rooms included) over its moves: slip adds "
+        "one draw per move, and one more on the moves that slip.",
         "",
     ]
     return lines
@@ -812,6 +908,7 @@ def main() -> None:
     if "side" not in args.skip:
         with tempfile.TemporaryDirectory(prefix="dusty-bench-c-") as folder:
             lines += side_by_side(repeats, Path(folder), smoke=args.smoke)
+        lines += learners(repeats, smoke=args.smoke)
         print("\n".join(lines), flush=True)
         lines = []
     if "sweep" not in args.skip:

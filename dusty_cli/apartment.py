@@ -30,7 +30,7 @@ from dusty_cli.settings import SETTING_NAMES, check_setting, describe
 MAX_FILE_BYTES = 32 * 1024 * 1024
 """Apartment files larger than this (32 MiB) are refused before parsing."""
 
-TOP_KEYS = ("name", "rooms", "doors", "dusty", "stay", "training")
+TOP_KEYS = ("name", "rooms", "doors", "dusty", "stay", "slip", "training")
 REQUIRED_KEYS = ("rooms", "doors", "dusty")
 
 _YAML = "tag:yaml.org,2002:"
@@ -47,6 +47,9 @@ class Apartment:
     Doors:    ``doors`` as pairs of room indices; each door goes both ways.
     Dust:     ``dusty`` room indices; entering one earns reward 1.
     Stay:     with ``stay``, the robot may also stay in a dusty room (reward 1).
+    Slip:     ``slip`` is the chance in [0, 1) that a move goes through a random
+              door of its room instead of the chosen one: one number for every
+              room, or a tuple with one per room (in room order).
     Training: ``training`` holds the checked values of the file's section, each
               alone; ``training_places`` says where each was written
               (``file:line:col``), so a combination found invalid later can
@@ -60,6 +63,7 @@ class Apartment:
     doors: tuple[tuple[int, int], ...]
     dusty: tuple[int, ...]
     stay: bool = False
+    slip: float | tuple[float, ...] = 0.0
     training: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
     training_places: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
     positions: tuple[tuple[float, float], ...] | None = None
@@ -377,6 +381,7 @@ class _Reader:
         doors = self.doors(top["doors"][1], rooms, index)
         dusty = self.dusty(top["dusty"][1], rooms, index)
         stay = self.flag(top["stay"][1], "stay") if "stay" in top else False
+        slip = self.slip(top["slip"][1], rooms, index) if "slip" in top else 0.0
         training, training_places = self.training(top["training"][1]) if "training" in top else ({}, {})
         return Apartment(
             name=name,
@@ -384,6 +389,7 @@ class _Reader:
             doors=tuple(doors),
             dusty=tuple(dusty),
             stay=stay,
+            slip=slip,
             training=MappingProxyType(training),
             training_places=MappingProxyType(training_places),
             source=self.source,
@@ -476,6 +482,27 @@ class _Reader:
         if isinstance(node, yaml.ScalarNode) and node.tag == _YAML + "bool":
             return node.value.lower() in ("true", "yes", "on", "y")
         raise self.fail(node, f"'{what}' must be true or false, not {_kind(node)}")
+
+    def slip(self, node: yaml.Node, rooms: list[str], index: dict) -> float | tuple[float, ...]:
+        """One probability for every room, or a mapping of rooms (matched loosely) to probabilities."""
+        if not isinstance(node, yaml.MappingNode):
+            return self.probability(node, "'slip'")
+        per_room = [0.0] * len(rooms)
+        lines: dict[int, int] = {}
+        for key, value in node.value:
+            room = self.room(key, rooms, index, "'slip'")
+            if room in lines:
+                raise self.fail(key, f"'{rooms[room]}' is listed twice under 'slip' (first on line {lines[room]}); list it once")
+            lines[room] = _line(key)
+            per_room[room] = self.probability(value, f"'slip' of '{rooms[room]}'")
+        return tuple(per_room)
+
+    def probability(self, node: yaml.Node, what: str) -> float:
+        value = self.number(node)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < 1:
+            shown = node.value if node.tag in (_YAML + "int", _YAML + "float") else _kind(node)
+            raise self.fail(node, f"{what} must be a probability in [0, 1) (0: the floor never slips), not {shown}")
+        return float(value)
 
     def training(self, node: yaml.Node) -> tuple[dict[str, Any], dict[str, str]]:
         """The section's values, each checked alone, and where each was written."""

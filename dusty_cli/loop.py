@@ -40,7 +40,7 @@ def pick(y, k):
 
 
 Q_LEARNING, SARSA, EXPECTED_SARSA, DOUBLE_Q = 0, 1, 2, 3
-LEARNERS = {"q": Q_LEARNING, "sarsa": SARSA, "expected-sarsa": EXPECTED_SARSA, "double-q": DOUBLE_Q}
+"""The learners' numbers in ``plan`` (their names are ``settings.LEARNERS``, in this order)."""
 
 MOST_DRAWS = 6
 """The most draws one move takes (choice 2, slip 2, SARSA's next choice 2 or Double Q's coin 1);

@@ -39,6 +39,8 @@ class Settings:
     """Early-stopping threshold on the largest change of the normalized table, in (0, 1)."""
     check_every: int | None = None
     """Episodes per check window; None: max(100, 10 x rooms) for early stopping, else max(100, episodes / 100)."""
+    learner: str = "q"
+    """The learning rule: q (the article's Q-learning), sarsa, expected-sarsa or double-q (see ``trainer``)."""
 
     def __post_init__(self) -> None:
         for name, floor, start in (("epsilon", self.epsilon_min, self.epsilon), ("alpha", self.alpha_min, self.alpha)):
@@ -53,7 +55,8 @@ class Settings:
         return replace(self, **{k: v for k, v in overrides.items() if v is not None})
 
     def as_dict(self) -> dict[str, Any]:
-        return {f.name: getattr(self, f.name) for f in fields(self)}
+        """Every setting by name; ``learner`` only when it is not q, so Q-learning's files and JSON stay as they were."""
+        return {f.name: getattr(self, f.name) for f in fields(self) if f.name != "learner" or self.learner != "q"}
 
 
 SETTING_NAMES = tuple(f.name for f in fields(Settings))
@@ -72,9 +75,11 @@ _RULES = {
     "until_converged": ("true or false", bool, lambda v: True),
     "tol": ("a number in (0, 1)", float, lambda v: 0 < v < 1),
     "check_every": ("a whole number of at least 1", int, lambda v: v >= 1),  # None (auto) is the default
+    "learner": ("one of q, sarsa, expected-sarsa, double-q", str, lambda v: v in LEARNERS),
 }
 
 DECAYS = ("none", "linear", "exponential")
+LEARNERS = ("q", "sarsa", "expected-sarsa", "double-q")
 
 
 def describe(name: str) -> str:

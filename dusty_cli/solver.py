@@ -9,6 +9,16 @@ therefore::
 Value iteration computes it, vectorized over the moves (``np.maximum.reduceat``
 over the CSR rows, or a max over a padded rooms x doors layout for large
 apartments), so memory stays proportional to the doors.
+
+On a slippery floor (slip p_s in room s, see ``trainer``) the move made is a
+uniformly random door b of s with probability p_s, so::
+
+    Q*(s, a) = (1 - p_s) * (R(s, a) + gamma * V(a)) + p_s * mean_b (R(s, b) + gamma * V(b))
+
+with ``V(a) = max_b Q*(a, b)``. SARSA and Expected SARSA with a constant
+epsilon converge to the same equation with the epsilon-greedy policy's value
+``V(a) = (1 - epsilon) * max_b Q(a, b) + epsilon * mean_b Q(a, b)`` instead
+(``solve(..., epsilon=...)``); ``reference`` says which table a learner converges to.
 """
 
 from __future__ import annotations
@@ -64,13 +74,33 @@ PADDED_MIN_MOVES = 256
 """From this many moves on, ``solve`` sweeps the padded layout (``_solve_padded``) when it fits."""
 
 
-def solve(rewards: Rewards, gamma: float, tolerance: float = TOLERANCE, max_iterations: int = MAX_ITERATIONS) -> Solution:
+def slip_per_room(slip, n_rooms: int) -> tuple[float, ...]:
+    """The slip probability of each room, from None, one number or one per room; () when no room slips."""
+    if slip is None:
+        return ()
+    rooms = (float(slip),) * n_rooms if np.isscalar(slip) else tuple(float(p) for p in slip)
+    if len(rooms) != n_rooms or not all(0.0 <= p < 1.0 for p in rooms):
+        raise ValueError(f"slip must be one probability in [0, 1) or one per room ({n_rooms})")
+    return rooms if any(rooms) else ()
+
+
+def solve(
+    rewards: Rewards, gamma: float, tolerance: float = TOLERANCE, max_iterations: int = MAX_ITERATIONS, *,
+    slip=None, epsilon: float = 0.0,
+) -> Solution:  # fmt: skip
     """Value iteration from Q = 0 until the largest change is below ``tolerance``.
+
+    ``slip`` (one probability or one per room) and ``epsilon`` (the value of a room is
+    then the epsilon-greedy policy's) give the fixed points of the module doc; without
+    them this is Q* of the deterministic rule, computed as below.
 
     From ``PADDED_MIN_MOVES`` moves on, when (most doors of a room) x rooms is at most 4 x the moves
     and each move's reward depends only on the room it leads into (true of every apartment), the
     sweeps run per room on a padded layout: the same values and iterations bit for bit, 3-6x faster.
     """
+    slips = slip_per_room(slip, rewards.n_rooms)
+    if slips or epsilon > 0:
+        return _solve_expected(rewards, gamma, tolerance, max_iterations, slips, float(epsilon))
     if rewards.n_moves >= PADDED_MIN_MOVES:
         degree = np.diff(rewards.indptr)
         into = np.zeros(rewards.n_rooms + 1)
@@ -104,6 +134,51 @@ def _solve_csr(rewards: Rewards, gamma: float, tolerance: float, max_iterations:
         if largest <= tolerance * max(1.0, float(value.max())):
             return Solution(q=q, iterations=iteration, converged=True)
     return Solution(q=q, iterations=max_iterations, converged=False)
+
+
+def _solve_expected(
+    rewards: Rewards, gamma: float, tolerance: float, max_iterations: int, slips: tuple[float, ...], epsilon: float
+) -> Solution:
+    """The sweeps of the slippery and epsilon-greedy fixed points, on the CSR arrays (module doc)."""
+    n, indptr = rewards.n_rooms, rewards.indptr
+    q = np.zeros(rewards.n_moves)
+    if not q.size:
+        return Solution(q=q, iterations=1, converged=True)
+    degree = np.diff(indptr)
+    has_moves = degree > 0
+    starts = indptr[:-1][has_moves]
+    source = rewards.source()
+    p = np.asarray(slips, dtype=np.float64)[source] if slips else np.zeros(rewards.n_moves)
+    value = np.zeros(n)
+    room_mean = np.zeros(n)
+    for iteration in range(1, max_iterations + 1):
+        made = rewards.reward + gamma * value[rewards.target]  # the value of making each move
+        room_mean[has_moves] = np.add.reduceat(made, starts) / degree[has_moves]
+        updated = (1.0 - p) * made + p * room_mean[source]
+        largest = float(np.max(np.abs(updated - q)))
+        q = updated
+        value[:] = 0.0
+        value[has_moves] = np.maximum.reduceat(q, starts)
+        if epsilon > 0:
+            value[has_moves] = (1.0 - epsilon) * value[has_moves] + epsilon * (
+                np.add.reduceat(q, starts) / degree[has_moves]
+            )
+        if largest <= tolerance * max(1.0, float(np.max(q))):
+            return Solution(q=q, iterations=iteration, converged=True)
+    return Solution(q=q, iterations=max_iterations, converged=False)
+
+
+def reference(rewards: Rewards, settings, slip=None) -> tuple[Solution, str]:
+    """The table a run of ``settings.learner`` converges to, and its name for reports.
+
+    Q-learning and Double Q-learning converge to Q*; SARSA and Expected SARSA to the
+    fixed point of their epsilon-greedy policy at the epsilon they end with (``epsilon``,
+    or ``epsilon_min`` when it decays), which is Q* when that epsilon is 0.
+    """
+    final = settings.epsilon if settings.epsilon_decay == "none" else settings.epsilon_min
+    if settings.learner in ("sarsa", "expected-sarsa") and final > 0:
+        return solve(rewards, settings.gamma, slip=slip, epsilon=final), f"the epsilon-greedy fixed point (epsilon={final:g})"
+    return solve(rewards, settings.gamma, slip=slip), "Q*"
 
 
 def _solve_padded(

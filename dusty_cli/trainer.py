@@ -92,8 +92,8 @@ from dusty_cli import loop
 from dusty_cli.draws import Draws
 from dusty_cli.errors import DustyError
 from dusty_cli.rewards import Rewards
-from dusty_cli.settings import Settings
-from dusty_cli.solver import max_error, normalize
+from dusty_cli.settings import LEARNERS, Settings
+from dusty_cli.solver import max_error, normalize, slip_per_room
 
 SCHEDULE_CHUNK = 1 << 12
 """Episodes whose alpha and epsilon are computed at a time, at most: memory never grows with ``episodes``."""
@@ -102,7 +102,7 @@ MAX_CURVE_POINTS = 10_000
 """The learning curve keeps at most this many points: past it, every second point goes and the
 curve records every second check from then on (its last point is always the run's end)."""
 
-LEARNERS = tuple(loop.LEARNERS)
+LEARNER_CODES = dict(zip(LEARNERS, (loop.Q_LEARNING, loop.SARSA, loop.EXPECTED_SARSA, loop.DOUBLE_Q), strict=True))
 
 
 @dataclass(frozen=True, eq=False)
@@ -166,16 +166,6 @@ def schedule(start: float, floor: float, decay: str, episodes: int, first: int =
     return [start * ratio ** (e / last) for e in range(first, stop)]
 
 
-def slip_per_room(slip: float | Sequence[float] | None, n_rooms: int) -> tuple[float, ...]:
-    """The slip probability of each room from one number or one per room; () when no room slips."""
-    if slip is None:
-        return ()
-    rooms = tuple(float(slip) for _ in range(n_rooms)) if np.isscalar(slip) else tuple(float(p) for p in slip)
-    if len(rooms) != n_rooms or not all(0.0 <= p < 1.0 for p in rooms):
-        raise DustyError(f"slip must be one probability in [0, 1) or one per room ({n_rooms})")
-    return rooms if any(rooms) else ()
-
-
 def train(
     rewards: Rewards,
     settings: Settings = Settings(),
@@ -194,8 +184,7 @@ def train(
     ``progress`` is told the number of episodes run after each check window.
     ``kernel`` is ``python``, ``compiled`` (numba) or ``auto``; all give identical results.
     """
-    learner = getattr(settings, "learner", "q")
-    kernel = Kernel(rewards, learner, slip_per_room(slip, rewards.n_rooms), choose_kernel(kernel, settings))
+    kernel = Kernel(rewards, settings.learner, slip_per_room(slip, rewards.n_rooms), choose_kernel(kernel, settings))
     draws = Draws(settings.seed if seed is None else seed)
     checking = settings.until_converged or reference is not None or progress is not None
     window = check_window(settings, rewards.n_rooms) if checking else settings.episodes
@@ -289,9 +278,9 @@ class Kernel:
     with the compiled one (``loop.run`` compiled by numba). Both give bit-identical results."""
 
     def __init__(self, rewards: Rewards, learner: str, slip: tuple[float, ...], kernel: str) -> None:
-        if learner not in loop.LEARNERS:
-            raise DustyError(f"unknown learner '{learner}'; use one of {', '.join(loop.LEARNERS)}")
-        self.learner = loop.LEARNERS[learner]
+        if learner not in LEARNER_CODES:
+            raise DustyError(f"unknown learner '{learner}'; use one of {', '.join(LEARNERS)}")
+        self.learner = LEARNER_CODES[learner]
         self.compiled = kernel == "compiled"
         n_rooms, n_moves = rewards.n_rooms, rewards.n_moves
         twin = 2 * n_moves if self.learner == loop.DOUBLE_Q else 0

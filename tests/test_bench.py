@@ -16,3 +16,6 @@ def test_the_benchmark_smoke_run_works_and_its_tables_agree():
     assert trained, done.stdout
     assert "**no**" not in done.stdout, done.stdout
     assert "| dusty `train(kernel=\"python\")` |" in done.stdout
+    learners = [row.split(" | ")[0] for row in rows if row.startswith(("| q |", "| sarsa |", "| expected-sarsa |",
+                                                                      "| double-q |"))]  # fmt: skip
+    assert sorted(set(learners)) == ["| double-q", "| expected-sarsa", "| q", "| sarsa"], done.stdout

@@ -56,3 +56,36 @@ def test_the_compiled_kernel_is_the_loop_itself_compiled():
     from dusty_cli import kernel_compiled, loop
 
     assert kernel_compiled.run.py_func is loop.run
+
+
+LEARNER_SETTINGS = [
+    Settings(episodes=400, seed=4, epsilon=0.3),
+    Settings(episodes=400, seed=6, epsilon_decay="linear", epsilon_min=0.0, alpha_decay="exponential", alpha_min=0.1),
+    Settings(episodes=20_000, seed=1, until_converged=True, check_every=40, epsilon=0.5),
+]
+
+
+@pytest.mark.parametrize("slip", [None, 0.25, "per-room"])
+@pytest.mark.parametrize("settings", LEARNER_SETTINGS, ids=["eps0.3", "decays", "until-converged"])
+@pytest.mark.parametrize("learner", ["q", "sarsa", "expected-sarsa", "double-q"])
+def test_compiled_equals_python_bit_for_bit_for_every_learner_and_slip(learner, settings, slip):
+    rewards = grid_rewards(5, 4, dusty=13)
+    if slip == "per-room":
+        slip = tuple(0.4 if room % 3 == 0 else 0.0 for room in range(rewards.n_rooms))
+    settings = Settings(**{**settings.as_dict(), "learner": learner})
+    python = train(rewards, settings, slip=slip, kernel="python")
+    compiled = train(rewards, settings, slip=slip, kernel="compiled")
+    assert compiled.steps == python.steps and compiled.episodes == python.episodes
+    assert np.array_equal(compiled.q, python.q)
+
+
+def test_several_seeds_are_bit_identical_between_kernels_for_every_learner():
+    from dusty_cli.trainer import spawned_seeds
+
+    rewards = grid_rewards(4, 4, dusty=5)
+    for learner in ("q", "sarsa", "expected-sarsa", "double-q"):
+        settings = Settings(episodes=300, epsilon=0.2, learner=learner)
+        for child in spawned_seeds(3, 3):
+            python = train(rewards, settings, seed=child, slip=0.1, kernel="python")
+            compiled = train(rewards, settings, seed=child, slip=0.1, kernel="compiled")
+            assert np.array_equal(python.q, compiled.q) and python.steps == compiled.steps

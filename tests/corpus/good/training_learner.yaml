@@ -1,0 +1,5 @@
+rooms: [a, b]
+doors: [[a, b]]
+dusty: [b]
+training:
+  learner: double-q
