@@ -159,14 +159,17 @@ class Contenders:
 
         from dusty_cli import loop
         from dusty_cli.kernel_compiled import run as compiled_run
+        from dusty_cli.trainer import discount_table
 
         s = self.settings
         graph = (self.indptr.astype(np.int32), self.target.astype(np.int32), self.reward, np.zeros(0))
         stream = (self.draws >> np.uint64(11)).astype(np.int64)
-        plan = (self.alphas, self.epsilons, s.gamma, s.max_steps, loop.Q_LEARNING)
+        plan = (self.alphas, self.epsilons, s.gamma, s.max_steps, loop.Q_LEARNING,
+                np.array(discount_table(s.gamma, s.max_steps)))  # fmt: skip
 
         def run():
-            table = (np.zeros(self.rewards.n_moves), np.zeros(self.rewards.n_rooms), np.zeros(0), self.tied.copy())
+            table = (np.zeros(self.rewards.n_moves), np.zeros(self.rewards.n_rooms), np.zeros(0), self.tied.copy(),
+                     np.zeros(1))  # fmt: skip
             state = np.array(loop.new_state(), dtype=np.int64)
             start = time.perf_counter_ns()
             steps = compiled_run(graph, table, stream, state, plan)
@@ -407,17 +410,17 @@ def draws_per_move(rewards, settings, slip: float) -> float:
     import numpy as np
 
     from dusty_cli import loop
-    from dusty_cli.trainer import LEARNER_CODES, schedule
+    from dusty_cli.trainer import LEARNER_CODES, discount_table, schedule
 
     s = settings
     stream = [x >> 11 for x in np.random.PCG64(s.seed).random_raw(s.episodes * (1 + 6 * s.max_steps)).tolist()]
     n_moves, n_rooms = rewards.n_moves, rewards.n_rooms
     twin = 2 * n_moves if s.learner == "double-q" else 0
     graph = (rewards.indptr.tolist(), rewards.target.tolist(), rewards.reward.tolist(), [slip] * n_rooms if slip else [])
-    table = ([0.0] * n_moves, [0.0] * n_rooms, [0.0] * twin, [0] * n_moves)
+    table = ([0.0] * n_moves, [0.0] * n_rooms, [0.0] * twin, [0] * n_moves, [0.0])
     plan = (schedule(s.alpha, s.alpha_min, s.alpha_decay, s.episodes),
             schedule(s.epsilon, s.epsilon_min, s.epsilon_decay, s.episodes), s.gamma, s.max_steps,
-            LEARNER_CODES[s.learner])  # fmt: skip
+            LEARNER_CODES[s.learner], discount_table(s.gamma, s.max_steps))  # fmt: skip
     state = loop.new_state()
     moves = loop.run(graph, table, stream, state, plan)
     assert state[loop.EPISODE] == s.episodes

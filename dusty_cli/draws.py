@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from dusty_cli.loop import UNIT, pick  # they live with the loop, so that numba's cache sees their changes
 
-__all__ = ["CHUNK", "FIRST_CHUNK", "UNIT", "Draws", "pick", "spawned"]
+__all__ = ["CHUNK", "FIRST_CHUNK", "UNIT", "Draws", "pick"]
 
 CHUNK = 1 << 13
 """Raw draws fetched from the bit generator at a time, at most: 64 KiB, small enough for the
@@ -39,6 +39,7 @@ class Draws:
         import numpy as np
 
         self._np = np
+        self._shift = np.uint64(11)
         self._bits = np.random.PCG64(seed)
         self._chunk = CHUNK
         self._next = min(FIRST_CHUNK, CHUNK)
@@ -48,7 +49,9 @@ class Draws:
     def _fetch(self, needed: int):
         size = max(self._next, needed)
         self._next = min(2 * self._next, self._chunk)
-        return (self._bits.random_raw(size) >> self._np.uint64(11)).astype(self._np.int64)
+        raw = self._bits.random_raw(size)
+        self._np.right_shift(raw, self._shift, out=raw)  # in place: y < 2**53 reads the same as int64
+        return raw.view(self._np.int64)
 
     def __call__(self, k: int) -> int:
         """One of ``k`` choices, ``0 <= draw < k``."""
@@ -71,18 +74,8 @@ class Draws:
         if not isinstance(self.buffer, np.ndarray):
             self.buffer = np.asarray(self.buffer, dtype=np.int64)
         if len(self.buffer) - self.pos < needed:
-            self.buffer = np.concatenate([self.buffer[self.pos :], self._fetch(needed)])
+            fresh = self._fetch(needed)
+            self.buffer = np.concatenate([self.buffer[self.pos :], fresh]) if self.pos < len(self.buffer) else fresh
             self.pos = 0
         return self.buffer
 
-
-def spawned(seed: int, count: int):
-    """The ``count`` child seeds of ``SeedSequence(seed).spawn(count)``, made one at a time.
-
-    A spawned child is ``SeedSequence(seed, spawn_key=(i,))``; making them lazily keeps
-    memory constant for any count.
-    """
-    import numpy as np
-
-    for i in range(count):
-        yield np.random.SeedSequence(seed, spawn_key=(i,))

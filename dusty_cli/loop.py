@@ -11,13 +11,17 @@ The loop reads four small groups, so that it stays one readable function:
 
 - ``graph`` = (indptr, target, reward, slip): the reward graph (``Rewards``) and
   the slip probability of each room (empty when no room slips);
-- ``table`` = (q, best, twin, tied): the learned value of each move, each room's
-  largest value (a cache), Double Q-learning's two tables one after the other
-  (empty for the other learners), and scratch room for the moves tied for a
-  room's best value;
+- ``table`` = (q, best, twin, tied, earned): the learned value of each move, each
+  room's largest value (a cache), Double Q-learning's two tables one after the
+  other (empty for the other learners), scratch room for the moves tied for a
+  room's best value, and ``earned[0]``, the discounted return the episodes earned
+  (``gamma ** (t - 1)`` for an episode that finds dust at its t-th move), kept
+  when ``discounts`` is not empty;
 - ``stream``: the draws ``y`` (see ``dusty_cli.draws``);
-- ``plan`` = (alphas, epsilons, gamma, max_steps, learner): one alpha and one
-  epsilon per episode to run, and the run's constants;
+- ``plan`` = (alphas, epsilons, gamma, max_steps, learner, discounts): one alpha
+  and one epsilon per episode to run, the run's constants, and ``gamma ** t`` for
+  the first few t (``discounts``, so that an episode's return rarely costs a
+  power; empty when the returns are not wanted);
 
 and keeps where it is in ``state`` (see the slots below), so that it can stop
 when the stream runs short, even in the middle of an episode, and go on after
@@ -112,8 +116,8 @@ def run(graph, table, stream, state, plan):
     episode ran, else the caller makes ``MOST_DRAWS`` more draws available and calls again.
     """
     indptr, target, reward, slip = graph
-    q, best, twin, tied = table
-    alphas, epsilons, gamma, max_steps, learner = plan
+    q, best, twin, tied, earned = table
+    alphas, epsilons, gamma, max_steps, learner, discounts = plan
     n_rooms = len(indptr) - 1
     n_moves = len(target)
     slippery = len(slip) > 0
@@ -145,8 +149,8 @@ def run(graph, table, stream, state, plan):
                 ended = True
                 break
             if chosen < 0:
-                if epsilon >= 1.0:  # choose's first case, spelled out: a call per move costs plain Python 15%
-                    move = lo + pick(stream[pos], k)
+                if epsilon >= 1.0:  # choose's first case and pick() spelled out: two calls a move cost Python 15%
+                    move = lo + (((stream[pos] >> 21) * k) >> 32)
                     pos += 1
                 else:
                     move, pos = choose(stream, pos, q, best, tied, room, lo, k, epsilon)
@@ -203,6 +207,9 @@ def run(graph, table, stream, state, plan):
             made += 1
             if r >= 1.0:
                 ended = True
+                if len(discounts) > 0:
+                    t = step + made - 1
+                    earned[0] += discounts[t] if t < len(discounts) else gamma ** float(t)
                 break
             room = nxt
         step += made

@@ -82,21 +82,24 @@ Cost:
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from dusty_cli import draws as draws_module
 from dusty_cli import loop
 from dusty_cli.draws import Draws
 from dusty_cli.errors import DustyError
 from dusty_cli.rewards import Rewards
 from dusty_cli.settings import LEARNERS, Settings
-from dusty_cli.solver import max_error, normalize, slip_per_room
+from dusty_cli.solver import slip_per_room
+from dusty_cli.values import max_error, normalize
 
 SCHEDULE_CHUNK = 1 << 12
 """Episodes whose alpha and epsilon are computed at a time, at most: memory never grows with ``episodes``."""
+
+DISCOUNTS = 128
+"""``gamma ** t`` is looked up for episodes that find dust within this many moves (a power costs more)."""
 
 MAX_CURVE_POINTS = 10_000
 """The learning curve keeps at most this many points: past it, every second point goes and the
@@ -118,6 +121,10 @@ class Training:
     curve: tuple[tuple[int, float], ...] = ()
     """(episodes run, largest error against the reference) at checks, when a reference was given."""
     stopped_early: bool = False
+    earned: float = 0.0
+    """With ``train(returns=True)``, the discounted return of every episode, summed: ``gamma ** (t - 1)`` for
+    an episode that found dust at its t-th move, 0 for one that did not (``earned / episodes`` is the mean
+    return per episode); else 0."""
 
 
 KERNELS = ("auto", "python", "compiled")
@@ -175,6 +182,7 @@ def train(
     seed: int | np.random.SeedSequence | None = None,
     progress: Callable[[int], None] | None = None,
     kernel: str = "auto",
+    returns: bool = False,
 ) -> Training:
     """Run the settings' learner on ``rewards``; pure and deterministic in the seed.
 
@@ -183,8 +191,9 @@ def train(
     learning curve. ``seed`` replaces ``settings.seed`` (for spawned streams).
     ``progress`` is told the number of episodes run after each check window.
     ``kernel`` is ``python``, ``compiled`` (numba) or ``auto``; all give identical results.
+    ``returns`` makes the run add up the episodes' returns (``Training.earned``).
     """
-    kernel = Kernel(rewards, settings.learner, slip_per_room(slip, rewards.n_rooms), choose_kernel(kernel, settings))
+    kernel = Kernel(rewards, settings, slip_per_room(slip, rewards.n_rooms), choose_kernel(kernel, settings), returns)
     draws = Draws(settings.seed if seed is None else seed)
     checking = settings.until_converged or reference is not None or progress is not None
     window = check_window(settings, rewards.n_rooms) if checking else settings.episodes
@@ -210,7 +219,10 @@ def train(
             stopped_early = done < settings.episodes
             break
         previous = normalized
-    return Training(q=kernel.values(), steps=steps, episodes=done, curve=curve.points(), stopped_early=stopped_early)
+    return Training(
+        q=kernel.values(), steps=steps, episodes=done, curve=curve.points(), stopped_early=stopped_early,
+        earned=float(kernel.table[4][0]),
+    )  # fmt: skip
 
 
 class Curve:
@@ -235,11 +247,6 @@ class Curve:
         if self._last is not None and (not self._points or self._points[-1] != self._last):
             return (*self._points, self._last)
         return tuple(self._points)
-
-
-def spawned_seeds(seed: int, count: int) -> Iterator[np.random.SeedSequence]:
-    """The streams of ``SeedSequence(seed).spawn(count)``, one at a time (constant memory for any count)."""
-    return draws_module.spawned(seed, count)
 
 
 def check_window(settings: Settings, n_rooms: int) -> int:
@@ -277,11 +284,12 @@ class Kernel:
     """One run's graph and tables, stepped by ``loop.run``: as lists with the Python kernel, as arrays
     with the compiled one (``loop.run`` compiled by numba). Both give bit-identical results."""
 
-    def __init__(self, rewards: Rewards, learner: str, slip: tuple[float, ...], kernel: str) -> None:
-        if learner not in LEARNER_CODES:
-            raise DustyError(f"unknown learner '{learner}'; use one of {', '.join(LEARNERS)}")
-        self.learner = LEARNER_CODES[learner]
+    def __init__(self, rewards: Rewards, settings: Settings, slip: tuple[float, ...], kernel: str, returns: bool) -> None:
+        if settings.learner not in LEARNER_CODES:
+            raise DustyError(f"unknown learner '{settings.learner}'; use one of {', '.join(LEARNERS)}")
+        self.learner = LEARNER_CODES[settings.learner]
         self.compiled = kernel == "compiled"
+        discounts = discount_table(settings.gamma, settings.max_steps) if returns else []
         n_rooms, n_moves = rewards.n_rooms, rewards.n_moves
         twin = 2 * n_moves if self.learner == loop.DOUBLE_Q else 0
         tied = max(1, int(np.diff(rewards.indptr).max(initial=0)))
@@ -296,12 +304,14 @@ class Kernel:
                 np.ascontiguousarray(rewards.reward, dtype=np.float64),
                 np.array(slip, dtype=np.float64),
             )
-            self.table = (np.zeros(n_moves), np.zeros(n_rooms), np.zeros(twin), np.zeros(tied, dtype=np.int64))
+            self.table = (np.zeros(n_moves), np.zeros(n_rooms), np.zeros(twin), np.zeros(tied, dtype=np.int64), np.zeros(1))
             self._run = run
+            self.discounts = np.array(discounts, dtype=np.float64)
         else:
             self.graph = (rewards.indptr.tolist(), rewards.target.tolist(), rewards.reward.tolist(), list(slip))
-            self.table = ([0.0] * n_moves, [0.0] * n_rooms, [0.0] * twin, [0] * tied)
+            self.table = ([0.0] * n_moves, [0.0] * n_rooms, [0.0] * twin, [0] * tied, [0.0])
             self._run = loop.run
+            self.discounts = discounts
 
     def values(self) -> np.ndarray:
         q = np.array(self.table[0], dtype=np.float64)
@@ -316,7 +326,7 @@ class Kernel:
             epsilons = schedule(s.epsilon, s.epsilon_min, s.epsilon_decay, s.episodes, start, end)
             if self.compiled:
                 alphas, epsilons = _as_array(alphas), _as_array(epsilons)
-            moves += self._episodes(draws, (alphas, epsilons, s.gamma, s.max_steps, self.learner))
+            moves += self._episodes(draws, (alphas, epsilons, s.gamma, s.max_steps, self.learner, self.discounts))
         return moves
 
     def _episodes(self, draws: Draws, plan: tuple) -> int:
@@ -335,6 +345,11 @@ class Kernel:
             moves += self._run(self.graph, self.table, stream, state, plan)
             draws.pos = int(state[loop.POS])
         return moves
+
+
+def discount_table(gamma: float, max_steps: int) -> list[float]:
+    """``gamma ** t`` for the first ``DISCOUNTS`` moves of an episode (the loop's return lookup)."""
+    return [gamma ** float(t) for t in range(min(max_steps, DISCOUNTS))]
 
 
 def _as_array(values: list[float]) -> np.ndarray:

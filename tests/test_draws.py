@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from dusty_cli import draws
-from dusty_cli.draws import UNIT, Draws, pick, spawned
+from dusty_cli.draws import UNIT, Draws, pick
+from dusty_cli.run import spawned
 
 
 def test_a_pick_is_the_high_32_bits_scaled_and_a_number_the_high_53():

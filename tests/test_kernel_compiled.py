@@ -73,19 +73,20 @@ def test_compiled_equals_python_bit_for_bit_for_every_learner_and_slip(learner, 
     if slip == "per-room":
         slip = tuple(0.4 if room % 3 == 0 else 0.0 for room in range(rewards.n_rooms))
     settings = Settings(**{**settings.as_dict(), "learner": learner})
-    python = train(rewards, settings, slip=slip, kernel="python")
-    compiled = train(rewards, settings, slip=slip, kernel="compiled")
+    python = train(rewards, settings, slip=slip, kernel="python", returns=True)
+    compiled = train(rewards, settings, slip=slip, kernel="compiled", returns=True)
     assert compiled.steps == python.steps and compiled.episodes == python.episodes
+    assert compiled.earned == python.earned > 0
     assert np.array_equal(compiled.q, python.q)
 
 
 def test_several_seeds_are_bit_identical_between_kernels_for_every_learner():
-    from dusty_cli.trainer import spawned_seeds
+    from dusty_cli.run import spawned
 
     rewards = grid_rewards(4, 4, dusty=5)
     for learner in ("q", "sarsa", "expected-sarsa", "double-q"):
         settings = Settings(episodes=300, epsilon=0.2, learner=learner)
-        for child in spawned_seeds(3, 3):
+        for child in spawned(3, 3):
             python = train(rewards, settings, seed=child, slip=0.1, kernel="python")
             compiled = train(rewards, settings, seed=child, slip=0.1, kernel="compiled")
             assert np.array_equal(python.q, compiled.q) and python.steps == compiled.steps

@@ -10,12 +10,13 @@ from dusty_cli.apartment import parse_apartment
 from dusty_cli.errors import ApartmentError, SettingsError
 from dusty_cli.rewards import Rewards
 from dusty_cli.settings import LEARNERS, Settings, check_setting
-from dusty_cli.solver import greedy_slots, max_error, normalize, reference, solve
+from dusty_cli.solver import reference, solve
+from dusty_cli.values import greedy_slots, max_error, normalize
 from dusty_cli.trainer import train
 
 
 def reference_run(matrix, s: Settings, slip=()):
-    """The trainer's documented rules, written plainly: returns (the reported table as N x N, moves)."""
+    """The trainer's documented rules, written plainly: returns (the reported table as N x N, moves, return)."""
     R = np.asarray(matrix, dtype=float)
     n = len(R)
     doors = [[a for a in range(n) if R[room, a] != -1] for room in range(n)]
@@ -47,13 +48,13 @@ def reference_run(matrix, s: Settings, slip=()):
         tied = [d for d in doors[room] if behaviour(room, d) == top]
         return tied[0] if len(tied) == 1 else tied[pick(len(tied))]
 
-    steps = 0
+    steps, earned = 0, 0.0
     for e in range(s.episodes):
         alpha = value(s.alpha, s.alpha_min, s.alpha_decay, e)
         epsilon = value(s.epsilon, s.epsilon_min, s.epsilon_decay, e)
         room = pick(n)
         chosen = None  # SARSA's next move
-        for _ in range(s.max_steps):
+        for t in range(s.max_steps):
             if not doors[room]:
                 break
             a = choose(room, epsilon) if chosen is None else chosen
@@ -82,9 +83,10 @@ def reference_run(matrix, s: Settings, slip=()):
                 Q[room, a] = (1.0 - alpha) * Q[room, a] + alpha * (r + s.gamma * ahead)
             steps += 1
             if r >= 1:
+                earned += s.gamma ** float(t)
                 break
             room = made
-    return ((A + B) / 2 if s.learner == "double-q" else Q), steps
+    return ((A + B) / 2 if s.learner == "double-q" else Q), steps, earned
 
 
 SETTINGS = {
@@ -113,9 +115,10 @@ def test_each_learner_is_bit_identical_to_its_documented_rule(article, key, lear
     settings = Settings(**{**SETTINGS[name].as_dict(), "learner": learner})
     slips = slips_for(rewards, SLIPS[slip])
     per_room = () if slips is None else (slips,) * rewards.n_rooms if np.isscalar(slips) else slips
-    expected, steps = reference_run(matrix, settings, per_room)
-    result = train(rewards, settings, slip=slips, kernel="python")
-    assert result.steps == steps
+    expected, steps, earned = reference_run(matrix, settings, per_room)
+    result = train(rewards, settings, slip=slips, kernel="python", returns=True)
+    assert result.steps == steps and result.earned == earned
+    assert train(rewards, settings, slip=slips, kernel="python").earned == 0.0
     assert np.array_equal(dense(rewards, result.q), expected)
 
 
@@ -144,9 +147,9 @@ def test_slip_takes_one_draw_per_move_and_one_more_when_it_slips(learner):
         slips = stream[expected + 2] * 2.0**-53 < p
         expected += 3 + slips + extra
     graph = ([0, 1, 2], [1, 0], [1.0, 1.0], [p, p])
-    table = ([0.0, 0.0], [0.0, 0.0], [0.0] * 4 if learner == "double-q" else [], [0])
+    table = ([0.0, 0.0], [0.0, 0.0], [0.0] * 4 if learner == "double-q" else [], [0], [0.0])
     state = loop.new_state()
-    plan = ([0.8] * episodes, [1.0] * episodes, 0.95, 100, LEARNER_CODES[learner])
+    plan = ([0.8] * episodes, [1.0] * episodes, 0.95, 100, LEARNER_CODES[learner], [1.0])
     assert loop.run(graph, table, stream, state, plan) == episodes
     assert state[loop.POS] == expected and state[loop.EPISODE] == episodes
     assert expected < episodes * (4 + extra)  # some moves did not slip
@@ -155,7 +158,7 @@ def test_slip_takes_one_draw_per_move_and_one_more_when_it_slips(learner):
 def test_double_q_reports_the_mean_of_its_two_tables(article):
     rewards = Rewards.from_matrix(article["five_rooms"]["R"])
     settings = Settings(episodes=200, learner="double-q", epsilon=0.5)
-    expected, _ = reference_run(article["five_rooms"]["R"], settings)
+    expected, _, _ = reference_run(article["five_rooms"]["R"], settings)
     result = train(rewards, settings)
     assert np.array_equal(dense(rewards, result.q), expected)
     # Its values differ from Q-learning's on the same stream: the tables really are two.

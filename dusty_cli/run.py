@@ -1,0 +1,472 @@
+"""The run layer: each command's work as one function that returns one frozen report.
+
+Between the command line (which parses, calls one of these, renders the report
+and maps errors to exit codes) and the library (loader, trainer, solver,
+policy). Nothing here prints or exits, and nothing here formats text for
+people: renderers read the reports. The Python API (``dusty_cli.api``) calls
+the same functions, so a script gets exactly what a command computes.
+
+Inputs are what a command line parses into: an apartment (a loaded
+``Apartment`` or a path), the settings given as flags or keyword arguments
+(``None`` means not given: the file's ``training`` section, then the default,
+decides), and plain options.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from dusty_cli.apartment import Apartment, load_apartment
+from dusty_cli.errors import DustyError, PolicyError, UsageError
+from dusty_cli.names import find_room, suggestion
+from dusty_cli.policy import Policy, PolicyNotFound, Route, load_policy, save_policy, summary_rooms
+from dusty_cli.settings import Settings, resolve
+from dusty_cli.solver import OPTIMAL_TOLERANCE, Convergence, Solution, compare, reference, solve as exact_solution
+from dusty_cli.trainer import Training, check_window, train as train_q
+from dusty_cli.values import max_error, normalize
+
+ProgressFactory = Callable[[int], Callable[[int], None]]
+"""Given the episodes a run will make at most, a callback told the episodes done after each check."""
+
+ROUTES_ROOMS = 1000
+"""Above this many rooms, a report carries routes from a few rooms only, unless every route is asked for."""
+
+
+def apartment_of(apartment: Apartment | str | Path) -> Apartment:
+    """The apartment itself, or the one loaded from a path (with every check of the loader)."""
+    return apartment if isinstance(apartment, Apartment) else load_apartment(apartment)
+
+
+def settings_for(apartment: Apartment, flags: Mapping[str, Any] | None = None) -> Settings:
+    """The settings of a run on ``apartment``: ``flags`` over its file's training section over the defaults."""
+    return resolve(flags, apartment.training, apartment.training_places, apartment.source)
+
+
+# ----------------------------------------------------------------------------
+# show
+
+
+@dataclass(frozen=True)
+class ShowReport:
+    """What dusty understood of an apartment file, and the settings its training section resolves to."""
+
+    apartment: Apartment
+    settings: Settings
+
+
+def show(apartment: Apartment | str | Path) -> ShowReport:
+    """Check an apartment file as ``train`` would, the training section's combination included."""
+    checked = apartment_of(apartment)
+    return ShowReport(checked, settings_for(checked))
+
+
+# ----------------------------------------------------------------------------
+# train
+
+
+@dataclass(frozen=True)
+class Advice:
+    """What to try when training was not good enough, computed from the run and the apartment."""
+
+    episodes: int
+    """Episodes to try (at least twice the episodes run)."""
+    max_steps: int
+    """Moves per episode to try (enough to cross the apartment to its farthest dust a few times)."""
+    reason: str
+    """Why advice is given: 'not optimal' or 'cap reached'."""
+
+
+@dataclass(frozen=True)
+class TrainReport:
+    """One training run: what was trained on, how, what was learned and how good it is."""
+
+    apartment: Apartment
+    settings: Settings
+    policy: Policy
+    training: Training
+    window: int
+    """Episodes per check window (early stopping, learning curve, progress)."""
+    exact: Solution | None
+    """The exact solution the run was compared with; None when no comparison was asked for."""
+    convergence: Convergence | None
+    """Routes judged against Q*; ``max_error`` (and the learning curve) against ``reference``."""
+    advice: Advice | None
+    saved_to: str | None
+    """Where the policy was saved, or None when nothing was saved."""
+    replaced: str | None
+    """The apartment of the policy that the save replaced, when it was another apartment's."""
+    reference: str = "Q*"
+    """The table the learner converges to, which the errors are measured against (``solver.reference``)."""
+
+
+def train(
+    apartment: Apartment | str | Path,
+    flags: Mapping[str, Any] | None = None,
+    *,
+    kernel: str = "auto",
+    progress: ProgressFactory | None = None,
+    save_to: str | Path | None = None,
+    compare_exact: bool = True,
+) -> TrainReport:
+    """Train one run; compare it with the exact solution (``compare_exact``) and save it (``save_to``).
+
+    The policy is saved only once training has finished: Ctrl-C before that changes no file.
+    """
+    apartment = apartment_of(apartment)
+    settings = settings_for(apartment, flags)
+    rewards = apartment.rewards
+    exact = exact_solution(rewards, settings.gamma, slip=apartment.slip) if compare_exact else None
+    own, name = reference(rewards, settings, apartment.slip, q_star=exact) if exact is not None else (None, "Q*")
+    training = train_q(
+        rewards, settings, kernel=kernel, slip=apartment.slip,
+        reference=normalize(own.q) if own is not None else None,
+        progress=progress(settings.episodes) if progress is not None else None,
+    )  # fmt: skip
+    convergence = None
+    if exact is not None:
+        convergence = compare(rewards, training.q, exact.q, training.episodes, apartment.dusty)
+        if own is not exact:
+            convergence = replace(convergence, max_error=max_error(normalize(training.q), normalize(own.q)))
+    policy = Policy.from_training(apartment, training, settings, convergence)
+    replaced = None
+    if save_to is not None:
+        replaced = _other_apartment(save_to, apartment)
+        save_policy(policy, save_to)
+    return TrainReport(
+        apartment=apartment, settings=settings, policy=policy, training=training,
+        window=check_window(settings, rewards.n_rooms), exact=exact, convergence=convergence,
+        advice=advice(apartment, settings, training, convergence),
+        saved_to=str(save_to) if save_to is not None else None, replaced=replaced, reference=name,
+    )  # fmt: skip
+
+
+
+def _other_apartment(path: str | Path, apartment: Apartment) -> str | None:
+    """The name of the apartment the policy at ``path`` was trained on, if it is not ``apartment``."""
+    try:
+        previous = load_policy(path)
+    except DustyError:
+        return None  # nothing there, or nothing worth naming: the save replaces it either way
+    if previous.digest == apartment.digest or previous.source == apartment.source:
+        return None
+    return previous.apartment
+
+
+def advice(apartment: Apartment, settings: Settings, training: Training, convergence: Convergence | None) -> Advice | None:
+    """Advice when not every room that can reach dust is optimal, or early stopping reached its cap."""
+    capped = settings.until_converged and not training.stopped_early
+    if convergence is None or (convergence.all_optimal and not capped):
+        return None
+    distance = max(1, farthest_dust(apartment))
+    episodes = max(2 * training.episodes, 20 * len(apartment.rooms) * distance)
+    max_steps = max(settings.max_steps, 4 * distance * max(1, len(apartment.rooms) // max(1, len(apartment.dusty))))
+    return Advice(
+        episodes=_round_up(episodes), max_steps=_round_up(max_steps),
+        reason="cap reached" if capped and convergence.all_optimal else "not optimal",
+    )  # fmt: skip
+
+
+def _round_up(value: int) -> int:
+    """``value`` rounded up to two significant digits, so advice reads like a person's."""
+    scale = 10 ** max(0, len(str(value)) - 2)
+    return -(-value // scale) * scale
+
+
+def farthest_dust(apartment: Apartment) -> int:
+    """The most doors between any room that can reach dust and its nearest dusty room (breadth-first)."""
+    rewards = apartment.rewards
+    indptr, target = rewards.indptr.tolist(), rewards.target.tolist()
+    distance = [-1] * rewards.n_rooms
+    frontier = list(apartment.dusty)
+    for room in frontier:
+        distance[room] = 0
+    steps = 0
+    while frontier:
+        steps += 1
+        following = []
+        for room in frontier:
+            for other in target[indptr[room] : indptr[room + 1]]:  # doors go both ways: out is also in
+                if distance[other] < 0:
+                    distance[other] = steps
+                    following.append(other)
+        frontier = following
+    return max(distance)
+
+
+@dataclass(frozen=True, eq=False)
+class SeedsReport:
+    """Several runs on streams spawned from one seed, each compared with the exact solution.
+
+    Per run it keeps four numbers in arrays (memory stays small whatever the count), and the
+    learning curves only when they were asked for.
+    """
+
+    apartment: Apartment
+    settings: Settings
+    max_error: np.ndarray
+    """Per run: the largest error of its final table against the exact one."""
+    optimal_rooms: np.ndarray
+    """Per run: rooms that can reach dust whose greedy move is optimal."""
+    episodes_run: np.ndarray
+    """Per run: episodes it ran (fewer than the cap when it stopped early)."""
+    rooms: int
+    """Rooms that can reach dust (the same for every run: it depends on the exact solution only)."""
+    cannot_reach: int
+    curves: tuple[tuple[tuple[int, float], ...], ...] | None
+    """Each run's learning curve, when ``keep_curves`` asked for them."""
+
+    @property
+    def count(self) -> int:
+        return len(self.max_error)
+
+    @property
+    def optimal_runs(self) -> int:
+        """Runs whose greedy route is optimal from every room that can reach dust."""
+        return int(np.count_nonzero(self.optimal_rooms == self.rooms))
+
+    def run(self, index: int) -> dict[str, float | int]:
+        """Run ``index``'s numbers, with the keys of ``Convergence.as_dict``."""
+        return {
+            "max_error": float(self.max_error[index]),
+            "optimal_rooms": int(self.optimal_rooms[index]),
+            "rooms": self.rooms,
+            "cannot_reach": self.cannot_reach,
+            "episodes_run": int(self.episodes_run[index]),
+        }
+
+
+def train_seeds(
+    apartment: Apartment | str | Path,
+    flags: Mapping[str, Any] | None,
+    count: int,
+    *,
+    kernel: str = "auto",
+    keep_curves: bool = False,
+) -> SeedsReport:
+    """``count`` runs; run i uses ``SeedSequence(seed).spawn(count)[i]``. Nothing is saved."""
+    apartment = apartment_of(apartment)
+    settings = settings_for(apartment, flags)
+    solved = exact_solution(apartment.rewards, settings.gamma, slip=apartment.slip)
+    exact = solved.q
+    own = normalize(reference(apartment.rewards, settings, apartment.slip, q_star=solved)[0].q)
+    errors, optimal, episodes = np.zeros(count), np.zeros(count, dtype=np.int64), np.zeros(count, dtype=np.int64)
+    curves = []
+    judged = None
+    for index, child in enumerate(spawned(settings.seed, count)):
+        training = train_q(apartment.rewards, settings, slip=apartment.slip, reference=own, seed=child, kernel=kernel)
+        judged = compare(apartment.rewards, training.q, exact, training.episodes, apartment.dusty)
+        errors[index], optimal[index], episodes[index] = max_error(normalize(training.q), own), judged.optimal_rooms, training.episodes
+        if keep_curves:
+            curves.append(training.curve)
+    assert judged is not None  # count >= 1
+    return SeedsReport(
+        apartment, settings, errors, optimal, episodes, judged.rooms, judged.cannot_reach,
+        tuple(curves) if keep_curves else None,
+    )  # fmt: skip
+
+
+def spawned(seed: int, count: int):
+    """The streams ``SeedSequence(seed).spawn(count)`` gives, made one at a time (memory stays flat)."""
+    parent = np.random.SeedSequence(seed)
+    for index in range(count):
+        yield np.random.SeedSequence(parent.entropy, spawn_key=(*parent.spawn_key, index), pool_size=parent.pool_size)
+
+
+# ----------------------------------------------------------------------------
+# compare
+
+
+@dataclass(frozen=True, eq=False)
+class LearnerRuns:
+    """One learner's runs in a comparison: per run, in arrays (memory stays small whatever the count)."""
+
+    learner: str
+    reference: str
+    """The table this learner converges to (``solver.reference``), which ``max_error`` is measured against."""
+    max_error: np.ndarray
+    """Per run: the largest error of its final normalized table against its own reference."""
+    max_error_q_star: np.ndarray
+    """Per run: the same against Q*."""
+    optimal_rooms: np.ndarray
+    """Per run: rooms that can reach dust whose greedy move is optimal (against Q*)."""
+    episodes_run: np.ndarray
+    """Per run: episodes it ran (fewer than the cap when ``until_converged`` stopped it)."""
+    mean_return: np.ndarray
+    """Per run: its discounted return per episode over the training (``Training.earned / episodes``)."""
+
+    def run(self, index: int) -> dict[str, float | int]:
+        return {
+            "max_error": float(self.max_error[index]),
+            "max_error_q_star": float(self.max_error_q_star[index]),
+            "optimal_rooms": int(self.optimal_rooms[index]),
+            "episodes_run": int(self.episodes_run[index]),
+            "mean_return": float(self.mean_return[index]),
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class CompareReport:
+    """Several learners on one apartment and settings, each over the same ``count`` spawned streams."""
+
+    apartment: Apartment
+    settings: Settings
+    """The settings every learner ran with (but for its ``learner``)."""
+    count: int
+    rooms: int
+    """Rooms that can reach dust (what 'optimal from every room' counts)."""
+    cannot_reach: int
+    window: int
+    """Episodes per check window (early stopping)."""
+    learners: tuple[LearnerRuns, ...]
+
+    def optimal_runs(self, runs: LearnerRuns) -> int:
+        """Runs of ``runs`` whose greedy route is optimal from every room that can reach dust."""
+        return int(np.count_nonzero(runs.optimal_rooms == self.rooms))
+
+
+def compare_learners(
+    apartment: Apartment | str | Path,
+    flags: Mapping[str, Any] | None,
+    learners: tuple[str, ...],
+    count: int,
+    *,
+    kernel: str = "auto",
+) -> CompareReport:
+    """Each of ``learners`` over ``count`` runs; run i of every learner uses ``SeedSequence(seed).spawn(count)[i]``."""
+    apartment = apartment_of(apartment)
+    base = settings_for(apartment, flags)
+    rewards, slip = apartment.rewards, apartment.slip
+    q_star = exact_solution(rewards, base.gamma, slip=slip)
+    exact = normalize(q_star.q)
+    results, judged = [], None
+    for learner in learners:
+        settings = replace(base, learner=learner)
+        own, name = reference(rewards, settings, slip, q_star=q_star)
+        own_normalized = normalize(own.q)
+        arrays = [np.zeros(count), np.zeros(count), np.zeros(count, dtype=np.int64), np.zeros(count, dtype=np.int64),
+                  np.zeros(count)]  # fmt: skip
+        for index, child in enumerate(spawned(settings.seed, count)):
+            training = train_q(rewards, settings, slip=slip, seed=child, kernel=kernel, returns=True)
+            judged = compare(rewards, training.q, q_star.q, training.episodes, apartment.dusty)
+            learned = normalize(training.q)
+            row = (max_error(learned, own_normalized), max_error(learned, exact), judged.optimal_rooms,
+                   training.episodes, training.earned / training.episodes)  # fmt: skip
+            for values, value in zip(arrays, row):
+                values[index] = value
+        results.append(LearnerRuns(str(settings.learner), name, *arrays))
+    assert judged is not None  # at least one learner and one run
+    window = check_window(base, rewards.n_rooms)
+    return CompareReport(apartment, base, count, judged.rooms, judged.cannot_reach, window, tuple(results))
+
+
+# ----------------------------------------------------------------------------
+# solve
+
+
+@dataclass(frozen=True)
+class SolveReport:
+    """The exact table of an apartment, as a policy whose ties are judged at ``OPTIMAL_TOLERANCE``."""
+
+    apartment: Apartment
+    settings: Settings
+    policy: Policy
+    solution: Solution
+
+
+def solve(apartment: Apartment | str | Path, flags: Mapping[str, Any] | None = None) -> SolveReport:
+    apartment = apartment_of(apartment)
+    settings = settings_for(apartment, flags)
+    solution = exact_solution(apartment.rewards, settings.gamma, slip=apartment.slip)
+    policy = Policy.from_values(apartment, solution.q, settings, tie_tolerance=OPTIMAL_TOLERANCE)
+    return SolveReport(apartment, settings, policy, solution)
+
+
+# ----------------------------------------------------------------------------
+# route
+
+
+@dataclass(frozen=True)
+class RouteReport:
+    """Greedy routes read from a policy: from one room, or from every room (a few above ``ROUTES_ROOMS``)."""
+
+    policy: Policy
+    routes: tuple[Route, ...]
+    one: bool
+    """True when one start room was asked for."""
+    stale: bool
+    """The apartment file the policy was trained on has changed since."""
+    trained_now: Apartment | None
+    """The apartment trained on the fly (nothing saved), or None when the routes come from a saved policy."""
+
+
+def route(
+    *,
+    policy_path: str | Path,
+    apartment: Apartment | str | Path | None = None,
+    start: str | None = None,
+    all_routes: bool = False,
+) -> RouteReport:
+    """Routes from the saved policy at ``policy_path``, or from training ``apartment`` first (saving nothing)."""
+    if apartment is not None:
+        trained = train(apartment, compare_exact=False)
+        policy, stale, trained_now = trained.policy, False, trained.apartment
+    else:
+        policy = load_policy(policy_path)
+        stale, trained_now = policy.is_stale(), None
+    if start is not None:
+        index = find_room(policy.rooms, start)
+        if index is None:
+            raise UnknownRoom(start, suggestion(start, policy.rooms))
+        return RouteReport(policy, (policy.route(index),), True, stale, trained_now)
+    starts = range(policy.n_rooms) if all_routes or policy.n_rooms <= ROUTES_ROOMS else summary_rooms(policy.n_rooms)
+    return RouteReport(policy, tuple(policy.route(room) for room in starts), False, stale, trained_now)
+
+
+class UnknownRoom(UsageError):
+    """A room name matches no room of the policy; ``hint`` names the closest and the rooms."""
+
+    def __init__(self, name: str, hint: str) -> None:
+        super().__init__(f"unknown room '{name}'; {hint}")
+        self.name, self.hint = name, hint
+
+
+# ----------------------------------------------------------------------------
+# init
+
+
+@dataclass(frozen=True)
+class InitReport:
+    """The apartment file ``init`` wrote, checked by the loader like any other."""
+
+    path: str
+    apartment: Apartment
+
+
+def init(path: str | Path) -> InitReport:
+    """Write the commented template to ``path``, which must not exist yet."""
+    from dusty_cli.files import write_new
+    from dusty_cli.template import template
+
+    where = str(path)
+    target = Path(path)
+    if target.exists() or target.is_symlink():
+        raise DustyError(f"{where}: already exists; dusty init never overwrites a file, so choose another path")
+    try:
+        write_new(target, template(target))
+    except FileExistsError:
+        raise DustyError(f"{where}: already exists; dusty init never overwrites a file, so choose another path") from None
+    except OSError as error:
+        raise DustyError(f"{where}: cannot write the file ({error.strerror}); check the path") from None
+    return InitReport(where, load_apartment(target))
+
+
+__all__ = [
+    "Advice", "InitReport", "PolicyError", "PolicyNotFound", "RouteReport", "SeedsReport", "ShowReport", "SolveReport",
+    "TrainReport", "UnknownRoom", "apartment_of", "init", "route", "settings_for", "show", "solve", "train", "train_seeds",
+    "CompareReport", "LearnerRuns", "compare_learners",
+]  # fmt: skip
