@@ -91,12 +91,12 @@ def settings_text(apartment: Apartment, settings: Settings, window: int | None =
     return f"{_apartment_facts(apartment)} | " + " ".join(parts)
 
 
-def slip_text(slip: float | tuple[float, ...]) -> str:
+def slip_text(slip: float | tuple[float, ...], joiner: str = "=") -> str:
     """'slip=0.2', or 'slip=up to 0.3 in 2 rooms' for a per-room slip (nothing to say when no room slips)."""
     if isinstance(slip, tuple):
         slippery = [p for p in slip if p > 0]
-        return f"slip=up to {number(max(slippery))} in {plural(len(slippery), 'room')}" if slippery else ""
-    return f"slip={number(slip)}" if slip else ""
+        return f"slip{joiner}up to {number(max(slippery))} in {plural(len(slippery), 'room')}" if slippery else ""
+    return f"slip{joiner}{number(slip)}" if slip else ""
 
 
 def _apartment_facts(apartment: Apartment) -> str:
@@ -505,7 +505,7 @@ def apartment_text(apartment: Apartment) -> str:
     return (
         f"{apartment.name} ({apartment.source}): {rooms} room{'s' * (rooms != 1)}, {doors} door{'s' * (doors != 1)}, "
         f"dust in {dusty}, stay: {'true' if apartment.stay else 'false'}"
-    )
+    ) + (f", {slip_text(apartment.slip, ': ')}" if apartment.slip else "")
 
 
 def rooms_table(apartment: Apartment) -> Table:
@@ -589,6 +589,8 @@ def apartment_json(apartment: Apartment) -> dict[str, Any]:
         "rooms": list(rooms),
         "dusty": [rooms[i] for i in apartment.dusty],
         "stay": apartment.stay,
+        **({"slip": apartment.slip if isinstance(apartment.slip, float) else
+            {rooms[i]: p for i, p in enumerate(apartment.slip) if p}} if apartment.slip else {}),  # fmt: skip
         "doors": {rooms[room]: [rooms[i] for i in others] for room, others in enumerate(_neighbours(apartment))},
         "R": apartment.rewards.dense().astype(int).tolist() if small else None,
         "training": dict(apartment.training),

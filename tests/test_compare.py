@@ -134,3 +134,13 @@ def test_solve_and_train_use_the_slippery_floor(runner, workdir, wet):
     assert not np.allclose(expected, normalize(solve(rewards, 0.95).q), rtol=0, atol=1e-3)
     trained = json.loads(runner.invoke(app, ["train", wet, "--episodes", "200", "--json", "--no-save"]).stdout)
     assert trained["steps"] == train(rewards, Settings(episodes=200), slip=0.2).steps
+
+
+def test_show_tells_the_slip(runner, workdir, wet):
+    text = runner.invoke(app, ["show", wet])
+    assert text.stdout.splitlines()[0] == "wet (wet.yaml): 4 rooms, 4 doors, dust in d, stay: false, slip: 0.2"
+    (workdir / "rooms.yaml").write_text(WET.replace("slip: 0.2", "slip: {B: 0.3}"), encoding="utf-8")
+    data = json.loads(runner.invoke(app, ["show", "rooms.yaml", "--json"]).stdout)
+    assert data["slip"] == {"b": 0.3}
+    (workdir / "dry.yaml").write_text(WET.replace("slip: 0.2\n", ""), encoding="utf-8")
+    assert "slip" not in json.loads(runner.invoke(app, ["show", "dry.yaml", "--json"]).stdout)
