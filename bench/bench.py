@@ -314,10 +314,12 @@ def side_by_side(repeats: int, folder: Path, smoke: bool = False) -> list[str]:
     ns = {name: statistics.median(values) for name, values in timed.items()}
     same = {name: bool(np.array_equal(q, contenders.results["python"])) for name, q in contenders.results.items()}
     # A check that the baseline is the article's algorithm: on the article's own R it prints the article's table.
-    numbers = json.loads(ARTICLE_NUMBERS.read_text(encoding="utf-8"))["seven_rooms"]
-    np.random.seed(0)
-    q, _ = article_q_learning(np.array(numbers["R"], dtype=float), 0.95, 0.8, 1000)
-    gap = float(np.max(np.abs(np.round(q / q.max(), 4) - np.array(numbers["article_normalized_Q"]))))
+    gap = None
+    if not smoke:  # seconds of the listing, and nothing a smoke run checks
+        numbers = json.loads(ARTICLE_NUMBERS.read_text(encoding="utf-8"))["seven_rooms"]
+        np.random.seed(0)
+        q, _ = article_q_learning(np.array(numbers["R"], dtype=float), 0.95, 0.8, 1000)
+        gap = float(np.max(np.abs(np.round(q / q.max(), 4) - np.array(numbers["article_normalized_Q"]))))
 
     c_ns = ns.get("C loop")
 
@@ -393,11 +395,12 @@ def side_by_side(repeats: int, folder: Path, smoke: bool = False) -> list[str]:
             f"{article / ns['python']:,.0f}x the article's listing (target: at least 30x).",
             "",
         ]
-    lines += [
-        f"Check of the baseline: run on the article's printed R (seed 0), the listing's normalized table is within "
-        f"{gap:.4f} of the article's printed one.",
-        "",
-    ]
+    if gap is not None:
+        lines += [
+            f"Check of the baseline: run on the article's printed R (seed 0), the listing's normalized table is "
+            f"within {gap:.4f} of the article's printed one.",
+            "",
+        ]
     return lines
 
 

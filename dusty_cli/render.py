@@ -169,6 +169,11 @@ def advice_text(advice: Advice) -> str:
         if advice.reason == "cap reached"
         else "Not every room's greedy move is optimal yet"
     )
+    if advice.alpha_decay:
+        return (
+            f"Advice: {why}; try --episodes {advice.episodes} --max-steps {advice.max_steps} --alpha-decay "
+            "exponential (on a slippery floor a constant alpha keeps the table moving for ever)."
+        )
     return f"Advice: {why}; try --episodes {advice.episodes} --max-steps {advice.max_steps}."
 
 

@@ -79,6 +79,8 @@ class Advice:
     """Moves per episode to try (enough to cross the apartment to its farthest dust a few times)."""
     reason: str
     """Why advice is given: 'not optimal' or 'cap reached'."""
+    alpha_decay: bool = False
+    """The floor slips and alpha is constant: its updates never settle, a decaying alpha would."""
 
 
 @dataclass(frozen=True)
@@ -168,6 +170,7 @@ def advice(apartment: Apartment, settings: Settings, training: Training, converg
     return Advice(
         episodes=_round_up(episodes), max_steps=_round_up(max_steps),
         reason="cap reached" if capped and convergence.all_optimal else "not optimal",
+        alpha_decay=bool(apartment.slip) and settings.alpha_decay == "none",
     )  # fmt: skip
 
 

@@ -144,3 +144,17 @@ def test_show_tells_the_slip(runner, workdir, wet):
     assert data["slip"] == {"b": 0.3}
     (workdir / "dry.yaml").write_text(WET.replace("slip: 0.2\n", ""), encoding="utf-8")
     assert "slip" not in json.loads(runner.invoke(app, ["show", "dry.yaml", "--json"]).stdout)
+
+
+def test_on_a_slippery_floor_the_advice_recommends_a_decaying_alpha(runner, workdir, wet):
+    result = runner.invoke(app, ["train", wet, "--episodes", "300", "--until-converged", "--no-save"])
+    lines = result.stdout.splitlines()
+    assert "Trained" in lines[1] and lines[1].endswith("reached the cap before the table settled (tol 0.0001).")
+    advice = [line for line in lines if line.startswith("Advice: ")]
+    assert advice == [
+        "Advice: The table had not settled when the episode cap was reached; try --episodes 600 --max-steps 100 "
+        "--alpha-decay exponential (on a slippery floor a constant alpha keeps the table moving for ever)."
+    ]
+    decaying = runner.invoke(app, ["train", wet, "--episodes", "300", "--until-converged", "--no-save",
+                                   "--alpha-decay", "linear"])  # fmt: skip
+    assert "--alpha-decay exponential" not in decaying.stdout
