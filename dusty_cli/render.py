@@ -188,6 +188,37 @@ def _shade(value: float) -> Style:
 # Labelled matrices (the Q table and R), split into column blocks that fit
 
 
+def column_blocks(
+    console: Console, title: str, n: int, make: Callable[[str, int, int], Table]
+) -> tuple[list[Table], str | None]:
+    """Tables of consecutive column blocks that each fit ``console``, the columns shared out evenly.
+
+    ``make(title, start, stop)`` builds the table of columns ``start:stop`` (its first, label column
+    is in every block). Returns the tables and, when even one column per block does not fit (a
+    console narrower than ``NARROWEST`` or a name too long), a line saying what was left out.
+    """
+
+    def fits(start: int, stop: int) -> bool:
+        return _fits(console, make(title, start, stop))
+
+    blocks: list[tuple[int, int]] = []
+    start = 0
+    while start < n:
+        stop = start + 1
+        while stop < n and fits(start, stop + 1):
+            stop += 1
+        if not fits(start, stop):
+            shown = blocks[-1][1] if blocks else 0
+            return [make(_block_title(title, a, b, n), a, b) for a, b in blocks], (
+                f"{title}: {n - shown} of {n} columns do not fit {console.width} columns; "
+                "widen the terminal or use --json"
+            )
+        blocks.append((start, stop))
+        start = stop
+    blocks = _balanced(blocks, n, fits)
+    return [make(_block_title(title, a, b, n) if len(blocks) > 1 else title, a, b) for a, b in blocks], None
+
+
 def matrix_tables(
     console: Console,
     title: str,
@@ -198,27 +229,11 @@ def matrix_tables(
     """A labelled N x N matrix as tables of column blocks, each fitting ``console``, one after the other.
 
     ``cell(row, column)`` gives each cell; ``cell_width`` is the widest a cell's text is. Column heads
-    are room names (wrapped at spaces). Returns the tables and, when even one column per block does not
-    fit (a console narrower than ``NARROWEST`` or a name too long), a line saying what was left out.
+    are room names (wrapped at spaces).
     """
-    n = len(labels)
-    blocks: list[tuple[int, int]] = []
-    start = 0
-    while start < n:
-        stop = start + 1
-        while stop < n and _fits(console, _matrix(title, labels, cell, cell_width, start, stop + 1)):
-            stop += 1
-        if not _fits(console, _matrix(title, labels, cell, cell_width, start, stop)):
-            shown = blocks[-1][1] if blocks else 0
-            return [_matrix(_block_title(title, a, b, n), labels, cell, cell_width, a, b) for a, b in blocks], (
-                f"{title}: {n - shown} of {n} columns do not fit {console.width} columns; "
-                "widen the terminal or use --json"
-            )
-        blocks.append((start, stop))
-        start = stop
-    blocks = _balanced(blocks, n, lambda a, b: _fits(console, _matrix(title, labels, cell, cell_width, a, b)))
-    return [_matrix(_block_title(title, a, b, len(labels)) if len(blocks) > 1 else title, labels, cell, cell_width, a, b)
-            for a, b in blocks], None  # fmt: skip
+    return column_blocks(
+        console, title, len(labels), lambda name, start, stop: _matrix(name, labels, cell, cell_width, start, stop)
+    )
 
 
 def _balanced(blocks: list[tuple[int, int]], n: int, fits: Callable[[int, int], bool]) -> list[tuple[int, int]]:
@@ -430,7 +445,7 @@ def print_seeds(console: Console, report: SeedsReport) -> None:
     """The text output of ``dusty train --seeds N``: how the runs agree."""
     count = report.count
     console.print(Text(settings_text(report.apartment, report.settings)), soft_wrap=True)
-    low, middle, high = _spread(report.max_error)
+    low, middle, high = min_median_max(report.max_error)
     console.print(
         Text(f"{count} runs, streams from SeedSequence({report.settings.seed}).spawn({count}); nothing saved."),
         soft_wrap=True,
@@ -440,8 +455,8 @@ def print_seeds(console: Console, report: SeedsReport) -> None:
     console.print(Text(f"Largest error: min {low:.4f}, median {middle:.4f}, max {high:.4f}."), soft_wrap=True)
 
 
-def _spread(values) -> tuple[float, float, float]:
-    """Min, median and max of an array of numbers."""
+def min_median_max(values) -> tuple[float, float, float]:
+    """Min, median and max of an array of numbers (the spread of a set of runs)."""
     return float(values.min()), float(statistics.median(values.tolist())), float(values.max())
 
 
@@ -693,7 +708,7 @@ def solution_json(report: SolveReport, all_routes: bool = False) -> dict[str, An
 
 def seeds_json(report: SeedsReport) -> dict[str, Any]:
     """The object ``dusty train --seeds N --json`` prints."""
-    low, middle, high = _spread(report.max_error)
+    low, middle, high = min_median_max(report.max_error)
     return {
         "apartment": report.apartment.name,
         "rooms": list(report.apartment.rooms),

@@ -5,7 +5,6 @@ Reads a ``run.CompareReport``; the Console is passed in, as everywhere in dusty.
 
 from __future__ import annotations
 
-import statistics
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
@@ -14,45 +13,59 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from dusty_cli.render import plural, settings_text
+from dusty_cli.render import column_blocks, min_median_max, plural, print_matrix, settings_text
 
 if TYPE_CHECKING:
     from dusty_cli.run import CompareReport
 
 
 def spread(values) -> dict[str, float]:
-    """Min, median and max of an array of numbers."""
-    return {"min": float(values.min()), "median": float(statistics.median(values.tolist())), "max": float(values.max())}
+    """Min, median and max of an array of numbers, by name (for JSON)."""
+    low, middle, high = min_median_max(values)
+    return {"min": low, "median": middle, "max": high}
 
 
-def _errors(values) -> str:
-    low, middle, high = spread(values).values()
-    return f"{middle:.4f} ({low:.4f}–{high:.4f})"
+def _range(values, digits: int = 4) -> str:
+    low, _, high = min_median_max(values)
+    return f"{low:,.{digits}f} – {high:,.{digits}f}"  # spaces: a narrow column wraps at the dash, not in a number
 
 
-def _episodes(values) -> str:
-    low, middle, high = spread(values).values()
-    return f"{middle:,.0f} ({low:,.0f}–{high:,.0f})" if low != high else f"{middle:,.0f}"
+MEDIANS = ("optimal runs", "error vs own ref", "error vs Q*", "episodes", "return")
+SPREADS = ("error vs own ref", "error vs Q*", "episodes", "return")
 
 
-def compare_table(report: CompareReport) -> Table:
-    """A row per learner: optimal runs, final errors against its own reference and against Q*, episodes, return."""
-    table = Table(box=box.SIMPLE_HEAD, show_edge=False, pad_edge=False)
-    table.add_column("learner")
-    table.add_column("optimal runs", justify="right")
-    table.add_column("error vs own reference", justify="right")
-    table.add_column("error vs Q*", justify="right")
-    table.add_column("episodes run", justify="right")
-    table.add_column("return per episode", justify="right")
+def compare_tables(console: Console, report: CompareReport) -> list[tuple[list[Table], str | None]]:
+    """A row per learner: the medians over the runs (with the optimal runs), then the spreads (min – max).
+
+    Each is split into column blocks where the console is too narrow, so every number is printed whole.
+    """
+    medians, spreads = [], []
     for runs in report.learners:
-        table.add_row(
-            runs.learner,
-            f"{report.optimal_runs(runs)} of {report.count}",
-            _errors(runs.max_error),
-            _errors(runs.max_error_q_star),
-            _episodes(runs.episodes_run),
-            _errors(runs.mean_return),
+        middle = [min_median_max(values)[1] for values in (runs.max_error, runs.max_error_q_star, runs.mean_return)]
+        medians.append([
+            f"{report.optimal_runs(runs)} of {report.count}", f"{middle[0]:.4f}", f"{middle[1]:.4f}",
+            f"{min_median_max(runs.episodes_run)[1]:,.0f}", f"{middle[2]:.4f}",
+        ])  # fmt: skip
+        spreads.append([
+            _range(runs.max_error), _range(runs.max_error_q_star), _range(runs.episodes_run, 0), _range(runs.mean_return)
+        ])  # fmt: skip
+    learners = [runs.learner for runs in report.learners]
+    return [
+        column_blocks(console, title, len(columns), lambda name, a, b, c=columns, r=rows: _table(name, learners, c, r, a, b))
+        for title, columns, rows in (
+            ("Medians over the runs", MEDIANS, medians), ("Spread over the runs (min – max)", SPREADS, spreads)
         )
+    ]  # fmt: skip
+
+
+def _table(title: str, learners: list[str], columns: tuple[str, ...], rows: list[list[str]], start: int, stop: int) -> Table:
+    table = Table(box=box.SIMPLE_HEAD, show_edge=False, pad_edge=False, collapse_padding=True)
+    table.title = title  # print_matrix prints it above the table
+    table.add_column("learner", no_wrap=True)
+    for column in columns[start:stop]:
+        table.add_column(column, justify="right", min_width=max(len(word) for word in column.split()))
+    for learner, row in zip(learners, rows):
+        table.add_row(learner, *row[start:stop])
     return table
 
 
@@ -67,20 +80,23 @@ def print_compare(console: Console, report: CompareReport) -> None:
         soft_wrap=True,
     )  # fmt: skip
     console.print()
-    console.print(compare_table(report))
+    for index, (tables, left_out) in enumerate(compare_tables(console, report)):
+        if index:
+            console.print()
+        print_matrix(console, tables, left_out)
     console.print()
     every = "every room that can reach dust" if report.cannot_reach else "every room"
     console.print(
-        Text(f"Each cell is the median over the runs, with (min–max). Optimal runs: the greedy route is optimal "
-             f"(against Q*) from {every}. Errors: the largest difference of the final normalized table."),
+        Text(f"Optimal runs: the greedy route is optimal (against Q*) from {every}. Errors: the largest "
+             "difference of the final normalized table from the learner's own reference (own ref) and from Q*."),
         soft_wrap=True,
     )  # fmt: skip
     for runs in report.learners:
         if runs.reference != "Q*":
             console.print(Text(f"{runs.learner}'s own reference: {runs.reference}."), soft_wrap=True)
     console.print(
-        Text("Return per episode: the discounted reward the training episodes earned, gamma^(t-1) for dust found at "
-             "move t, on average."),
+        Text("Episodes: episodes run (fewer than the cap when --until-converged stopped early). Return: the "
+             "discounted reward per training episode, gamma^(t-1) for dust found at move t, on average."),
         soft_wrap=True,
     )  # fmt: skip
 

@@ -58,11 +58,15 @@ def test_compare_text_names_every_learner_in_one_table(workdir, wet):
         "wet: 4 rooms, 4 doors, dust in d | alpha=0.8 gamma=0.95 episodes=400 max_steps=100 seed=0 epsilon=0.3 slip=0.2"
     )
     assert lines[1] == "2 runs per learner, the same streams for each: SeedSequence(0).spawn(2); nothing saved."
-    rows = {line.split()[0]: line for line in lines[3:] if line.split() and line.split()[0] in
-            ("q", "sarsa", "expected-sarsa", "double-q")}  # fmt: skip
-    assert list(rows) == ["q", "sarsa", "expected-sarsa", "double-q"]
+    spread_at = lines.index("Spread over the runs (min – max)")
+    names = ("q", "sarsa", "expected-sarsa", "double-q")
+    medians = {line.split()[0]: line.split() for line in lines[3:spread_at] if line.split() and line.split()[0] in names}
+    spreads = {line.split()[0]: line.split() for line in lines[spread_at:] if line.split() and line.split()[0] in names}
+    assert list(medians) == list(spreads) == list(names)
     for runs in report.learners:
-        assert rows[runs.learner].split()[1:4] == [str(report.optimal_runs(runs)), "of", "2"]
+        low, middle, high = float(runs.max_error.min()), float(np.median(runs.max_error)), float(runs.max_error.max())
+        assert medians[runs.learner][1:5] == [str(report.optimal_runs(runs)), "of", "2", f"{middle:.4f}"]
+        assert spreads[runs.learner][1:4] == [f"{low:.4f}", "–", f"{high:.4f}"]
     assert "sarsa's own reference: the epsilon-greedy fixed point (epsilon=0.3)." in lines
 
 
@@ -158,3 +162,16 @@ def test_on_a_slippery_floor_the_advice_recommends_a_decaying_alpha(runner, work
     decaying = runner.invoke(app, ["train", wet, "--episodes", "300", "--until-converged", "--no-save",
                                    "--alpha-decay", "linear"])  # fmt: skip
     assert "--alpha-decay exponential" not in decaying.stdout
+
+
+@pytest.mark.parametrize("width", [44, 60, 80])
+def test_compare_tables_fit_narrow_terminals_without_cutting_a_number(workdir, wet, width):
+    report = run.compare_learners(wet, FLAGS, ("q", "sarsa", "expected-sarsa", "double-q"), 2)
+    console = Console(width=width, no_color=True, record=True)
+    print_compare(console, report)
+    text = console.export_text()
+    table_lines = text.split("Optimal runs:")[0].splitlines()[2:]  # past the settings lines (one line each)
+    assert max(len(line) for line in table_lines) <= width and "…" not in text
+    for runs in report.learners:  # every median is printed whole, somewhere
+        assert f"{float(np.median(runs.max_error_q_star)):.4f}" in text
+        assert f"{float(np.median(runs.mean_return)):.4f}" in text
