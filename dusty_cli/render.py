@@ -156,7 +156,7 @@ def curve_text(curve: tuple[tuple[int, float], ...]) -> str:
 
 def verdict_text(convergence: Convergence) -> str:
     """'greedy route optimal from 7 of 7 rooms; largest error 0.0001', counting apart rooms that cannot reach dust."""
-    counted = f"{convergence.optimal_rooms} of {plural(convergence.rooms, 'room')}"
+    counted = f"{convergence.optimal_rooms} of {plural(convergence.reaching_rooms, 'room')}"
     if convergence.cannot_reach:
         counted += f" that can reach dust; {convergence.cannot_reach} cannot"
     return f"greedy route optimal from {counted}; largest error {convergence.max_error:.4f}"

@@ -116,7 +116,7 @@ def compare_json(report: CompareReport) -> dict[str, Any]:
                 "learner": runs.learner,
                 "reference": runs.reference,
                 "optimal_runs": report.optimal_runs(runs),
-                "rooms": report.rooms,
+                "rooms": report.reaching_rooms,
                 "cannot_reach": report.cannot_reach,
                 "max_error": spread(runs.max_error),
                 "max_error_q_star": spread(runs.max_error_q_star),

@@ -217,7 +217,7 @@ class SeedsReport:
     """Per run: rooms that can reach dust whose greedy move is optimal."""
     episodes_run: np.ndarray
     """Per run: episodes it ran (fewer than the cap when it stopped early)."""
-    rooms: int
+    reaching_rooms: int
     """Rooms that can reach dust (the same for every run: it depends on the exact solution only)."""
     cannot_reach: int
     curves: tuple[tuple[tuple[int, float], ...], ...] | None
@@ -230,14 +230,14 @@ class SeedsReport:
     @property
     def optimal_runs(self) -> int:
         """Runs whose greedy route is optimal from every room that can reach dust."""
-        return int(np.count_nonzero(self.optimal_rooms == self.rooms))
+        return int(np.count_nonzero(self.optimal_rooms == self.reaching_rooms))
 
     def run(self, index: int) -> dict[str, float | int]:
         """Run ``index``'s numbers, with the keys of ``Convergence.as_dict``."""
         return {
             "max_error": float(self.max_error[index]),
             "optimal_rooms": int(self.optimal_rooms[index]),
-            "rooms": self.rooms,
+            "rooms": self.reaching_rooms,
             "cannot_reach": self.cannot_reach,
             "episodes_run": int(self.episodes_run[index]),
         }
@@ -268,7 +268,7 @@ def train_seeds(
             curves.append(training.curve)
     assert judged is not None  # count >= 1
     return SeedsReport(
-        apartment, settings, errors, optimal, episodes, judged.rooms, judged.cannot_reach,
+        apartment, settings, errors, optimal, episodes, judged.reaching_rooms, judged.cannot_reach,
         tuple(curves) if keep_curves else None,
     )  # fmt: skip
 
@@ -320,7 +320,7 @@ class CompareReport:
     settings: Settings
     """The settings every learner ran with (but for its ``learner``)."""
     count: int
-    rooms: int
+    reaching_rooms: int
     """Rooms that can reach dust (what 'optimal from every room' counts)."""
     cannot_reach: int
     window: int
@@ -329,7 +329,7 @@ class CompareReport:
 
     def optimal_runs(self, runs: LearnerRuns) -> int:
         """Runs of ``runs`` whose greedy route is optimal from every room that can reach dust."""
-        return int(np.count_nonzero(runs.optimal_rooms == self.rooms))
+        return int(np.count_nonzero(runs.optimal_rooms == self.reaching_rooms))
 
 
 def compare_learners(
@@ -364,7 +364,7 @@ def compare_learners(
         results.append(LearnerRuns(str(settings.learner), name, *arrays))
     assert judged is not None  # at least one learner and one run
     window = check_window(base, rewards.n_rooms)
-    return CompareReport(apartment, base, count, judged.rooms, judged.cannot_reach, window, tuple(results))
+    return CompareReport(apartment, base, count, judged.reaching_rooms, judged.cannot_reach, window, tuple(results))
 
 
 # ----------------------------------------------------------------------------

@@ -225,23 +225,23 @@ class Convergence:
         return sum(o and r for o, r in zip(self.optimal, self.reachable))
 
     @property
-    def rooms(self) -> int:
+    def reaching_rooms(self) -> int:
         """Rooms that can reach dust (the ones a verdict counts)."""
         return sum(self.reachable)
 
     @property
     def cannot_reach(self) -> int:
-        return len(self.reachable) - self.rooms
+        return len(self.reachable) - self.reaching_rooms
 
     @property
     def all_optimal(self) -> bool:
-        return self.optimal_rooms == self.rooms
+        return self.optimal_rooms == self.reaching_rooms
 
     def as_dict(self) -> dict[str, float | int]:
         return {
             "max_error": self.max_error,
             "optimal_rooms": self.optimal_rooms,
-            "rooms": self.rooms,
+            "rooms": self.reaching_rooms,
             "cannot_reach": self.cannot_reach,
             "episodes_run": self.episodes_run,
         }

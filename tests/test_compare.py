@@ -31,7 +31,7 @@ def test_compare_runs_every_learner_on_the_same_spawned_streams(workdir, wet):
     rewards = apartment.rewards
     q_star = solve(rewards, 0.95, slip=0.2)
     assert [runs.learner for runs in report.learners] == ["q", "sarsa", "double-q"]
-    assert report.count == 3 and report.rooms == 4 and report.cannot_reach == 0
+    assert report.count == 3 and report.reaching_rooms == 4 and report.cannot_reach == 0
     for runs in report.learners:
         settings = Settings(learner=runs.learner, **FLAGS)
         own, name = reference(rewards, settings, 0.2)

@@ -39,7 +39,7 @@ def test_report_is_honest_after_three_episodes_and_after_the_default_run():
     apartment = load_apartment(APARTMENTS / "seven_rooms.yaml")
     exact = solve(apartment.rewards, 0.95).q
     early = compare(apartment.rewards, train(apartment.rewards, Settings(episodes=3)).q, exact, 3, apartment.dusty)
-    assert early.optimal_rooms < early.rooms == 7
+    assert early.optimal_rooms < early.reaching_rooms == 7
     assert verdict_text(early).startswith(f"greedy route optimal from {early.optimal_rooms} of 7 rooms")
     full = compare(apartment.rewards, train(apartment.rewards, Settings()).q, exact, 1000, apartment.dusty)
     assert full.optimal_rooms == 7 and full.max_error < 1e-3
@@ -65,7 +65,7 @@ def test_rooms_that_cannot_reach_dust_are_counted_apart_and_dusty_rooms_are_neve
     exact = solve(apartment.rewards, 0.95).q
     nothing = compare(apartment.rewards, np.zeros_like(exact), exact, 0, apartment.dusty)
     assert nothing.reachable == (True, True, False, False) and nothing.optimal[0]
-    assert (nothing.optimal_rooms, nothing.rooms, nothing.cannot_reach) == (1, 2, 2)
+    assert (nothing.optimal_rooms, nothing.reaching_rooms, nothing.cannot_reach) == (1, 2, 2)
     assert verdict_text(nothing) == (
         "greedy route optimal from 1 of 2 rooms that can reach dust; 2 cannot; largest error 1.0000"
     )
