@@ -43,7 +43,7 @@ MAX_ROOMS = 1_000_000
 MAX_DOORS = 2_000_000
 """The most doors an apartment file may list."""
 
-TOP_KEYS = ("name", "rooms", "doors", "dusty", "stay", "training")
+TOP_KEYS = ("name", "rooms", "doors", "dusty", "stay", "slip", "training")
 REQUIRED_KEYS = ("rooms", "doors", "dusty")
 
 _YAML = "tag:yaml.org,2002:"
@@ -58,6 +58,9 @@ class Apartment:
     Doors:    ``doors`` as pairs of room indices; each door goes both ways.
     Dust:     ``dusty`` room indices; entering one earns reward 1.
     Stay:     with ``stay``, the robot may also stay in a dusty room (reward 1).
+    Slip:     ``slip`` is the chance in [0, 1) that a move goes through a random
+              door of its room instead of the chosen one: one number for every
+              room, or a tuple with one per room (in room order).
     Training: ``training`` holds the checked values of the file's section, each
               alone; ``training_places`` says where each was written
               (``file:line:col``), so a combination found invalid later can
@@ -73,6 +76,7 @@ class Apartment:
     doors: tuple[tuple[int, int], ...]
     dusty: tuple[int, ...]
     stay: bool = False
+    slip: float | tuple[float, ...] = 0.0
     training: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
     training_places: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
     positions: tuple[tuple[float, float], ...] | None = None
@@ -590,6 +594,7 @@ class _Reader:
         dusty = self.dusty()
         name = self.text(top["name"][1], "'name'") if "name" in top else Path(self.source).stem
         stay = self.flag(top["stay"][1], "stay") if "stay" in top else False
+        slip = self.slip(top["slip"][1]) if "slip" in top else 0.0
         training, training_places = self.training(top["training"][1]) if "training" in top else ({}, {})
         rooms = self.rooms
         doors = list(zip(self.door_a, self.door_b))
@@ -599,6 +604,7 @@ class _Reader:
             doors=tuple(doors),
             dusty=tuple(dusty),
             stay=stay,
+            slip=slip,
             training=MappingProxyType(training),
             training_places=MappingProxyType(training_places),
             source=self.source,
@@ -852,6 +858,40 @@ class _Reader:
         if isinstance(node, yaml.ScalarNode) and node.tag == _YAML + "bool":
             return node.value.lower() in ("true", "yes", "on", "y")
         raise self.fail(node, f"'{what}' must be true or false, not {_kind(node)}")
+
+    def read_slip(self, event: yaml.Event) -> yaml.Node:
+        if isinstance(event, yaml.MappingStartEvent):
+            return self.node(event, 1)  # room -> probability; deeper values stay stubs and are refused later
+        node = self.scalar(event) if isinstance(event, yaml.ScalarEvent) else self.stub(event)
+        if not isinstance(node, yaml.ScalarNode):  # a list is refused before its contents are read
+            self.probability(node, "'slip'")
+        return node
+
+    def slip(self, node: yaml.Node) -> float | tuple[float, ...]:
+        """One probability for every room, or a mapping of rooms (matched loosely) to probabilities."""
+        if not isinstance(node, yaml.MappingNode):
+            return self.probability(node, "'slip'")
+        per_room = [0.0] * len(self.rooms)
+        lines: dict[int, int] = {}
+        for key, value in node.value:
+            room = self.room(key, "'slip'")
+            if room in lines:
+                raise self.fail(
+                    key, f"'{_shown(self.rooms[room])}' is listed twice under 'slip' (first on line {lines[room]}); list it once"
+                )
+            lines[room] = _line(key)
+            per_room[room] = self.probability(value, f"'slip' of '{_shown(self.rooms[room])}'")
+        return tuple(per_room)
+
+    def probability(self, node: yaml.Node, what: str) -> float:
+        number = _number(node)
+        if isinstance(number, _Surprise):
+            raise self.fail(node, f"{what} is written {_shown(node.value)}, {number.advice}")
+        if isinstance(number, bool) or not isinstance(number, (int, float)) or not 0 <= number < 1:
+            numeric = isinstance(number, (int, float, _Digits)) and not isinstance(number, bool)
+            shown = _digits_shown(node.value) if numeric else _kind(node)
+            raise self.fail(node, f"{what} must be a probability in [0, 1) (0: the floor never slips), not {shown}")
+        return float(number)
 
     def read_training(self, event: yaml.Event) -> yaml.Node:
         if not isinstance(event, yaml.MappingStartEvent):

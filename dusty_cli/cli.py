@@ -22,7 +22,7 @@ from typer.core import TyperCommand, TyperGroup
 
 from dusty_cli import __version__
 from dusty_cli.errors import DustyError, UsageError
-from dusty_cli.settings import DEFAULTS, DOCS, Decay
+from dusty_cli.settings import CHOICES, DEFAULTS, DOCS
 
 DEBUG_ENV = "DUSTY_DEBUG"
 DEFAULT_POLICY = Path(".dusty/policy.json")
@@ -183,10 +183,10 @@ def _flag(name: str) -> str:
 def _setting_option(name: str) -> Any:
     """The typed option of setting ``name``: its help, default and check come from ``dusty_cli.settings``."""
     default = getattr(DEFAULTS, name)
-    if name.endswith("_decay"):
-        choices = "|".join(Decay)
+    if name in CHOICES:
+        choices = "|".join(CHOICES[name])
         option = typer.Option(_flag(name), help=DOCS[name], parser=_checked(name), metavar=f"<{choices}>")
-        return Annotated[Decay, option]
+        return Annotated[CHOICES[name], option]
     if isinstance(default, bool):
         return Annotated[bool, typer.Option(f"{_flag(name)}/--no-{_flag(name)[2:]}", help=DOCS[name])]
     kind, metavar = (int, "<int>") if name in ("episodes", "max_steps", "seed", "check_every") else (float, "<float>")
@@ -574,3 +574,63 @@ def generate_random_command(
 def main() -> None:
     """Entry point of the ``dusty`` console script."""
     app()
+
+
+# ----------------------------------------------------------------------------
+# compare (the learners of issue 12 side by side)
+
+
+def _learner_list(text: str) -> tuple[str, ...]:
+    """``--learners q,sarsa``: each name once, each one a learner."""
+    from dusty_cli.settings import LEARNERS
+
+    names = tuple(name.strip() for name in text.split(",") if name.strip())
+    if not names:
+        raise UsageError(f"--learners names no learner; give some of {','.join(LEARNERS)}")
+    for name in names:
+        if name not in LEARNERS:
+            raise UsageError(f"--learners names an unknown learner '{name}'; use some of {','.join(LEARNERS)}")
+        if names.count(name) > 1:
+            raise UsageError(f"--learners names '{name}' twice; name each learner once")
+    return names
+
+
+@_command(
+    app, "compare", "dusty compare apartments/seven_rooms.yaml",
+    "dusty compare apartments/seven_rooms.yaml --learners q,sarsa --seeds 20 --epsilon 0.2",
+    "dusty compare apartments/five_rooms.yaml --until-converged --alpha-decay exponential --json",
+)
+@with_settings(*(name for name in TRAINING_SETTINGS if name != "learner"))
+def compare_command(
+    apartment: ApartmentArg,
+    flags: dict[str, Any],
+    learners: Annotated[
+        str, typer.Option("--learners", metavar="NAMES", help="The learners to compare, separated by commas.")
+    ] = "q,sarsa,expected-sarsa,double-q",
+    seeds: Annotated[
+        int, typer.Option("--seeds", min=1, max=1_000_000, metavar="N",
+                          help="Runs per learner, on streams spawned from --seed (the same for every learner).")
+    ] = 10,
+    kernel: Annotated[
+        Kernel, typer.Option("--kernel", help="Training loop: python, compiled (needs dusty[fast]) or auto. Results are identical.")
+    ] = Kernel.AUTO,
+    as_json: JsonOpt = False,
+) -> None:  # fmt: skip
+    """Train several learners on APARTMENT, each on the same N streams, and compare them in one table.
+
+    Per learner: runs whose greedy route is optimal from every room, the final largest error against
+    the table it converges to and against Q*, the episodes run and the mean return per episode.
+    Saves nothing.
+    """
+    from dusty_cli import run
+    from dusty_cli.render import print_warnings
+    from dusty_cli.render_compare import compare_json, print_compare
+
+    names = _learner_list(learners)
+    with _interruptible():
+        report = run.compare_learners(apartment, flags, names, seeds, kernel=kernel)
+    print_warnings(_console(stderr=True), report.apartment)
+    if as_json:
+        _print_json(compare_json(report))
+    else:
+        print_compare(_console(), report)

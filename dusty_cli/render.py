@@ -84,7 +84,19 @@ def settings_text(apartment: Apartment, settings: Settings, window: int | None =
     ]
     if s.until_converged:
         parts.append(f"until converged (tol={number(s.tol)}, check every {window})")
+    if s.learner != "q":
+        parts.append(f"learner={s.learner}")
+    if apartment.slip:
+        parts.append(slip_text(apartment.slip))
     return f"{_apartment_facts(apartment)} | " + " ".join(parts)
+
+
+def slip_text(slip: float | tuple[float, ...], joiner: str = "=") -> str:
+    """'slip=0.2', or 'slip=up to 0.3 in 2 rooms' for a per-room slip (nothing to say when no room slips)."""
+    if isinstance(slip, tuple):
+        slippery = [p for p in slip if p > 0]
+        return f"slip{joiner}up to {number(max(slippery))} in {plural(len(slippery), 'room')}" if slippery else ""
+    return f"slip{joiner}{number(slip)}" if slip else ""
 
 
 def _apartment_facts(apartment: Apartment) -> str:
@@ -144,7 +156,7 @@ def curve_text(curve: tuple[tuple[int, float], ...]) -> str:
 
 def verdict_text(convergence: Convergence) -> str:
     """'greedy route optimal from 7 of 7 rooms; largest error 0.0001', counting apart rooms that cannot reach dust."""
-    counted = f"{convergence.optimal_rooms} of {plural(convergence.rooms, 'room')}"
+    counted = f"{convergence.optimal_rooms} of {plural(convergence.reaching_rooms, 'room')}"
     if convergence.cannot_reach:
         counted += f" that can reach dust; {convergence.cannot_reach} cannot"
     return f"greedy route optimal from {counted}; largest error {convergence.max_error:.4f}"
@@ -157,6 +169,11 @@ def advice_text(advice: Advice) -> str:
         if advice.reason == "cap reached"
         else "Not every room's greedy move is optimal yet"
     )
+    if advice.alpha_decay:
+        return (
+            f"Advice: {why}; try --episodes {advice.episodes} --max-steps {advice.max_steps} --alpha-decay "
+            "exponential (on a slippery floor a constant alpha keeps the table moving for ever)."
+        )
     return f"Advice: {why}; try --episodes {advice.episodes} --max-steps {advice.max_steps}."
 
 
@@ -171,6 +188,37 @@ def _shade(value: float) -> Style:
 # Labelled matrices (the Q table and R), split into column blocks that fit
 
 
+def column_blocks(
+    console: Console, title: str, n: int, make: Callable[[str, int, int], Table]
+) -> tuple[list[Table], str | None]:
+    """Tables of consecutive column blocks that each fit ``console``, the columns shared out evenly.
+
+    ``make(title, start, stop)`` builds the table of columns ``start:stop`` (its first, label column
+    is in every block). Returns the tables and, when even one column per block does not fit (a
+    console narrower than ``NARROWEST`` or a name too long), a line saying what was left out.
+    """
+
+    def fits(start: int, stop: int) -> bool:
+        return _fits(console, make(title, start, stop))
+
+    blocks: list[tuple[int, int]] = []
+    start = 0
+    while start < n:
+        stop = start + 1
+        while stop < n and fits(start, stop + 1):
+            stop += 1
+        if not fits(start, stop):
+            shown = blocks[-1][1] if blocks else 0
+            return [make(_block_title(title, a, b, n), a, b) for a, b in blocks], (
+                f"{title}: {n - shown} of {n} columns do not fit {console.width} columns; "
+                "widen the terminal or use --json"
+            )
+        blocks.append((start, stop))
+        start = stop
+    blocks = _balanced(blocks, n, fits)
+    return [make(_block_title(title, a, b, n) if len(blocks) > 1 else title, a, b) for a, b in blocks], None
+
+
 def matrix_tables(
     console: Console,
     title: str,
@@ -181,27 +229,11 @@ def matrix_tables(
     """A labelled N x N matrix as tables of column blocks, each fitting ``console``, one after the other.
 
     ``cell(row, column)`` gives each cell; ``cell_width`` is the widest a cell's text is. Column heads
-    are room names (wrapped at spaces). Returns the tables and, when even one column per block does not
-    fit (a console narrower than ``NARROWEST`` or a name too long), a line saying what was left out.
+    are room names (wrapped at spaces).
     """
-    n = len(labels)
-    blocks: list[tuple[int, int]] = []
-    start = 0
-    while start < n:
-        stop = start + 1
-        while stop < n and _fits(console, _matrix(title, labels, cell, cell_width, start, stop + 1)):
-            stop += 1
-        if not _fits(console, _matrix(title, labels, cell, cell_width, start, stop)):
-            shown = blocks[-1][1] if blocks else 0
-            return [_matrix(_block_title(title, a, b, n), labels, cell, cell_width, a, b) for a, b in blocks], (
-                f"{title}: {n - shown} of {n} columns do not fit {console.width} columns; "
-                "widen the terminal or use --json"
-            )
-        blocks.append((start, stop))
-        start = stop
-    blocks = _balanced(blocks, n, lambda a, b: _fits(console, _matrix(title, labels, cell, cell_width, a, b)))
-    return [_matrix(_block_title(title, a, b, len(labels)) if len(blocks) > 1 else title, labels, cell, cell_width, a, b)
-            for a, b in blocks], None  # fmt: skip
+    return column_blocks(
+        console, title, len(labels), lambda name, start, stop: _matrix(name, labels, cell, cell_width, start, stop)
+    )
 
 
 def _balanced(blocks: list[tuple[int, int]], n: int, fits: Callable[[int, int], bool]) -> list[tuple[int, int]]:
@@ -345,6 +377,12 @@ def print_training(console: Console, report: TrainReport, map_lines: Callable[[P
     elif report.convergence is not None:
         console.print()
         console.print(Text(f"Convergence: {verdict_text(report.convergence)}", style="bold"), soft_wrap=True)
+        if report.reference != "Q*":
+            console.print(
+                Text(f"The errors are measured against {report.reference}, the table {report.settings.learner} "
+                     "converges to; the routes are marked against Q*."),
+                soft_wrap=True,
+            )  # fmt: skip
         if report.training.curve:
             console.print(Text(curve_text(report.training.curve)), soft_wrap=True)
     if report.advice is not None:
@@ -407,7 +445,7 @@ def print_seeds(console: Console, report: SeedsReport) -> None:
     """The text output of ``dusty train --seeds N``: how the runs agree."""
     count = report.count
     console.print(Text(settings_text(report.apartment, report.settings)), soft_wrap=True)
-    low, middle, high = _spread(report.max_error)
+    low, middle, high = min_median_max(report.max_error)
     console.print(
         Text(f"{count} runs, streams from SeedSequence({report.settings.seed}).spawn({count}); nothing saved."),
         soft_wrap=True,
@@ -417,8 +455,8 @@ def print_seeds(console: Console, report: SeedsReport) -> None:
     console.print(Text(f"Largest error: min {low:.4f}, median {middle:.4f}, max {high:.4f}."), soft_wrap=True)
 
 
-def _spread(values) -> tuple[float, float, float]:
-    """Min, median and max of an array of numbers."""
+def min_median_max(values) -> tuple[float, float, float]:
+    """Min, median and max of an array of numbers (the spread of a set of runs)."""
     return float(values.min()), float(statistics.median(values.tolist())), float(values.max())
 
 
@@ -487,7 +525,7 @@ def apartment_text(apartment: Apartment) -> str:
     return (
         f"{apartment.name} ({apartment.source}): {rooms} room{'s' * (rooms != 1)}, {doors} door{'s' * (doors != 1)}, "
         f"dust in {dusty}, stay: {'true' if apartment.stay else 'false'}"
-    )
+    ) + (f", {slip_text(apartment.slip, ': ')}" if apartment.slip else "")
 
 
 def rooms_table(apartment: Apartment) -> Table:
@@ -571,6 +609,8 @@ def apartment_json(apartment: Apartment) -> dict[str, Any]:
         "rooms": list(rooms),
         "dusty": [rooms[i] for i in apartment.dusty],
         "stay": apartment.stay,
+        **({"slip": apartment.slip if isinstance(apartment.slip, float) else
+            {rooms[i]: p for i, p in enumerate(apartment.slip) if p}} if apartment.slip else {}),  # fmt: skip
         "doors": {rooms[room]: [rooms[i] for i in others] for room, others in enumerate(_neighbours(apartment))},
         "R": apartment.rewards.dense().astype(int).tolist() if small else None,
         "training": dict(apartment.training),
@@ -668,7 +708,7 @@ def solution_json(report: SolveReport, all_routes: bool = False) -> dict[str, An
 
 def seeds_json(report: SeedsReport) -> dict[str, Any]:
     """The object ``dusty train --seeds N --json`` prints."""
-    low, middle, high = _spread(report.max_error)
+    low, middle, high = min_median_max(report.max_error)
     return {
         "apartment": report.apartment.name,
         "rooms": list(report.apartment.rooms),

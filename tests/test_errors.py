@@ -82,10 +82,10 @@ APARTMENT_CASES = [
     # --- Structure
     ("unknown-key", "rooms: [hallway, kitchen]\ndoor: []\ndusty: [kitchen]\n",
      "flat.yaml:2:1: unknown key 'door' in the apartment file; did you mean 'doors'? (the keys are 'name', "
-     "'rooms', 'doors', 'dusty', 'stay', 'training')"),
+     "'rooms', 'doors', 'dusty', 'stay', 'slip', 'training')"),
     ("unknown-key-unlike-any", "rooms: [hallway, kitchen]\ndoors: []\ndusty: [kitchen]\nwindows: 3\n",
      "flat.yaml:4:1: unknown key 'windows' in the apartment file; the keys are 'name', 'rooms', 'doors', 'dusty', "
-     "'stay', 'training'"),
+     "'stay', 'slip', 'training'"),
     ("unknown-training-key", BASE + "training:\n  sed: 3\n",
      f"flat.yaml:7:3: unknown key 'sed' in 'training'; did you mean 'seed'? (the keys are {ALL_TRAINING_KEYS})"),
     ("missing-rooms", "doors: []\ndusty: [kitchen]\n",
@@ -682,13 +682,13 @@ def test_ctrl_c_in_the_middle_of_training_exits_130_and_keeps_the_old_policy(run
 
     def interrupt_later(self, needed):
         calls.append(needed)
-        if len(calls) == 200:  # well into the run: episodes have been played and Q has values
+        if len(calls) == 5:  # well into the run (the draws are fetched per check window): Q has values
             raise KeyboardInterrupt
         return real_ensure(self, needed)
 
     monkeypatch.setattr(trainer.Draws, "ensure", interrupt_later)
     result = runner.invoke(app, ["train", "flat.yaml", "--episodes", "1000", "--seed", "7"])
-    assert len(calls) == 200
+    assert len(calls) == 5
     assert result.exit_code == 130
     assert result.stderr == "dusty: error: training interrupted; no policy file was changed\n"
     assert result.stdout == ""

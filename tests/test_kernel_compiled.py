@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from conftest import APARTMENTS, grid_rewards
-from dusty_cli import trainer
+from dusty_cli import draws
 from dusty_cli.apartment import load_apartment
 from dusty_cli.errors import DustyError
 from dusty_cli.rewards import Rewards
@@ -39,7 +39,7 @@ def test_compiled_equals_python_bit_for_bit(settings, which):
 def test_compiled_results_do_not_depend_on_the_chunk_size(monkeypatch, chunk):
     rewards = grid_rewards(6, 6, dusty=35)
     reference = train(rewards, Settings(episodes=300, epsilon=0.5), kernel="python")
-    monkeypatch.setattr(trainer, "CHUNK", chunk)
+    monkeypatch.setattr(draws, "CHUNK", chunk)
     result = train(rewards, Settings(episodes=300, epsilon=0.5), kernel="compiled")
     assert np.array_equal(result.q, reference.q) and result.steps == reference.steps
 
@@ -50,3 +50,43 @@ def test_auto_picks_the_compiled_kernel_only_for_big_jobs():
     assert choose_kernel("python", Settings(episodes=100_000)) == "python"
     with pytest.raises(DustyError, match="unknown kernel 'gpu'"):
         choose_kernel("gpu", Settings())
+
+
+def test_the_compiled_kernel_is_the_loop_itself_compiled():
+    from dusty_cli import kernel_compiled, loop
+
+    assert kernel_compiled.run.py_func is loop.run
+
+
+LEARNER_SETTINGS = [
+    Settings(episodes=400, seed=4, epsilon=0.3),
+    Settings(episodes=400, seed=6, epsilon_decay="linear", epsilon_min=0.0, alpha_decay="exponential", alpha_min=0.1),
+    Settings(episodes=20_000, seed=1, until_converged=True, check_every=40, epsilon=0.5),
+]
+
+
+@pytest.mark.parametrize("slip", [None, 0.25, "per-room"])
+@pytest.mark.parametrize("settings", LEARNER_SETTINGS, ids=["eps0.3", "decays", "until-converged"])
+@pytest.mark.parametrize("learner", ["q", "sarsa", "expected-sarsa", "double-q"])
+def test_compiled_equals_python_bit_for_bit_for_every_learner_and_slip(learner, settings, slip):
+    rewards = grid_rewards(5, 4, dusty=13)
+    if slip == "per-room":
+        slip = tuple(0.4 if room % 3 == 0 else 0.0 for room in range(rewards.n_rooms))
+    settings = Settings(**{**settings.as_dict(), "learner": learner})
+    python = train(rewards, settings, slip=slip, kernel="python", returns=True)
+    compiled = train(rewards, settings, slip=slip, kernel="compiled", returns=True)
+    assert compiled.steps == python.steps and compiled.episodes == python.episodes
+    assert compiled.earned == python.earned > 0
+    assert np.array_equal(compiled.q, python.q)
+
+
+def test_several_seeds_are_bit_identical_between_kernels_for_every_learner():
+    from dusty_cli.run import spawned
+
+    rewards = grid_rewards(4, 4, dusty=5)
+    for learner in ("q", "sarsa", "expected-sarsa", "double-q"):
+        settings = Settings(episodes=300, epsilon=0.2, learner=learner)
+        for child in spawned(3, 3):
+            python = train(rewards, settings, seed=child, slip=0.1, kernel="python")
+            compiled = train(rewards, settings, seed=child, slip=0.1, kernel="compiled")
+            assert np.array_equal(python.q, compiled.q) and python.steps == compiled.steps

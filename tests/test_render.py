@@ -160,7 +160,7 @@ def test_an_unconverged_exact_solution_is_not_used_to_judge_routes(monkeypatch):
     import dusty_cli.solver as solver
 
     real = solver.solve
-    monkeypatch.setattr(run, "exact_solution", lambda rewards, gamma: real(rewards, gamma, max_iterations=2))
+    monkeypatch.setattr(run, "exact_solution", lambda rewards, gamma, **options: real(rewards, gamma, max_iterations=2, **options))
     out = console()
     print_training(out, run.train(APARTMENTS / "seven_rooms.yaml"))
     text = out.file.getvalue()

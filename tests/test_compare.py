@@ -1,0 +1,177 @@
+"""dusty compare, the learner and slip on the command line, and the run layer's comparison report."""
+
+import json
+
+import numpy as np
+import pytest
+from rich.console import Console
+
+from dusty_cli import run
+from dusty_cli.apartment import parse_apartment
+from dusty_cli.cli import app
+from dusty_cli.render_compare import compare_json, print_compare
+from dusty_cli.settings import Settings
+from dusty_cli.solver import compare, reference, solve
+from dusty_cli.trainer import train
+from dusty_cli.values import max_error, normalize
+
+WET = "name: wet\nrooms: [a, b, c, d]\ndoors: [[a, b], [b, c], [c, d], [a, c]]\ndusty: [d]\nslip: 0.2\n"
+FLAGS = {"episodes": 400, "epsilon": 0.3}
+
+
+@pytest.fixture
+def wet(workdir):
+    (workdir / "wet.yaml").write_text(WET, encoding="utf-8")
+    return "wet.yaml"
+
+
+def test_compare_runs_every_learner_on_the_same_spawned_streams(workdir, wet):
+    report = run.compare_learners(wet, FLAGS, ("q", "sarsa", "double-q"), 3)
+    apartment = parse_apartment(WET)
+    rewards = apartment.rewards
+    q_star = solve(rewards, 0.95, slip=0.2)
+    assert [runs.learner for runs in report.learners] == ["q", "sarsa", "double-q"]
+    assert report.count == 3 and report.reaching_rooms == 4 and report.cannot_reach == 0
+    for runs in report.learners:
+        settings = Settings(learner=runs.learner, **FLAGS)
+        own, name = reference(rewards, settings, 0.2)
+        assert runs.reference == name
+        for index, child in enumerate(np.random.SeedSequence(0).spawn(3)):
+            training = train(rewards, settings, slip=0.2, seed=child, returns=True)
+            judged = compare(rewards, training.q, q_star.q, training.episodes, apartment.dusty)
+            assert runs.run(index) == {
+                "max_error": max_error(normalize(training.q), normalize(own.q)),
+                "max_error_q_star": max_error(normalize(training.q), normalize(q_star.q)),
+                "optimal_rooms": judged.optimal_rooms,
+                "episodes_run": training.episodes,
+                "mean_return": training.earned / training.episodes,
+            }
+    assert report.learners[1].reference == "the epsilon-greedy fixed point (epsilon=0.3)"
+
+
+def test_compare_text_names_every_learner_in_one_table(workdir, wet):
+    report = run.compare_learners(wet, FLAGS, ("q", "sarsa", "expected-sarsa", "double-q"), 2)
+    console = Console(width=100, no_color=True, record=True)
+    print_compare(console, report)
+    lines = console.export_text().splitlines()
+    assert lines[0] == (
+        "wet: 4 rooms, 4 doors, dust in d | alpha=0.8 gamma=0.95 episodes=400 max_steps=100 seed=0 epsilon=0.3 slip=0.2"
+    )
+    assert lines[1] == "2 runs per learner, the same streams for each: SeedSequence(0).spawn(2); nothing saved."
+    spread_at = lines.index("Spread over the runs (min – max)")
+    names = ("q", "sarsa", "expected-sarsa", "double-q")
+    medians = {line.split()[0]: line.split() for line in lines[3:spread_at] if line.split() and line.split()[0] in names}
+    spreads = {line.split()[0]: line.split() for line in lines[spread_at:] if line.split() and line.split()[0] in names}
+    assert list(medians) == list(spreads) == list(names)
+    for runs in report.learners:
+        low, middle, high = float(runs.max_error.min()), float(np.median(runs.max_error)), float(runs.max_error.max())
+        assert medians[runs.learner][1:5] == [str(report.optimal_runs(runs)), "of", "2", f"{middle:.4f}"]
+        assert spreads[runs.learner][1:4] == [f"{low:.4f}", "–", f"{high:.4f}"]
+    assert "sarsa's own reference: the epsilon-greedy fixed point (epsilon=0.3)." in lines
+
+
+def test_compare_command_text_and_json(runner, workdir, wet):
+    text = runner.invoke(app, ["compare", wet, "--episodes", "300", "--seeds", "2", "--learners", "q,expected-sarsa"])
+    assert text.exit_code == 0, text.output
+    assert text.stderr == ""
+    assert "expected-sarsa" in text.stdout and "double-q" not in text.stdout
+    as_json = runner.invoke(app, ["compare", wet, "--episodes", "300", "--seeds", "2", "--learners", "q,expected-sarsa",
+                                  "--json"])  # fmt: skip
+    data = json.loads(as_json.stdout)
+    assert [entry["learner"] for entry in data["learners"]] == ["q", "expected-sarsa"]
+    assert data["runs"] == 2 and data["slip"] == 0.2 and "learner" not in data["settings"]
+    report = run.compare_learners(wet, {"episodes": 300}, ("q", "expected-sarsa"), 2)
+    assert data == json.loads(json.dumps(compare_json(report)))
+    assert [len(entry["per_run"]) for entry in data["learners"]] == [2, 2]
+
+
+@pytest.mark.parametrize(
+    ("learners", "message"),
+    [
+        ("q,foo", "dusty: error: --learners names an unknown learner 'foo'; use some of q,sarsa,expected-sarsa,double-q\n"),
+        ("q,sarsa,q", "dusty: error: --learners names 'q' twice; name each learner once\n"),
+        (" , ", "dusty: error: --learners names no learner; give some of q,sarsa,expected-sarsa,double-q\n"),
+    ],
+)
+def test_compare_refuses_a_bad_learner_list(runner, workdir, wet, learners, message):
+    result = runner.invoke(app, ["compare", wet, "--learners", learners])
+    assert (result.exit_code, result.stderr, result.stdout) == (2, message, "")
+
+
+def test_an_unknown_learner_flag_is_a_usage_error(runner, workdir, wet):
+    result = runner.invoke(app, ["train", wet, "--learner", "sarsa2"])
+    assert result.exit_code == 2
+    assert result.stderr == (
+        "dusty train: error: Invalid value for '--learner': learner must be one of q, sarsa, expected-sarsa, double-q, "
+        "not 'sarsa2' (see 'dusty train --help')\n"
+    )
+
+
+def test_train_names_the_learner_and_the_slip_on_its_first_line(runner, workdir, wet):
+    result = runner.invoke(app, ["train", wet, "--learner", "sarsa", "--episodes", "300", "--no-save"])
+    assert result.exit_code == 0, result.output
+    lines = result.stdout.splitlines()
+    assert lines[0] == ("wet: 4 rooms, 4 doors, dust in d | alpha=0.8 gamma=0.95 episodes=300 max_steps=100 seed=0 "
+                        "epsilon=1 learner=sarsa slip=0.2")  # fmt: skip
+    assert ("The errors are measured against the epsilon-greedy fixed point (epsilon=1), the table sarsa converges "
+            "to; the routes are marked against Q*.") in lines  # fmt: skip
+    (workdir / "dry.yaml").write_text(WET.replace("slip: 0.2\n", ""), encoding="utf-8")
+    plain = runner.invoke(app, ["train", "dry.yaml", "--episodes", "300", "--no-save"])
+    assert plain.stdout.splitlines()[0].endswith("seed=0 epsilon=1")
+    assert "measured against" not in plain.stdout
+
+
+def test_a_per_room_slip_is_summed_up_on_the_first_line(runner, workdir):
+    (workdir / "flat.yaml").write_text(WET.replace("slip: 0.2", "slip: {A: 0.3, c: 0.1}"), encoding="utf-8")
+    result = runner.invoke(app, ["train", "flat.yaml", "--episodes", "50", "--no-save"])
+    assert result.stdout.splitlines()[0].endswith("epsilon=1 slip=up to 0.3 in 2 rooms")
+
+
+def test_solve_and_train_use_the_slippery_floor(runner, workdir, wet):
+    rewards = parse_apartment(WET).rewards
+    solved = json.loads(runner.invoke(app, ["solve", wet, "--json"]).stdout)
+    expected = normalize(solve(rewards, 0.95, slip=0.2).q)
+    table = solved["q"]
+    source = rewards.source()
+    names = ["a", "b", "c", "d"]
+    assert np.allclose([table[names[s]][names[t]] for s, t in zip(source, rewards.target)], expected, rtol=0, atol=1e-12)
+    assert not np.allclose(expected, normalize(solve(rewards, 0.95).q), rtol=0, atol=1e-3)
+    trained = json.loads(runner.invoke(app, ["train", wet, "--episodes", "200", "--json", "--no-save"]).stdout)
+    assert trained["steps"] == train(rewards, Settings(episodes=200), slip=0.2).steps
+
+
+def test_show_tells_the_slip(runner, workdir, wet):
+    text = runner.invoke(app, ["show", wet])
+    assert text.stdout.splitlines()[0] == "wet (wet.yaml): 4 rooms, 4 doors, dust in d, stay: false, slip: 0.2"
+    (workdir / "rooms.yaml").write_text(WET.replace("slip: 0.2", "slip: {B: 0.3}"), encoding="utf-8")
+    data = json.loads(runner.invoke(app, ["show", "rooms.yaml", "--json"]).stdout)
+    assert data["slip"] == {"b": 0.3}
+    (workdir / "dry.yaml").write_text(WET.replace("slip: 0.2\n", ""), encoding="utf-8")
+    assert "slip" not in json.loads(runner.invoke(app, ["show", "dry.yaml", "--json"]).stdout)
+
+
+def test_on_a_slippery_floor_the_advice_recommends_a_decaying_alpha(runner, workdir, wet):
+    result = runner.invoke(app, ["train", wet, "--episodes", "300", "--until-converged", "--no-save"])
+    lines = result.stdout.splitlines()
+    assert "Trained" in lines[1] and lines[1].endswith("reached the cap before the table settled (tol 0.0001).")
+    advice = [line for line in lines if line.startswith("Advice: ")]
+    assert advice == [
+        "Advice: The table had not settled when the episode cap was reached; try --episodes 600 --max-steps 100 "
+        "--alpha-decay exponential (on a slippery floor a constant alpha keeps the table moving for ever)."
+    ]
+    decaying = runner.invoke(app, ["train", wet, "--episodes", "300", "--until-converged", "--no-save",
+                                   "--alpha-decay", "linear"])  # fmt: skip
+    assert "--alpha-decay exponential" not in decaying.stdout
+
+
+@pytest.mark.parametrize("width", [44, 60, 80])
+def test_compare_tables_fit_narrow_terminals_without_cutting_a_number(workdir, wet, width):
+    report = run.compare_learners(wet, FLAGS, ("q", "sarsa", "expected-sarsa", "double-q"), 2)
+    console = Console(width=width, no_color=True, record=True)
+    print_compare(console, report)
+    text = console.export_text()
+    table_lines = text.split("Optimal runs:")[0].splitlines()[2:]  # past the settings lines (one line each)
+    assert max(len(line) for line in table_lines) <= width and "…" not in text
+    for runs in report.learners:  # every median is printed whole, somewhere
+        assert f"{float(np.median(runs.max_error_q_star)):.4f}" in text
+        assert f"{float(np.median(runs.mean_return)):.4f}" in text
