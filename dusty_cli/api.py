@@ -29,7 +29,8 @@ class TrainSettings(TypedDict, total=False):
 
     Each one given (and not None) overrides the apartment file's ``training`` section, which
     overrides the defaults, as flags do. ``epsilon_decay`` and ``alpha_decay`` are
-    ``"none"``, ``"linear"`` or ``"exponential"``.
+    ``"none"``, ``"linear"`` or ``"exponential"``; ``learner`` is ``"q"`` (the default), ``"sarsa"``,
+    ``"expected-sarsa"`` or ``"double-q"``.
     """
 
     alpha: float
@@ -45,6 +46,7 @@ class TrainSettings(TypedDict, total=False):
     until_converged: bool
     tol: float
     check_every: int | None
+    learner: str
 
 
 @dataclass(frozen=True)
@@ -60,6 +62,11 @@ class Convergence:
     cannot_reach: int
     """Rooms from which no dust can be reached (counted apart)."""
     episodes_run: int
+
+    @property
+    def reaching_rooms(self) -> int:
+        """``rooms`` by the solver's name for it (a count, where ``Result.rooms`` holds names)."""
+        return self.rooms
 
     @property
     def all_optimal(self) -> bool:

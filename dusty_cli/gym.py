@@ -29,6 +29,7 @@ from dusty_cli.apartment import Apartment
 from dusty_cli.errors import UsageError
 from dusty_cli.names import find_room, suggestion
 from dusty_cli.settings import DEFAULTS
+from dusty_cli.solver import slip_per_room
 
 ENV_ID = "dusty/Apartment-v0"
 
@@ -50,7 +51,7 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
     in the file, the robot may also "move" into the dusty room it is in. The table a tabular
     agent learns here is the one ``dusty train`` learns, and ``dusty_cli.solve`` gives it exactly.
 
-    On a slippery floor (the file's ``slip``, p in a room) the floor slips as in
+    On a slippery floor (the file's ``slip``, p in a room) the robot slips as in
     ``dusty_cli.trainer``: with probability p the move made is a uniformly random one of the
     room's moves (possibly the chosen one) instead of the chosen one, a move into a room with no
     door included; the reward and the room are those of the move made. ``P`` lists each outcome
@@ -256,9 +257,9 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
 
 
 def _slip_per_room(apartment: Apartment) -> NDArray[np.float64]:
-    """Each room's slip probability: the file's ``slip`` (one number or one per room), 0 without one."""
-    slip = np.asarray(getattr(apartment, "slip", 0.0), dtype=np.float64)
-    return np.broadcast_to(slip, (len(apartment.rooms),)).copy()
+    """Each room's slip probability (the file's ``slip``: one number or one per room; 0 without it)."""
+    slips = slip_per_room(apartment.slip, len(apartment.rooms))
+    return np.asarray(slips, dtype=np.float64) if slips else np.zeros(len(apartment.rooms))
 
 
 def _listing(names: list[str], limit: int = 6) -> str:

@@ -109,7 +109,7 @@ def test_an_unknown_setting_is_refused_with_the_closest_name():
     assert str(caught.value) == (
         "unknown setting 'alpah'; did you mean 'alpha'? (the settings are 'alpha', 'gamma', 'episodes', "
         "'max_steps', 'seed', 'epsilon', 'epsilon_decay', 'epsilon_min', 'alpha_decay', 'alpha_min', "
-        "'until_converged', 'tol', 'check_every')"
+        "'until_converged', 'tol', 'check_every', 'learner')"
     )
     assert isinstance(caught.value, UsageError)
 

@@ -102,20 +102,24 @@ def test_p_is_the_article_r_in_toy_text_form():
             assert env.step(action)[:3] == expected[1:]
 
 
-def test_planning_on_p_gives_dustys_exact_table():
-    """Value iteration on P with the trainer's rule (see dusty_cli.solver) gives the values dusty solves."""
-    env = ApartmentEnv(SEVEN)
-    moves = [env.P[room][a][0] for room in range(7) for a in range(7)]  # one outcome each: (1.0, next, r, done)
-    following = np.reshape([move[1] for move in moves], (7, 7))
-    reward = np.reshape([move[2] for move in moves], (7, 7))
-    q = np.zeros((7, 7))
+def planned(env) -> dict[str, dict[str, float]]:
+    """Value iteration on ``env.P`` with the trainer's rule (see dusty_cli.solver), normalized like ``Result.q``."""
+    n = len(env.rooms)
+    q = np.zeros((n, n))
     for _ in range(1000):
-        q = reward + 0.95 * q.max(axis=1)[following]
-    exact = dusty_cli.solve(SEVEN).q
-    planned = {env.rooms[s]: {env.rooms[a]: q[s, a] / q.max() for a in np.flatnonzero(env.action_mask(s))} for s in range(7)}
-    assert planned.keys() == exact.keys()
+        q = np.array([[sum(p * (r + 0.95 * q[s].max()) for p, s, r, _ in env.P[room][a]) for a in range(n)]
+                      for room in range(n)])  # fmt: skip
+    return {env.rooms[s]: {env.rooms[a]: q[s, a] / q.max() for a in np.flatnonzero(env.action_mask(s))} for s in range(n)}
+
+
+@pytest.mark.parametrize("slip", [None, "0.3", "{living room: 0.5, study: 0.2}"])
+def test_planning_on_p_gives_dustys_exact_table(tmp_path, slip):
+    apartment = dusty_cli.load(SEVEN) if slip is None else slippery(tmp_path, slip)
+    exact = dusty_cli.solve(apartment).q
+    found = planned(ApartmentEnv(apartment))
+    assert found.keys() == exact.keys()
     for room, row in exact.items():
-        assert planned[room] == pytest.approx(row, abs=1e-9)
+        assert found[room] == pytest.approx(row, abs=1e-9)
 
 
 def test_the_time_limit_is_the_apartments_max_steps_unless_make_is_given_one(tmp_path):
@@ -195,15 +199,15 @@ def test_the_readmes_tabular_agent_learns_what_solve_says(monkeypatch):
     run_doctest("".join(readme_python_blocks()), monkeypatch)
 
 
-def slippery(p):
-    """The seven-room apartment with slip ``p`` (one number or one per room)."""
-    apartment = dusty_cli.load(SEVEN)
-    object.__setattr__(apartment, "slip", p)  # until the loader reads 'slip' (issue 12), set it as it will
-    return apartment
+def slippery(tmp_path, slip: str):
+    """The seven-room apartment with ``slip: <slip>`` in its file."""
+    text = (APARTMENTS / "seven_rooms.yaml").read_text(encoding="utf-8").replace("stay: false\n", f"stay: false\nslip: {slip}\n")
+    assert f"slip: {slip}" in text
+    return dusty_cli.load(write(tmp_path, text))
 
 
-def test_a_slippery_floor_lists_every_outcome_in_p():
-    env = ApartmentEnv(slippery(tuple(0.3 if room == LIVING else 0.0 for room in range(7))))
+def test_a_slippery_floor_lists_every_outcome_in_p(tmp_path):
+    env = ApartmentEnv(slippery(tmp_path, "{living room: 0.3}"))
     assert env.P[KITCHEN][LIVING] == [(1.0, LIVING, 0.0, False)]  # the kitchen's floor does not slip
     to_kitchen = env.P[LIVING][KITCHEN]
     assert to_kitchen[0] == (pytest.approx(0.7 + 0.3 / 4), KITCHEN, 0.0, False)
@@ -215,8 +219,8 @@ def test_a_slippery_floor_lists_every_outcome_in_p():
             assert sum(outcome[0] for outcome in env.P[room][action]) == pytest.approx(1.0)
 
 
-def test_a_slippery_step_draws_outcomes_as_often_as_p_says():
-    env = ApartmentEnv(slippery(0.4))
+def test_a_slippery_step_draws_outcomes_as_often_as_p_says(tmp_path):
+    env = ApartmentEnv(slippery(tmp_path, "0.4"))
     env.reset(seed=3)
     counts: dict[int, int] = {}
     for _ in range(4000):
@@ -227,13 +231,13 @@ def test_a_slippery_step_draws_outcomes_as_often_as_p_says():
     assert counts.keys() == expected.keys()
     for room, p in expected.items():
         assert counts[room] / 4000 == pytest.approx(p, abs=0.03)
-    again = ApartmentEnv(slippery(0.4))
+    again = ApartmentEnv(env.apartment)
     again.reset(seed=3)
     assert [int(again.step(KITCHEN)[0]) for _ in range(50)] != [KITCHEN] * 50
 
 
-def test_a_slippery_env_passes_check_env_too():
+def test_a_slippery_env_passes_check_env_too(tmp_path):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        check_env(make(slippery(0.25)).unwrapped)
+        check_env(make(slippery(tmp_path, "0.25")).unwrapped)  # an Apartment, not a path, through make
     assert [str(w.message) for w in caught] == []
