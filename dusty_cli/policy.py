@@ -7,8 +7,10 @@ dusty rooms, the settings and where it came from.
 
 from __future__ import annotations
 
+import errno
 import hashlib
 import json
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -17,7 +19,8 @@ import numpy as np
 
 from dusty_cli import __version__
 from dusty_cli.errors import PolicyError, SettingsError
-from dusty_cli.files import write_atomic
+from dusty_cli.files import NotARegularFile, TooBig, kind_of, read_bounded, reason, write_atomic
+from dusty_cli.names import printable
 from dusty_cli.settings import SETTING_NAMES, Settings, check_setting
 from dusty_cli.solver import greedy_slots, normalize
 
@@ -25,7 +28,13 @@ DECIMALS = 4
 """Values are shown, and greedy ties are judged, at this many decimals."""
 
 FORMAT = "dusty-policy"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+"""Version 2 adds ``apartment.path``, the apartment file's absolute path; version 1 files still load."""
+READABLE_VERSIONS = (1, 2)
+
+MAX_POLICY_BYTES = 256 * 1024 * 1024
+"""Policy files larger than this (256 MiB) are refused before reading; the policy of the largest
+apartment dusty reads (1,000,000 rooms, 2,000,000 doors) stays well below it."""
 
 
 class PolicyNotFound(PolicyError):
@@ -67,6 +76,8 @@ class Policy:
     episodes: int
     source: str | None = None
     digest: str | None = None
+    apartment_path: str | None = None
+    """The apartment file's absolute path, for the stale check; None when it came from a pipe or a device."""
     version: str = __version__
     tie_tolerance: float | None = None
     """Moves within this of the best normalized value tie; None: equal at ``DECIMALS`` decimals."""
@@ -95,6 +106,7 @@ class Policy:
             episodes=episodes,
             source=apartment.source,
             digest=apartment.digest,
+            apartment_path=getattr(apartment, "path", None),
             tie_tolerance=tie_tolerance,
         )  # fmt: skip
 
@@ -197,7 +209,7 @@ class Policy:
             "format": FORMAT,
             "format_version": FORMAT_VERSION,
             "dusty_version": self.version,
-            "apartment": {"name": self.apartment, "source": self.source, "sha256": self.digest},
+            "apartment": {"name": self.apartment, "source": self.source, "path": self.apartment_path, "sha256": self.digest},
             "rooms": list(self.rooms),
             "dusty": [self.rooms[i] for i in self.dusty],
             "settings": self.settings.as_dict(),
@@ -208,25 +220,49 @@ class Policy:
         }
 
     def is_stale(self) -> bool:
-        """True when the apartment file it was trained on exists and has changed since."""
-        if not self.source or not self.digest:
+        """True when the apartment file it was trained on exists and has changed since.
+
+        The file is found by its absolute path (a version 1 policy has only the path as typed,
+        taken from the current directory). Only a regular file is read, never more than the
+        apartment limit, so a path that now names a FIFO, a device or a pipe neither hangs
+        nor grows: an apartment read from a pipe has no stale check.
+        """
+        from dusty_cli.apartment import MAX_FILE_BYTES
+        from dusty_cli.files import NotARegularFile, TooBig, read_bounded
+
+        where = self.apartment_path or self.source
+        if not where or not self.digest:
             return False
         try:
-            data = Path(self.source).read_bytes()
-        except OSError:
+            data, _ = read_bounded(where, MAX_FILE_BYTES, regular_only=True)
+        except TooBig:
+            return True  # it was at most the limit when it was trained on
+        except (OSError, ValueError, NotARegularFile):
             return False
         return hashlib.sha256(data).hexdigest() != self.digest
 
 
 def save_policy(policy: Policy, path: str | Path) -> None:
-    """Write ``policy`` as JSON to ``path`` atomically (never over the apartment file it was trained on)."""
-    if policy.source and Path(policy.source).resolve() == Path(path).resolve():
-        raise PolicyError(f"{path}: is the apartment file itself, not a place for the policy; choose another --out")
+    """Write ``policy`` as JSON to ``path`` atomically (never over the apartment file it was trained on).
+
+    ``path`` must be a regular file or not exist yet: a directory, a device, a FIFO or a socket
+    there is refused and left alone. A symbolic link is written through (see ``write_atomic``).
+    """
+    where = printable(str(path))
+    if str(path) == "":
+        raise PolicyError("the policy path is empty; give a file name")
+    try:
+        same = policy.source and Path(policy.source).resolve() == Path(path).resolve()
+    except (OSError, RuntimeError, ValueError):  # a symbolic link loop: write_atomic says so
+        same = False
+    if same:
+        raise PolicyError(f"{where}: is the apartment file itself, not a place for the policy; choose another --out")
     text = policy_text(policy.to_json())
     try:
         write_atomic(path, text + "\n")
-    except OSError as error:
-        raise PolicyError(f"{path}: cannot write the policy ({error.strerror}); choose another place with --out") from None
+    except (OSError, ValueError) as error:
+        cause = reason(error) if isinstance(error, OSError) else "the path holds a NUL character"
+        raise PolicyError(f"{where}: cannot write the policy ({cause}); choose another place with --out") from None
 
 
 def policy_text(data: dict[str, Any]) -> str:
@@ -253,19 +289,36 @@ def policy_text(data: dict[str, Any]) -> str:
 
 
 def load_policy(path: str | Path) -> Policy:
-    """Read a policy written by ``save_policy``; any problem is a PolicyError."""
-    where = str(path)
-    path = Path(path)
-    if not path.exists():
-        raise PolicyNotFound(f"{where}: no saved policy here")
-    if path.is_dir():
-        raise PolicyError(f"{where}: is a directory, not a policy file; pass the policy's JSON file with --policy")
+    """Read a policy written by ``save_policy``; any problem is a PolicyError.
+
+    Only a regular file is read (a directory, a device, a FIFO or a pipe is refused without
+    reading it), and one over ``MAX_POLICY_BYTES`` is refused before reading.
+    """
+    where = printable(str(path))
     try:
-        text = path.read_text(encoding="utf-8")
+        data, _ = read_bounded(path, MAX_POLICY_BYTES, regular_only=True)
+    except FileNotFoundError:
+        raise PolicyNotFound(f"{where}: no saved policy here") from None
+    except NotARegularFile as error:
+        what = kind_of(error.mode)
+        raise PolicyError(f"{where}: is {what}, not a policy file; pass the policy's JSON file with --policy") from None
+    except TooBig as error:
+        raise PolicyError(
+            f"{where}: the file is {error.size:,} bytes, larger than the limit for policy files "
+            f"({MAX_POLICY_BYTES // 2**20} MiB); pass the policy's JSON file with --policy"
+        ) from None
+    except OSError as error:
+        if error.errno in (errno.EACCES, errno.EPERM):
+            raise PolicyError(f"{where}: permission denied; make the policy file readable") from None
+        if error.errno == errno.ELOOP:
+            raise PolicyError(f"{where}: is a symbolic link loop (or too many links); point the link at the policy") from None
+        raise PolicyError(f"{where}: cannot read the policy ({reason(error)}); check the path") from None
+    except ValueError:
+        raise PolicyError(f"{where}: the path holds a NUL character; check the path") from None
+    try:
+        text = data.decode("utf-8")
     except UnicodeDecodeError:
         raise PolicyError(f"{where}: not a dusty policy (not UTF-8 text); retrain to replace it") from None
-    except OSError as error:
-        raise PolicyError(f"{where}: cannot read the policy ({error.strerror}); check its permissions") from None
     try:
         data = json.loads(text)
     except json.JSONDecodeError as error:
@@ -283,10 +336,11 @@ def _parse_policy(data: Any, where: str) -> Policy:
         raise PolicyError(f"{where}: not a dusty policy file (it lacks \"format\": \"{FORMAT}\"); "
                           "pass a file written by 'dusty train'")
     version = data.get("format_version")
-    if version != FORMAT_VERSION:
+    if version not in READABLE_VERSIONS or isinstance(version, bool):
+        shown = repr(version) if len(repr(version)) <= 40 else repr(version)[:40] + "…"
         raise PolicyError(
-            f"{where}: policy format version {version!r} is not supported; dusty {__version__} reads version "
-            f"{FORMAT_VERSION}, so retrain with this dusty"
+            f"{where}: policy format version {printable(shown)} is not supported; dusty {__version__} reads versions "
+            f"{READABLE_VERSIONS[0]} to {READABLE_VERSIONS[-1]}, so retrain with this dusty"
         )
 
     def bad(what: str) -> PolicyError:
@@ -323,13 +377,24 @@ def _parse_policy(data: Any, where: str) -> Policy:
             raw_settings[key]  # these five are in every policy file; the rest have defaults
         settings = Settings(**{k: check_setting(k, raw_settings[k]) for k in SETTING_NAMES if k in raw_settings})
         apartment = data["apartment"]
+        if not isinstance(apartment, dict):
+            raise bad("'apartment' must be a mapping")
+        name = apartment["name"]
+        if not isinstance(name, str):
+            raise bad("'apartment.name' must be text")
+        for key in ("source", "path", "sha256"):
+            value = apartment.get(key)
+            if value is not None and (not isinstance(value, str) or "\0" in value or not value):
+                raise bad(f"'apartment.{key}' must be text without NUL characters, or null")
+        if version >= 2 and apartment.get("path") is not None and not os.path.isabs(apartment["path"]):
+            raise bad("'apartment.path' must be an absolute path, or null")
         steps, episodes = data["steps"], data["episodes"]
-        if not isinstance(steps, int) or not isinstance(episodes, int):
-            raise bad("'steps' and 'episodes' must be whole numbers")
+        if any(not isinstance(v, int) or isinstance(v, bool) or not 0 <= v < 2**63 for v in (steps, episodes)):
+            raise bad("'steps' and 'episodes' must be whole numbers from 0 to below 2**63")
         for array in (indptr, target, q):
             array.setflags(write=False)
         return Policy(
-            apartment=str(apartment["name"]),
+            apartment=name,
             rooms=tuple(rooms),
             dusty=tuple(sorted(index[d] for d in dusty)),
             indptr=indptr,
@@ -340,6 +405,7 @@ def _parse_policy(data: Any, where: str) -> Policy:
             episodes=episodes,
             source=apartment.get("source"),
             digest=apartment.get("sha256"),
+            apartment_path=apartment.get("path") if version >= 2 else None,
             version=str(data.get("dusty_version", "?")),
         )
     except KeyError as error:

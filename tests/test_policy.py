@@ -1,12 +1,15 @@
+import dataclasses
 import json
+import os
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from conftest import APARTMENTS
-from dusty_cli.apartment import load_apartment
+from dusty_cli.apartment import MAX_FILE_BYTES, load_apartment, parse_apartment
 from dusty_cli.errors import PolicyError
-from dusty_cli.policy import Policy, PolicyNotFound, load_policy, save_policy
+from dusty_cli.policy import MAX_POLICY_BYTES, Policy, PolicyNotFound, load_policy, save_policy
 from dusty_cli.rewards import Rewards
 from dusty_cli.settings import Settings
 from dusty_cli.trainer import train
@@ -73,8 +76,10 @@ def test_save_and_load_round_trip(tmp_path):
     assert loaded.settings == settings and loaded.steps == policy.steps
     assert [r.rooms for r in loaded.routes()] == [r.rooms for r in policy.routes()]
     data = json.loads(path.read_text())
-    assert data["format"] == "dusty-policy" and data["format_version"] == 1
+    assert data["format"] == "dusty-policy" and data["format_version"] == 2
     assert data["apartment"]["sha256"] == apartment.digest and data["dusty_version"]
+    assert data["apartment"]["path"] == str((APARTMENTS / "seven_rooms.yaml").resolve())
+    assert data["apartment"]["source"] == str(APARTMENTS / "seven_rooms.yaml")
     assert not loaded.is_stale()
     assert [p.name for p in path.parent.iterdir()] == ["policy.json"]  # no temp file left behind
 
@@ -118,3 +123,123 @@ def test_q_of_the_wrong_shape_is_refused(tmp_path):
     path.write_text(json.dumps(data))
     with pytest.raises(PolicyError, match="Q has 10 values and 11 targets, but the rooms' moves need 11"):
         load_policy(path)
+
+
+# ----------------------------------------------------------------------------
+# Format versions, the stale check by absolute path, and what is never read
+
+
+def trained_on(source) -> Policy:
+    apartment = load_apartment(source)
+    return Policy.from_training(apartment, train(apartment.rewards, Settings(episodes=5)), Settings(episodes=5))
+
+
+def test_a_version_1_policy_still_loads_and_checks_staleness_by_the_path_as_typed(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    Path("flat.yaml").write_text("rooms: [a, b]\ndoors: [[a, b]]\ndusty: [b]\n")
+    data = trained_on("flat.yaml").to_json()
+    data["format_version"] = 1
+    del data["apartment"]["path"]
+    Path("p.json").write_text(json.dumps(data))
+    old = load_policy("p.json")
+    assert old.apartment_path is None and old.source == "flat.yaml" and not old.is_stale()
+    assert np.array_equal(old.q, np.asarray(data["q"]))
+    Path("flat.yaml").write_text("rooms: [a, b]\ndoors: [[a, b]]\ndusty: [a]\n")
+    assert old.is_stale()
+
+
+def test_the_stale_check_finds_the_apartment_from_any_directory(tmp_path, monkeypatch):
+    (tmp_path / "home").mkdir()
+    (tmp_path / "elsewhere").mkdir()
+    monkeypatch.chdir(tmp_path / "home")
+    Path("flat.yaml").write_text("rooms: [a, b]\ndoors: [[a, b]]\ndusty: [b]\n")
+    save_policy(trained_on("flat.yaml"), "p.json")
+    monkeypatch.chdir(tmp_path / "elsewhere")
+    (tmp_path / "elsewhere" / "flat.yaml").write_text("rooms: [x]\ndoors: []\ndusty: [x]\n")  # a different file, same name
+    policy = load_policy(tmp_path / "home" / "p.json")
+    assert not policy.is_stale()  # the file it was trained on is unchanged
+    (tmp_path / "home" / "flat.yaml").write_text("rooms: [a, b]\ndoors: [[a, b]]\ndusty: [a]\n")
+    assert policy.is_stale()  # and a change to it is seen from here
+
+
+def test_an_apartment_read_from_a_pipe_has_no_stale_check():
+    apartment = parse_apartment("rooms: [a, b]\ndoors: [[a, b]]\ndusty: [b]\n", source="/dev/stdin")
+    policy = Policy.from_values(apartment, np.zeros(apartment.rewards.n_moves), Settings())
+    assert policy.apartment_path is None and policy.to_json()["apartment"]["path"] is None
+
+
+@pytest.mark.parametrize("where", ["/dev/zero", "/dev/null", "fifo"])
+def test_the_stale_check_never_reads_what_is_not_a_regular_file(tmp_path, where):
+    if where == "fifo":
+        where = str(tmp_path / "fifo")
+        os.mkfifo(where)  # reading it would wait for a writer forever
+    elif not Path(where).exists():
+        pytest.skip(f"needs {where}")
+    policy = trained_on(APARTMENTS / "five_rooms.yaml")
+    for field in ({"apartment_path": where}, {"apartment_path": None, "source": where}):
+        assert not dataclasses.replace(policy, **field).is_stale()
+
+
+def test_a_changed_apartment_over_the_limit_is_stale_without_being_read(tmp_path, monkeypatch):
+    source = tmp_path / "flat.yaml"
+    source.write_text("rooms: [a, b]\ndoors: [[a, b]]\ndusty: [b]\n")
+    policy = trained_on(source)
+    with source.open("r+b") as out:
+        out.truncate(MAX_FILE_BYTES + 1)
+    import dusty_cli.files as files
+
+    monkeypatch.setattr(files.os, "open", lambda *a, **k: pytest.fail("a file over the limit must not be opened"))
+    assert policy.is_stale()
+
+
+@pytest.mark.parametrize("make", ["fifo", "device", "too-big"])
+def test_a_policy_path_that_is_not_a_small_regular_file_is_refused_unread(tmp_path, make, monkeypatch):
+    import dusty_cli.files as files
+
+    if make == "fifo":
+        path = tmp_path / "p.json"
+        os.mkfifo(path)
+        message = f"{path}: is a FIFO (a named pipe), not a policy file; pass the policy's JSON file with --policy"
+    elif make == "device":
+        path = Path("/dev/zero")
+        if not path.exists():
+            pytest.skip("needs /dev/zero")
+        message = "/dev/zero: is a character device, not a policy file; pass the policy's JSON file with --policy"
+    else:
+        path = tmp_path / "p.json"
+        with path.open("wb") as out:
+            out.truncate(MAX_POLICY_BYTES + 1)
+        message = (f"{path}: the file is {MAX_POLICY_BYTES + 1:,} bytes, larger than the limit for policy files "
+                   "(256 MiB); pass the policy's JSON file with --policy")  # fmt: skip
+    real_read = files.os.read
+    monkeypatch.setattr(files.os, "read", lambda *a: pytest.fail("nothing may be read") if make != "fifo" else real_read(*a))
+    with pytest.raises(PolicyError) as caught:
+        load_policy(path)
+    assert str(caught.value) == message
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (lambda d: d["apartment"].update(source=12), "'apartment.source' must be text without NUL characters, or null"),
+        (lambda d: d["apartment"].update(path="/tmp/a\0b"), "'apartment.path' must be text without NUL characters, or null"),
+        (lambda d: d["apartment"].update(path="relative.yaml"), "'apartment.path' must be an absolute path, or null"),
+        (lambda d: d["apartment"].update(sha256=[1]), "'apartment.sha256' must be text without NUL characters, or null"),
+        (lambda d: d["apartment"].update(name=None), "'apartment.name' must be text"),
+        (lambda d: d.update(apartment="flat"), "'apartment' must be a mapping"),
+        (lambda d: d.update(steps=2**70), "'steps' and 'episodes' must be whole numbers from 0 to below 2**63"),
+        (lambda d: d["settings"].update(seed=2**128),
+         "in 'settings': seed must be a whole number of at least 0 and below 2**128, not "
+         "340282366920938463463374607431768211456"),
+    ],
+    ids=["source-a-number", "path-with-nul", "path-relative", "digest-a-list", "name-null", "apartment-text",
+         "steps-too-big", "seed-too-big"],
+)
+def test_policy_fields_of_the_wrong_type_are_refused(tmp_path, change, message):
+    data = trained_on(APARTMENTS / "five_rooms.yaml").to_json()
+    change(data)
+    path = tmp_path / "p.json"
+    path.write_text(json.dumps(data))
+    with pytest.raises(PolicyError) as caught:
+        load_policy(path)
+    assert str(caught.value) == f"{path}: damaged policy: {message}; retrain to replace it"
