@@ -912,7 +912,8 @@ def _number(node: yaml.Node) -> Any:
     if re.match(r"0[0-9]", bare):
         plain = bare.lstrip("0") or "0"
         plain = "0" + plain if plain.startswith(".") else plain
-        return _Surprise(f"with a leading zero, which YAML 1.1 reads as an octal number; write it without, like {sign}{plain}")
+        octal = "" if any(c in bare for c in ".eE") else ", which YAML 1.1 reads as an octal number"
+        return _Surprise(f"with a leading zero{octal}; write it without, like {sign}{plain}")
     if _INTEGER.match(text):
         return _Digits(text) if len(bare) > 40 else int(text)
     return float(text)

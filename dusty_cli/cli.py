@@ -6,7 +6,9 @@ Commands import their modules when they run, so ``dusty --help`` stays quick.
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
+import signal
 import sys
 from pathlib import Path
 from typing import Any, Optional
@@ -22,15 +24,44 @@ DEFAULT_POLICY = Path(".dusty/policy.json")
 
 
 class _DustyGroup(TyperGroup):
-    """Runs a command and reports every failure as one line on stderr, with exit codes 0, 1, 2, 130."""
+    """Runs a command and reports every failure as one line on stderr, with exit codes 0, 1, 2, 130
+    (Ctrl-C) and 128 + N for the termination signal N (SIGTERM, SIGHUP, SIGQUIT)."""
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):  # noqa: ARG002
+        try:
+            self._main(args, prog_name, complete_var, **extra)
+        except KeyboardInterrupt:  # Ctrl-C before or after the command ran
+            _fail("dusty: interrupted", 130)
+        except _Signalled() as caught:
+            _fail(f"dusty: stopped by {caught.name}; no file was changed", 128 + caught.signum)
+
+    def _main(self, args, prog_name, complete_var, **extra):
+        from dusty_cli.files import TERMINATING, raise_on_signal
+
+        _check_streams()
+        for signum in TERMINATING:  # a termination signal unwinds like Ctrl-C: temp files are removed
+            with contextlib.suppress(ValueError, OSError):  # not the main thread
+                signal.signal(signum, raise_on_signal)
+        _no_click_file_checks(app)
         args = list(sys.argv[1:] if args is None else args)
         debug = "--debug" in args or os.environ.get(DEBUG_ENV, "") not in ("", "0")
         try:
             code = super().main(
                 args=args, prog_name=prog_name or "dusty", complete_var=complete_var, standalone_mode=False, **extra
             )
+            _flush_stdout()
+        except SystemExit as leaving:
+            # typer and rich meet a broken pipe with a silent exit 1; say what happened
+            if type(sys.stdout).__name__ == "PacifyFlushWrapper" or isinstance(leaving.__context__, BrokenPipeError):
+                _output_failed(BrokenPipeError(errno.EPIPE, "Broken pipe"))
+                _fail("dusty: error: cannot write the output (the reader closed the pipe); nothing more was printed", 1)
+            raise
+        except OSError as error:
+            if not _output_failed(error):
+                if debug:
+                    raise
+                _internal(error)
+            _fail(f"dusty: error: cannot write the output ({_reason(error)}); nothing more was printed", 1)
         except typer.TyperException as error:  # typer's own (click's) errors: a wrong command line
             context = getattr(error, "ctx", None)
             where = context.command_path if context is not None else "dusty"
@@ -46,20 +77,108 @@ class _DustyGroup(TyperGroup):
         except Exception as error:  # the last resort: never a traceback unless asked for
             if debug:
                 raise
-            _fail(
-                f"dusty: internal error: {type(error).__name__}: {' '.join(str(error).split())}; this is a bug in "
-                f"dusty, rerun with --debug (or {DEBUG_ENV}=1) to see the traceback",
-                1,
-            )
+            _internal(error)
         if code == 130:  # typer turns Ctrl-C outside training into a silent exit 130
             _fail("dusty: interrupted", 130)
         sys.exit(code if isinstance(code, int) else 0)
 
 
+def _internal(error: BaseException) -> None:
+    _fail(
+        f"dusty: internal error: {type(error).__name__}: {' '.join(str(error).split())}; this is a bug in "
+        f"dusty, rerun with --debug (or {DEBUG_ENV}=1) to see the traceback",
+        1,
+    )
+
+
 def _fail(message: str, code: int) -> None:
-    # One line, whatever a file name or a value holds.
-    typer.echo(message.replace("\r", "\\r").replace("\n", "\\n"), err=True)
+    """Print ``message`` as one line on stderr (escaped: nothing in it acts on the terminal) and exit."""
+    from dusty_cli.names import printable
+
+    with contextlib.suppress(OSError, ValueError):  # stderr itself may be gone; the exit code still tells
+        typer.echo(printable(message), err=True)
     sys.exit(code)
+
+
+def _Signalled():  # noqa: N802 - the exception class, imported when needed
+    from dusty_cli.files import Signalled
+
+    return Signalled
+
+
+_OUTPUT_ERRORS = {errno.EPIPE, errno.ENOSPC, errno.EBADF, errno.EIO, errno.EDQUOT, errno.EFBIG}
+
+
+def _output_failed(error: OSError) -> bool:
+    """True when ``error`` came from writing to stdout (full, closed, a broken pipe), not from a file."""
+    if isinstance(error, BrokenPipeError) or (error.errno in _OUTPUT_ERRORS and getattr(error, "filename", None) is None):
+        # Nothing more can be written there; let the exit not try again (and complain) either.
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return True
+    return False
+
+
+def _flush_stdout() -> None:
+    if sys.stdout is not None:
+        sys.stdout.flush()
+
+
+def _reason(error: OSError) -> str:
+    from dusty_cli.files import reason
+
+    return "the reader closed the pipe" if isinstance(error, BrokenPipeError) else reason(error)
+
+
+def _check_streams() -> None:
+    """A closed stdout is an error, never a silent success; output the terminal cannot encode is
+    printed with ASCII stand-ins ('->' for '→') instead of failing."""
+    if sys.stdout is None:
+        _fail("dusty: error: the standard output is closed; run dusty with its output going to a terminal, "
+              "a file or a pipe", 1)  # fmt: skip
+    for stream in (sys.stdout, sys.stderr):
+        encoding = (getattr(stream, "encoding", None) or "ascii").lower().replace("_", "-")
+        if stream is not None and encoding not in ("utf-8", "utf8") and hasattr(stream, "reconfigure"):
+            with contextlib.suppress(Exception):
+                stream.reconfigure(errors=_ascii_fallback())
+
+
+def _ascii_fallback() -> str:
+    """The name of a codec error handler that writes ASCII stand-ins for dusty's symbols, '?' for others."""
+    import codecs
+
+    stand_ins = {"→": "->", "←": "<-", "↑": "^", "↓": "v", "✓": "+", "✗": "x", "·": ".", "…": "...", "─": "-",
+                 "│": "|", "α": "alpha", "γ": "gamma", "ε": "epsilon", "≥": ">=", "≤": "<=", "×": "x", "–": "-",
+                 "—": "-", "’": "'", "▁": "_", "▂": "_", "▃": "-", "▄": "-", "▅": "=", "▆": "=", "▇": "#", "█": "#"}  # fmt: skip
+
+    def replace(error: UnicodeError):
+        text = error.object[error.start : error.end]
+        return "".join(stand_ins.get(char, "?") for char in text), error.end
+
+    with contextlib.suppress(LookupError):
+        codecs.lookup_error("dusty-ascii")
+        return "dusty-ascii"
+    codecs.register_error("dusty-ascii", replace)
+    return "dusty-ascii"
+
+
+def _no_click_file_checks(typer_app) -> None:
+    """Let dusty, not typer, check the files it reads and writes: typer's readable check says
+    "File '...' is not readable." with exit 2 for what is a file problem (exit 1, dusty's message).
+    The check reads each parameter's ParameterInfo when it converts a value, so turning it off
+    here, before parsing, is enough."""
+    import inspect
+
+    from typer.models import ParameterInfo
+
+    apps = [typer_app]
+    while apps:
+        current = apps.pop()
+        apps.extend(group.typer_instance for group in current.registered_groups if group.typer_instance)
+        for command in current.registered_commands:
+            for parameter in inspect.signature(command.callback).parameters.values():
+                if isinstance(parameter.default, ParameterInfo):
+                    parameter.default.readable = parameter.default.writable = False
 
 
 class Interrupted(DustyError):
@@ -105,12 +224,14 @@ def _checked(name: str):
 
 
 def _as_number(text: str) -> Any:
-    """The int or float a flag's text spells, else the text unchanged."""
+    """The int or float a flag's text spells, else the text unchanged (also for an integer too long
+    to convert, which the setting's check then refuses by its number of digits)."""
     for kind in (int, float):
         try:
             return kind(text)
         except ValueError:
-            pass
+            if kind is int and text.strip().lstrip("+-").isdigit():
+                return text.strip()
     return text
 
 
@@ -305,7 +426,8 @@ def train_command(
     tol: Optional[float] = TOL,
     check_every: Optional[int] = CHECK_EVERY,
     seeds: Optional[int] = typer.Option(
-        None, "--seeds", min=1, help="Train N independent runs (streams spawned from --seed) and compare them; saves nothing."
+        None, "--seeds", parser=_checked("seeds"),
+        help="Train N independent runs (streams spawned from --seed), at most 1,000,000, and compare them; saves nothing.",
     ),
     kernel: str = typer.Option(
         "auto", "--kernel", help="Training loop: python, compiled (needs dusty[fast]) or auto. Results are identical.",
