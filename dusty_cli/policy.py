@@ -222,15 +222,15 @@ class Policy:
     def is_stale(self) -> bool:
         """True when the apartment file it was trained on exists and has changed since.
 
-        The file is found by its absolute path (a version 1 policy has only the path as typed,
-        taken from the current directory). Only a regular file is read, never more than the
+        The file is found by its absolute path (for a version 1 policy, which has only the path as
+        typed, from the current directory). Only a regular file is read, never more than the
         apartment limit, so a path that now names a FIFO, a device or a pipe neither hangs
         nor grows: an apartment read from a pipe has no stale check.
         """
         from dusty_cli.apartment import MAX_FILE_BYTES
         from dusty_cli.files import NotARegularFile, TooBig, read_bounded
 
-        where = self.apartment_path or self.source
+        where = self.apartment_path
         if not where or not self.digest:
             return False
         try:
@@ -405,7 +405,7 @@ def _parse_policy(data: Any, where: str) -> Policy:
             episodes=episodes,
             source=apartment.get("source"),
             digest=apartment.get("sha256"),
-            apartment_path=apartment.get("path") if version >= 2 else None,
+            apartment_path=apartment.get("path") if version >= 2 else _as_typed(apartment.get("source")),
             version=str(data.get("dusty_version", "?")),
         )
     except KeyError as error:
@@ -416,6 +416,11 @@ def _parse_policy(data: Any, where: str) -> Policy:
         raise bad("a field has the wrong type") from None
     except (OverflowError, ValueError):
         raise bad("a number is out of range") from None
+
+
+def _as_typed(source: str | None) -> str | None:
+    """A version 1 policy's apartment path, as typed, taken from the current directory."""
+    return os.path.abspath(source) if source else None
 
 
 def _int_array(value: Any, bad, what: str) -> np.ndarray:

@@ -142,7 +142,7 @@ def test_a_version_1_policy_still_loads_and_checks_staleness_by_the_path_as_type
     del data["apartment"]["path"]
     Path("p.json").write_text(json.dumps(data))
     old = load_policy("p.json")
-    assert old.apartment_path is None and old.source == "flat.yaml" and not old.is_stale()
+    assert old.apartment_path == str(tmp_path / "flat.yaml") and old.source == "flat.yaml" and not old.is_stale()
     assert np.array_equal(old.q, np.asarray(data["q"]))
     Path("flat.yaml").write_text("rooms: [a, b]\ndoors: [[a, b]]\ndusty: [a]\n")
     assert old.is_stale()
