@@ -248,10 +248,11 @@ def _syntax_error(error: yaml.MarkedYAMLError, text: str, where: str) -> Apartme
         )
     if "flow sequence" in context or "flow mapping" in context:
         opening, closing, what = ("[", "]", "list") if "sequence" in context else ("{", "}", "mapping")
+        block = "each item on its own '- ' line" if what == "list" else "each key: value on its own line"
         if at is not None and mark is not None and at.line != mark.line:
             return ApartmentError(
                 f"{where}:{at.line + 1}:{at.column + 1}: the '{opening}' here is never closed; "
-                f"end the {what} with '{closing}' on this line (or put each item on its own '- ' line)"
+                f"end the {what} with '{closing}' on this line (or put {block})"
             )
         return ApartmentError(
             f"{where}:{mark.line + 1}:{mark.column + 1}: a ',' or '{closing}' is missing before this; "
@@ -569,9 +570,11 @@ class _Reader:
         if _CONTROL.search(node.value):
             raise self.fail(node, f"{what} '{_shown(node.value)}' holds a line break or control character; write it on one line")
         if room and node.style is None and node.start_mark.line != node.end_mark.line and not getattr(node, "flow", True):
-            line = node.start_mark.line + 2
+            lines = _lines(self.yaml_text)
+            line = node.start_mark.line + 1
+            column = len(lines[line]) - len(lines[line].lstrip(" ")) + 1 if line < len(lines) else 1
             raise ApartmentError(
-                f"{self.where}:{line}: this line continues '{_shown(value)}' from the line above, because it is "
+                f"{self.where}:{line + 1}:{column}: this line continues '{_shown(value)}' from the line above, because it is "
                 "indented more than its siblings; indent it like them (or quote a value that spans lines)"
             )
         if room:

@@ -194,6 +194,113 @@ APARTMENT_CASES = [
      "flat.yaml:7:10: in 'training': alpha must be a number in (0, 1], not -.inf"),
     ("training-no-value", BASE + "training:\n  seed:\n",
      "flat.yaml:7:8: in 'training': seed has no value; give a whole number of at least 0 or remove the line"),
+    # --- YAML syntax in plain words, on the line of the mistake (issue 11)
+    ("indented-more-in-a-list", "rooms:\n  - hallway\n   - kitchen\ndoors: []\ndusty: [hallway]\n",
+     "flat.yaml:3:4: this line continues 'hallway - kitchen' from the line above, because it is indented more than "
+     "its siblings; indent it like them (or quote a value that spans lines)"),
+    ("indented-less-in-a-list", "rooms:\n  - hallway\n - kitchen\ndoors: []\ndusty: [hallway]\n",
+     "flat.yaml:3:2: this line is indented less than line 2 above it; indent the items of one list or mapping alike (nested ones further, always with spaces)"),
+    ("indented-more-key", "rooms: [hallway]\n doors: []\ndusty: [hallway]\n",
+     "flat.yaml:2:2: this line is indented more than line 1 above it; indent the items of one list or mapping alike (nested ones further, always with spaces)"),
+    ("indented-less-in-training", BASE + "training:\n    seed: 1\n  episodes: 3\n",
+     "flat.yaml:8:3: this line is indented less than line 7 above it; indent the items of one list or mapping alike (nested ones further, always with spaces)"),
+    ("indented-more-in-training", BASE + "training:\n  seed: 1\n   episodes: 3\n",
+     "flat.yaml:8:4: this line is indented more than line 7 above it; indent the items of one list or mapping alike (nested ones further, always with spaces)"),
+    ("missing-colon", "rooms [hallway, kitchen]\ndoors: []\ndusty: [kitchen]\n", "flat.yaml:1:1: this line has no ':' after its key; write it as key: value"),
+    ("missing-colon-later", "rooms: [hallway]\ndoors []\ndusty: [hallway]\n", "flat.yaml:2:1: this line has no ':' after its key; write it as key: value"),
+    ("missing-colon-in-training", BASE + "training:\n  seed 1\n  episodes: 3\n", "flat.yaml:7:3: this line has no ':' after its key; write it as key: value"),
+    ("unclosed-bracket-at-the-end", "rooms: [hallway]\ndusty: [hallway]\ndoors: [[hallway, kitchen]\n",
+     "flat.yaml:3:8: the '[' here is never closed; end the list with ']' on this line (or put each item on its own "
+     "'- ' line)"),
+    ("unclosed-brace", BASE + "training: {seed: 1\n",
+     "flat.yaml:6:11: the '{' here is never closed; end the mapping with '}' on this line (or put each key: value "
+     "on its own line)"),
+    ("missing-comma", 'rooms: [hallway kitchen, "bath" room]\ndoors: []\ndusty: [hallway]\n',
+     "flat.yaml:1:33: a ',' or ']' is missing before this; separate the items of a list with ', ' and end it with ']'"),
+    ("unclosed-double-quote", 'name: "my flat\n' + BASE,
+     'flat.yaml:1:7: the quote " here is never closed; end the text with " on the same line'),
+    ("unclosed-single-quote", "name: 'my flat\n" + BASE,
+     "flat.yaml:1:7: the quote ' here is never closed; end the text with ' on the same line"),
+    ("second-colon", "name: my: flat\n" + BASE,
+     "flat.yaml:1:9: a second ':' on this line; write one key: value per line, and put a value that holds ': ' in "
+     "quotes"),
+    ("dusty-names-several-rooms", "rooms: [hallway, kitchen, kids room]\ndoors: []\ndusty: kitchen, kids room\n",
+     "flat.yaml:3:8: unknown room 'kitchen, kids room' in 'dusty'; to name several rooms, write a list: "
+     "dusty: [kitchen, kids room]"),
+    # --- Names: invisible characters refused, control characters escaped in the message, NFC
+    ("room-zero-width-space", 'rooms: [hallway, "kit\\u200bchen"]\ndoors: []\ndusty: [hallway]\n',
+     "flat.yaml:1:18: a room name 'kit\\u200bchen' holds the invisible character U+200B (ZERO WIDTH SPACE); remove it, so that the name looks like what it is"),
+    ("room-bidi-override", 'rooms: [hallway, "kit\\u202echen"]\ndoors: []\ndusty: [hallway]\n',
+     "flat.yaml:1:18: a room name 'kit\\u202echen' holds the invisible character U+202E (RIGHT-TO-LEFT OVERRIDE); "
+     "remove it, so that the name looks like what it is"),
+    ("door-bidi-isolate", 'rooms: [hallway, kitchen]\ndoors: [[hallway, "kitchen\\u2066"]]\ndusty: [hallway]\n',
+     "flat.yaml:2:19: a room name 'kitchen\\u2066' holds the invisible character U+2066 (LEFT-TO-RIGHT ISOLATE); "
+     "remove it, so that the name looks like what it is"),
+    ("room-terminal-escape", 'rooms: [hallway, "kit\\e[31mchen"]\ndoors: []\ndusty: [hallway]\n',
+     "flat.yaml:1:18: a room name 'kit\\x1b[31mchen' holds a line break or control character; write it on one line"),
+    ("room-names-equal-in-nfc", 'rooms: ["caf\\u00e9", "cafe\\u0301"]\ndoors: []\ndusty: [hallway]\n',
+     "flat.yaml:1:22: room 'café' is listed twice (first on line 1); list each room once"),
+    ("merge-key-as-a-room", "rooms: [hallway, <<]\ndoors: []\ndusty: [hallway]\n",
+     "flat.yaml:1:18: '<<' (a YAML merge key) is not supported; write the keys out in full"),
+    ("value-word-as-a-room", "rooms: [hallway, =]\ndoors: []\ndusty: [hallway]\n",
+     "flat.yaml:1:18: '=' has a special meaning in YAML (!!value); put it in quotes"),
+    ("a-long-value-is-shortened", "rooms: " + "x" * 500 + "\ndoors: []\ndusty: [x]\n",
+     "flat.yaml:1:8: 'rooms' must be a list, like rooms: [hallway, kitchen], not "
+     "'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx… (500 characters)'"),
+    # --- Line numbers whatever the line ends
+    ("control-character-cr-only", "rooms: [hallway]\rdoors: []\rdusty: [hall\x07way]\r",
+     "flat.yaml:3:13: the control character U+0007 is not allowed in YAML; remove it"),
+    ("control-character-crlf", "rooms: [hallway]\r\ndoors: []\r\ndusty: [hall\x07way]\r\n",
+     "flat.yaml:3:13: the control character U+0007 is not allowed in YAML; remove it"),
+    # --- Shapes refused at their first event, whatever follows
+    ("door-of-many-rooms", "rooms: [a, b]\ndusty: [a]\ndoors: [[a, b, " + "a, " * 1000 + "b]]\n",
+     "flat.yaml:3:9: a door must be a pair of two room names, like [hallway, kitchen]; this one has 1003 items"),
+    ("doors-before-rooms-repeat", "doors: [[a, b], [B, A]]\nrooms: [a, b]\ndusty: [a]\n",
+     "flat.yaml:1:17: duplicate door between 'B' and 'A' (first on line 1); doors go both ways, so list each one once"),
+    ("dusty-before-rooms-repeat", "dusty: [a, A]\nrooms: [a, b]\ndoors: []\n",
+     "flat.yaml:1:12: 'A' is listed twice under 'dusty' (first on line 1); list it once"),
+    # --- Numbers: maxima, and what YAML 1.1 reads surprisingly
+    ("training-episodes-thousands-of-digits", BASE + "training:\n  episodes: " + "9" * 5000 + "\n",
+     "flat.yaml:7:13: in 'training': episodes must be a whole number of at least 1 and below 2**63, "
+     "not a number of 5,000 digits"),
+    ("training-episodes-2-63", BASE + "training:\n  episodes: 9223372036854775808\n",
+     "flat.yaml:7:13: in 'training': episodes must be a whole number of at least 1 and below 2**63, "
+     "not 9223372036854775808"),
+    ("training-max-steps-10-100", BASE + "training:\n  max_steps: 1" + "0" * 100 + "\n",
+     "flat.yaml:7:14: in 'training': max_steps must be a whole number of at least 1 and below 2**63, "
+     "not a number of 101 digits"),
+    ("training-seed-2-128", BASE + "training:\n  seed: 340282366920938463463374607431768211456\n",
+     "flat.yaml:7:9: in 'training': seed must be a whole number of at least 0 and below 2**128, "
+     "not 340282366920938463463374607431768211456"),
+    ("training-alpha-thousands-of-digits", BASE + "training:\n  alpha: " + "1" * 5000 + "\n",
+     "flat.yaml:7:10: in 'training': alpha must be a number in (0, 1], not a number of 5,000 digits"),
+    ("training-leading-zero", BASE + "training:\n  seed: 017\n",
+     "flat.yaml:7:9: in 'training': seed is written 017, with a leading zero, which YAML 1.1 reads as an octal "
+     "number; write it without, like 17"),
+    ("training-leading-zero-negative", BASE + "training:\n  seed: -017\n",
+     "flat.yaml:7:9: in 'training': seed is written -017, with a leading zero, which YAML 1.1 reads as an octal "
+     "number; write it without, like -17"),
+    ("training-leading-zero-decimal", BASE + "training:\n  alpha: 00.5\n",
+     "flat.yaml:7:10: in 'training': alpha is written 00.5, with a leading zero; write it without, like 0.5"),
+    ("training-hexadecimal", BASE + "training:\n  seed: 0x1F\n",
+     "flat.yaml:7:9: in 'training': seed is written 0x1F, a hexadecimal number; write it in decimal, like 31"),
+    ("training-octal-0o", BASE + "training:\n  seed: 0o17\n",
+     "flat.yaml:7:9: in 'training': seed is written 0o17, an octal number; write it in decimal, like 15"),
+    ("training-binary", BASE + "training:\n  seed: 0b101\n",
+     "flat.yaml:7:9: in 'training': seed is written 0b101, a binary number; write it in decimal, like 5"),
+    ("training-sexagesimal", BASE + "training:\n  episodes: 1:30\n",
+     "flat.yaml:7:13: in 'training': episodes is written 1:30, which YAML 1.1 reads as a base-60 number (90); "
+     "write the number in decimal"),
+    ("training-sexagesimal-float", BASE + "training:\n  alpha: 1:30.5\n",
+     "flat.yaml:7:10: in 'training': alpha is written 1:30.5, which YAML 1.1 reads as a base-60 number (90.5); "
+     "write the number in decimal"),
+    ("training-underscores", BASE + "training:\n  episodes: 1_000\n",
+     "flat.yaml:7:13: in 'training': episodes is written 1_000, with '_' between digits, which YAML 1.1 drops; "
+     "write it without them, like 1000"),
+    ("training-exponent-not-whole", BASE + "training:\n  seed: 1e-3\n",
+     "flat.yaml:7:9: in 'training': seed must be a whole number of at least 0, not 1e-3"),
+    ("training-exponent-out-of-range", BASE + "training:\n  alpha: 1e400\n",
+     "flat.yaml:7:10: in 'training': alpha must be a number in (0, 1], not 1e400"),
 ]  # fmt: skip
 MESSAGES = {case: message for case, _, message in APARTMENT_CASES}
 TEXTS = {case: text for case, text, _ in APARTMENT_CASES}
@@ -205,6 +312,21 @@ def test_each_bad_apartment_has_its_exact_message(text, message):
         parse_apartment(text, source="flat.yaml")
     assert str(caught.value) == message
     assert "\n" not in str(caught.value)
+
+
+def test_numbers_in_exponent_form_are_numbers():
+    apartment = parse_apartment(BASE + "training:\n  alpha: 1e-3\n  tol: 1e-5\n  epsilon: 5E-1\n  gamma: .5\n")
+    assert dict(apartment.training) == {"alpha": 0.001, "tol": 1e-05, "epsilon": 0.5, "gamma": 0.5}
+
+
+def test_the_largest_counts_are_accepted():
+    apartment = parse_apartment(BASE + f"training:\n  seed: {2**128 - 1}\n  episodes: {2**63 - 1}\n")
+    assert dict(apartment.training) == {"seed": 2**128 - 1, "episodes": 2**63 - 1}
+
+
+def test_room_names_are_read_in_nfc_and_match_either_way():
+    apartment = parse_apartment('rooms: ["cafe\\u0301", hall]\ndoors: [["caf\\u00e9", hall]]\ndusty: ["CAFE\\u0301"]\n')
+    assert apartment.rooms == ("caf\u00e9", "hall") and apartment.doors == ((0, 1),) and apartment.dusty == (0,)
 
 
 def test_messages_are_the_same_from_a_file(tmp_path):
