@@ -688,6 +688,11 @@ class _Reader:
                     if isinstance(event, yaml.SequenceEndEvent):
                         break
                 size += 1
+                if size > 2:  # refused at once: a door of a million names costs no more than one of three
+                    raise self.fail(
+                        self.stub(door), "a door must be a pair of two room names, like [hallway, kitchen]; "
+                        "this one has more than two",
+                    )  # fmt: skip
                 if isinstance(event, yaml.ScalarEvent):
                     item = self.room_item(event, flow)
                 else:

@@ -28,7 +28,7 @@ _REASONS = {
 
 def reason(error: OSError) -> str:
     """The cause of ``error`` in plain words (never the path: the caller names it)."""
-    if isinstance(error, NotARegularFile):
+    if isinstance(error, (NotARegularFile, InTheWay)):
         return error.strerror
     return _REASONS.get(error.errno, error.strerror or type(error).__name__)
 
@@ -54,6 +54,10 @@ class NotARegularFile(OSError):
     def __init__(self, path: str | Path, mode: int) -> None:
         super().__init__(errno.EINVAL, f"it is {kind_of(mode)}, not a regular file", str(path))
         self.mode = mode
+
+
+class InTheWay(NotADirectoryError):
+    """A regular file stands where a folder of the path should be."""
 
 
 class TooBig(Exception):
@@ -131,7 +135,7 @@ def write_atomic(path: str | Path, text: str) -> None:
     path = _through_links(Path(path))
     try:
         info = os.stat(path)
-    except FileNotFoundError:
+    except (FileNotFoundError, NotADirectoryError):  # a file in the way of a folder is named below
         info = None
     if info is not None and not stat.S_ISREG(info.st_mode):
         raise NotARegularFile(path, info.st_mode)
@@ -176,7 +180,7 @@ def _make_parents(folder: Path) -> None:
     while not probe.exists() and probe != probe.parent:
         probe = probe.parent
     if probe.exists() and not probe.is_dir():
-        raise NotADirectoryError(errno.ENOTDIR, f"{probe} is a file, not a folder", str(probe))
+        raise InTheWay(errno.ENOTDIR, f"{probe} is a file, not a folder", str(probe))
     folder.mkdir(parents=True, exist_ok=True)
 
 

@@ -20,7 +20,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import APARTMENTS, ROOT
+from typer.testing import CliRunner
+
+from conftest import APARTMENTS, CLI_ENV, ROOT
 from dusty_cli.apartment import MAX_FILE_BYTES, load_apartment, parse_apartment
 from dusty_cli.cli import app
 from dusty_cli.errors import ApartmentError
@@ -147,7 +149,7 @@ APARTMENT_CASES = [
      "flat.yaml:4:5: duplicate door between 'kitchen' and 'hallway' (first on line 3); doors go both ways, "
      "so list each one once"),
     ("door-of-three-rooms", "rooms: [hallway, kitchen, bedroom]\ndoors: [[hallway, kitchen, bedroom]]\ndusty: [kitchen]\n",
-     "flat.yaml:2:9: a door must be a pair of two room names, like [hallway, kitchen]; this one has 3 items"),
+     "flat.yaml:2:9: a door must be a pair of two room names, like [hallway, kitchen]; this one has more than two"),
     ("door-of-one-room", "rooms: [hallway, kitchen]\ndoors: [[hallway]]\ndusty: [kitchen]\n",
      "flat.yaml:2:9: a door must be a pair of two room names, like [hallway, kitchen]; this one has 1 item"),
     ("door-not-a-list", "rooms: [hallway, kitchen]\ndoors: [hallway]\ndusty: [kitchen]\n",
@@ -254,7 +256,7 @@ APARTMENT_CASES = [
      "flat.yaml:3:13: the control character U+0007 is not allowed in YAML; remove it"),
     # --- Shapes refused at their first event, whatever follows
     ("door-of-many-rooms", "rooms: [a, b]\ndusty: [a]\ndoors: [[a, b, " + "a, " * 1000 + "b]]\n",
-     "flat.yaml:3:9: a door must be a pair of two room names, like [hallway, kitchen]; this one has 1003 items"),
+     "flat.yaml:3:9: a door must be a pair of two room names, like [hallway, kitchen]; this one has more than two"),
     ("doors-before-rooms-repeat", "doors: [[a, b], [B, A]]\nrooms: [a, b]\ndusty: [a]\n",
      "flat.yaml:1:17: duplicate door between 'B' and 'A' (first on line 1); doors go both ways, so list each one once"),
     ("dusty-before-rooms-repeat", "dusty: [a, A]\nrooms: [a, b]\ndoors: []\n",
@@ -889,3 +891,421 @@ def test_good_input_still_works_after_all_this(runner, workdir):
     result = runner.invoke(app, ["show", "flat.yaml", "--json"])
     assert result.exit_code == 0
     assert np.array(json.loads(result.stdout)["R"]).shape == (7, 7)
+
+
+# ----------------------------------------------------------------------------
+# Files that cannot be read or written: exit 1 with dusty's message, never typer's exit 2
+
+
+def test_a_symbolic_link_loop_is_not_called_missing(runner, workdir):
+    (workdir / "loop.yaml").symlink_to("loop.yaml")
+    result = runner.invoke(app, ["show", "loop.yaml"])
+    assert (result.exit_code, result.stderr) == (
+        1, "dusty: error: loop.yaml: is a symbolic link loop (or too many links); point the link at the file\n")
+    result = runner.invoke(app, ["route", "--policy", "loop.yaml"])
+    assert (result.exit_code, result.stderr) == (
+        1, "dusty: error: loop.yaml: is a symbolic link loop (or too many links); point the link at the policy\n")
+
+
+def test_a_path_through_a_regular_file(runner, workdir):
+    shutil.copy(APARTMENTS / "five_rooms.yaml", workdir / "flat.yaml")
+    result = runner.invoke(app, ["show", "flat.yaml/inside.yaml"])
+    assert (result.exit_code, result.stderr) == (
+        1, "dusty: error: flat.yaml/inside.yaml: a part of the path is a file, not a folder; check the path\n")
+    result = runner.invoke(app, ["train", "flat.yaml", "--episodes", "5", "--out", "flat.yaml/p.json"])
+    assert (result.exit_code, result.stderr) == (
+        1, "dusty: error: flat.yaml/p.json: cannot write the policy (flat.yaml is a file, not a folder); "
+        "choose another place with --out\n")
+
+
+def test_a_file_name_that_is_not_utf8_is_shown_escaped(runner, workdir):
+    name = os.fsdecode(b"fl\xffat.yaml")
+    result = runner.invoke(app, ["show", name])
+    assert (result.exit_code, result.stderr) == (
+        1, "dusty: error: fl\\xffat.yaml: no such file; check the path (bundled examples are in apartments/)\n")
+    (workdir / name).write_text(TEXTS["door-unknown-room"])
+    result = runner.invoke(app, ["show", name])
+    assert result.exit_code == 1 and result.stderr.startswith("dusty: error: fl\\xffat.yaml:2:19: unknown room")
+
+
+def test_a_file_name_with_a_terminal_escape_is_shown_escaped(runner, workdir):
+    result = runner.invoke(app, ["show", "\x1b]0;owned\x07.yaml"])
+    assert result.stderr == (
+        "dusty: error: \\x1b]0;owned\\x07.yaml: no such file; check the path (bundled examples are in apartments/)\n"
+    )
+
+
+WORLD = {"mode": 0o777}
+
+
+def as_nobody(function):
+    """``function()`` run in a forked child as the user nobody (65534); returns its result.
+
+    The suite often runs as root, which reads every file whatever its mode; the child drops
+    that privilege first. Everything the child needs must be imported before (it may not be
+    able to read the Python installation)."""
+    if os.geteuid() != 0:
+        return function()
+    reader, writer = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: never returns into pytest
+        try:
+            os.setgroups([])
+            os.setgid(65534)
+            os.setuid(65534)
+            payload = json.dumps({"result": function()})
+        except BaseException as error:  # noqa: BLE001 - reported to the parent
+            payload = json.dumps({"error": repr(error)})
+        os.write(writer, payload.encode())
+        os._exit(0)
+    os.close(writer)
+    with os.fdopen(reader, "rb") as pipe:
+        answer = json.loads(pipe.read() or b'{"error": "no answer"}')
+    os.waitpid(pid, 0)
+    if "error" in answer:
+        pytest.skip(f"cannot run as another user here: {answer['error']}")
+    return answer["result"]
+
+
+@pytest.fixture
+def shared(tmp_path_factory):
+    """A folder everyone may enter, with the five-room apartment and a trained policy."""
+    import tempfile
+
+    folder = Path(tempfile.mkdtemp(prefix="dusty-shared-"))
+    folder.chmod(0o777)
+    shutil.copy(APARTMENTS / "five_rooms.yaml", folder / "flat.yaml")
+    (folder / "flat.yaml").chmod(0o644)
+    runner = CliRunner(env=CLI_ENV)
+    done = runner.invoke(app, ["train", str(folder / "flat.yaml"), "--episodes", "5", "--out", str(folder / "p.json")])
+    assert done.exit_code == 0, done.output
+    for args in (["show", str(folder / "flat.yaml")], ["route", "--policy", str(folder / "p.json")]):
+        assert runner.invoke(app, args).exit_code == 0  # imports everything the child needs
+    yield folder
+    shutil.rmtree(folder, ignore_errors=True)
+
+
+def invoke_as_nobody(args):
+    def run():
+        result = CliRunner(env=CLI_ENV).invoke(app, args)
+        return [result.exit_code, result.stderr]
+
+    return tuple(as_nobody(run))
+
+
+def test_unreadable_files_as_a_user_without_privileges(shared):
+    (shared / "flat.yaml").chmod(0)
+    (shared / "p.json").chmod(0)
+    assert invoke_as_nobody(["show", str(shared / "flat.yaml")]) == (
+        1, f"dusty: error: {shared}/flat.yaml: permission denied; make the file readable\n")
+    assert invoke_as_nobody(["train", str(shared / "flat.yaml")]) == (
+        1, f"dusty: error: {shared}/flat.yaml: permission denied; make the file readable\n")
+    assert invoke_as_nobody(["route", "--policy", str(shared / "p.json")]) == (
+        1, f"dusty: error: {shared}/p.json: permission denied; make the policy file readable\n")
+
+
+def test_an_unreadable_folder_as_a_user_without_privileges(shared):
+    (shared / "closed").mkdir()
+    shutil.copy(shared / "flat.yaml", shared / "closed" / "flat.yaml")
+    (shared / "closed").chmod(0)
+    assert invoke_as_nobody(["show", str(shared / "closed" / "flat.yaml")]) == (
+        1, f"dusty: error: {shared}/closed/flat.yaml: permission denied on a folder of the path; make the folders "
+        "readable or copy the file\n")
+
+
+def test_out_needs_only_to_be_writable(shared):
+    (shared / "mine.json").write_text("{}")
+    (shared / "mine.json").chmod(0o222)  # writable, not readable: typer used to refuse it with exit 2
+    (shared / "locked").mkdir(mode=0o555)
+    (shared / "locked").chmod(0o555)
+    flat = str(shared / "flat.yaml")
+    assert invoke_as_nobody(["train", flat, "--episodes", "5", "--out", str(shared / "mine.json")]) == (0, "")
+    assert invoke_as_nobody(["train", flat, "--episodes", "5", "--out", str(shared / "locked" / "p.json")]) == (
+        1, f"dusty: error: {shared}/locked/p.json: cannot write the policy (permission denied); "
+        "choose another place with --out\n")
+
+
+# ----------------------------------------------------------------------------
+# Never damage what is not a policy file
+
+
+@pytest.mark.parametrize("target", ["directory", "fifo", "socket", "device"])
+def test_out_refuses_what_is_not_a_regular_file_and_leaves_it(runner, workdir, target):
+    import socket
+    import stat
+
+    shutil.copy(APARTMENTS / "five_rooms.yaml", workdir / "flat.yaml")
+    path = workdir / "target"
+    if target == "directory":
+        path.mkdir()
+        what = "a directory"
+    elif target == "fifo":
+        os.mkfifo(path)
+        what = "a FIFO (a named pipe)"
+    elif target == "socket":
+        server = socket.socket(socket.AF_UNIX)
+        server.bind(str(path))
+        what = "a socket"
+    else:
+        path = Path("/dev/null")
+        what = "a character device"
+    before = os.stat(path)
+    result = runner.invoke(app, ["train", "flat.yaml", "--episodes", "5", "--out", str(path)])
+    assert (result.exit_code, result.stderr, result.stdout) == (
+        1, f"dusty: error: {path}: cannot write the policy (it is {what}, not a regular file); "
+        "choose another place with --out\n", "")
+    after = os.stat(path)
+    assert (stat.S_IFMT(after.st_mode), after.st_ino, after.st_rdev) == (
+        stat.S_IFMT(before.st_mode), before.st_ino, before.st_rdev)
+    assert not [p for p in workdir.iterdir() if p.name.endswith(".tmp")]
+
+
+def test_generate_out_refuses_a_device_too(runner, workdir):
+    result = runner.invoke(app, ["generate", "grid", "2", "2", "--out", "/dev/null"])
+    assert (result.exit_code, result.stderr) == (
+        1, "dusty: error: /dev/null: cannot write the apartment file (it is a character device, not a regular file); "
+        "check the path\n")
+    assert Path("/dev/null").is_char_device()
+
+
+def test_out_through_a_symbolic_link_replaces_the_file_it_names_and_keeps_the_link(runner, workdir):
+    shutil.copy(APARTMENTS / "five_rooms.yaml", workdir / "flat.yaml")
+    (workdir / "store").mkdir()
+    (workdir / "store" / "real.json").write_text("old")
+    (workdir / "p.json").symlink_to("store/real.json")
+    result = runner.invoke(app, ["train", "flat.yaml", "--episodes", "5", "--out", "p.json"])
+    assert result.exit_code == 0, result.output
+    assert (workdir / "p.json").is_symlink() and json.loads((workdir / "store" / "real.json").read_text())["rooms"]
+    (workdir / "loop.json").symlink_to("loop.json")
+    result = runner.invoke(app, ["train", "flat.yaml", "--episodes", "5", "--out", "loop.json"])
+    assert (result.exit_code, result.stderr) == (
+        1, "dusty: error: loop.json: cannot write the policy (a symbolic link loop); choose another place with --out\n")
+
+
+def test_a_stale_temp_file_of_a_killed_writer_is_removed_by_the_next_write(runner, trained):
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True,
+                          check=True).stdout.strip()  # fmt: skip
+    stale = trained.parent / f".policy.json.{dead}.x1y2z3.tmp"
+    stale.write_text("half a policy")
+    alive = trained.parent / f".policy.json.{os.getppid()}.a1b2c3.tmp"  # a writer that may still be at work
+    alive.write_text("being written")
+    assert runner.invoke(app, ["train", "flat.yaml", "--episodes", "5"]).exit_code == 0
+    assert sorted(p.name for p in trained.parent.iterdir()) == sorted(["policy.json", alive.name])
+
+
+SIGNAL_WHILE_WRITING = """
+import os, signal, sys
+import dusty_cli.files as files
+real_fsync = files.os.fsync
+number = getattr(signal, sys.argv[1])
+def fsync_then_signal(fd):
+    real_fsync(fd)
+    os.kill(os.getpid(), number)
+files.os.fsync = fsync_then_signal
+sys.argv = ["dusty", "train", "flat.yaml", "--episodes", "5", "--seed", "9"]
+from dusty_cli.__main__ import main
+main()
+"""
+
+
+@pytest.mark.parametrize("name", ["SIGTERM", "SIGHUP", "SIGQUIT", "SIGINT"])
+def test_a_signal_while_writing_removes_the_temp_file_and_keeps_the_old_policy(trained, name):
+    import signal
+
+    before = trained.read_bytes()
+    done = subprocess.run([sys.executable, "-c", SIGNAL_WHILE_WRITING, name], capture_output=True, text=True,
+                          cwd=trained.parent.parent, timeout=60, check=False)  # fmt: skip
+    number = getattr(signal, name)
+    message = "dusty: interrupted\n" if name == "SIGINT" else f"dusty: stopped by {name}; no file was changed\n"
+    assert (done.returncode, done.stderr, done.stdout) == (128 + number, message, "")
+    assert trained.read_bytes() == before
+    assert sorted(p.name for p in trained.parent.iterdir()) == ["policy.json"]
+
+
+# ----------------------------------------------------------------------------
+# Output that cannot be written, a terminal that cannot encode, Ctrl-C while starting
+
+
+class FailingOutput(__import__("io").RawIOBase):
+    """A stdout whose every write fails with ``code`` (ENOSPC: /dev/full; EPIPE: the reader left)."""
+
+    def __init__(self, code: int) -> None:
+        super().__init__()
+        self.code = code
+        self.spare = os.open(os.devnull, os.O_WRONLY)  # what rich may redirect to on a broken pipe
+
+    def writable(self) -> bool:
+        return True
+
+    def write(self, data) -> int:
+        raise OSError(self.code, os.strerror(self.code))
+
+    def fileno(self) -> int:
+        return self.spare
+
+
+OUTPUT_COMMANDS = [
+    ["show", "flat.yaml"], ["show", "--json", "flat.yaml"], ["solve", "flat.yaml"], ["solve", "--json", "flat.yaml"],
+    ["train", "flat.yaml", "--episodes", "5", "--out", "other.json"],
+    ["train", "flat.yaml", "--episodes", "5", "--json", "--out", "other.json"],
+    ["train", "flat.yaml", "--episodes", "5", "--seeds", "2"], ["route"], ["route", "--json"],
+    ["route", "--from", "kitchen"], ["route", "flat.yaml"], ["generate", "grid", "2", "2"], ["--help"],
+    ["train", "--help"],
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("code, why", [(errno.ENOSPC, "No space left on device"),
+                                       (errno.EPIPE, "the reader closed the pipe"),
+                                       (errno.EIO, "Input/output error")], ids=["full", "broken-pipe", "io-error"])  # fmt: skip
+@pytest.mark.parametrize("args", OUTPUT_COMMANDS, ids=[" ".join(a) for a in OUTPUT_COMMANDS])
+def test_every_command_says_when_its_output_cannot_be_written(trained, monkeypatch, args, code, why):
+    import io
+
+    broken = io.TextIOWrapper(io.BufferedWriter(FailingOutput(code), buffer_size=64), encoding="utf-8")
+    errors = io.StringIO()
+    monkeypatch.setattr(sys, "stdout", broken)
+    monkeypatch.setattr(sys, "stderr", errors)
+    for key, value in CLI_ENV.items():
+        if value is None:
+            monkeypatch.delenv(key, raising=False)
+        else:
+            monkeypatch.setenv(key, value)
+    with pytest.raises(SystemExit) as leaving:
+        app(args, prog_name="dusty")
+    assert (leaving.value.code, errors.getvalue()) == (
+        1, f"dusty: error: cannot write the output ({why}); nothing more was printed\n")
+
+
+def run_dusty(*args, **kwargs) -> subprocess.CompletedProcess:
+    env = {k: v for k, v in os.environ.items() if k not in ("DUSTY_DEBUG",)}
+    env.update(kwargs.pop("env", {}))
+    return subprocess.run([sys.executable, "-m", "dusty_cli", *args], capture_output=kwargs.pop("capture", True),
+                          text=True, timeout=60, check=False, env=env, **kwargs)  # fmt: skip
+
+
+def test_a_full_disk_a_closed_stdout_and_a_broken_pipe_for_real(trained):
+    work = trained.parent.parent
+    with open("/dev/full", "w") as full:
+        done = subprocess.run([sys.executable, "-m", "dusty_cli", "show", "flat.yaml"], stdout=full,
+                              stderr=subprocess.PIPE, text=True, cwd=work, timeout=60, check=False)  # fmt: skip
+    assert (done.returncode, done.stderr) == (
+        1, "dusty: error: cannot write the output (No space left on device); nothing more was printed\n")
+    done = subprocess.run([sys.executable, "-m", "dusty_cli", "route"], stdout=subprocess.DEVNULL,
+                          stderr=subprocess.PIPE, text=True, cwd=work, timeout=60, check=False,
+                          preexec_fn=lambda: os.close(1))  # fmt: skip
+    assert (done.returncode, done.stderr) == (
+        1, "dusty: error: the standard output is closed; run dusty with its output going to a terminal, a file or a "
+        "pipe\n")
+    reader, writer = os.pipe()
+    os.close(reader)  # nobody will ever read: the first write fails
+    done = subprocess.run([sys.executable, "-m", "dusty_cli", "route", "--json"], stdout=writer,
+                          stderr=subprocess.PIPE, text=True, cwd=work, timeout=60, check=False)  # fmt: skip
+    os.close(writer)
+    assert (done.returncode, done.stderr) == (
+        1, "dusty: error: cannot write the output (the reader closed the pipe); nothing more was printed\n")
+
+
+def test_a_terminal_that_cannot_encode_gets_ascii_stand_ins(trained):
+    done = run_dusty("train", "flat.yaml", "--episodes", "50", "--out", "other.json", cwd=trained.parent.parent,
+                     env={"PYTHONIOENCODING": "ascii", "COLUMNS": "100"})  # fmt: skip
+    assert done.returncode == 0 and done.stderr == ""
+    assert done.stdout.isascii() and "hallway -> living room" in done.stdout
+    done = run_dusty("route", "--from", "kitchen", cwd=trained.parent.parent, env={"PYTHONIOENCODING": "ascii"})
+    assert (done.returncode, done.stdout, done.stderr) == (0, "kitchen -> living room (1 move)\n", "")
+
+
+CTRL_C_WHILE_IMPORTING = """
+import builtins, sys
+real_import = builtins.__import__
+def interrupted(name, *args, **kwargs):
+    if name == "typer":
+        raise KeyboardInterrupt
+    return real_import(name, *args, **kwargs)
+builtins.__import__ = interrupted
+sys.argv = ["dusty", "show", "flat.yaml"]
+from dusty_cli.__main__ import main
+main()
+"""
+
+
+def test_ctrl_c_while_starting_up_is_one_line_and_exit_130(tmp_path):
+    done = subprocess.run([sys.executable, "-c", CTRL_C_WHILE_IMPORTING], capture_output=True, text=True,
+                          cwd=tmp_path, timeout=60, check=False)  # fmt: skip
+    assert (done.returncode, done.stderr, done.stdout) == (130, "dusty: interrupted\n", "")
+
+
+def test_route_after_training_from_stdin_does_not_wait_on_stdin(tmp_path):
+    text = (APARTMENTS / "five_rooms.yaml").read_text()
+    done = run_dusty("train", "/dev/stdin", "--episodes", "20", "--out", "p.json", cwd=tmp_path, input=text)
+    assert done.returncode == 0, done.stderr
+    assert json.loads((tmp_path / "p.json").read_text())["apartment"]["path"] is None
+    waiting = subprocess.Popen([sys.executable, "-m", "dusty_cli", "route", "--policy", "p.json"], cwd=tmp_path,
+                               stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    try:
+        out, err = waiting.communicate(timeout=30)  # stdin stays open and empty: reading it would hang
+    finally:
+        waiting.kill()
+    assert waiting.returncode == 0 and err == "" and "living room" in out
+
+
+@pytest.mark.parametrize("where", ["/dev/zero", "fifo"])
+def test_route_with_a_policy_naming_a_device_or_a_fifo_does_not_hang(runner, trained, where):
+    if where == "fifo":
+        where = str(trained.parent / "fifo")
+        os.mkfifo(where)
+    data = json.loads(trained.read_text())
+    data["apartment"]["path"] = where
+    trained.write_text(json.dumps(data))
+    result = runner.invoke(app, ["route", "--from", "kitchen"])
+    assert (result.exit_code, result.stderr) == (0, "")
+
+
+# ----------------------------------------------------------------------------
+# Bounded memory for any file: millions of tiny nodes are refused at the first wrong one
+
+MEMORY_PROBE = """
+import resource, sys, time
+from dusty_cli.apartment import load_apartment
+from dusty_cli.errors import ApartmentError
+for path in sys.argv[1:]:
+    started = time.perf_counter()
+    try:
+        load_apartment(path)
+        print("accepted")
+    except ApartmentError as error:
+        print(error)
+    print(round(time.perf_counter() - started, 1), file=sys.stderr)
+print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024)
+"""
+
+
+def at_the_limit(path: Path, head: str, unit: str, tail: str) -> Path:
+    count = (MAX_FILE_BYTES - len(head) - len(tail)) // len(unit)
+    path.write_text(head + unit * count + tail)
+    return path
+
+
+def test_millions_of_tiny_nodes_at_the_size_limit_cost_little_memory(tmp_path):
+    files = [
+        at_the_limit(tmp_path / "name.yaml", "name: [", "a, ", "a]\n"),
+        at_the_limit(tmp_path / "lists.yaml", "[", "[], ", "[]]\n"),
+        at_the_limit(tmp_path / "doors.yaml", "rooms: [a, b]\ndusty: [a]\ndoors: [", "[a, b], ", "[a, b]]\n"),
+        at_the_limit(tmp_path / "doors_first.yaml", "doors: [", "[a, b], ", "[a, b]]\nrooms: [a, b]\ndusty: [a]\n"),
+        at_the_limit(tmp_path / "rooms.yaml", "rooms: [", "a, ", "a]\n"),
+        at_the_limit(tmp_path / "door.yaml", "rooms: [a, b]\ndusty: [a]\ndoors: [[", "a, ", "b]]\n"),
+        at_the_limit(tmp_path / "training.yaml", "rooms: [a]\ndoors: []\ndusty: [a]\ntraining: {seed: [", "1, ", "1]}\n"),
+    ]
+    done = subprocess.run([sys.executable, "-c", MEMORY_PROBE, *map(str, files)], capture_output=True, text=True,
+                          timeout=120, check=True)  # fmt: skip
+    *messages, peak = done.stdout.splitlines()
+    assert [m.split(": ", 1)[1] for m in messages] == [
+        "'name' must be plain text, not a list",
+        "the apartment file must be a mapping of keys to values, not a list",
+        "duplicate door between 'a' and 'b' (first on line 3); doors go both ways, so list each one once",
+        "duplicate door between 'a' and 'b' (first on line 1); doors go both ways, so list each one once",
+        "room 'a' is listed twice (first on line 1); list each room once",
+        "a door must be a pair of two room names, like [hallway, kitchen]; this one has more than two",
+        "in 'training': seed must be a whole number of at least 0, not a list",
+    ]
+    assert int(peak) < 400, f"peak {peak} MiB"  # the text itself is 32 MiB, decoded 32 MiB more
+    assert all(float(seconds) < 15 for seconds in done.stderr.split()), done.stderr
