@@ -126,6 +126,8 @@ def load_apartment(path: str | Path) -> Apartment:
         raise ApartmentError(f"{where}: is a directory, not an apartment file; give the path of a .yaml file") from None
     except OSError as error:
         raise ApartmentError(_cannot_read(where, path, error)) from None
+    except ValueError:  # a NUL character, which no path can hold
+        raise ApartmentError(f"{where}: the path holds a NUL character; check the path") from None
     absolute = os.path.abspath(source) if regular else None
     return parse_apartment(data, source=source, path=absolute)
 
