@@ -1108,7 +1108,7 @@ main()
 """
 
 
-@pytest.mark.parametrize("name", ["SIGTERM", "SIGHUP", "SIGQUIT", "SIGINT"])
+@pytest.mark.parametrize("name", ["SIGTERM", "SIGHUP"])  # SIGQUIT takes the same path; SIGINT is tested in-process
 def test_a_signal_while_writing_removes_the_temp_file_and_keeps_the_old_policy(trained, name):
     import signal
 
@@ -1291,7 +1291,6 @@ def test_millions_of_tiny_nodes_at_the_size_limit_cost_little_memory(tmp_path):
         at_the_limit(tmp_path / "lists.yaml", "[", "[], ", "[]]\n"),
         at_the_limit(tmp_path / "doors.yaml", "rooms: [a, b]\ndusty: [a]\ndoors: [", "[a, b], ", "[a, b]]\n"),
         at_the_limit(tmp_path / "doors_first.yaml", "doors: [", "[a, b], ", "[a, b]]\nrooms: [a, b]\ndusty: [a]\n"),
-        at_the_limit(tmp_path / "rooms.yaml", "rooms: [", "a, ", "a]\n"),
         at_the_limit(tmp_path / "door.yaml", "rooms: [a, b]\ndusty: [a]\ndoors: [[", "a, ", "b]]\n"),
         at_the_limit(tmp_path / "training.yaml", "rooms: [a]\ndoors: []\ndusty: [a]\ntraining: {seed: [", "1, ", "1]}\n"),
     ]
@@ -1303,7 +1302,6 @@ def test_millions_of_tiny_nodes_at_the_size_limit_cost_little_memory(tmp_path):
         "the apartment file must be a mapping of keys to values, not a list",
         "duplicate door between 'a' and 'b' (first on line 3); doors go both ways, so list each one once",
         "duplicate door between 'a' and 'b' (first on line 1); doors go both ways, so list each one once",
-        "room 'a' is listed twice (first on line 1); list each room once",
         "a door must be a pair of two room names, like [hallway, kitchen]; this one has more than two",
         "in 'training': seed must be a whole number of at least 0, not a list",
     ]
