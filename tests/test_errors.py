@@ -84,10 +84,10 @@ APARTMENT_CASES = [
     # --- Structure
     ("unknown-key", "rooms: [hallway, kitchen]\ndoor: []\ndusty: [kitchen]\n",
      "flat.yaml:2:1: unknown key 'door' in the apartment file; did you mean 'doors'? (the keys are 'name', "
-     "'rooms', 'doors', 'dusty', 'stay', 'training')"),
+     "'rooms', 'doors', 'dusty', 'stay', 'slip', 'training')"),
     ("unknown-key-unlike-any", "rooms: [hallway, kitchen]\ndoors: []\ndusty: [kitchen]\nwindows: 3\n",
      "flat.yaml:4:1: unknown key 'windows' in the apartment file; the keys are 'name', 'rooms', 'doors', 'dusty', "
-     "'stay', 'training'"),
+     "'stay', 'slip', 'training'"),
     ("unknown-training-key", BASE + "training:\n  sed: 3\n",
      f"flat.yaml:7:3: unknown key 'sed' in 'training'; did you mean 'seed'? (the keys are {ALL_TRAINING_KEYS})"),
     ("missing-rooms", "doors: []\ndusty: [kitchen]\n",
@@ -807,13 +807,13 @@ def test_ctrl_c_in_the_middle_of_training_exits_130_and_keeps_the_old_policy(run
 
     def interrupt_later(self, needed):
         calls.append(needed)
-        if len(calls) == 200:  # well into the run: episodes have been played and Q has values
+        if len(calls) == 5:  # well into the run (the draws are fetched per check window): Q has values
             raise KeyboardInterrupt
         return real_ensure(self, needed)
 
     monkeypatch.setattr(trainer.Draws, "ensure", interrupt_later)
     result = runner.invoke(app, ["train", "flat.yaml", "--episodes", "1000", "--seed", "7"])
-    assert len(calls) == 200
+    assert len(calls) == 5
     assert result.exit_code == 130
     assert result.stderr == "dusty: error: training interrupted; no policy file was changed\n"
     assert result.stdout == ""
@@ -822,12 +822,12 @@ def test_ctrl_c_in_the_middle_of_training_exits_130_and_keeps_the_old_policy(run
 
 
 def test_ctrl_c_outside_training_exits_130_with_a_short_message(runner, workdir, monkeypatch):
-    import dusty_cli.apartment as apartment
+    import dusty_cli.run as run
 
     def interrupted(path):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(apartment, "load_apartment", interrupted)
+    monkeypatch.setattr(run, "load_apartment", interrupted)
     result = runner.invoke(app, ["show", "flat.yaml"])
     assert (result.exit_code, result.stderr, result.stdout) == (130, "dusty: interrupted\n", "")
 
@@ -851,12 +851,12 @@ INTERNAL = (
 
 
 def test_an_unexpected_exception_is_one_line_and_exit_1(runner, workdir, monkeypatch):
-    import dusty_cli.apartment as apartment
+    import dusty_cli.run as run
 
     def bug(path):
         raise RuntimeError("the loader\nbroke")
 
-    monkeypatch.setattr(apartment, "load_apartment", bug)
+    monkeypatch.setattr(run, "load_apartment", bug)
     result = runner.invoke(app, ["show", "flat.yaml"])
     assert result.exit_code == 1
     assert result.stderr == INTERNAL
