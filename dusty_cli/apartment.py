@@ -469,6 +469,12 @@ class _Reader:
             key = self.node(event, 0)
             if len(node.value) >= MAX_ROOMS:
                 raise self.fail(key, f"this mapping has more than {MAX_ROOMS:,} keys, more than an apartment needs")
+            if self.rooms_read and len(node.value) >= len(self.rooms):  # its keys are rooms (slip, positions)
+                rooms = len(self.rooms)
+                raise self.fail(
+                    key, f"this mapping has more keys than the {rooms:,} room{'s' * (rooms != 1)} listed above; "
+                    "give each room at most one",
+                )  # fmt: skip
             node.value.append((key, self.node(self.next(), depth - 1)))
         return node
 

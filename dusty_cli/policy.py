@@ -342,6 +342,8 @@ def _parse_policy(data: Any, where: str) -> Policy:
         rooms = data["rooms"]
         if not isinstance(rooms, list) or not rooms or not all(isinstance(r, str) for r in rooms):
             raise bad("'rooms' must be a non-empty list of names")
+        if any(not (room.isascii() and room.isprintable()) and printable(room) != room for room in rooms):
+            raise bad("a room name holds a control or invisible character, which dusty never writes")
         index = {name: i for i, name in enumerate(rooms)}
         dusty = data["dusty"]
         if not isinstance(dusty, list) or not all(isinstance(d, str) and d in index for d in dusty):

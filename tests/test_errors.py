@@ -261,6 +261,8 @@ APARTMENT_CASES = [
      "flat.yaml:1:17: duplicate door between 'B' and 'A' (first on line 1); doors go both ways, so list each one once"),
     ("dusty-before-rooms-repeat", "dusty: [a, A]\nrooms: [a, b]\ndoors: []\n",
      "flat.yaml:1:12: 'A' is listed twice under 'dusty' (first on line 1); list it once"),
+    ("a-mapping-of-rooms-with-more-keys-than-rooms", "rooms: [a]\ndoors: []\ndusty: [a]\nslip: {a: 0.1, a: 0.2}\n",
+     "flat.yaml:4:16: this mapping has more keys than the 1 room listed above; give each room at most one"),
     # --- Numbers: maxima, and what YAML 1.1 reads surprisingly
     ("training-episodes-thousands-of-digits", BASE + "training:\n  episodes: " + "9" * 5000 + "\n",
      "flat.yaml:7:13: in 'training': episodes must be a whole number of at least 1 and below 2**63, "

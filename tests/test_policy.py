@@ -227,12 +227,14 @@ def test_a_policy_path_that_is_not_a_small_regular_file_is_refused_unread(tmp_pa
         (lambda d: d["apartment"].update(sha256=[1]), "'apartment.sha256' must be text without NUL characters, or null"),
         (lambda d: d["apartment"].update(name=None), "'apartment.name' must be text"),
         (lambda d: d.update(apartment="flat"), "'apartment' must be a mapping"),
+        (lambda d: d.update(rooms=["a\x1b[2J", *d["rooms"][1:]]),
+         "a room name holds a control or invisible character, which dusty never writes"),
         (lambda d: d.update(steps=2**70), "'steps' and 'episodes' must be whole numbers from 0 to below 2**63"),
         (lambda d: d["settings"].update(seed=2**128),
          "in 'settings': seed must be a whole number of at least 0 and below 2**128, not "
          "340282366920938463463374607431768211456"),
     ],
-    ids=["source-a-number", "path-with-nul", "path-relative", "digest-a-list", "name-null", "apartment-text",
+    ids=["source-a-number", "path-with-nul", "path-relative", "digest-a-list", "name-null", "apartment-text", "room-escape",
          "steps-too-big", "seed-too-big"],
 )
 def test_policy_fields_of_the_wrong_type_are_refused(tmp_path, change, message):
