@@ -38,20 +38,25 @@ class _DustyGroup(TyperGroup):
     (Ctrl-C) and 128 + N for the termination signal N (SIGTERM, SIGHUP, SIGQUIT)."""
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):  # noqa: ARG002
+        from dusty_cli.files import TERMINATING, raise_on_signal
+
+        previous = {}
+        for signum in TERMINATING:  # a termination signal unwinds like Ctrl-C: temp files are removed
+            with contextlib.suppress(ValueError, OSError):  # not the main thread
+                previous[signum] = signal.signal(signum, raise_on_signal)
         try:
             self._main(args, prog_name, complete_var, **extra)
         except KeyboardInterrupt:  # Ctrl-C before or after the command ran
             _fail("dusty: interrupted", 130)
         except _Signalled() as caught:
             _fail(f"dusty: stopped by {caught.name}; no file was changed", 128 + caught.signum)
+        finally:
+            for signum, handler in previous.items():
+                if handler is not None:  # None: a handler not set from Python, which cannot be put back
+                    signal.signal(signum, handler)
 
     def _main(self, args, prog_name, complete_var, **extra):
-        from dusty_cli.files import TERMINATING, raise_on_signal
-
         _check_streams()
-        for signum in TERMINATING:  # a termination signal unwinds like Ctrl-C: temp files are removed
-            with contextlib.suppress(ValueError, OSError):  # not the main thread
-                signal.signal(signum, raise_on_signal)
         _no_click_file_checks(app)
         _state["debug"] = os.environ.get(DEBUG_ENV, "") not in ("", "0")
         try:

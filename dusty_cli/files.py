@@ -151,7 +151,8 @@ def write_atomic(path: str | Path, text: str | bytes) -> None:
             raise
     finally:
         for signum, handler in old_handlers.items():
-            signal.signal(signum, handler)
+            if handler is not None:
+                signal.signal(signum, handler)
 
 
 def _temp_beside(path: Path, text: str | bytes, mode: int) -> str:
@@ -233,7 +234,7 @@ def _catch_terminating_signals() -> dict[int, object]:
     for signum in TERMINATING:
         try:
             current = signal.getsignal(signum)
-            if current in (signal.SIG_DFL, None):
+            if current == signal.SIG_DFL:
                 old[signum] = signal.signal(signum, raise_on_signal)
         except ValueError:  # not the main thread: signals cannot be handled here
             break
