@@ -69,3 +69,18 @@ def test_rooms_that_cannot_reach_dust_are_counted_apart_and_dusty_rooms_are_neve
     assert verdict_text(nothing) == (
         "greedy route optimal from 1 of 2 rooms that can reach dust; 2 cannot; largest error 1.0000"
     )
+
+
+def test_a_route_one_move_longer_is_not_optimal_even_when_it_is_only_1e3_worse():
+    # Room 0 reaches the dust in 2 directly or through room 1. With gamma 0.999 the detour's normalized
+    # value is only 1 - gamma = 1e-3 below the direct move's: far above OPTIMAL_TOLERANCE, so it is wrong.
+    rewards = Rewards.from_matrix([[-1, 0, 1], [0, -1, 1], [0, 0, -1]])
+    exact = solve(rewards, 0.999).q
+    direct, detour = rewards.indptr[0] + 1, rewards.indptr[0]  # moves 0 -> 2 and 0 -> 1
+    gap = normalize(exact)[direct] - normalize(exact)[detour]
+    assert 0.9e-3 < gap < 1.1e-3
+    learned = np.zeros(rewards.n_moves)
+    learned[detour], learned[direct] = 2.0, 1.0  # room 0 takes the detour
+    learned[rewards.indptr[1] + 1] = 1.0  # room 1 goes straight to the dust: right
+    learned[rewards.indptr[2]] = 1.0  # room 2 goes to 0, as good as going to 1 (an exact tie)
+    assert compare(rewards, learned, exact, 1).optimal == (False, True, True)

@@ -16,14 +16,18 @@ def normalized(rewards, result):
 
 
 @pytest.mark.parametrize("seed", SEEDS)
-def test_seven_rooms_matches_the_article_within_1e3(article, seed):
+def test_seven_rooms_matches_the_article_within_1e3_and_the_exact_table_to_rounding(article, seed):
+    # The article prints 4 digits (its 0.9023 is 0.9025 exactly), so it is met within 1e-3 only. The
+    # default 1000 episodes reach the exact fixed point up to rounding (measured: at most 1.2e-14).
     rewards = Rewards.from_matrix(article["seven_rooms"]["R"])
     result = train(rewards, Settings(seed=seed))
     assert np.abs(normalized(rewards, result) - article["seven_rooms"]["article_normalized_Q"]).max() < 1e-3
+    assert np.abs(normalized(rewards, result) - article["seven_rooms"]["exact_normalized_Q"]).max() < 1e-12
 
 
 @pytest.mark.parametrize("seed", SEEDS)
-@pytest.mark.parametrize("episodes, tolerance", [(1000, 5e-2), (5000, 1e-3)])
+# Measured errors: at most 0.025 after 1000 episodes and 6.3e-6 after 5000 (seeds 0-4).
+@pytest.mark.parametrize("episodes, tolerance", [(1000, 5e-2), (5000, 1e-5)])
 def test_five_rooms_matches_the_article(article, seed, episodes, tolerance):
     rewards = Rewards.from_matrix(article["five_rooms"]["R"])
     result = train(rewards, Settings(seed=seed, episodes=episodes))
@@ -31,23 +35,20 @@ def test_five_rooms_matches_the_article(article, seed, episodes, tolerance):
 
 
 def test_one_move_follows_the_documented_stream_and_update_rule():
-    # Room 0 has moves to 1 (reward 0) and 2 (reward 1); room 1 leads back to 0.
+    # Room 0 has moves to 1 (reward 0) and 2 (reward 1); room 1 leads back to 0; room 2 has none.
+    # Seed 8 starts in room 0 and its two-way pick takes the dusty room: the one update earns a reward.
     rewards = Rewards.from_matrix([[-1, 0, 1], [0, -1, -1], [-1, -1, -1]])
-    settings = Settings(alpha=0.5, gamma=0.9, episodes=1, max_steps=1, seed=7)
-    raw = np.random.PCG64(7).random_raw(2).tolist()
-    start = ((raw[0] >> 32) * 3) >> 32
+    settings = Settings(alpha=0.5, gamma=0.9, episodes=1, max_steps=1, seed=8)
+    raw = np.random.PCG64(8).random_raw(2).tolist()
+    start = ((raw[0] >> 32) * 3) >> 32  # the start room: a pick among the 3 rooms
+    pick = ((raw[1] >> 32) * 2) >> 32  # the move: a pick among room 0's 2 moves, in room order
+    assert (start, pick) == (0, 1)  # the seed's stream, as documented: room 0, then its second move (into 2)
     result = train(rewards, settings)
     q = dense(rewards, result.q)
-    if start == 2:  # a room without moves: nothing to do
-        assert result.steps == 0 and not q.any()
-        return
-    k = 2 if start == 0 else 1
-    pick = ((raw[1] >> 32) * k) >> 32
-    target = rewards.target[rewards.indptr[start] + pick]
-    expected = 0.5 * (rewards.dense()[start, target] + 0.9 * 0.0)
     assert result.steps == 1
-    assert q[start, target] == expected
-    assert np.count_nonzero(q) == (1 if expected else 0)
+    # (1 - alpha) * 0 + alpha * (reward 1 + gamma * 0: room 2 has no move)
+    assert q[0, 2] == 0.5
+    assert np.count_nonzero(q) == 1
 
 
 def test_the_same_seed_gives_the_same_run_and_another_seed_another(article):
@@ -76,12 +77,26 @@ def test_global_random_state_plays_no_part(article):
     assert np.array_equal(train(rewards, Settings(episodes=50)).q, first.q)
 
 
+LONELY = [[-1, 0, -1], [0, -1, -1], [-1, -1, -1]]
+"""Rooms 0 and 1 share a door, room 2 has none, and no dust can be reached anywhere."""
+
+
 def test_episode_length_is_capped_and_dust_ends_an_episode():
-    # Two rooms, a door between them and no dust reachable: every episode runs max_steps moves.
-    rewards = Rewards.from_matrix([[-1, 0, -1], [0, -1, -1], [-1, -1, -1]])
-    result = train(rewards, Settings(episodes=30, max_steps=4))
-    starts_in_lonely_room = 30 - result.steps // 4
-    assert result.steps % 4 == 0 and 0 <= starts_in_lonely_room <= 30
+    # No dust reachable: an episode started in room 0 or 1 runs max_steps moves, one started in room 2
+    # none. The step count is therefore 4 x (starts outside room 2), which the start-room draws decide.
+    settings = Settings(episodes=30, max_steps=4)
+    result = train(Rewards.from_matrix(LONELY), settings)
+    expected, steps = reference_run(LONELY, settings)
+    assert result.steps == steps
+    assert np.array_equal(dense(Rewards.from_matrix(LONELY), result.q), expected)
+    # The same count read off the stream by hand: a start pick, then 4 one-way picks unless in room 2.
+    raw, outside = iter(np.random.PCG64(settings.seed).random_raw(30 * 5).tolist()), 0
+    for _ in range(30):
+        if ((next(raw) >> 32) * 3) >> 32 != 2:
+            outside += 1
+            for _ in range(4):
+                next(raw)
+    assert 0 < outside < 30 and steps == 4 * outside  # both kinds of start occur, and the cap holds
     # Dust one move away from everywhere: no episode makes more than one move.
     rewards = Rewards.from_matrix([[-1, 1], [1, -1]])
     assert train(rewards, Settings(episodes=40)).steps == 40
@@ -98,11 +113,12 @@ def test_values_never_go_negative_or_exceed_the_bound(article):
 # of the documented algorithm (dense matrix, one draw at a time).
 
 
-def reference_run(matrix, s: Settings):
+def reference_run(matrix, s: Settings, start=None):
+    """The documented algorithm on the dense matrix, from Q = 0 or from the N x N table ``start``."""
     R = np.asarray(matrix, dtype=float)
     n = len(R)
     doors = [[a for a in range(n) if R[room, a] != -1] for room in range(n)]
-    Q = np.zeros((n, n))
+    Q = np.zeros((n, n)) if start is None else np.array(start, dtype=float)
     bits = np.random.PCG64(s.seed)
 
     def draw():
@@ -195,12 +211,62 @@ def test_schedules_start_and_end_where_documented():
     assert schedule(1.0, 0.2, "linear", 5, 2, 4) == linear[2:4]
 
 
-def test_epsilon_one_spends_exactly_one_draw_per_move(article):
-    rewards = Rewards.from_matrix(article["seven_rooms"]["R"])
-    result = train(rewards, Settings(episodes=100, epsilon=1.0))
-    assert np.array_equal(result.q, train(rewards, Settings(episodes=100)).q)
-    expected, steps = reference_run(article["seven_rooms"]["R"], Settings(episodes=100))
-    assert result.steps == steps
+class CountingDraws(draws.Draws):
+    """The trainer's stream, counting the draws the run actually consumed (fetched minus unread)."""
+
+    made: list["CountingDraws"] = []
+
+    def __init__(self, seed) -> None:
+        super().__init__(seed)
+        self.fetched = 0
+        CountingDraws.made.append(self)
+
+    def _fetch(self, needed: int):
+        raw = super()._fetch(needed)
+        self.fetched += len(raw)
+        return raw
+
+    def consumed(self) -> int:
+        return self.fetched - (len(self.buffer) - self.pos)
+
+
+@pytest.mark.parametrize("key", ["five_rooms", "seven_rooms"])
+def test_epsilon_one_spends_exactly_one_draw_per_move(article, monkeypatch, key):
+    # epsilon 1 draws no u: an episode costs its start pick and one pick per move, nothing more.
+    monkeypatch.setattr(CountingDraws, "made", [])
+    monkeypatch.setattr(trainer, "Draws", CountingDraws)
+    settings = Settings(episodes=100, epsilon=1.0, seed=3)
+    rewards = Rewards.from_matrix(article[key]["R"])
+    result = train(rewards, settings)
+    (stream,) = CountingDraws.made
+    assert stream.consumed() == settings.episodes + result.steps
+    expected, steps = reference_run(article[key]["R"], settings)
+    assert result.steps == steps and np.array_equal(dense(rewards, result.q), expected)
+
+
+@pytest.mark.parametrize("kernel", ["python", "compiled"])
+@pytest.mark.parametrize("epsilon", [1.0, 0.3])
+def test_a_falling_maximum_rescans_the_room_like_the_reference(article, kernel, epsilon):
+    # From zero, Q-learning's values only grow, so a room's cached best value never has to fall. Started
+    # above the fixed point every value falls towards it, and each update of a room's best move lowers
+    # the room's maximum: the loop must rescan the room then, or bootstrap (and choose) on a stale best.
+    if kernel == "compiled":
+        pytest.importorskip("numba")
+    from dusty_cli.solver import solve
+    from dusty_cli.values import room_max
+
+    matrix = article["seven_rooms"]["R"]
+    rewards = Rewards.from_matrix(matrix)
+    settings = Settings(episodes=300, epsilon=epsilon, seed=6)
+    above = solve(rewards, settings.gamma).q + np.random.default_rng(0).uniform(1.0, 5.0, rewards.n_moves)
+    run = trainer.Kernel(rewards, settings, (), kernel, False)
+    q, best = run.table[0], run.table[1]
+    q[:] = above.tolist()
+    best[:] = room_max(above, rewards.indptr).tolist()
+    steps = run.run(draws.Draws(settings.seed), settings, 0, settings.episodes)
+    expected, expected_steps = reference_run(matrix, settings, start=dense(rewards, above))
+    assert steps == expected_steps and np.array_equal(dense(rewards, run.values()), expected)
+    assert np.all(room_max(run.values(), rewards.indptr) < room_max(above, rewards.indptr))  # every maximum fell
 
 
 @pytest.mark.parametrize("key, cap", [("five_rooms", 100_000), ("seven_rooms", 100_000)])
@@ -213,6 +279,16 @@ def test_early_stopping_stops_well_before_a_generous_cap_with_a_small_error(arti
     assert result.stopped_early and result.episodes < cap // 10
     assert result.episodes % 100 == 0
     assert result.curve[-1][0] == result.episodes and result.curve[-1][1] < 1e-3
+
+
+def test_early_stopping_never_stops_while_the_table_is_still_all_zero():
+    # No dust reachable: the table stays zero, so two checks in a row always look "unchanged" and no
+    # move must be valued. A table that never learned anything has not converged: run the whole cap.
+    settings = Settings(episodes=5000, until_converged=True)
+    result = train(Rewards.from_matrix(LONELY), settings)
+    assert not result.stopped_early and result.episodes == 5000
+    assert not result.q.any()
+    assert result.steps % 100 == 0 and result.steps > 100 * 3000  # whole episodes, about 2/3 of them moving
 
 
 def test_early_stopping_never_consults_the_reference(article):
