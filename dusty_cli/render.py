@@ -21,6 +21,7 @@ from rich.table import Table
 from rich.text import Text
 
 from dusty_cli.jsontext import json_text
+from dusty_cli.names import printable
 from dusty_cli.policy import DECIMALS, Policy, Route, summary_rooms
 from dusty_cli.solver import Convergence
 
@@ -37,6 +38,11 @@ LONG_ROUTE = 12
 """Routes of more rooms show their first and last few, with a count of the rest."""
 NARROWEST = 40
 """Tables are split into column blocks down to this width; below it, a line says what was left out."""
+
+def Line(text: str, style: str = "") -> Text:  # noqa: N802 (it stands where Text stood)
+    """A line of output for a terminal: control characters and escapes in names and paths shown escaped."""
+    return Text(printable(text), style=style)
+
 
 NO_DOOR = "·"
 BEST = "*"
@@ -275,11 +281,11 @@ def print_matrix(console: Console, tables: list[Table], left_out: str | None) ->
         if index:
             console.print()
         title, table.title = table.title, None
-        console.print(Text(str(title), style="bold"))
+        console.print(Line(str(title), style="bold"))
         console.print(table)
         table.title = title
     if left_out is not None:
-        console.print(Text(left_out), soft_wrap=True)
+        console.print(Line(left_out), soft_wrap=True)
 
 
 def q_tables(console: Console, policy: Policy, title: str) -> tuple[list[Table], str | None]:
@@ -350,15 +356,15 @@ def print_routes(
     """One line per route; with ``convergence``, each starts with ✓ or ✗ (· where no dust can be reached)."""
     if convergence is not None:
         title += " (✓ first move optimal, ✗ not, per the exact solution)"
-    console.print(Text(title, style="bold"), soft_wrap=True)
+    console.print(Line(title, style="bold"), soft_wrap=True)
     for route in routes:
-        console.print(Text("  " + _mark(convergence, route.rooms[0]) + route_text(policy, route)), soft_wrap=True)
+        console.print(Line("  " + _mark(convergence, route.rooms[0]) + route_text(policy, route)), soft_wrap=True)
 
 
 def print_training(console: Console, report: TrainReport, map_lines: Callable[[Policy, int], list[str]] | None = None) -> None:
     """The text output of ``dusty train``."""
-    console.print(Text(settings_text(report.apartment, report.settings, report.window)), soft_wrap=True)
-    console.print(Text(trained_text(report)), soft_wrap=True)
+    console.print(Line(settings_text(report.apartment, report.settings, report.window)), soft_wrap=True)
+    console.print(Line(trained_text(report)), soft_wrap=True)
     console.print()
     convergence = report.convergence
     if report.exact is not None and not report.exact.converged:
@@ -367,7 +373,7 @@ def print_training(console: Console, report: TrainReport, map_lines: Callable[[P
     if report.exact is not None and not report.exact.converged:
         console.print()
         console.print(
-            Text(
+            Line(
                 f"Convergence: not judged; the exact solution did not converge within {report.exact.iterations} "
                 "iterations (see 'dusty solve')",
                 style="bold",
@@ -376,24 +382,24 @@ def print_training(console: Console, report: TrainReport, map_lines: Callable[[P
         )
     elif report.convergence is not None:
         console.print()
-        console.print(Text(f"Convergence: {verdict_text(report.convergence)}", style="bold"), soft_wrap=True)
+        console.print(Line(f"Convergence: {verdict_text(report.convergence)}", style="bold"), soft_wrap=True)
         if report.reference != "Q*":
             console.print(
-                Text(f"The errors are measured against {report.reference}, the table {report.settings.learner} "
+                Line(f"The errors are measured against {report.reference}, the table {report.settings.learner} "
                      "converges to; the routes are marked against Q*."),
                 soft_wrap=True,
             )  # fmt: skip
         if report.training.curve:
-            console.print(Text(curve_text(report.training.curve)), soft_wrap=True)
+            console.print(Line(curve_text(report.training.curve)), soft_wrap=True)
     if report.advice is not None:
-        console.print(Text(advice_text(report.advice)), soft_wrap=True)
+        console.print(Line(advice_text(report.advice)), soft_wrap=True)
     console.print()
     if report.saved_to is None:
-        console.print(Text("Nothing saved (--no-save)."), soft_wrap=True)
+        console.print(Line("Nothing saved (--no-save)."), soft_wrap=True)
         return
     replaced = f" (it replaced the policy of {report.replaced})" if report.replaced else ""
     console.print(
-        Text(f"Saved the policy to {report.saved_to}{replaced}; 'dusty route --from ROOM' reads it."), soft_wrap=True
+        Line(f"Saved the policy to {report.saved_to}{replaced}; 'dusty route --from ROOM' reads it."), soft_wrap=True
     )
 
 
@@ -403,14 +409,14 @@ def _print_table_and_routes(
 ) -> None:  # fmt: skip
     """The table, its legend and every route; above TABLE_ROOMS rooms a note and a few routes instead."""
     if policy.n_rooms > TABLE_ROOMS:
-        console.print(Text(summary_note(policy)), soft_wrap=True)
+        console.print(Line(summary_note(policy)), soft_wrap=True)
         console.print()
         sample = summary_rooms(policy.n_rooms)
         title = f"{routes_title} from {len(sample)} of {policy.n_rooms} rooms"
         print_routes(console, policy, [policy.route(room) for room in sample], title, convergence)
         return
     print_matrix(console, *q_tables(console, policy, table_title))
-    console.print(Text(legend(), style="dim"))
+    console.print(Line(legend(), style="dim"))
     console.print()
     print_routes(console, policy, policy.routes(), routes_title, convergence)
 
@@ -424,7 +430,7 @@ def summary_note(policy: Policy) -> str:
 
 def print_solution(console: Console, report: SolveReport) -> None:
     """The text output of ``dusty solve``: the exact table and every optimal route."""
-    console.print(Text(f"{_apartment_facts(report.apartment)} | gamma={number(report.settings.gamma)}"), soft_wrap=True)
+    console.print(Line(f"{_apartment_facts(report.apartment)} | gamma={number(report.settings.gamma)}"), soft_wrap=True)
     solution = report.solution
     if solution.converged:
         status = f"Exact solution by value iteration: converged in {solution.iterations} iterations."
@@ -433,7 +439,7 @@ def print_solution(console: Console, report: SolveReport) -> None:
             f"Value iteration did NOT converge within {solution.iterations} iterations; "
             "the values below are its last sweep."
         )
-    console.print(Text(status), soft_wrap=True)
+    console.print(Line(status), soft_wrap=True)
     console.print()
     _print_table_and_routes(
         console, report.apartment, report.policy, "Exact normalized Q* (Q* / max Q*)",
@@ -444,15 +450,15 @@ def print_solution(console: Console, report: SolveReport) -> None:
 def print_seeds(console: Console, report: SeedsReport) -> None:
     """The text output of ``dusty train --seeds N``: how the runs agree."""
     count = report.count
-    console.print(Text(settings_text(report.apartment, report.settings)), soft_wrap=True)
+    console.print(Line(settings_text(report.apartment, report.settings)), soft_wrap=True)
     low, middle, high = min_median_max(report.max_error)
     console.print(
-        Text(f"{count} runs, streams from SeedSequence({report.settings.seed}).spawn({count}); nothing saved."),
+        Line(f"{count} runs, streams from SeedSequence({report.settings.seed}).spawn({count}); nothing saved."),
         soft_wrap=True,
     )
     every = "every room that can reach dust" if report.cannot_reach else "every room"
-    console.print(Text(f"Optimal from {every} in {report.optimal_runs} of {count} runs.", style="bold"), soft_wrap=True)
-    console.print(Text(f"Largest error: min {low:.4f}, median {middle:.4f}, max {high:.4f}."), soft_wrap=True)
+    console.print(Line(f"Optimal from {every} in {report.optimal_runs} of {count} runs.", style="bold"), soft_wrap=True)
+    console.print(Line(f"Largest error: min {low:.4f}, median {middle:.4f}, max {high:.4f}."), soft_wrap=True)
 
 
 def min_median_max(values) -> tuple[float, float, float]:
@@ -464,14 +470,14 @@ def print_route_report(console: Console, report: RouteReport) -> None:
     """The text output of ``dusty route``: one route, or every route under a heading naming the policy."""
     policy = report.policy
     if report.one:
-        console.print(Text(route_text(policy, report.routes[0])), soft_wrap=True)
+        console.print(Line(route_text(policy, report.routes[0])), soft_wrap=True)
         return
     title = f"Greedy routes in {policy.apartment}"
     if len(report.routes) < policy.n_rooms:
         title += (
             f", from {len(report.routes)} of {policy.n_rooms} rooms (--from ROOM for one, --routes all for every room)"
         )
-    console.print(Text(policy_origin_text(report)), soft_wrap=True)
+    console.print(Line(policy_origin_text(report)), soft_wrap=True)
     print_routes(console, policy, report.routes, title)
 
 
@@ -494,7 +500,7 @@ def policy_origin_text(report: RouteReport) -> str:
 
 def warn(console: Console, message: str) -> None:
     """One warning line (the console is normally stderr's)."""
-    console.print(Text(f"dusty: warning: {message}", style="yellow"), soft_wrap=True)
+    console.print(Line(f"dusty: warning: {message}", style="yellow"), soft_wrap=True)
 
 
 def print_warnings(console: Console, apartment: Apartment) -> None:
@@ -574,29 +580,29 @@ def reward_legend(apartment: Apartment) -> str:
 def print_apartment(console: Console, report: ShowReport) -> None:
     """The text output of ``dusty show``."""
     apartment = report.apartment
-    console.print(Text(apartment_text(apartment)), soft_wrap=True)
+    console.print(Line(apartment_text(apartment)), soft_wrap=True)
     console.print()
     n = len(apartment.rooms)
     if n <= MAX_MATRIX_ROOMS:
         console.print(rooms_table(apartment))
     else:  # one plain line per room: a table of this size would take rich seconds to lay out
-        console.print(Text("Rooms and doors (# room [dusty]: doors to)", style="bold"))
-        console.print(Text("\n".join(_room_lines(apartment))), soft_wrap=True)
+        console.print(Line("Rooms and doors (# room [dusty]: doors to)", style="bold"))
+        console.print(Text("\n".join(printable(line) for line in _room_lines(apartment))), soft_wrap=True)
     console.print()
     if n > TABLE_ROOMS:
         where = "'dusty show --json' gives R as a list of rows" if n <= MAX_MATRIX_ROOMS else "the doors above give it"
-        console.print(Text(REWARD_TITLE, style="bold"), soft_wrap=True)
-        console.print(Text(f"  {n} x {n} cells are more than a terminal shows; {where}"), soft_wrap=True)
+        console.print(Line(REWARD_TITLE, style="bold"), soft_wrap=True)
+        console.print(Line(f"  {n} x {n} cells are more than a terminal shows; {where}"), soft_wrap=True)
     else:
         print_matrix(console, *reward_tables(console, apartment))
-        console.print(Text(reward_legend(apartment), style="dim"))
+        console.print(Line(reward_legend(apartment), style="dim"))
     console.print()
     if apartment.warnings:
-        console.print(Text("Warnings", style="bold"))
+        console.print(Line("Warnings", style="bold"))
         for warning in apartment.warnings:
-            console.print(Text(f"  {warning}", style="yellow"), soft_wrap=True)
+            console.print(Line(f"  {warning}", style="yellow"), soft_wrap=True)
     else:
-        console.print(Text("No warnings: every room has a door and a way to dust."))
+        console.print(Line("No warnings: every room has a door and a way to dust."))
 
 
 def apartment_json(apartment: Apartment) -> dict[str, Any]:

@@ -13,7 +13,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from dusty_cli.render import column_blocks, min_median_max, plural, print_matrix, settings_text
+from dusty_cli.render import Line, column_blocks, min_median_max, plural, print_matrix, settings_text
 
 if TYPE_CHECKING:
     from dusty_cli.run import CompareReport
@@ -73,9 +73,9 @@ def print_compare(console: Console, report: CompareReport) -> None:
     """The text output of ``dusty compare``."""
     settings = report.settings
     shared = replace(settings, learner="q")  # every learner runs them; the table names the learners
-    console.print(Text(settings_text(report.apartment, shared, report.window)), soft_wrap=True)
+    console.print(Line(settings_text(report.apartment, shared, report.window)), soft_wrap=True)
     console.print(
-        Text(f"{plural(report.count, 'run')} per learner, the same streams for each: SeedSequence({settings.seed})"
+        Line(f"{plural(report.count, 'run')} per learner, the same streams for each: SeedSequence({settings.seed})"
              f".spawn({report.count}); nothing saved."),
         soft_wrap=True,
     )  # fmt: skip
@@ -87,15 +87,15 @@ def print_compare(console: Console, report: CompareReport) -> None:
     console.print()
     every = "every room that can reach dust" if report.cannot_reach else "every room"
     console.print(
-        Text(f"Optimal runs: the greedy route is optimal (against Q*) from {every}. Errors: the largest "
+        Line(f"Optimal runs: the greedy route is optimal (against Q*) from {every}. Errors: the largest "
              "difference of the final normalized table from the learner's own reference (own ref) and from Q*."),
         soft_wrap=True,
     )  # fmt: skip
     for runs in report.learners:
         if runs.reference != "Q*":
-            console.print(Text(f"{runs.learner}'s own reference: {runs.reference}."), soft_wrap=True)
+            console.print(Line(f"{runs.learner}'s own reference: {runs.reference}."), soft_wrap=True)
     console.print(
-        Text("Episodes: episodes run (fewer than the cap when --until-converged stopped early). Return: the "
+        Line("Episodes: episodes run (fewer than the cap when --until-converged stopped early). Return: the "
              "discounted reward per training episode, gamma^(t-1) for dust found at move t, on average."),
         soft_wrap=True,
     )  # fmt: skip

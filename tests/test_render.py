@@ -221,3 +221,15 @@ def test_above_thirty_rooms_train_prints_a_summary_with_routes_from_evenly_space
     heading = next(i for i, line in enumerate(lines) if line.startswith("Greedy routes from 5 of 36 rooms"))
     starts = [line.split()[1] for line in lines[heading + 1 : heading + 6]]
     assert starts == [apartment.rooms[i] for i in (0, 9, 18, 26, 35)]
+
+
+def test_a_file_name_with_terminal_escapes_is_printed_escaped(workdir):
+    from dusty_cli.render import print_apartment
+
+    odd = workdir / "flat\x1b]0;pwned\x07.yaml"
+    odd.write_text("rooms: [a, b]\ndoors: [[a, b]]\ndusty: [b]\n", encoding="utf-8")
+    out = console()
+    print_apartment(out, run.show(str(odd)))
+    first = out.file.getvalue().splitlines()[0]
+    assert "\x1b" not in out.file.getvalue() and "\x07" not in out.file.getvalue()
+    assert "flat\\x1b]0;pwned\\x07.yaml" in first
