@@ -581,11 +581,13 @@ def init_command(
     """Write a commented apartment file to start from (apartment.yaml by default); never overwrites a file."""
     from dusty_cli import render, run
 
+    from dusty_cli.names import printable
+
     report = run.init(path)
-    typer.echo(
+    typer.echo(printable(
         f"Wrote {report.path}: {render.plural(len(report.apartment.rooms), 'room')}, "
         f"{render.plural(len(report.apartment.doors), 'door')}. Check it with 'dusty show {report.path}'."
-    )
+    ))  # fmt: skip
 
 
 # ----------------------------------------------------------------------------
@@ -640,7 +642,9 @@ def _write_generated(plan, out: Optional[Path]) -> None:
     except OSError as error:
         raise DustyError(f"{out}: cannot write the apartment file ({error.strerror}); check the path") from None
     dust = listing([plan.rooms[d] for d in plan.dusty])
-    typer.echo(f"Wrote {out}: {len(plan.rooms)} rooms, {len(plan.doors)} doors, dust in {dust}.")
+    from dusty_cli.names import printable
+
+    typer.echo(printable(f"Wrote {out}: {len(plan.rooms)} rooms, {len(plan.doors)} doors, dust in {dust}."))
 
 
 @_command(generate_app, "grid", "dusty generate grid 5 5 --out grid.yaml", "dusty generate grid 20 10 --dusty 3 --seed 7")
