@@ -97,3 +97,14 @@ def test_warnings_name_rooms_without_a_way_to_dust():
         "'e' has no door; add doors or remove the room",
         "no dusty room can be reached from 'c', 'd'; their routes say 'no path'",
     )
+
+
+def test_warnings_name_eight_rooms_and_count_the_rest():
+    rooms = ", ".join(f"s{i}" for i in range(10))
+    doors = ", ".join(f"[s{i}, s{i + 1}]" for i in range(9))
+    apartment = parse_apartment(f"rooms: [d, {rooms}]\ndoors: [{doors}]\ndusty: [d]\n", source="x.yaml")
+    assert apartment.warnings == (
+        "'d' has no door; add doors or remove the room",
+        "no dusty room can be reached from 's0', 's1', 's2', 's3', 's4', 's5', 's6', 's7' and 2 more; "
+        "their routes say 'no path'",
+    )
