@@ -81,11 +81,19 @@ def _flow(items: list[str]) -> str:
 
 @st.composite
 def apartments(draw, max_rooms: int = 7) -> tuple[Model, str]:
-    """A valid apartment and a YAML text for it."""
-    names = draw(st.lists(room_names, min_size=1, max_size=max_rooms, unique_by=_key))
+    """A valid apartment and a YAML text for it.
+
+    Most have two rooms or more and at least one door (where the rules act); about one in ten may
+    have a single room or no door at all.
+    """
+    sparse = draw(st.integers(0, 9)) == 0
+    names = draw(st.lists(room_names, min_size=1 if sparse else 2, max_size=max_rooms, unique_by=_key))
     n = len(names)
     pairs = [(a, b) for a in range(n) for b in range(a + 1, n)]
-    chosen = draw(st.lists(st.sampled_from(pairs), unique=True, max_size=len(pairs))) if pairs else []
+    chosen = (
+        draw(st.lists(st.sampled_from(pairs), unique=True, min_size=0 if sparse else 1, max_size=len(pairs)))
+        if pairs else []
+    )  # fmt: skip
     doors = tuple((b, a) if draw(st.booleans()) else (a, b) for a, b in chosen)
     dusty = tuple(draw(st.lists(st.integers(0, n - 1), min_size=1, max_size=n, unique=True)))
     stay = draw(st.booleans())
