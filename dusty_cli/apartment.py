@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import gc
 import hashlib
+import math
 import re
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -30,7 +31,7 @@ from dusty_cli.settings import SETTING_NAMES, check_setting, describe
 MAX_FILE_BYTES = 32 * 1024 * 1024
 """Apartment files larger than this (32 MiB) are refused before parsing."""
 
-TOP_KEYS = ("name", "rooms", "doors", "dusty", "stay", "training")
+TOP_KEYS = ("name", "rooms", "doors", "dusty", "stay", "training", "positions")
 REQUIRED_KEYS = ("rooms", "doors", "dusty")
 
 _YAML = "tag:yaml.org,2002:"
@@ -378,6 +379,7 @@ class _Reader:
         dusty = self.dusty(top["dusty"][1], rooms, index)
         stay = self.flag(top["stay"][1], "stay") if "stay" in top else False
         training, training_places = self.training(top["training"][1]) if "training" in top else ({}, {})
+        positions = self.positions(*top["positions"], rooms, index) if "positions" in top else None
         return Apartment(
             name=name,
             rooms=tuple(rooms),
@@ -386,6 +388,7 @@ class _Reader:
             stay=stay,
             training=MappingProxyType(training),
             training_places=MappingProxyType(training_places),
+            positions=positions,
             source=self.source,
             digest=self.digest,
             warnings=tuple(_reachability_warnings(rooms, doors, dusty)),
@@ -493,6 +496,59 @@ class _Reader:
                 shown = value.value if number else _kind(value)
                 raise self.fail(value, f"in 'training': {name} must be {describe(name)}, not {shown}") from None
         return checked, places
+
+    def positions(
+        self, key: yaml.Node, node: yaml.Node, rooms: list[str], index: dict
+    ) -> tuple[tuple[float, float], ...] | None:
+        """Each room's ``(x, y)`` in room order: every room listed, or none (``{}``), each on its own point."""
+        if not isinstance(node, yaml.MappingNode):
+            raise self.fail(
+                node, f"'positions' must be a mapping of rooms to [x, y], like positions: {{hallway: [0, 0]}}, "
+                f"not {_kind(node)}",
+            )
+        if not node.value:
+            return None
+        places: dict[int, tuple[float, float]] = {}
+        lines: dict[int, int] = {}
+        taken: dict[tuple[float, float], int] = {}
+        for name_node, value in node.value:
+            room = self.room(name_node, rooms, index, "'positions'")
+            if room in lines:
+                raise self.fail(
+                    name_node, f"'{rooms[room]}' has two positions (first on line {lines[room]}); give it one"
+                )
+            lines[room] = _line(name_node)
+            pair = value.value if isinstance(value, yaml.SequenceNode) else None
+            if pair is None or len(pair) != 2:
+                shown = f"a list of {len(pair)} item{'s' * (len(pair) != 1)}" if pair is not None else _kind(value)
+                raise self.fail(value, f"the position of '{rooms[room]}' must be [x, y], two numbers, not {shown}")
+            point = []
+            for item in pair:
+                number = self.number(item) if item.tag in (_YAML + "int", _YAML + "float") else None
+                try:
+                    number = float(number) if number is not None else None
+                except OverflowError:
+                    number = None
+                if number is None or not math.isfinite(number):
+                    raise self.fail(
+                        item, f"the position of '{rooms[room]}' must be two finite numbers [x, y]; {_kind(item)} is not one"
+                    )
+                point.append(number + 0.0)  # -0.0 is the point 0.0
+            where = (point[0], point[1])
+            if where in taken:
+                other = taken[where]
+                raise self.fail(
+                    value, f"'{rooms[room]}' is on the same point as '{rooms[other]}' (line {lines[other]}); "
+                    "give each room its own position",
+                )
+            taken[where] = room
+            places[room] = where
+        if len(places) < len(rooms):
+            missing = [rooms[i] for i in range(len(rooms)) if i not in places]
+            raise self.fail(
+                key, f"'positions' gives no position for {_names(missing, 3)}; list every room or remove 'positions'"
+            )
+        return tuple(places[i] for i in range(len(rooms)))
 
     def number(self, node: yaml.Node) -> Any:
         if isinstance(node, yaml.ScalarNode):

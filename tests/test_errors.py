@@ -84,10 +84,10 @@ APARTMENT_CASES = [
     # --- Structure
     ("unknown-key", "rooms: [hallway, kitchen]\ndoor: []\ndusty: [kitchen]\n",
      "flat.yaml:2:1: unknown key 'door' in the apartment file; did you mean 'doors'? (the keys are 'name', "
-     "'rooms', 'doors', 'dusty', 'stay', 'training')"),
+     "'rooms', 'doors', 'dusty', 'stay', 'training', 'positions')"),
     ("unknown-key-unlike-any", "rooms: [hallway, kitchen]\ndoors: []\ndusty: [kitchen]\nwindows: 3\n",
      "flat.yaml:4:1: unknown key 'windows' in the apartment file; the keys are 'name', 'rooms', 'doors', 'dusty', "
-     "'stay', 'training'"),
+     "'stay', 'training', 'positions'"),
     ("unknown-training-key", BASE + "training:\n  sed: 3\n",
      f"flat.yaml:7:3: unknown key 'sed' in 'training'; did you mean 'seed'? (the keys are {ALL_TRAINING_KEYS})"),
     ("missing-rooms", "doors: []\ndusty: [kitchen]\n",
