@@ -47,6 +47,8 @@ class Floorplan:
     dusty: tuple[int, ...]
     command: str
     """The ``dusty generate`` command that makes this floor plan, for the file's header."""
+    positions: tuple[tuple[float, float], ...] | None = None
+    """Where each room is drawn (x to the right, y downward), in room order."""
 
     def to_yaml(self) -> str:
         """The apartment file: loads with ``load_apartment``, byte-identical for the same plan."""
@@ -64,6 +66,9 @@ class Floorplan:
         else:
             lines.append("dusty:")
             lines.extend(f"  - {room}" for room in dusty)
+        if self.positions is not None:
+            lines.append("positions:")
+            lines.extend(f"  {room}: [{_number(x)}, {_number(y)}]" for room, (x, y) in zip(rooms, self.positions))
         lines.append("")
         return "\n".join(lines)
 
@@ -116,7 +121,8 @@ def grid_plan(
                 doors.append((room, room + width))
     command = f"dusty generate grid {width} {height}"
     default_name = f"{width} x {height} grid"
-    return _finish(name, default_name, rooms, doors, _Draws(seed), seed, dusty, dusty_rooms, command)
+    positions = tuple((float(column), float(row)) for row in range(height) for column in range(width))
+    return _finish(name, default_name, rooms, doors, _Draws(seed), seed, dusty, dusty_rooms, command, positions)
 
 
 def building_plan(
@@ -137,22 +143,29 @@ def building_plan(
     _door_limit(floors * (rooms_per_floor + 2) - 1, what)
     rooms: list[str] = []
     doors: list[tuple[int, int]] = []
+    positions: list[tuple[float, float]] = []
     stairs_below = None
     for floor in range(1, floors + 1):
+        top = (floors - floor) * 2.5  # the top floor is drawn at the top
         hallway = len(rooms)
         rooms.append(f"floor {floor} hallway")
+        positions.append(((rooms_per_floor + 1) / 2, top + 1))
         for number in range(1, rooms_per_floor + 1):
             doors.append((hallway, len(rooms)))
             rooms.append(f"floor {floor} room {number}")
+            positions.append((float(number), top))
         stairs = len(rooms)
         rooms.append(f"stairs {floor}")
+        positions.append((0.0, top + 1))
         doors.append((hallway, stairs))
         if stairs_below is not None:
             doors.append((stairs_below, stairs))
         stairs_below = stairs
     command = f"dusty generate building --floors {floors} --rooms-per-floor {rooms_per_floor}"
     default_name = f"{floors}-floor building, {rooms_per_floor} rooms per floor"
-    return _finish(name, default_name, tuple(rooms), doors, _Draws(seed), seed, dusty, dusty_rooms, command)
+    return _finish(
+        name, default_name, tuple(rooms), doors, _Draws(seed), seed, dusty, dusty_rooms, command, tuple(positions)
+    )
 
 
 def random_plan(
@@ -196,7 +209,8 @@ def random_plan(
     names = tuple(f"room {number}" for number in range(1, rooms + 1))
     command = f"dusty generate random --rooms {rooms} --extra-doors {extra_doors}"
     default_name = f"random floor plan, {rooms} rooms"
-    return _finish(name, default_name, names, doors, draw, seed, dusty, dusty_rooms, command)
+    positions = _random_positions(rooms, doors)
+    return _finish(name, default_name, names, doors, draw, seed, dusty, dusty_rooms, command, positions)
 
 
 def grid(width: int, height: int, **options) -> str:
@@ -218,7 +232,9 @@ def random_floorplan(rooms: int, extra_doors: int = 0, **options) -> str:
 # Shared steps
 
 
-def _finish(given_name, default_name, rooms, doors, draw, seed, dusty, dusty_rooms, command) -> Floorplan:
+def _finish(
+    given_name, default_name, rooms, doors, draw, seed, dusty, dusty_rooms, command, positions=None
+) -> Floorplan:
     name = default_name if given_name is None else " ".join(str(given_name).split())
     if not name:
         raise UsageError("--name is empty; give the apartment a name")
@@ -238,7 +254,46 @@ def _finish(given_name, default_name, rooms, doors, draw, seed, dusty, dusty_roo
         command += f" --seed {seed} --dusty {dusty}"
     if name != default_name:
         command += f" --name {shlex.quote(name)}"
-    return Floorplan(name=name, rooms=rooms, doors=tuple(doors), dusty=tuple(chosen), command=command)
+    return Floorplan(
+        name=name, rooms=rooms, doors=tuple(doors), dusty=tuple(chosen), command=command, positions=positions
+    )
+
+
+def _random_positions(n: int, doors: list[tuple[int, int]]) -> tuple[tuple[float, float], ...]:
+    """A random plan laid out: by stress majorization up to ``layout.MAX_AUTO_ROOMS`` rooms, else in
+    rows by the number of doors from room 1 (the random tree keeps each room near its parent).
+
+    Rooms sit on cells twice as wide as high (x whole, y in halves), one room per cell.
+    """
+    from dusty_cli.layout import MAX_AUTO_ROOMS, auto_layout, snap_to_cells
+
+    if n <= MAX_AUTO_ROOMS:
+        cells = snap_to_cells(auto_layout(n, doors), 2.0, 1.0).tolist()
+    else:
+        neighbours: list[list[int]] = [[] for _ in range(n)]
+        for a, b in doors:
+            neighbours[a].append(b)
+            neighbours[b].append(a)
+        depth = [-1] * n
+        depth[0] = 0
+        order = [0]
+        for room in order:  # breadth first: rooms of one depth stay in the order their parents were met
+            for other in neighbours[room]:
+                if depth[other] < 0:
+                    depth[other] = depth[room] + 1
+                    order.append(other)
+        counts: dict[int, int] = {}
+        cells = [[0, 0]] * n
+        for room in order:
+            column = counts.get(depth[room], 0)
+            counts[depth[room]] = column + 1
+            cells[room] = [column, 2 * depth[room]]
+    return tuple((float(column), row / 2) for column, row in cells)
+
+
+def _number(value: float) -> str:
+    """A position as YAML: whole numbers without a decimal point."""
+    return str(int(value)) if value == int(value) else repr(value)
 
 
 def _shuffled(n: int, draw: _Draws) -> Iterator[int]:

@@ -278,7 +278,7 @@ def test_a_file_too_large_to_load_is_refused(runner, workdir, monkeypatch):
     result = runner.invoke(app, ["generate", "grid", "150", "150", "--out", "big.yaml"])
     assert result.exit_code == 2
     assert result.stderr == (
-        "dusty: error: the apartment file would be 1.2 MiB, more than the 1 MiB dusty loads; "
+        "dusty: error: the apartment file would be 1.6 MiB, more than the 1 MiB dusty loads; "
         "ask for fewer rooms or doors\n"
     )
     assert list(workdir.iterdir()) == []

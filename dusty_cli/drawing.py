@@ -1,0 +1,336 @@
+"""A drawing of an apartment and its policy as plain data, for every renderer (SVG, DOT, PNG).
+
+The scene takes the values the trainer or the solver decided, through the ``Policy``:
+each room is shaded by its best normalized Q (``policy.normalized()``), and each room
+that is not dusty gets an arrow for every best move ``policy.best_moves(room)`` gives
+(ties included). Nothing is decided here; this only places things.
+
+Two kinds of drawing:
+
+- ``plan``: rooms as labelled boxes joined by door lines, at the file's positions
+  (scaled so no two boxes overlap) or laid out automatically (``layout``);
+- ``grid``: when the positions form a grid plan (``layout.grid_cells``), a floor-plan
+  heat map: one tile per cell, doors as openings in the walls, arrows from the middle
+  of a tile to the edge it shares with the next tile.
+
+Coordinates are page pixels, x to the right and y downward; every number is rounded
+to 2 decimals so the renderers write the same bytes every time.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from dusty_cli.errors import ApartmentError
+from dusty_cli.layout import MAX_AUTO_ROOMS, auto_layout, fit_scale, grid_cells, snap_to_cells
+from dusty_cli.solver import room_max
+
+FONT_SIZE = 13.0
+CHAR_WIDTH = 0.62
+"""A generous width of an average character, in font sizes (DejaVu Sans and Pillow's font are narrower)."""
+MAX_LABEL = 24
+"""Room names longer than this many characters are shortened with '…' in the box (the full name is kept in data)."""
+MARGIN = 20.0
+HEADER = 58.0
+
+LOW = (247, 251, 255)
+HIGH = (74, 152, 201)
+NO_VALUE = "#e6e6e6"
+WALL = "#37474f"
+DOOR = "#9aa5ab"
+MOVE = "#c62828"
+DUST = "#8d4a14"
+INK = "#1b1b1b"
+
+
+@dataclass(frozen=True)
+class Room:
+    index: int
+    name: str
+    x: float
+    y: float
+    width: float
+    height: float
+    fill: str
+    value: float | None
+    dusty: bool
+    label: str
+    """The name as shown (shortened when it does not fit); empty on tiles too small for text."""
+    note: str
+    """The second line: the value, and 'dusty' for a dusty room."""
+    font_size: float
+    stroke_width: float
+
+
+@dataclass(frozen=True)
+class Door:
+    a: int
+    b: int
+    x1: float
+    y1: float
+    x2: float
+    y2: float
+    width: float
+    colour: str
+
+
+@dataclass(frozen=True)
+class Move:
+    a: int
+    b: int
+    points: tuple[tuple[float, float], ...]
+    width: float
+
+
+@dataclass(frozen=True)
+class Text:
+    x: float
+    y: float
+    text: str
+    size: float
+    anchor: str = "start"
+    bold: bool = False
+
+
+@dataclass(frozen=True)
+class Swatch:
+    x: float
+    y: float
+    width: float
+    height: float
+    fill: str
+    stroke: str
+    stroke_width: float
+
+
+@dataclass(frozen=True)
+class Scene:
+    """Everything a renderer draws, in drawing order: swatches and texts (the legend), then
+    doors, moves and rooms for a plan, or rooms, doors and moves for a grid."""
+
+    width: float
+    height: float
+    kind: str
+    title: str
+    rooms: tuple[Room, ...]
+    doors: tuple[Door, ...]
+    moves: tuple[Move, ...]
+    texts: tuple[Text, ...]
+    swatches: tuple[Swatch, ...]
+    legend_arrow: tuple[tuple[float, float], tuple[float, float]]
+    arrow_width: float
+
+
+def build_scene(apartment, policy, values_from: str) -> Scene:
+    """The drawing of ``apartment`` shaded and arrowed by ``policy``; ``values_from`` says whose values they are."""
+    if tuple(policy.rooms) != tuple(apartment.rooms):
+        raise ValueError("the policy's rooms are not the apartment's rooms")
+    n = len(apartment.rooms)
+    values = _room_values(policy, n)
+    known = [v for v in values if v is not None]
+    span = (min(known), max(known)) if known else (0.0, 1.0)
+    dusty = set(apartment.dusty)
+    best = [() if room in dusty else policy.best_moves(room) for room in range(n)]
+    cells = grid_cells(apartment.positions, apartment.doors) if apartment.positions else None
+    title = f"{apartment.name}: values from {values_from}"
+    if cells is not None:
+        return _grid_scene(apartment, cells, values, span, dusty, best, title)
+    return _plan_scene(apartment, values, span, dusty, best, title)
+
+
+def shade(value: float | None, low: float = 0.0, high: float = 1.0) -> str:
+    """The fill of a room of this value: light at ``low``, blue at ``high``, grey for no value."""
+    if value is None:
+        return NO_VALUE
+    v = min(max((value - low) / (high - low), 0.0), 1.0) if high > low else 1.0
+    return "#" + "".join(f"{round(lo + (hi - lo) * v):02x}" for lo, hi in zip(LOW, HIGH))
+
+
+def value_text(value: float | None) -> str:
+    return "no value" if value is None else f"{value:.2f}"
+
+
+# ----------------------------------------------------------------------------
+# The two kinds
+
+
+def _plan_scene(apartment, values, span, dusty, best, title) -> Scene:
+    n = len(apartment.rooms)
+    labels = [_shorten(name, MAX_LABEL) for name in apartment.rooms]
+    longest = max(len(label) for label in labels + ["dusty · 0.00"])
+    box_w = _r(max(96.0, longest * FONT_SIZE * CHAR_WIDTH + 20))
+    box_h = 42.0
+    cell_w, cell_h = box_w + 56, box_h + 46
+    if apartment.positions is not None:
+        points = np.asarray(apartment.positions, dtype=np.float64)
+        factor = fit_scale(points, cell_w, cell_h)
+        centres = (points - points.min(axis=0)) * factor
+        if centres.max() > 40_000:  # a few rooms far closer than the rest: keep their order, in cells
+            spread = np.maximum(np.ptp(points, axis=0), 1e-300)
+            unit = (points - points.min(axis=0)) / spread.max() * 2 * math.sqrt(n) / 1.6
+            centres = snap_to_cells(unit, cell_w, cell_h) * np.array([cell_w, cell_h])
+    else:
+        if n > MAX_AUTO_ROOMS:
+            raise ApartmentError(
+                f"{apartment.source}: {n} rooms are more than the {MAX_AUTO_ROOMS} that dusty lays out "
+                "automatically; give every room a position under 'positions' to draw it"
+            )
+        cells = snap_to_cells(auto_layout(n, apartment.doors), cell_w, cell_h)
+        centres = cells * np.array([cell_w, cell_h], dtype=np.float64)
+    left, top = MARGIN + cell_w / 2 - 28, MARGIN + HEADER + cell_h / 2 - 23
+    rooms = []
+    boxes = []
+    for i, name in enumerate(apartment.rooms):
+        cx, cy = float(centres[i, 0]) + left, float(centres[i, 1]) + top
+        x, y = _r(cx - box_w / 2), _r(cy - box_h / 2)
+        boxes.append((x, y, box_w, box_h))
+        note = value_text(values[i]) + (" · dusty" if i in dusty else "")
+        rooms.append(Room(i, name, x, y, box_w, box_h, shade(values[i], *span), values[i], i in dusty, labels[i], note,
+                          FONT_SIZE, 4.0 if i in dusty else 1.5))  # fmt: skip
+    centre = [(x + w / 2, y + h / 2) for x, y, w, h in boxes]
+    doors = tuple(
+        Door(a, b, _r(centre[a][0]), _r(centre[a][1]), _r(centre[b][0]), _r(centre[b][1]), 2.0, DOOR)
+        for a, b in apartment.doors
+    )
+    moves = []
+    for a in range(n):
+        for b in best[a]:
+            both_ways = a in best[b]
+            moves.append(Move(a, b, _between(boxes[a], boxes[b], 4.0 if both_ways else 0.0), 2.5))
+    width = max(float(centres[:, 0].max()) + left + box_w / 2 + MARGIN if n else 0.0, _header_width(title))
+    height = float(centres[:, 1].max()) + top + box_h / 2 + MARGIN
+    texts, swatches, arrow = _legend(title, span, dusty_width=4.0)
+    return Scene(_r(width), _r(height), "plan", title, tuple(rooms), doors, tuple(moves), texts, swatches, arrow, 2.5)
+
+
+def _grid_scene(apartment, cells, values, span, dusty, best, title) -> Scene:
+    n = len(apartment.rooms)
+    columns = max(c for c, _ in cells) + 1
+    rows = max(r for _, r in cells) + 1
+    tile = float(min(72, max(8, math.floor(1400 / max(columns, rows)))))
+    labelled = tile >= 48
+    font = 11.0 if labelled else 0.0
+    line = max(0.75, min(2.5, tile / 28))
+    top = MARGIN + HEADER
+    boxes = [(_r(MARGIN + c * tile), _r(top + r * tile), tile, tile) for c, r in cells]
+    rooms = []
+    for i, name in enumerate(apartment.rooms):
+        x, y, w, h = boxes[i]
+        label = _shorten(name, max(1, int((tile - 8) / (font * CHAR_WIDTH)))) if labelled else ""
+        note = (("dust " if i in dusty else "") + value_text(values[i])) if labelled else ""
+        wall = (max(2.5, tile / 12) if i in dusty else max(0.5, tile / 48))
+        rooms.append(Room(i, name, x, y, w, h, shade(values[i], *span), values[i], i in dusty, label, note, font, _r(wall)))
+    doors = [_grid_door(a, b, cells, tile, top) for a, b in apartment.doors]
+    moves = []
+    for a in range(n):
+        x, y, w, h = boxes[a]
+        cx, cy = x + w / 2, y + h / 2
+        for b in best[a]:
+            dx, dy = cells[b][0] - cells[a][0], cells[b][1] - cells[a][1]
+            start = (_r(cx - dx * tile * 0.12), _r(cy - dy * tile * 0.12))
+            end = (_r(cx + dx * w / 2), _r(cy + dy * h / 2))
+            moves.append(Move(a, b, (start, end), _r(line)))
+    width = max(MARGIN * 2 + columns * tile, _header_width(title))
+    height = top + rows * tile + MARGIN
+    texts, swatches, arrow = _legend(title, span, dusty_width=3.0)
+    return Scene(_r(width), _r(height), "grid", title, tuple(rooms), tuple(doors), tuple(moves), texts, swatches,
+                 arrow, _r(line))  # fmt: skip
+
+
+def _grid_door(a: int, b: int, cells, tile: float, top: float) -> Door:
+    """The opening of a grid door: the middle 44% of the wall the two tiles share."""
+    (ca, ra), (cb, rb) = cells[a], cells[b]
+    width = _r(max(1.0, tile / 14))
+    if ra == rb:  # side by side: an opening in the vertical wall between them
+        x = MARGIN + max(ca, cb) * tile
+        y = top + ra * tile + tile / 2
+        return Door(a, b, _r(x), _r(y - tile * 0.22), _r(x), _r(y + tile * 0.22), width, "#ffffff")
+    y = top + max(ra, rb) * tile
+    x = MARGIN + ca * tile + tile / 2
+    return Door(a, b, _r(x - tile * 0.22), _r(y), _r(x + tile * 0.22), _r(y), width, "#ffffff")
+
+
+# ----------------------------------------------------------------------------
+# Shared steps
+
+
+def _room_values(policy, n: int) -> list[float | None]:
+    """Each room's best normalized Q, None for a room without moves."""
+    indptr = np.asarray(policy.indptr)
+    best = room_max(policy.normalized(), indptr)
+    has = indptr[:-1] < indptr[1:]
+    return [float(best[i]) if has[i] else None for i in range(n)]
+
+
+def _between(a: tuple[float, float, float, float], b: tuple[float, float, float, float], shift: float) -> tuple:
+    """An arrow from box ``a`` to box ``b``: along their centre line (over the door), shifted ``shift``
+    to its right (so two opposite moves stay apart), from the edge of ``a`` to just inside the edge of ``b``."""
+    ax, ay = a[0] + a[2] / 2, a[1] + a[3] / 2
+    bx, by = b[0] + b[2] / 2, b[1] + b[3] / 2
+    dx, dy = bx - ax, by - ay
+    length = math.hypot(dx, dy) or 1.0
+    ux, uy = dx / length, dy / length
+    sx, sy = ax - uy * shift, ay + ux * shift
+    ex, ey = bx - uy * shift, by + ux * shift
+    t_out = _exit(sx, sy, ux, uy, a)
+    t_in = length - _exit(ex, ey, -ux, -uy, b)
+    start = (sx + ux * (t_out - 0.5), sy + uy * (t_out - 0.5))
+    end = (sx + ux * (t_in + 0.5), sy + uy * (t_in + 0.5))
+    return ((_r(start[0]), _r(start[1])), (_r(end[0]), _r(end[1])))
+
+
+def _exit(px: float, py: float, ux: float, uy: float, box) -> float:
+    """How far from (px, py), inside ``box``, a ray along (ux, uy) goes before it leaves the box."""
+    x, y, w, h = box
+    limits = []
+    if ux > 1e-12:
+        limits.append((x + w - px) / ux)
+    elif ux < -1e-12:
+        limits.append((x - px) / ux)
+    if uy > 1e-12:
+        limits.append((y + h - py) / uy)
+    elif uy < -1e-12:
+        limits.append((y - py) / uy)
+    return max(0.0, min(limits)) if limits else 0.0
+
+
+def _legend(title: str, span: tuple[float, float], dusty_width: float):
+    """The title, and a key: the shades from the lowest to the highest value drawn, the arrow, the dusty border."""
+    y = MARGIN + 16
+    texts = [Text(MARGIN, y, title, 15.0, bold=True)]
+    ly = y + 24
+    swatches = []
+    x = MARGIN
+    texts.append(Text(x, ly, "best normalized Q:", 11.0))
+    x += 11 * CHAR_WIDTH * len("best normalized Q:") + 6
+    texts.append(Text(_r(x), ly, value_text(span[0]), 11.0))
+    x += 11 * CHAR_WIDTH * 4 + 4
+    for step in range(6):
+        swatches.append(Swatch(_r(x), ly - 10, 14.0, 12.0, shade(step / 5), WALL, 0.75))
+        x += 14
+    texts.append(Text(_r(x + 4), ly, value_text(span[1]), 11.0))
+    x += 11 * CHAR_WIDTH * 4 + 24
+    arrow = ((_r(x), ly - 4), (_r(x + 30), ly - 4))
+    x += 40
+    texts.append(Text(_r(x), ly, "best move", 11.0))
+    x += 11 * CHAR_WIDTH * len("best move") + 18
+    swatches.append(Swatch(_r(x), ly - 10, 20.0, 12.0, "#ffffff", DUST, dusty_width / 1.5))
+    texts.append(Text(_r(x + 26), ly, "dusty room", 11.0))
+    return tuple(texts), tuple(swatches), arrow
+
+
+def _header_width(title: str) -> float:
+    legend = MARGIN + 11 * CHAR_WIDTH * 40 + 270
+    return max(MARGIN * 2 + len(title) * 15 * CHAR_WIDTH, legend)
+
+
+def _shorten(name: str, limit: int) -> str:
+    return name if len(name) <= limit else name[: max(1, limit - 1)] + "…"
+
+
+def _r(value: float) -> float:
+    """Rounded to 2 decimals, and never -0.0."""
+    return round(float(value), 2) + 0.0

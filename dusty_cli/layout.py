@@ -1,0 +1,241 @@
+"""Where rooms go in a drawing: grid detection, automatic layout, and boxes that never overlap.
+
+Automatic layout is stress majorization (Gansner, Koren and North, "Graph drawing by
+stress majorization", 2004) on the shortest-path distances between rooms: each room is
+moved, step by step, to where its distances on the page best match its distances
+through doors. It starts from a layout computed from three pivot rooms, never from
+random numbers, so the same apartment always gets the same picture. Separate parts of
+the apartment (rooms no door joins) are laid out alone and set side by side.
+
+Rooms then snap to the cells of a grid of box-sized cells, one room per cell, each room
+taking the free cell nearest to where the layout put it: that is what guarantees that no
+two boxes overlap.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+MAX_AUTO_ROOMS = 500
+"""Above this many rooms the automatic layout is neither fast nor readable: positions are asked for."""
+
+_ITERATIONS = 300
+_SETTLED = 1e-5
+
+
+def grid_cells(
+    positions: Sequence[tuple[float, float]] | None, doors: Sequence[tuple[int, int]] = ()
+) -> list[tuple[int, int]] | None:
+    """Each room's ``(column, row)`` from 0 when the positions form a grid plan, else None.
+
+    A grid plan has every room on a point of whole numbers and every door between two
+    rooms one step apart (left, right, up or down). Positions are distinct (the loader
+    sees to it), so each cell holds one room.
+    """
+    if not positions:
+        return None
+    points = np.asarray(positions, dtype=np.float64)
+    if not np.all(points == np.round(points)) or np.abs(points).max() > 1e9:
+        return None
+    cells = points.astype(np.int64)
+    cells -= cells.min(axis=0)
+    if doors:
+        pairs = np.asarray(doors, dtype=np.int64)
+        steps = np.abs(cells[pairs[:, 0]] - cells[pairs[:, 1]]).sum(axis=1)
+        if np.any(steps != 1):
+            return None
+    return [(int(c), int(r)) for c, r in cells]
+
+
+def auto_layout(n_rooms: int, doors: Sequence[tuple[int, int]]) -> np.ndarray:
+    """An ``(n_rooms, 2)`` array of positions, a door being about one unit long.
+
+    Deterministic: no random numbers, and the same input gives the same floats.
+    """
+    neighbours: list[list[int]] = [[] for _ in range(n_rooms)]
+    for a, b in doors:
+        neighbours[a].append(b)
+        neighbours[b].append(a)
+    parts = _components(neighbours)
+    laid = [_layout_part(part, neighbours) for part in parts]
+    return _pack(parts, laid, n_rooms)
+
+
+def snap_to_cells(points: np.ndarray, cell_width: float, cell_height: float, spread: float = 1.15) -> np.ndarray:
+    """One distinct integer cell ``(column, row)`` per point, near where the point is.
+
+    ``points`` are in door lengths; a door becomes about ``spread`` cell widths long,
+    whatever the cells' shape. Rooms nearest the middle choose first, so the middle stays compact.
+    """
+    n = len(points)
+    if n == 0:
+        return np.zeros((0, 2), dtype=np.int64)
+    scale = spread * cell_width
+    wanted = (points - points.min(axis=0)) * scale / np.array([cell_width, cell_height])
+    order = np.lexsort((np.arange(n), np.hypot(*(wanted - wanted.mean(axis=0)).T)))
+    taken: set[tuple[int, int]] = set()
+    cells = np.zeros((n, 2), dtype=np.int64)
+    offsets = _offsets(4, cell_width / cell_height)
+    for room in order:
+        u, v = wanted[room]
+        base = (int(math.floor(u + 0.5)), int(math.floor(v + 0.5)))
+        radius = 4
+        while True:
+            found = next(((base[0] + dx, base[1] + dy) for dx, dy in offsets if (base[0] + dx, base[1] + dy) not in taken), None)
+            if found is not None:
+                break
+            radius *= 2
+            offsets = _offsets(radius, cell_width / cell_height)
+        taken.add(found)
+        cells[room] = found
+    cells -= cells.min(axis=0)
+    return cells
+
+
+def fit_scale(points: np.ndarray, cell_width: float, cell_height: float) -> float:
+    """The smallest factor that keeps boxes of ``cell_width`` x ``cell_height`` around the points apart.
+
+    Two boxes are apart when their centres differ by a cell width across or a cell height
+    down; the factor is found from the closest pair in that sense, by a sweep along x.
+    """
+    n = len(points)
+    if n < 2:
+        return 1.0
+    scaled = np.asarray(points, dtype=np.float64) / np.array([cell_width, cell_height])
+    scaled = scaled[np.lexsort((scaled[:, 1], scaled[:, 0]))]
+    closest = math.inf
+    for k in range(1, n):
+        across = scaled[k:, 0] - scaled[:-k, 0]
+        if across.min() >= closest:
+            break
+        apart = np.maximum(across, np.abs(scaled[k:, 1] - scaled[:-k, 1]))
+        closest = min(closest, float(apart.min()))
+    return 1.0 / closest
+
+
+# ----------------------------------------------------------------------------
+# The steps
+
+
+def _components(neighbours: list[list[int]]) -> list[list[int]]:
+    """The connected parts of the apartment, each in room order, ordered by their first room."""
+    seen = [False] * len(neighbours)
+    parts = []
+    for start in range(len(neighbours)):
+        if seen[start]:
+            continue
+        seen[start] = True
+        part, stack = [start], [start]
+        while stack:
+            room = stack.pop()
+            for other in neighbours[room]:
+                if not seen[other]:
+                    seen[other] = True
+                    part.append(other)
+                    stack.append(other)
+        parts.append(sorted(part))
+    return parts
+
+
+def _distances(part: list[int], neighbours: list[list[int]]) -> np.ndarray:
+    """Doors on the shortest way between every two rooms of one connected part (BFS from each)."""
+    local = {room: i for i, room in enumerate(part)}
+    adjacency = [[local[o] for o in neighbours[room]] for room in part]
+    n = len(part)
+    table = np.zeros((n, n))
+    for source in range(n):
+        depth = [-1] * n
+        depth[source] = 0
+        frontier = [source]
+        level = 0
+        while frontier:
+            level += 1
+            following = []
+            for room in frontier:
+                for other in adjacency[room]:
+                    if depth[other] < 0:
+                        depth[other] = level
+                        following.append(other)
+            frontier = following
+        table[source] = depth
+    return table
+
+
+def _layout_part(part: list[int], neighbours: list[list[int]]) -> np.ndarray:
+    n = len(part)
+    if n == 1:
+        return np.zeros((1, 2))
+    if n == 2:
+        return np.array([[0.0, 0.0], [1.0, 0.0]])
+    d = _distances(part, neighbours)
+    x = _pivot_start(d)
+    weights = np.where(d > 0, 1.0 / np.maximum(d, 1e-12) ** 2, 0.0)
+    total = weights.sum(axis=1)
+    wd = weights * d
+    previous = math.inf
+    for _ in range(_ITERATIONS):
+        diff = x[:, None, :] - x[None, :, :]
+        length = np.sqrt((diff**2).sum(axis=2))
+        inverse = np.divide(1.0, length, out=np.zeros_like(length), where=length > 1e-12)
+        x = (weights @ x + ((wd * inverse)[:, :, None] * diff).sum(axis=1)) / total[:, None]
+        stress = float((weights * (length - d) ** 2).sum())
+        if previous - stress <= _SETTLED * previous:
+            break
+        previous = stress
+    return _upright(x)
+
+
+def _pivot_start(d: np.ndarray) -> np.ndarray:
+    """A first layout from three far-apart rooms: x along the first two, y away from their line.
+
+    A small fixed offset per room keeps rooms that the pivots cannot tell apart from starting
+    on the same point (where majorization could never separate them).
+    """
+    n = len(d)
+    a = int(np.argmax(d[0]))
+    b = int(np.argmax(d[a]))
+    span = max(d[a, b], 1.0)
+    x = (d[a] ** 2 - d[b] ** 2) / (2 * span)
+    c = int(np.argmax(np.minimum(d[a], d[b])))
+    y = d[c] - d[c].mean()
+    wobble = ((np.arange(n) * 0.6180339887498949) % 1.0) - 0.5
+    return np.stack([x + 0.05 * wobble, 0.6 * y + 0.3 * wobble[::-1]], axis=1)
+
+
+def _upright(x: np.ndarray) -> np.ndarray:
+    """Turn the layout so its long side is horizontal, and mirror it so the first room is top left."""
+    centred = x - x.mean(axis=0)
+    cov = centred.T @ centred
+    angle = 0.5 * math.atan2(2 * cov[0, 1], cov[0, 0] - cov[1, 1])
+    rot = np.array([[math.cos(angle), math.sin(angle)], [-math.sin(angle), math.cos(angle)]])
+    turned = centred @ rot.T
+    if turned[0, 0] > 0:
+        turned[:, 0] = -turned[:, 0]
+    if turned[0, 1] > 0:
+        turned[:, 1] = -turned[:, 1]
+    return turned
+
+
+def _pack(parts: list[list[int]], laid: list[np.ndarray], n_rooms: int) -> np.ndarray:
+    """Set the parts side by side in rows about as wide as the biggest part, or as their square root."""
+    sizes = [p.max(axis=0) - p.min(axis=0) if len(p) else np.zeros(2) for p in laid]
+    total_area = sum((w + 1.5) * (h + 1.5) for w, h in sizes)
+    row_width = max(max(w for w, _ in sizes) + 1.5, math.sqrt(total_area) * 1.3)
+    out = np.zeros((n_rooms, 2))
+    x = y = row_height = 0.0
+    for part, points, (w, h) in zip(parts, laid, sizes):
+        if x > 0 and x + w > row_width:
+            x, y, row_height = 0.0, y + row_height + 1.5, 0.0
+        out[part] = points - points.min(axis=0) + np.array([x, y])
+        x += w + 1.5
+        row_height = max(row_height, h)
+    return out
+
+
+def _offsets(radius: int, aspect: float) -> list[tuple[int, int]]:
+    """Cell offsets within ``radius``, nearest first (distance in page units), ties in a fixed order."""
+    cells = [(dx, dy) for dy in range(-radius, radius + 1) for dx in range(-radius, radius + 1)]
+    return sorted(cells, key=lambda c: ((c[0] * aspect) ** 2 + c[1] ** 2, c[1], c[0]))

@@ -1,0 +1,188 @@
+"""PNG drawings and RGB pixels, from dusty's own SVG, with matplotlib (the ``png`` extra).
+
+matplotlib installs with pip alone on Linux, macOS and Windows and brings its own
+DejaVu Sans font, so room names (accents, Greek, Cyrillic, …) render on a machine
+without any system font. The SVG that ``dusty draw`` writes is the one source: this
+module reads its rectangles, lines (with the arrowhead marker) and texts, which hold
+no transform, and paints exactly those. The same SVG gives the same PNG bytes.
+"""
+
+from __future__ import annotations
+
+import io
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+
+from dusty_cli.errors import DustyError
+
+INSTALL_HINT = "pip install 'dusty[png]'"
+_NS = "{http://www.w3.org/2000/svg}"
+_PX_TO_PT = 72 / 100  # at 100 dots per inch one pixel of the SVG is 0.72 points
+_FONT = "DejaVu Sans"
+
+
+class MissingExtra(DustyError):
+    """An optional part of dusty is not installed."""
+
+
+@dataclass(frozen=True)
+class _Shapes:
+    width: float
+    height: float
+    rects: list
+    lines: list
+    texts: list
+
+
+def render_rgb(scene_or_svg, scale: float = 1.0):
+    """The drawing as a ``numpy`` uint8 array of shape (height, width, 3).
+
+    Takes a ``drawing.Scene`` or the SVG text dusty wrote (``svg.scene_svg``, ``chart``).
+    """
+    import numpy as np
+
+    figure, canvas = _paint(_svg_of(scene_or_svg), scale)
+    canvas.draw()
+    pixels = np.asarray(canvas.buffer_rgba())[:, :, :3].copy()
+    figure.clear()
+    return pixels
+
+
+def render_png(scene_or_svg, scale: float = 2.0) -> bytes:
+    """The drawing as PNG bytes, ``scale`` pixels per SVG pixel; same input, same bytes."""
+    figure, canvas = _paint(_svg_of(scene_or_svg), scale)
+    out = io.BytesIO()
+    canvas.print_png(out, metadata={"Software": None})
+    figure.clear()
+    return out.getvalue()
+
+
+def png_scale(scene_or_svg) -> float:
+    """Two pixels per SVG pixel for a drawing of normal size, one for a large one (over 2000 px)."""
+    shapes = _read(_svg_of(scene_or_svg))
+    return 2.0 if max(shapes.width, shapes.height) <= 2000 else 1.0
+
+
+def _svg_of(scene_or_svg) -> str:
+    if isinstance(scene_or_svg, str):
+        return scene_or_svg
+    from dusty_cli.svg import scene_svg
+
+    return scene_svg(scene_or_svg)
+
+
+def _matplotlib():
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg", force=False)
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.collections import LineCollection, PatchCollection, PolyCollection
+        from matplotlib.figure import Figure
+        from matplotlib.patches import Rectangle
+    except ImportError:
+        raise MissingExtra(f"PNG drawings need the png extra; install it with {INSTALL_HINT}") from None
+    return Figure, FigureCanvasAgg, LineCollection, PatchCollection, PolyCollection, Rectangle
+
+
+def _paint(svg: str, scale: float):
+    Figure, FigureCanvasAgg, LineCollection, PatchCollection, PolyCollection, Rectangle = _matplotlib()
+    shapes = _read(svg)
+    figure = Figure(figsize=(shapes.width / 100, shapes.height / 100), dpi=100 * scale)
+    canvas = FigureCanvasAgg(figure)
+    axes = figure.add_axes((0, 0, 1, 1))
+    axes.set_xlim(0, shapes.width)
+    axes.set_ylim(shapes.height, 0)
+    axes.set_axis_off()
+    for depth, (kind, items) in enumerate(_layers(shapes), start=1):
+        if kind == "rects" and items:
+            patches = [Rectangle((x, y), w, h) for x, y, w, h, *_ in items]
+            axes.add_collection(PatchCollection(
+                patches, facecolors=[r[4] for r in items], edgecolors=[r[5] for r in items],
+                linewidths=[r[6] * _PX_TO_PT for r in items], match_original=False, zorder=depth,
+            ))  # fmt: skip
+        elif kind == "lines" and items:
+            segments, colours, widths, heads = [], [], [], []
+            for x1, y1, x2, y2, colour, width, arrow, dash in items:
+                if arrow:
+                    line_end, head = _arrowhead(x1, y1, x2, y2, width)
+                    heads.append((head, colour))
+                    x2, y2 = line_end
+                segments.append(((x1, y1), (x2, y2)))
+                colours.append(colour)
+                widths.append(width * _PX_TO_PT)
+            axes.add_collection(LineCollection(segments, colors=colours, linewidths=widths, capstyle="butt",
+                                               zorder=depth))  # fmt: skip
+            if heads:
+                axes.add_collection(PolyCollection([h for h, _ in heads], facecolors=[c for _, c in heads],
+                                                   edgecolors="none", zorder=depth))  # fmt: skip
+        elif kind == "texts":
+            for x, y, text, size, anchor, bold, colour in items:
+                axes.text(x, y, text, fontsize=size * _PX_TO_PT, ha=anchor, va="baseline", color=colour,
+                          family=_FONT, fontweight="bold" if bold else "normal", zorder=depth)  # fmt: skip
+    return figure, canvas
+
+
+def _layers(shapes: _Shapes):
+    """Consecutive runs of one kind of shape, in document order (so what the SVG paints later is on top)."""
+    order = sorted([(i, "rects", r) for i, r in shapes.rects] + [(i, "lines", r) for i, r in shapes.lines]
+                   + [(i, "texts", r) for i, r in shapes.texts], key=lambda e: e[0])  # fmt: skip
+    runs: list[tuple[str, list]] = []
+    for _, kind, item in order:
+        if runs and runs[-1][0] == kind:
+            runs[-1][1].append(item)
+        else:
+            runs.append((kind, [item]))
+    return runs
+
+
+def _arrowhead(x1, y1, x2, y2, width):
+    """The triangle of dusty's arrowhead marker (10 x 10 units, tip at 10, placed at 7, 4 stroke widths
+    long) and where the line under it ends."""
+    import math
+
+    length = math.hypot(x2 - x1, y2 - y1) or 1.0
+    ux, uy = (x2 - x1) / length, (y2 - y1) / length
+    size = 4 * width
+    tip = (x2 + ux * size * 0.3, y2 + uy * size * 0.3)
+    base = (tip[0] - ux * size, tip[1] - uy * size)
+    left = (base[0] - uy * size / 2, base[1] + ux * size / 2)
+    right = (base[0] + uy * size / 2, base[1] - ux * size / 2)
+    return (base[0] + ux * size * 0.5, base[1] + uy * size * 0.5), [tip, left, right]
+
+
+def _read(svg: str) -> _Shapes:
+    """The rectangles, lines and texts of an SVG written by dusty, with their document order."""
+    root = ET.fromstring(svg)
+    width, height = float(root.get("width")), float(root.get("height"))
+    rects, lines, texts = [], [], []
+    order = 0
+    inherited_font = root.get("font-size")
+    for element in root.iter():
+        tag = element.tag.replace(_NS, "")
+        order += 1
+        if tag == "rect":
+            rects.append((order, (
+                float(element.get("x", 0)), float(element.get("y", 0)), float(element.get("width")),
+                float(element.get("height")), _colour(element.get("fill", "#000000")),
+                _colour(element.get("stroke", "none")), float(element.get("stroke-width", 0))
+                if element.get("stroke", "none") != "none" else 0.0,
+            )))  # fmt: skip
+        elif tag == "line":
+            lines.append((order, (
+                float(element.get("x1")), float(element.get("y1")), float(element.get("x2")), float(element.get("y2")),
+                _colour(element.get("stroke", "#000000")), float(element.get("stroke-width", 1)),
+                element.get("marker-end") is not None, element.get("stroke-dasharray"),
+            )))  # fmt: skip
+        elif tag == "text" and element.text:
+            anchor = {"middle": "center", "end": "right"}.get(element.get("text-anchor", "start"), "left")
+            texts.append((order, (
+                float(element.get("x")), float(element.get("y")), element.text,
+                float(element.get("font-size", inherited_font or 12)), anchor,
+                element.get("font-weight") == "bold", _colour(element.get("fill", "#000000")),
+            )))  # fmt: skip
+    return _Shapes(width, height, rects, lines, texts)
+
+
+def _colour(value: str):
+    return "none" if value == "none" else value

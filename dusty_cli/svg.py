@@ -1,0 +1,121 @@
+"""The scene as SVG text that scripts can read and style sheets can restyle.
+
+Conventions (documented in the README, checked by the tests):
+
+- every room is ``<g class="room" data-room="NAME">`` (``class="room dusty"`` for a dusty
+  room) holding one ``<rect>`` with numeric ``x``, ``y``, ``width``, ``height``, its texts
+  and a ``<title>``;
+- every door is ``<line class="door" data-from="A" data-to="B">``;
+- every drawn best move is ``<g class="move" data-from="A" data-to="B">`` holding one
+  ``<line>`` from the box of A to the box of B, with the arrowhead marker at its end;
+- no ``transform`` anywhere, so coordinates are what they say; names are escaped.
+"""
+
+from __future__ import annotations
+
+from xml.sax.saxutils import escape
+
+from dusty_cli.drawing import DOOR, DUST, INK, MOVE, WALL, Scene, value_text
+
+FONT_FAMILY = "DejaVu Sans, Verdana, Arial, sans-serif"
+
+
+def scene_svg(scene: Scene) -> str:
+    """The SVG document of ``scene``: same scene, same bytes."""
+    out = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{_n(scene.width)}" height="{_n(scene.height)}" '
+        f'viewBox="0 0 {_n(scene.width)} {_n(scene.height)}" font-family="{FONT_FAMILY}" class="dusty-{scene.kind}">',
+        f"<title>{_t(scene.title)}</title>",
+        "<defs>",
+        '<marker id="arrowhead" viewBox="0 0 10 10" refX="7" refY="5" markerWidth="4" markerHeight="4" '
+        f'orient="auto"><path d="M 0 0 L 10 5 L 0 10 z" fill="{MOVE}"/></marker>',
+        "</defs>",
+        f'<rect class="background" x="0" y="0" width="{_n(scene.width)}" height="{_n(scene.height)}" fill="#ffffff"/>',
+        '<g class="legend">',
+    ]
+    for text in scene.texts:
+        weight = ' font-weight="bold"' if text.bold else ""
+        out.append(f'<text x="{_n(text.x)}" y="{_n(text.y)}" font-size="{_n(text.size)}"{weight} fill="{INK}">'
+                   f"{_t(text.text)}</text>")  # fmt: skip
+    for s in scene.swatches:
+        out.append(f'<rect x="{_n(s.x)}" y="{_n(s.y)}" width="{_n(s.width)}" height="{_n(s.height)}" fill="{s.fill}" '
+                   f'stroke="{s.stroke}" stroke-width="{_n(s.stroke_width)}"/>')  # fmt: skip
+    (x1, y1), (x2, y2) = scene.legend_arrow
+    out.append(f'<line x1="{_n(x1)}" y1="{_n(y1)}" x2="{_n(x2)}" y2="{_n(y2)}" stroke="{MOVE}" '
+               f'stroke-width="{_n(scene.arrow_width)}" marker-end="url(#arrowhead)"/>')  # fmt: skip
+    out.append("</g>")
+    layers = {"doors": _doors(scene), "moves": _moves(scene), "rooms": _rooms(scene)}
+    order = ("doors", "moves", "rooms") if scene.kind == "plan" else ("rooms", "doors", "moves")
+    for name in order:
+        out.append(f'<g class="{name}">')
+        out.extend(layers[name])
+        out.append("</g>")
+    out.append("</svg>")
+    return "\n".join(out) + "\n"
+
+
+def _rooms(scene: Scene) -> list[str]:
+    lines = []
+    for room in scene.rooms:
+        kind = "room dusty" if room.dusty else "room"
+        stroke = DUST if room.dusty else WALL
+        lines.append(f'<g class="{kind}" data-room={_a(room.name)}>')
+        about = value_text(room.value) + (", dusty" if room.dusty else "")
+        lines.append(f"<title>{_t(room.name)}: {_t(about)}</title>")
+        lines.append(
+            f'<rect x="{_n(room.x)}" y="{_n(room.y)}" width="{_n(room.width)}" height="{_n(room.height)}" '
+            f'fill="{room.fill}" stroke="{stroke}" stroke-width="{_n(room.stroke_width)}"'
+            + (' rx="4"' if scene.kind == "plan" else "") + "/>"
+        )
+        if room.label and scene.kind == "plan":
+            cx, cy = room.x + room.width / 2, room.y + room.height / 2
+            lines.append(f'<text x="{_n(cx)}" y="{_n(cy - 3)}" font-size="{_n(room.font_size)}" text-anchor="middle" '
+                         f'fill="{INK}">{_t(room.label)}</text>')  # fmt: skip
+            lines.append(f'<text x="{_n(cx)}" y="{_n(cy + 13)}" font-size="{_n(room.font_size - 2)}" '
+                         f'text-anchor="middle" fill="{INK}">{_t(room.note)}</text>')  # fmt: skip
+        elif room.label:
+            lines.append(f'<text x="{_n(room.x + 4)}" y="{_n(room.y + room.font_size + 2)}" '
+                         f'font-size="{_n(room.font_size)}" fill="{INK}">{_t(room.label)}</text>')  # fmt: skip
+            lines.append(f'<text x="{_n(room.x + 4)}" y="{_n(room.y + room.height - 5)}" '
+                         f'font-size="{_n(room.font_size - 1)}" fill="{INK}">{_t(room.note)}</text>')  # fmt: skip
+        lines.append("</g>")
+    return lines
+
+
+def _doors(scene: Scene) -> list[str]:
+    names = [room.name for room in scene.rooms]
+    return [
+        f'<line class="door" data-from={_a(names[d.a])} data-to={_a(names[d.b])} x1="{_n(d.x1)}" y1="{_n(d.y1)}" '
+        f'x2="{_n(d.x2)}" y2="{_n(d.y2)}" stroke="{d.colour if scene.kind == "grid" else DOOR}" '
+        f'stroke-width="{_n(d.width)}"/>'
+        for d in scene.doors
+    ]
+
+
+def _moves(scene: Scene) -> list[str]:
+    names = [room.name for room in scene.rooms]
+    lines = []
+    for move in scene.moves:
+        (x1, y1), (x2, y2) = move.points[0], move.points[-1]
+        lines.append(
+            f'<g class="move" data-from={_a(names[move.a])} data-to={_a(names[move.b])}>'
+            f"<title>{_t(names[move.a])} → {_t(names[move.b])}</title>"
+            f'<line x1="{_n(x1)}" y1="{_n(y1)}" x2="{_n(x2)}" y2="{_n(y2)}" stroke="{MOVE}" '
+            f'stroke-width="{_n(move.width)}" marker-end="url(#arrowhead)"/></g>'
+        )
+    return lines
+
+
+def _n(value: float) -> str:
+    """A number as SVG text: at most 2 decimals, no trailing zeros, never '-0'."""
+    text = f"{value:.2f}".rstrip("0").rstrip(".")
+    return "0" if text in ("-0", "") else text
+
+
+def _t(text: str) -> str:
+    return escape(text)
+
+
+def _a(text: str) -> str:
+    return '"' + escape(text, {'"': "&quot;"}) + '"'
