@@ -20,3 +20,12 @@ training:
   episodes: 1000
   max_steps: 100
   seed: 0
+# Where each room is drawn by 'dusty draw' (x to the right, y downward): rooms with a door are neighbours.
+positions:
+  bathroom: [0, 0]
+  hallway: [1, 0]
+  bedroom: [2, 0]
+  children's room: [3, 0.5]
+  kitchen: [0, 1]
+  living room: [1, 1]
+  study: [2, 1]

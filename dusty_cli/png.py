@@ -174,6 +174,12 @@ def _read(svg: str) -> _Shapes:
                 _colour(element.get("stroke", "#000000")), float(element.get("stroke-width", 1)),
                 element.get("marker-end") is not None, element.get("stroke-dasharray"),
             )))  # fmt: skip
+        elif tag == "path" and element.get("fill") == "none":  # a polyline: absolute M and L only
+            numbers = [float(v) for v in element.get("d", "").replace("M", " ").replace("L", " ").split()]
+            corners = list(zip(numbers[0::2], numbers[1::2]))
+            colour, stroke = _colour(element.get("stroke", "#000000")), float(element.get("stroke-width", 1))
+            for (x1, y1), (x2, y2) in zip(corners, corners[1:]):
+                lines.append((order, (x1, y1, x2, y2, colour, stroke, False, None)))
         elif tag == "text" and element.text:
             anchor = {"middle": "center", "end": "right"}.get(element.get("text-anchor", "start"), "left")
             texts.append((order, (

@@ -1,0 +1,61 @@
+"""The scene as Graphviz DOT text, for people who have Graphviz.
+
+Rooms are boxes shaded like the SVG, each at its place in the scene (``pos``, in points,
+y up as Graphviz wants it), so ``neato -n2`` draws dusty's own layout; ``dot`` or plain
+``neato`` lay it out again their own way. Doors are edges without arrows, best moves
+edges with arrows.
+"""
+
+from __future__ import annotations
+
+from dusty_cli.drawing import DOOR, DUST, MOVE, WALL, Scene
+
+
+def scene_dot(scene: Scene, source_name: str = "drawing") -> str:
+    """The DOT text of ``scene``: same scene, same bytes."""
+    names = [room.name for room in scene.rooms]
+    out = [
+        f"// {_comment(scene.title)}",
+        f"// Draw it with dusty's layout: neato -n2 -Tsvg {_comment(source_name)}.dot -o {_comment(source_name)}.svg",
+        "digraph dusty {",
+        f"  graph [label={_q(scene.title)}, labelloc=t, fontname=\"DejaVu Sans\", outputorder=edgesfirst, "
+        "splines=false, overlap=false];",
+        f"  node [shape=box, style=filled, fontname=\"DejaVu Sans\", fontsize=11, color=\"{WALL}\", fixedsize=true];",
+    ]
+    for room in scene.rooms:
+        cx, cy = room.x + room.width / 2, scene.height - (room.y + room.height / 2)
+        label = f"{room.name}\\n{room.note}" if room.note else room.name
+        extra = f', color="{DUST}", penwidth=3' if room.dusty else ""
+        out.append(
+            f"  {_q(room.name, label=False)} [label={_q(label, label=True)}, fillcolor=\"{room.fill}\", "
+            f"pos=\"{_n(cx)},{_n(cy)}!\", width={_n(room.width / 72, 3)}, height={_n(room.height / 72, 3)}{extra}];"
+        )
+    out.append(f"  edge [dir=none, color=\"{DOOR}\", penwidth=1.5];")
+    for door in scene.doors:
+        out.append(f"  {_q(names[door.a])} -> {_q(names[door.b])} [class=door];")
+    out.append(f"  edge [dir=forward, color=\"{MOVE}\", penwidth=2, arrowsize=0.8, constraint=false];")
+    for move in scene.moves:
+        out.append(f"  {_q(names[move.a])} -> {_q(names[move.b])} [class=move];")
+    out.append("}")
+    return "\n".join(out) + "\n"
+
+
+def _q(text: str, label: bool = False) -> str:
+    """A DOT quoted string. In a label, dusty's own ``\\n`` stays a line break; a name's backslash does not."""
+    if label:
+        name, sep, rest = text.partition("\\n")
+        return '"' + _escape(name) + sep + _escape(rest) + '"'
+    return '"' + _escape(text) + '"'
+
+
+def _escape(text: str) -> str:
+    return text.replace("\\", "\\\\").replace('"', '\\"')
+
+
+def _comment(text: str) -> str:
+    return " ".join(text.split())
+
+
+def _n(value: float, decimals: int = 2) -> str:
+    text = f"{value:.{decimals}f}".rstrip("0").rstrip(".")
+    return "0" if text in ("-0", "") else text
