@@ -11,12 +11,6 @@ doors:
   - [kitchen, living room]
 dusty: [living room]
 stay: true
-training:
-  alpha: 0.8
-  gamma: 0.95
-  episodes: 1000
-  max_steps: 100
-  seed: 0
 # Where each room is drawn by 'dusty draw' (x to the right, y downward): rooms with a door are neighbours.
 positions:
   bathroom: [0, 0]
@@ -24,3 +18,9 @@ positions:
   bedroom: [2, 0]
   kitchen: [0, 1]
   living room: [1, 1]
+training:
+  alpha: 0.8
+  gamma: 0.95
+  episodes: 1000
+  max_steps: 100
+  seed: 0

@@ -14,12 +14,6 @@ doors:
   - [study, children's room]
 dusty: [children's room]
 stay: false
-training:
-  alpha: 0.8
-  gamma: 0.95
-  episodes: 1000
-  max_steps: 100
-  seed: 0
 # Where each room is drawn by 'dusty draw' (x to the right, y downward): rooms with a door are neighbours.
 positions:
   bathroom: [0, 0]
@@ -29,3 +23,9 @@ positions:
   kitchen: [0, 1]
   living room: [1, 1]
   study: [2, 1]
+training:
+  alpha: 0.8
+  gamma: 0.95
+  episodes: 1000
+  max_steps: 100
+  seed: 0

@@ -312,6 +312,10 @@ def train_command(
     routes: RoutesOpt = Routes.AUTO,
     out: Annotated[Path, typer.Option("--out", help="Where to save the trained policy.")] = DEFAULT_POLICY,
     no_save: Annotated[bool, typer.Option("--no-save", help="Save nothing (the saved policy stays as it is).")] = False,
+    plot: Annotated[
+        Optional[Path], typer.Option("--plot", metavar="FILE.svg", show_default=False,
+                                     help="Also write the learning curve as an SVG chart (with --seeds: every run and the median).")
+    ] = None,
     as_json: JsonOpt = False,
 ) -> None:  # fmt: skip
     """Train Q-learning on APARTMENT, print the normalized Q-table and routes, and save the policy.
@@ -322,9 +326,11 @@ def train_command(
     from dusty_cli import render, run
 
     err = _console(stderr=True)
+    _check_plot(plot, apartment)
     if seeds is not None:
         with _interruptible():
             seeds_report = run.train_seeds(apartment, flags, seeds, kernel=kernel)
+        _write_plot(plot, seeds_report.apartment, seeds_report.curves)
         render.print_warnings(err, seeds_report.apartment)
         if as_json:
             _print_json(render.seeds_json(seeds_report))
@@ -333,6 +339,7 @@ def train_command(
         return
     with _progress(as_json) as progress, _interruptible():
         report = run.train(apartment, flags, kernel=kernel, progress=progress, save_to=None if no_save else out)
+    _write_plot(plot, report.apartment, [report.training.curve])
     render.print_warnings(err, report.apartment)
     if as_json:
         _print_json(render.training_json(report, all_routes=routes == Routes.ALL))
@@ -569,3 +576,113 @@ def generate_random_command(
 def main() -> None:
     """Entry point of the ``dusty`` console script."""
     app()
+
+
+# ----------------------------------------------------------------------------
+# dusty draw
+
+
+def _drawing_out(out: Optional[str], apartment: Path) -> tuple[Optional[Path], str]:
+    """Where the drawing goes (None: stdout) and its format, from --out's suffix."""
+    if out == "-":
+        return None, "svg"
+    if out is None:
+        stem = apartment.name[: -len(".yaml")] if apartment.name.endswith(".yaml") else apartment.stem
+        return Path(f"{stem or 'drawing'}.svg"), "svg"
+    if not out.strip():
+        raise UsageError("--out is empty; give a file name ending in .svg, .dot or .png, or - for SVG on stdout")
+    suffix = Path(out).suffix.lower()
+    if suffix not in (".svg", ".dot", ".png"):
+        shown = f"'{suffix}'" if suffix else "no suffix"
+        raise UsageError(
+            f"--out {out}: {shown} is not a drawing format dusty writes; end the name with .svg, .dot or .png "
+            "(or give - for SVG on stdout)"
+        )
+    return Path(out), suffix[1:]
+
+
+@_command(
+    app, "draw", "dusty draw apartments/seven_rooms.yaml", "dusty draw apartments/seven_rooms.yaml --exact --out seven.png",
+    "dusty draw grid.yaml --policy runs/grid.json --out grid.dot", "dusty draw apartments/five_rooms.yaml --out -",
+)
+def draw_command(
+    apartment: ApartmentArg,
+    out: Annotated[
+        Optional[str],
+        typer.Option("--out", metavar="FILE", show_default="APARTMENT's name .svg",
+                     help="The drawing: .svg, .dot (Graphviz) or .png (needs the png extra); - writes SVG to stdout."),
+    ] = None,
+    policy_path: Annotated[
+        Optional[Path],
+        typer.Option("--policy", show_default=False,
+                     help=f"Draw this saved policy (it must be of APARTMENT). Default: {DEFAULT_POLICY} when it is."),
+    ] = None,
+    exact: Annotated[bool, typer.Option("--exact", help="Draw the exact solution's values (see 'dusty solve').")] = False,
+) -> None:  # fmt: skip
+    """Draw APARTMENT: rooms shaded by their best value, doors, and the best move from each room as an arrow.
+
+    The values come from the saved policy when it belongs to APARTMENT, else from the exact solution;
+    a line on stderr says which. A grid plan (positions on whole-number cells, doors between
+    neighbours) is drawn as a floor-plan heat map.
+    """
+    from dusty_cli import render, run
+    from dusty_cli.policy import PolicyNotFound
+
+    if exact and policy_path is not None:
+        raise UsageError("give either --policy PATH or --exact, not both")
+    target, fmt = _drawing_out(out, apartment)
+    if fmt == "png":
+        from dusty_cli.png import require
+
+        require()
+    try:
+        report = run.draw(apartment, out=target, format=fmt, policy_path=policy_path,
+                          default_policy=DEFAULT_POLICY, exact=exact)  # fmt: skip
+    except PolicyNotFound:
+        raise DustyError(_missing_policy_hint(policy_path or DEFAULT_POLICY)) from None
+    except run.PolicyOfAnotherApartment as error:
+        source = error.apartment.source
+        if error.rooms_differ:
+            why = f"its rooms are not the rooms of {source} any more"
+        else:
+            why = f"it is the policy of {error.policy.apartment} ({error.policy.source}), not of {source}"
+        train = f"dusty train {source}" + ("" if Path(error.path) == DEFAULT_POLICY else f" --out {error.path}")
+        raise UsageError(f"{error.path}: {why}; train it with '{train}', or draw the exact values with --exact") from None
+    err = _console(stderr=True)
+    render.print_warnings(err, report.apartment)
+    if report.stale:
+        source = report.policy.source
+        render.warn(err, f"the policy is stale: {source} changed since training; retrain with 'dusty train {source}'")
+    where = "stdout" if report.out is None else report.out
+    if report.policy_path is not None:
+        origin = f"the saved policy {report.policy_path}"
+    else:
+        origin = "the exact solution" + (f" ({report.why_exact})" if report.why_exact != "asked for" else "")
+    err.print(f"dusty draw: drew {report.apartment.source} with the values of {origin} to {where}", markup=False,
+              soft_wrap=True)  # fmt: skip
+    if report.text is not None:
+        typer.echo(report.text, nl=False)
+
+
+def _check_plot(plot: Optional[Path], apartment: Path) -> None:
+    """Refuse a --plot name that is not .svg, or that is the apartment file, before anything is trained."""
+    if plot is None:
+        return
+    if plot.suffix.lower() != ".svg":
+        raise UsageError(f"--plot {plot}: the learning curve is written as SVG; end the name with .svg")
+    if plot.resolve() == apartment.resolve():
+        raise UsageError(f"--plot {plot}: is the apartment file itself; choose another name for the chart")
+
+
+def _write_plot(plot: Optional[Path], apartment, curves) -> None:
+    """Write the learning-curve chart of ``curves`` (one per run) to ``plot``, atomically."""
+    if plot is None:
+        return
+    from dusty_cli.chart import curve_svg
+    from dusty_cli.files import write_atomic
+
+    runs = f"{len(curves)} runs" if len(curves) > 1 else "learning curve"
+    try:
+        write_atomic(plot, curve_svg(curves, f"{apartment.name}: {runs}"))
+    except OSError as error:
+        raise DustyError(f"{plot}: cannot write the chart ({error.strerror}); choose another place with --plot") from None

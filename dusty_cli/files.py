@@ -7,8 +7,8 @@ import tempfile
 from pathlib import Path
 
 
-def write_atomic(path: str | Path, text: str) -> None:
-    """Write ``text`` to ``path``: a temp file beside it, fsync, then ``os.replace``.
+def write_atomic(path: str | Path, text: str | bytes) -> None:
+    """Write ``text`` (or bytes, as they are) to ``path``: a temp file beside it, fsync, then ``os.replace``.
 
     Until the final rename, an existing file at ``path`` is untouched; if
     anything fails before it, the temp file is removed and the error re-raised.
@@ -17,10 +17,10 @@ def write_atomic(path: str | Path, text: str) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     handle, temp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
-        with os.fdopen(handle, "w", encoding="utf-8", newline="\n") as out:
+        with os.fdopen(handle, "wb") as out:
             # mkstemp makes the file private (0600); give it the mode a plain open() would have.
             os.fchmod(out.fileno(), _existing_mode(path))
-            out.write(text)
+            out.write(text.encode("utf-8") if isinstance(text, str) else text)
             out.flush()
             os.fsync(out.fileno())
         os.replace(temp, path)

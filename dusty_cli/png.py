@@ -71,6 +71,11 @@ def _svg_of(scene_or_svg) -> str:
     return scene_svg(scene_or_svg)
 
 
+def require() -> None:
+    """Fail with the one-line install hint when the png extra is missing."""
+    _matplotlib()
+
+
 def _matplotlib():
     try:
         import matplotlib
