@@ -777,7 +777,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, help="repeats per measurement (default 5, quick 2)")
     parser.add_argument("--runs", type=int, help="start-up runs per command (default 15, quick 5)")
     parser.add_argument("--article-max", type=int, default=1_000, help="largest sweep size for the article baseline")
-    parser.add_argument("--skip", action="append", default=[], choices=["side", "sweep", "startup"],
+    parser.add_argument("--skip", action="append", default=[], choices=["side", "sweep", "startup", "draw"],
                         help="leave a part out (repeatable)")
     parser.add_argument("--child", nargs=2, metavar=("PATH", "EPISODES"), help=argparse.SUPPRESS)
     parser.add_argument("--first-call", action="store_true", help=argparse.SUPPRESS)
@@ -811,6 +811,61 @@ def main() -> None:
         lines = []
     if "startup" not in args.skip:
         print("\n".join(startup(runs)), flush=True)
+    if "draw" not in args.skip:
+        print("\n".join(drawings(max(1, min(repeats, 3)), args.quick)), flush=True)
+
+
+# ----------------------------------------------------------------------------
+# Drawings
+
+DRAW_CASES = (
+    ("apartments/seven_rooms.yaml", None, "seven rooms (positions)"),
+    (None, ["grid", "5", "5"], "5 x 5 grid heat map"),
+    (None, ["random", "--rooms", "40", "--extra-doors", "10"], "random plan, 40 rooms (positions)"),
+    (None, ["random", "--rooms", "200", "--extra-doors", "100", "--no-positions"], "random plan, 200 rooms, laid out automatically"),
+    (None, ["random", "--rooms", "500", "--extra-doors", "250", "--no-positions"], "random plan, 500 rooms, laid out automatically"),
+    (None, ["grid", "100", "100"], "100 x 100 grid heat map"),
+    (None, ["grid", "200", "200"], "200 x 200 grid heat map"),
+)
+
+
+def drawings(repeats: int, quick: bool) -> list[str]:
+    """``dusty draw FILE --exact`` end to end, to SVG and to PNG (with the png extra): wall clock, peak RSS, size."""
+    try:
+        import matplotlib  # noqa: F401
+
+        formats = ("svg", "png")
+    except ImportError:
+        formats = ("svg",)
+    lines = ["", "### dusty draw", "", "`dusty draw FILE --exact --out OUT` end to end (median of "
+             f"{repeats}; load, exact solution, layout, drawing, writing).", "",
+             "| drawing | rooms | " + " | ".join(f"{f.upper()} s | {f.upper()} MiB RSS | {f.upper()} file" for f in formats) + " |",
+             "| --- | ---: | " + " | ".join("---: | ---: | ---:" for _ in formats) + " |"]  # fmt: skip
+    with tempfile.TemporaryDirectory(prefix="dusty-bench-draw-") as folder:
+        for number, (bundled, generate, what) in enumerate(DRAW_CASES):
+            if quick and generate and "200" in generate[1:3] and generate[0] == "grid":
+                continue
+            path = Path(folder) / f"plan{number}.yaml"
+            if bundled:
+                shutil.copy(ROOT / bundled, path)
+            else:
+                args = [a for a in generate if a != "--no-positions"]
+                subprocess.run([*dusty_command(), "generate", *args, "--out", str(path)], check=True, capture_output=True)
+                if "--no-positions" in generate:
+                    text = path.read_text(encoding="utf-8")
+                    path.write_text(text[: text.index("positions:")], encoding="utf-8")
+            from dusty_cli.apartment import load_apartment
+
+            rooms = len(load_apartment(path).rooms)
+            cells = []
+            for fmt in formats:
+                out = Path(folder) / f"plan{number}.{fmt}"
+                runs = [run_measured([*dusty_command(), "draw", str(path), "--exact", "--out", str(out)], folder)
+                        for _ in range(repeats)]  # fmt: skip
+                cells.append(f"{statistics.median(r[0] for r in runs):.2f} | {statistics.median(r[1] for r in runs):.0f} | "
+                             f"{out.stat().st_size / 2**20:.2f} MiB")  # fmt: skip
+            lines.append(f"| {what} | {rooms:,} | " + " | ".join(cells) + " |")
+    return lines
 
 
 if __name__ == "__main__":

@@ -603,7 +603,7 @@ def _drawing_out(out: Optional[str], apartment: Path) -> tuple[Optional[Path], s
 
 @_command(
     app, "draw", "dusty draw apartments/seven_rooms.yaml", "dusty draw apartments/seven_rooms.yaml --exact --out seven.png",
-    "dusty draw grid.yaml --policy runs/grid.json --out grid.dot", "dusty draw apartments/five_rooms.yaml --out -",
+    "dusty draw grid.yaml --policy runs/grid.json --out grid.dot",
 )
 def draw_command(
     apartment: ApartmentArg,
@@ -672,6 +672,8 @@ def _check_plot(plot: Optional[Path], apartment: Path) -> None:
         raise UsageError(f"--plot {plot}: the learning curve is written as SVG; end the name with .svg")
     if plot.resolve() == apartment.resolve():
         raise UsageError(f"--plot {plot}: is the apartment file itself; choose another name for the chart")
+    if plot.parent.exists() and not plot.parent.is_dir():
+        raise DustyError(f"{plot}: cannot write the chart ({plot.parent} is a file, not a folder); choose another place with --plot")
 
 
 def _write_plot(plot: Optional[Path], apartment, curves) -> None:

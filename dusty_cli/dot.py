@@ -8,7 +8,7 @@ edges with arrows.
 
 from __future__ import annotations
 
-from dusty_cli.drawing import DOOR, DUST, MOVE, WALL, Scene
+from dusty_cli.drawing import DOOR, DUST, MOVE, WALL, Scene, value_text
 
 
 def scene_dot(scene: Scene, source_name: str = "drawing") -> str:
@@ -22,13 +22,15 @@ def scene_dot(scene: Scene, source_name: str = "drawing") -> str:
         "splines=false, overlap=false];",
         f"  node [shape=box, style=filled, fontname=\"DejaVu Sans\", fontsize=11, color=\"{WALL}\", fixedsize=true];",
     ]
+    shrink = 0.7 if scene.kind == "grid" else 1.0  # grid tiles touch: smaller boxes leave room for the edges
     for room in scene.rooms:
         cx, cy = room.x + room.width / 2, scene.height - (room.y + room.height / 2)
-        label = f"{room.name}\\n{room.note}" if room.note else room.name
+        note = room.note if scene.kind == "plan" else value_text(room.value)  # a tile's border says dusty
+        label = f"{room.name}\\n{note}"
         extra = f', color="{DUST}", penwidth=3' if room.dusty else ""
         out.append(
             f"  {_q(room.name, label=False)} [label={_q(label, label=True)}, fillcolor=\"{room.fill}\", "
-            f"pos=\"{_n(cx)},{_n(cy)}!\", width={_n(room.width / 72, 3)}, height={_n(room.height / 72, 3)}{extra}];"
+            f"pos=\"{_n(cx)},{_n(cy)}!\", width={_n(room.width * shrink / 72, 3)}, height={_n(room.height * shrink / 72, 3)}{extra}];"
         )
     out.append(f"  edge [dir=none, color=\"{DOOR}\", penwidth=1.5];")
     for door in scene.doors:

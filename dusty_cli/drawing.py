@@ -112,6 +112,7 @@ class Scene:
     doors, moves and rooms for a plan, or rooms, doors and moves for a grid."""
 
     width: float
+    """Whole pixels, so a picture of it has exactly this size."""
     height: float
     kind: str
     title: str
@@ -203,7 +204,7 @@ def _plan_scene(apartment, values, span, dusty, best, title) -> Scene:
     width = max(float(centres[:, 0].max()) + left + box_w / 2 + MARGIN if n else 0.0, _header_width(title))
     height = float(centres[:, 1].max()) + top + box_h / 2 + MARGIN
     texts, swatches, arrow = _legend(title, span, dusty_width=4.0)
-    return Scene(_r(width), _r(height), "plan", title, tuple(rooms), doors, tuple(moves), texts, swatches, arrow, 2.5)
+    return Scene(float(math.ceil(width)), float(math.ceil(height)), "plan", title, tuple(rooms), doors, tuple(moves), texts, swatches, arrow, 2.5)
 
 
 def _grid_scene(apartment, cells, values, span, dusty, best, title) -> Scene:
@@ -220,7 +221,7 @@ def _grid_scene(apartment, cells, values, span, dusty, best, title) -> Scene:
     for i, name in enumerate(apartment.rooms):
         x, y, w, h = boxes[i]
         label = _shorten(name, max(1, int((tile - 8) / (font * CHAR_WIDTH)))) if labelled else ""
-        note = (("dust " if i in dusty else "") + value_text(values[i])) if labelled else ""
+        note = (("dust " if i in dusty and tile >= 64 else "") + value_text(values[i])) if labelled else ""
         wall = (max(2.5, tile / 12) if i in dusty else max(0.5, tile / 48))
         rooms.append(Room(i, name, x, y, w, h, shade(values[i], *span), values[i], i in dusty, label, note, font, _r(wall)))
     doors = [_grid_door(a, b, cells, tile, top) for a, b in apartment.doors]
@@ -236,7 +237,7 @@ def _grid_scene(apartment, cells, values, span, dusty, best, title) -> Scene:
     width = max(MARGIN * 2 + columns * tile, _header_width(title))
     height = top + rows * tile + MARGIN
     texts, swatches, arrow = _legend(title, span, dusty_width=3.0)
-    return Scene(_r(width), _r(height), "grid", title, tuple(rooms), tuple(doors), tuple(moves), texts, swatches,
+    return Scene(float(math.ceil(width)), float(math.ceil(height)), "grid", title, tuple(rooms), tuple(doors), tuple(moves), texts, swatches,
                  arrow, _r(line))  # fmt: skip
 
 

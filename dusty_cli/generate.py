@@ -261,7 +261,8 @@ def _finish(
 
 def _random_positions(n: int, doors: list[tuple[int, int]]) -> tuple[tuple[float, float], ...]:
     """A random plan laid out: by stress majorization up to ``layout.MAX_AUTO_ROOMS`` rooms, else in
-    rows by the number of doors from room 1 (the random tree keeps each room near its parent).
+    breadth-first order from room 1, row by row in a block of about 4:3 on the page (rooms met one
+    after the other, like a room's new neighbours, stay side by side).
 
     Rooms sit on cells twice as wide as high (x whole, y in halves), one room per cell.
     """
@@ -274,20 +275,18 @@ def _random_positions(n: int, doors: list[tuple[int, int]]) -> tuple[tuple[float
         for a, b in doors:
             neighbours[a].append(b)
             neighbours[b].append(a)
-        depth = [-1] * n
-        depth[0] = 0
+        seen = [False] * n
+        seen[0] = True
         order = [0]
-        for room in order:  # breadth first: rooms of one depth stay in the order their parents were met
+        for room in order:  # the random tree reaches every room
             for other in neighbours[room]:
-                if depth[other] < 0:
-                    depth[other] = depth[room] + 1
+                if not seen[other]:
+                    seen[other] = True
                     order.append(other)
-        counts: dict[int, int] = {}
+        width = math.isqrt(2 * n // 3) + 1
         cells = [[0, 0]] * n
-        for room in order:
-            column = counts.get(depth[room], 0)
-            counts[depth[room]] = column + 1
-            cells[room] = [column, 2 * depth[room]]
+        for place, room in enumerate(order):
+            cells[room] = [place % width, place // width]
     return tuple((float(column), row / 2) for column, row in cells)
 
 

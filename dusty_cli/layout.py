@@ -98,20 +98,28 @@ def snap_to_cells(points: np.ndarray, cell_width: float, cell_height: float, spr
 def fit_scale(points: np.ndarray, cell_width: float, cell_height: float) -> float:
     """The smallest factor that keeps boxes of ``cell_width`` x ``cell_height`` around the points apart.
 
-    Two boxes are apart when their centres differ by a cell width across or a cell height
-    down; the factor is found from the closest pair in that sense, by a sweep along x.
+    Two boxes are apart when their centres differ by a cell width across or a cell height down,
+    so the factor comes from the closest pair in that measure (the larger of the two differences,
+    in cells). Neighbours in x order give a first bound; then only points in the same or a
+    neighbouring square of that size can be closer, and those are compared.
     """
     n = len(points)
     if n < 2:
         return 1.0
     scaled = np.asarray(points, dtype=np.float64) / np.array([cell_width, cell_height])
-    scaled = scaled[np.lexsort((scaled[:, 1], scaled[:, 0]))]
-    closest = math.inf
-    for k in range(1, n):
-        across = scaled[k:, 0] - scaled[:-k, 0]
-        if across.min() >= closest:
-            break
-        apart = np.maximum(across, np.abs(scaled[k:, 1] - scaled[:-k, 1]))
+    ordered = scaled[np.lexsort((scaled[:, 1], scaled[:, 0]))]
+    closest = float(np.abs(np.diff(ordered, axis=0)).max(axis=1).min())
+    squares: dict[tuple[int, int], list[int]] = {}
+    for i, key in enumerate(map(tuple, np.floor(scaled / closest).astype(np.int64).tolist())):
+        squares.setdefault(key, []).append(i)
+    for (sx, sy), members in squares.items():
+        near = [j for dx in (-1, 0, 1) for dy in (-1, 0, 1) for j in squares.get((sx + dx, sy + dy), ())]
+        if len(near) < 2:
+            continue
+        block = scaled[near]
+        own = scaled[members]
+        apart = np.abs(own[:, None, :] - block[None, :, :]).max(axis=2)
+        apart[apart == 0] = np.inf  # a point and itself
         closest = min(closest, float(apart.min()))
     return 1.0 / closest
 

@@ -19,6 +19,8 @@ INSTALL_HINT = "pip install 'dusty[png]'"
 _NS = "{http://www.w3.org/2000/svg}"
 _PX_TO_PT = 72 / 100  # at 100 dots per inch one pixel of the SVG is 0.72 points
 _FONT = "DejaVu Sans"
+SHARP_UP_TO = 1200
+"""Drawings up to this many SVG pixels wide and high get two PNG pixels per SVG pixel."""
 
 
 class MissingExtra(DustyError):
@@ -35,32 +37,33 @@ class _Shapes:
 
 
 def render_rgb(scene_or_svg, scale: float = 1.0):
-    """The drawing as a ``numpy`` uint8 array of shape (height, width, 3).
+    """The drawing as a ``numpy`` uint8 array of shape (height, width, 3), ``scale`` pixels per SVG pixel.
 
-    Takes a ``drawing.Scene`` or the SVG text dusty wrote (``svg.scene_svg``, ``chart``).
+    Takes a ``drawing.Scene`` or the SVG text dusty wrote (``svg.scene_svg``, ``chart.curve_svg``).
     """
     import numpy as np
 
-    figure, canvas = _paint(_svg_of(scene_or_svg), scale)
+    figure, canvas = _paint(_read(_svg_of(scene_or_svg)), scale)
     canvas.draw()
     pixels = np.asarray(canvas.buffer_rgba())[:, :, :3].copy()
     figure.clear()
     return pixels
 
 
-def render_png(scene_or_svg, scale: float = 2.0) -> bytes:
-    """The drawing as PNG bytes, ``scale`` pixels per SVG pixel; same input, same bytes."""
-    figure, canvas = _paint(_svg_of(scene_or_svg), scale)
+def render_png(scene_or_svg, scale: float | None = None) -> bytes:
+    """The drawing as PNG bytes; same input, same bytes.
+
+    ``scale`` pixels per SVG pixel; by default 2 for a drawing of normal size and 1 for a large
+    one (over ``SHARP_UP_TO`` pixels), which would otherwise be slow to paint and big to store.
+    """
+    shapes = _read(_svg_of(scene_or_svg))
+    if scale is None:
+        scale = 2.0 if max(shapes.width, shapes.height) <= SHARP_UP_TO else 1.0
+    figure, canvas = _paint(shapes, scale)
     out = io.BytesIO()
     canvas.print_png(out, metadata={"Software": None})
     figure.clear()
     return out.getvalue()
-
-
-def png_scale(scene_or_svg) -> float:
-    """Two pixels per SVG pixel for a drawing of normal size, one for a large one (over 2000 px)."""
-    shapes = _read(_svg_of(scene_or_svg))
-    return 2.0 if max(shapes.width, shapes.height) <= 2000 else 1.0
 
 
 def _svg_of(scene_or_svg) -> str:
@@ -82,44 +85,46 @@ def _matplotlib():
 
         matplotlib.use("Agg", force=False)
         from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.collections import LineCollection, PatchCollection, PolyCollection
+        from matplotlib.collections import LineCollection, PolyCollection
         from matplotlib.figure import Figure
-        from matplotlib.patches import Rectangle
     except ImportError:
         raise MissingExtra(f"PNG drawings need the png extra; install it with {INSTALL_HINT}") from None
-    return Figure, FigureCanvasAgg, LineCollection, PatchCollection, PolyCollection, Rectangle
+    return Figure, FigureCanvasAgg, LineCollection, PolyCollection
 
 
-def _paint(svg: str, scale: float):
-    Figure, FigureCanvasAgg, LineCollection, PatchCollection, PolyCollection, Rectangle = _matplotlib()
-    shapes = _read(svg)
+def _paint(shapes: _Shapes, scale: float):
+    Figure, FigureCanvasAgg, LineCollection, PolyCollection = _matplotlib()
     figure = Figure(figsize=(shapes.width / 100, shapes.height / 100), dpi=100 * scale)
     canvas = FigureCanvasAgg(figure)
     axes = figure.add_axes((0, 0, 1, 1))
     axes.set_xlim(0, shapes.width)
     axes.set_ylim(shapes.height, 0)
     axes.set_axis_off()
+    import numpy as np
+
+    rgba = _Colours()
     for depth, (kind, items) in enumerate(_layers(shapes), start=1):
-        if kind == "rects" and items:
-            patches = [Rectangle((x, y), w, h) for x, y, w, h, *_ in items]
-            axes.add_collection(PatchCollection(
-                patches, facecolors=[r[4] for r in items], edgecolors=[r[5] for r in items],
-                linewidths=[r[6] * _PX_TO_PT for r in items], match_original=False, zorder=depth,
+        if kind == "rects":
+            corners = np.array([[(x, y), (x + w, y), (x + w, y + h), (x, y + h)] for x, y, w, h, *_ in items])
+            axes.add_collection(PolyCollection(
+                corners, closed=True, facecolors=rgba([r[4] for r in items]), edgecolors=rgba([r[5] for r in items]),
+                linewidths=np.array([r[6] for r in items]) * _PX_TO_PT, zorder=depth,
             ))  # fmt: skip
-        elif kind == "lines" and items:
-            segments, colours, widths, heads = [], [], [], []
-            for x1, y1, x2, y2, colour, width, arrow, dash in items:
+        elif kind == "lines":
+            segments, heads, head_colours = [], [], []
+            for x1, y1, x2, y2, colour, width, arrow, _ in items:
                 if arrow:
                     line_end, head = _arrowhead(x1, y1, x2, y2, width)
-                    heads.append((head, colour))
+                    heads.append(head)
+                    head_colours.append(colour)
                     x2, y2 = line_end
                 segments.append(((x1, y1), (x2, y2)))
-                colours.append(colour)
-                widths.append(width * _PX_TO_PT)
-            axes.add_collection(LineCollection(segments, colors=colours, linewidths=widths, capstyle="butt",
-                                               zorder=depth))  # fmt: skip
+            axes.add_collection(LineCollection(
+                np.array(segments), colors=rgba([r[4] for r in items]),
+                linewidths=np.array([r[5] for r in items]) * _PX_TO_PT, capstyle="butt", zorder=depth,
+            ))  # fmt: skip
             if heads:
-                axes.add_collection(PolyCollection([h for h, _ in heads], facecolors=[c for _, c in heads],
+                axes.add_collection(PolyCollection(np.array(heads), closed=True, facecolors=rgba(head_colours),
                                                    edgecolors="none", zorder=depth))  # fmt: skip
         elif kind == "texts":
             for x, y, text, size, anchor, bold, colour in items:
@@ -193,6 +198,23 @@ def _read(svg: str) -> _Shapes:
                 element.get("font-weight") == "bold", _colour(element.get("fill", "#000000")),
             )))  # fmt: skip
     return _Shapes(width, height, rects, lines, texts)
+
+
+class _Colours:
+    """SVG colours ('#rrggbb' or 'none') as an RGBA array, each colour converted once."""
+
+    def __init__(self) -> None:
+        self.known: dict[str, tuple[float, float, float, float]] = {"none": (0.0, 0.0, 0.0, 0.0)}
+
+    def __call__(self, colours: list[str]):
+        import numpy as np
+
+        out = []
+        for colour in colours:
+            if colour not in self.known:
+                self.known[colour] = tuple(int(colour[i : i + 2], 16) / 255 for i in (1, 3, 5)) + (1.0,)
+            out.append(self.known[colour])
+        return np.array(out)
 
 
 def _colour(value: str):

@@ -429,13 +429,16 @@ def draw(
     else:
         policy, values = solve(apartment).policy, "exact solution"
     scene = build_scene(apartment, policy, f"the {values}" if path is None else f"the {values} {path}")
-    content = _drawing(scene, format)
+    content = _drawing(scene, format, Path(out).stem if out is not None else Path(apartment.source).stem)
     if out is None:
         return DrawReport(apartment, policy, values, path, why_exact, stale, format, None, content)
     from dusty_cli.files import write_atomic
 
     if Path(out).is_dir():
         raise DustyError(f"{out}: is a directory; give the drawing a file name")
+    folder = Path(out).parent
+    if folder.exists() and not folder.is_dir():
+        raise DustyError(f"{out}: cannot write the drawing ({folder} is a file, not a folder); choose another place")
     try:
         write_atomic(out, content)
     except OSError as error:
@@ -443,19 +446,19 @@ def draw(
     return DrawReport(apartment, policy, values, path, why_exact, stale, format, str(out), None)
 
 
-def _drawing(scene, format: str) -> str | bytes:
+def _drawing(scene, format: str, stem: str) -> str | bytes:
     if format == "dot":
         from dusty_cli.dot import scene_dot
 
-        return scene_dot(scene)
+        return scene_dot(scene, stem)
     from dusty_cli.svg import scene_svg
 
     svg = scene_svg(scene)
     if format == "svg":
         return svg
-    from dusty_cli.png import png_scale, render_png
+    from dusty_cli.png import render_png
 
-    return render_png(svg, png_scale(svg))
+    return render_png(svg)
 
 
 __all__ += ["DrawReport", "PolicyOfAnotherApartment", "belongs", "draw"]

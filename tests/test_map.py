@@ -1,0 +1,71 @@
+"""The terminal map of grid plans (textmap.map_lines) against the policy's greedy moves."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from conftest import copy_apartment
+from dusty_cli.apartment import load_apartment, parse_apartment
+from dusty_cli.cli import app
+from dusty_cli.generate import grid
+from dusty_cli.policy import load_policy
+from dusty_cli.run import solve
+from dusty_cli.textmap import map_lines
+
+STEP = {"←": (-1, 0), "→": (1, 0), "↑": (0, -1), "↓": (0, 1)}
+
+
+def test_each_cell_is_the_move_train_json_names(runner, workdir):
+    (workdir / "g.yaml").write_text(grid(6, 4, seed=2, dusty=2), encoding="utf-8")
+    result = runner.invoke(app, ["train", "g.yaml", "--episodes", "400", "--json"])
+    following = json.loads(result.stdout)["next"]
+    apartment = load_apartment(workdir / "g.yaml")
+    lines = map_lines(apartment, load_policy(workdir / ".dusty/policy.json"), 80)
+    assert len(lines) == 4
+    for row, line in enumerate(lines):
+        cells = line.split(" ")
+        assert len(cells) == 6
+        for column, mark in enumerate(cells):
+            room = f"r{row + 1}c{column + 1}"
+            if apartment.rooms.index(room) in apartment.dusty:
+                assert mark == "D"
+            elif following[room] is None:
+                assert mark == "·"
+            else:
+                dx, dy = STEP[mark]
+                assert following[room] == f"r{row + 1 + dy}c{column + 1 + dx}"
+
+
+def test_the_exact_map_of_a_small_grid():
+    apartment = parse_apartment(grid(4, 3, dusty_rooms=["r2c2"]))
+    assert map_lines(apartment, solve(apartment).policy, 80) == [
+        "→ ↓ ← ←",
+        "→ D ← ←",
+        "↑ ↑ ↑ ↑",  # a tie goes to the first room in room order: here the one above
+    ]
+
+
+def test_no_learned_move_is_a_dot_and_an_empty_cell_is_blank():
+    text = (
+        "rooms: [a, b, c, far]\ndoors: [[a, b], [b, c]]\ndusty: [c]\n"
+        "positions: {a: [0, 0], b: [1, 0], c: [1, 1], far: [3, 1]}\n"
+    )
+    apartment = parse_apartment(text)
+    assert map_lines(apartment, solve(apartment).policy, 80) == ["→ ↓", "  D   ·"]
+
+
+def test_a_map_too_wide_or_too_tall_is_cut_and_says_so():
+    apartment = parse_apartment(grid(30, 12))
+    policy = solve(apartment).policy
+    lines = map_lines(apartment, policy, 20, height=6)
+    assert lines[-1] == "(cut to fit the terminal: 20 of 30 columns and 7 of 12 rows not shown)"
+    assert len(lines) == 6 and all(len(line) <= 20 for line in lines[:-1])
+    assert map_lines(apartment, policy, 59)[-1] == map_lines(apartment, policy, 200)[-1]  # 30 cells fit in 59
+
+
+@pytest.mark.parametrize("name", ["seven_rooms", "five_rooms"])
+def test_plans_that_are_not_grids_have_no_map(name, workdir):
+    apartment = load_apartment(workdir / copy_apartment(workdir, name))
+    assert map_lines(apartment, solve(apartment).policy, 80) == []
