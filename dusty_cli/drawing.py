@@ -75,6 +75,8 @@ class Door:
     y2: float
     width: float
     colour: str
+    bend: tuple[float, float] | None = None
+    """The control point of a quadratic curve, for a door that would cross another room's box; None: straight."""
 
 
 @dataclass(frozen=True)
@@ -82,6 +84,7 @@ class Move:
     a: int
     b: int
     points: tuple[tuple[float, float], ...]
+    """Two points (a straight arrow) or three (start, control point, end of a quadratic curve)."""
     width: float
 
 
@@ -192,17 +195,23 @@ def _plan_scene(apartment, values, span, dusty, best, title) -> Scene:
         rooms.append(Room(i, name, x, y, box_w, box_h, shade(values[i], *span), values[i], i in dusty, labels[i], note,
                           FONT_SIZE, 4.0 if i in dusty else 1.5))  # fmt: skip
     centre = [(x + w / 2, y + h / 2) for x, y, w, h in boxes]
-    doors = tuple(
-        Door(a, b, _r(centre[a][0]), _r(centre[a][1]), _r(centre[b][0]), _r(centre[b][1]), 2.0, DOOR)
-        for a, b in apartment.doors
-    )
+    width = max(float(centres[:, 0].max()) + left + box_w / 2 + MARGIN if n else 0.0, _header_width(title))
+    height = float(centres[:, 1].max()) + top + box_h / 2 + MARGIN
+    page = (MARGIN / 2, MARGIN + HEADER - 8, width - MARGIN / 2, height - MARGIN / 2)
+    bends = _bends(boxes, [(a, b) for a, b in apartment.doors] + [(a, b) for a in range(n) for b in best[a]], page)
+    doors = []
+    for a, b in apartment.doors:
+        bend = bends.get((min(a, b), max(a, b)))
+        doors.append(Door(a, b, _r(centre[a][0]), _r(centre[a][1]), _r(centre[b][0]), _r(centre[b][1]), 2.0, DOOR,
+                          None if bend is None else (_r(bend[0]), _r(bend[1]))))  # fmt: skip
+    doors = tuple(doors)
     moves = []
     for a in range(n):
         for b in best[a]:
-            both_ways = a in best[b]
-            moves.append(Move(a, b, _between(boxes[a], boxes[b], 4.0 if both_ways else 0.0), 2.5))
-    width = max(float(centres[:, 0].max()) + left + box_w / 2 + MARGIN if n else 0.0, _header_width(title))
-    height = float(centres[:, 1].max()) + top + box_h / 2 + MARGIN
+            shift = 4.0 if a in best[b] else 0.0
+            bend = bends.get((min(a, b), max(a, b)))
+            points = _between(boxes[a], boxes[b], shift) if bend is None else _curve(boxes[a], boxes[b], bend, shift)
+            moves.append(Move(a, b, points, 2.5))
     texts, swatches, arrow = _legend(title, span, dusty_width=4.0)
     return Scene(float(math.ceil(width)), float(math.ceil(height)), "plan", title, tuple(rooms), doors, tuple(moves), texts, swatches, arrow, 2.5)
 
@@ -281,6 +290,104 @@ def _between(a: tuple[float, float, float, float], b: tuple[float, float, float,
     start = (sx + ux * (t_out - 0.5), sy + uy * (t_out - 0.5))
     end = (sx + ux * (t_in + 0.5), sy + uy * (t_in + 0.5))
     return ((_r(start[0]), _r(start[1])), (_r(end[0]), _r(end[1])))
+
+
+BEND_UP_TO = 4000
+"""Lines that would cross another room's box are bent around it in plans of up to this many rooms."""
+
+
+def _bends(boxes: list, pairs: list[tuple[int, int]], page: tuple[float, float, float, float]) -> dict:
+    """For each pair of rooms whose straight centre line would cross a third room's box, the control
+    point of a quadratic curve that crosses fewer boxes (tried at growing offsets, on either side),
+    staying on the ``page`` (left, top, right, bottom)."""
+    if len(boxes) > BEND_UP_TO or len(boxes) < 3:
+        return {}
+    rects = np.asarray(boxes, dtype=np.float64)
+    out: dict[tuple[int, int], tuple[float, float]] = {}
+    for a, b in pairs:
+        key = (min(a, b), max(a, b))
+        if key in out:
+            continue
+        (ax, ay), (bx, by) = _middle(boxes[key[0]]), _middle(boxes[key[1]])
+        fewest = _crossed(rects, [(ax, ay), (bx, by)], key)
+        if not fewest:
+            continue
+        length = math.hypot(bx - ax, by - ay)
+        nx, ny = -(by - ay) / length, (bx - ax) / length
+        mx, my = (ax + bx) / 2, (ay + by) / 2
+        for offset in (0.2, -0.2, 0.35, -0.35, 0.5, -0.5, 0.7, -0.7, 0.9, -0.9):
+            control = (mx + nx * offset * length, my + ny * offset * length)
+            line = _sample((ax, ay), control, (bx, by))
+            if not all(page[0] <= x <= page[2] and page[1] <= y <= page[3] for x, y in line):
+                continue
+            crossed = _crossed(rects, line, key)
+            if crossed < fewest:
+                fewest, out[key] = crossed, control
+                if not crossed:
+                    break
+    return out
+
+
+def _middle(box) -> tuple[float, float]:
+    return box[0] + box[2] / 2, box[1] + box[3] / 2
+
+
+def _sample(p0, p1, p2, steps: int = 16) -> list[tuple[float, float]]:
+    return [_bezier(p0, p1, p2, i / steps) for i in range(steps + 1)]
+
+
+def _bezier(p0, p1, p2, t: float) -> tuple[float, float]:
+    u = 1 - t
+    return (u * u * p0[0] + 2 * u * t * p1[0] + t * t * p2[0], u * u * p0[1] + 2 * u * t * p1[1] + t * t * p2[1])
+
+
+def _crossed(rects: np.ndarray, line: list[tuple[float, float]], ends: tuple[int, int]) -> int:
+    """How many boxes besides those of ``ends`` the polyline passes through (with a margin of 3 pixels)."""
+    x0, y0, x1, y1 = rects[:, 0] - 3, rects[:, 1] - 3, rects[:, 0] + rects[:, 2] + 3, rects[:, 1] + rects[:, 3] + 3
+    crossed = np.zeros(len(rects), dtype=bool)
+    for (px, py), (qx, qy) in zip(line, line[1:]):
+        # Liang-Barsky: the part of the segment inside each rectangle, all rectangles at once
+        dx, dy = qx - px, qy - py
+        low, high = np.zeros(len(rects)), np.ones(len(rects))
+        hit = np.ones(len(rects), dtype=bool)
+        for p, q_low, q_high in ((dx, px - x0, x1 - px), (dy, py - y0, y1 - py)):
+            if abs(p) < 1e-12:
+                hit &= (q_low >= 0) & (q_high >= 0)
+                continue
+            t1, t2 = -q_low / p, q_high / p
+            low = np.maximum(low, np.minimum(t1, t2))
+            high = np.minimum(high, np.maximum(t1, t2))
+        crossed |= hit & (low < high)
+    crossed[list(ends)] = False
+    return int(crossed.sum())
+
+
+def _curve(a, b, control: tuple[float, float], shift: float) -> tuple:
+    """The part of the quadratic curve from the middle of box ``a`` to the middle of box ``b`` (bent
+    through ``control``, moved ``shift`` to its right) that runs from the edge of ``a`` to just inside ``b``."""
+    p0, p2 = _middle(a), _middle(b)
+    length = math.hypot(p2[0] - p0[0], p2[1] - p0[1]) or 1.0
+    nx, ny = -(p2[1] - p0[1]) / length * shift, (p2[0] - p0[0]) / length * shift
+    p0, p1, p2 = (p0[0] + nx, p0[1] + ny), (control[0] + nx, control[1] + ny), (p2[0] + nx, p2[1] + ny)
+
+    def inside(point, box) -> bool:
+        return box[0] < point[0] < box[0] + box[2] and box[1] < point[1] < box[1] + box[3]
+
+    def edge(box, start_inside: bool, lo: float, hi: float) -> float:
+        for _ in range(40):  # the last t still inside (start_inside) or the first t inside (not)
+            mid = (lo + hi) / 2
+            if inside(_bezier(p0, p1, p2, mid), box) == start_inside:
+                lo = mid
+            else:
+                hi = mid
+        return lo if start_inside else hi
+
+    t0 = edge(a, True, 0.0, 1.0)
+    t1 = edge(b, False, t0, 1.0)
+    # the piece of the curve between t0 and t1 is itself a quadratic curve (its blossom is the control point)
+    start, end = _bezier(p0, p1, p2, t0), _bezier(p0, p1, p2, t1)
+    mid = tuple((1 - t0) * (1 - t1) * p0[i] + ((1 - t0) * t1 + t0 * (1 - t1)) * p1[i] + t0 * t1 * p2[i] for i in (0, 1))
+    return ((_r(start[0]), _r(start[1])), (_r(mid[0]), _r(mid[1])), (_r(end[0]), _r(end[1])))
 
 
 def _exit(px: float, py: float, ux: float, uy: float, box) -> float:

@@ -184,12 +184,18 @@ def _read(svg: str) -> _Shapes:
                 _colour(element.get("stroke", "#000000")), float(element.get("stroke-width", 1)),
                 element.get("marker-end") is not None, element.get("stroke-dasharray"),
             )))  # fmt: skip
-        elif tag == "path" and element.get("fill") == "none":  # a polyline: absolute M and L only
-            numbers = [float(v) for v in element.get("d", "").replace("M", " ").replace("L", " ").split()]
+        elif tag == "path" and element.get("fill") == "none":  # dusty's paths: M then L (a polyline) or one Q
+            d = element.get("d", "")
+            numbers = [float(v) for v in d.replace("M", " ").replace("L", " ").replace("Q", " ").split()]
             corners = list(zip(numbers[0::2], numbers[1::2]))
+            if "Q" in d:  # a quadratic curve, as 24 straight pieces
+                p0, p1, p2 = corners
+                corners = [tuple((1 - t) ** 2 * p0[i] + 2 * (1 - t) * t * p1[i] + t * t * p2[i] for i in (0, 1))
+                           for t in (k / 24 for k in range(25))]  # fmt: skip
             colour, stroke = _colour(element.get("stroke", "#000000")), float(element.get("stroke-width", 1))
-            for (x1, y1), (x2, y2) in zip(corners, corners[1:]):
-                lines.append((order, (x1, y1, x2, y2, colour, stroke, False, None)))
+            arrow = element.get("marker-end") is not None
+            for k, ((x1, y1), (x2, y2)) in enumerate(zip(corners, corners[1:])):
+                lines.append((order, (x1, y1, x2, y2, colour, stroke, arrow and k == len(corners) - 2, None)))
         elif tag == "text" and element.text:
             anchor = {"middle": "center", "end": "right"}.get(element.get("text-anchor", "start"), "left")
             texts.append((order, (

@@ -5,9 +5,10 @@ Conventions (documented in the README, checked by the tests):
 - every room is ``<g class="room" data-room="NAME">`` (``class="room dusty"`` for a dusty
   room) holding one ``<rect>`` with numeric ``x``, ``y``, ``width``, ``height``, its texts
   and a ``<title>``;
-- every door is ``<line class="door" data-from="A" data-to="B">``;
+- every door is ``<line class="door" data-from="A" data-to="B">`` (a ``<path>`` when bent);
 - every drawn best move is ``<g class="move" data-from="A" data-to="B">`` holding one
-  ``<line>`` from the box of A to the box of B, with the arrowhead marker at its end;
+  ``<line>``, or one ``<path>`` (``M x y Q cx cy x y``) where a straight line would cross another
+  room, from the box of A to the box of B, with the arrowhead marker at its end;
 - no ``transform`` anywhere, so coordinates are what they say; names are escaped.
 """
 
@@ -85,12 +86,17 @@ def _rooms(scene: Scene) -> list[str]:
 
 def _doors(scene: Scene) -> list[str]:
     names = [room.name for room in scene.rooms]
-    return [
-        f'<line class="door" data-from={_a(names[d.a])} data-to={_a(names[d.b])} x1="{_n(d.x1)}" y1="{_n(d.y1)}" '
-        f'x2="{_n(d.x2)}" y2="{_n(d.y2)}" stroke="{d.colour if scene.kind == "grid" else DOOR}" '
-        f'stroke-width="{_n(d.width)}"/>'
-        for d in scene.doors
-    ]
+    lines = []
+    for d in scene.doors:
+        ends = f'data-from={_a(names[d.a])} data-to={_a(names[d.b])}'
+        paint = f'stroke="{d.colour if scene.kind == "grid" else DOOR}" stroke-width="{_n(d.width)}"'
+        if d.bend is None:
+            lines.append(f'<line class="door" {ends} x1="{_n(d.x1)}" y1="{_n(d.y1)}" x2="{_n(d.x2)}" y2="{_n(d.y2)}" '
+                         f"{paint}/>")  # fmt: skip
+        else:
+            lines.append(f'<path class="door" {ends} d="M {_n(d.x1)} {_n(d.y1)} Q {_n(d.bend[0])} {_n(d.bend[1])} '
+                         f'{_n(d.x2)} {_n(d.y2)}" fill="none" {paint}/>')  # fmt: skip
+    return lines
 
 
 def _moves(scene: Scene) -> list[str]:
@@ -98,11 +104,15 @@ def _moves(scene: Scene) -> list[str]:
     lines = []
     for move in scene.moves:
         (x1, y1), (x2, y2) = move.points[0], move.points[-1]
+        paint = f'stroke="{MOVE}" stroke-width="{_n(move.width)}" marker-end="url(#arrowhead)"'
+        if len(move.points) == 2:
+            shape = f'<line x1="{_n(x1)}" y1="{_n(y1)}" x2="{_n(x2)}" y2="{_n(y2)}" {paint}/>'
+        else:
+            cx, cy = move.points[1]
+            shape = f'<path d="M {_n(x1)} {_n(y1)} Q {_n(cx)} {_n(cy)} {_n(x2)} {_n(y2)}" fill="none" {paint}/>'
         lines.append(
             f'<g class="move" data-from={_a(names[move.a])} data-to={_a(names[move.b])}>'
-            f"<title>{_t(names[move.a])} → {_t(names[move.b])}</title>"
-            f'<line x1="{_n(x1)}" y1="{_n(y1)}" x2="{_n(x2)}" y2="{_n(y2)}" stroke="{MOVE}" '
-            f'stroke-width="{_n(move.width)}" marker-end="url(#arrowhead)"/></g>'
+            f"<title>{_t(names[move.a])} → {_t(names[move.b])}</title>{shape}</g>"
         )
     return lines
 

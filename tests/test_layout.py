@@ -118,3 +118,19 @@ def test_a_plan_with_positions_is_drawn_at_them():
     (ax, ay, w, h), (bx, by, _, _), (cx, cy, _, _) = (drawing.boxes[n] for n in "abc")
     assert ay == by and bx == cx and bx > ax and cy > by
     assert (bx - ax) / (cy - by) == pytest.approx(2 / 1.5, abs=0.01)
+
+
+def test_lines_that_would_cross_a_room_are_bent_around_it_and_still_run_box_to_box():
+    apartment = parse_apartment(random_floorplan(40, 10, seed=2), source="random.yaml")
+    svg = scene_svg(build_scene(apartment, solve(apartment).policy, "the exact solution"))
+    drawing = read_drawing(svg, apartment)  # the first and last points of each curve are in or on their boxes
+    curves = [path for path in drawing.root.iter("{http://www.w3.org/2000/svg}path") if " Q " in path.get("d", "")]
+    assert curves, "a plan this tangled needs a few curves"
+    width, height = float(drawing.root.get("width")), float(drawing.root.get("height"))
+    for path in curves:
+        numbers = [float(v) for v in path.get("d").replace("M", " ").replace("Q", " ").split()]
+        (x0, y0), (cx, cy), (x2, y2) = zip(numbers[0::2], numbers[1::2])
+        for t in (i / 20 for i in range(21)):  # the curve stays on the page
+            x = (1 - t) ** 2 * x0 + 2 * (1 - t) * t * cx + t * t * x2
+            y = (1 - t) ** 2 * y0 + 2 * (1 - t) * t * cy + t * t * y2
+            assert 0 <= x <= width and 0 <= y <= height
