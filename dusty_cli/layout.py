@@ -22,8 +22,8 @@ import numpy as np
 MAX_AUTO_ROOMS = 500
 """Above this many rooms the automatic layout is neither fast nor readable: positions are asked for."""
 
-_ITERATIONS = 300
-_SETTLED = 1e-5
+_ITERATIONS = 200
+_SETTLED = 1e-4
 
 
 def grid_cells(
@@ -188,12 +188,14 @@ def _layout_part(part: list[int], neighbours: list[list[int]]) -> np.ndarray:
         diff = x[:, None, :] - x[None, :, :]
         length = np.sqrt((diff**2).sum(axis=2))
         inverse = np.divide(1.0, length, out=np.zeros_like(length), where=length > 1e-12)
-        x = (weights @ x + ((wd * inverse)[:, :, None] * diff).sum(axis=1)) / total[:, None]
+        pull = wd * inverse
+        x = (weights @ x + pull.sum(axis=1)[:, None] * x - pull @ x) / total[:, None]
         stress = float((weights * (length - d) ** 2).sum())
-        if previous - stress <= _SETTLED * previous:
+        if previous < math.inf and previous - stress <= _SETTLED * previous:
             break
         previous = stress
-    return _upright(x)
+    # Rounded, so that the last bits, which may differ between machines' BLAS libraries, never decide a cell.
+    return np.round(_upright(x), 6)
 
 
 def _pivot_start(d: np.ndarray) -> np.ndarray:
@@ -216,10 +218,10 @@ def _pivot_start(d: np.ndarray) -> np.ndarray:
 def _upright(x: np.ndarray) -> np.ndarray:
     """Turn the layout so its long side is horizontal, and mirror it so the first room is top left."""
     centred = x - x.mean(axis=0)
-    cov = centred.T @ centred
-    angle = 0.5 * math.atan2(2 * cov[0, 1], cov[0, 0] - cov[1, 1])
-    rot = np.array([[math.cos(angle), math.sin(angle)], [-math.sin(angle), math.cos(angle)]])
-    turned = centred @ rot.T
+    sxx, syy, sxy = (centred[:, 0] ** 2).sum(), (centred[:, 1] ** 2).sum(), (centred[:, 0] * centred[:, 1]).sum()
+    angle = 0.5 * math.atan2(2 * sxy, sxx - syy)
+    cos, sin = math.cos(angle), math.sin(angle)
+    turned = np.stack([centred[:, 0] * cos + centred[:, 1] * sin, centred[:, 1] * cos - centred[:, 0] * sin], axis=1)
     if turned[0, 0] > 0:
         turned[:, 0] = -turned[:, 0]
     if turned[0, 1] > 0:
