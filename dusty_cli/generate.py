@@ -11,6 +11,11 @@ Random draws:
     order: first the topology's (only the random floor plan has any), then the
     dusty rooms'.
 
+Positions:
+    Every plan gets ``positions`` for ``dusty draw``: a grid's rooms at their column and row
+    (so it is drawn as a heat map), a building's floors stacked with the top floor on top,
+    and a random plan laid out (see ``_random_positions``). They use no random draws.
+
 Dusty rooms:
     Either named (matched loosely, like every room name), or ``dusty`` of them
     chosen by the seed: a partial Fisher-Yates shuffle of the room indices,
