@@ -7,7 +7,6 @@ caller passes one in, so tests render at a fixed width without colour.
 
 from __future__ import annotations
 
-import json
 import math
 import statistics
 from collections.abc import Callable, Sequence
@@ -21,6 +20,7 @@ from rich.style import Style
 from rich.table import Table
 from rich.text import Text
 
+from dusty_cli.jsontext import json_text
 from dusty_cli.policy import DECIMALS, Policy, Route, summary_rooms
 from dusty_cli.solver import Convergence
 
@@ -199,8 +199,19 @@ def matrix_tables(
             )
         blocks.append((start, stop))
         start = stop
+    blocks = _balanced(blocks, n, lambda a, b: _fits(console, _matrix(title, labels, cell, cell_width, a, b)))
     return [_matrix(_block_title(title, a, b, len(labels)) if len(blocks) > 1 else title, labels, cell, cell_width, a, b)
             for a, b in blocks], None  # fmt: skip
+
+
+def _balanced(blocks: list[tuple[int, int]], n: int, fits: Callable[[int, int], bool]) -> list[tuple[int, int]]:
+    """The same number of blocks with the columns shared out evenly, when each block still fits."""
+    count = len(blocks)
+    if count < 2:
+        return blocks
+    edges = [round(i * n / count) for i in range(count + 1)]
+    even = list(zip(edges[:-1], edges[1:]))
+    return even if all(fits(a, b) for a, b in even) else blocks
 
 
 def _block_title(title: str, start: int, stop: int, n: int) -> str:
@@ -284,7 +295,7 @@ def route_text(policy: Policy, route: Route) -> str:
         else:
             notes.append(f"from {policy.rooms[room]} via {alternatives}")
     if len(route.ties) > len(shown_ties):
-        notes.append(f"{len(route.ties) - len(shown_ties)} more ties")
+        notes.append(plural(len(route.ties) - len(shown_ties), "more tie"))
     if route.outcome == "dust":
         return f"{path} ({'; '.join([plural(route.moves, 'move'), *notes])})"
     if route.outcome == "loop":
@@ -394,18 +405,21 @@ def print_solution(console: Console, report: SolveReport) -> None:
 
 def print_seeds(console: Console, report: SeedsReport) -> None:
     """The text output of ``dusty train --seeds N``: how the runs agree."""
-    runs = report.runs
+    count = report.count
     console.print(Text(settings_text(report.apartment, report.settings)), soft_wrap=True)
-    errors = sorted(run.max_error for run in runs)
+    low, middle, high = _spread(report.max_error)
     console.print(
-        Text(f"{len(runs)} runs, streams from SeedSequence({report.settings.seed}).spawn({len(runs)}); nothing saved."),
+        Text(f"{count} runs, streams from SeedSequence({report.settings.seed}).spawn({count}); nothing saved."),
         soft_wrap=True,
     )
-    console.print(Text(f"Optimal from every room in {report.optimal_runs} of {len(runs)} runs.", style="bold"), soft_wrap=True)
-    console.print(
-        Text(f"Largest error: min {errors[0]:.4f}, median {statistics.median(errors):.4f}, max {errors[-1]:.4f}."),
-        soft_wrap=True,
-    )
+    every = "every room that can reach dust" if report.cannot_reach else "every room"
+    console.print(Text(f"Optimal from {every} in {report.optimal_runs} of {count} runs.", style="bold"), soft_wrap=True)
+    console.print(Text(f"Largest error: min {low:.4f}, median {middle:.4f}, max {high:.4f}."), soft_wrap=True)
+
+
+def _spread(values) -> tuple[float, float, float]:
+    """Min, median and max of an array of numbers."""
+    return float(values.min()), float(statistics.median(values.tolist())), float(values.max())
 
 
 def print_route_report(console: Console, report: RouteReport) -> None:
@@ -566,15 +580,11 @@ def apartment_json(apartment: Apartment) -> dict[str, Any]:
 
 def apartment_json_text(apartment: Apartment) -> str:
     """``apartment_json`` as indented JSON text, each row of R on one line like the article's matrix."""
-    data = apartment_json(apartment)
-    matrix = data["R"]
-    if matrix is None:
-        return json.dumps(data, indent=2, ensure_ascii=False)
-    # No name can hold a control character, so this marker stands only for R.
-    data["R"] = "\0R\0"
-    text = json.dumps(data, indent=2, ensure_ascii=False)
-    rows = ",\n".join("    " + json.dumps(row) for row in matrix)
-    return text.replace(json.dumps("\0R\0"), "[\n" + rows + "\n  ]", 1)
+    return json_text(apartment_json(apartment), one_line=_is_row_of_r)
+
+
+def _is_row_of_r(value: list[Any]) -> bool:
+    return bool(value) and all(type(cell) is int for cell in value)
 
 
 # ----------------------------------------------------------------------------
@@ -658,18 +668,17 @@ def solution_json(report: SolveReport, all_routes: bool = False) -> dict[str, An
 
 def seeds_json(report: SeedsReport) -> dict[str, Any]:
     """The object ``dusty train --seeds N --json`` prints."""
-    runs = report.runs
-    errors = [run.max_error for run in runs]
+    low, middle, high = _spread(report.max_error)
     return {
         "apartment": report.apartment.name,
         "rooms": list(report.apartment.rooms),
         "settings": report.settings.as_dict(),
         "seeds": {
             "spawned_from": report.settings.seed,
-            "runs": len(runs),
+            "runs": report.count,
             "optimal_runs": report.optimal_runs,
-            "max_error": {"min": min(errors), "median": float(statistics.median(errors)), "max": max(errors)},
-            "per_run": [run.as_dict() for run in runs],
+            "max_error": {"min": low, "median": middle, "max": high},
+            "per_run": [report.run(index) for index in range(report.count)],
         },
     }
 
@@ -692,4 +701,4 @@ def route_report_json(report: RouteReport) -> Any:
 
 def dumps(data: Any) -> str:
     """JSON text as every ``--json`` prints it: indented, names as written (not escaped to ASCII)."""
-    return json.dumps(data, indent=2, ensure_ascii=False)
+    return json_text(data)

@@ -66,6 +66,9 @@ def test_replacing_another_apartments_policy_says_which_one(runner, flat, workdi
     )
     again = runner.invoke(app, ["train", flat, "--alpha", "0.95"])
     assert "replaced" not in again.stdout
+    (workdir / flat).write_text(FILE.replace("dusty: [b]", "dusty: [a]"), encoding="utf-8")  # edited, same file
+    edited = runner.invoke(app, ["train", flat, "--alpha", "0.95"])
+    assert edited.exit_code == 0 and "replaced" not in edited.stdout
 
 
 def test_version(runner):
@@ -86,3 +89,8 @@ def test_every_help_ends_with_examples_and_reads_plainly(runner, command):
     assert 2 <= len(examples) <= 3 and all(line.strip().startswith("dusty " + command[0]) for line in examples)
     usage = text.splitlines()[0]
     assert "{" not in usage and "<bool>" not in text
+    assert "[default: (" not in text and "(default" not in text.lower()  # every default shown one way
+
+
+def test_help_text_keeps_brackets(runner):
+    assert "dusty[fast]" in runner.invoke(app, ["train", "--help"]).stdout

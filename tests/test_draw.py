@@ -217,12 +217,12 @@ def test_help_ends_with_examples(runner):
 
 
 def readme_pictures(workdir: Path, runner) -> dict[str, bytes]:
-    """Draw the README's pictures as the README says they are made."""
+    """Draw the README's pictures as docs/drawings.md says they are made."""
     shutil.copy(APARTMENTS / "seven_rooms.yaml", workdir / "seven_rooms.yaml")
     grid_file = workdir / "grid_6x5.yaml"
     grid_file.write_text(grid(6, 5, seed=4), encoding="utf-8")
     made = {}
-    for source, out in (("seven_rooms.yaml", "seven_rooms.svg"), ("grid_6x5.yaml", "grid_6x5.svg")):
+    for source, out in (("seven_rooms.yaml", "seven_rooms.svg"), ("grid_6x5.yaml", "grid_heatmap.svg")):
         result = runner.invoke(app, ["draw", source, "--exact", "--out", out])
         assert result.exit_code == 0, result.stderr
         made[out] = (workdir / out).read_bytes()
@@ -233,7 +233,9 @@ def test_the_readme_pictures_are_what_dusty_draws_today(runner, workdir):
     made = readme_pictures(workdir, runner)
     for name, data in made.items():
         committed = DOCS / name
-        assert committed.exists(), f"docs/{name} is missing; run the drawing commands of the README's Drawings section"
-        assert committed.read_bytes() == data, f"docs/{name} is not what dusty draws today; redraw it (README, Drawings)"
+        assert committed.exists(), f"docs/{name} is missing; redraw it with the commands in docs/drawings.md"
+        assert committed.read_bytes() == data, f"docs/{name} is not what dusty draws today; redraw it (docs/drawings.md)"
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    assert "docs/seven_rooms.svg" in readme and "docs/grid_6x5.svg" in readme
+    assert "(docs/seven_rooms.svg)" in readme and "(docs/grid_heatmap.svg)" in readme
+    drawings = (DOCS / "drawings.md").read_text(encoding="utf-8")
+    assert "dusty generate grid 6 5 --seed 4 --out grid_6x5.yaml" in drawings
