@@ -343,6 +343,13 @@ def _bezier(p0, p1, p2, t: float) -> tuple[float, float]:
 
 def _crossed(rects: np.ndarray, line: list[tuple[float, float]], ends: tuple[int, int]) -> int:
     """How many boxes besides those of ``ends`` the polyline passes through (with a margin of 3 pixels)."""
+    xs, ys = [p[0] for p in line], [p[1] for p in line]
+    near = np.flatnonzero((rects[:, 0] - 3 < max(xs)) & (rects[:, 0] + rects[:, 2] + 3 > min(xs))
+                          & (rects[:, 1] - 3 < max(ys)) & (rects[:, 1] + rects[:, 3] + 3 > min(ys)))  # fmt: skip
+    near = near[(near != ends[0]) & (near != ends[1])]
+    if not len(near):
+        return 0
+    rects = rects[near]
     x0, y0, x1, y1 = rects[:, 0] - 3, rects[:, 1] - 3, rects[:, 0] + rects[:, 2] + 3, rects[:, 1] + rects[:, 3] + 3
     crossed = np.zeros(len(rects), dtype=bool)
     for (px, py), (qx, qy) in zip(line, line[1:]):
@@ -358,7 +365,6 @@ def _crossed(rects: np.ndarray, line: list[tuple[float, float]], ends: tuple[int
             low = np.maximum(low, np.minimum(t1, t2))
             high = np.minimum(high, np.maximum(t1, t2))
         crossed |= hit & (low < high)
-    crossed[list(ends)] = False
     return int(crossed.sum())
 
 

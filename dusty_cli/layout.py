@@ -22,8 +22,9 @@ import numpy as np
 MAX_AUTO_ROOMS = 500
 """Above this many rooms the automatic layout is neither fast nor readable: positions are asked for."""
 
-_ITERATIONS = 200
-_SETTLED = 1e-4
+_ITERATIONS = 300
+_SETTLED = 1e-3
+"""Majorization stops when ten steps lower the stress by less than this fraction."""
 
 
 def grid_cells(
@@ -184,17 +185,37 @@ def _layout_part(part: list[int], neighbours: list[list[int]]) -> np.ndarray:
     total = weights.sum(axis=1)
     wd = weights * d
     previous = math.inf
-    for _ in range(_ITERATIONS):
-        diff = x[:, None, :] - x[None, :, :]
-        length = np.sqrt((diff**2).sum(axis=2))
-        inverse = np.divide(1.0, length, out=np.zeros_like(length), where=length > 1e-12)
-        pull = wd * inverse
-        x = (weights @ x + pull.sum(axis=1)[:, None] * x - pull @ x) / total[:, None]
-        stress = float((weights * (length - d) ** 2).sum())
-        if previous < math.inf and previous - stress <= _SETTLED * previous:
-            break
-        previous = stress
-    # Rounded, so that the last bits, which may differ between machines' BLAS libraries, never decide a cell.
+    length, scratch = np.empty_like(d), np.empty_like(d)
+    weights_sum_x = np.empty_like(x)
+    for step in range(_ITERATIONS):
+        # No BLAS (matmul) here: its threads fight for busy CPUs, and its last bits differ between machines.
+        # The distances on the page, in place: |xi|^2 + |xj|^2 - 2 xi.xj.
+        squares = (x**2).sum(axis=1)
+        np.multiply.outer(x[:, 0], x[:, 0], out=length)
+        np.multiply.outer(x[:, 1], x[:, 1], out=scratch)
+        length += scratch
+        length *= -2
+        length += squares[:, None]
+        length += squares[None, :]
+        np.maximum(length, 1e-12, out=length)
+        np.sqrt(length, out=length)
+        if step % 10 == 0:  # the stress, to stop once it hardly falls any more
+            np.subtract(length, d, out=scratch)
+            scratch **= 2
+            scratch *= weights
+            stress = float(scratch.sum())
+            if previous < math.inf and previous - stress <= _SETTLED * previous:
+                break
+            previous = stress
+        np.divide(wd, length, out=length)  # now the pull between each two rooms
+        pulls = length.sum(axis=1)
+        for axis in (0, 1):
+            np.multiply(weights, x[:, axis], out=scratch)
+            weights_sum_x[:, axis] = scratch.sum(axis=1)
+            np.multiply(length, x[:, axis], out=scratch)
+            weights_sum_x[:, axis] += pulls * x[:, axis] - scratch.sum(axis=1)
+        x = weights_sum_x / total[:, None]
+    # Rounded, so that the last bits of a sum never decide a cell.
     return np.round(_upright(x), 6)
 
 

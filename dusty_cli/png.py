@@ -81,9 +81,7 @@ def require() -> None:
 
 def _matplotlib():
     try:
-        import matplotlib
-
-        matplotlib.use("Agg", force=False)
+        # Figure and the Agg canvas directly: no pyplot, so the caller's matplotlib backend is left alone.
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.collections import LineCollection, PolyCollection
         from matplotlib.figure import Figure
