@@ -350,21 +350,24 @@ def _crossed(rects: np.ndarray, line: list[tuple[float, float]], ends: tuple[int
     if not len(near):
         return 0
     rects = rects[near]
-    x0, y0, x1, y1 = rects[:, 0] - 3, rects[:, 1] - 3, rects[:, 0] + rects[:, 2] + 3, rects[:, 1] + rects[:, 3] + 3
-    crossed = np.zeros(len(rects), dtype=bool)
-    for (px, py), (qx, qy) in zip(line, line[1:]):
-        # Liang-Barsky: the part of the segment inside each rectangle, all rectangles at once
-        dx, dy = qx - px, qy - py
-        low, high = np.zeros(len(rects)), np.ones(len(rects))
-        hit = np.ones(len(rects), dtype=bool)
-        for p, q_low, q_high in ((dx, px - x0, x1 - px), (dy, py - y0, y1 - py)):
-            if abs(p) < 1e-12:
-                hit &= (q_low >= 0) & (q_high >= 0)
-                continue
+    x0, y0 = rects[:, 0] - 3, rects[:, 1] - 3
+    x1, y1 = rects[:, 0] + rects[:, 2] + 3, rects[:, 1] + rects[:, 3] + 3
+    points = np.asarray(line, dtype=np.float64)
+    start, step = points[:-1, None, :], (points[1:] - points[:-1])[:, None, :]  # segments x rectangles
+    # Liang-Barsky: the part of each segment inside each rectangle, all at once
+    low = np.zeros((len(points) - 1, len(rects)))
+    high = np.ones_like(low)
+    hit = np.ones(low.shape, dtype=bool)
+    for axis, lo_edge, hi_edge in ((0, x0, x1), (1, y0, y1)):
+        p = np.broadcast_to(step[:, :, axis], low.shape)
+        q_low, q_high = start[:, :, axis] - lo_edge, hi_edge - start[:, :, axis]
+        flat = np.abs(p) < 1e-12
+        hit &= ~flat | ((q_low >= 0) & (q_high >= 0))
+        with np.errstate(divide="ignore", invalid="ignore"):
             t1, t2 = -q_low / p, q_high / p
-            low = np.maximum(low, np.minimum(t1, t2))
-            high = np.minimum(high, np.maximum(t1, t2))
-        crossed |= hit & (low < high)
+        low = np.where(flat, low, np.maximum(low, np.minimum(t1, t2)))
+        high = np.where(flat, high, np.minimum(high, np.maximum(t1, t2)))
+    crossed = (hit & (low < high)).any(axis=0)
     return int(crossed.sum())
 
 
