@@ -184,7 +184,7 @@ def _plan_scene(apartment, values, span, dusty, best, title) -> Scene:
             )
         cells = snap_to_cells(auto_layout(n, apartment.doors), cell_w, cell_h)
         centres = cells * np.array([cell_w, cell_h], dtype=np.float64)
-    left, top = MARGIN + cell_w / 2 - 28, MARGIN + HEADER + cell_h / 2 - 23
+    left, top = MARGIN + box_w / 2, MARGIN + HEADER + box_h / 2  # where the first row's and column's centres are
     rooms = []
     boxes = []
     for i, name in enumerate(apartment.rooms):

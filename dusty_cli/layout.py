@@ -253,15 +253,15 @@ def _upright(x: np.ndarray) -> np.ndarray:
 def _pack(parts: list[list[int]], laid: list[np.ndarray], n_rooms: int) -> np.ndarray:
     """Set the parts side by side in rows about as wide as the biggest part, or as their square root."""
     sizes = [p.max(axis=0) - p.min(axis=0) if len(p) else np.zeros(2) for p in laid]
-    total_area = sum((w + 1.5) * (h + 1.5) for w, h in sizes)
-    row_width = max(max(w for w, _ in sizes) + 1.5, math.sqrt(total_area) * 1.3)
+    total_area = sum((w + 1.0) * (h + 1.0) for w, h in sizes)
+    row_width = max(max(w for w, _ in sizes) + 1.0, math.sqrt(total_area) * 1.3)
     out = np.zeros((n_rooms, 2))
     x = y = row_height = 0.0
     for part, points, (w, h) in zip(parts, laid, sizes):
         if x > 0 and x + w > row_width:
-            x, y, row_height = 0.0, y + row_height + 1.5, 0.0
+            x, y, row_height = 0.0, y + row_height + 1.0, 0.0
         out[part] = points - points.min(axis=0) + np.array([x, y])
-        x += w + 1.5
+        x += w + 1.0
         row_height = max(row_height, h)
     return out
 

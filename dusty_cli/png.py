@@ -9,7 +9,9 @@ no transform, and paints exactly those. The same SVG gives the same PNG bytes.
 
 from __future__ import annotations
 
+import contextlib
 import io
+import warnings
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 
@@ -44,7 +46,8 @@ def render_rgb(scene_or_svg, scale: float = 1.0):
     import numpy as np
 
     figure, canvas = _paint(_read(_svg_of(scene_or_svg)), scale)
-    canvas.draw()
+    with _quiet():
+        canvas.draw()
     pixels = np.asarray(canvas.buffer_rgba())[:, :, :3].copy()
     figure.clear()
     return pixels
@@ -61,9 +64,18 @@ def render_png(scene_or_svg, scale: float | None = None) -> bytes:
         scale = 2.0 if max(shapes.width, shapes.height) <= SHARP_UP_TO else 1.0
     figure, canvas = _paint(shapes, scale)
     out = io.BytesIO()
-    canvas.print_png(out, metadata={"Software": None})
+    with _quiet():
+        canvas.print_png(out, metadata={"Software": None})
     figure.clear()
     return out.getvalue()
+
+
+@contextlib.contextmanager
+def _quiet():
+    """Keep matplotlib's warnings (a glyph its font lacks, drawn as a box) off stderr."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        yield
 
 
 def _svg_of(scene_or_svg) -> str:
