@@ -57,3 +57,17 @@ def test_names_beyond_ascii_render_without_system_fonts():
 def test_the_learning_curve_renders_too():
     pixels = render_rgb(curve_svg([[(100, 0.5), (200, 0.01)], [(100, 0.2), (200, 0.001)]], "two runs"))
     assert pixels.shape == (420, 720, 3)
+
+
+def test_a_glyph_the_font_lacks_gives_no_warning_on_stderr(runner, workdir):
+    (workdir / "flat.yaml").write_text("rooms: [書斎, hall]\ndoors: [[書斎, hall]]\ndusty: [書斎]\n", encoding="utf-8")
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = runner.invoke(app, ["draw", "flat.yaml", "--out", "flat.png"])
+    assert [str(w.message) for w in caught] == []  # matplotlib would warn of the missing glyphs
+    assert result.exit_code == 0
+    assert result.stderr == (
+        "dusty draw: drew flat.yaml with the values of the exact solution (no saved policy) to flat.png\n"
+    )
