@@ -464,8 +464,8 @@ def draw(
                 why_exact = "the saved policy's rooms are not the file's rooms any more"
             else:
                 policy, path = saved, str(default_policy)
-    if policy is not None:
-        stale, values, why_exact = policy.is_stale(), "saved policy", None
+    if policy is not None:  # it belongs: the same contents, or the same file changed since training (stale)
+        stale, values, why_exact = policy.digest != apartment.digest, "saved policy", None
     else:
         policy, values = solve(apartment).policy, "exact solution"
     scene = build_scene(apartment, policy, f"the {values}" if path is None else f"the {values} {path}")

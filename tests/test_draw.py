@@ -239,3 +239,13 @@ def test_the_readme_pictures_are_what_dusty_draws_today(runner, workdir):
     assert "(docs/seven_rooms.svg)" in readme and "(docs/grid_heatmap.svg)" in readme
     drawings = (DOCS / "drawings.md").read_text(encoding="utf-8")
     assert "dusty generate grid 6 5 --seed 4 --out grid_6x5.yaml" in drawings
+
+
+def test_a_copy_with_the_same_contents_is_not_stale_when_the_original_changed(runner, workdir):
+    path = copy_apartment(workdir, "seven_rooms")
+    runner.invoke(app, ["train", path, "--out", "p.json"])
+    shutil.copy(workdir / path, workdir / "copy.yaml")
+    with open(workdir / path, "a", encoding="utf-8") as handle:
+        handle.write("# edited\n")
+    result = runner.invoke(app, ["draw", "copy.yaml", "--policy", "p.json", "--out", "copy.svg"])
+    assert result.stderr == "dusty draw: drew copy.yaml with the values of the saved policy p.json to copy.svg\n"
