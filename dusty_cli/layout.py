@@ -33,8 +33,9 @@ def grid_cells(
     """Each room's ``(column, row)`` from 0 when the positions form a grid plan, else None.
 
     A grid plan has every room on a point of whole numbers and every door between two
-    rooms one step apart (left, right, up or down). Positions are distinct (the loader
-    sees to it), so each cell holds one room.
+    rooms one step apart (left, right, up or down), and fills at least a quarter of the
+    rectangle around it (a few rooms far apart are a plan, not a grid of empty cells).
+    Positions are distinct (the loader sees to it), so each cell holds one room.
     """
     if not positions:
         return None
@@ -43,6 +44,9 @@ def grid_cells(
         return None
     cells = points.astype(np.int64)
     cells -= cells.min(axis=0)
+    columns, rows = (cells.max(axis=0) + 1).tolist()
+    if columns * rows > max(4 * len(cells), 64):
+        return None
     if doors:
         pairs = np.asarray(doors, dtype=np.int64)
         steps = np.abs(cells[pairs[:, 0]] - cells[pairs[:, 1]]).sum(axis=1)

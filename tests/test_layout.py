@@ -94,6 +94,7 @@ def test_grid_cells_need_whole_numbers_and_doors_between_neighbours():
     assert grid_cells([(0, 0), (1.5, 0)], [(0, 1)]) is None
     assert grid_cells([(0, 0), (2, 0)], [(0, 1)]) is None  # a door across a gap
     assert grid_cells([(0, 0), (5, 5)], []) == [(0, 0), (5, 5)]
+    assert grid_cells([(0, 0), (10**6, 0)], []) is None  # mostly empty: boxes, not a million tiles
     assert grid_cells(None) is None
 
 
