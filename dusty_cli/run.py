@@ -415,10 +415,11 @@ def belongs(policy: Policy, apartment: Apartment) -> bool:
     recorded path, made absolute from the current directory if it was recorded relative)."""
     if policy.digest and policy.digest == apartment.digest:
         return True
-    if not policy.source:
+    recorded = getattr(policy, "path", None) or policy.source  # the absolute path, where the policy records one
+    if not recorded:
         return False
     try:
-        return Path(policy.source).resolve() == Path(apartment.source).resolve()
+        return Path(recorded).resolve() == Path(apartment.path or apartment.source).resolve()
     except (OSError, RuntimeError, ValueError):
         return False
 
