@@ -415,7 +415,7 @@ def belongs(policy: Policy, apartment: Apartment) -> bool:
     recorded path, made absolute from the current directory if it was recorded relative)."""
     if policy.digest and policy.digest == apartment.digest:
         return True
-    recorded = getattr(policy, "path", None) or policy.source  # the absolute path, where the policy records one
+    recorded = policy.source
     if not recorded:
         return False
     try:
