@@ -614,12 +614,12 @@ def draw_command(
     apartment: ApartmentArg,
     out: Annotated[
         Optional[str],
-        typer.Option("--out", metavar="FILE", show_default="APARTMENT's name .svg",
+        typer.Option("--out", metavar="FILE", show_default="STEM.svg, STEM being APARTMENT's name without .yaml",
                      help="The drawing: .svg, .dot (Graphviz) or .png (needs the png extra); - writes SVG to stdout."),
     ] = None,
     policy_path: Annotated[
         Optional[Path],
-        typer.Option("--policy", show_default=False,
+        typer.Option("--policy", metavar="PATH", show_default=False,
                      help=f"Draw this saved policy (it must be of APARTMENT). Default: {DEFAULT_POLICY} when it is."),
     ] = None,
     exact: Annotated[bool, typer.Option("--exact", help="Draw the exact solution's values (see 'dusty solve').")] = False,
