@@ -847,6 +847,35 @@ class _Reader:
                 rule += f" and {limit}"
             raise self.fail(value, f"in 'training': {name} must be {rule}, not {shown}") from None
 
+    def read_positions(self, event: yaml.Event) -> yaml.Node:
+        """The section as nodes, like the generic reader builds them, with a short way for the usual
+        ``room: [x, y]`` of plain decimal numbers (no tag resolution for them; a file of 100,000
+        positions reads in a fraction of the time). ``positions`` checks it once the rooms are known."""
+        if not isinstance(event, yaml.MappingStartEvent):
+            return self.node(event, 3)
+        node = self.stub(event)
+        while not isinstance(event := self.next(), yaml.MappingEndEvent):
+            key = self.node(event, 0)
+            if len(node.value) >= MAX_ROOMS:
+                raise self.fail(key, f"this mapping has more than {MAX_ROOMS:,} keys, more than an apartment needs")
+            value = self.next()
+            if not isinstance(value, yaml.SequenceStartEvent):
+                node.value.append((key, self.node(value, 2)))
+                continue
+            pair = self.stub(value)
+            while not isinstance(item := self.next(), yaml.SequenceEndEvent):
+                if len(pair.value) >= _SCALARS_IN_A_SHORT_LIST:  # counted, not kept
+                    if not isinstance(item, yaml.ScalarEvent):
+                        self.skip()
+                    pair.value.append(pair.value[-1])
+                elif item.__class__ is yaml.ScalarEvent and item.implicit[0] and _PLAIN_DECIMAL.match(item.value):
+                    tag = _YAML + ("int" if item.value.lstrip("-").isdigit() else "float")
+                    pair.value.append(yaml.ScalarNode(tag, item.value, item.start_mark, item.end_mark, None))
+                else:
+                    pair.value.append(self.node(item, 1))
+            node.value.append((key, pair))
+        return node
+
     def positions(self, key: yaml.Node, node: yaml.Node) -> tuple[tuple[float, float], ...] | None:
         """Each room's ``(x, y)`` in room order: every room listed, or none (``{}``), each on its own point.
 
@@ -925,6 +954,8 @@ def _several_rooms(text: str, reader: _Reader) -> str:
 _DECIMAL = re.compile(r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?\Z")
 _INTEGER = re.compile(r"[-+]?[0-9]+\Z")
 _SPECIAL_FLOATS = {".inf": math.inf, "+.inf": math.inf, "-.inf": -math.inf, ".nan": math.nan}
+_PLAIN_DECIMAL = re.compile(r"-?(?:0|[1-9][0-9]{0,15})(?:\.[0-9]{1,17})?\Z")
+"""A number as ``positions`` usually holds it, read without YAML's resolution (what it resolves to anyway)."""
 
 
 class _Surprise:
