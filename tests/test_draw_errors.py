@@ -62,6 +62,8 @@ def test_bad_positions_name_the_place(text, message):
 def test_good_positions_are_read_in_room_order_and_an_empty_mapping_is_none():
     apartment = parse_apartment(BASE + "positions:\n  Bedroom: [0, 2.5]\n  hallway: [0, 0]\n  KITCHEN: [-1, 1000]\n")
     assert apartment.positions == ((0.0, 0.0), (-1.0, 1000.0), (0.0, 2.5))
+    written = parse_apartment(BASE + "positions:\n  hallway: [1.50, -0]\n  kitchen: [1e1, .5]\n  bedroom: [+2, 3.0]\n")
+    assert written.positions == ((1.5, 0.0), (10.0, 0.5), (2.0, 3.0))  # the short way and YAML's agree
     assert parse_apartment(BASE + "positions: {}\n").positions is None
     assert parse_apartment(BASE).positions is None
 
