@@ -22,7 +22,12 @@ It measures, on this machine, and prints markdown tables:
    the same floor followed by typer parsing ``train``'s options for a no-op body (what typer's parsing
    costs), and the parts of one ``dusty train`` timed inside the process.
 
-``--quick`` runs a small subset (fewer repeats, sizes up to 10,000).
+4. **Learners and slip:** the ns per move of each learner (q, sarsa, expected-sarsa, double-q), with and
+   without slip, both kernels, next to Q-learning's, with the draws each move takes (part of "side").
+
+``--quick`` runs a small subset (fewer repeats, sizes up to 10,000). ``--smoke`` only checks that the
+benchmark runs: the side by side with one short round, no first-call or sweep or start-up parts (seconds;
+the test suite runs it and reads its "same Q" columns).
 """
 
 from __future__ import annotations
@@ -125,9 +130,9 @@ class Contenders:
         s = settings
         self.alphas = np.array(schedule(s.alpha, s.alpha_min, s.alpha_decay, s.episodes), dtype=np.float64)
         self.epsilons = np.array(schedule(s.epsilon, s.epsilon_min, s.epsilon_decay, s.episodes), dtype=np.float64)
-        # Enough raw draws for any run of these settings, made once: the loops below read them instead of
-        # running the generator, so they do the kernels' work minus the generator.
-        self.draws = np.random.PCG64(s.seed).random_raw(s.episodes * (1 + 2 * s.max_steps))
+        # Enough raw draws for any run of these settings, made once (with the margin the loop keeps at its end):
+        # the loops below read them instead of running the generator, so they do the kernels' work minus it.
+        self.draws = np.random.PCG64(s.seed).random_raw(s.episodes * (1 + 2 * s.max_steps) + 6 * s.max_steps)
         self.indptr = np.ascontiguousarray(rewards.indptr, dtype=np.int64)
         self.target = np.ascontiguousarray(rewards.target, dtype=np.int64)
         self.reward = np.ascontiguousarray(rewards.reward, dtype=np.float64)
@@ -149,24 +154,28 @@ class Contenders:
         return run
 
     def compiled_loop(self):
-        """The compiled kernel's loop alone, on the pre-generated draws (what the C loop does)."""
+        """The compiled kernel's loop alone (``loop.run`` compiled), on the pre-generated draws (as the C loop)."""
         import numpy as np
 
-        from dusty_cli.kernel_compiled import _episodes
+        from dusty_cli import loop
+        from dusty_cli.kernel_compiled import run as compiled_run
+        from dusty_cli.trainer import discount_table
 
         s = self.settings
+        graph = (self.indptr.astype(np.int32), self.target.astype(np.int32), self.reward, np.zeros(0))
+        stream = (self.draws >> np.uint64(11)).astype(np.int64)
+        plan = (self.alphas, self.epsilons, s.gamma, s.max_steps, loop.Q_LEARNING,
+                np.array(discount_table(s.gamma, s.max_steps)))  # fmt: skip
 
         def run():
-            q, best = np.zeros(self.rewards.n_moves), np.zeros(self.rewards.n_rooms)
-            tied = np.empty(max(1, int(np.max(np.diff(self.indptr)))), dtype=np.int64)
+            table = (np.zeros(self.rewards.n_moves), np.zeros(self.rewards.n_rooms), np.zeros(0), self.tied.copy(),
+                     np.zeros(1))  # fmt: skip
+            state = np.array(loop.new_state(), dtype=np.int64)
             start = time.perf_counter_ns()
-            done, _, steps = _episodes(
-                self.indptr, self.target, self.reward, q, best, tied, self.draws, 0, self.alphas, self.epsilons,
-                s.gamma, s.max_steps, self.rewards.n_rooms,
-            )  # fmt: skip
+            steps = compiled_run(graph, table, stream, state, plan)
             ns = time.perf_counter_ns() - start
-            assert done == s.episodes
-            self.results["compiled loop"] = q
+            assert state[loop.EPISODE] == s.episodes
+            self.results["compiled loop"] = table[0]
             return ns, steps
 
         return run
@@ -268,7 +277,7 @@ def first_call(runs: int) -> dict:
     return result
 
 
-def side_by_side(repeats: int, folder: Path) -> list[str]:
+def side_by_side(repeats: int, folder: Path, smoke: bool = False) -> list[str]:
     import numpy as np
 
     from dusty_cli.apartment import load_apartment
@@ -281,16 +290,17 @@ def side_by_side(repeats: int, folder: Path) -> list[str]:
     contenders = Contenders(apartment.rewards, settings, c_loop)
     # name -> (run, runs per round); every round runs each once (the article) or many times (the quick ones),
     # so that all of them meet the same state of this shared machine.
-    plan: dict[str, tuple] = {"python": (contenders.train("python"), 10)}
+    slow, quick = (2, 5) if smoke else (10, 100)
+    plan: dict[str, tuple] = {"python": (contenders.train("python"), slow)}
     if compiled:
-        plan["compiled"] = (contenders.train("compiled"), 100)
-        plan["compiled loop"] = (contenders.compiled_loop(), 100)
+        plan["compiled"] = (contenders.train("compiled"), quick)
+        plan["compiled loop"] = (contenders.compiled_loop(), quick)
     if c_loop is not None:
-        plan["C loop"] = (contenders.c(), 100)
+        plan["C loop"] = (contenders.c(), quick)
     for run, _ in plan.values():  # warm-up, not timed: numba loads (or compiles) its kernel here
         _, moves = run()
     if c_loop is not None:
-        plan["generator"] = (contenders.generator(moves), 100)
+        plan["generator"] = (contenders.generator(moves), quick)
     article_runs = []
     timed: dict[str, list[float]] = {name: [] for name in plan}
     for repeat in range(repeats):
@@ -304,10 +314,12 @@ def side_by_side(repeats: int, folder: Path) -> list[str]:
     ns = {name: statistics.median(values) for name, values in timed.items()}
     same = {name: bool(np.array_equal(q, contenders.results["python"])) for name, q in contenders.results.items()}
     # A check that the baseline is the article's algorithm: on the article's own R it prints the article's table.
-    numbers = json.loads(ARTICLE_NUMBERS.read_text(encoding="utf-8"))["seven_rooms"]
-    np.random.seed(0)
-    q, _ = article_q_learning(np.array(numbers["R"], dtype=float), 0.95, 0.8, 1000)
-    gap = float(np.max(np.abs(np.round(q / q.max(), 4) - np.array(numbers["article_normalized_Q"]))))
+    gap = None
+    if not smoke:  # seconds of the listing, and nothing a smoke run checks
+        numbers = json.loads(ARTICLE_NUMBERS.read_text(encoding="utf-8"))["seven_rooms"]
+        np.random.seed(0)
+        q, _ = article_q_learning(np.array(numbers["R"], dtype=float), 0.95, 0.8, 1000)
+        gap = float(np.max(np.abs(np.round(q / q.max(), 4) - np.array(numbers["article_normalized_Q"]))))
 
     c_ns = ns.get("C loop")
 
@@ -330,7 +342,7 @@ def side_by_side(repeats: int, folder: Path) -> list[str]:
     ]
     if compiled:
         lines.append(row('dusty `train(kernel="compiled")`, warm', "compiled"))
-        lines.append(row("compiled loop alone (`kernel_compiled._episodes` on pre-made draws)", "compiled loop"))
+        lines.append(row("compiled loop alone (`kernel_compiled.run` on pre-made draws)", "compiled loop"))
     if c_loop is not None:
         lines.append(row("C loop (`bench/c_loop.c` on pre-made draws)", "C loop"))
         lines.append(
@@ -341,13 +353,15 @@ def side_by_side(repeats: int, folder: Path) -> list[str]:
     lines += [
         "",
         f"Medians over {repeats} rounds, measured together: each round runs the article listing once and each "
-        "other line many times (10 for the Python kernel, 100 for the others) and keeps that median. All run on "
+        f"other line many times ({slow} for the Python kernel, {quick} for the others) and keeps that median. All run on "
         f"the R that dusty compiles from apartments/seven_rooms.yaml. *vs article* is the article's ns per move "
         "over the line's; *vs C loop* the line's over the C loop's. *ns per move* of a `train` line is the whole "
         "call (making the kernel, the random draws in chunks, the loop) divided by its moves.",
         "",
     ]
-    if compiled:
+    if compiled and smoke:
+        lines += ["The compiled kernel's first call is not measured in a smoke run.", ""]
+    elif compiled:
         cost = first_call(max(1, min(repeats, 3)))
         lines += [
             f"The compiled line is **warm**: its first call in the process, which loads numba's cached machine code "
@@ -381,9 +395,103 @@ def side_by_side(repeats: int, folder: Path) -> list[str]:
             f"{article / ns['python']:,.0f}x the article's listing (target: at least 30x).",
             "",
         ]
+    if gap is not None:
+        lines += [
+            f"Check of the baseline: run on the article's printed R (seed 0), the listing's normalized table is "
+            f"within {gap:.4f} of the article's printed one.",
+            "",
+        ]
+    return lines
+
+
+# ----------------------------------------------------------------------------
+# The learners and slip
+
+
+def draws_per_move(rewards, settings, slip: float) -> float:
+    """The draws one move takes on average: the Python loop run once over a pre-made stream."""
+    import numpy as np
+
+    from dusty_cli import loop
+    from dusty_cli.trainer import LEARNER_CODES, discount_table, schedule
+
+    s = settings
+    stream = [x >> 11 for x in np.random.PCG64(s.seed).random_raw(s.episodes * (1 + 6 * s.max_steps)).tolist()]
+    n_moves, n_rooms = rewards.n_moves, rewards.n_rooms
+    twin = 2 * n_moves if s.learner == "double-q" else 0
+    graph = (rewards.indptr.tolist(), rewards.target.tolist(), rewards.reward.tolist(), [slip] * n_rooms if slip else [])
+    table = ([0.0] * n_moves, [0.0] * n_rooms, [0.0] * twin, [0] * n_moves, [0.0])
+    plan = (schedule(s.alpha, s.alpha_min, s.alpha_decay, s.episodes),
+            schedule(s.epsilon, s.epsilon_min, s.epsilon_decay, s.episodes), s.gamma, s.max_steps,
+            LEARNER_CODES[s.learner], discount_table(s.gamma, s.max_steps))  # fmt: skip
+    state = loop.new_state()
+    moves = loop.run(graph, table, stream, state, plan)
+    assert state[loop.EPISODE] == s.episodes
+    return state[loop.POS] / moves
+
+
+def learners(repeats: int, smoke: bool = False) -> list[str]:
+    """Per-move cost of each learner, without and with slip, both kernels, measured in the same rounds."""
+    from dataclasses import replace
+
+    import numpy as np
+
+    from dusty_cli.apartment import load_apartment
+    from dusty_cli.settings import LEARNERS
+    from dusty_cli.trainer import train
+
+    rewards = load_apartment(SEVEN_ROOMS).rewards
+    kernels = ["python", "compiled"] if compiled_installed() else ["python"]
+    runs = {"python": 1 if smoke else 10, "compiled": 2 if smoke else 100}
+    epsilons = (0.3,) if smoke else (1.0, 0.3)
+    cases = [(learner, slip, epsilon) for epsilon in epsilons for learner in LEARNERS for slip in (0.0, 0.2)]
+    timed: dict[tuple, list[float]] = {(*case, kernel): [] for case in cases for kernel in kernels}
+    same: dict[tuple, bool] = {}
+    for case in cases:  # warm-up (numba compiles or loads here) and the bit-identity check
+        learner, slip, epsilon = case
+        settings = replace(settings_for(1000), learner=learner, epsilon=epsilon)
+        results = [train(rewards, settings, slip=slip, kernel=kernel) for kernel in kernels]
+        same[case] = all(np.array_equal(r.q, results[0].q) and r.steps == results[0].steps for r in results)
+    for _ in range(repeats):
+        for case in cases:
+            learner, slip, epsilon = case
+            settings = replace(settings_for(1000), learner=learner, epsilon=epsilon)
+            for kernel in kernels:
+
+                def run(settings=settings, slip=slip, kernel=kernel):
+                    start = time.perf_counter_ns()
+                    result = train(rewards, settings, slip=slip, kernel=kernel)
+                    return time.perf_counter_ns() - start, result.steps
+
+                timed[(*case, kernel)].append(median_ns_per_move(run, runs[kernel])[0])
+    ns = {key: statistics.median(values) for key, values in timed.items()}
+    lines = [
+        "### Learners and slip: seven_rooms, alpha 0.8, gamma 0.95, 1000 episodes, max_steps 100",
+        "",
+        "| learner | epsilon | slip | draws per move | Python ns/move | vs q | compiled ns/move | vs q | "
+        "compiled same Q |",
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |",
+    ]
+    for learner, slip, epsilon in cases:
+        settings = replace(settings_for(1000), learner=learner, epsilon=epsilon)
+        cells = []
+        for kernel in kernels:
+            mine, q = ns[(learner, slip, epsilon, kernel)], ns[("q", 0.0, epsilon, kernel)]
+            cells.append(f"{mine:,.1f} | {mine / q:.2f}x")
+        if len(kernels) == 1:
+            cells.append("not installed | -")
+        identical = "yes" if same[(learner, slip, epsilon)] else "**no**"
+        if len(kernels) == 1:
+            identical = "-"
+        lines.append(f"| {learner} | {epsilon:g} | {slip:g} | {draws_per_move(rewards, settings, slip):.2f} | "
+                     f"{' | '.join(cells)} | {identical} |")  # fmt: skip
     lines += [
-        f"Check of the baseline: run on the article's printed R (seed 0), the listing's normalized table is within "
-        f"{gap:.4f} of the article's printed one.",
+        "",
+        f"Medians over {repeats} rounds; each round runs every line {runs['python']} times with the Python kernel"
+        + (f" and {runs['compiled']} times with the compiled one (warm)" if len(kernels) > 1 else "")
+        + ", and keeps the median. *vs q* is the line's cost over Q-learning's at the same epsilon without "
+        "slip. *draws per move* counts every draw of the run (start rooms included) over its moves: slip adds "
+        "one draw per move, and one more on the moves that slip.",
         "",
     ]
     return lines
@@ -773,6 +881,7 @@ def machine() -> list[str]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="fewer repeats and sizes up to 10,000 rooms")
+    parser.add_argument("--smoke", action="store_true", help="a few seconds: does the benchmark run, bit-identically?")
     parser.add_argument("--sizes", help="comma-separated room counts for the sweep, e.g. 7,100,1000")
     parser.add_argument("--repeats", type=int, help="repeats per measurement (default 5, quick 2)")
     parser.add_argument("--runs", type=int, help="start-up runs per command (default 15, quick 5)")
@@ -799,10 +908,13 @@ def main() -> None:
         sizes = [int(s.replace("_", "")) for s in args.sizes.split(",") if s.strip()]
     else:
         sizes = [s for s in SIZES if not args.quick or s <= 10_000]
+    if args.smoke:
+        repeats, args.skip = 1, ["sweep", "startup"]
     lines = ["## dusty benchmarks", "", *machine()]
     if "side" not in args.skip:
         with tempfile.TemporaryDirectory(prefix="dusty-bench-c-") as folder:
-            lines += side_by_side(repeats, Path(folder))
+            lines += side_by_side(repeats, Path(folder), smoke=args.smoke)
+        lines += learners(repeats, smoke=args.smoke)
         print("\n".join(lines), flush=True)
         lines = []
     if "sweep" not in args.skip:

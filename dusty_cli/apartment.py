@@ -43,7 +43,7 @@ MAX_ROOMS = 1_000_000
 MAX_DOORS = 2_000_000
 """The most doors an apartment file may list."""
 
-TOP_KEYS = ("name", "rooms", "doors", "dusty", "stay", "training", "positions")
+TOP_KEYS = ("name", "rooms", "doors", "dusty", "stay", "slip", "training", "positions")
 REQUIRED_KEYS = ("rooms", "doors", "dusty")
 
 _YAML = "tag:yaml.org,2002:"
@@ -58,6 +58,9 @@ class Apartment:
     Doors:    ``doors`` as pairs of room indices; each door goes both ways.
     Dust:     ``dusty`` room indices; entering one earns reward 1.
     Stay:     with ``stay``, the robot may also stay in a dusty room (reward 1).
+    Slip:     ``slip`` is the chance in [0, 1) that a move goes through a random
+              door of its room instead of the chosen one: one number for every
+              room, or a tuple with one per room (in room order).
     Training: ``training`` holds the checked values of the file's section, each
               alone; ``training_places`` says where each was written
               (``file:line:col``), so a combination found invalid later can
@@ -71,6 +74,7 @@ class Apartment:
     doors: tuple[tuple[int, int], ...]
     dusty: tuple[int, ...]
     stay: bool = False
+    slip: float | tuple[float, ...] = 0.0
     training: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
     training_places: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
     positions: tuple[tuple[float, float], ...] | None = None
@@ -126,6 +130,8 @@ def load_apartment(path: str | Path) -> Apartment:
         raise ApartmentError(f"{where}: is a directory, not an apartment file; give the path of a .yaml file") from None
     except OSError as error:
         raise ApartmentError(_cannot_read(where, path, error)) from None
+    except ValueError:  # a NUL character, which no path can hold
+        raise ApartmentError(f"{where}: the path holds a NUL character; check the path") from None
     absolute = os.path.abspath(source) if regular else None
     return parse_apartment(data, source=source, path=absolute)
 
@@ -248,10 +254,11 @@ def _syntax_error(error: yaml.MarkedYAMLError, text: str, where: str) -> Apartme
         )
     if "flow sequence" in context or "flow mapping" in context:
         opening, closing, what = ("[", "]", "list") if "sequence" in context else ("{", "}", "mapping")
+        block = "each item on its own '- ' line" if what == "list" else "each key: value on its own line"
         if at is not None and mark is not None and at.line != mark.line:
             return ApartmentError(
                 f"{where}:{at.line + 1}:{at.column + 1}: the '{opening}' here is never closed; "
-                f"end the {what} with '{closing}' on this line (or put each item on its own '- ' line)"
+                f"end the {what} with '{closing}' on this line (or put {block})"
             )
         return ApartmentError(
             f"{where}:{mark.line + 1}:{mark.column + 1}: a ',' or '{closing}' is missing before this; "
@@ -462,6 +469,12 @@ class _Reader:
             key = self.node(event, 0)
             if len(node.value) >= MAX_ROOMS:
                 raise self.fail(key, f"this mapping has more than {MAX_ROOMS:,} keys, more than an apartment needs")
+            if self.rooms_read and len(node.value) >= len(self.rooms):  # its keys are rooms (slip, positions)
+                rooms = len(self.rooms)
+                raise self.fail(
+                    key, f"this mapping has more keys than the {rooms:,} room{'s' * (rooms != 1)} listed above; "
+                    "give each room at most one",
+                )  # fmt: skip
             node.value.append((key, self.node(self.next(), depth - 1)))
         return node
 
@@ -541,6 +554,7 @@ class _Reader:
         dusty = self.dusty()
         name = self.text(top["name"][1], "'name'") if "name" in top else Path(self.source).stem
         stay = self.flag(top["stay"][1], "stay") if "stay" in top else False
+        slip = self.slip(top["slip"][1]) if "slip" in top else 0.0
         training, training_places = self.training(top["training"][1]) if "training" in top else ({}, {})
         positions = self.positions(*top["positions"]) if "positions" in top else None
         rooms = self.rooms
@@ -551,6 +565,7 @@ class _Reader:
             doors=tuple(doors),
             dusty=tuple(dusty),
             stay=stay,
+            slip=slip,
             training=MappingProxyType(training),
             training_places=MappingProxyType(training_places),
             positions=positions,
@@ -571,9 +586,11 @@ class _Reader:
         if _CONTROL.search(node.value):
             raise self.fail(node, f"{what} '{_shown(node.value)}' holds a line break or control character; write it on one line")
         if room and node.style is None and node.start_mark.line != node.end_mark.line and not getattr(node, "flow", True):
-            line = node.start_mark.line + 2
+            lines = _lines(self.yaml_text)
+            line = node.start_mark.line + 1
+            column = len(lines[line]) - len(lines[line].lstrip(" ")) + 1 if line < len(lines) else 1
             raise ApartmentError(
-                f"{self.where}:{line}: this line continues '{_shown(value)}' from the line above, because it is "
+                f"{self.where}:{line + 1}:{column}: this line continues '{_shown(value)}' from the line above, because it is "
                 "indented more than its siblings; indent it like them (or quote a value that spans lines)"
             )
         if room:
@@ -687,6 +704,11 @@ class _Reader:
                     if isinstance(event, yaml.SequenceEndEvent):
                         break
                 size += 1
+                if size > 2:  # refused at once: a door of a million names costs no more than one of three
+                    raise self.fail(
+                        self.stub(door), "a door must be a pair of two room names, like [hallway, kitchen]; "
+                        "this one has more than two",
+                    )  # fmt: skip
                 if isinstance(event, yaml.ScalarEvent):
                     item = self.room_item(event, flow)
                 else:
@@ -806,6 +828,40 @@ class _Reader:
             return node.value.lower() in ("true", "yes", "on", "y")
         raise self.fail(node, f"'{what}' must be true or false, not {_kind(node)}")
 
+    def read_slip(self, event: yaml.Event) -> yaml.Node:
+        if isinstance(event, yaml.MappingStartEvent):
+            return self.node(event, 1)  # room -> probability; deeper values stay stubs and are refused later
+        node = self.scalar(event) if isinstance(event, yaml.ScalarEvent) else self.stub(event)
+        if not isinstance(node, yaml.ScalarNode):  # a list is refused before its contents are read
+            self.probability(node, "'slip'")
+        return node
+
+    def slip(self, node: yaml.Node) -> float | tuple[float, ...]:
+        """One probability for every room, or a mapping of rooms (matched loosely) to probabilities."""
+        if not isinstance(node, yaml.MappingNode):
+            return self.probability(node, "'slip'")
+        per_room = [0.0] * len(self.rooms)
+        lines: dict[int, int] = {}
+        for key, value in node.value:
+            room = self.room(key, "'slip'")
+            if room in lines:
+                raise self.fail(
+                    key, f"'{_shown(self.rooms[room])}' is listed twice under 'slip' (first on line {lines[room]}); list it once"
+                )
+            lines[room] = _line(key)
+            per_room[room] = self.probability(value, f"'slip' of '{_shown(self.rooms[room])}'")
+        return tuple(per_room)
+
+    def probability(self, node: yaml.Node, what: str) -> float:
+        number = _number(node)
+        if isinstance(number, _Surprise):
+            raise self.fail(node, f"{what} is written {_shown(node.value)}, {number.advice}")
+        if isinstance(number, bool) or not isinstance(number, (int, float)) or not 0 <= number < 1:
+            numeric = isinstance(number, (int, float, _Digits)) and not isinstance(number, bool)
+            shown = _digits_shown(node.value) if numeric else _kind(node)
+            raise self.fail(node, f"{what} must be a probability in [0, 1) (0: the floor never slips), not {shown}")
+        return float(number)
+
     def read_training(self, event: yaml.Event) -> yaml.Node:
         if not isinstance(event, yaml.MappingStartEvent):
             node = self.scalar(event) if isinstance(event, yaml.ScalarEvent) else self.stub(event)
@@ -858,6 +914,8 @@ class _Reader:
             key = self.node(event, 0)
             if len(node.value) >= MAX_ROOMS:
                 raise self.fail(key, f"this mapping has more than {MAX_ROOMS:,} keys, more than an apartment needs")
+            if self.rooms_read and len(node.value) >= len(self.rooms):  # refused at once, like the generic reader
+                self.position_keys([k for k, _ in node.value] + [key])  # names the room given twice, or unknown
             value = self.next()
             if not isinstance(value, yaml.SequenceStartEvent):
                 node.value.append((key, self.node(value, 2)))
@@ -876,6 +934,18 @@ class _Reader:
             node.value.append((key, pair))
         return node
 
+    def position_keys(self, keys: list[yaml.Node]) -> dict[int, int]:
+        """The room of each key of 'positions' and the line it is on; an unknown room or one given twice is refused."""
+        lines: dict[int, int] = {}
+        for name_node in keys:
+            room = self.room(name_node, "'positions'")
+            if room in lines:
+                raise self.fail(
+                    name_node, f"'{_shown(self.rooms[room])}' has two positions (first on line {lines[room]}); give it one"
+                )
+            lines[room] = _line(name_node)
+        return lines
+
     def positions(self, key: yaml.Node, node: yaml.Node) -> tuple[tuple[float, float], ...] | None:
         """Each room's ``(x, y)`` in room order: every room listed, or none (``{}``), each on its own point.
 
@@ -890,15 +960,12 @@ class _Reader:
         if not node.value:
             return None
         places: dict[int, tuple[float, float]] = {}
-        lines: dict[int, int] = {}
+        lines = self.position_keys([name_node for name_node, _ in node.value])
         taken: dict[tuple[float, float], int] = {}
         for name_node, value in node.value:
-            room = self.room(name_node, "'positions'")
-            if room in lines:
-                raise self.fail(
-                    name_node, f"'{_shown(rooms[room])}' has two positions (first on line {lines[room]}); give it one"
-                )
-            lines[room] = _line(name_node)
+            room = self.index.get(self.text(name_node, "a room name", room=True))
+            if room is None:
+                room = self.room(name_node, "'positions'")
             pair = value.value if isinstance(value, yaml.SequenceNode) else None
             if pair is None or len(pair) != 2:
                 shown = f"a list of {len(pair)} item{'s' * (len(pair) != 1)}" if pair is not None else _kind(value)
@@ -1008,7 +1075,8 @@ def _number(node: yaml.Node) -> Any:
     if re.match(r"0[0-9]", bare):
         plain = bare.lstrip("0") or "0"
         plain = "0" + plain if plain.startswith(".") else plain
-        return _Surprise(f"with a leading zero, which YAML 1.1 reads as an octal number; write it without, like {sign}{plain}")
+        octal = "" if any(c in bare for c in ".eE") else ", which YAML 1.1 reads as an octal number"
+        return _Surprise(f"with a leading zero{octal}; write it without, like {sign}{plain}")
     if _INTEGER.match(text):
         return _Digits(text) if len(bare) > 40 else int(text)
     return float(text)

@@ -8,10 +8,12 @@ problem), 2 (a wrong command line) or 130 (Ctrl-C).
 """
 
 import contextlib
+import errno
 import functools
 import inspect
 import os
 import re
+import signal
 import sys
 from enum import StrEnum
 from pathlib import Path
@@ -22,7 +24,7 @@ from typer.core import TyperCommand, TyperGroup
 
 from dusty_cli import __version__
 from dusty_cli.errors import DustyError, UsageError
-from dusty_cli.settings import DEFAULTS, DOCS, Decay
+from dusty_cli.settings import CHOICES, DEFAULTS, DOCS
 
 DEBUG_ENV = "DUSTY_DEBUG"
 DEFAULT_POLICY = Path(".dusty/policy.json")
@@ -32,14 +34,48 @@ _state = {"debug": os.environ.get(DEBUG_ENV, "") not in ("", "0")}
 
 
 class _DustyGroup(TyperGroup):
-    """Runs a command and reports every failure as one line on stderr, with exit codes 0, 1, 2, 130."""
+    """Runs a command and reports every failure as one line on stderr, with exit codes 0, 1, 2, 130
+    (Ctrl-C) and 128 + N for the termination signal N (SIGTERM, SIGHUP, SIGQUIT)."""
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):  # noqa: ARG002
+        from dusty_cli.files import TERMINATING, raise_on_signal
+
+        previous = {}
+        for signum in TERMINATING:  # a termination signal unwinds like Ctrl-C: temp files are removed
+            with contextlib.suppress(ValueError, OSError):  # not the main thread
+                previous[signum] = signal.signal(signum, raise_on_signal)
+        try:
+            self._main(args, prog_name, complete_var, **extra)
+        except KeyboardInterrupt:  # Ctrl-C before or after the command ran
+            _fail("dusty: interrupted", 130)
+        except _Signalled() as caught:
+            _fail(f"dusty: stopped by {caught.name}; no file was changed", 128 + caught.signum)
+        finally:
+            for signum, handler in previous.items():
+                if handler is not None:  # None: a handler not set from Python, which cannot be put back
+                    signal.signal(signum, handler)
+
+    def _main(self, args, prog_name, complete_var, **extra):
+        _check_streams()
+        _no_click_file_checks(app)
         _state["debug"] = os.environ.get(DEBUG_ENV, "") not in ("", "0")
         try:
             code = super().main(
                 args=args, prog_name=prog_name or "dusty", complete_var=complete_var, standalone_mode=False, **extra
             )
+            _flush_stdout()
+        except SystemExit as leaving:
+            # typer and rich meet a broken pipe with a silent exit 1; say what happened
+            if type(sys.stdout).__name__ == "PacifyFlushWrapper" or isinstance(leaving.__context__, BrokenPipeError):
+                _output_failed(BrokenPipeError(errno.EPIPE, "Broken pipe"))
+                _fail("dusty: error: cannot write the output (the reader closed the pipe); nothing more was printed", 1)
+            raise
+        except OSError as error:
+            if not _output_failed(error):
+                if _state["debug"]:
+                    raise
+                _internal(error)
+            _fail(f"dusty: error: cannot write the output ({_reason(error)}); nothing more was printed", 1)
         except typer.TyperException as error:  # typer's own (click's) errors: a wrong command line
             context = getattr(error, "ctx", None)
             where = context.command_path if context is not None else "dusty"
@@ -56,20 +92,110 @@ class _DustyGroup(TyperGroup):
         except Exception as error:  # the last resort: never a traceback unless asked for
             if _state["debug"]:
                 raise
-            _fail(
-                f"dusty: internal error: {type(error).__name__}: {' '.join(str(error).split())}; this is a bug in "
-                f"dusty, rerun with --debug (or {DEBUG_ENV}=1) to see the traceback",
-                1,
-            )
+            _internal(error)
         if code == 130:  # typer turns Ctrl-C outside training into a silent exit 130
             _fail("dusty: interrupted", 130)
         sys.exit(code if isinstance(code, int) else 0)
 
 
+def _internal(error: BaseException) -> None:
+    _fail(
+        f"dusty: internal error: {type(error).__name__}: {' '.join(str(error).split())}; this is a bug in "
+        f"dusty, rerun with --debug (or {DEBUG_ENV}=1) to see the traceback",
+        1,
+    )
+
+
 def _fail(message: str, code: int) -> None:
-    # One line, whatever a file name or a value holds.
-    typer.echo(message.replace("\r", "\\r").replace("\n", "\\n"), err=True)
+    """Print ``message`` as one line on stderr (escaped: nothing in it acts on the terminal) and exit."""
+    from dusty_cli.names import printable
+
+    with contextlib.suppress(OSError, ValueError):  # stderr itself may be gone; the exit code still tells
+        typer.echo(printable(message), err=True)
     sys.exit(code)
+
+
+def _Signalled():  # noqa: N802 - the exception class, imported when needed
+    from dusty_cli.files import Signalled
+
+    return Signalled
+
+
+_OUTPUT_ERRORS = {errno.EPIPE, errno.ENOSPC, errno.EBADF, errno.EIO, errno.EDQUOT, errno.EFBIG}
+
+
+def _output_failed(error: OSError) -> bool:
+    """True when ``error`` came from writing to stdout (full, closed, a broken pipe), not from a file."""
+    if isinstance(error, BrokenPipeError) or (error.errno in _OUTPUT_ERRORS and getattr(error, "filename", None) is None):
+        # Nothing more can be written there; let the exit not try again (and complain) either.
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return True
+    return False
+
+
+def _flush_stdout() -> None:
+    if sys.stdout is not None:
+        sys.stdout.flush()
+
+
+def _reason(error: OSError) -> str:
+    from dusty_cli.files import reason
+
+    return "the reader closed the pipe" if isinstance(error, BrokenPipeError) else reason(error)
+
+
+def _check_streams() -> None:
+    """A closed stdout is an error, never a silent success; output the terminal cannot encode is
+    printed with ASCII stand-ins ('->' for '→') instead of failing."""
+    if sys.stdout is None:
+        _fail("dusty: error: the standard output is closed; run dusty with its output going to a terminal, "
+              "a file or a pipe", 1)  # fmt: skip
+    for stream in (sys.stdout, sys.stderr):
+        encoding = (getattr(stream, "encoding", None) or "ascii").lower().replace("_", "-")
+        if stream is not None and encoding not in ("utf-8", "utf8") and hasattr(stream, "reconfigure"):
+            with contextlib.suppress(Exception):
+                stream.reconfigure(errors=_ascii_fallback())
+
+
+def _ascii_fallback() -> str:
+    """The name of a codec error handler that writes ASCII stand-ins for dusty's symbols, '?' for others."""
+    import codecs
+
+    stand_ins = {"→": "->", "←": "<-", "↑": "^", "↓": "v", "✓": "+", "✗": "x", "·": ".", "…": "...", "─": "-",
+                 "│": "|", "α": "alpha", "γ": "gamma", "ε": "epsilon", "≥": ">=", "≤": "<=", "×": "x", "–": "-",
+                 "—": "-", "’": "'", "▁": "_", "▂": "_", "▃": "-", "▄": "-", "▅": "=", "▆": "=", "▇": "#", "█": "#"}  # fmt: skip
+
+    def replace(error: UnicodeError):
+        text = error.object[error.start : error.end]
+        return "".join(stand_ins.get(char, "?") for char in text), error.end
+
+    with contextlib.suppress(LookupError):
+        codecs.lookup_error("dusty-ascii")
+        return "dusty-ascii"
+    codecs.register_error("dusty-ascii", replace)
+    return "dusty-ascii"
+
+
+def _no_click_file_checks(typer_app) -> None:
+    """Let dusty, not typer, check the files it reads and writes: typer's readable check says
+    "File '...' is not readable." with exit 2 for what is a file problem (exit 1, dusty's message).
+    The check reads each parameter's ParameterInfo when it converts a value, so turning it off
+    here, before parsing, is enough."""
+    import inspect
+
+    from typer.models import ParameterInfo
+
+    apps = [typer_app]
+    while apps:
+        current = apps.pop()
+        apps.extend(group.typer_instance for group in current.registered_groups if group.typer_instance)
+        for command in current.registered_commands:
+            for parameter in inspect.signature(command.callback).parameters.values():
+                extras = getattr(parameter.annotation, "__metadata__", ())  # Annotated[Path, typer.Option(...)]
+                for info in (parameter.default, *extras):
+                    if isinstance(info, ParameterInfo):
+                        info.readable = info.writable = False
 
 
 class _DustyCommand(TyperCommand):
@@ -167,12 +293,14 @@ def _checked(name: str):
 
 
 def _as_number(text: str) -> Any:
-    """The int or float a flag's text spells, else the text unchanged."""
+    """The int or float a flag's text spells, else the text unchanged (also for an integer too long
+    to convert, which the setting's check then refuses by its number of digits)."""
     for kind in (int, float):
         try:
             return kind(text)
         except ValueError:
-            pass
+            if kind is int and text.strip().lstrip("+-").isdigit():
+                return text.strip()
     return text
 
 
@@ -183,10 +311,10 @@ def _flag(name: str) -> str:
 def _setting_option(name: str) -> Any:
     """The typed option of setting ``name``: its help, default and check come from ``dusty_cli.settings``."""
     default = getattr(DEFAULTS, name)
-    if name.endswith("_decay"):
-        choices = "|".join(Decay)
+    if name in CHOICES:
+        choices = "|".join(CHOICES[name])
         option = typer.Option(_flag(name), help=DOCS[name], parser=_checked(name), metavar=f"<{choices}>")
-        return Annotated[Decay, option]
+        return Annotated[CHOICES[name], option]
     if isinstance(default, bool):
         return Annotated[bool, typer.Option(f"{_flag(name)}/--no-{_flag(name)[2:]}", help=DOCS[name])]
     kind, metavar = (int, "<int>") if name in ("episodes", "max_steps", "seed", "check_every") else (float, "<float>")
@@ -308,8 +436,9 @@ def train_command(
     flags: dict[str, Any],
     seeds: Annotated[
         Optional[int],
-        typer.Option("--seeds", min=1, max=1_000_000, metavar="N",
-                     help="Train N independent runs (streams spawned from --seed) and compare them; saves nothing."),
+        typer.Option("--seeds", parser=_checked("seeds"), metavar="N",
+                     help="Train N independent runs (streams spawned from --seed), at most 1,000,000, and compare them; "
+                     "saves nothing."),
     ] = None,
     kernel: Annotated[
         Kernel, typer.Option("--kernel", help="Training loop: python, compiled (needs dusty[fast]) or auto. Results are identical.")
@@ -459,11 +588,13 @@ def init_command(
     """Write a commented apartment file to start from (apartment.yaml by default); never overwrites a file."""
     from dusty_cli import render, run
 
+    from dusty_cli.names import printable
+
     report = run.init(path)
-    typer.echo(
+    typer.echo(printable(
         f"Wrote {report.path}: {render.plural(len(report.apartment.rooms), 'room')}, "
         f"{render.plural(len(report.apartment.doors), 'door')}. Check it with 'dusty show {report.path}'."
-    )
+    ))  # fmt: skip
 
 
 # ----------------------------------------------------------------------------
@@ -518,7 +649,9 @@ def _write_generated(plan, out: Optional[Path]) -> None:
     except OSError as error:
         raise DustyError(f"{out}: cannot write the apartment file ({error.strerror}); check the path") from None
     dust = listing([plan.rooms[d] for d in plan.dusty])
-    typer.echo(f"Wrote {out}: {len(plan.rooms)} rooms, {len(plan.doors)} doors, dust in {dust}.")
+    from dusty_cli.names import printable
+
+    typer.echo(printable(f"Wrote {out}: {len(plan.rooms)} rooms, {len(plan.doors)} doors, dust in {dust}."))
 
 
 @_command(generate_app, "grid", "dusty generate grid 5 5 --out grid.yaml", "dusty generate grid 20 10 --dusty 3 --seed 7")
@@ -581,6 +714,67 @@ def generate_random_command(
 def main() -> None:
     """Entry point of the ``dusty`` console script."""
     app()
+
+
+# ----------------------------------------------------------------------------
+# compare (the learners of issue 12 side by side)
+
+
+def _learner_list(text: str) -> tuple[str, ...]:
+    """``--learners q,sarsa``: each name once, each one a learner."""
+    from dusty_cli.settings import LEARNERS
+
+    names = tuple(name.strip() for name in text.split(",") if name.strip())
+    if not names:
+        raise UsageError(f"--learners names no learner; give some of {','.join(LEARNERS)}")
+    for name in names:
+        if name not in LEARNERS:
+            raise UsageError(f"--learners names an unknown learner '{name}'; use some of {','.join(LEARNERS)}")
+        if names.count(name) > 1:
+            raise UsageError(f"--learners names '{name}' twice; name each learner once")
+    return names
+
+
+@_command(
+    app, "compare", "dusty compare apartments/seven_rooms.yaml",
+    "dusty compare apartments/seven_rooms.yaml --learners q,sarsa --seeds 20 --epsilon 0.2",
+    "dusty compare apartments/five_rooms.yaml --until-converged --alpha-decay exponential --json",
+)
+@with_settings(*(name for name in TRAINING_SETTINGS if name != "learner"))
+def compare_command(
+    apartment: ApartmentArg,
+    flags: dict[str, Any],
+    learners: Annotated[
+        str, typer.Option("--learners", metavar="NAMES", help="The learners to compare, separated by commas.")
+    ] = "q,sarsa,expected-sarsa,double-q",
+    seeds: Annotated[
+        int, typer.Option("--seeds", parser=_checked("seeds"), metavar="N",
+                          help="Runs per learner, on streams spawned from --seed (the same for every learner), "
+                          "at most 1,000,000.")
+    ] = 10,
+    kernel: Annotated[
+        Kernel, typer.Option("--kernel", help="Training loop: python, compiled (needs dusty[fast]) or auto. Results are identical.")
+    ] = Kernel.AUTO,
+    as_json: JsonOpt = False,
+) -> None:  # fmt: skip
+    """Train several learners on APARTMENT, each on the same N streams, and compare them in one table.
+
+    Per learner: runs whose greedy route is optimal from every room, the final largest error against
+    the table it converges to and against Q*, the episodes run and the mean return per episode.
+    Saves nothing.
+    """
+    from dusty_cli import run
+    from dusty_cli.render import print_warnings
+    from dusty_cli.render_compare import compare_json, print_compare
+
+    names = _learner_list(learners)
+    with _interruptible():
+        report = run.compare_learners(apartment, flags, names, seeds, kernel=kernel)
+    print_warnings(_console(stderr=True), report.apartment)
+    if as_json:
+        _print_json(compare_json(report))
+    else:
+        print_compare(_console(), report)
 
 
 # ----------------------------------------------------------------------------

@@ -15,7 +15,7 @@ decides), and plain options.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -26,9 +26,9 @@ from dusty_cli.errors import DustyError, PolicyError, UsageError
 from dusty_cli.names import find_room, suggestion
 from dusty_cli.policy import Policy, PolicyNotFound, Route, load_policy, save_policy, summary_rooms
 from dusty_cli.settings import Settings, resolve
-from dusty_cli.solver import OPTIMAL_TOLERANCE, Convergence, Solution, compare, solve as exact_solution
+from dusty_cli.solver import OPTIMAL_TOLERANCE, Convergence, Solution, compare, reference, solve as exact_solution
 from dusty_cli.trainer import Training, check_window, train as train_q
-from dusty_cli.values import normalize
+from dusty_cli.values import max_error, normalize
 
 ProgressFactory = Callable[[int], Callable[[int], None]]
 """Given the episodes a run will make at most, a callback told the episodes done after each check."""
@@ -79,6 +79,8 @@ class Advice:
     """Moves per episode to try (enough to cross the apartment to its farthest dust a few times)."""
     reason: str
     """Why advice is given: 'not optimal' or 'cap reached'."""
+    alpha_decay: bool = False
+    """The floor slips and alpha is constant: its updates never settle, a decaying alpha would."""
 
 
 @dataclass(frozen=True)
@@ -94,11 +96,14 @@ class TrainReport:
     exact: Solution | None
     """The exact solution the run was compared with; None when no comparison was asked for."""
     convergence: Convergence | None
+    """Routes judged against Q*; ``max_error`` (and the learning curve) against ``reference``."""
     advice: Advice | None
     saved_to: str | None
     """Where the policy was saved, or None when nothing was saved."""
     replaced: str | None
     """The apartment of the policy that the save replaced, when it was another apartment's."""
+    reference: str = "Q*"
+    """The table the learner converges to, which the errors are measured against (``solver.reference``)."""
 
 
 def train(
@@ -117,13 +122,18 @@ def train(
     apartment = apartment_of(apartment)
     settings = settings_for(apartment, flags)
     rewards = apartment.rewards
-    exact = exact_solution(rewards, settings.gamma) if compare_exact else None
+    exact = exact_solution(rewards, settings.gamma, slip=apartment.slip) if compare_exact else None
+    own, name = reference(rewards, settings, apartment.slip, q_star=exact) if exact is not None else (None, "Q*")
     training = train_q(
-        rewards, settings, kernel=kernel,
-        reference=normalize(exact.q) if exact is not None else None,
+        rewards, settings, kernel=kernel, slip=apartment.slip,
+        reference=normalize(own.q) if own is not None else None,
         progress=progress(settings.episodes) if progress is not None else None,
     )  # fmt: skip
-    convergence = compare(rewards, training.q, exact.q, training.episodes, apartment.dusty) if exact is not None else None
+    convergence = None
+    if exact is not None:
+        convergence = compare(rewards, training.q, exact.q, training.episodes, apartment.dusty)
+        if own is not exact:
+            convergence = replace(convergence, max_error=max_error(normalize(training.q), normalize(own.q)))
     policy = Policy.from_training(apartment, training, settings, convergence)
     replaced = None
     if save_to is not None:
@@ -133,8 +143,9 @@ def train(
         apartment=apartment, settings=settings, policy=policy, training=training,
         window=check_window(settings, rewards.n_rooms), exact=exact, convergence=convergence,
         advice=advice(apartment, settings, training, convergence),
-        saved_to=str(save_to) if save_to is not None else None, replaced=replaced,
+        saved_to=str(save_to) if save_to is not None else None, replaced=replaced, reference=name,
     )  # fmt: skip
+
 
 
 def _other_apartment(path: str | Path, apartment: Apartment) -> str | None:
@@ -159,6 +170,7 @@ def advice(apartment: Apartment, settings: Settings, training: Training, converg
     return Advice(
         episodes=_round_up(episodes), max_steps=_round_up(max_steps),
         reason="cap reached" if capped and convergence.all_optimal else "not optimal",
+        alpha_decay=bool(apartment.slip) and settings.alpha_decay == "none",
     )  # fmt: skip
 
 
@@ -205,7 +217,7 @@ class SeedsReport:
     """Per run: rooms that can reach dust whose greedy move is optimal."""
     episodes_run: np.ndarray
     """Per run: episodes it ran (fewer than the cap when it stopped early)."""
-    rooms: int
+    reaching_rooms: int
     """Rooms that can reach dust (the same for every run: it depends on the exact solution only)."""
     cannot_reach: int
     curves: tuple[tuple[tuple[int, float], ...], ...] | None
@@ -218,14 +230,14 @@ class SeedsReport:
     @property
     def optimal_runs(self) -> int:
         """Runs whose greedy route is optimal from every room that can reach dust."""
-        return int(np.count_nonzero(self.optimal_rooms == self.rooms))
+        return int(np.count_nonzero(self.optimal_rooms == self.reaching_rooms))
 
     def run(self, index: int) -> dict[str, float | int]:
         """Run ``index``'s numbers, with the keys of ``Convergence.as_dict``."""
         return {
             "max_error": float(self.max_error[index]),
             "optimal_rooms": int(self.optimal_rooms[index]),
-            "rooms": self.rooms,
+            "rooms": self.reaching_rooms,
             "cannot_reach": self.cannot_reach,
             "episodes_run": int(self.episodes_run[index]),
         }
@@ -242,20 +254,21 @@ def train_seeds(
     """``count`` runs; run i uses ``SeedSequence(seed).spawn(count)[i]``. Nothing is saved."""
     apartment = apartment_of(apartment)
     settings = settings_for(apartment, flags)
-    exact = exact_solution(apartment.rewards, settings.gamma).q
-    reference = normalize(exact)
+    solved = exact_solution(apartment.rewards, settings.gamma, slip=apartment.slip)
+    exact = solved.q
+    own = normalize(reference(apartment.rewards, settings, apartment.slip, q_star=solved)[0].q)
     errors, optimal, episodes = np.zeros(count), np.zeros(count, dtype=np.int64), np.zeros(count, dtype=np.int64)
     curves = []
     judged = None
     for index, child in enumerate(spawned(settings.seed, count)):
-        training = train_q(apartment.rewards, settings, reference=reference, seed=child, kernel=kernel)
+        training = train_q(apartment.rewards, settings, slip=apartment.slip, reference=own, seed=child, kernel=kernel)
         judged = compare(apartment.rewards, training.q, exact, training.episodes, apartment.dusty)
-        errors[index], optimal[index], episodes[index] = judged.max_error, judged.optimal_rooms, training.episodes
+        errors[index], optimal[index], episodes[index] = max_error(normalize(training.q), own), judged.optimal_rooms, training.episodes
         if keep_curves:
             curves.append(training.curve)
     assert judged is not None  # count >= 1
     return SeedsReport(
-        apartment, settings, errors, optimal, episodes, judged.rooms, judged.cannot_reach,
+        apartment, settings, errors, optimal, episodes, judged.reaching_rooms, judged.cannot_reach,
         tuple(curves) if keep_curves else None,
     )  # fmt: skip
 
@@ -265,6 +278,93 @@ def spawned(seed: int, count: int):
     parent = np.random.SeedSequence(seed)
     for index in range(count):
         yield np.random.SeedSequence(parent.entropy, spawn_key=(*parent.spawn_key, index), pool_size=parent.pool_size)
+
+
+# ----------------------------------------------------------------------------
+# compare
+
+
+@dataclass(frozen=True, eq=False)
+class LearnerRuns:
+    """One learner's runs in a comparison: per run, in arrays (memory stays small whatever the count)."""
+
+    learner: str
+    reference: str
+    """The table this learner converges to (``solver.reference``), which ``max_error`` is measured against."""
+    max_error: np.ndarray
+    """Per run: the largest error of its final normalized table against its own reference."""
+    max_error_q_star: np.ndarray
+    """Per run: the same against Q*."""
+    optimal_rooms: np.ndarray
+    """Per run: rooms that can reach dust whose greedy move is optimal (against Q*)."""
+    episodes_run: np.ndarray
+    """Per run: episodes it ran (fewer than the cap when ``until_converged`` stopped it)."""
+    mean_return: np.ndarray
+    """Per run: its discounted return per episode over the training (``Training.earned / episodes``)."""
+
+    def run(self, index: int) -> dict[str, float | int]:
+        return {
+            "max_error": float(self.max_error[index]),
+            "max_error_q_star": float(self.max_error_q_star[index]),
+            "optimal_rooms": int(self.optimal_rooms[index]),
+            "episodes_run": int(self.episodes_run[index]),
+            "mean_return": float(self.mean_return[index]),
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class CompareReport:
+    """Several learners on one apartment and settings, each over the same ``count`` spawned streams."""
+
+    apartment: Apartment
+    settings: Settings
+    """The settings every learner ran with (but for its ``learner``)."""
+    count: int
+    reaching_rooms: int
+    """Rooms that can reach dust (what 'optimal from every room' counts)."""
+    cannot_reach: int
+    window: int
+    """Episodes per check window (early stopping)."""
+    learners: tuple[LearnerRuns, ...]
+
+    def optimal_runs(self, runs: LearnerRuns) -> int:
+        """Runs of ``runs`` whose greedy route is optimal from every room that can reach dust."""
+        return int(np.count_nonzero(runs.optimal_rooms == self.reaching_rooms))
+
+
+def compare_learners(
+    apartment: Apartment | str | Path,
+    flags: Mapping[str, Any] | None,
+    learners: tuple[str, ...],
+    count: int,
+    *,
+    kernel: str = "auto",
+) -> CompareReport:
+    """Each of ``learners`` over ``count`` runs; run i of every learner uses ``SeedSequence(seed).spawn(count)[i]``."""
+    apartment = apartment_of(apartment)
+    base = settings_for(apartment, flags)
+    rewards, slip = apartment.rewards, apartment.slip
+    q_star = exact_solution(rewards, base.gamma, slip=slip)
+    exact = normalize(q_star.q)
+    results, judged = [], None
+    for learner in learners:
+        settings = replace(base, learner=learner)
+        own, name = reference(rewards, settings, slip, q_star=q_star)
+        own_normalized = normalize(own.q)
+        arrays = [np.zeros(count), np.zeros(count), np.zeros(count, dtype=np.int64), np.zeros(count, dtype=np.int64),
+                  np.zeros(count)]  # fmt: skip
+        for index, child in enumerate(spawned(settings.seed, count)):
+            training = train_q(rewards, settings, slip=slip, seed=child, kernel=kernel, returns=True)
+            judged = compare(rewards, training.q, q_star.q, training.episodes, apartment.dusty)
+            learned = normalize(training.q)
+            row = (max_error(learned, own_normalized), max_error(learned, exact), judged.optimal_rooms,
+                   training.episodes, training.earned / training.episodes)  # fmt: skip
+            for values, value in zip(arrays, row):
+                values[index] = value
+        results.append(LearnerRuns(str(settings.learner), name, *arrays))
+    assert judged is not None  # at least one learner and one run
+    window = check_window(base, rewards.n_rooms)
+    return CompareReport(apartment, base, count, judged.reaching_rooms, judged.cannot_reach, window, tuple(results))
 
 
 # ----------------------------------------------------------------------------
@@ -284,7 +384,7 @@ class SolveReport:
 def solve(apartment: Apartment | str | Path, flags: Mapping[str, Any] | None = None) -> SolveReport:
     apartment = apartment_of(apartment)
     settings = settings_for(apartment, flags)
-    solution = exact_solution(apartment.rewards, settings.gamma)
+    solution = exact_solution(apartment.rewards, settings.gamma, slip=apartment.slip)
     policy = Policy.from_values(apartment, solution.q, settings, tie_tolerance=OPTIMAL_TOLERANCE)
     return SolveReport(apartment, settings, policy, solution)
 
@@ -371,6 +471,7 @@ def init(path: str | Path) -> InitReport:
 __all__ = [
     "Advice", "InitReport", "PolicyError", "PolicyNotFound", "RouteReport", "SeedsReport", "ShowReport", "SolveReport",
     "TrainReport", "UnknownRoom", "apartment_of", "init", "route", "settings_for", "show", "solve", "train", "train_seeds",
+    "CompareReport", "LearnerRuns", "compare_learners",
 ]  # fmt: skip
 
 

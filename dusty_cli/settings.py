@@ -25,6 +25,15 @@ class Decay(StrEnum):
     EXPONENTIAL = "exponential"
 
 
+class Learner(StrEnum):
+    """The learning rule (see ``dusty_cli.trainer``)."""
+
+    Q = "q"
+    SARSA = "sarsa"
+    EXPECTED_SARSA = "expected-sarsa"
+    DOUBLE_Q = "double-q"
+
+
 def _setting(default: Any, doc: str) -> Any:
     """A settings field whose one-line description is also the help of its flag."""
     return field(default=default, metadata={"doc": doc})
@@ -49,6 +58,9 @@ class Settings:
     check_every: int | None = _setting(
         None, "Episodes per check window; default max(100, 10 x rooms) for early stopping, else max(100, episodes / 100)."
     )
+    learner: Learner = _setting(
+        Learner.Q, "The learning rule: q (the article's Q-learning), sarsa, expected-sarsa or double-q."
+    )
 
     def __post_init__(self) -> None:
         for spec in fields(self):  # one type per setting, whatever spelling it came in (1 and 1.0 are 1.0)
@@ -66,8 +78,13 @@ class Settings:
                 raise SettingsError(f"{name}_min must be above 0 for an exponential decay of {name}", involved)
 
     def as_dict(self) -> dict[str, Any]:
-        """Every setting by name, as plain JSON values (decays as their names)."""
-        return {f.name: _plain(getattr(self, f.name)) for f in fields(self)}
+        """Every setting by name, as plain JSON values (decays as their names); ``learner`` only when it
+        is not q, so that Q-learning's policy files and JSON stay as they were."""
+        return {
+            f.name: _plain(getattr(self, f.name))
+            for f in fields(self)
+            if f.name != "learner" or self.learner != Learner.Q
+        }
 
 
 def _plain(value: Any) -> Any:
@@ -79,6 +96,7 @@ DOCS = {f.name: f.metadata["doc"] for f in fields(Settings)}
 """The one-line description of each setting (the help text of its flag)."""
 
 DECAYS = tuple(d.value for d in Decay)
+LEARNERS = tuple(learner.value for learner in Learner)
 
 _RULES = {
     "alpha": ("a number in (0, 1]", float, lambda v: 0 < v <= 1),
@@ -94,6 +112,7 @@ _RULES = {
     "until_converged": ("true or false", bool, lambda v: True),
     "tol": ("a number in (0, 1)", float, lambda v: 0 < v < 1),
     "check_every": ("a whole number of at least 1", int, lambda v: v >= 1),  # None (auto) is the default
+    "learner": ("one of q, sarsa, expected-sarsa, double-q", str, lambda v: v in LEARNERS),
     "seeds": ("a whole number of at least 1", int, lambda v: v >= 1),  # the flag --seeds, not a setting
 }
 
@@ -110,7 +129,7 @@ _MAXIMA = {
 
 DEFAULTS = Settings()
 
-_CHOICES = {"epsilon_decay": Decay, "alpha_decay": Decay}
+CHOICES = {"epsilon_decay": Decay, "alpha_decay": Decay, "learner": Learner}
 """Settings whose values are names, and the enum that holds them."""
 
 
@@ -153,7 +172,7 @@ def check_setting(name: str, value: Any) -> Any:
     if kind is bool or kind is str:
         if not isinstance(value, kind) or not ok(value):
             raise bad
-        return _CHOICES[name](value) if name in _CHOICES else value
+        return CHOICES[name](value) if name in CHOICES else value
     if isinstance(value, bool):
         raise bad
     if kind is float:
