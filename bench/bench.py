@@ -924,7 +924,7 @@ def main() -> None:
     if "startup" not in args.skip:
         print("\n".join(startup(runs)), flush=True)
     if "draw" not in args.skip:
-        print("\n".join(drawings(max(1, min(repeats, 3)), args.quick)), flush=True)
+        print("\n".join(drawings(max(1, min(repeats, 3)), args.quick, smoke=args.smoke)), flush=True)
 
 
 # ----------------------------------------------------------------------------
@@ -941,12 +941,14 @@ DRAW_CASES = (
 )
 
 
-def drawings(repeats: int, quick: bool) -> list[str]:
-    """``dusty draw FILE --exact`` end to end, to SVG and to PNG (with the png extra): wall clock, peak RSS, size."""
+def drawings(repeats: int, quick: bool, smoke: bool = False) -> list[str]:
+    """``dusty draw FILE --exact`` end to end, to SVG and to PNG (with the png extra): wall clock, peak RSS, size.
+
+    A smoke run draws the two small cases as SVG only."""
     try:
         import matplotlib  # noqa: F401
 
-        formats = ("svg", "png")
+        formats = ("svg",) if smoke else ("svg", "png")
     except ImportError:
         formats = ("svg",)
     lines = ["", "### dusty draw", "", "`dusty draw FILE --exact --out OUT` end to end (median of "
@@ -954,7 +956,7 @@ def drawings(repeats: int, quick: bool) -> list[str]:
              "| drawing | rooms | " + " | ".join(f"{f.upper()} s | {f.upper()} MiB RSS | {f.upper()} file" for f in formats) + " |",
              "| --- | ---: | " + " | ".join("---: | ---: | ---:" for _ in formats) + " |"]  # fmt: skip
     with tempfile.TemporaryDirectory(prefix="dusty-bench-draw-") as folder:
-        for number, (bundled, generate, what) in enumerate(DRAW_CASES):
+        for number, (bundled, generate, what) in enumerate(DRAW_CASES[:2] if smoke else DRAW_CASES):
             if quick and generate and "200" in generate[1:3] and generate[0] == "grid":
                 continue
             path = Path(folder) / f"plan{number}.yaml"
