@@ -513,10 +513,10 @@ class PolicyOfAnotherApartment(UsageError):
 
 def belongs(policy: Policy, apartment: Apartment) -> bool:
     """The policy was trained on this apartment: the same file contents (digest), or the same file (its
-    recorded path, made absolute from the current directory if it was recorded relative)."""
+    recorded absolute path; a version 1 policy's path as typed, from the current directory)."""
     if policy.digest and policy.digest == apartment.digest:
         return True
-    recorded = policy.source
+    recorded = policy.apartment_path or policy.source
     if not recorded:
         return False
     try:

@@ -249,3 +249,15 @@ def test_a_copy_with_the_same_contents_is_not_stale_when_the_original_changed(ru
         handle.write("# edited\n")
     result = runner.invoke(app, ["draw", "copy.yaml", "--policy", "p.json", "--out", "copy.svg"])
     assert result.stderr == "dusty draw: drew copy.yaml with the values of the saved policy p.json to copy.svg\n"
+
+
+def test_a_policy_belongs_to_its_file_by_the_absolute_path_it_records(runner, workdir, monkeypatch):
+    path = copy_apartment(workdir, "seven_rooms")
+    runner.invoke(app, ["train", path, "--out", "p.json"])
+    with open(workdir / path, "a", encoding="utf-8") as handle:
+        handle.write("# edited\n")
+    (workdir / "elsewhere").mkdir()
+    monkeypatch.chdir(workdir / "elsewhere")  # the path as typed no longer names the file from here
+    result = runner.invoke(app, ["draw", str(workdir / path), "--policy", "../p.json", "--out", "d.svg"])
+    assert result.exit_code == 0, result.stderr
+    assert "the values of the saved policy ../p.json" in result.stderr and "is stale" in result.stderr
