@@ -10,6 +10,7 @@ from __future__ import annotations
 import errno
 import hashlib
 import json
+import math
 import os
 from dataclasses import dataclass, field
 from collections.abc import Mapping
@@ -84,6 +85,8 @@ class Policy:
     version: str = __version__
     tie_tolerance: float | None = None
     """Moves within this of the best normalized value tie; None: equal at ``DECIMALS`` decimals."""
+    positions: tuple[tuple[float, float], ...] | None = None
+    """Each room's ``(x, y)`` from the apartment file, if it gave them (for the map of a grid plan)."""
     quality: Mapping[str, Any] | None = None
     """How the table compared with the exact one when it was trained (``Convergence.as_dict``), if it was."""
     _norm: dict = field(default_factory=dict, repr=False)
@@ -117,12 +120,20 @@ class Policy:
             digest=apartment.digest,
             apartment_path=getattr(apartment, "path", None),
             tie_tolerance=tie_tolerance,
+            positions=apartment.positions,
             quality=quality,
         )  # fmt: skip
 
     @property
     def n_rooms(self) -> int:
         return len(self.rooms)
+
+    @property
+    def doors(self) -> tuple[tuple[int, int], ...]:
+        """The doors as room pairs ``(a, b)`` with ``a < b``, read from the moves (stay moves left out)."""
+        source = np.repeat(np.arange(self.n_rooms), np.diff(self.indptr))
+        forward = source < self.target
+        return tuple(zip(source[forward].tolist(), self.target[forward].tolist()))
 
     def normalized(self) -> np.ndarray:
         """Q / max Q per move; all zeros while nothing has been learned."""
@@ -227,6 +238,7 @@ class Policy:
             "moves": {"indptr": self.indptr.tolist(), "target": self.target.tolist()},
             "q": self.q.tolist(),
             **({"quality": dict(self.quality)} if self.quality is not None else {}),
+            **({"positions": [list(point) for point in self.positions]} if self.positions is not None else {}),
         }
 
     def is_stale(self) -> bool:
@@ -388,6 +400,7 @@ def _parse_policy(data: Any, where: str) -> Policy:
             isinstance(quality, dict) and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in quality.values())
         ):
             raise bad("'quality' must be a mapping of numbers")
+        positions = _positions(data.get("positions"), len(rooms), bad)
         if any(not isinstance(v, int) or isinstance(v, bool) or not 0 <= v < 2**63 for v in (steps, episodes)):
             raise bad("'steps' and 'episodes' must be whole numbers from 0 to below 2**63")
         for array in (indptr, target, q):
@@ -406,6 +419,7 @@ def _parse_policy(data: Any, where: str) -> Policy:
             digest=apartment.get("sha256"),
             apartment_path=apartment.get("path") if version >= 2 else _as_typed(apartment.get("source")),
             version=str(data.get("dusty_version", "?")),
+            positions=positions,
             quality=MappingProxyType(quality) if quality is not None else None,
         )
     except KeyError as error:
@@ -438,3 +452,18 @@ def summary_rooms(n_rooms: int, count: int = SUMMARY_ROUTES) -> list[int]:
     if n_rooms <= count:
         return list(range(n_rooms))
     return sorted({round(i * (n_rooms - 1) / (count - 1)) for i in range(count)})
+
+
+def _positions(value: Any, n_rooms: int, bad) -> tuple[tuple[float, float], ...] | None:
+    """A policy's optional 'positions': one finite [x, y] per room."""
+    if value is None:
+        return None
+    if not isinstance(value, list) or len(value) != n_rooms:
+        raise bad(f"'positions' must list one [x, y] per room ({n_rooms})")
+    points = []
+    for point in value:
+        if not (isinstance(point, list) and len(point) == 2
+                and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in point)):
+            raise bad("'positions' must hold pairs of finite numbers")
+        points.append((float(point[0]), float(point[1])))
+    return tuple(points)

@@ -361,7 +361,7 @@ def print_routes(
         console.print(Line("  " + _mark(convergence, route.rooms[0]) + route_text(policy, route)), soft_wrap=True)
 
 
-def print_training(console: Console, report: TrainReport, map_lines: Callable[[Policy, int], list[str]] | None = None) -> None:
+def print_training(console: Console, report: TrainReport) -> None:
     """The text output of ``dusty train``."""
     console.print(Line(settings_text(report.apartment, report.settings, report.window)), soft_wrap=True)
     console.print(Line(trained_text(report)), soft_wrap=True)
@@ -411,6 +411,7 @@ def _print_table_and_routes(
     if policy.n_rooms > TABLE_ROOMS:
         console.print(Line(summary_note(policy)), soft_wrap=True)
         console.print()
+        print_map(console, policy)
         sample = summary_rooms(policy.n_rooms)
         title = f"{routes_title} from {len(sample)} of {policy.n_rooms} rooms"
         print_routes(console, policy, [policy.route(room) for room in sample], title, convergence)
@@ -418,7 +419,21 @@ def _print_table_and_routes(
     print_matrix(console, *q_tables(console, policy, table_title))
     console.print(Line(legend(), style="dim"))
     console.print()
+    print_map(console, policy)
     print_routes(console, policy, policy.routes(), routes_title, convergence)
+
+
+def print_map(console: Console, policy: Policy) -> None:
+    """The map of a grid plan under the heading ``Map``, then a blank line; nothing for other plans."""
+    from dusty_cli.textmap import map_lines
+
+    lines = map_lines(policy, console.width, console.height - 2 if console.is_terminal else None)
+    if not lines:
+        return
+    console.print(Line("Map", style="bold"))
+    for line in lines:
+        console.print(Line(line), soft_wrap=True)
+    console.print()
 
 
 def summary_note(policy: Policy) -> str:
@@ -478,6 +493,8 @@ def print_route_report(console: Console, report: RouteReport) -> None:
             f", from {len(report.routes)} of {policy.n_rooms} rooms (--from ROOM for one, --routes all for every room)"
         )
     console.print(Line(policy_origin_text(report)), soft_wrap=True)
+    console.print()
+    print_map(console, policy)
     print_routes(console, policy, report.routes, title)
 
 

@@ -15,20 +15,21 @@ DUSTY = "D"
 NO_MOVE = "·"
 
 
-def map_lines(apartment, policy, width: int, height: int | None = None) -> list[str]:
-    """The map of ``apartment`` under ``policy`` in at most ``width`` columns (and ``height`` lines).
+def map_lines(policy, width: int, height: int | None = None) -> list[str]:
+    """The map of ``policy``'s apartment in at most ``width`` columns (and ``height`` lines).
 
-    Empty when the apartment's positions do not form a grid plan (``layout.grid_cells``). A map
-    too wide or too tall is cut, and its last line says how many columns and rows were left out.
+    The policy carries the apartment's positions, doors and dusty rooms (a saved one too).
+    Empty when the positions do not form a grid plan (``layout.grid_cells``). A map too wide or
+    too tall is cut, and its last line says how many columns and rows were left out.
     """
-    cells = grid_cells(apartment.positions, apartment.doors) if apartment.positions else None
+    cells = grid_cells(policy.positions, policy.doors) if policy.positions else None
     if cells is None:
         return []
     columns = max(c for c, _ in cells) + 1
     rows = max(r for _, r in cells) + 1
     grid = [[" "] * columns for _ in range(rows)]
     following = policy.greedy_next()
-    dusty = set(apartment.dusty)
+    dusty = set(policy.dusty)
     for room, (column, row) in enumerate(cells):
         if room in dusty:
             mark = DUSTY

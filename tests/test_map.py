@@ -22,7 +22,7 @@ def test_each_cell_is_the_move_train_json_names(runner, workdir):
     result = runner.invoke(app, ["train", "g.yaml", "--episodes", "400", "--json"])
     following = json.loads(result.stdout)["next"]
     apartment = load_apartment(workdir / "g.yaml")
-    lines = map_lines(apartment, load_policy(workdir / ".dusty/policy.json"), 80)
+    lines = map_lines(load_policy(workdir / ".dusty/policy.json"), 80)
     assert len(lines) == 4
     for row, line in enumerate(lines):
         cells = line.split(" ")
@@ -40,7 +40,7 @@ def test_each_cell_is_the_move_train_json_names(runner, workdir):
 
 def test_the_exact_map_of_a_small_grid():
     apartment = parse_apartment(grid(4, 3, dusty_rooms=["r2c2"]))
-    assert map_lines(apartment, solve(apartment).policy, 80) == [
+    assert map_lines(solve(apartment).policy, 80) == [
         "→ ↓ ← ←",
         "→ D ← ←",
         "↑ ↑ ↑ ↑",  # a tie goes to the first room in room order: here the one above
@@ -53,19 +53,44 @@ def test_no_learned_move_is_a_dot_and_an_empty_cell_is_blank():
         "positions: {a: [0, 0], b: [1, 0], c: [1, 1], far: [3, 1]}\n"
     )
     apartment = parse_apartment(text)
-    assert map_lines(apartment, solve(apartment).policy, 80) == ["→ ↓", "  D   ·"]
+    assert map_lines(solve(apartment).policy, 80) == ["→ ↓", "  D   ·"]
 
 
 def test_a_map_too_wide_or_too_tall_is_cut_and_says_so():
     apartment = parse_apartment(grid(30, 12))
     policy = solve(apartment).policy
-    lines = map_lines(apartment, policy, 20, height=6)
+    lines = map_lines(policy, 20, height=6)
     assert lines[-1] == "(cut to fit the terminal: 20 of 30 columns and 7 of 12 rows not shown)"
     assert len(lines) == 6 and all(len(line) <= 20 for line in lines[:-1])
-    assert map_lines(apartment, policy, 59)[-1] == map_lines(apartment, policy, 200)[-1]  # 30 cells fit in 59
+    assert map_lines(policy, 59)[-1] == map_lines(policy, 200)[-1]  # 30 cells fit in 59
 
 
 @pytest.mark.parametrize("name", ["seven_rooms", "five_rooms"])
 def test_plans_that_are_not_grids_have_no_map(name, workdir):
     apartment = load_apartment(workdir / copy_apartment(workdir, name))
-    assert map_lines(apartment, solve(apartment).policy, 80) == []
+    assert map_lines(solve(apartment).policy, 80) == []
+
+
+def test_train_solve_and_route_print_the_map_of_a_grid_plan_and_json_never_does(runner, workdir):
+    from dusty_cli.cli import app
+    from dusty_cli.generate import grid_plan
+
+    (workdir / "grid.yaml").write_text(grid_plan(4, 3, dusty_rooms=["r2c3"]).to_yaml(), encoding="utf-8")
+    trained = runner.invoke(app, ["train", "grid.yaml"])
+    policy = load_policy(workdir / ".dusty/policy.json")
+    expected = "\nMap\n" + "\n".join(map_lines(policy, 100)) + "\n\n"
+    assert expected in trained.stdout
+    assert trained.stdout.index("* best move") < trained.stdout.index("\nMap\n") < trained.stdout.index("Greedy routes")
+    assert expected in runner.invoke(app, ["route"]).stdout
+    assert "\nMap\n" not in runner.invoke(app, ["route", "--from", "r1c1"]).stdout
+    assert "\nMap\n" in runner.invoke(app, ["solve", "grid.yaml"]).stdout
+    assert "Map" not in runner.invoke(app, ["train", "grid.yaml", "--json", "--no-save"]).stdout
+    next_rooms = json.loads(runner.invoke(app, ["train", "grid.yaml", "--json", "--no-save"]).stdout)["next"]
+    assert next_rooms["r2c2"] == "r2c3" and map_lines(policy, 100)[1].split()[1] == "→"
+
+
+def test_no_map_for_a_plan_that_is_not_a_grid(runner, workdir):
+    from conftest import copy_apartment
+    from dusty_cli.cli import app
+
+    assert "\nMap\n" not in runner.invoke(app, ["train", copy_apartment(workdir, "seven_rooms")]).stdout
