@@ -43,7 +43,7 @@ MAX_ROOMS = 1_000_000
 MAX_DOORS = 2_000_000
 """The most doors an apartment file may list."""
 
-TOP_KEYS = ("name", "rooms", "doors", "dusty", "stay", "slip", "training")
+TOP_KEYS = ("name", "rooms", "doors", "dusty", "stay", "slip", "training", "positions")
 REQUIRED_KEYS = ("rooms", "doors", "dusty")
 
 _YAML = "tag:yaml.org,2002:"
@@ -605,6 +605,7 @@ class _Reader:
         stay = self.flag(top["stay"][1], "stay") if "stay" in top else False
         slip = self.slip(top["slip"][1]) if "slip" in top else 0.0
         training, training_places = self.training(top["training"][1]) if "training" in top else ({}, {})
+        positions = self.positions(*top["positions"]) if "positions" in top else None
         rooms = self.rooms
         doors = list(zip(self.door_a, self.door_b))
         return Apartment(
@@ -616,6 +617,7 @@ class _Reader:
             slip=slip,
             training=MappingProxyType(training),
             training_places=MappingProxyType(training_places),
+            positions=positions,
             source=self.source,
             digest=self.digest,
             path=self.path,
@@ -950,6 +952,109 @@ class _Reader:
                 rule += f" and {limit}"
             raise self.fail(value, f"in 'training': {name} must be {rule}, not {shown}") from None
 
+    def read_positions(self, event: yaml.Event) -> yaml.Node:
+        """The section as nodes, like the generic reader builds them, with a short way for the usual
+        ``room: [x, y]`` of plain decimal numbers (no tag resolution for them; a file of 100,000
+        positions reads in a fraction of the time). ``positions`` checks it once the rooms are known."""
+        if not isinstance(event, yaml.MappingStartEvent):
+            return self.node(event, 3)
+        node = self.stub(event)
+        while not isinstance(event := self.next(), yaml.MappingEndEvent):
+            key = self.node(event, 0)
+            if len(node.value) >= MAX_ROOMS:
+                raise self.fail(key, f"this mapping has more than {MAX_ROOMS:,} keys, more than an apartment needs")
+            if self.rooms_read and len(node.value) >= len(self.rooms):  # refused at once, like the generic reader
+                self.position_keys([k for k, _ in node.value] + [key])  # names the room given twice, or unknown
+            value = self.next()
+            if not isinstance(value, yaml.SequenceStartEvent):
+                node.value.append((key, self.node(value, 2)))
+                continue
+            pair = self.stub(value)
+            while not isinstance(item := self.next(), yaml.SequenceEndEvent):
+                if len(pair.value) >= _SCALARS_IN_A_SHORT_LIST:  # counted, not kept
+                    if not isinstance(item, yaml.ScalarEvent):
+                        self.skip()
+                    pair.value.append(pair.value[-1])
+                elif item.__class__ is yaml.ScalarEvent and item.implicit[0] and _PLAIN_DECIMAL.match(item.value):
+                    tag = _YAML + ("int" if item.value.lstrip("-").isdigit() else "float")
+                    pair.value.append(yaml.ScalarNode(tag, item.value, item.start_mark, item.end_mark, None))
+                else:
+                    pair.value.append(self.node(item, 1))
+            node.value.append((key, pair))
+        return node
+
+    def position_keys(self, keys: list[yaml.Node]) -> dict[int, int]:
+        """The room of each key of 'positions' and the line it is on; an unknown room or one given twice is refused."""
+        lines: dict[int, int] = {}
+        for name_node in keys:
+            room = self.room(name_node, "'positions'")
+            if room in lines:
+                raise self.fail(
+                    name_node, f"'{_shown(self.rooms[room])}' has two positions (first on line {lines[room]}); give it one"
+                )
+            lines[room] = _line(name_node)
+        return lines
+
+    def positions(self, key: yaml.Node, node: yaml.Node) -> tuple[tuple[float, float], ...] | None:
+        """Each room's ``(x, y)`` in room order: every room listed, or none (``{}``), each on its own point.
+
+        The section is read as nodes (``node``, built by the generic reader), after the rooms are known.
+        """
+        rooms = self.rooms
+        if not isinstance(node, yaml.MappingNode):
+            raise self.fail(
+                node, "'positions' must be a mapping of rooms to [x, y], like positions: {hallway: [0, 0]}, "
+                f"not {_kind(node)}",
+            )
+        if not node.value:
+            return None
+        places: dict[int, tuple[float, float]] = {}
+        lines = self.position_keys([name_node for name_node, _ in node.value])
+        taken: dict[tuple[float, float], int] = {}
+        for name_node, value in node.value:
+            room = self.index.get(self.text(name_node, "a room name", room=True))
+            if room is None:
+                room = self.room(name_node, "'positions'")
+            pair = value.value if isinstance(value, yaml.SequenceNode) else None
+            if pair is None or len(pair) != 2:
+                shown = f"a list of {len(pair)} item{'s' * (len(pair) != 1)}" if pair is not None else _kind(value)
+                raise self.fail(
+                    value, f"the position of '{_shown(rooms[room])}' must be [x, y], two numbers, not {shown}"
+                )
+            point = []
+            for item in pair:
+                number = _number(item)
+                if isinstance(number, _Surprise):
+                    raise self.fail(
+                        item, f"the position of '{_shown(rooms[room])}' is written {_shown(item.value)}, {number.advice}"
+                    )
+                if isinstance(number, (int, float)) and not isinstance(number, bool):
+                    try:
+                        number = float(number)
+                    except OverflowError:
+                        number = math.inf
+                if not isinstance(number, float) or not math.isfinite(number):
+                    raise self.fail(
+                        item, f"the position of '{_shown(rooms[room])}' must be two finite numbers [x, y]; "
+                        f"{_kind(item)} is not one",
+                    )
+                point.append(number + 0.0)  # -0.0 is the point 0.0
+            where = (point[0], point[1])
+            if where in taken:
+                other = taken[where]
+                raise self.fail(
+                    value, f"'{_shown(rooms[room])}' is on the same point as '{_shown(rooms[other])}' "
+                    f"(line {lines[other]}); give each room its own position",
+                )
+            taken[where] = room
+            places[room] = where
+        if len(places) < len(rooms):
+            missing = [rooms[i] for i in range(len(rooms)) if i not in places]
+            raise self.fail(
+                key, f"'positions' gives no position for {_names(missing, 3)}; list every room or remove 'positions'"
+            )
+        return tuple(places[i] for i in range(len(rooms)))
+
 
 def _several_rooms(text: str, reader: _Reader) -> str:
     parts = [part.strip() for part in text.split(",") if part.strip()]
@@ -965,6 +1070,8 @@ def _several_rooms(text: str, reader: _Reader) -> str:
 _DECIMAL = re.compile(r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?\Z")
 _INTEGER = re.compile(r"[-+]?[0-9]+\Z")
 _SPECIAL_FLOATS = {".inf": math.inf, "+.inf": math.inf, "-.inf": -math.inf, ".nan": math.nan}
+_PLAIN_DECIMAL = re.compile(r"-?(?:0|[1-9][0-9]{0,15})(?:\.[0-9]{1,17})?\Z")
+"""A number as ``positions`` usually holds it, read without YAML's resolution (what it resolves to anyway)."""
 
 
 class _Surprise:

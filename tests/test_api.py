@@ -38,8 +38,14 @@ def test_load_gives_the_apartment_and_its_facts_by_name():
     assert named.rooms == apartment.rooms
     assert named.dusty == ("children's room",)
     assert named.doors[0] == ("hallway", "bathroom") and len(named.doors) == 8
-    assert named.positions is None
-    assert apartment.dusty == (5,)  # the library's index-based fields are unchanged
+    assert named.positions["children's room"] == (3.0, 0.5) and named.positions["bathroom"] == (0.0, 0.0)
+    assert apartment.dusty == (5,) and apartment.positions[5] == (3.0, 0.5)  # the index-based fields stay
+
+
+def test_an_apartment_without_positions_has_none_by_name(tmp_path):
+    path = tmp_path / "two.yaml"
+    path.write_text("rooms: [a, b]\ndoors: [[a, b]]\ndusty: [b]\n", encoding="utf-8")
+    assert dusty_cli.load(path).by_name.positions is None
 
 
 def test_positions_by_name_follow_the_rooms():
