@@ -7,7 +7,7 @@ environment, so ``gymnasium.make("dusty_cli.gym:dusty/Apartment-v0", apartment=P
 
 from __future__ import annotations
 
-import math
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, SupportsFloat
 
@@ -89,8 +89,9 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
     env = gymnasium.make("dusty/Apartment-v0", apartment="apartments/seven_rooms.yaml")
     ```
     * ``apartment``: the path of an apartment file, or an ``Apartment`` from ``dusty_cli.load``.
-    * ``render_mode``: ``"ansi"`` (text) or ``"rgb_array"`` (the apartment's rooms as tiles,
-      the robot's room highlighted), or None.
+    * ``render_mode``: ``"ansi"`` (text), ``"rgb_array"`` (the pixels of the PNG drawing of
+      ``dusty draw --exact``, the robot's room filled amber; needs matplotlib, which the
+      ``gym`` extra installs), or None.
     """
 
     metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 4}
@@ -116,9 +117,8 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
         self._last: tuple[int, float] | None = None
         self._steps = 0
         self._transitions: dict[int, dict[int, list[Transition]]] | None = None
-        self._background: NDArray[np.uint8] | None = None
-        self._centres: NDArray[np.int64] = np.zeros((0, 2), dtype=np.int64)
-        self._tile = 0
+        self._scene: Any = None
+        self._frames: dict[int, NDArray[np.uint8]] = {}
 
     # ------------------------------------------------------------------
     # The dynamics
@@ -245,15 +245,18 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
 
     def _pixels(self) -> NDArray[np.uint8]:
         assert self._room is not None
-        if self._background is None:
-            self._centres, self._tile, size = _layout(self.apartment)
-            self._background = _raster(self._centres, self._tile, size, self.apartment, self._dusty)
-        image = self._background.copy()
-        _square(image, self._centres[self._room], self._tile, ROBOT, border=DUST if self._dusty[self._room] else EDGE)
-        return image
+        if self._scene is None:
+            self._scene = _drawing(self.apartment)
+        frame = self._frames.get(self._room)
+        if frame is None:
+            frame = _frame(self._scene, self._room)
+            while self._frames and (len(self._frames) + 1) * frame.nbytes > FRAMES_KEPT:
+                self._frames.pop(next(iter(self._frames)))  # the oldest first
+            self._frames[self._room] = frame
+        return frame.copy()
 
     def close(self) -> None:
-        self._background = None
+        self._frames.clear()
 
 
 def _slip_per_room(apartment: Apartment) -> NDArray[np.float64]:
@@ -270,64 +273,37 @@ def _listing(names: list[str], limit: int = 6) -> str:
 
 
 # ----------------------------------------------------------------------------
-# rgb_array: rooms as tiles (at the file's positions, else on a grid in room order), doors as lines
+# rgb_array: the drawing of ``dusty draw`` (the png extra), the robot's room filled
 
-PAPER = (255, 255, 255)
-CLEAN = (214, 214, 214)
-DUST = (196, 140, 40)
-ROBOT = (30, 100, 200)
-EDGE = (70, 70, 70)
-DOOR = (150, 150, 150)
-LARGEST = 640
-"""The image's side is at most about this many pixels, whatever the number of rooms."""
+ROBOT = "#ffb300"
+"""The fill of the robot's room in an rgb_array frame (the other rooms keep their shade of value)."""
+FRAMES_KEPT = 64 * 2**20
+"""rgb_array frames are kept, per room, up to this many bytes: painting one takes a tenth of a second or more."""
 
 
-def _layout(apartment: Apartment) -> tuple[NDArray[np.int64], int, tuple[int, int]]:
-    """Each room's tile centre in pixels, the tile's side, and the image's (width, height)."""
-    n = len(apartment.rooms)
-    across = math.ceil(math.sqrt(n))
-    cell = max(4, min(64, LARGEST // across))
-    if apartment.positions is not None:
-        places = np.asarray(apartment.positions, dtype=np.float64)
-        low = places.min(axis=0)
-        span = float((places.max(axis=0) - low).max()) or 1.0
-        units = np.rint((places - low) / span * (across - 1) * 2) / 2  # half a cell apart at least
-    else:
-        index = np.arange(n)
-        units = np.stack([index % across, index // across], axis=1).astype(np.float64)
-    centres = np.rint(units * cell + cell / 2).astype(np.int64)
-    width, height = (np.ceil(units.max(axis=0) + 1) * cell).astype(np.int64).tolist()
-    return centres, max(2, int(cell * 0.6)), (width, height)
+def _drawing(apartment: Apartment) -> Any:
+    """The drawing of ``apartment`` with its exact values and best moves, as ``dusty draw --exact`` makes it."""
+    from dusty_cli.drawing import build_scene
+
+    return build_scene(apartment, run.solve(apartment).policy, "the exact solution")
 
 
-def _raster(
-    centres: NDArray[np.int64], tile: int, size: tuple[int, int], apartment: Apartment, dusty: NDArray[np.bool_]
-) -> NDArray[np.uint8]:
-    """The apartment without the robot: white paper, grey doors, grey clean and amber dusty tiles."""
-    width, height = size
-    image = np.empty((height, width, 3), dtype=np.uint8)
-    image[:] = PAPER
-    thick = max(1, tile // 12)
-    for a, b in apartment.doors:
-        (x0, y0), (x1, y1) = centres[a], centres[b]
-        count = int(max(abs(x1 - x0), abs(y1 - y0))) + 1
-        xs = np.rint(np.linspace(x0, x1, count)).astype(np.int64)
-        ys = np.rint(np.linspace(y0, y1, count)).astype(np.int64)
-        for dx in range(-(thick // 2), thick - thick // 2):
-            for dy in range(-(thick // 2), thick - thick // 2):
-                image[np.clip(ys + dy, 0, height - 1), np.clip(xs + dx, 0, width - 1)] = DOOR
-    for room, centre in enumerate(centres):
-        _square(image, centre, tile, DUST if dusty[room] else CLEAN, border=EDGE)
-    return image
+def _frame(scene: Any, room: int) -> NDArray[np.uint8]:
+    """The pixels of ``scene`` with ``room`` filled in the robot's colour and noted as the robot's."""
+    from dusty_cli import png
 
-
-def _square(
-    image: NDArray[np.uint8], centre: NDArray[np.int64], side: int, fill: tuple[int, int, int], border: tuple[int, int, int]
-) -> None:
-    x, y = int(centre[0]) - side // 2, int(centre[1]) - side // 2
-    edge = max(1, side // 10)
-    image[max(0, y) : y + side, max(0, x) : x + side] = border
-    image[max(0, y + edge) : y + side - edge, max(0, x + edge) : x + side - edge] = fill
+    try:
+        png.require()
+    except png.MissingExtra:
+        raise gymnasium.error.DependencyNotInstalled(
+            "rgb_array frames are the PNG drawing, which needs matplotlib; install it with pip install 'dusty[gym]'"
+        ) from None
+    rooms = tuple(
+        replace(drawn, fill=ROBOT, note=f"robot · {drawn.note}" if drawn.note else "") if drawn.index == room else drawn
+        for drawn in scene.rooms
+    )
+    pixels: NDArray[np.uint8] = png.render_rgb(replace(scene, rooms=rooms))
+    return pixels
 
 
 # ----------------------------------------------------------------------------

@@ -14,7 +14,7 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 import dusty_cli  # noqa: E402
 from conftest import APARTMENTS  # noqa: E402
 from dusty_cli.errors import UsageError  # noqa: E402
-from dusty_cli.gym import DUST, ENV_ID, ROBOT, ApartmentEnv  # noqa: E402
+from dusty_cli.gym import ENV_ID, ApartmentEnv  # noqa: E402
 from test_api import readme_python_blocks, run_doctest  # noqa: E402
 
 SEVEN = str(APARTMENTS / "seven_rooms.yaml")
@@ -179,17 +179,30 @@ def test_ansi_says_where_the_robot_is_and_where_it_can_go():
     ]
 
 
-def test_rgb_array_highlights_the_robots_room_the_same_way_every_time():
+def amber_inside(frame, box) -> bool:
+    """Is the robot's amber fill there, and only inside ``box`` (a drawn room)?"""
+    ys, xs = np.nonzero(np.all(frame == (0xFF, 0xB3, 0x00), axis=2))
+    return len(xs) > 100 and box.x - 1 <= xs.min() and xs.max() <= box.x + box.width + 1 and \
+        box.y - 1 <= ys.min() and ys.max() <= box.y + box.height + 1
+
+
+def test_rgb_array_is_the_drawing_with_the_robots_room_filled_the_same_way_every_time():
+    pytest.importorskip("matplotlib")
+    from dusty_cli.drawing import build_scene
+
+    scene = build_scene(dusty_cli.load(SEVEN), dusty_cli.solve(SEVEN).policy, "the exact solution")
     env = make(render_mode="rgb_array")
     env.reset(seed=0, options={"start": "kitchen"})
     kitchen = env.render()
-    assert kitchen.dtype == np.uint8 and kitchen.ndim == 3 and kitchen.shape[2] == 3
+    assert kitchen.dtype == np.uint8 and kitchen.shape == (scene.height, scene.width, 3)
+    assert amber_inside(kitchen, scene.rooms[KITCHEN])
+    shown = kitchen.copy()
+    kitchen[:] = 0  # a frame is the caller's to change
     env.step(LIVING)
     living = env.render()
-    assert living.shape == kitchen.shape and not np.array_equal(living, kitchen)
-    robot = np.all(living == ROBOT, axis=2)
-    assert robot.any() and not np.all(kitchen == ROBOT, axis=2)[robot].all()
-    assert np.all(living == DUST, axis=2).any()  # the dusty room stands out too
+    assert amber_inside(living, scene.rooms[LIVING])
+    env.step(KITCHEN)
+    assert np.array_equal(env.render(), shown)
     again = make(render_mode="rgb_array")
     again.reset(seed=5, options={"start": "living room"})
     assert np.array_equal(again.render(), living)
@@ -241,3 +254,19 @@ def test_a_slippery_env_passes_check_env_too(tmp_path):
         warnings.simplefilter("always")
         check_env(make(slippery(tmp_path, "0.25")).unwrapped)  # an Apartment, not a path, through make
     assert [str(w.message) for w in caught] == []
+
+
+def test_rgb_array_without_matplotlib_says_what_to_install(monkeypatch):
+    from dusty_cli import png
+
+    def missing() -> None:
+        raise png.MissingExtra("no matplotlib")
+
+    monkeypatch.setattr(png, "require", missing)
+    env = ApartmentEnv(SEVEN, render_mode="rgb_array")
+    env.reset(seed=0)
+    with pytest.raises(gymnasium.error.DependencyNotInstalled) as caught:
+        env.render()
+    assert str(caught.value) == (
+        "rgb_array frames are the PNG drawing, which needs matplotlib; install it with pip install 'dusty[gym]'"
+    )
