@@ -25,12 +25,57 @@ INK = "#1b1b1b"
 Curve = Sequence[tuple[int, float]]
 
 
+LEARNER_COLOURS = ("#1f5fa6", "#c62828", "#2e7d32", "#6a1b9a", "#ef6c00", "#00838f")
+"""One colour per learner of a comparison, distinct in print and for the common colour blindnesses."""
+
+
 def curve_svg(curves: Sequence[Curve], title: str) -> str:
     """The chart of one learning curve, or of several runs and their median; same data, same bytes.
 
     ``curves`` holds one ``[(episode, max_error), ...]`` per run (``Training.curve``).
     """
     curves = [list(c) for c in curves]
+    out, at = _frame(curves, title, "largest error vs the exact table (log scale)")
+    several = len(curves) > 1
+    out.append('<g class="runs">')
+    for number, curve in enumerate(curves, start=1):
+        colour, width = (RUN, 1.0) if several else (SINGLE, 2.0)
+        out.append(_path(curve, at, colour, width, f"run {number}"))
+    out.append("</g>")
+    if several:
+        out.append('<g class="median">')
+        out.append(_path(median_curve(curves), at, MEDIAN, 2.5, "median"))
+        out.append("</g>")
+        out += _legend([(f"each of {len(curves)} runs", RUN, 1.0), ("median", MEDIAN, 2.5)])
+    out.append("</svg>")
+    return "\n".join(out) + "\n"
+
+
+def learners_svg(learners: Sequence[tuple[str, Sequence[Curve]]], title: str) -> str:
+    """The median learning curve of each learner (its runs' curves), side by side on one chart.
+
+    Each learner's error is measured against its own reference table (``dusty compare``).
+    """
+    medians = [(name, median_curve([list(c) for c in curves])) for name, curves in learners]
+    top = TOP + 22  # a row for the legend between the title and the axis label
+    out, at = _frame([curve for _, curve in medians], title, "median largest error vs own reference (log scale)", top)
+    out.append('<g class="medians">')
+    for (name, curve), colour in zip(medians, _cycle(LEARNER_COLOURS, len(medians))):  # noqa: B020
+        out.append(_path(curve, at, colour, 2.5, name))
+    out.append("</g>")
+    colours = _cycle(LEARNER_COLOURS, len(medians))
+    out += _legend([(name, colour, 2.5) for (name, _), colour in zip(medians, colours)], baseline=48, left=True)
+    out.append("</svg>")
+    return "\n".join(out) + "\n"
+
+
+def _cycle(colours: Sequence[str], count: int) -> list[str]:
+    return [colours[i % len(colours)] for i in range(count)]
+
+
+def _frame(curves: Sequence[Curve], title: str, y_label: str, top: float = TOP):
+    """The chart's opening, title and axes for ``curves`` (the plot starting ``top`` px down); returns the SVG
+    lines so far and the point mapping."""
     points = [p for c in curves for p in c]
     errors = [e for _, e in points if e > 0]
     low = math.floor(math.log10(min(errors))) if errors else -4
@@ -38,12 +83,12 @@ def curve_svg(curves: Sequence[Curve], title: str) -> str:
     if high <= low:
         high = low + 1
     last = max((ep for ep, _ in points), default=1) or 1
-    plot_w, plot_h = WIDTH - LEFT - RIGHT, HEIGHT - TOP - BOTTOM
+    plot_w, plot_h = WIDTH - LEFT - RIGHT, HEIGHT - top - BOTTOM
 
     def at(episode: float, error: float) -> tuple[float, float]:
         x = LEFT + episode / last * plot_w
         level = math.log10(error) if error > 0 else low
-        y = TOP + (high - min(max(level, low), high)) / (high - low) * plot_h
+        y = top + (high - min(max(level, low), high)) / (high - low) * plot_h
         return x, y
 
     out = [
@@ -68,35 +113,30 @@ def curve_svg(curves: Sequence[Curve], title: str) -> str:
                    f'stroke="{AXIS}" stroke-width="1"/>')  # fmt: skip
         out.append(f'<text x="{_n(x)}" y="{_n(HEIGHT - BOTTOM + 18)}" font-size="11" text-anchor="middle" '
                    f'fill="{INK}">{tick:,}</text>')  # fmt: skip
-    out.append(f'<line x1="{_n(LEFT)}" y1="{_n(TOP)}" x2="{_n(LEFT)}" y2="{_n(HEIGHT - BOTTOM)}" stroke="{AXIS}" '
+    out.append(f'<line x1="{_n(LEFT)}" y1="{_n(top)}" x2="{_n(LEFT)}" y2="{_n(HEIGHT - BOTTOM)}" stroke="{AXIS}" '
                'stroke-width="1.5"/>')  # fmt: skip
     out.append(f'<line x1="{_n(LEFT)}" y1="{_n(HEIGHT - BOTTOM)}" x2="{_n(WIDTH - RIGHT)}" y2="{_n(HEIGHT - BOTTOM)}" '
                f'stroke="{AXIS}" stroke-width="1.5"/>')  # fmt: skip
     out.append(f'<text x="{_n(LEFT + plot_w / 2)}" y="{_n(HEIGHT - 14)}" font-size="12" text-anchor="middle" '
                f'fill="{INK}">episodes</text>')  # fmt: skip
-    out.append(f'<text x="{_n(LEFT)}" y="{_n(TOP - 12)}" font-size="12" fill="{INK}">'
-               "largest error vs the exact table (log scale)</text>")  # fmt: skip
+    out.append(f'<text x="{_n(LEFT)}" y="{_n(top - 12)}" font-size="12" fill="{INK}">{escape(y_label)}</text>')
     out.append("</g>")
-    several = len(curves) > 1
-    out.append('<g class="runs">')
-    for number, curve in enumerate(curves, start=1):
-        colour, width = (RUN, 1.0) if several else (SINGLE, 2.0)
-        out.append(_path(curve, at, colour, width, f"run {number}"))
+    return out, at
+
+
+def _legend(entries: Sequence[tuple[str, str, float]], baseline: float = TOP - 12, left: bool = False) -> list[str]:
+    """A row of (line sample, label) pairs on ``baseline``, right-aligned (or from the left edge of the plot):
+    about 7 px per character of an 11 px label."""
+    widths = [30 + 7 * len(label) + 16 for label, _, _ in entries]
+    x = LEFT if left else WIDTH - RIGHT - sum(widths)
+    out = ['<g class="legend">']
+    for (label, colour, width), room in zip(entries, widths):
+        out.append(f'<line x1="{_n(x)}" y1="{_n(baseline - 4)}" x2="{_n(x + 24)}" y2="{_n(baseline - 4)}" '
+                   f'stroke="{colour}" stroke-width="{_n(width)}"/>')  # fmt: skip
+        out.append(f'<text x="{_n(x + 30)}" y="{_n(baseline)}" font-size="11" fill="{INK}">{escape(label)}</text>')
+        x += room
     out.append("</g>")
-    if several:
-        out.append('<g class="median">')
-        out.append(_path(median_curve(curves), at, MEDIAN, 2.5, "median"))
-        out.append("</g>")
-        x = WIDTH - RIGHT - 230
-        out.append(f'<line x1="{_n(x)}" y1="{_n(TOP - 16)}" x2="{_n(x + 24)}" y2="{_n(TOP - 16)}" stroke="{RUN}" '
-                   'stroke-width="1"/>')  # fmt: skip
-        out.append(f'<text x="{_n(x + 30)}" y="{_n(TOP - 12)}" font-size="11" fill="{INK}">'
-                   f"each of {len(curves)} runs</text>")  # fmt: skip
-        out.append(f'<line x1="{_n(x + 130)}" y1="{_n(TOP - 16)}" x2="{_n(x + 154)}" y2="{_n(TOP - 16)}" '
-                   f'stroke="{MEDIAN}" stroke-width="2.5"/>')  # fmt: skip
-        out.append(f'<text x="{_n(x + 160)}" y="{_n(TOP - 12)}" font-size="11" fill="{INK}">median</text>')
-    out.append("</svg>")
-    return "\n".join(out) + "\n"
+    return out
 
 
 def median_curve(curves: Sequence[Curve]) -> list[tuple[int, float]]:

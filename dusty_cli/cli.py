@@ -755,6 +755,10 @@ def compare_command(
     kernel: Annotated[
         Kernel, typer.Option("--kernel", help="Training loop: python, compiled (needs dusty[fast]) or auto. Results are identical.")
     ] = Kernel.AUTO,
+    plot: Annotated[
+        Optional[Path], typer.Option("--plot", metavar="FILE.svg", show_default=False,
+                                     help="Also draw each learner's median learning curve, side by side, as SVG.")
+    ] = None,
     as_json: JsonOpt = False,
 ) -> None:  # fmt: skip
     """Train several learners on APARTMENT, each on the same N streams, and compare them in one table.
@@ -768,8 +772,14 @@ def compare_command(
     from dusty_cli.render_compare import compare_json, print_compare
 
     names = _learner_list(learners)
+    _check_plot(plot, apartment)
     with _interruptible():
-        report = run.compare_learners(apartment, flags, names, seeds, kernel=kernel)
+        report = run.compare_learners(apartment, flags, names, seeds, kernel=kernel, keep_curves=plot is not None)
+    if plot is not None:
+        from dusty_cli.chart import learners_svg
+
+        _write_chart(plot, learners_svg([(r.learner, r.curves or ()) for r in report.learners],
+                                        f"{report.apartment.name}: {seeds} runs per learner"))  # fmt: skip
     print_warnings(_console(stderr=True), report.apartment)
     if as_json:
         _print_json(compare_json(report))
@@ -880,10 +890,15 @@ def _write_plot(plot: Optional[Path], apartment, curves) -> None:
     if plot is None:
         return
     from dusty_cli.chart import curve_svg
-    from dusty_cli.files import write_atomic
 
     runs = f"{len(curves)} runs" if len(curves) > 1 else "learning curve"
+    _write_chart(plot, curve_svg(curves, f"{apartment.name}: {runs}"))
+
+
+def _write_chart(plot: Path, svg: str) -> None:
+    from dusty_cli.files import write_atomic
+
     try:
-        write_atomic(plot, curve_svg(curves, f"{apartment.name}: {runs}"))
+        write_atomic(plot, svg)
     except OSError as error:
         raise DustyError(f"{plot}: cannot write the chart ({error.strerror}); choose another place with --plot") from None

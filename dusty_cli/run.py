@@ -301,6 +301,8 @@ class LearnerRuns:
     """Per run: episodes it ran (fewer than the cap when ``until_converged`` stopped it)."""
     mean_return: np.ndarray
     """Per run: its discounted return per episode over the training (``Training.earned / episodes``)."""
+    curves: tuple[tuple[tuple[int, float], ...], ...] | None = None
+    """Per run: its learning curve against its own reference, when ``keep_curves`` asked for them."""
 
     def run(self, index: int) -> dict[str, float | int]:
         return {
@@ -339,8 +341,12 @@ def compare_learners(
     count: int,
     *,
     kernel: str = "auto",
+    keep_curves: bool = False,
 ) -> CompareReport:
-    """Each of ``learners`` over ``count`` runs; run i of every learner uses ``SeedSequence(seed).spawn(count)[i]``."""
+    """Each of ``learners`` over ``count`` runs; run i of every learner uses ``SeedSequence(seed).spawn(count)[i]``.
+
+    With ``keep_curves``, every run records its learning curve against the learner's own reference.
+    """
     apartment = apartment_of(apartment)
     base = settings_for(apartment, flags)
     rewards, slip = apartment.rewards, apartment.slip
@@ -353,15 +359,19 @@ def compare_learners(
         own_normalized = normalize(own.q)
         arrays = [np.zeros(count), np.zeros(count), np.zeros(count, dtype=np.int64), np.zeros(count, dtype=np.int64),
                   np.zeros(count)]  # fmt: skip
+        curves = []
         for index, child in enumerate(spawned(settings.seed, count)):
-            training = train_q(rewards, settings, slip=slip, seed=child, kernel=kernel, returns=True)
+            training = train_q(rewards, settings, slip=slip, seed=child, kernel=kernel, returns=True,
+                               reference=own_normalized if keep_curves else None)  # fmt: skip
+            if keep_curves:
+                curves.append(training.curve)
             judged = compare(rewards, training.q, q_star.q, training.episodes, apartment.dusty)
             learned = normalize(training.q)
             row = (max_error(learned, own_normalized), max_error(learned, exact), judged.optimal_rooms,
                    training.episodes, training.earned / training.episodes)  # fmt: skip
             for values, value in zip(arrays, row):
                 values[index] = value
-        results.append(LearnerRuns(str(settings.learner), name, *arrays))
+        results.append(LearnerRuns(str(settings.learner), name, *arrays, tuple(curves) if keep_curves else None))
     assert judged is not None  # at least one learner and one run
     window = check_window(base, rewards.n_rooms)
     return CompareReport(apartment, base, count, judged.reaching_rooms, judged.cannot_reach, window, tuple(results))

@@ -175,3 +175,30 @@ def test_compare_tables_fit_narrow_terminals_without_cutting_a_number(workdir, w
     for runs in report.learners:  # every median is printed whole, somewhere
         assert f"{float(np.median(runs.max_error_q_star)):.4f}" in text
         assert f"{float(np.median(runs.mean_return)):.4f}" in text
+
+
+def test_compare_plot_draws_each_learners_median_curve_against_its_own_reference(runner, workdir, wet):
+    import xml.etree.ElementTree as ET
+
+    from dusty_cli.chart import median_curve
+
+    args = ["compare", wet, "--episodes", "400", "--seeds", "3", "--learners", "q,sarsa", "--plot", "c.svg"]
+    assert runner.invoke(app, args).exit_code == 0
+    first = (workdir / "c.svg").read_bytes()
+    assert runner.invoke(app, args).exit_code == 0 and (workdir / "c.svg").read_bytes() == first  # same bytes
+    paths = {p.get("data-name"): p for p in ET.fromstring(first).iter("{http://www.w3.org/2000/svg}path")}
+    assert set(paths) == {"q", "sarsa"}
+    report = run.compare_learners(wet, {"episodes": 400}, ("q", "sarsa"), 3, keep_curves=True)
+    for runs in report.learners:
+        assert len(runs.curves) == 3 and all(len(curve) == 4 for curve in runs.curves)  # 400 episodes / 100
+        points = paths[runs.learner].get("d").count(" L ") + 1
+        assert points == len(median_curve(runs.curves))
+    legend = [t.text for t in ET.fromstring(first).iter("{http://www.w3.org/2000/svg}text")]
+    assert "q" in legend and "sarsa" in legend
+
+
+def test_compare_plot_must_be_svg(runner, workdir, wet):
+    result = runner.invoke(app, ["compare", wet, "--plot", "c.png"])
+    assert (result.exit_code, result.stderr) == (
+        2, "dusty: error: --plot c.png: the learning curve is written as SVG; end the name with .svg\n"
+    )
