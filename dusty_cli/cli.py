@@ -529,3 +529,71 @@ def generate_random_command(
 def main() -> None:
     """Entry point of the ``dusty`` console script."""
     app()
+
+
+# ----------------------------------------------------------------------------
+# dusty sweep
+
+SCHEDULER_ENV = "DUSTY_SCHEDULER"
+
+
+@_command(
+    app, "sweep", "dusty sweep sweeps/calibrate.yaml", "dusty sweep sweeps/calibrate.yaml --jobs 2 --json",
+    "dusty sweep sweeps/calibrate.yaml --check",
+    "dusty sweep sweeps/calibrate.yaml --scheduler tcp://scheduler:8786",
+)
+def sweep_command(
+    sweep_file: Annotated[Path, typer.Argument(help="The sweep YAML file.", show_default=False, metavar="SWEEP")],
+    out: Annotated[
+        Optional[Path],
+        typer.Option("--out", help="The results file (JSON Lines); runs already in it are skipped.",
+                     show_default="SWEEP's name with .results.jsonl, beside it"),
+    ] = None,
+    jobs: Annotated[
+        Optional[int],
+        typer.Option("--jobs", "-j", min=1, max=4096, metavar="N", help="Local processes to run on.",
+                     show_default="every core"),
+    ] = None,
+    scheduler: Annotated[
+        Optional[str],
+        typer.Option("--scheduler", envvar=SCHEDULER_ENV, metavar="tcp://HOST:8786", show_default="run locally",
+                     help=f"Run on the Dask cluster of this scheduler (or set {SCHEDULER_ENV}); needs the dask extra."),
+    ] = None,
+    kernel: Annotated[
+        Kernel, typer.Option("--kernel", help="Training loop: python, compiled (needs the fast extra) or auto. Results are identical.")
+    ] = Kernel.AUTO,
+    check: Annotated[bool, typer.Option("--check", help="Only check the sweep file and its apartments; run nothing.")] = False,
+    as_json: JsonOpt = False,
+) -> None:  # fmt: skip
+    """Train every apartment x settings combination x seed of a sweep file, on every core or a Dask cluster.
+
+    Results stream to a JSON Lines file, one line per run, sorted by run key at the end; rerunning the
+    command resumes where it stopped. A summary per settings combination is printed.
+    """
+    from dusty_cli import render_sweep, run
+
+    if scheduler is not None and not scheduler.strip():
+        scheduler = None
+    if jobs is not None and scheduler is not None:
+        raise UsageError(f"give --jobs for local runs or --scheduler (or {SCHEDULER_ENV}) for a Dask cluster, not both")
+    if check:
+        report = run.sweep(sweep_file, out=out, check=True)
+        if as_json:
+            _print_json(render_sweep.sweep_check_json(report))
+        else:
+            render_sweep.print_sweep_check(_console(), report)
+        return
+    from dusty_cli.progress import progress_bar
+
+    err = _console(stderr=True)
+    enabled = not as_json and err.is_terminal and not os.environ.get("CI")
+    try:
+        with progress_bar(err, enabled, label="sweep") as progress:
+            report = run.sweep(sweep_file, out=out, jobs=jobs, scheduler=scheduler, kernel=kernel, progress=progress)
+    except KeyboardInterrupt:
+        raise Interrupted("sweep interrupted; the runs that finished are in the results file, "
+                          "run the same command again to resume") from None  # fmt: skip
+    if as_json:
+        _print_json(render_sweep.sweep_json(report))
+    else:
+        render_sweep.print_sweep(_console(), report)

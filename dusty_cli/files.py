@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Iterable
 from pathlib import Path
 
 
@@ -13,6 +14,11 @@ def write_atomic(path: str | Path, text: str) -> None:
     Until the final rename, an existing file at ``path`` is untouched; if
     anything fails before it, the temp file is removed and the error re-raised.
     """
+    write_atomic_lines(path, (text,))
+
+
+def write_atomic_lines(path: str | Path, pieces: Iterable[str]) -> None:
+    """``write_atomic`` for text that comes in pieces (lines), written as they come: memory holds one piece."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     handle, temp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
@@ -20,7 +26,7 @@ def write_atomic(path: str | Path, text: str) -> None:
         with os.fdopen(handle, "w", encoding="utf-8", newline="\n") as out:
             # mkstemp makes the file private (0600); give it the mode a plain open() would have.
             os.fchmod(out.fileno(), _existing_mode(path))
-            out.write(text)
+            out.writelines(pieces)
             out.flush()
             os.fsync(out.fileno())
         os.replace(temp, path)

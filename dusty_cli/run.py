@@ -222,9 +222,98 @@ def train_seeds(
 
 def spawned(seed: int, count: int):
     """The streams ``SeedSequence(seed).spawn(count)`` gives, made one at a time (memory stays flat)."""
-    parent = np.random.SeedSequence(seed)
     for index in range(count):
-        yield np.random.SeedSequence(parent.entropy, spawn_key=(*parent.spawn_key, index), pool_size=parent.pool_size)
+        yield spawned_child(seed, index)
+
+
+def spawned_child(seed: int, index: int) -> np.random.SeedSequence:
+    """Stream ``index`` of ``SeedSequence(seed).spawn(count)``, for any count above ``index``, made alone.
+
+    A spawned child depends only on the parent and its index, not on how many siblings were spawned.
+    """
+    parent = np.random.SeedSequence(seed)
+    return np.random.SeedSequence(parent.entropy, spawn_key=(*parent.spawn_key, index), pool_size=parent.pool_size)
+
+
+# ----------------------------------------------------------------------------
+# sweep
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """One run of a sweep: run ``seed_index`` of ``count`` on streams spawned from the settings' seed."""
+
+    settings: Settings
+    seed_index: int
+    steps: int
+    """Moves made (Q updates)."""
+    episodes: int
+    """Episodes run (fewer than the settings' episodes when training stopped early)."""
+    stopped_early: bool
+    convergence: Convergence
+
+
+def sweep_run(
+    apartment: Apartment | str | Path, flags: Mapping[str, Any] | None, seed_index: int, count: int,
+    *, kernel: str = "auto", exact: np.ndarray | None = None,
+) -> RunResult:
+    """Run ``seed_index`` of ``train --seeds count``: the same stream, so the same numbers, as that run.
+
+    ``exact`` is the exact table of the apartment at the settings' gamma, when the caller has it already.
+    """  # fmt: skip
+    if not 0 <= seed_index < count:
+        raise UsageError(f"seed index {seed_index} is not one of the {count} runs (0 to {count - 1})")
+    apartment = apartment_of(apartment)
+    settings = settings_for(apartment, flags)
+    if exact is None:
+        exact = exact_solution(apartment.rewards, settings.gamma).q
+    child = spawned_child(settings.seed, seed_index)
+    training = train_q(apartment.rewards, settings, reference=normalize(exact), seed=child, kernel=kernel)
+    convergence = compare(apartment.rewards, training.q, exact, training.episodes, apartment.dusty)
+    return RunResult(settings, seed_index, training.steps, training.episodes, training.stopped_early, convergence)
+
+
+def sweep(
+    path: str | Path,
+    *,
+    out: str | Path | None = None,
+    jobs: int | None = None,
+    scheduler: Any = None,
+    kernel: str = "auto",
+    progress: ProgressFactory | None = None,
+    check: bool = False,
+) -> SweepReport:
+    """Run the sweep file at ``path`` (only the runs its results file lacks) and summarize it.
+
+    ``jobs`` local processes (default: every core), or the Dask scheduler at ``scheduler`` (an address,
+    or a ``distributed.Client``). With ``check``, the file is only loaded and checked: nothing runs.
+    """
+    from dusty_cli import sweep as sweeps
+
+    plan = sweeps.load_sweep(path)
+    results = Path(out) if out is not None else sweeps.default_out(plan.source)
+    if check:
+        return SweepReport(plan, str(results), None, sweeps.count_done(plan, results), 0, None)
+    ran, skipped = sweeps.execute(
+        plan, results, engine=sweeps.engine_for(jobs, scheduler), kernel=kernel, progress=progress
+    )
+    return SweepReport(plan, str(results), str(sweeps.times_path(results)), skipped, ran,
+                       sweeps.summarize(plan, results))  # fmt: skip
+
+
+@dataclass(frozen=True)
+class SweepReport:
+    """A sweep: what it plans, where its results are, and the summary per settings combination."""
+
+    plan: Any
+    """The loaded sweep file (``dusty_cli.sweep.SweepPlan``)."""
+    results: str
+    times: str | None
+    skipped: int
+    """Runs already in the results file, not run again."""
+    ran: int
+    summary: Any
+    """One ``dusty_cli.sweep.CombinationSummary`` per combination (a tuple), or None when only checked."""
 
 
 # ----------------------------------------------------------------------------
@@ -299,6 +388,7 @@ class UnknownRoom(UsageError):
 
 
 __all__ = [
-    "Advice", "PolicyError", "PolicyNotFound", "RouteReport", "SeedsReport", "ShowReport", "SolveReport",
-    "TrainReport", "UnknownRoom", "apartment_of", "route", "settings_for", "show", "solve", "train", "train_seeds",
+    "Advice", "PolicyError", "PolicyNotFound", "RouteReport", "RunResult", "SeedsReport", "ShowReport", "SolveReport",
+    "SweepReport", "TrainReport", "UnknownRoom", "apartment_of", "route", "settings_for", "show", "solve", "sweep",
+    "sweep_run", "train", "train_seeds",
 ]  # fmt: skip

@@ -1,0 +1,140 @@
+"""What ``dusty sweep`` prints: the summary table per settings combination, the plan of ``--check``, their JSON.
+
+Renderers read the run layer's ``SweepReport`` and write through the Console they are given.
+Nothing here depends on timings, so the same sweep prints the same bytes whatever engine ran it.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from rich.console import Console
+from rich.table import Table
+from rich.text import Text
+
+from dusty_cli.run import SweepReport
+
+
+def _value(value: Any) -> str:
+    return str(value).lower() if isinstance(value, bool) else str(value)
+
+
+def _number(value: float | None, digits: int = 4) -> str:
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def _count(value: float | None) -> str:
+    return "-" if value is None else f"{value:g}"
+
+
+def plan_text(report: SweepReport) -> str:
+    """One line: how many apartments, combinations and seeds, and the runs they make."""
+    plan = report.plan
+    apartments, combinations = len(plan.apartments), len(plan.combinations)
+    text = (
+        f"Sweep {plan.source}: {apartments} apartment{'s' * (apartments != 1)} x {combinations} "
+        f"combination{'s' * (combinations != 1)} x {plan.seeds} seed{'s' * (plan.seeds != 1)} = {plan.runs} runs"
+    )
+    if plan.duplicates:
+        text += f" ({plan.duplicates} apartment{'s' * (plan.duplicates != 1)} listed twice, run once)"
+    return text + "."
+
+
+def print_sweep_check(console: Console, report: SweepReport) -> None:
+    """``dusty sweep --check``: what the file was understood to ask for; nothing ran."""
+    plan = report.plan
+    console.print(Text(plan_text(report)), soft_wrap=True)
+    table = Table(title="Apartments", title_justify="left")
+    for column in ("apartment", "from", "rooms", "doors", "sha256"):
+        table.add_column(column, justify="right" if column in ("rooms", "doors") else "left")
+    for place in plan.apartments:
+        apartment = place.apartment
+        origin = place.path if place.path is not None else place.generated
+        table.add_row(apartment.name, origin, str(len(apartment.rooms)), str(len(apartment.doors)), apartment.digest[:12])
+    console.print(table)
+    if plan.swept:
+        lines = [f"  {name}: {', '.join(_value(combo[name]) for combo in _distinct(plan, name))}" for name in plan.swept]
+        console.print(Text("Settings swept (the rest come from each apartment file, then the defaults):\n" + "\n".join(lines)),
+                      soft_wrap=True)  # fmt: skip
+    else:
+        console.print(Text("No settings swept: each apartment file's training section, then the defaults."), soft_wrap=True)
+    console.print(
+        Text(f"Results: {report.results} holds {report.skipped} of the {plan.runs} runs; nothing was run."), soft_wrap=True
+    )
+
+
+def _distinct(plan, name: str) -> list[dict[str, Any]]:
+    seen, found = set(), []
+    for combo in plan.combinations:
+        if combo[name] not in seen:
+            seen.add(combo[name])
+            found.append(combo)
+    return found
+
+
+def print_sweep(console: Console, report: SweepReport) -> None:
+    """``dusty sweep``: the plan, then one row per combination, then where the results are."""
+    plan = report.plan
+    console.print(Text(plan_text(report)), soft_wrap=True)
+    console.print(Text(f"Ran {report.ran} runs; {report.skipped} were in the results file already."), soft_wrap=True)
+    table = Table(title="Per settings combination, over every apartment and seed", title_justify="left")
+    for name in plan.swept:
+        table.add_column(name, justify="right")
+    for column in ("optimal runs", "largest error", "spread", "episodes"):
+        table.add_column(column, justify="right")
+    for summary in report.summary:
+        spread = "-" if summary.runs == 0 else f"{_number(summary.max_error_min)}-{_number(summary.max_error_max)}"
+        table.add_row(
+            *(_value(summary.settings[name]) for name in plan.swept),
+            f"{summary.optimal_runs}/{summary.runs}", _number(summary.max_error_median), spread,
+            _count(summary.episodes_median),
+        )  # fmt: skip
+    console.print(table)
+    console.print(
+        Text("optimal runs: runs optimal from every room that can reach dust; largest error: the median over the runs, "
+             "spread: min-max; episodes: the median episodes run (with until_converged, until the table settled)."),
+        soft_wrap=True,
+    )  # fmt: skip
+    console.print(Text(f"Results: {report.results} (timings: {report.times})."), soft_wrap=True)
+
+
+def _plan_json(report: SweepReport) -> dict[str, Any]:
+    plan = report.plan
+    return {
+        "sweep": plan.source,
+        "apartments": [place.record for place in plan.apartments],
+        "swept": list(plan.swept),
+        "combinations": len(plan.combinations),
+        "seeds": plan.seeds,
+        "runs": plan.runs,
+        "results": report.results,
+    }
+
+
+def sweep_check_json(report: SweepReport) -> dict[str, Any]:
+    """The object ``dusty sweep --check --json`` prints."""
+    return {**_plan_json(report), "done": report.skipped}
+
+
+def sweep_json(report: SweepReport) -> dict[str, Any]:
+    """The object ``dusty sweep --json`` prints: the plan and the summary per combination."""
+    return {
+        **_plan_json(report),
+        "ran": report.ran,
+        "skipped": report.skipped,
+        "summary": [
+            {
+                "settings": {name: _plain(value) for name, value in summary.settings.items()},
+                "runs": summary.runs,
+                "optimal_runs": summary.optimal_runs,
+                "max_error": {"median": summary.max_error_median, "min": summary.max_error_min,
+                              "max": summary.max_error_max},
+                "episodes_median": summary.episodes_median,
+            }  # fmt: skip
+            for summary in report.summary
+        ],
+    }
+
+
+def _plain(value: Any) -> Any:
+    return str(value) if hasattr(value, "value") and isinstance(value, str) else value
