@@ -32,7 +32,6 @@ import json
 import math
 import os
 import socket
-import statistics
 import tempfile
 import time
 from array import array
@@ -483,10 +482,15 @@ def _append(handle, text: str) -> None:
 
 
 def finish(results: Path) -> None:
-    """Rewrite the results file sorted by key, one line per key, atomically; memory holds one chunk of lines."""
+    """Rewrite the results file sorted by key, one line per key, atomically.
+
+    An external sort: sorted chunks of ``SORT_CHUNK_LINES`` lines spill to temporary files (binary, small
+    buffers: UTF-8 bytes sort as their text does), then one merge streams them into the new file. Memory
+    holds one chunk, then a few kB per chunk file.
+    """
     chunks: list[Any] = []
     try:
-        with results.open("r", encoding="utf-8", newline="\n") as handle:
+        with results.open("rb") as handle:
             while True:
                 lines = list(itertools.islice(handle, SORT_CHUNK_LINES))
                 if not lines:
@@ -495,18 +499,22 @@ def finish(results: Path) -> None:
                 if len(lines) < SORT_CHUNK_LINES and not chunks:
                     chunks.append(lines)  # the whole file in one chunk: no temp file
                     break
-                spill = tempfile.TemporaryFile("w+", encoding="utf-8", newline="\n")
+                spill = tempfile.TemporaryFile("w+b", buffering=_SPILL_BUFFER)
                 spill.writelines(lines)
                 spill.seek(0)
                 chunks.append(spill)
-        _write_atomic_lines(results, _unique_keys(heapq.merge(*chunks)))
+                del lines
+        _write_atomic_lines(results, (line.decode("utf-8") for line in _unique_keys(heapq.merge(*chunks))))
     finally:
         for chunk in chunks:
             if not isinstance(chunk, list):
                 chunk.close()
 
 
-def _unique_keys(lines: Iterable[str]) -> Iterator[str]:
+_SPILL_BUFFER = 4096
+
+
+def _unique_keys(lines: Iterable[bytes]) -> Iterator[bytes]:
     previous = None
     for line in lines:
         key = line[: 9 + KEY_LENGTH]  # '{"key":"' and the key
@@ -751,7 +759,7 @@ class DaskEngine:
         pending = []
         try:
             shared = client.scatter(payload, broadcast=True, hash=False)
-            queue = as_completed()
+            queue = as_completed(loop=client.loop)  # this client's loop: it need not be the default client
             for batch in batches:
                 future = client.submit(run_batch, shared, batch, seeds, kernel, pure=False)
                 pending.append(future)
@@ -794,7 +802,10 @@ class CombinationSummary:
 
 
 def summarize(plan: SweepPlan, results: Path) -> tuple[CombinationSummary, ...]:
-    """The summary per combination, read back from the results file (per combination: two numbers per run)."""
+    """The summary per combination, read back from the results file.
+
+    Per combination it keeps two numbers a run (16 bytes, in arrays, not Python objects), for the medians.
+    """
     lookup = plan.lookup()
     errors = [array("d") for _ in plan.combinations]
     episodes = [array("q") for _ in plan.combinations]
@@ -806,13 +817,17 @@ def summarize(plan: SweepPlan, results: Path) -> tuple[CombinationSummary, ...]:
         errors[combination].append(float(record["max_error"]))
         episodes[combination].append(int(record["episodes_run"]))
         optimal[combination] += bool(record["all_optimal"])
+    import numpy as np
+
     summaries = []
     for c, combo in enumerate(plan.combinations):
-        found = errors[c]
+        found = np.frombuffer(errors[c], dtype=np.float64) if errors[c] else None  # a view: no copy, no objects
+        ran = np.frombuffer(episodes[c], dtype=np.int64) if episodes[c] else None
         summaries.append(CombinationSummary(
-            settings=dict(combo), runs=len(found), optimal_runs=optimal[c],
-            max_error_median=float(statistics.median(found)) if found else None,
-            max_error_min=min(found) if found else None, max_error_max=max(found) if found else None,
-            episodes_median=float(statistics.median(episodes[c])) if found else None,
+            settings=dict(combo), runs=len(errors[c]), optimal_runs=optimal[c],
+            max_error_median=float(np.median(found)) if found is not None else None,
+            max_error_min=float(found.min()) if found is not None else None,
+            max_error_max=float(found.max()) if found is not None else None,
+            episodes_median=float(np.median(ran)) if ran is not None else None,
         ))  # fmt: skip
     return tuple(summaries)
