@@ -26,7 +26,8 @@ def write_atomic_lines(path: str | Path, pieces: Iterable[str]) -> None:
         with os.fdopen(handle, "w", encoding="utf-8", newline="\n") as out:
             # mkstemp makes the file private (0600); give it the mode a plain open() would have.
             os.fchmod(out.fileno(), _existing_mode(path))
-            out.writelines(pieces)
+            for piece in pieces:
+                out.write(piece)
             out.flush()
             os.fsync(out.fileno())
         os.replace(temp, path)

@@ -77,22 +77,28 @@ def print_sweep(console: Console, report: SweepReport) -> None:
     plan = report.plan
     console.print(Text(plan_text(report)), soft_wrap=True)
     console.print(Text(f"Ran {report.ran} runs; {report.skipped} were in the results file already."), soft_wrap=True)
+    varying = [name for name in plan.swept if len(_distinct(plan, name)) > 1]
+    fixed = [name for name in plan.swept if name not in varying]
+    if fixed:
+        console.print(Text("In every combination: " + ", ".join(f"{name}={_value(plan.combinations[0][name])}"
+                                                                for name in fixed) + "."), soft_wrap=True)  # fmt: skip
     table = Table(title="Per settings combination, over every apartment and seed", title_justify="left")
-    for name in plan.swept:
-        table.add_column(name, justify="right")
-    for column in ("optimal runs", "largest error", "spread", "episodes"):
-        table.add_column(column, justify="right")
+    for name in varying:
+        table.add_column(name, justify="right", overflow="fold")
+    for column in ("optimal", "max error", "min-max", "episodes"):
+        table.add_column(column, justify="right", no_wrap=True)
     for summary in report.summary:
         spread = "-" if summary.runs == 0 else f"{_number(summary.max_error_min)}-{_number(summary.max_error_max)}"
         table.add_row(
-            *(_value(summary.settings[name]) for name in plan.swept),
+            *(_value(summary.settings[name]) for name in varying),
             f"{summary.optimal_runs}/{summary.runs}", _number(summary.max_error_median), spread,
             _count(summary.episodes_median),
         )  # fmt: skip
     console.print(table)
     console.print(
-        Text("optimal runs: runs optimal from every room that can reach dust; largest error: the median over the runs, "
-             "spread: min-max; episodes: the median episodes run (with until_converged, until the table settled)."),
+        Text("optimal: runs optimal from every room that can reach dust; max error: the median of the runs' largest "
+             "error, min-max its spread; episodes: the median episodes run (with until_converged, until the table "
+             "settled)."),
         soft_wrap=True,
     )  # fmt: skip
     console.print(Text(f"Results: {report.results} (timings: {report.times})."), soft_wrap=True)

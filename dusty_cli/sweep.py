@@ -58,6 +58,7 @@ GENERATORS = {
 }
 """Each generator's own keys (all required but ``extra_doors``); every generator also takes seed, dusty and name."""
 GENERATOR_COMMON = ("generate", "seed", "dusty", "name")
+_PLANS = {"grid": "grid", "building": "building", "random": "random floor plan"}
 SORT_CHUNK_LINES = 50_000
 """The final sort of the results file holds at most this many lines in memory at once."""
 BATCHES_PER_WORKER = 4
@@ -265,19 +266,14 @@ class _SweepReader(loader._Reader):
             yield SweepApartment(apartment, _relative(path, self.folder), None, data)
 
     def generated(self, node: yaml.MappingNode) -> SweepApartment:
-        keys = GENERATOR_COMMON + tuple(k for own in GENERATORS.values() for k in own)
-        entries = self.mapping(node, "a generator", keys)
-        if "generate" not in entries:
+        kind_node = next((value for key, value in node.value if isinstance(key, yaml.ScalarNode) and key.value == "generate"), None)
+        if kind_node is None:
             raise self.fail(node, f"a generator needs 'generate', one of {', '.join(GENERATORS)}")
-        kind_node = entries["generate"][1]
         kind = kind_node.value if isinstance(kind_node, yaml.ScalarNode) else None
         if kind not in GENERATORS:
             raise self.fail(kind_node, f"'generate' must be one of {', '.join(GENERATORS)}, not {loader._kind(kind_node)}")
         own = GENERATORS[kind]
-        for name, (key, _) in entries.items():
-            if name not in GENERATOR_COMMON and name not in own:
-                raise self.fail(key, f"'{name}' is not a setting of the {kind} generator; it takes {', '.join(own)}, "
-                                     "seed, dusty and name")  # fmt: skip
+        entries = self.mapping(node, f"the {kind} generator", GENERATOR_COMMON + own)
         for name in own:
             if name not in entries and name != "extra_doors":
                 raise self.fail(node, f"the {kind} generator needs '{name}'; add {name}: N")
@@ -294,7 +290,7 @@ class _SweepReader(loader._Reader):
             plan = make(*(numbers[k] for k in own if k in numbers), seed=numbers.get("seed", 0),
                         dusty=numbers.get("dusty"), name=name)  # fmt: skip
         except UsageError as error:
-            raise self.fail(node, f"cannot generate this {kind}: {error}") from None
+            raise self.fail(node, f"cannot generate this {_PLANS[kind]}: {_as_keys(str(error))}") from None
         text = plan.to_yaml()
         apartment = parse_apartment(text, source=f"{loader._place(self.source, node)} ({plan.command})")
         return SweepApartment(apartment, None, plan.command, text.encode("utf-8"))
@@ -356,6 +352,18 @@ class _SweepReader(loader._Reader):
             shown = ", ".join(f"{name}={_shown(value)}" for name, value in combo.items())
             raise self.fail(at, f"in 'settings': the combination {shown} does not work on {apartment.source}: {error}; "
                                 "change the sweep's settings")  # fmt: skip
+
+
+_FLAG_KEYS = (("--rooms-per-floor", "rooms_per_floor"), ("--extra-doors", "extra_doors"), ("--floors", "floors"),
+              ("--rooms", "rooms"), ("--dusty", "dusty"), ("--seed", "seed"), ("--name", "name"),
+              ("grid width W", "width"), ("grid height H", "height"))  # fmt: skip
+
+
+def _as_keys(message: str) -> str:
+    """A generator's message with its command-line flags named as the sweep file's keys."""
+    for flag, key in _FLAG_KEYS:
+        message = message.replace(flag, key)
+    return message
 
 
 def _shown(value: Any) -> str:

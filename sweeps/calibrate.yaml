@@ -10,4 +10,5 @@ settings:
   epsilon_decay: [none, linear]
   episodes: 2000
   until_converged: true
+  tol: 0.001
 seeds: 8
