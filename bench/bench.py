@@ -22,6 +22,10 @@ It measures, on this machine, and prints markdown tables:
    the same floor followed by typer parsing ``train``'s options for a no-op body (what typer's parsing
    costs), and the parts of one ``dusty train`` timed inside the process.
 
+4. **Sweeps:** ``dusty_cli.run.sweep`` on 64 runs of small apartments with one process, two processes and
+   (with the dask extra) a local Dask cluster of two workers, interleaved rounds, medians; the per-run overhead
+   of each engine on runs that do almost nothing; and the peak RSS of ``dusty sweep`` at two numbers of runs.
+
 ``--quick`` runs a small subset (fewer repeats, sizes up to 10,000).
 """
 
@@ -750,6 +754,134 @@ def startup(runs: int) -> list[str]:
 
 
 # ----------------------------------------------------------------------------
+# Sweeps: one process against two, and a Dask cluster of two workers
+
+ENGINES_SWEEP = """\
+apartments:
+  - {generate: grid, width: 4, height: 4, seed: 1}
+  - {generate: grid, width: 5, height: 5, seed: 2}
+  - {generate: building, floors: 2, rooms_per_floor: 4, seed: 3}
+  - {generate: random, rooms: 20, extra_doors: 5, seed: 4}
+settings:
+  alpha: [0.5, 0.8]
+  episodes: 4000
+seeds: 8
+"""
+"""4 small apartments x 2 combinations x 8 seeds = 64 runs of about 50 ms each."""
+TINY_SWEEP = "apartments: [{generate: grid, width: 2, height: 1}]\nsettings: {episodes: 1}\nseeds: %d\n"
+"""Runs that train one episode on two rooms: what is left of their time is the sweep's own cost."""
+
+
+def _burn(_: int) -> float:
+    """A pure-Python loop (about 0.2 s): what this machine's cores give two processes at the moment."""
+    start = time.perf_counter()
+    total = 0
+    for value in range(6_000_000):
+        total += value
+    return time.perf_counter() - start
+
+
+def cpu_ceiling() -> float:
+    """How much faster two processes finish two loops than one process finishes one loop twice (2.0: two free cores)."""
+    import multiprocessing
+
+    start = time.perf_counter()
+    _burn(0)
+    _burn(0)
+    alone = time.perf_counter() - start
+    with multiprocessing.get_context("fork").Pool(2) as pool:
+        start = time.perf_counter()
+        pool.map(_burn, [0, 1])
+        together = time.perf_counter() - start
+    return alone / together
+
+
+def sweep_engines(repeats: int, folder: Path, tiny_runs: int = 512, memory_runs: tuple[int, int] = (1_000, 8_000)) -> list[str]:
+    """Median wall clock of a 64-run sweep per engine (interleaved rounds), per-run overhead, and peak RSS."""
+    from dusty_cli import run
+
+    sweep_file, tiny_file = folder / "engines.yaml", folder / "tiny.yaml"
+    sweep_file.write_text(ENGINES_SWEEP, encoding="utf-8")
+    tiny_file.write_text(TINY_SWEEP % tiny_runs, encoding="utf-8")
+    engines: dict[str, dict] = {"1 process": {"jobs": 1}, "2 processes": {"jobs": 2}}
+    cluster = client = None
+    try:
+        import distributed
+
+        cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+        client = distributed.Client(cluster, set_as_default=False)
+        engines["Dask, 2 workers (local cluster)"] = {"scheduler": client}
+    except ImportError:
+        pass
+    try:
+        walls: dict[str, list[float]] = {name: [] for name in engines}
+        tiny: dict[str, list[float]] = {name: [] for name in engines}
+        inside: dict[str, list[float]] = {name: [] for name in engines}
+        expected: dict[str, bytes] = {}
+        ceilings: list[float] = []
+        for number in range(repeats + 1):  # round 0 warms every engine up and is not counted
+            if number:
+                ceilings.append(cpu_ceiling())
+            for index, (name, options) in enumerate(engines.items()):
+                for kind, path, times in (("engines", sweep_file, walls), ("tiny", tiny_file, tiny)):
+                    out = folder / f"{kind}-{number}-{index}.jsonl"
+                    start = time.perf_counter()
+                    run.sweep(path, out=out, **options)
+                    elapsed = time.perf_counter() - start
+                    data = out.read_bytes()
+                    if expected.setdefault(kind, data) != data:
+                        raise RuntimeError(f"{name} wrote other results than the first engine for {kind}")
+                    if number:
+                        times[name].append(elapsed)
+                        if kind == "tiny":
+                            seconds = [json.loads(line)["seconds"] for line in out.with_suffix(".times.jsonl").open()]
+                            inside[name].append(statistics.median(seconds))
+        one = statistics.median(walls["1 process"])
+        lines = [
+            "### Sweeps: engines side by side",
+            "",
+            f"`dusty_cli.run.sweep` on 64 runs (4 small generated apartments x 2 settings x 8 seeds, 4,000 episodes), "
+            f"and on {tiny_runs} runs that train 1 episode on 2 rooms (what remains is the engine's cost). "
+            f"Interleaved rounds, medians of {repeats}; every engine's results file is byte-identical to the first's. "
+            f"Per-run overhead: the tiny sweep's wall clock per run times the workers, less the median time a run "
+            f"takes inside its worker. The wall clock includes starting the pool (Dask: the cluster was up already). "
+            f"The machine's own ceiling in the same rounds: a pure-Python loop in 2 processes finished "
+            f"{statistics.median(ceilings):.2f}x faster than in 1 (2.00x when two cores are free; less when other "
+            f"programs use them).",
+            "",
+            "| engine | 64 runs, s | vs 1 process | tiny sweep, s | wall per tiny run, ms | overhead per run, ms |",
+            "| --- | ---: | ---: | ---: | ---: | ---: |",
+        ]
+        for name in engines:
+            wall, small = statistics.median(walls[name]), statistics.median(tiny[name])
+            workers = 1 if name == "1 process" else 2
+            per_run = small / tiny_runs
+            overhead = per_run * workers - statistics.median(inside[name])
+            lines.append(f"| {name} | {wall:.2f} | {one / wall:.2f}x | {small:.2f} | {per_run * 1000:.2f} | "
+                         f"{overhead * 1000:.2f} |")  # fmt: skip
+        lines.append("")
+    finally:
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+    lines += sweep_memory(folder, memory_runs)
+    return lines
+
+
+def sweep_memory(folder: Path, runs: tuple[int, int]) -> list[str]:
+    """Peak RSS of ``dusty sweep`` (one job) on tiny sweeps of two sizes: the results stream to the file."""
+    lines = ["| runs (1 job, tiny) | wall, s | peak RSS, MiB | results file, MiB |", "| ---: | ---: | ---: | ---: |"]
+    for count in runs:
+        path = folder / f"memory-{count}.yaml"
+        path.write_text(TINY_SWEEP % count, encoding="utf-8")
+        seconds, mib = run_measured([*dusty_command(), "sweep", str(path), "--jobs", "1"], str(folder))
+        size = path.with_name(f"memory-{count}.results.jsonl").stat().st_size / 2**20
+        lines.append(f"| {count:,} | {seconds:.2f} | {mib:.1f} | {size:.2f} |")
+    return ["Memory of `dusty sweep` as the number of runs grows:", "", *lines, ""]
+
+
+# ----------------------------------------------------------------------------
 
 
 def machine() -> list[str]:
@@ -777,7 +909,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, help="repeats per measurement (default 5, quick 2)")
     parser.add_argument("--runs", type=int, help="start-up runs per command (default 15, quick 5)")
     parser.add_argument("--article-max", type=int, default=1_000, help="largest sweep size for the article baseline")
-    parser.add_argument("--skip", action="append", default=[], choices=["side", "sweep", "startup"],
+    parser.add_argument("--skip", action="append", default=[], choices=["side", "sweep", "startup", "engines"],
                         help="leave a part out (repeatable)")
     parser.add_argument("--child", nargs=2, metavar=("PATH", "EPISODES"), help=argparse.SUPPRESS)
     parser.add_argument("--first-call", action="store_true", help=argparse.SUPPRESS)
@@ -811,6 +943,10 @@ def main() -> None:
         lines = []
     if "startup" not in args.skip:
         print("\n".join(startup(runs)), flush=True)
+    if "engines" not in args.skip:
+        with tempfile.TemporaryDirectory(prefix="dusty-bench-sweep-") as folder:
+            smaller = {"tiny_runs": 256, "memory_runs": (500, 4_000)} if args.quick else {}
+            print("\n".join(sweep_engines(repeats, Path(folder), **smaller)), flush=True)
 
 
 if __name__ == "__main__":

@@ -714,9 +714,7 @@ class LocalEngine:
         import multiprocessing
         from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-        # forkserver: workers never fork a parent that runs threads (a Dask client, a progress bar)
-        method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
-        pool = ProcessPoolExecutor(self.jobs, mp_context=multiprocessing.get_context(method),
+        pool = ProcessPoolExecutor(self.jobs, mp_context=multiprocessing.get_context(_start_method()),
                                    initializer=_pool_start, initargs=(payload,))  # fmt: skip
         pending: set = set()
         try:
@@ -735,6 +733,18 @@ class LocalEngine:
                 process.terminate()
             pool.shutdown(wait=True, cancel_futures=True)
             raise
+
+
+def _start_method() -> str:
+    """How pool processes start: fork (instant: they inherit the imports) when this process runs no other
+    thread; else forkserver, since forking a process with threads (a Dask client, a progress bar) can deadlock."""
+    import multiprocessing
+    import threading
+
+    methods = multiprocessing.get_all_start_methods()
+    if "fork" in methods and threading.active_count() == 1:
+        return "fork"
+    return "forkserver" if "forkserver" in methods else "spawn"
 
 
 class DaskEngine:
