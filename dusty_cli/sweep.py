@@ -66,6 +66,7 @@ MAX_BATCH = 32
 KEY_LENGTH = 32
 """Hex digits of a run key (128 bits of SHA-256)."""
 DASK_EXTRA = "pip install 'dusty[dask]'"
+RESUME = "the runs that finished are in the results file; run the sweep again to resume"
 
 
 class SweepError(DustyError):
@@ -713,6 +714,7 @@ class LocalEngine:
             return
         import multiprocessing
         from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+        from concurrent.futures.process import BrokenProcessPool
 
         pool = ProcessPoolExecutor(self.jobs, mp_context=multiprocessing.get_context(_start_method()),
                                    initializer=_pool_start, initargs=(payload,))  # fmt: skip
@@ -724,7 +726,12 @@ class LocalEngine:
                 while pending and (batch is None or len(pending) >= 2 * self.jobs):
                     finished, pending = wait(pending, return_when=FIRST_COMPLETED)
                     for future in finished:
-                        yield future.result()
+                        try:
+                            outcomes = future.result()
+                        except BrokenProcessPool:
+                            raise SweepError(f"a process of the sweep stopped unexpectedly (killed, or out of memory); "
+                                             f"{RESUME}") from None  # fmt: skip
+                        yield outcomes
             pool.shutdown(wait=True)
         except BaseException:  # Ctrl-C, a failed run, the caller closing the generator: stop at once
             for future in pending:
@@ -771,6 +778,19 @@ class DaskEngine:
                              "'dask scheduler' or check the address") from None  # fmt: skip
 
     def map(self, payload: _Payload, batches: Iterator[list], seeds: int, kernel: str) -> Iterator[list]:
+        try:
+            yield from self._map(payload, batches, seeds, kernel)
+        except DustyError:
+            raise
+        except (OSError, TimeoutError) as error:  # the scheduler went away (CommClosedError is an OSError)
+            reason = " ".join(str(error).split()) or type(error).__name__
+            raise SweepError(f"lost the Dask scheduler ({reason}); {RESUME}") from None
+        except Exception as error:
+            if type(error).__name__ != "KilledWorker":
+                raise
+            raise SweepError(f"Dask workers died running the sweep ({' '.join(str(error).split())}); {RESUME}") from None
+
+    def _map(self, payload: _Payload, batches: Iterator[list], seeds: int, kernel: str) -> Iterator[list]:
         from distributed import as_completed
 
         client, threads = self.client, self.workers
