@@ -291,10 +291,17 @@ def test_the_command_prints_the_summary_table(runner, sweep_file):
     assert result.exit_code == 0, result.output
     out = result.stdout
     assert out.startswith(f"Sweep {sweep_file}: 3 apartments x 2 combinations x 3 seeds = 18 runs.\n"
-                          "Ran 18 runs; 0 were in the results file already.\n")  # fmt: skip
-    rows = [line for line in out.splitlines() if line.startswith("│")]
-    assert len(rows) == 2 and rows[0].split("│")[1].strip() == "0.5" and rows[1].split("│")[1].strip() == "0.9"
-    assert "9/9" in rows[0] or "/9" in rows[0]
+                          "Ran 18 runs; 0 were in the results file already.\n"
+                          "In every combination: episodes=30.\n")  # fmt: skip
+    header = next(line for line in out.splitlines() if line.startswith("┃"))
+    assert [cell.strip() for cell in header.strip("┃").split("┃")] == ["alpha", "optimal", "max error", "min-max", "episodes"]
+    rows = [[cell.strip() for cell in line.strip("│").split("│")] for line in out.splitlines() if line.startswith("│")]
+    results = lines(sweep_file.with_name("sweep.results.jsonl").read_bytes())
+    for row, alpha in zip(rows, (0.5, 0.9), strict=True):
+        mine = [line for line in results if line["settings"]["alpha"] == alpha]
+        errors = [line["max_error"] for line in mine]
+        assert row == [str(alpha), f"{sum(line['all_optimal'] for line in mine)}/9", f"{statistics.median(errors):.4f}",
+                       f"{min(errors):.4f}-{max(errors):.4f}", "30"]  # fmt: skip
     assert out.rstrip().endswith(f"Results: {sweep_file.with_name('sweep.results.jsonl')} "
                                  f"(timings: {sweep_file.with_name('sweep.results.times.jsonl')}).")  # fmt: skip
 

@@ -199,3 +199,14 @@ def test_the_command_maps_errors_to_one_line_and_exit_codes(folder, runner, monk
     missing = runner.invoke(app, ["sweep", "sweep.yaml"], env={"DUSTY_SCHEDULER": "tcp://127.0.0.1:8786"})
     assert (missing.exit_code, missing.stderr) == (1, "dusty: error: running a sweep on a Dask cluster needs the "
                                                       "dask extra; install it with pip install 'dusty[dask]'\n")  # fmt: skip
+
+
+def test_the_schema_knows_every_setting_and_generator():
+    from dusty_cli.settings import SETTING_NAMES
+
+    schema = VALIDATOR.schema
+    assert list(schema["properties"]["settings"]["properties"]) == list(SETTING_NAMES)
+    kinds = [item["properties"]["generate"]["const"] for item in schema["properties"]["apartments"]["items"]["oneOf"][1:]]
+    assert kinds == list(sweeps.GENERATORS)
+    for item, (kind, own) in zip(schema["properties"]["apartments"]["items"]["oneOf"][1:], sweeps.GENERATORS.items()):
+        assert set(item["properties"]) == set(sweeps.GENERATOR_COMMON) | set(own), kind
