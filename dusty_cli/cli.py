@@ -11,6 +11,7 @@ import contextlib
 import functools
 import inspect
 import os
+import re
 import sys
 from enum import StrEnum
 from pathlib import Path
@@ -21,7 +22,7 @@ from typer.core import TyperCommand, TyperGroup
 
 from dusty_cli import __version__
 from dusty_cli.errors import DustyError, UsageError
-from dusty_cli.settings import DEFAULTS, DOCS, Decay
+from dusty_cli.settings import CHOICES, DEFAULTS, DOCS
 
 DEBUG_ENV = "DUSTY_DEBUG"
 DEFAULT_POLICY = Path(".dusty/policy.json")
@@ -72,7 +73,11 @@ def _fail(message: str, code: int) -> None:
 
 
 class _DustyCommand(TyperCommand):
-    """A command whose usage line names its arguments in plain words: ``dusty train [OPTIONS] APARTMENT``."""
+    """A command whose usage line names its arguments in plain words (``dusty train [OPTIONS] APARTMENT``)
+    and whose help shows every default one way, ``[default: …]``."""
+
+    def get_help(self, ctx: typer.Context) -> str:
+        return re.sub(r"\[default:(\s+)\(([^)]*)\)\]", r"[default:\1\2]", super().get_help(ctx))
 
     def collect_usage_pieces(self, ctx: typer.Context) -> list[str]:
         pieces = [self.options_metavar] if self.options_metavar else []
@@ -100,7 +105,7 @@ app = typer.Typer(
     name="dusty",
     help="Calibrate the Dusty3000 vacuum robot: train tabular Q-learning on an apartment and read its routes.",
     no_args_is_help=True,
-    add_completion=False,
+    add_completion=True,
     pretty_exceptions_enable=False,
     rich_markup_mode=None,
 )
@@ -178,13 +183,13 @@ def _flag(name: str) -> str:
 def _setting_option(name: str) -> Any:
     """The typed option of setting ``name``: its help, default and check come from ``dusty_cli.settings``."""
     default = getattr(DEFAULTS, name)
-    if name.endswith("_decay"):
-        choices = "|".join(Decay)
-        option = typer.Option(_flag(name), help=DOCS[name], parser=_checked(name), metavar=f"[{choices}]")
-        return Annotated[Decay, option]
+    if name in CHOICES:
+        choices = "|".join(CHOICES[name])
+        option = typer.Option(_flag(name), help=DOCS[name], parser=_checked(name), metavar=f"<{choices}>")
+        return Annotated[CHOICES[name], option]
     if isinstance(default, bool):
         return Annotated[bool, typer.Option(f"{_flag(name)}/--no-{_flag(name)[2:]}", help=DOCS[name])]
-    kind, metavar = (int, "INTEGER") if name in ("episodes", "max_steps", "seed", "check_every") else (float, "NUMBER")
+    kind, metavar = (int, "<int>") if name in ("episodes", "max_steps", "seed", "check_every") else (float, "<float>")
     option = typer.Option(_flag(name), help=DOCS[name], parser=_checked(name), metavar=metavar, show_default=default is not None)
     return Annotated[Optional[kind], option]
 
@@ -228,7 +233,31 @@ def with_settings(*names: str):
 
 TRAINING_SETTINGS = tuple(DOCS)
 
-ApartmentArg = Annotated[Path, typer.Argument(help="The apartment YAML file.", show_default=False, metavar="APARTMENT")]
+def _complete_apartment(incomplete: str) -> list[str]:
+    """Apartment files (``.yaml``, ``.yml``) and folders that start like ``incomplete``."""
+    folder, _, stem = incomplete.rpartition("/")
+    base = Path(folder or ".")
+    try:
+        entries = sorted(base.iterdir())
+    except OSError:
+        return []
+    found = []
+    for entry in entries:
+        if not entry.name.startswith(stem) or (entry.name.startswith(".") and not stem.startswith(".")):
+            continue
+        shown = f"{folder}/{entry.name}" if folder else entry.name
+        if entry.is_dir():
+            found.append(shown + "/")
+        elif entry.suffix in (".yaml", ".yml"):
+            found.append(shown)
+    return found
+
+
+ApartmentArg = Annotated[
+    Path,
+    typer.Argument(help="The apartment YAML file.", show_default=False, metavar="APARTMENT",
+                   autocompletion=_complete_apartment),
+]  # fmt: skip
 RoutesOpt = Annotated[
     Routes, typer.Option("--routes", help="auto: every route up to 1000 rooms (a few above); all: every route at any size.")
 ]
@@ -258,10 +287,10 @@ def _interruptible():
 
 def _progress(as_json: bool):
     """The progress bar's factory: on an interactive terminal only, never in CI or for --json."""
-    from dusty_cli.progress import progress_bar
+    from dusty_cli.progress import progress_bar, wanted
 
     err = _console(stderr=True)
-    return progress_bar(err, enabled=not as_json and err.is_terminal and not os.environ.get("CI"))
+    return progress_bar(err, enabled=wanted(as_json, err.is_terminal, os.environ))
 
 
 # ----------------------------------------------------------------------------
@@ -283,7 +312,7 @@ def train_command(
                      help="Train N independent runs (streams spawned from --seed) and compare them; saves nothing."),
     ] = None,
     kernel: Annotated[
-        Kernel, typer.Option("--kernel", help="Training loop: python, compiled (needs the fast extra) or auto. Results are identical.")
+        Kernel, typer.Option("--kernel", help="Training loop: python, compiled (needs dusty[fast]) or auto. Results are identical.")
     ] = Kernel.AUTO,
     routes: RoutesOpt = Routes.AUTO,
     out: Annotated[Path, typer.Option("--out", help="Where to save the trained policy.")] = DEFAULT_POLICY,
@@ -414,6 +443,22 @@ def show_command(
         render.print_apartment(_console(), report)
 
 
+@_command(app, "init", "dusty init", "dusty init apartments/my_flat.yaml")
+def init_command(
+    path: Annotated[
+        Path, typer.Argument(help="Where to write the new apartment file.", metavar="[PATH]", show_default=False)
+    ] = Path("apartment.yaml"),
+) -> None:
+    """Write a commented apartment file to start from (apartment.yaml by default); never overwrites a file."""
+    from dusty_cli import render, run
+
+    report = run.init(path)
+    typer.echo(
+        f"Wrote {report.path}: {render.plural(len(report.apartment.rooms), 'room')}, "
+        f"{render.plural(len(report.apartment.doors), 'door')}. Check it with 'dusty show {report.path}'."
+    )
+
+
 # ----------------------------------------------------------------------------
 # dusty generate
 
@@ -532,6 +577,66 @@ def main() -> None:
 
 
 # ----------------------------------------------------------------------------
+# compare (the learners of issue 12 side by side)
+
+
+def _learner_list(text: str) -> tuple[str, ...]:
+    """``--learners q,sarsa``: each name once, each one a learner."""
+    from dusty_cli.settings import LEARNERS
+
+    names = tuple(name.strip() for name in text.split(",") if name.strip())
+    if not names:
+        raise UsageError(f"--learners names no learner; give some of {','.join(LEARNERS)}")
+    for name in names:
+        if name not in LEARNERS:
+            raise UsageError(f"--learners names an unknown learner '{name}'; use some of {','.join(LEARNERS)}")
+        if names.count(name) > 1:
+            raise UsageError(f"--learners names '{name}' twice; name each learner once")
+    return names
+
+
+@_command(
+    app, "compare", "dusty compare apartments/seven_rooms.yaml",
+    "dusty compare apartments/seven_rooms.yaml --learners q,sarsa --seeds 20 --epsilon 0.2",
+    "dusty compare apartments/five_rooms.yaml --until-converged --alpha-decay exponential --json",
+)
+@with_settings(*(name for name in TRAINING_SETTINGS if name != "learner"))
+def compare_command(
+    apartment: ApartmentArg,
+    flags: dict[str, Any],
+    learners: Annotated[
+        str, typer.Option("--learners", metavar="NAMES", help="The learners to compare, separated by commas.")
+    ] = "q,sarsa,expected-sarsa,double-q",
+    seeds: Annotated[
+        int, typer.Option("--seeds", min=1, max=1_000_000, metavar="N",
+                          help="Runs per learner, on streams spawned from --seed (the same for every learner).")
+    ] = 10,
+    kernel: Annotated[
+        Kernel, typer.Option("--kernel", help="Training loop: python, compiled (needs dusty[fast]) or auto. Results are identical.")
+    ] = Kernel.AUTO,
+    as_json: JsonOpt = False,
+) -> None:  # fmt: skip
+    """Train several learners on APARTMENT, each on the same N streams, and compare them in one table.
+
+    Per learner: runs whose greedy route is optimal from every room, the final largest error against
+    the table it converges to and against Q*, the episodes run and the mean return per episode.
+    Saves nothing.
+    """
+    from dusty_cli import run
+    from dusty_cli.render import print_warnings
+    from dusty_cli.render_compare import compare_json, print_compare
+
+    names = _learner_list(learners)
+    with _interruptible():
+        report = run.compare_learners(apartment, flags, names, seeds, kernel=kernel)
+    print_warnings(_console(stderr=True), report.apartment)
+    if as_json:
+        _print_json(compare_json(report))
+    else:
+        print_compare(_console(), report)
+
+
+# ----------------------------------------------------------------------------
 # dusty sweep
 
 SCHEDULER_ENV = "DUSTY_SCHEDULER"
@@ -557,10 +662,10 @@ def sweep_command(
     scheduler: Annotated[
         Optional[str],
         typer.Option("--scheduler", envvar=SCHEDULER_ENV, metavar="tcp://HOST:8786", show_default="run locally",
-                     help=f"Run on the Dask cluster of this scheduler (or set {SCHEDULER_ENV}); needs the dask extra."),
+                     help=f"Run on the Dask cluster of this scheduler (or set {SCHEDULER_ENV}); needs dusty[dask]."),
     ] = None,
     kernel: Annotated[
-        Kernel, typer.Option("--kernel", help="Training loop: python, compiled (needs the fast extra) or auto. Results are identical.")
+        Kernel, typer.Option("--kernel", help="Training loop: python, compiled (needs dusty[fast]) or auto. Results are identical.")
     ] = Kernel.AUTO,
     check: Annotated[bool, typer.Option("--check", help="Only check the sweep file and its apartments; run nothing.")] = False,
     as_json: JsonOpt = False,
@@ -583,12 +688,11 @@ def sweep_command(
         else:
             render_sweep.print_sweep_check(_console(), report)
         return
-    from dusty_cli.progress import progress_bar
+    from dusty_cli.progress import progress_bar, wanted
 
     err = _console(stderr=True)
-    enabled = not as_json and err.is_terminal and not os.environ.get("CI")
     try:
-        with progress_bar(err, enabled, label="sweep") as progress:
+        with progress_bar(err, wanted(as_json, err.is_terminal, os.environ), label="sweep") as progress:
             report = run.sweep(sweep_file, out=out, jobs=jobs, scheduler=scheduler, kernel=kernel, progress=progress)
     except KeyboardInterrupt:
         raise Interrupted("sweep interrupted; the runs that finished are in the results file, "

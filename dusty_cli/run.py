@@ -15,7 +15,7 @@ decides), and plain options.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -26,9 +26,9 @@ from dusty_cli.errors import DustyError, PolicyError, UsageError
 from dusty_cli.names import find_room, suggestion
 from dusty_cli.policy import Policy, PolicyNotFound, Route, load_policy, save_policy, summary_rooms
 from dusty_cli.settings import Settings, resolve
-from dusty_cli.solver import OPTIMAL_TOLERANCE, Convergence, Solution, compare, solve as exact_solution
+from dusty_cli.solver import OPTIMAL_TOLERANCE, Convergence, Solution, compare, reference, solve as exact_solution
 from dusty_cli.trainer import Training, check_window, train as train_q
-from dusty_cli.values import normalize
+from dusty_cli.values import max_error, normalize
 
 ProgressFactory = Callable[[int], Callable[[int], None]]
 """Given the episodes a run will make at most, a callback told the episodes done after each check."""
@@ -79,6 +79,8 @@ class Advice:
     """Moves per episode to try (enough to cross the apartment to its farthest dust a few times)."""
     reason: str
     """Why advice is given: 'not optimal' or 'cap reached'."""
+    alpha_decay: bool = False
+    """The floor slips and alpha is constant: its updates never settle, a decaying alpha would."""
 
 
 @dataclass(frozen=True)
@@ -94,11 +96,14 @@ class TrainReport:
     exact: Solution | None
     """The exact solution the run was compared with; None when no comparison was asked for."""
     convergence: Convergence | None
+    """Routes judged against Q*; ``max_error`` (and the learning curve) against ``reference``."""
     advice: Advice | None
     saved_to: str | None
     """Where the policy was saved, or None when nothing was saved."""
     replaced: str | None
     """The apartment of the policy that the save replaced, when it was another apartment's."""
+    reference: str = "Q*"
+    """The table the learner converges to, which the errors are measured against (``solver.reference``)."""
 
 
 def train(
@@ -117,13 +122,18 @@ def train(
     apartment = apartment_of(apartment)
     settings = settings_for(apartment, flags)
     rewards = apartment.rewards
-    exact = exact_solution(rewards, settings.gamma) if compare_exact else None
+    exact = exact_solution(rewards, settings.gamma, slip=apartment.slip) if compare_exact else None
+    own, name = reference(rewards, settings, apartment.slip, q_star=exact) if exact is not None else (None, "Q*")
     training = train_q(
-        rewards, settings, kernel=kernel,
-        reference=normalize(exact.q) if exact is not None else None,
+        rewards, settings, kernel=kernel, slip=apartment.slip,
+        reference=normalize(own.q) if own is not None else None,
         progress=progress(settings.episodes) if progress is not None else None,
     )  # fmt: skip
-    convergence = compare(rewards, training.q, exact.q, training.episodes, apartment.dusty) if exact is not None else None
+    convergence = None
+    if exact is not None:
+        convergence = compare(rewards, training.q, exact.q, training.episodes, apartment.dusty)
+        if own is not exact:
+            convergence = replace(convergence, max_error=max_error(normalize(training.q), normalize(own.q)))
     policy = Policy.from_training(apartment, training, settings, convergence)
     replaced = None
     if save_to is not None:
@@ -133,8 +143,9 @@ def train(
         apartment=apartment, settings=settings, policy=policy, training=training,
         window=check_window(settings, rewards.n_rooms), exact=exact, convergence=convergence,
         advice=advice(apartment, settings, training, convergence),
-        saved_to=str(save_to) if save_to is not None else None, replaced=replaced,
+        saved_to=str(save_to) if save_to is not None else None, replaced=replaced, reference=name,
     )  # fmt: skip
+
 
 
 def _other_apartment(path: str | Path, apartment: Apartment) -> str | None:
@@ -159,6 +170,7 @@ def advice(apartment: Apartment, settings: Settings, training: Training, converg
     return Advice(
         episodes=_round_up(episodes), max_steps=_round_up(max_steps),
         reason="cap reached" if capped and convergence.all_optimal else "not optimal",
+        alpha_decay=bool(apartment.slip) and settings.alpha_decay == "none",
     )  # fmt: skip
 
 
@@ -189,35 +201,76 @@ def farthest_dust(apartment: Apartment) -> int:
     return max(distance)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class SeedsReport:
-    """Several runs on streams spawned from one seed, each compared with the exact solution."""
+    """Several runs on streams spawned from one seed, each compared with the exact solution.
+
+    Per run it keeps four numbers in arrays (memory stays small whatever the count), and the
+    learning curves only when they were asked for.
+    """
 
     apartment: Apartment
     settings: Settings
-    runs: tuple[Convergence, ...]
-    curves: tuple[tuple[tuple[int, float], ...], ...]
-    """Each run's learning curve: (episodes run, largest error) per check window."""
+    max_error: np.ndarray
+    """Per run: the largest error of its final table against the exact one."""
+    optimal_rooms: np.ndarray
+    """Per run: rooms that can reach dust whose greedy move is optimal."""
+    episodes_run: np.ndarray
+    """Per run: episodes it ran (fewer than the cap when it stopped early)."""
+    rooms: int
+    """Rooms that can reach dust (the same for every run: it depends on the exact solution only)."""
+    cannot_reach: int
+    curves: tuple[tuple[tuple[int, float], ...], ...] | None
+    """Each run's learning curve, when ``keep_curves`` asked for them."""
+
+    @property
+    def count(self) -> int:
+        return len(self.max_error)
 
     @property
     def optimal_runs(self) -> int:
-        return sum(run.all_optimal for run in self.runs)
+        """Runs whose greedy route is optimal from every room that can reach dust."""
+        return int(np.count_nonzero(self.optimal_rooms == self.rooms))
+
+    def run(self, index: int) -> dict[str, float | int]:
+        """Run ``index``'s numbers, with the keys of ``Convergence.as_dict``."""
+        return {
+            "max_error": float(self.max_error[index]),
+            "optimal_rooms": int(self.optimal_rooms[index]),
+            "rooms": self.rooms,
+            "cannot_reach": self.cannot_reach,
+            "episodes_run": int(self.episodes_run[index]),
+        }
 
 
 def train_seeds(
-    apartment: Apartment | str | Path, flags: Mapping[str, Any] | None, count: int, *, kernel: str = "auto"
+    apartment: Apartment | str | Path,
+    flags: Mapping[str, Any] | None,
+    count: int,
+    *,
+    kernel: str = "auto",
+    keep_curves: bool = False,
 ) -> SeedsReport:
     """``count`` runs; run i uses ``SeedSequence(seed).spawn(count)[i]``. Nothing is saved."""
     apartment = apartment_of(apartment)
     settings = settings_for(apartment, flags)
-    exact = exact_solution(apartment.rewards, settings.gamma).q
-    reference = normalize(exact)
-    runs, curves = [], []
-    for child in spawned(settings.seed, count):
-        training = train_q(apartment.rewards, settings, reference=reference, seed=child, kernel=kernel)
-        runs.append(compare(apartment.rewards, training.q, exact, training.episodes, apartment.dusty))
-        curves.append(training.curve)
-    return SeedsReport(apartment, settings, tuple(runs), tuple(curves))
+    solved = exact_solution(apartment.rewards, settings.gamma, slip=apartment.slip)
+    exact = solved.q
+    own = normalize(reference(apartment.rewards, settings, apartment.slip, q_star=solved)[0].q)
+    errors, optimal, episodes = np.zeros(count), np.zeros(count, dtype=np.int64), np.zeros(count, dtype=np.int64)
+    curves = []
+    judged = None
+    for index, child in enumerate(spawned(settings.seed, count)):
+        training = train_q(apartment.rewards, settings, slip=apartment.slip, reference=own, seed=child, kernel=kernel)
+        judged = compare(apartment.rewards, training.q, exact, training.episodes, apartment.dusty)
+        errors[index], optimal[index], episodes[index] = max_error(normalize(training.q), own), judged.optimal_rooms, training.episodes
+        if keep_curves:
+            curves.append(training.curve)
+    assert judged is not None  # count >= 1
+    return SeedsReport(
+        apartment, settings, errors, optimal, episodes, judged.rooms, judged.cannot_reach,
+        tuple(curves) if keep_curves else None,
+    )  # fmt: skip
 
 
 def spawned(seed: int, count: int):
@@ -241,36 +294,48 @@ def spawned_child(seed: int, index: int) -> np.random.SeedSequence:
 
 @dataclass(frozen=True)
 class RunResult:
-    """One run of a sweep: run ``seed_index`` of ``count`` on streams spawned from the settings' seed."""
+    """One run of a sweep: run ``seed_index`` of ``train --seeds`` on streams spawned from the settings' seed."""
 
     settings: Settings
     seed_index: int
     steps: int
-    """Moves made (Q updates)."""
+    """Moves made."""
     episodes: int
     """Episodes run (fewer than the settings' episodes when training stopped early)."""
     stopped_early: bool
+    max_error: float
+    """The largest error of the final normalized table against the table its learner converges to
+    (``solver.reference``), as ``train --seeds`` reports it."""
     convergence: Convergence
+    """The comparison with Q* (its ``max_error`` is against Q*)."""
+
+
+def references(apartment: Apartment, settings: Settings) -> tuple[np.ndarray, np.ndarray]:
+    """What a run is judged against: Q* (raw) and its learner's own reference (normalized)."""
+    solved = exact_solution(apartment.rewards, settings.gamma, slip=apartment.slip)
+    own = normalize(reference(apartment.rewards, settings, apartment.slip, q_star=solved)[0].q)
+    return solved.q, own
 
 
 def sweep_run(
     apartment: Apartment | str | Path, flags: Mapping[str, Any] | None, seed_index: int, count: int,
-    *, kernel: str = "auto", exact: np.ndarray | None = None,
+    *, kernel: str = "auto", judged_by: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> RunResult:
     """Run ``seed_index`` of ``train --seeds count``: the same stream, so the same numbers, as that run.
 
-    ``exact`` is the exact table of the apartment at the settings' gamma, when the caller has it already.
+    ``judged_by`` is ``references(apartment, settings)``, when the caller has it already (a sweep
+    makes many runs of one apartment and settings).
     """  # fmt: skip
     if not 0 <= seed_index < count:
         raise UsageError(f"seed index {seed_index} is not one of the {count} runs (0 to {count - 1})")
     apartment = apartment_of(apartment)
     settings = settings_for(apartment, flags)
-    if exact is None:
-        exact = exact_solution(apartment.rewards, settings.gamma).q
+    exact, own = judged_by if judged_by is not None else references(apartment, settings)
     child = spawned_child(settings.seed, seed_index)
-    training = train_q(apartment.rewards, settings, reference=normalize(exact), seed=child, kernel=kernel)
-    convergence = compare(apartment.rewards, training.q, exact, training.episodes, apartment.dusty)
-    return RunResult(settings, seed_index, training.steps, training.episodes, training.stopped_early, convergence)
+    training = train_q(apartment.rewards, settings, slip=apartment.slip, reference=own, seed=child, kernel=kernel)
+    judged = compare(apartment.rewards, training.q, exact, training.episodes, apartment.dusty)
+    return RunResult(settings, seed_index, training.steps, training.episodes, training.stopped_early,
+                     max_error(normalize(training.q), own), judged)  # fmt: skip
 
 
 def sweep(
@@ -317,6 +382,93 @@ class SweepReport:
 
 
 # ----------------------------------------------------------------------------
+# compare
+
+
+@dataclass(frozen=True, eq=False)
+class LearnerRuns:
+    """One learner's runs in a comparison: per run, in arrays (memory stays small whatever the count)."""
+
+    learner: str
+    reference: str
+    """The table this learner converges to (``solver.reference``), which ``max_error`` is measured against."""
+    max_error: np.ndarray
+    """Per run: the largest error of its final normalized table against its own reference."""
+    max_error_q_star: np.ndarray
+    """Per run: the same against Q*."""
+    optimal_rooms: np.ndarray
+    """Per run: rooms that can reach dust whose greedy move is optimal (against Q*)."""
+    episodes_run: np.ndarray
+    """Per run: episodes it ran (fewer than the cap when ``until_converged`` stopped it)."""
+    mean_return: np.ndarray
+    """Per run: its discounted return per episode over the training (``Training.earned / episodes``)."""
+
+    def run(self, index: int) -> dict[str, float | int]:
+        return {
+            "max_error": float(self.max_error[index]),
+            "max_error_q_star": float(self.max_error_q_star[index]),
+            "optimal_rooms": int(self.optimal_rooms[index]),
+            "episodes_run": int(self.episodes_run[index]),
+            "mean_return": float(self.mean_return[index]),
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class CompareReport:
+    """Several learners on one apartment and settings, each over the same ``count`` spawned streams."""
+
+    apartment: Apartment
+    settings: Settings
+    """The settings every learner ran with (but for its ``learner``)."""
+    count: int
+    rooms: int
+    """Rooms that can reach dust (what 'optimal from every room' counts)."""
+    cannot_reach: int
+    window: int
+    """Episodes per check window (early stopping)."""
+    learners: tuple[LearnerRuns, ...]
+
+    def optimal_runs(self, runs: LearnerRuns) -> int:
+        """Runs of ``runs`` whose greedy route is optimal from every room that can reach dust."""
+        return int(np.count_nonzero(runs.optimal_rooms == self.rooms))
+
+
+def compare_learners(
+    apartment: Apartment | str | Path,
+    flags: Mapping[str, Any] | None,
+    learners: tuple[str, ...],
+    count: int,
+    *,
+    kernel: str = "auto",
+) -> CompareReport:
+    """Each of ``learners`` over ``count`` runs; run i of every learner uses ``SeedSequence(seed).spawn(count)[i]``."""
+    apartment = apartment_of(apartment)
+    base = settings_for(apartment, flags)
+    rewards, slip = apartment.rewards, apartment.slip
+    q_star = exact_solution(rewards, base.gamma, slip=slip)
+    exact = normalize(q_star.q)
+    results, judged = [], None
+    for learner in learners:
+        settings = replace(base, learner=learner)
+        own, name = reference(rewards, settings, slip, q_star=q_star)
+        own_normalized = normalize(own.q)
+        arrays = [np.zeros(count), np.zeros(count), np.zeros(count, dtype=np.int64), np.zeros(count, dtype=np.int64),
+                  np.zeros(count)]  # fmt: skip
+        for index, child in enumerate(spawned(settings.seed, count)):
+            training = train_q(rewards, settings, slip=slip, seed=child, kernel=kernel, returns=True)
+            judged = compare(rewards, training.q, q_star.q, training.episodes, apartment.dusty)
+            learned = normalize(training.q)
+            row = (max_error(learned, own_normalized), max_error(learned, exact), judged.optimal_rooms,
+                   training.episodes, training.earned / training.episodes)  # fmt: skip
+            for values, value in zip(arrays, row):
+                values[index] = value
+        results.append(LearnerRuns(str(settings.learner), name, *arrays))
+    assert judged is not None  # at least one learner and one run
+    window = check_window(base, rewards.n_rooms)
+    return CompareReport(apartment, base, count, judged.rooms, judged.cannot_reach, window, tuple(results))
+
+
+# ----------------------------------------------------------------------------
 # solve
 
 
@@ -333,7 +485,7 @@ class SolveReport:
 def solve(apartment: Apartment | str | Path, flags: Mapping[str, Any] | None = None) -> SolveReport:
     apartment = apartment_of(apartment)
     settings = settings_for(apartment, flags)
-    solution = exact_solution(apartment.rewards, settings.gamma)
+    solution = exact_solution(apartment.rewards, settings.gamma, slip=apartment.slip)
     policy = Policy.from_values(apartment, solution.q, settings, tie_tolerance=OPTIMAL_TOLERANCE)
     return SolveReport(apartment, settings, policy, solution)
 
@@ -387,8 +539,39 @@ class UnknownRoom(UsageError):
         self.name, self.hint = name, hint
 
 
+# ----------------------------------------------------------------------------
+# init
+
+
+@dataclass(frozen=True)
+class InitReport:
+    """The apartment file ``init`` wrote, checked by the loader like any other."""
+
+    path: str
+    apartment: Apartment
+
+
+def init(path: str | Path) -> InitReport:
+    """Write the commented template to ``path``, which must not exist yet."""
+    from dusty_cli.files import write_new
+    from dusty_cli.template import template
+
+    where = str(path)
+    target = Path(path)
+    if target.exists() or target.is_symlink():
+        raise DustyError(f"{where}: already exists; dusty init never overwrites a file, so choose another path")
+    try:
+        write_new(target, template(target))
+    except FileExistsError:
+        raise DustyError(f"{where}: already exists; dusty init never overwrites a file, so choose another path") from None
+    except OSError as error:
+        raise DustyError(f"{where}: cannot write the file ({error.strerror}); check the path") from None
+    return InitReport(where, load_apartment(target))
+
+
 __all__ = [
-    "Advice", "PolicyError", "PolicyNotFound", "RouteReport", "RunResult", "SeedsReport", "ShowReport", "SolveReport",
-    "SweepReport", "TrainReport", "UnknownRoom", "apartment_of", "route", "settings_for", "show", "solve", "sweep",
-    "sweep_run", "train", "train_seeds",
+    "Advice", "InitReport", "PolicyError", "PolicyNotFound", "RouteReport", "RunResult", "SeedsReport", "ShowReport",
+    "SolveReport", "SweepReport", "TrainReport", "UnknownRoom", "apartment_of", "init", "references", "route",
+    "settings_for", "show", "solve", "spawned_child", "sweep", "sweep_run", "train", "train_seeds",
+    "CompareReport", "LearnerRuns", "compare_learners",
 ]  # fmt: skip

@@ -45,6 +45,7 @@ import yaml
 from dusty_cli import apartment as loader
 from dusty_cli.apartment import Apartment, load_apartment, parse_apartment
 from dusty_cli.errors import ApartmentError, DustyError, SettingsError, UsageError
+from dusty_cli.names import suggestion
 from dusty_cli.settings import SETTING_NAMES, Settings, check_setting, describe
 
 MAX_SWEEP_BYTES = 1024 * 1024
@@ -166,21 +167,19 @@ def run_key(digest: str, settings: Settings, seed_index: int) -> str:
 
 def load_sweep(path: str | Path) -> SweepPlan:
     """Read and check the sweep file at ``path``, load its apartments and check every combination on each."""
-    path = Path(path)
+    from dusty_cli.files import TooBig, read_bounded, reason
+
     where = str(path)
     try:
-        if not path.exists():
-            raise SweepError(f"{where}: no such file; check the path of the sweep file")
-        if path.is_dir():
-            raise SweepError(f"{where}: is a directory, not a sweep file; give the path of a .yaml file")
-        with path.open("rb") as handle:
-            data = handle.read(MAX_SWEEP_BYTES + 1)
-    except OSError as error:
-        raise SweepError(f"{where}: cannot read the file ({error.strerror or type(error).__name__}); check the path") from None
-    if len(data) > MAX_SWEEP_BYTES:
+        data, _ = read_bounded(path, MAX_SWEEP_BYTES, regular_only=True)
+    except FileNotFoundError:
+        raise SweepError(f"{where}: no such file; check the path of the sweep file") from None
+    except TooBig:
         raise SweepError(f"{where}: the file is larger than the {MAX_SWEEP_BYTES // 2**20} MiB limit for sweep files; "
-                         "check that this is the right file")  # fmt: skip
-    return parse_sweep(data, source=where, folder=path.parent)
+                         "check that this is the right file") from None  # fmt: skip
+    except OSError as error:
+        raise SweepError(f"{where}: cannot read the sweep file ({reason(error)}); check the path") from None
+    return parse_sweep(data, source=where, folder=Path(path).parent)
 
 
 def parse_sweep(data: bytes | str, source: str = "<sweep>", folder: str | Path = ".") -> SweepPlan:
@@ -196,26 +195,85 @@ def parse_sweep(data: bytes | str, source: str = "<sweep>", folder: str | Path =
     try:
         loader._check_characters(text, source)
         loader._check_tabs(text, source)
-        root = loader._compose(text, source)
-        if root is None:
-            raise SweepError(f"{source}: the file holds only comments; a sweep needs apartments (and settings and seeds)")
-        loader._check_nodes(root, source)
-        return _SweepReader(source, Path(folder)).plan(root)
+        return _SweepReader(source, Path(folder)).read(text)
     except ApartmentError as error:  # the loader's YAML checks: the same messages, for a sweep file
         raise SweepError(str(error)) from None
 
 
 class _SweepReader(loader._Reader):
-    """The apartment loader's reader (mappings, places, plain values), for the sections of a sweep file."""
+    """The apartment loader's event reader (anchors, tags, special words and syntax errors refused at the
+    place they appear; keys checked as they arrive), for the few small sections of a sweep file."""
 
     def __init__(self, source: str, folder: Path) -> None:
         super().__init__(source, "")
         self.folder = folder
 
-    def plan(self, root: yaml.Node) -> SweepPlan:
-        top = self.mapping(root, "the sweep file", TOP_KEYS)
+    def document(self) -> SweepPlan:  # called by ``read``, which turns YAML errors into one line
+        self.next()  # the stream starts
+        if isinstance(self.next(), yaml.StreamEndEvent):
+            raise SweepError(f"{self.where}: the file holds only comments; a sweep needs apartments (and settings and seeds)")
+        event = self.next()
+        if not isinstance(event, yaml.MappingStartEvent):
+            node = self.scalar(event) if isinstance(event, yaml.ScalarEvent) else self.stub(event)
+            raise self.fail(node, f"the sweep file must be a mapping of keys to values, not {loader._kind(node)}")
+        top: dict[str, tuple[yaml.Node, yaml.Node]] = {}
+        while not isinstance(event := self.next(), yaml.MappingEndEvent):
+            key = self.key(event, "the sweep file", TOP_KEYS, top)
+            top[key.value] = (key, self.whole_node(self.next(), f"'{key.value}'"))
+        self.next()  # the document ends
+        event = self.next()
+        self.streaming = False
+        if isinstance(event, yaml.DocumentStartEvent):
+            raise SweepError(f"{loader._mark(self.where, event.start_mark)}: a second YAML document starts here; a sweep "
+                             "file holds one, so remove the '---' line and what follows")  # fmt: skip
+        return self.plan(top)
+
+    def whole_node(self, event: yaml.Event, what: str, depth: int = 3) -> yaml.Node:
+        """A node with every item (a sweep file is small), at most ``depth`` collections deep; a mapping's keys
+        are plain words, each once (which keys are known is checked where the mapping is read)."""
+        if isinstance(event, yaml.ScalarEvent):
+            return self.scalar(event)
+        node = self.stub(event)
+        if depth <= 0:  # deeper than any part of a sweep file: refused where it is read, as a list or mapping
+            self.skip()
+            return node
+        if isinstance(node, yaml.SequenceNode):
+            while not isinstance(item := self.next(), yaml.SequenceEndEvent):
+                node.value.append(self.whole_node(item, what, depth - 1))
+            return node
+        seen: dict[str, tuple[yaml.Node, yaml.Node]] = {}
+        while not isinstance(item := self.next(), yaml.MappingEndEvent):
+            if not isinstance(item, yaml.ScalarEvent):
+                stub = self.stub(item)
+                raise self.fail(stub, f"keys of {what} must be plain words, not {loader._kind(stub)}")
+            key = self.scalar(item)
+            if key.value in seen:
+                raise self.fail(key, f"duplicate key '{loader._shown(key.value)}' (first on line "
+                                     f"{loader._line(seen[key.value][0])}); keep only one of them")  # fmt: skip
+            seen[key.value] = (key, self.whole_node(self.next(), what, depth - 1))
+            node.value.append(seen[key.value])
+        return node
+
+    def mapping(self, node: yaml.Node, what: str, allowed: tuple[str, ...]) -> dict[str, tuple[yaml.Node, yaml.Node]]:
+        """The entries of a mapping read by ``whole_node``, each key one of ``allowed``."""
+        if not isinstance(node, yaml.MappingNode):
+            raise self.fail(node, f"{what} must be a mapping of keys to values, not {loader._kind(node)}")
+        entries = {}
+        for key, value in node.value:
+            if key.value not in allowed:
+                hint = suggestion(key.value, allowed, noun="keys", limit=len(allowed))
+                raise self.fail(key, f"unknown key '{loader._shown(key.value)}' in {what}; {hint}")
+            entries[key.value] = (key, value)
+        return entries
+
+    def sequence(self, node: yaml.Node, what: str, example: str) -> list[yaml.Node]:
+        if not isinstance(node, yaml.SequenceNode):
+            raise self.fail(node, f"'{what}' must be a list, like {what}: {example}, not {loader._kind(node)}")
+        return node.value
+
+    def plan(self, top: dict[str, tuple[yaml.Node, yaml.Node]]) -> SweepPlan:
         if "apartments" not in top:
-            raise SweepError(f"{self.source}: missing key 'apartments'; add a list of apartment files, "
+            raise SweepError(f"{self.where}: missing key 'apartments'; add a list of apartment files, "
                              "like apartments: [apartments/*.yaml]")  # fmt: skip
         places, duplicates, seen = [], 0, set()
         for place in self.apartments(top["apartments"][1]):
@@ -297,7 +355,7 @@ class _SweepReader(loader._Reader):
         return SweepApartment(apartment, None, plan.command, text.encode("utf-8"))
 
     def whole(self, node: yaml.Node, what: str, least: int) -> int:
-        value = self.number(node) if node.tag == loader._YAML + "int" else None
+        value = loader._number(node) if node.tag == loader._YAML + "int" else None
         if not isinstance(value, int) or isinstance(value, bool) or value < least:
             shown = node.value if isinstance(node, yaml.ScalarNode) and node.tag != loader._YAML + "null" else loader._kind(node)
             raise self.fail(node, f"{what} must be a whole number of at least {least}, not {shown}")
@@ -330,11 +388,16 @@ class _SweepReader(loader._Reader):
             raise self.fail(node, f"in 'settings': {name} has no value; give {describe(name)}, or a list of them")
         if not isinstance(node, yaml.ScalarNode):
             raise self.fail(node, f"in 'settings': a value of {name} must be {describe(name)}, not {loader._kind(node)}")
+        if node.tag == loader._YAML + "null":
+            return None  # check_every: the automatic window
+        number = loader._number(node)  # a number as written: 017, 1:30 or 1_000 are refused with advice
+        if isinstance(number, loader._Surprise):
+            raise self.fail(node, f"in 'settings': {name} is written {loader._shown(node.value)}, {number.advice}")
         try:
-            return check_setting(name, None if node.tag == loader._YAML + "null" else self.number(node))
+            return check_setting(name, number)
         except SettingsError:
-            number = node.tag in (loader._YAML + "int", loader._YAML + "float")
-            shown = node.value if number else loader._kind(node)
+            numeric = isinstance(number, (int, float, loader._Digits)) and not isinstance(number, bool)
+            shown = loader._digits_shown(node.value) if numeric else loader._kind(node)
             raise self.fail(node, f"in 'settings': {name} must be {describe(name)}, not {shown}") from None
 
     def seeds(self, node: yaml.Node) -> int:
@@ -513,7 +576,7 @@ def finish(results: Path) -> None:
                 spill.seek(0)
                 chunks.append(spill)
                 del lines
-        _write_atomic_lines(results, (line.decode("utf-8") for line in _unique_keys(heapq.merge(*chunks))))
+        _write_atomic_lines(results, _unique_keys(heapq.merge(*chunks)))
     finally:
         for chunk in chunks:
             if not isinstance(chunk, list):
@@ -532,11 +595,11 @@ def _unique_keys(lines: Iterable[bytes]) -> Iterator[bytes]:
         previous = key
 
 
-def _write_atomic_lines(path: Path, lines: Iterable[str]) -> None:
-    from dusty_cli.files import write_atomic_lines
+def _write_atomic_lines(path: Path, lines: Iterable[bytes]) -> None:
+    from dusty_cli.files import write_atomic
 
     try:
-        write_atomic_lines(path, lines)
+        write_atomic(path, lines)
     except OSError as error:
         raise SweepError(f"{path}: cannot write the results file ({error.strerror}); check the path") from None
 
@@ -615,15 +678,14 @@ class _Payload:
 
 
 _parsed: dict[str, Apartment] = {}
-_exact: dict[tuple[str, float], Any] = {}
-_EXACT_CACHE = 8
+_judges: dict[tuple[str, str], Any] = {}
+_JUDGES_KEPT = 8
 _pool_payload: list[_Payload] = []
 
 
 def run_batch(payload: _Payload, batch: list, seeds: int, kernel: str) -> list[tuple[str, dict[str, Any], float, str]]:
     """Run a batch of runs where this function runs (the parent, a pool process, a Dask worker)."""
     from dusty_cli import run
-    from dusty_cli.solver import solve
 
     worker = f"{socket.gethostname()}:{os.getpid()}"
     outcomes = []
@@ -636,12 +698,14 @@ def run_batch(payload: _Payload, batch: list, seeds: int, kernel: str) -> list[t
             if len(_parsed) > 64:
                 _parsed.pop(next(iter(_parsed)))
         settings = run.settings_for(apartment, flags)
-        exact = _exact.get((digest, settings.gamma))
-        if exact is None:
-            exact = _exact[(digest, settings.gamma)] = solve(apartment.rewards, settings.gamma).q
-            if len(_exact) > _EXACT_CACHE:
-                _exact.pop(next(iter(_exact)))
-        result = run.sweep_run(apartment, flags, seed_index, seeds, kernel=kernel, exact=exact)
+        # what the runs are judged against depends on the apartment and the settings, not on the seed
+        judge = (digest, canonical({**settings.as_dict(), "seed": None}))
+        judged_by = _judges.get(judge)
+        if judged_by is None:
+            judged_by = _judges[judge] = run.references(apartment, settings)
+            if len(_judges) > _JUDGES_KEPT:
+                _judges.pop(next(iter(_judges)))
+        result = run.sweep_run(apartment, flags, seed_index, seeds, kernel=kernel, judged_by=judged_by)
         outcomes.append((key, outcome_of(result), time.perf_counter() - started, worker))
     return outcomes
 
@@ -653,7 +717,8 @@ def outcome_of(result: Any) -> dict[str, Any]:
         "steps": result.steps,
         "episodes_run": result.episodes,
         "stopped_early": result.stopped_early,
-        "max_error": convergence.max_error,
+        "max_error": result.max_error,
+        "max_error_q_star": convergence.max_error,
         "optimal_rooms": convergence.optimal_rooms,
         "rooms": convergence.rooms,
         "cannot_reach": convergence.cannot_reach,

@@ -84,18 +84,19 @@ def test_each_run_is_the_run_of_train_seeds(sequential, sweep_file):
     for place in plan.apartments:
         for alpha in (0.5, 0.9):
             seeds = run.train_seeds(place.apartment, {"alpha": alpha, "episodes": 30}, 3)
-            for index, convergence in enumerate(seeds.runs):
-                line = found[(place.apartment.digest, alpha, index)]
-                assert line["max_error"] == convergence.max_error
-                assert line["optimal_rooms"] == convergence.optimal_rooms
-                assert line["episodes_run"] == convergence.episodes_run == 30
+            for index in range(seeds.count):
+                line, expected = found[(place.apartment.digest, alpha, index)], seeds.run(index)
+                assert line["max_error"] == expected["max_error"]
+                assert line["optimal_rooms"] == expected["optimal_rooms"]
+                assert line["rooms"] == expected["rooms"] and line["cannot_reach"] == expected["cannot_reach"]
+                assert line["episodes_run"] == expected["episodes_run"] == 30
 
 
 def test_a_run_is_the_same_whatever_the_number_of_seeds(sweep_file):
     apartment = sweeps.load_sweep(sweep_file).apartments[1].apartment
     one = run.sweep_run(apartment, {"episodes": 30}, 2, 3)
     assert one == run.sweep_run(apartment, {"episodes": 30}, 2, 50)
-    assert one.convergence.max_error == run.train_seeds(apartment, {"episodes": 30}, 3).runs[2].max_error
+    assert one.max_error == run.train_seeds(apartment, {"episodes": 30}, 3).run(2)["max_error"]
     with pytest.raises(run.UsageError, match=r"^seed index 3 is not one of the 3 runs \(0 to 2\)$"):
         run.sweep_run(apartment, {"episodes": 30}, 3, 3)
 
@@ -116,7 +117,8 @@ def test_the_results_file_holds_only_run_lines_sorted_by_key(sequential):
     assert sequential.decode().splitlines() == sorted(sequential.decode().splitlines())
     first = found[0]
     assert list(first) == ["key", "apartment", "settings", "seed_index", "steps", "episodes_run", "stopped_early",
-                           "max_error", "optimal_rooms", "rooms", "cannot_reach", "all_optimal"]  # fmt: skip
+                           "max_error", "max_error_q_star", "optimal_rooms", "rooms", "cannot_reach",
+                           "all_optimal"]  # fmt: skip
     assert set(first["apartment"]) >= {"name", "path", "sha256"}
     assert not any("seconds" in line or "worker" in line for line in found)
 
@@ -356,3 +358,25 @@ def test_sweep_files_beside_apartments_do_not_glob_themselves(tmp_path):
     shutil.copy(ROOT / "apartments" / "five_rooms.yaml", tmp_path)
     (tmp_path / "all.yaml").write_text("apartments: ['*.yaml']\n", encoding="utf-8")
     assert [p.path for p in sweeps.load_sweep(tmp_path / "all.yaml").apartments] == ["five_rooms.yaml"]
+
+
+def test_long_lists_are_read_whole(tmp_path):
+    path = make_sweep(tmp_path, "apartments: [flats/triangle.yaml]\nsettings:\n  alpha: [0.2, 0.4, 0.6, 0.8, 1.0]\n"
+                                "  gamma:\n    - 0.5\n    - 0.6\n    - 0.7\n    - 0.8\n")  # fmt: skip
+    plan = sweeps.load_sweep(path)
+    assert [c["alpha"] for c in plan.combinations[::4]] == [0.2, 0.4, 0.6, 0.8, 1.0]
+    assert [c["gamma"] for c in plan.combinations[:4]] == [0.5, 0.6, 0.7, 0.8] and plan.runs == 20
+
+
+def test_the_learner_is_a_setting_like_the_others(tmp_path):
+    path = make_sweep(tmp_path, "apartments: [flats/triangle.yaml]\nsettings:\n  learner: [q, sarsa]\n"
+                                "  epsilon: 0.3\n  episodes: 40\nseeds: 2\n")  # fmt: skip
+    report = run.sweep(path, jobs=1)
+    assert [summary.settings["learner"] for summary in report.summary] == ["q", "sarsa"]
+    apartment = sweeps.load_sweep(path).apartments[0].apartment
+    found = lines(Path(report.results).read_bytes())
+    assert sorted(line["settings"].get("learner", "q") for line in found) == ["q", "q", "sarsa", "sarsa"]
+    for line in found:  # like policy files and --json, a line names the learner when it is not q
+        learner = line["settings"].get("learner", "q")
+        expected = run.train_seeds(apartment, {"learner": learner, "epsilon": 0.3, "episodes": 40}, 2)
+        assert line["max_error"] == expected.run(line["seed_index"])["max_error"]

@@ -27,7 +27,7 @@ VALIDATOR = jsonschema.Draft202012Validator(json.loads((ROOT / "schema" / "sweep
 
 CASES = [
     ('syntax', 'apartments: [flats/a.yaml\nseeds: 2\n', 'rejects',
-     "sweep.yaml:2:6: YAML syntax error: did not find expected ',' or ']' (while parsing a flow sequence at 1:13); fix the YAML at that place"),
+     "sweep.yaml:1:13: the '[' here is never closed; end the list with ']' on this line (or put each item on its own '- ' line)"),
     ('list', '- flats/a.yaml\n', 'rejects',
      'sweep.yaml:1:1: the sweep file must be a mapping of keys to values, not a list'),
     ('unknown-key', 'apartments: [flats/a.yaml]\nseed: 3\n', 'rejects',
@@ -71,7 +71,7 @@ CASES = [
     ('settings-list', 'apartments: [flats/a.yaml]\nsettings: [alpha]\n', 'rejects',
      "sweep.yaml:2:11: 'settings' must be a mapping of keys to values, not a list"),
     ('settings-unknown', 'apartments: [flats/a.yaml]\nsettings:\n  alfa: 0.5\n', 'rejects',
-     "sweep.yaml:3:3: unknown key 'alfa' in 'settings'; did you mean 'alpha'? (the keys are 'alpha', 'gamma', 'episodes', 'max_steps', 'seed', 'epsilon', 'epsilon_decay', 'epsilon_min', 'alpha_decay', 'alpha_min', 'until_converged', 'tol', 'check_every')"),
+     "sweep.yaml:3:3: unknown key 'alfa' in 'settings'; did you mean 'alpha'? (the keys are 'alpha', 'gamma', 'episodes', 'max_steps', 'seed', 'epsilon', 'epsilon_decay', 'epsilon_min', 'alpha_decay', 'alpha_min', 'until_converged', 'tol', 'check_every', 'learner')"),
     ('settings-range', 'apartments: [flats/a.yaml]\nsettings:\n  alpha: 2\n', 'rejects',
      "sweep.yaml:3:10: in 'settings': alpha must be a number in (0, 1], not 2"),
     ('settings-item', 'apartments: [flats/a.yaml]\nsettings:\n  alpha: [0.5, 1.5]\n', 'rejects',
