@@ -681,8 +681,13 @@ def sweep_command(
         scheduler = None
     if jobs is not None and scheduler is not None:
         raise UsageError(f"give --jobs for local runs or --scheduler (or {SCHEDULER_ENV}) for a Dask cluster, not both")
+    from dusty_cli.render import print_warnings
+
+    err = _console(stderr=True)
     if check:
         report = run.sweep(sweep_file, out=out, check=True)
+        for place in report.plan.apartments:
+            print_warnings(err, place.apartment)
         if as_json:
             _print_json(render_sweep.sweep_check_json(report))
         else:
@@ -690,13 +695,14 @@ def sweep_command(
         return
     from dusty_cli.progress import progress_bar, wanted
 
-    err = _console(stderr=True)
     try:
         with progress_bar(err, wanted(as_json, err.is_terminal, os.environ), label="sweep") as progress:
             report = run.sweep(sweep_file, out=out, jobs=jobs, scheduler=scheduler, kernel=kernel, progress=progress)
     except KeyboardInterrupt:
         raise Interrupted("sweep interrupted; the runs that finished are in the results file, "
                           "run the same command again to resume") from None  # fmt: skip
+    for place in report.plan.apartments:
+        print_warnings(err, place.apartment)
     if as_json:
         _print_json(render_sweep.sweep_json(report))
     else:

@@ -380,3 +380,12 @@ def test_the_learner_is_a_setting_like_the_others(tmp_path):
         learner = line["settings"].get("learner", "q")
         expected = run.train_seeds(apartment, {"learner": learner, "epsilon": 0.3, "episodes": 40}, 2)
         assert line["max_error"] == expected.run(line["seed_index"])["max_error"]
+
+
+def test_apartment_warnings_go_to_stderr(runner, tmp_path):
+    (tmp_path / "lonely.yaml").write_text("rooms: [a, b, c]\ndoors: [[a, b]]\ndusty: [b]\n", encoding="utf-8")
+    (tmp_path / "sweep.yaml").write_text("apartments: [lonely.yaml]\nsettings: {episodes: 5}\n", encoding="utf-8")
+    for extra in (["--check"], ["--jobs", "1"]):
+        result = runner.invoke(app, ["sweep", str(tmp_path / "sweep.yaml"), *extra])
+        assert result.exit_code == 0, result.output
+        assert result.stderr == f"dusty: warning: {tmp_path / 'lonely.yaml'}: 'c' has no door; add doors or remove the room\n"
