@@ -864,18 +864,19 @@ def startup(runs: int) -> list[str]:
 # ----------------------------------------------------------------------------
 # Sweeps: one process against two, and a Dask cluster of two workers
 
-ENGINES_SWEEP = """\
+ENGINES_EPISODES = 6_000
+ENGINES_SWEEP = f"""\
 apartments:
-  - {generate: grid, width: 4, height: 4, seed: 1}
-  - {generate: grid, width: 5, height: 5, seed: 2}
-  - {generate: building, floors: 2, rooms_per_floor: 4, seed: 3}
-  - {generate: random, rooms: 20, extra_doors: 5, seed: 4}
+  - {{generate: grid, width: 4, height: 4, seed: 1}}
+  - {{generate: grid, width: 5, height: 5, seed: 2}}
+  - {{generate: building, floors: 2, rooms_per_floor: 4, seed: 3}}
+  - {{generate: random, rooms: 20, extra_doors: 5, seed: 4}}
 settings:
   alpha: [0.5, 0.8]
-  episodes: 4000
+  episodes: {ENGINES_EPISODES}
 seeds: 8
 """
-"""4 small apartments x 2 combinations x 8 seeds = 64 runs of about 50 ms each."""
+"""4 small apartments x 2 combinations x 8 seeds = 64 runs of about 70 ms each."""
 TINY_SWEEP = "apartments: [{generate: grid, width: 2, height: 1}]\nsettings: {episodes: 1}\nseeds: %d\n"
 """Runs that train one episode on two rooms: what is left of their time is the sweep's own cost."""
 
@@ -905,25 +906,25 @@ def cpu_ceiling() -> float:
 
 
 def sweep_engines(repeats: int, folder: Path, tiny_runs: int = 512, memory_runs: tuple[int, int] = (1_000, 8_000)) -> list[str]:
-    """Median wall clock of a 64-run sweep per engine (interleaved rounds), per-run overhead, and peak RSS."""
-    from dusty_cli import run
-
-    sweep_file, tiny_file = folder / "engines.yaml", folder / "tiny.yaml"
+    """``dusty sweep`` per engine, in interleaved rounds: a 64-run sweep, the engine's start-up and per-run costs."""
+    sweep_file = folder / "engines.yaml"
     sweep_file.write_text(ENGINES_SWEEP, encoding="utf-8")
-    tiny_file.write_text(TINY_SWEEP % tiny_runs, encoding="utf-8")
-    engines: dict[str, dict] = {"1 process": {"jobs": 1}, "2 processes": {"jobs": 2}}
-    cluster = client = None
+    few = max(16, tiny_runs // 8)
+    sweeps = {"engines": sweep_file}
+    for count in (few, tiny_runs):
+        sweeps[f"tiny-{count}"] = folder / f"tiny-{count}.yaml"
+        sweeps[f"tiny-{count}"].write_text(TINY_SWEEP % count, encoding="utf-8")
+    engines: dict[str, list[str]] = {"1 process": ["--jobs", "1"], "2 processes": ["--jobs", "2"]}
+    cluster = None
     try:
         import distributed
 
         cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
-        client = distributed.Client(cluster, set_as_default=False)
-        engines["Dask, 2 workers (local cluster)"] = {"scheduler": client}
+        engines["Dask, 2 workers (local cluster)"] = ["--scheduler", cluster.scheduler_address]
     except ImportError:
         pass
     try:
-        walls: dict[str, list[float]] = {name: [] for name in engines}
-        tiny: dict[str, list[float]] = {name: [] for name in engines}
+        walls: dict[tuple[str, str], list[float]] = {(name, kind): [] for name in engines for kind in sweeps}
         inside: dict[str, list[float]] = {name: [] for name in engines}
         expected: dict[str, bytes] = {}
         ceilings: list[float] = []
@@ -931,46 +932,46 @@ def sweep_engines(repeats: int, folder: Path, tiny_runs: int = 512, memory_runs:
             if number:
                 ceilings.append(cpu_ceiling())
             for index, (name, options) in enumerate(engines.items()):
-                for kind, path, times in (("engines", sweep_file, walls), ("tiny", tiny_file, tiny)):
+                for kind, path in sweeps.items():
                     out = folder / f"{kind}-{number}-{index}.jsonl"
-                    start = time.perf_counter()
-                    run.sweep(path, out=out, **options)
-                    elapsed = time.perf_counter() - start
+                    elapsed, _ = run_measured([*dusty_command(), "sweep", str(path), "--out", str(out), *options],
+                                              str(folder))  # fmt: skip
                     data = out.read_bytes()
                     if expected.setdefault(kind, data) != data:
                         raise RuntimeError(f"{name} wrote other results than the first engine for {kind}")
                     if number:
-                        times[name].append(elapsed)
-                        if kind == "tiny":
-                            seconds = [json.loads(line)["seconds"] for line in out.with_suffix(".times.jsonl").open()]
-                            inside[name].append(statistics.median(seconds))
-        one = statistics.median(walls["1 process"])
+                        walls[(name, kind)].append(elapsed)
+                        if kind == f"tiny-{tiny_runs}":
+                            times = out.with_suffix(".times.jsonl").open(encoding="utf-8")
+                            inside[name].append(statistics.median(json.loads(line)["seconds"] for line in times))
+        one = statistics.median(walls[("1 process", "engines")])
         lines = [
             "### Sweeps: engines side by side",
             "",
-            f"`dusty_cli.run.sweep` on 64 runs (4 small generated apartments x 2 settings x 8 seeds, 4,000 episodes), "
-            f"and on {tiny_runs} runs that train 1 episode on 2 rooms (what remains is the engine's cost). "
-            f"Interleaved rounds, medians of {repeats}; every engine's results file is byte-identical to the first's. "
-            f"Per-run overhead: the tiny sweep's wall clock per run times the workers, less the median time a run "
-            f"takes inside its worker. The wall clock includes starting the pool (Dask: the cluster was up already). "
-            f"The machine's own ceiling in the same rounds: a pure-Python loop in 2 processes finished "
-            f"{statistics.median(ceilings):.2f}x faster than in 1 (2.00x when two cores are free; less when other "
-            f"programs use them).",
+            f"`dusty sweep` (the whole command, a fresh process each time) on 64 runs: 4 small generated apartments "
+            f"x 2 settings x 8 seeds, {ENGINES_EPISODES:,} episodes. Interleaved rounds, medians of {repeats}; every "
+            f"engine's results file is byte-identical to the first's. The machine's ceiling, measured in the same "
+            f"rounds: two processes ran a pure-Python loop {statistics.median(ceilings):.2f}x as fast as one (2.00x "
+            f"when both cores are free). An engine's costs come from sweeps of {few} and {tiny_runs} runs that train "
+            f"1 episode on 2 rooms: the per-run cost is the difference of the two per extra run, times the workers, "
+            f"less the time a run takes inside its worker (what is left: batching, transport, the results file); "
+            f"start-up is what the small sweep takes beyond its runs (dusty's own start, the pool's, connecting). "
+            f"The Dask cluster was up already.",
             "",
-            "| engine | 64 runs, s | vs 1 process | tiny sweep, s | wall per tiny run, ms | overhead per run, ms |",
+            "| engine | 64 runs, s | vs 1 process | start-up, ms | per-run cost, ms | run inside its worker, ms |",
             "| --- | ---: | ---: | ---: | ---: | ---: |",
         ]
         for name in engines:
-            wall, small = statistics.median(walls[name]), statistics.median(tiny[name])
+            wall = statistics.median(walls[(name, "engines")])
+            small = statistics.median(walls[(name, f"tiny-{few}")])
+            large = statistics.median(walls[(name, f"tiny-{tiny_runs}")])
             workers = 1 if name == "1 process" else 2
-            per_run = small / tiny_runs
-            overhead = per_run * workers - statistics.median(inside[name])
-            lines.append(f"| {name} | {wall:.2f} | {one / wall:.2f}x | {small:.2f} | {per_run * 1000:.2f} | "
-                         f"{overhead * 1000:.2f} |")  # fmt: skip
+            per_run_wall = (large - small) / (tiny_runs - few)
+            own = statistics.median(inside[name])
+            lines.append(f"| {name} | {wall:.2f} | {one / wall:.2f}x | {(small - few * per_run_wall) * 1000:.0f} | "
+                         f"{(per_run_wall * workers - own) * 1000:.2f} | {own * 1000:.2f} |")  # fmt: skip
         lines.append("")
     finally:
-        if client is not None:
-            client.close()
         if cluster is not None:
             cluster.close()
     lines += sweep_memory(folder, memory_runs)

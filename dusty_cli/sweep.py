@@ -62,8 +62,10 @@ GENERATOR_COMMON = ("generate", "seed", "dusty", "name")
 _PLANS = {"grid": "grid", "building": "building", "random": "random floor plan"}
 SORT_CHUNK_LINES = 50_000
 """The final sort of the results file holds at most this many lines in memory at once."""
-BATCHES_PER_WORKER = 4
-MAX_BATCH = 32
+BATCH_SECONDS = 0.1
+"""A batch of runs should take about this long: long enough that handing it out costs little, short
+enough that the last batches finish together and Ctrl-C loses little."""
+MAX_BATCH = 256
 KEY_LENGTH = 32
 """Hex digits of a run key (128 bits of SHA-256)."""
 DASK_EXTRA = "pip install 'dusty[dask]'"
@@ -617,7 +619,7 @@ def execute(plan: SweepPlan, results: Path, *, engine: Any, kernel: str = "auto"
     todo_count = plan.runs - len(done)
     report = progress(todo_count) if progress is not None and todo_count else None
     payload = _Payload({place.apartment.digest: (place.data, place.apartment.source) for place in plan.apartments})
-    batch = batch_size(todo_count, engine.workers)
+    sizes = BatchSizes(todo_count, engine.workers)
     tasks = (_task(plan, spec) for spec in plan.specs() if spec.key not in done)
     specs = {}
     ran = 0
@@ -627,13 +629,14 @@ def execute(plan: SweepPlan, results: Path, *, engine: Any, kernel: str = "auto"
             return 0, len(done)
         with results.open("a", encoding="utf-8", newline="\n") as out, \
                 times_path(results).open("a", encoding="utf-8", newline="\n") as times:  # fmt: skip
-            finished = contextlib.closing(engine.map(payload, _batches(tasks, batch, specs), plan.seeds, kernel))
+            finished = contextlib.closing(engine.map(payload, _batches(tasks, sizes, specs), plan.seeds, kernel))
             with finished as batches:
                 for outcomes in batches:
                     lines, timing = [], []
                     for key, outcome, seconds, worker in outcomes:
                         lines.append(result_line(plan, specs.pop(key), outcome))
                         timing.append(json.dumps({"key": key, "seconds": round(seconds, 6), "worker": worker}) + "\n")
+                    sizes.record(len(outcomes), sum(seconds for _, _, seconds, _ in outcomes))
                     _append(out, "".join(lines))
                     times.write("".join(timing))
                     times.flush()
@@ -654,10 +657,10 @@ def _task(plan: SweepPlan, spec: RunSpec) -> tuple[RunSpec, tuple[str, str, Mapp
     return spec, (spec.key, digest, plan.combinations[spec.combination], spec.seed_index)
 
 
-def _batches(tasks: Iterator, size: int, specs: dict) -> Iterator[list]:
-    """Tasks in lists of ``size``, lazily; ``specs`` keeps the runs in flight (key -> spec) for the results lines."""
+def _batches(tasks: Iterator, sizes: BatchSizes, specs: dict) -> Iterator[list]:
+    """Tasks in lists of ``sizes.next()``, lazily; ``specs`` keeps the runs in flight (key -> spec) for the results lines."""
     while True:
-        chunk = list(itertools.islice(tasks, size))
+        chunk = list(itertools.islice(tasks, sizes.next()))
         if not chunk:
             return
         for spec, _ in chunk:
@@ -665,9 +668,30 @@ def _batches(tasks: Iterator, size: int, specs: dict) -> Iterator[list]:
         yield [task for _, task in chunk]
 
 
-def batch_size(runs: int, workers: int) -> int:
-    """Runs per task: a few tasks per worker (for balance), at most ``MAX_BATCH`` (for what Ctrl-C loses)."""
-    return max(1, min(MAX_BATCH, math.ceil(runs / max(1, workers * BATCHES_PER_WORKER))))
+class BatchSizes:
+    """How many runs the next batch gets: about ``BATCH_SECONDS`` of work at the run time measured so far
+    (one run until a run has been timed), and no more than a share of what is left, so that the workers
+    finish together. The sizes change only how runs are handed out, never a result."""
+
+    def __init__(self, runs: int, workers: int) -> None:
+        self.left, self.workers = runs, max(1, workers)
+        self.runs, self.seconds = 0, 0.0
+
+    def record(self, runs: int, seconds: float) -> None:
+        self.runs += runs
+        self.seconds += seconds
+
+    def next(self) -> int:
+        if self.runs == 0:
+            size = 1
+        elif self.seconds <= 0:
+            size = MAX_BATCH
+        else:
+            size = int(BATCH_SECONDS * self.runs / self.seconds)
+        share = math.ceil(self.left / (2 * self.workers))  # the tail: smaller batches as the end nears
+        size = max(1, min(size, MAX_BATCH, share))
+        self.left -= size
+        return size
 
 
 class _Payload:

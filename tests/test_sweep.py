@@ -250,8 +250,10 @@ def test_memory_stays_flat_in_the_number_of_runs(tmp_path, monkeypatch):
     """
     triangle = sweeps.parse_apartment(TRIANGLE)
     outcome = sweeps.outcome_of(run.sweep_run(triangle, {"episodes": 2}, 0, 1))
+    # each run says it took 1 ms, so batches get BATCH_SECONDS / 1 ms runs in both sweeps: what is in
+    # flight is one batch, whatever the number of runs
     monkeypatch.setattr(sweeps, "run_batch", lambda payload, batch, seeds, kernel: [
-        (key, outcome, 0.0, "here") for key, *_ in batch])  # fmt: skip
+        (key, outcome, 0.001, "here") for key, *_ in batch])  # fmt: skip
     monkeypatch.setattr(sweeps, "finish", lambda results: None)
 
     def peaks(seeds: int, name: str = "measured") -> tuple[int, int]:
@@ -389,3 +391,19 @@ def test_apartment_warnings_go_to_stderr(runner, tmp_path):
         result = runner.invoke(app, ["sweep", str(tmp_path / "sweep.yaml"), *extra])
         assert result.exit_code == 0, result.output
         assert result.stderr == f"dusty: warning: {tmp_path / 'lonely.yaml'}: 'c' has no door; add doors or remove the room\n"
+
+
+def test_batches_hold_about_a_tenth_of_a_second_and_shrink_at_the_end():
+    sizes = sweeps.BatchSizes(1000, workers=2)
+    assert sizes.next() == 1  # nothing timed yet
+    sizes.record(1, 0.002)
+    assert sizes.next() == 50  # 0.1 s of 2 ms runs
+    sizes.record(50, 0.1)
+    slow = sweeps.BatchSizes(10, workers=2)
+    slow.record(1, 0.5)
+    assert [slow.next() for _ in range(5)] == [1, 1, 1, 1, 1]  # long runs: one at a time
+    tiny = sweeps.BatchSizes(2000, workers=2)
+    tiny.record(10, 0.0001)
+    handed = [tiny.next() for _ in range(40)]
+    assert handed[0] == sweeps.MAX_BATCH and handed == sorted(handed, reverse=True)
+    assert handed[-1] == 1 and sum(handed) >= 2000  # the last batches are small: the workers end together
