@@ -130,6 +130,8 @@ def load_apartment(path: str | Path) -> Apartment:
         raise ApartmentError(f"{where}: is a directory, not an apartment file; give the path of a .yaml file") from None
     except OSError as error:
         raise ApartmentError(_cannot_read(where, path, error)) from None
+    except ValueError:  # a NUL character, which no path can hold
+        raise ApartmentError(f"{where}: the path holds a NUL character; check the path") from None
     absolute = os.path.abspath(source) if regular else None
     return parse_apartment(data, source=source, path=absolute)
 
@@ -252,10 +254,11 @@ def _syntax_error(error: yaml.MarkedYAMLError, text: str, where: str) -> Apartme
         )
     if "flow sequence" in context or "flow mapping" in context:
         opening, closing, what = ("[", "]", "list") if "sequence" in context else ("{", "}", "mapping")
+        block = "each item on its own '- ' line" if what == "list" else "each key: value on its own line"
         if at is not None and mark is not None and at.line != mark.line:
             return ApartmentError(
                 f"{where}:{at.line + 1}:{at.column + 1}: the '{opening}' here is never closed; "
-                f"end the {what} with '{closing}' on this line (or put each item on its own '- ' line)"
+                f"end the {what} with '{closing}' on this line (or put {block})"
             )
         return ApartmentError(
             f"{where}:{mark.line + 1}:{mark.column + 1}: a ',' or '{closing}' is missing before this; "
@@ -466,6 +469,12 @@ class _Reader:
             key = self.node(event, 0)
             if len(node.value) >= MAX_ROOMS:
                 raise self.fail(key, f"this mapping has more than {MAX_ROOMS:,} keys, more than an apartment needs")
+            if self.rooms_read and len(node.value) >= len(self.rooms):  # its keys are rooms (slip, positions)
+                rooms = len(self.rooms)
+                raise self.fail(
+                    key, f"this mapping has more keys than the {rooms:,} room{'s' * (rooms != 1)} listed above; "
+                    "give each room at most one",
+                )  # fmt: skip
             node.value.append((key, self.node(self.next(), depth - 1)))
         return node
 
@@ -575,9 +584,11 @@ class _Reader:
         if _CONTROL.search(node.value):
             raise self.fail(node, f"{what} '{_shown(node.value)}' holds a line break or control character; write it on one line")
         if room and node.style is None and node.start_mark.line != node.end_mark.line and not getattr(node, "flow", True):
-            line = node.start_mark.line + 2
+            lines = _lines(self.yaml_text)
+            line = node.start_mark.line + 1
+            column = len(lines[line]) - len(lines[line].lstrip(" ")) + 1 if line < len(lines) else 1
             raise ApartmentError(
-                f"{self.where}:{line}: this line continues '{_shown(value)}' from the line above, because it is "
+                f"{self.where}:{line + 1}:{column}: this line continues '{_shown(value)}' from the line above, because it is "
                 "indented more than its siblings; indent it like them (or quote a value that spans lines)"
             )
         if room:
@@ -691,6 +702,11 @@ class _Reader:
                     if isinstance(event, yaml.SequenceEndEvent):
                         break
                 size += 1
+                if size > 2:  # refused at once: a door of a million names costs no more than one of three
+                    raise self.fail(
+                        self.stub(door), "a door must be a pair of two room names, like [hallway, kitchen]; "
+                        "this one has more than two",
+                    )  # fmt: skip
                 if isinstance(event, yaml.ScalarEvent):
                     item = self.room_item(event, flow)
                 else:
@@ -952,7 +968,8 @@ def _number(node: yaml.Node) -> Any:
     if re.match(r"0[0-9]", bare):
         plain = bare.lstrip("0") or "0"
         plain = "0" + plain if plain.startswith(".") else plain
-        return _Surprise(f"with a leading zero, which YAML 1.1 reads as an octal number; write it without, like {sign}{plain}")
+        octal = "" if any(c in bare for c in ".eE") else ", which YAML 1.1 reads as an octal number"
+        return _Surprise(f"with a leading zero{octal}; write it without, like {sign}{plain}")
     if _INTEGER.match(text):
         return _Digits(text) if len(bare) > 40 else int(text)
     return float(text)
