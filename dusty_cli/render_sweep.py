@@ -12,6 +12,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
+from dusty_cli.names import printable
 from dusty_cli.run import SweepReport
 
 
@@ -33,7 +34,8 @@ def plan_text(report: SweepReport) -> str:
     apartments, combinations = len(plan.apartments), len(plan.combinations)
     text = (
         f"Sweep {plan.source}: {apartments} apartment{'s' * (apartments != 1)} x {combinations} "
-        f"combination{'s' * (combinations != 1)} x {plan.seeds} seed{'s' * (plan.seeds != 1)} = {plan.runs} runs"
+        f"combination{'s' * (combinations != 1)} x {plan.seeds} seed{'s' * (plan.seeds != 1)} = {plan.runs} "
+        f"run{'s' * (plan.runs != 1)}"
     )
     if plan.duplicates:
         text += f" ({plan.duplicates} apartment{'s' * (plan.duplicates != 1)} listed twice, run once)"
@@ -43,23 +45,25 @@ def plan_text(report: SweepReport) -> str:
 def print_sweep_check(console: Console, report: SweepReport) -> None:
     """``dusty sweep --check``: what the file was understood to ask for; nothing ran."""
     plan = report.plan
-    console.print(Text(plan_text(report)), soft_wrap=True)
+    console.print(_line(plan_text(report)), soft_wrap=True)
     table = Table(title="Apartments", title_justify="left")
     for column in ("apartment", "from", "rooms", "doors", "sha256"):
         table.add_column(column, justify="right" if column in ("rooms", "doors") else "left")
     for place in plan.apartments:
         apartment = place.apartment
         origin = place.path if place.path is not None else place.generated
-        table.add_row(apartment.name, origin, str(len(apartment.rooms)), str(len(apartment.doors)), apartment.digest[:12])
+        table.add_row(printable(apartment.name), printable(origin), str(len(apartment.rooms)), str(len(apartment.doors)),
+                      apartment.digest[:12])  # fmt: skip
     console.print(table)
     if plan.swept:
-        lines = [f"  {name}: {', '.join(_value(combo[name]) for combo in _distinct(plan, name))}" for name in plan.swept]
-        console.print(Text("Settings swept (the rest come from each apartment file, then the defaults):\n" + "\n".join(lines)),
-                      soft_wrap=True)  # fmt: skip
+        console.print(_line("Settings swept (the rest come from each apartment file, then the defaults):"), soft_wrap=True)
+        for name in plan.swept:
+            values = ", ".join(_value(combo[name]) for combo in _distinct(plan, name))
+            console.print(_line(f"  {name}: {values}"), soft_wrap=True)
     else:
-        console.print(Text("No settings swept: each apartment file's training section, then the defaults."), soft_wrap=True)
+        console.print(_line("No settings swept: each apartment file's training section, then the defaults."), soft_wrap=True)
     console.print(
-        Text(f"Results: {report.results} holds {report.skipped} of the {plan.runs} runs; nothing was run."), soft_wrap=True
+        _line(f"Results: {report.results} holds {report.skipped} of the {plan.runs} runs; nothing was run."), soft_wrap=True
     )
 
 
@@ -75,12 +79,13 @@ def _distinct(plan, name: str) -> list[dict[str, Any]]:
 def print_sweep(console: Console, report: SweepReport) -> None:
     """``dusty sweep``: the plan, then one row per combination, then where the results are."""
     plan = report.plan
-    console.print(Text(plan_text(report)), soft_wrap=True)
-    console.print(Text(f"Ran {report.ran} runs; {report.skipped} were in the results file already."), soft_wrap=True)
+    console.print(_line(plan_text(report)), soft_wrap=True)
+    skipped = f"{report.skipped} {'was' if report.skipped == 1 else 'were'} in the results file already"
+    console.print(_line(f"Ran {report.ran} run{'s' * (report.ran != 1)}; {skipped}."), soft_wrap=True)
     varying = [name for name in plan.swept if len(_distinct(plan, name)) > 1]
     fixed = [name for name in plan.swept if name not in varying]
     if fixed:
-        console.print(Text("In every combination: " + ", ".join(f"{name}={_value(plan.combinations[0][name])}"
+        console.print(_line("In every combination: " + ", ".join(f"{name}={_value(plan.combinations[0][name])}"
                                                                 for name in fixed) + "."), soft_wrap=True)  # fmt: skip
     table = Table(title="Per settings combination, over every apartment and seed", title_justify="left")
     for name in varying:
@@ -96,12 +101,12 @@ def print_sweep(console: Console, report: SweepReport) -> None:
         )  # fmt: skip
     console.print(table)
     console.print(
-        Text("optimal: runs optimal from every room that can reach dust; max error: the median of the runs' largest "
+        _line("optimal: runs optimal from every room that can reach dust; max error: the median of the runs' largest "
              "error, min-max its spread; episodes: the median episodes run (with until_converged, until the table "
              "settled)."),
         soft_wrap=True,
     )  # fmt: skip
-    console.print(Text(f"Results: {report.results} (timings: {report.times})."), soft_wrap=True)
+    console.print(_line(f"Results: {report.results} (timings: {report.times})."), soft_wrap=True)
 
 
 def _plan_json(report: SweepReport) -> dict[str, Any]:
@@ -144,3 +149,8 @@ def sweep_json(report: SweepReport) -> dict[str, Any]:
 
 def _plain(value: Any) -> Any:
     return str(value) if hasattr(value, "value") and isinstance(value, str) else value
+
+
+def _line(text: str, style: str = "") -> Text:
+    """A line for a terminal: control characters and escapes in names and paths shown escaped."""
+    return Text(printable(text), style=style)

@@ -744,7 +744,7 @@ def outcome_of(result: Any) -> dict[str, Any]:
         "max_error": result.max_error,
         "max_error_q_star": convergence.max_error,
         "optimal_rooms": convergence.optimal_rooms,
-        "rooms": convergence.rooms,
+        "rooms": convergence.reaching_rooms,
         "cannot_reach": convergence.cannot_reach,
         "all_optimal": convergence.all_optimal,
     }

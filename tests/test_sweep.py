@@ -407,3 +407,12 @@ def test_batches_hold_about_a_tenth_of_a_second_and_shrink_at_the_end():
     handed = [tiny.next() for _ in range(40)]
     assert handed[0] == sweeps.MAX_BATCH and handed == sorted(handed, reverse=True)
     assert handed[-1] == 1 and sum(handed) >= 2000  # the last batches are small: the workers end together
+
+
+def test_names_and_paths_cannot_drive_the_terminal(runner, tmp_path):
+    (tmp_path / "x\x1b[31m.yaml").write_text("rooms: [a, b]\ndoors: [[a, b]]\ndusty: [b]\n", encoding="utf-8")
+    (tmp_path / "sweep.yaml").write_text("apartments: ['*.yaml']\nsettings: {episodes: 5}\n", encoding="utf-8")
+    result = runner.invoke(app, ["sweep", str(tmp_path / "sweep.yaml"), "--check"])
+    assert result.exit_code == 0, result.output
+    assert "\x1b" not in result.stdout and "x\\x1b[31m.yaml" in result.stdout
+    assert "1 apartment x 1 combination x 1 seed = 1 run.\n" in result.stdout
