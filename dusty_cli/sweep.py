@@ -591,7 +591,7 @@ _SPILL_BUFFER = 4096
 def _unique_keys(lines: Iterable[bytes]) -> Iterator[bytes]:
     previous = None
     for line in lines:
-        key = line[: 9 + KEY_LENGTH]  # '{"key":"' and the key
+        key = line[: 9 + KEY_LENGTH]  # '{"key":"', the key and its closing quote
         if key != previous:
             yield line
         previous = key
