@@ -11,6 +11,13 @@ doors:
   - [kitchen, living room]
 dusty: [living room]
 stay: true
+# Where each room is drawn by 'dusty draw' (x to the right, y downward): rooms with a door are neighbours.
+positions:
+  bathroom: [0, 0]
+  hallway: [1, 0]
+  bedroom: [2, 0]
+  kitchen: [0, 1]
+  living room: [1, 1]
 training:
   alpha: 0.8
   gamma: 0.95

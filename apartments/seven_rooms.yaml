@@ -14,6 +14,15 @@ doors:
   - [study, children's room]
 dusty: [children's room]
 stay: false
+# Where each room is drawn by 'dusty draw' (x to the right, y downward): rooms with a door are neighbours.
+positions:
+  bathroom: [0, 0]
+  hallway: [1, 0]
+  bedroom: [2, 0]
+  children's room: [3, 0.5]
+  kitchen: [0, 1]
+  living room: [1, 1]
+  study: [2, 1]
 training:
   alpha: 0.8
   gamma: 0.95

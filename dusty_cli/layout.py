@@ -1,0 +1,276 @@
+"""Where rooms go in a drawing: grid detection, automatic layout, and boxes that never overlap.
+
+Automatic layout is stress majorization (Gansner, Koren and North, "Graph drawing by
+stress majorization", 2004) on the shortest-path distances between rooms: each room is
+moved, step by step, to where its distances on the page best match its distances
+through doors. It starts from a layout computed from three pivot rooms, never from
+random numbers, so the same apartment always gets the same picture. Separate parts of
+the apartment (rooms no door joins) are laid out alone and set side by side.
+
+Rooms then snap to the cells of a grid of box-sized cells, one room per cell, each room
+taking the free cell nearest to where the layout put it: that is what guarantees that no
+two boxes overlap.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+MAX_AUTO_ROOMS = 500
+"""Above this many rooms the automatic layout is neither fast nor readable: positions are asked for."""
+
+_ITERATIONS = 300
+_SETTLED = 1e-3
+"""Majorization stops when ten steps lower the stress by less than this fraction."""
+
+
+def grid_cells(
+    positions: Sequence[tuple[float, float]] | None, doors: Sequence[tuple[int, int]] = ()
+) -> list[tuple[int, int]] | None:
+    """Each room's ``(column, row)`` from 0 when the positions form a grid plan, else None.
+
+    A grid plan has every room on a point of whole numbers and every door between two
+    rooms one step apart (left, right, up or down), and fills at least a quarter of the
+    rectangle around it (a few rooms far apart are a plan, not a grid of empty cells).
+    Positions are distinct (the loader sees to it), so each cell holds one room.
+    """
+    if not positions:
+        return None
+    points = np.asarray(positions, dtype=np.float64)
+    if not np.all(points == np.round(points)) or np.abs(points).max() > 1e9:
+        return None
+    cells = points.astype(np.int64)
+    cells -= cells.min(axis=0)
+    columns, rows = (cells.max(axis=0) + 1).tolist()
+    if columns * rows > max(4 * len(cells), 64):
+        return None
+    if doors:
+        pairs = np.asarray(doors, dtype=np.int64)
+        steps = np.abs(cells[pairs[:, 0]] - cells[pairs[:, 1]]).sum(axis=1)
+        if np.any(steps != 1):
+            return None
+    return [(int(c), int(r)) for c, r in cells]
+
+
+def auto_layout(n_rooms: int, doors: Sequence[tuple[int, int]]) -> np.ndarray:
+    """An ``(n_rooms, 2)`` array of positions, a door being about one unit long.
+
+    Deterministic: no random numbers, and the same input gives the same floats.
+    """
+    neighbours: list[list[int]] = [[] for _ in range(n_rooms)]
+    for a, b in doors:
+        neighbours[a].append(b)
+        neighbours[b].append(a)
+    parts = _components(neighbours)
+    laid = [_layout_part(part, neighbours) for part in parts]
+    return _pack(parts, laid, n_rooms)
+
+
+def snap_to_cells(points: np.ndarray, cell_width: float, cell_height: float, spread: float = 1.15) -> np.ndarray:
+    """One distinct integer cell ``(column, row)`` per point, near where the point is.
+
+    ``points`` are in door lengths; a door becomes about ``spread`` cell widths long,
+    whatever the cells' shape. Rooms nearest the middle choose first, so the middle stays compact.
+    """
+    n = len(points)
+    if n == 0:
+        return np.zeros((0, 2), dtype=np.int64)
+    scale = spread * cell_width
+    wanted = (points - points.min(axis=0)) * scale / np.array([cell_width, cell_height])
+    order = np.lexsort((np.arange(n), np.hypot(*(wanted - wanted.mean(axis=0)).T)))
+    taken: set[tuple[int, int]] = set()
+    cells = np.zeros((n, 2), dtype=np.int64)
+    offsets = _offsets(4, cell_width / cell_height)
+    for room in order:
+        u, v = wanted[room]
+        base = (int(math.floor(u + 0.5)), int(math.floor(v + 0.5)))
+        radius = 4
+        while True:
+            found = next(((base[0] + dx, base[1] + dy) for dx, dy in offsets if (base[0] + dx, base[1] + dy) not in taken), None)
+            if found is not None:
+                break
+            radius *= 2
+            offsets = _offsets(radius, cell_width / cell_height)
+        taken.add(found)
+        cells[room] = found
+    cells -= cells.min(axis=0)
+    return cells
+
+
+def fit_scale(points: np.ndarray, cell_width: float, cell_height: float) -> float:
+    """The smallest factor that keeps boxes of ``cell_width`` x ``cell_height`` around the points apart.
+
+    Two boxes are apart when their centres differ by a cell width across or a cell height down,
+    so the factor comes from the closest pair in that measure (the larger of the two differences,
+    in cells). Neighbours in x order give a first bound; then only points in the same or a
+    neighbouring square of that size can be closer, and those are compared.
+    """
+    n = len(points)
+    if n < 2:
+        return 1.0
+    scaled = np.asarray(points, dtype=np.float64) / np.array([cell_width, cell_height])
+    ordered = scaled[np.lexsort((scaled[:, 1], scaled[:, 0]))]
+    closest = float(np.abs(np.diff(ordered, axis=0)).max(axis=1).min())
+    squares: dict[tuple[int, int], list[int]] = {}
+    for i, key in enumerate(map(tuple, np.floor(scaled / closest).astype(np.int64).tolist())):
+        squares.setdefault(key, []).append(i)
+    for (sx, sy), members in squares.items():
+        near = [j for dx in (-1, 0, 1) for dy in (-1, 0, 1) for j in squares.get((sx + dx, sy + dy), ())]
+        if len(near) < 2:
+            continue
+        block = scaled[near]
+        own = scaled[members]
+        apart = np.abs(own[:, None, :] - block[None, :, :]).max(axis=2)
+        apart[apart == 0] = np.inf  # a point and itself
+        closest = min(closest, float(apart.min()))
+    return 1.0 / closest
+
+
+# ----------------------------------------------------------------------------
+# The steps
+
+
+def _components(neighbours: list[list[int]]) -> list[list[int]]:
+    """The connected parts of the apartment, each in room order, ordered by their first room."""
+    seen = [False] * len(neighbours)
+    parts = []
+    for start in range(len(neighbours)):
+        if seen[start]:
+            continue
+        seen[start] = True
+        part, stack = [start], [start]
+        while stack:
+            room = stack.pop()
+            for other in neighbours[room]:
+                if not seen[other]:
+                    seen[other] = True
+                    part.append(other)
+                    stack.append(other)
+        parts.append(sorted(part))
+    return parts
+
+
+def _distances(part: list[int], neighbours: list[list[int]]) -> np.ndarray:
+    """Doors on the shortest way between every two rooms of one connected part (BFS from each)."""
+    local = {room: i for i, room in enumerate(part)}
+    adjacency = [[local[o] for o in neighbours[room]] for room in part]
+    n = len(part)
+    table = np.zeros((n, n))
+    for source in range(n):
+        depth = [-1] * n
+        depth[source] = 0
+        frontier = [source]
+        level = 0
+        while frontier:
+            level += 1
+            following = []
+            for room in frontier:
+                for other in adjacency[room]:
+                    if depth[other] < 0:
+                        depth[other] = level
+                        following.append(other)
+            frontier = following
+        table[source] = depth
+    return table
+
+
+def _layout_part(part: list[int], neighbours: list[list[int]]) -> np.ndarray:
+    n = len(part)
+    if n == 1:
+        return np.zeros((1, 2))
+    if n == 2:
+        return np.array([[0.0, 0.0], [1.0, 0.0]])
+    d = _distances(part, neighbours)
+    x = _pivot_start(d)
+    weights = np.where(d > 0, 1.0 / np.maximum(d, 1e-12) ** 2, 0.0)
+    total = weights.sum(axis=1)
+    wd = weights * d
+    previous = math.inf
+    length, scratch = np.empty_like(d), np.empty_like(d)
+    weights_sum_x = np.empty_like(x)
+    for step in range(_ITERATIONS):
+        # No BLAS (matmul) here: its threads fight for busy CPUs, and its last bits differ between machines.
+        # The distances on the page, in place: |xi|^2 + |xj|^2 - 2 xi.xj.
+        squares = (x**2).sum(axis=1)
+        np.multiply.outer(x[:, 0], x[:, 0], out=length)
+        np.multiply.outer(x[:, 1], x[:, 1], out=scratch)
+        length += scratch
+        length *= -2
+        length += squares[:, None]
+        length += squares[None, :]
+        np.maximum(length, 1e-12, out=length)
+        np.sqrt(length, out=length)
+        if step % 10 == 0:  # the stress, to stop once it hardly falls any more
+            np.subtract(length, d, out=scratch)
+            scratch **= 2
+            scratch *= weights
+            stress = float(scratch.sum())
+            if previous < math.inf and previous - stress <= _SETTLED * previous:
+                break
+            previous = stress
+        np.divide(wd, length, out=length)  # now the pull between each two rooms
+        pulls = length.sum(axis=1)
+        for axis in (0, 1):
+            np.multiply(weights, x[:, axis], out=scratch)
+            weights_sum_x[:, axis] = scratch.sum(axis=1)
+            np.multiply(length, x[:, axis], out=scratch)
+            weights_sum_x[:, axis] += pulls * x[:, axis] - scratch.sum(axis=1)
+        x = weights_sum_x / total[:, None]
+    # Rounded, so that the last bits of a sum never decide a cell.
+    return np.round(_upright(x), 6)
+
+
+def _pivot_start(d: np.ndarray) -> np.ndarray:
+    """A first layout from three far-apart rooms: x along the first two, y away from their line.
+
+    A small fixed offset per room keeps rooms that the pivots cannot tell apart from starting
+    on the same point (where majorization could never separate them).
+    """
+    n = len(d)
+    a = int(np.argmax(d[0]))
+    b = int(np.argmax(d[a]))
+    span = max(d[a, b], 1.0)
+    x = (d[a] ** 2 - d[b] ** 2) / (2 * span)
+    c = int(np.argmax(np.minimum(d[a], d[b])))
+    y = d[c] - d[c].mean()
+    wobble = ((np.arange(n) * 0.6180339887498949) % 1.0) - 0.5
+    return np.stack([x + 0.05 * wobble, 0.6 * y + 0.3 * wobble[::-1]], axis=1)
+
+
+def _upright(x: np.ndarray) -> np.ndarray:
+    """Turn the layout so its long side is horizontal, and mirror it so the first room is top left."""
+    centred = x - x.mean(axis=0)
+    sxx, syy, sxy = (centred[:, 0] ** 2).sum(), (centred[:, 1] ** 2).sum(), (centred[:, 0] * centred[:, 1]).sum()
+    angle = 0.5 * math.atan2(2 * sxy, sxx - syy)
+    cos, sin = math.cos(angle), math.sin(angle)
+    turned = np.stack([centred[:, 0] * cos + centred[:, 1] * sin, centred[:, 1] * cos - centred[:, 0] * sin], axis=1)
+    if turned[0, 0] > 0:
+        turned[:, 0] = -turned[:, 0]
+    if turned[0, 1] > 0:
+        turned[:, 1] = -turned[:, 1]
+    return turned
+
+
+def _pack(parts: list[list[int]], laid: list[np.ndarray], n_rooms: int) -> np.ndarray:
+    """Set the parts side by side in rows about as wide as the biggest part, or as their square root."""
+    sizes = [p.max(axis=0) - p.min(axis=0) if len(p) else np.zeros(2) for p in laid]
+    total_area = sum((w + 1.0) * (h + 1.0) for w, h in sizes)
+    row_width = max(max(w for w, _ in sizes) + 1.0, math.sqrt(total_area) * 1.3)
+    out = np.zeros((n_rooms, 2))
+    x = y = row_height = 0.0
+    for part, points, (w, h) in zip(parts, laid, sizes):
+        if x > 0 and x + w > row_width:
+            x, y, row_height = 0.0, y + row_height + 1.0, 0.0
+        out[part] = points - points.min(axis=0) + np.array([x, y])
+        x += w + 1.0
+        row_height = max(row_height, h)
+    return out
+
+
+def _offsets(radius: int, aspect: float) -> list[tuple[int, int]]:
+    """Cell offsets within ``radius``, nearest first (distance in page units), ties in a fixed order."""
+    cells = [(dx, dy) for dy in range(-radius, radius + 1) for dx in range(-radius, radius + 1)]
+    return sorted(cells, key=lambda c: ((c[0] * aspect) ** 2 + c[1] ** 2, c[1], c[0]))
