@@ -954,6 +954,11 @@ def sweep_command(
     except KeyboardInterrupt:
         raise Interrupted("sweep interrupted; the runs that finished are in the results file, "
                           "run the same command again to resume") from None  # fmt: skip
+    except _Signalled() as caught:  # SIGTERM and the like: the same, with exit code 128 + N
+        stopped = Interrupted(f"sweep stopped by {caught.name}; the runs that finished are in the results file, "
+                              "run the same command again to resume")  # fmt: skip
+        stopped.exit_code = 128 + caught.signum
+        raise stopped from None
     for place in report.plan.apartments:
         print_warnings(err, place.apartment)
     if as_json:
