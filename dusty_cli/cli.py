@@ -897,7 +897,7 @@ SCHEDULER_ENV = "DUSTY_SCHEDULER"
 
 @_command(
     app, "sweep", "dusty sweep sweeps/calibrate.yaml", "dusty sweep sweeps/calibrate.yaml --jobs 2 --json",
-    "dusty sweep sweeps/calibrate.yaml --check",
+    "dusty sweep sweeps/calibrate.yaml --check", "dusty sweep sweeps/calibrate.yaml --plot summary.svg",
     "dusty sweep sweeps/calibrate.yaml --scheduler tcp://scheduler:8786",
 )
 def sweep_command(
@@ -921,6 +921,10 @@ def sweep_command(
         Kernel, typer.Option("--kernel", help="Training loop: python, compiled (needs dusty[fast]) or auto. Results are identical.")
     ] = Kernel.AUTO,
     check: Annotated[bool, typer.Option("--check", help="Only check the sweep file and its apartments; run nothing.")] = False,
+    plot: Annotated[
+        Optional[Path], typer.Option("--plot", metavar="FILE.svg", show_default=False,
+                                     help="Also draw the summary as an SVG chart: per combination, the runs' largest error."),
+    ] = None,
     as_json: JsonOpt = False,
 ) -> None:  # fmt: skip
     """Train every apartment x settings combination x seed of a sweep file, on every core or a Dask cluster.
@@ -934,6 +938,13 @@ def sweep_command(
         scheduler = None
     if jobs is not None and scheduler is not None:
         raise UsageError(f"give --jobs for local runs or --scheduler (or {SCHEDULER_ENV}) for a Dask cluster, not both")
+    if plot is not None:
+        if check:
+            raise UsageError("--plot draws the results of a sweep, and --check runs none; leave one of them out")
+        if plot.suffix.lower() != ".svg":
+            raise UsageError(f"--plot {plot}: the summary chart is written as SVG; end the name with .svg")
+        if plot.resolve() == sweep_file.resolve():
+            raise UsageError(f"--plot {plot}: is the sweep file itself; choose another name for the chart")
     from dusty_cli.render import print_warnings
 
     err = _console(stderr=True)
@@ -961,6 +972,13 @@ def sweep_command(
         raise stopped from None
     for place in report.plan.apartments:
         print_warnings(err, place.apartment)
+    if plot is not None:
+        from dusty_cli.files import write_atomic
+
+        try:
+            write_atomic(plot, render_sweep.summary_svg(report))
+        except OSError as error:
+            raise DustyError(f"{plot}: cannot write the chart ({error.strerror}); choose another place with --plot") from None
     if as_json:
         _print_json(render_sweep.sweep_json(report))
     else:

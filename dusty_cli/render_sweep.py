@@ -154,3 +154,72 @@ def _plain(value: Any) -> Any:
 def _line(text: str, style: str = "") -> Text:
     """A line for a terminal: control characters and escapes in names and paths shown escaped."""
     return Text(printable(text), style=style)
+
+
+# ----------------------------------------------------------------------------
+# dusty sweep --plot: the summary as an SVG chart
+
+
+def summary_svg(report: SweepReport) -> str:
+    """The summary as a chart: per combination, the runs' largest error on a log axis (a dot at the median,
+    a whisker from min to max) and how many runs are optimal. The same summary gives the same bytes."""
+    import math
+    from xml.sax.saxutils import escape
+
+    from dusty_cli.chart import AXIS, GRID, INK, MEDIAN, RUN, _decade, _n
+
+    plan = report.plan
+    varying = [name for name in plan.swept if len(_distinct(plan, name)) > 1]
+    rows = [summary for summary in report.summary]
+    labels = [", ".join(f"{name}={_value(s.settings[name])}" for name in varying) or "every run" for s in rows]
+    errors = [v for s in rows for v in (s.max_error_min, s.max_error_max) if v is not None and v > 0]
+    low = math.floor(math.log10(min(errors))) if errors else -4
+    high = math.ceil(math.log10(max(errors))) if errors else 0
+    high = max(high, low + 1)
+    label_width = min(360.0, 24.0 + 6.6 * max((len(label) for label in labels), default=8))
+    left, right, top, row_height, bottom = label_width, 150.0, 70.0, 26.0, 50.0
+    width, height = 760.0 + max(0.0, label_width - 200.0), top + row_height * max(1, len(rows)) + bottom
+    plot_w = width - left - right
+
+    def x_at(error: float) -> float:
+        level = math.log10(error) if error > 0 else low
+        return left + (min(max(level, low), high) - low) / (high - low) * plot_w
+
+    title = plan_text(report).removeprefix("Sweep ").removesuffix(".")
+    out = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{_n(width)}" height="{_n(height)}" '
+        f'viewBox="0 0 {_n(width)} {_n(height)}" font-family="DejaVu Sans, Verdana, Arial, sans-serif" class="dusty-sweep">',
+        f"<title>{escape(title)}</title>",
+        f'<rect class="background" x="0" y="0" width="{_n(width)}" height="{_n(height)}" fill="#ffffff"/>',
+        f'<text x="16" y="26" font-size="15" font-weight="bold" fill="{INK}">{escape(title)}</text>',
+        f'<text x="{_n(left)}" y="{_n(top - 14)}" font-size="12" fill="{INK}">largest error of the runs (log scale): '
+        "dot the median, line min to max</text>",
+        f'<text x="{_n(width - right + 12)}" y="{_n(top - 14)}" font-size="12" fill="{INK}">optimal runs</text>',
+        '<g class="axes">',
+    ]  # fmt: skip
+    bottom_y = top + row_height * max(1, len(rows))
+    for decade in range(low, high + 1):
+        x = x_at(10.0**decade)
+        out.append(f'<line x1="{_n(x)}" y1="{_n(top)}" x2="{_n(x)}" y2="{_n(bottom_y)}" stroke="{GRID}" stroke-width="1"/>')
+        out.append(f'<text x="{_n(x)}" y="{_n(bottom_y + 18)}" font-size="11" text-anchor="middle" fill="{INK}">'
+                   f"{_decade(decade)}</text>")  # fmt: skip
+    out.append(f'<line x1="{_n(left)}" y1="{_n(bottom_y)}" x2="{_n(width - right)}" y2="{_n(bottom_y)}" '
+               f'stroke="{AXIS}" stroke-width="1.5"/>')  # fmt: skip
+    out.append("</g>")
+    out.append('<g class="combinations">')
+    for number, (summary, label) in enumerate(zip(rows, labels)):
+        y = top + row_height * (number + 0.5)
+        out.append(f'<g class="combination" data-runs="{summary.runs}">')
+        out.append(f'<text x="{_n(left - 10)}" y="{_n(y + 4)}" font-size="12" text-anchor="end" fill="{INK}">'
+                   f"{escape(label)}</text>")  # fmt: skip
+        if summary.runs:
+            x1, x2, xm = x_at(summary.max_error_min), x_at(summary.max_error_max), x_at(summary.max_error_median)
+            out.append(f'<line x1="{_n(x1)}" y1="{_n(y)}" x2="{_n(x2)}" y2="{_n(y)}" stroke="{RUN}" stroke-width="3"/>')
+            out.append(f'<circle cx="{_n(xm)}" cy="{_n(y)}" r="5" fill="{MEDIAN}"/>')
+        out.append(f'<text x="{_n(width - right + 12)}" y="{_n(y + 4)}" font-size="12" fill="{INK}">'
+                   f"{summary.optimal_runs} of {summary.runs}</text>")  # fmt: skip
+        out.append("</g>")
+    out.append("</g>")
+    out.append("</svg>")
+    return "\n".join(out) + "\n"

@@ -416,3 +416,29 @@ def test_names_and_paths_cannot_drive_the_terminal(runner, tmp_path):
     assert result.exit_code == 0, result.output
     assert "\x1b" not in result.stdout and "x\\x1b[31m.yaml" in result.stdout
     assert "1 apartment x 1 combination x 1 seed = 1 run.\n" in result.stdout
+
+
+def test_plot_draws_the_summary_as_svg_the_same_whatever_ran_it(runner, sweep_file, tmp_path):
+    import xml.etree.ElementTree as ElementTree
+
+    one = runner.invoke(app, ["sweep", str(sweep_file), "--jobs", "1", "--plot", str(tmp_path / "one.svg")])
+    two = runner.invoke(app, ["sweep", str(sweep_file), "--jobs", "2", "--out", str(tmp_path / "r.jsonl"),
+                              "--plot", str(tmp_path / "two.svg")])  # fmt: skip
+    assert one.exit_code == two.exit_code == 0, one.output + two.output
+    assert (tmp_path / "one.svg").read_bytes() == (tmp_path / "two.svg").read_bytes()
+    svg = ElementTree.parse(tmp_path / "one.svg").getroot()
+    ns = {"svg": "http://www.w3.org/2000/svg"}
+    rows = svg.findall(".//svg:g[@class='combination']", ns)
+    assert [row.get("data-runs") for row in rows] == ["9", "9"]
+    assert [row.find("svg:text", ns).text for row in rows] == ["alpha=0.5", "alpha=0.9"]
+    assert all(row.find("svg:circle", ns) is not None for row in rows)  # the median of each
+
+
+@pytest.mark.parametrize(("extra", "message"), [
+    (["--plot", "chart.png"], "--plot chart.png: the summary chart is written as SVG; end the name with .svg"),
+    (["--plot", "chart.svg", "--check"], "--plot draws the results of a sweep, and --check runs none; leave one of them out"),
+])  # fmt: skip
+def test_plot_refuses_what_it_cannot_draw(runner, sweep_file, extra, message):
+    result = runner.invoke(app, ["sweep", str(sweep_file), "--jobs", "1", *extra])
+    assert (result.exit_code, result.stderr) == (2, f"dusty: error: {message}\n")
+    assert not sweep_file.with_name("sweep.results.jsonl").exists()  # refused before anything ran
