@@ -25,6 +25,11 @@ It measures, on this machine, and prints markdown tables:
 4. **Learners and slip:** the ns per move of each learner (q, sarsa, expected-sarsa, double-q), with and
    without slip, both kernels, next to Q-learning's, with the draws each move takes (part of "side").
 
+5. **Sweeps:** ``dusty sweep`` (the whole command) on 64 runs of small apartments with one process, two
+   processes and (with the dask extra) a local Dask cluster of two workers, interleaved rounds, medians, beside
+   the machine's own two-process ceiling; each engine's start-up and per-run costs; the peak RSS of
+   ``dusty sweep`` at two numbers of runs.
+
 ``--quick`` runs a small subset (fewer repeats, sizes up to 10,000). ``--smoke`` only checks that the
 benchmark runs: the side by side with one short round, no first-call or sweep or start-up parts (seconds;
 the test suite runs it and reads its "same Q" columns).
@@ -858,6 +863,135 @@ def startup(runs: int) -> list[str]:
 
 
 # ----------------------------------------------------------------------------
+# Sweeps: one process against two, and a Dask cluster of two workers
+
+ENGINES_EPISODES = 6_000
+ENGINES_SWEEP = f"""\
+apartments:
+  - {{generate: grid, width: 4, height: 4, seed: 1}}
+  - {{generate: grid, width: 5, height: 5, seed: 2}}
+  - {{generate: building, floors: 2, rooms_per_floor: 4, seed: 3}}
+  - {{generate: random, rooms: 20, extra_doors: 5, seed: 4}}
+settings:
+  alpha: [0.5, 0.8]
+  episodes: {ENGINES_EPISODES}
+seeds: 8
+"""
+"""4 small apartments x 2 combinations x 8 seeds = 64 runs of about 70 ms each."""
+TINY_SWEEP = "apartments: [{generate: grid, width: 2, height: 1}]\nsettings: {episodes: 1}\nseeds: %d\n"
+"""Runs that train one episode on two rooms: what is left of their time is the sweep's own cost."""
+
+
+def _burn(_: int) -> float:
+    """A pure-Python loop (about 0.2 s): what this machine's cores give two processes at the moment."""
+    start = time.perf_counter()
+    total = 0
+    for value in range(6_000_000):
+        total += value
+    return time.perf_counter() - start
+
+
+def cpu_ceiling() -> float:
+    """How much faster two processes finish two loops than one process finishes one loop twice (2.0: two free cores)."""
+    import multiprocessing
+
+    start = time.perf_counter()
+    _burn(0)
+    _burn(0)
+    alone = time.perf_counter() - start
+    with multiprocessing.get_context("fork").Pool(2) as pool:
+        start = time.perf_counter()
+        pool.map(_burn, [0, 1])
+        together = time.perf_counter() - start
+    return alone / together
+
+
+def sweep_engines(repeats: int, folder: Path, tiny_runs: int = 512, memory_runs: tuple[int, int] = (1_000, 8_000)) -> list[str]:
+    """``dusty sweep`` per engine, in interleaved rounds: a 64-run sweep, the engine's start-up and per-run costs."""
+    sweep_file = folder / "engines.yaml"
+    sweep_file.write_text(ENGINES_SWEEP, encoding="utf-8")
+    few = max(16, tiny_runs // 8)
+    sweeps = {"engines": sweep_file}
+    for count in (few, tiny_runs):
+        sweeps[f"tiny-{count}"] = folder / f"tiny-{count}.yaml"
+        sweeps[f"tiny-{count}"].write_text(TINY_SWEEP % count, encoding="utf-8")
+    engines: dict[str, list[str]] = {"1 process": ["--jobs", "1"], "2 processes": ["--jobs", "2"]}
+    cluster = None
+    try:
+        import distributed
+
+        cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+        engines["Dask, 2 workers (local cluster)"] = ["--scheduler", cluster.scheduler_address]
+    except ImportError:
+        pass
+    try:
+        walls: dict[tuple[str, str], list[float]] = {(name, kind): [] for name in engines for kind in sweeps}
+        inside: dict[str, list[float]] = {name: [] for name in engines}
+        expected: dict[str, bytes] = {}
+        ceilings: list[float] = []
+        for number in range(repeats + 1):  # round 0 warms every engine up and is not counted
+            if number:
+                ceilings.append(cpu_ceiling())
+            for index, (name, options) in enumerate(engines.items()):
+                for kind, path in sweeps.items():
+                    out = folder / f"{kind}-{number}-{index}.jsonl"
+                    elapsed, _ = run_measured([*dusty_command(), "sweep", str(path), "--out", str(out), *options],
+                                              str(folder))  # fmt: skip
+                    data = out.read_bytes()
+                    if expected.setdefault(kind, data) != data:
+                        raise RuntimeError(f"{name} wrote other results than the first engine for {kind}")
+                    if number:
+                        walls[(name, kind)].append(elapsed)
+                        if kind == f"tiny-{tiny_runs}":
+                            times = out.with_suffix(".times.jsonl").open(encoding="utf-8")
+                            inside[name].append(statistics.median(json.loads(line)["seconds"] for line in times))
+        one = statistics.median(walls[("1 process", "engines")])
+        lines = [
+            "### Sweeps: engines side by side",
+            "",
+            f"`dusty sweep` (the whole command, a fresh process each time) on 64 runs: 4 small generated apartments "
+            f"x 2 settings x 8 seeds, {ENGINES_EPISODES:,} episodes. Interleaved rounds, medians of {repeats}; every "
+            f"engine's results file is byte-identical to the first's. The machine's ceiling, measured in the same "
+            f"rounds: two processes ran a pure-Python loop {statistics.median(ceilings):.2f}x as fast as one (2.00x "
+            f"when both cores are free). An engine's costs come from sweeps of {few} and {tiny_runs} runs that train "
+            f"1 episode on 2 rooms: the per-run cost is the difference of the two per extra run, times the workers, "
+            f"less the time a run takes inside its worker (what is left: batching, transport, the results file); "
+            f"start-up is what the small sweep takes beyond its runs (dusty's own start, the pool's, connecting). "
+            f"The Dask cluster was up already.",
+            "",
+            "| engine | 64 runs, s | vs 1 process | start-up, ms | per-run cost, ms | run inside its worker, ms |",
+            "| --- | ---: | ---: | ---: | ---: | ---: |",
+        ]
+        for name in engines:
+            wall = statistics.median(walls[(name, "engines")])
+            small = statistics.median(walls[(name, f"tiny-{few}")])
+            large = statistics.median(walls[(name, f"tiny-{tiny_runs}")])
+            workers = 1 if name == "1 process" else 2
+            per_run_wall = (large - small) / (tiny_runs - few)
+            own = statistics.median(inside[name])
+            lines.append(f"| {name} | {wall:.2f} | {one / wall:.2f}x | {(small - few * per_run_wall) * 1000:.0f} | "
+                         f"{(per_run_wall * workers - own) * 1000:.2f} | {own * 1000:.2f} |")  # fmt: skip
+        lines.append("")
+    finally:
+        if cluster is not None:
+            cluster.close()
+    lines += sweep_memory(folder, memory_runs)
+    return lines
+
+
+def sweep_memory(folder: Path, runs: tuple[int, int]) -> list[str]:
+    """Peak RSS of ``dusty sweep`` (one job) on tiny sweeps of two sizes: the results stream to the file."""
+    lines = ["| runs (1 job, tiny) | wall, s | peak RSS, MiB | results file, MiB |", "| ---: | ---: | ---: | ---: |"]
+    for count in runs:
+        path = folder / f"memory-{count}.yaml"
+        path.write_text(TINY_SWEEP % count, encoding="utf-8")
+        seconds, mib = run_measured([*dusty_command(), "sweep", str(path), "--jobs", "1"], str(folder))
+        size = path.with_name(f"memory-{count}.results.jsonl").stat().st_size / 2**20
+        lines.append(f"| {count:,} | {seconds:.2f} | {mib:.1f} | {size:.2f} |")
+    return ["Memory of `dusty sweep` as the number of runs grows:", "", *lines, ""]
+
+
+# ----------------------------------------------------------------------------
 
 
 def machine() -> list[str]:
@@ -886,7 +1020,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, help="repeats per measurement (default 5, quick 2)")
     parser.add_argument("--runs", type=int, help="start-up runs per command (default 15, quick 5)")
     parser.add_argument("--article-max", type=int, default=1_000, help="largest sweep size for the article baseline")
-    parser.add_argument("--skip", action="append", default=[], choices=["side", "sweep", "startup", "draw"],
+    parser.add_argument("--skip", action="append", default=[], choices=["side", "sweep", "startup", "draw", "engines"],
                         help="leave a part out (repeatable)")
     parser.add_argument("--child", nargs=2, metavar=("PATH", "EPISODES"), help=argparse.SUPPRESS)
     parser.add_argument("--first-call", action="store_true", help=argparse.SUPPRESS)
@@ -909,7 +1043,7 @@ def main() -> None:
     else:
         sizes = [s for s in SIZES if not args.quick or s <= 10_000]
     if args.smoke:
-        repeats, args.skip = 1, ["sweep", "startup"]
+        repeats, args.skip = 1, ["sweep", "startup", "engines"]
     lines = ["## dusty benchmarks", "", *machine()]
     if "side" not in args.skip:
         with tempfile.TemporaryDirectory(prefix="dusty-bench-c-") as folder:
@@ -925,6 +1059,10 @@ def main() -> None:
         print("\n".join(startup(runs)), flush=True)
     if "draw" not in args.skip:
         print("\n".join(drawings(max(1, min(repeats, 3)), args.quick, smoke=args.smoke)), flush=True)
+    if "engines" not in args.skip:
+        with tempfile.TemporaryDirectory(prefix="dusty-bench-sweep-") as folder:
+            smaller = {"tiny_runs": 256, "memory_runs": (500, 4_000)} if args.quick else {}
+            print("\n".join(sweep_engines(repeats, Path(folder), **smaller)), flush=True)
 
 
 # ----------------------------------------------------------------------------

@@ -13,6 +13,7 @@ import os
 import signal
 import stat
 import tempfile
+from collections.abc import Iterable
 from pathlib import Path
 
 _REASONS = {
@@ -122,8 +123,11 @@ def raise_on_signal(signum: int, frame: object) -> None:  # noqa: ARG001
     raise Signalled(signum)
 
 
-def write_atomic(path: str | Path, text: str | bytes) -> None:
+def write_atomic(path: str | Path, text: str | bytes | Iterable[str | bytes]) -> None:
     """Write ``text`` (UTF-8; bytes as they are) to ``path``: a temp file beside it, fsync, then ``os.replace``.
+
+    ``text`` may also come in pieces (say the lines of a long file), written as they come, so that
+    memory holds one piece at a time.
 
     Until the final rename, an existing file at ``path`` is untouched; if anything fails
     before it (an error, Ctrl-C, SIGTERM/SIGHUP/SIGQUIT), the temp file is removed and the
@@ -155,7 +159,7 @@ def write_atomic(path: str | Path, text: str | bytes) -> None:
                 signal.signal(signum, handler)
 
 
-def _temp_beside(path: Path, text: str | bytes, mode: int) -> str:
+def _temp_beside(path: Path, text: str | bytes | Iterable[str | bytes], mode: int) -> str:
     """A complete, fsynced temp file beside ``path`` holding ``text``, with ``mode``; removed if that fails.
 
     Its name (``.NAME.PID.*.tmp``) tells ``_remove_stale_temps`` which process wrote it.
@@ -165,7 +169,8 @@ def _temp_beside(path: Path, text: str | bytes, mode: int) -> str:
         with os.fdopen(handle, "wb") as out:
             # mkstemp makes the file private (0600); give it the mode a plain open() would have.
             os.fchmod(out.fileno(), mode)
-            out.write(text.encode("utf-8") if isinstance(text, str) else text)
+            for piece in (text,) if isinstance(text, (str, bytes)) else text:
+                out.write(piece.encode("utf-8") if isinstance(piece, str) else piece)
             out.flush()
             os.fsync(out.fileno())
     except BaseException:
