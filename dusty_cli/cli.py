@@ -755,6 +755,10 @@ def compare_command(
     kernel: Annotated[
         Kernel, typer.Option("--kernel", help="Training loop: python, compiled (needs dusty[fast]) or auto. Results are identical.")
     ] = Kernel.AUTO,
+    plot: Annotated[
+        Optional[Path], typer.Option("--plot", metavar="FILE.svg", show_default=False,
+                                     help="Also draw each learner's median learning curve, side by side, as SVG.")
+    ] = None,
     as_json: JsonOpt = False,
 ) -> None:  # fmt: skip
     """Train several learners on APARTMENT, each on the same N streams, and compare them in one table.
@@ -768,8 +772,14 @@ def compare_command(
     from dusty_cli.render_compare import compare_json, print_compare
 
     names = _learner_list(learners)
+    _check_plot(plot, apartment)
     with _interruptible():
-        report = run.compare_learners(apartment, flags, names, seeds, kernel=kernel)
+        report = run.compare_learners(apartment, flags, names, seeds, kernel=kernel, keep_curves=plot is not None)
+    if plot is not None:
+        from dusty_cli.chart import learners_svg
+
+        _write_chart(plot, learners_svg([(r.learner, r.curves or ()) for r in report.learners],
+                                        f"{report.apartment.name}: {seeds} runs per learner"))  # fmt: skip
     print_warnings(_console(stderr=True), report.apartment)
     if as_json:
         _print_json(compare_json(report))
@@ -880,10 +890,111 @@ def _write_plot(plot: Optional[Path], apartment, curves) -> None:
     if plot is None:
         return
     from dusty_cli.chart import curve_svg
-    from dusty_cli.files import write_atomic
 
     runs = f"{len(curves)} runs" if len(curves) > 1 else "learning curve"
+    _write_chart(plot, curve_svg(curves, f"{apartment.name}: {runs}"))
+
+
+def _write_chart(plot: Path, svg: str) -> None:
+    from dusty_cli.files import write_atomic
+
     try:
-        write_atomic(plot, curve_svg(curves, f"{apartment.name}: {runs}"))
+        write_atomic(plot, svg)
     except OSError as error:
         raise DustyError(f"{plot}: cannot write the chart ({error.strerror}); choose another place with --plot") from None
+
+
+# ----------------------------------------------------------------------------
+# dusty sweep
+
+SCHEDULER_ENV = "DUSTY_SCHEDULER"
+
+
+@_command(
+    app, "sweep", "dusty sweep sweeps/calibrate.yaml", "dusty sweep sweeps/calibrate.yaml --jobs 2 --json",
+    "dusty sweep sweeps/calibrate.yaml --check", "dusty sweep sweeps/calibrate.yaml --plot summary.svg",
+    "dusty sweep sweeps/calibrate.yaml --scheduler tcp://scheduler:8786",
+)
+def sweep_command(
+    sweep_file: Annotated[Path, typer.Argument(help="The sweep YAML file.", show_default=False, metavar="SWEEP")],
+    out: Annotated[
+        Optional[Path],
+        typer.Option("--out", help="The results file (JSON Lines); runs already in it are skipped.",
+                     show_default="SWEEP's name with .results.jsonl, beside it"),
+    ] = None,
+    jobs: Annotated[
+        Optional[int],
+        typer.Option("--jobs", "-j", min=1, max=4096, metavar="N", help="Local processes to run on.",
+                     show_default="every core"),
+    ] = None,
+    scheduler: Annotated[
+        Optional[str],
+        typer.Option("--scheduler", envvar=SCHEDULER_ENV, metavar="tcp://HOST:8786", show_default="run locally",
+                     help=f"Run on the Dask cluster of this scheduler (or set {SCHEDULER_ENV}); needs dusty[dask]."),
+    ] = None,
+    kernel: Annotated[
+        Kernel, typer.Option("--kernel", help="Training loop: python, compiled (needs dusty[fast]) or auto. Results are identical.")
+    ] = Kernel.AUTO,
+    check: Annotated[bool, typer.Option("--check", help="Only check the sweep file and its apartments; run nothing.")] = False,
+    plot: Annotated[
+        Optional[Path], typer.Option("--plot", metavar="FILE.svg", show_default=False,
+                                     help="Also draw the summary as an SVG chart: per combination, the runs' largest error."),
+    ] = None,
+    as_json: JsonOpt = False,
+) -> None:  # fmt: skip
+    """Train every apartment x settings combination x seed of a sweep file, on every core or a Dask cluster.
+
+    Results stream to a JSON Lines file, one line per run, sorted by run key at the end; rerunning the
+    command resumes where it stopped. A summary per settings combination is printed.
+    """
+    from dusty_cli import render_sweep, run
+
+    if scheduler is not None and not scheduler.strip():
+        scheduler = None
+    if jobs is not None and scheduler is not None:
+        raise UsageError(f"give --jobs for local runs or --scheduler (or {SCHEDULER_ENV}) for a Dask cluster, not both")
+    if plot is not None:
+        if check:
+            raise UsageError("--plot draws the results of a sweep, and --check runs none; leave one of them out")
+        if plot.suffix.lower() != ".svg":
+            raise UsageError(f"--plot {plot}: the summary chart is written as SVG; end the name with .svg")
+        if plot.resolve() == sweep_file.resolve():
+            raise UsageError(f"--plot {plot}: is the sweep file itself; choose another name for the chart")
+    from dusty_cli.render import print_warnings
+
+    err = _console(stderr=True)
+    if check:
+        report = run.sweep(sweep_file, out=out, check=True)
+        for place in report.plan.apartments:
+            print_warnings(err, place.apartment)
+        if as_json:
+            _print_json(render_sweep.sweep_check_json(report))
+        else:
+            render_sweep.print_sweep_check(_console(), report)
+        return
+    from dusty_cli.progress import progress_bar, wanted
+
+    try:
+        with progress_bar(err, wanted(as_json, err.is_terminal, os.environ), label="sweep") as progress:
+            report = run.sweep(sweep_file, out=out, jobs=jobs, scheduler=scheduler, kernel=kernel, progress=progress)
+    except KeyboardInterrupt:
+        raise Interrupted("sweep interrupted; the runs that finished are in the results file, "
+                          "run the same command again to resume") from None  # fmt: skip
+    except _Signalled() as caught:  # SIGTERM and the like: the same, with exit code 128 + N
+        stopped = Interrupted(f"sweep stopped by {caught.name}; the runs that finished are in the results file, "
+                              "run the same command again to resume")  # fmt: skip
+        stopped.exit_code = 128 + caught.signum
+        raise stopped from None
+    for place in report.plan.apartments:
+        print_warnings(err, place.apartment)
+    if plot is not None:
+        from dusty_cli.files import write_atomic
+
+        try:
+            write_atomic(plot, render_sweep.summary_svg(report))
+        except OSError as error:
+            raise DustyError(f"{plot}: cannot write the chart ({error.strerror}); choose another place with --plot") from None
+    if as_json:
+        _print_json(render_sweep.sweep_json(report))
+    else:
+        render_sweep.print_sweep(_console(), report)

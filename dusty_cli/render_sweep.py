@@ -1,0 +1,225 @@
+"""What ``dusty sweep`` prints: the summary table per settings combination, the plan of ``--check``, their JSON.
+
+Renderers read the run layer's ``SweepReport`` and write through the Console they are given.
+Nothing here depends on timings, so the same sweep prints the same bytes whatever engine ran it.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from rich.console import Console
+from rich.table import Table
+from rich.text import Text
+
+from dusty_cli.names import printable
+from dusty_cli.run import SweepReport
+
+
+def _value(value: Any) -> str:
+    return str(value).lower() if isinstance(value, bool) else str(value)
+
+
+def _number(value: float | None, digits: int = 4) -> str:
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def _count(value: float | None) -> str:
+    return "-" if value is None else f"{value:g}"
+
+
+def plan_text(report: SweepReport) -> str:
+    """One line: how many apartments, combinations and seeds, and the runs they make."""
+    plan = report.plan
+    apartments, combinations = len(plan.apartments), len(plan.combinations)
+    text = (
+        f"Sweep {plan.source}: {apartments} apartment{'s' * (apartments != 1)} x {combinations} "
+        f"combination{'s' * (combinations != 1)} x {plan.seeds} seed{'s' * (plan.seeds != 1)} = {plan.runs} "
+        f"run{'s' * (plan.runs != 1)}"
+    )
+    if plan.duplicates:
+        text += f" ({plan.duplicates} apartment{'s' * (plan.duplicates != 1)} listed twice, run once)"
+    return text + "."
+
+
+def print_sweep_check(console: Console, report: SweepReport) -> None:
+    """``dusty sweep --check``: what the file was understood to ask for; nothing ran."""
+    plan = report.plan
+    console.print(_line(plan_text(report)), soft_wrap=True)
+    table = Table(title="Apartments", title_justify="left")
+    for column in ("apartment", "from", "rooms", "doors", "sha256"):
+        table.add_column(column, justify="right" if column in ("rooms", "doors") else "left")
+    for place in plan.apartments:
+        apartment = place.apartment
+        origin = place.path if place.path is not None else place.generated
+        table.add_row(printable(apartment.name), printable(origin), str(len(apartment.rooms)), str(len(apartment.doors)),
+                      apartment.digest[:12])  # fmt: skip
+    console.print(table)
+    if plan.swept:
+        console.print(_line("Settings swept (the rest come from each apartment file, then the defaults):"), soft_wrap=True)
+        for name in plan.swept:
+            values = ", ".join(_value(combo[name]) for combo in _distinct(plan, name))
+            console.print(_line(f"  {name}: {values}"), soft_wrap=True)
+    else:
+        console.print(_line("No settings swept: each apartment file's training section, then the defaults."), soft_wrap=True)
+    console.print(
+        _line(f"Results: {report.results} holds {report.skipped} of the {plan.runs} runs; nothing was run."), soft_wrap=True
+    )
+
+
+def _distinct(plan, name: str) -> list[dict[str, Any]]:
+    seen, found = set(), []
+    for combo in plan.combinations:
+        if combo[name] not in seen:
+            seen.add(combo[name])
+            found.append(combo)
+    return found
+
+
+def print_sweep(console: Console, report: SweepReport) -> None:
+    """``dusty sweep``: the plan, then one row per combination, then where the results are."""
+    plan = report.plan
+    console.print(_line(plan_text(report)), soft_wrap=True)
+    skipped = f"{report.skipped} {'was' if report.skipped == 1 else 'were'} in the results file already"
+    console.print(_line(f"Ran {report.ran} run{'s' * (report.ran != 1)}; {skipped}."), soft_wrap=True)
+    varying = [name for name in plan.swept if len(_distinct(plan, name)) > 1]
+    fixed = [name for name in plan.swept if name not in varying]
+    if fixed:
+        console.print(_line("In every combination: " + ", ".join(f"{name}={_value(plan.combinations[0][name])}"
+                                                                for name in fixed) + "."), soft_wrap=True)  # fmt: skip
+    table = Table(title="Per settings combination, over every apartment and seed", title_justify="left")
+    for name in varying:
+        table.add_column(name, justify="right", overflow="fold")
+    for column in ("optimal", "max error", "min-max", "episodes"):
+        table.add_column(column, justify="right", no_wrap=True)
+    for summary in report.summary:
+        spread = "-" if summary.runs == 0 else f"{_number(summary.max_error_min)}-{_number(summary.max_error_max)}"
+        table.add_row(
+            *(_value(summary.settings[name]) for name in varying),
+            f"{summary.optimal_runs}/{summary.runs}", _number(summary.max_error_median), spread,
+            _count(summary.episodes_median),
+        )  # fmt: skip
+    console.print(table)
+    console.print(
+        _line("optimal: runs optimal from every room that can reach dust; max error: the median of the runs' largest "
+             "error, min-max its spread; episodes: the median episodes run (with until_converged, until the table "
+             "settled)."),
+        soft_wrap=True,
+    )  # fmt: skip
+    console.print(_line(f"Results: {report.results} (timings: {report.times})."), soft_wrap=True)
+
+
+def _plan_json(report: SweepReport) -> dict[str, Any]:
+    plan = report.plan
+    return {
+        "sweep": plan.source,
+        "apartments": [place.record for place in plan.apartments],
+        "swept": list(plan.swept),
+        "combinations": len(plan.combinations),
+        "seeds": plan.seeds,
+        "runs": plan.runs,
+        "results": report.results,
+    }
+
+
+def sweep_check_json(report: SweepReport) -> dict[str, Any]:
+    """The object ``dusty sweep --check --json`` prints."""
+    return {**_plan_json(report), "done": report.skipped}
+
+
+def sweep_json(report: SweepReport) -> dict[str, Any]:
+    """The object ``dusty sweep --json`` prints: the plan and the summary per combination."""
+    return {
+        **_plan_json(report),
+        "ran": report.ran,
+        "skipped": report.skipped,
+        "summary": [
+            {
+                "settings": {name: _plain(value) for name, value in summary.settings.items()},
+                "runs": summary.runs,
+                "optimal_runs": summary.optimal_runs,
+                "max_error": {"median": summary.max_error_median, "min": summary.max_error_min,
+                              "max": summary.max_error_max},
+                "episodes_median": summary.episodes_median,
+            }  # fmt: skip
+            for summary in report.summary
+        ],
+    }
+
+
+def _plain(value: Any) -> Any:
+    return str(value) if hasattr(value, "value") and isinstance(value, str) else value
+
+
+def _line(text: str, style: str = "") -> Text:
+    """A line for a terminal: control characters and escapes in names and paths shown escaped."""
+    return Text(printable(text), style=style)
+
+
+# ----------------------------------------------------------------------------
+# dusty sweep --plot: the summary as an SVG chart
+
+
+def summary_svg(report: SweepReport) -> str:
+    """The summary as a chart: per combination, the runs' largest error on a log axis (a dot at the median,
+    a whisker from min to max) and how many runs are optimal. The same summary gives the same bytes."""
+    import math
+    from xml.sax.saxutils import escape
+
+    from dusty_cli.chart import AXIS, GRID, INK, MEDIAN, RUN, _decade, _n
+
+    plan = report.plan
+    varying = [name for name in plan.swept if len(_distinct(plan, name)) > 1]
+    rows = [summary for summary in report.summary]
+    labels = [", ".join(f"{name}={_value(s.settings[name])}" for name in varying) or "every run" for s in rows]
+    errors = [v for s in rows for v in (s.max_error_min, s.max_error_max) if v is not None and v > 0]
+    low = math.floor(math.log10(min(errors))) if errors else -4
+    high = math.ceil(math.log10(max(errors))) if errors else 0
+    high = max(high, low + 1)
+    label_width = min(360.0, 24.0 + 6.6 * max((len(label) for label in labels), default=8))
+    left, right, top, row_height, bottom = label_width, 150.0, 70.0, 26.0, 50.0
+    width, height = 760.0 + max(0.0, label_width - 200.0), top + row_height * max(1, len(rows)) + bottom
+    plot_w = width - left - right
+
+    def x_at(error: float) -> float:
+        level = math.log10(error) if error > 0 else low
+        return left + (min(max(level, low), high) - low) / (high - low) * plot_w
+
+    title = plan_text(report).removeprefix("Sweep ").removesuffix(".")
+    out = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{_n(width)}" height="{_n(height)}" '
+        f'viewBox="0 0 {_n(width)} {_n(height)}" font-family="DejaVu Sans, Verdana, Arial, sans-serif" class="dusty-sweep">',
+        f"<title>{escape(title)}</title>",
+        f'<rect class="background" x="0" y="0" width="{_n(width)}" height="{_n(height)}" fill="#ffffff"/>',
+        f'<text x="16" y="26" font-size="15" font-weight="bold" fill="{INK}">{escape(title)}</text>',
+        f'<text x="{_n(left)}" y="{_n(top - 14)}" font-size="12" fill="{INK}">largest error of the runs (log scale): '
+        "dot the median, line min to max</text>",
+        f'<text x="{_n(width - right + 12)}" y="{_n(top - 14)}" font-size="12" fill="{INK}">optimal runs</text>',
+        '<g class="axes">',
+    ]  # fmt: skip
+    bottom_y = top + row_height * max(1, len(rows))
+    for decade in range(low, high + 1):
+        x = x_at(10.0**decade)
+        out.append(f'<line x1="{_n(x)}" y1="{_n(top)}" x2="{_n(x)}" y2="{_n(bottom_y)}" stroke="{GRID}" stroke-width="1"/>')
+        out.append(f'<text x="{_n(x)}" y="{_n(bottom_y + 18)}" font-size="11" text-anchor="middle" fill="{INK}">'
+                   f"{_decade(decade)}</text>")  # fmt: skip
+    out.append(f'<line x1="{_n(left)}" y1="{_n(bottom_y)}" x2="{_n(width - right)}" y2="{_n(bottom_y)}" '
+               f'stroke="{AXIS}" stroke-width="1.5"/>')  # fmt: skip
+    out.append("</g>")
+    out.append('<g class="combinations">')
+    for number, (summary, label) in enumerate(zip(rows, labels)):
+        y = top + row_height * (number + 0.5)
+        out.append(f'<g class="combination" data-runs="{summary.runs}">')
+        out.append(f'<text x="{_n(left - 10)}" y="{_n(y + 4)}" font-size="12" text-anchor="end" fill="{INK}">'
+                   f"{escape(label)}</text>")  # fmt: skip
+        if summary.runs:
+            x1, x2, xm = x_at(summary.max_error_min), x_at(summary.max_error_max), x_at(summary.max_error_median)
+            out.append(f'<line x1="{_n(x1)}" y1="{_n(y)}" x2="{_n(x2)}" y2="{_n(y)}" stroke="{RUN}" stroke-width="3"/>')
+            out.append(f'<circle cx="{_n(xm)}" cy="{_n(y)}" r="5" fill="{MEDIAN}"/>')
+        out.append(f'<text x="{_n(width - right + 12)}" y="{_n(y + 4)}" font-size="12" fill="{INK}">'
+                   f"{summary.optimal_runs} of {summary.runs}</text>")  # fmt: skip
+        out.append("</g>")
+    out.append("</g>")
+    out.append("</svg>")
+    return "\n".join(out) + "\n"
