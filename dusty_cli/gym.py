@@ -78,8 +78,9 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
     ## Episode End
     Terminated after a move that earns 1 (the robot found dust). Truncated after
     ``max_episode_steps`` moves (Gymnasium's ``TimeLimit``, given to ``gymnasium.make``),
-    by default the apartment's ``max_steps`` (its training section, else 100). An environment
-    built directly (``ApartmentEnv(...)``) has no time limit; ``max_steps`` says the default.
+    by default the apartment's ``max_steps`` (its training section, else 100); ``make``'s
+    ``max_episode_steps=-1`` gets that default too. An environment built directly
+    (``ApartmentEnv(...)``) has no time limit; its ``max_steps`` says the default.
 
     ## Arguments
     ```python

@@ -130,6 +130,7 @@ def test_the_time_limit_is_the_apartments_max_steps_unless_make_is_given_one(tmp
         truncated = [env.step(0)[3] for _ in range(steps)]
         assert truncated == [False] * (steps - 1) + [True]
         assert env.spec.max_episode_steps == steps
+        assert gymnasium.make(env.spec).spec.max_episode_steps == steps  # the spec makes the same environment
 
 
 def test_reset_starts_in_a_seeded_uniformly_random_room_or_the_one_asked_for():
