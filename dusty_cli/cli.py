@@ -627,6 +627,25 @@ GenOut = Annotated[
 ]
 
 
+_PLAN_FLAGS = {
+    "seed": "--seed", "width": "grid width W", "height": "grid height H", "floors": "--floors",
+    "rooms_per_floor": "--rooms-per-floor", "rooms": "--rooms", "extra_doors": "--extra-doors", "dusty": "--dusty",
+    "dusty_rooms": "--dusty-room", "name": "--name",
+}  # fmt: skip
+"""How the generators' arguments are called on the command line."""
+
+
+@contextlib.contextmanager
+def _plan_flags():
+    """A generator's argument error, worded with the command line's flags."""
+    from dusty_cli.generate import PlanError
+
+    try:
+        yield
+    except PlanError as error:
+        raise UsageError(error.worded(_PLAN_FLAGS)) from None
+
+
 def _write_generated(plan, out: Optional[Path]) -> None:
     """Print the plan's YAML, or write it to ``out`` and say so."""
     from dusty_cli.apartment import MAX_FILE_BYTES
@@ -667,7 +686,8 @@ def generate_grid_command(
     """A W x H grid of rooms r1c1 … rHcW, each with a door to its neighbours."""
     from dusty_cli.generate import grid_plan
 
-    plan = grid_plan(width, height, seed=seed, dusty=dusty, dusty_rooms=dusty_room or (), name=name)
+    with _plan_flags():
+        plan = grid_plan(width, height, seed=seed, dusty=dusty, dusty_rooms=dusty_room or (), name=name)
     _write_generated(plan, out)
 
 
@@ -687,7 +707,8 @@ def generate_building_command(
     """A building: on each floor a hallway with doors to the floor's rooms and to the stairs, which join the floors."""
     from dusty_cli.generate import building_plan
 
-    plan = building_plan(floors, rooms_per_floor, seed=seed, dusty=dusty, dusty_rooms=dusty_room or (), name=name)
+    with _plan_flags():
+        plan = building_plan(floors, rooms_per_floor, seed=seed, dusty=dusty, dusty_rooms=dusty_room or (), name=name)
     _write_generated(plan, out)
 
 
@@ -707,7 +728,8 @@ def generate_random_command(
     """A random connected floor plan: a random tree of doors between the rooms, plus extra random doors."""
     from dusty_cli.generate import random_plan
 
-    plan = random_plan(rooms, extra_doors, seed=seed, dusty=dusty, dusty_rooms=dusty_room or (), name=name)
+    with _plan_flags():
+        plan = random_plan(rooms, extra_doors, seed=seed, dusty=dusty, dusty_rooms=dusty_room or (), name=name)
     _write_generated(plan, out)
 
 

@@ -89,9 +89,9 @@ def grid_plan(
 
     Rooms are in row order; doors go to the right, then down, from each room in turn.
     """
-    _whole("--seed", seed, 0)
-    _whole("grid width W", width, 1)
-    _whole("grid height H", height, 1)
+    _whole("{seed}", seed, 0)
+    _whole("{width}", width, 1)
+    _whole("{height}", height, 1)
     _room_limit(width * height, f"a {width} x {height} grid")
     _door_limit(height * (width - 1) + width * (height - 1), f"a {width} x {height} grid")
     rooms = tuple(f"r{row}c{column}" for row in range(1, height + 1) for column in range(1, width + 1))
@@ -119,9 +119,9 @@ def building_plan(
     and ``stairs f``. Every room of the floor and the stairs have a door to the hallway;
     ``stairs f`` has a door to ``stairs f+1``.
     """
-    _whole("--seed", seed, 0)
-    _whole("--floors", floors, 1)
-    _whole("--rooms-per-floor", rooms_per_floor, 1)
+    _whole("{seed}", seed, 0)
+    _whole("{floors}", floors, 1)
+    _whole("{rooms_per_floor}", rooms_per_floor, 1)
     what = f"a building of {floors} floors with {rooms_per_floor} rooms each"
     _room_limit(floors * (rooms_per_floor + 2), what)
     _door_limit(floors * (rooms_per_floor + 2) - 1, what)
@@ -164,14 +164,14 @@ def random_plan(
     door). When the extra doors fill more than a quarter of the free pairs, the
     pairs of rooms are shuffled instead (one draw per pair, skipping the tree's).
     """
-    _whole("--seed", seed, 0)
-    _whole("--rooms", rooms, 1)
-    _whole("--extra-doors", extra_doors, 0)
+    _whole("{seed}", seed, 0)
+    _whole("{rooms}", rooms, 1)
+    _whole("{extra_doors}", extra_doors, 0)
     _room_limit(rooms, f"{rooms} rooms")
     free = rooms * (rooms - 1) // 2 - (rooms - 1)
     if extra_doors > free:
-        raise UsageError(
-            f"--extra-doors {extra_doors} is too many: {rooms} rooms have room for {free} doors besides "
+        raise PlanError(
+            f"{{extra_doors}} {extra_doors} is too many: {rooms} rooms have room for {free} doors besides "
             f"the {rooms - 1} that connect them; ask for at most {free}"
         )
     _door_limit(rooms - 1 + extra_doors, f"{rooms} rooms with {extra_doors} extra doors")
@@ -221,19 +221,19 @@ def _finish(
 ) -> Floorplan:
     name = default_name if given_name is None else " ".join(str(given_name).split())
     if not name:
-        raise UsageError("--name is empty; give the apartment a name")
+        raise PlanError("{name} is empty; give the apartment a name")
     if not name.isprintable():
-        raise UsageError(f"--name {name!r} holds control characters; use printable text only")
+        raise PlanError("{name} " + _literal(f"{name!r} holds control characters; use printable text only"))
     if dusty_rooms:
         if dusty is not None:
-            raise UsageError("give either --dusty K or --dusty-room NAME, not both")
+            raise PlanError("give either {dusty} K or {dusty_rooms} NAME, not both")
         chosen = _named(rooms, dusty_rooms)
         command += "".join(f" --dusty-room {shlex.quote(rooms[i])}" for i in chosen)
     else:
         dusty = 1 if dusty is None else dusty
-        _whole("--dusty", dusty, 1)
+        _whole("{dusty}", dusty, 1)
         if dusty > len(rooms):
-            raise UsageError(f"--dusty {dusty} is more than the {len(rooms)} rooms; ask for at most {len(rooms)}")
+            raise PlanError(f"{{dusty}} {dusty} is more than the {len(rooms)} rooms; ask for at most {len(rooms)}")
         chosen = sorted(itertools.islice(_shuffled(len(rooms), draw), dusty))
         command += f" --seed {seed} --dusty {dusty}"
     if name != default_name:
@@ -300,16 +300,39 @@ def _named(rooms: Sequence[str], wanted: Sequence[str]) -> list[int]:
     for query in wanted:
         found = index.get(normalize_name(query))
         if found is None:
-            raise UsageError(f"unknown room '{query}' for --dusty-room; {suggestion(query, rooms)}")
+            raise PlanError(_literal(f"unknown room '{query}' for ") + "{dusty_rooms}" + _literal(f"; {suggestion(query, rooms)}"))
         if found in chosen:
-            raise UsageError(f"--dusty-room names '{rooms[found]}' twice ('{chosen[found]}', '{query}'); name it once")
+            raise PlanError("{dusty_rooms}" + _literal(f" names '{rooms[found]}' twice ('{chosen[found]}', '{query}'); name it once"))
         chosen[found] = query
     return sorted(chosen)
 
 
+class PlanError(UsageError):
+    """A generator's argument is out of range. The message names arguments by their Python names;
+    ``worded`` names them as a caller wants (the command line by its flags)."""
+
+    def __init__(self, template: str) -> None:
+        super().__init__(template.format_map(_AsIs()))
+        self.template = template
+
+    def worded(self, names: dict[str, str]) -> str:
+        """The message with each argument called as ``names`` says (others by their Python names)."""
+        return self.template.format_map(_AsIs(names))
+
+
+class _AsIs(dict):
+    def __missing__(self, key: str) -> str:
+        return key
+
+
+def _literal(text: str) -> str:
+    """``text`` as it is inside a PlanError template (its braces doubled)."""
+    return text.replace("{", "{{").replace("}", "}}")
+
+
 def _whole(what: str, value: int, least: int) -> None:
     if isinstance(value, bool) or not isinstance(value, int) or value < least:
-        raise UsageError(f"{what} must be a whole number of at least {least}, not {value!r}")
+        raise PlanError(what + _literal(f" must be a whole number of at least {least}, not {value!r}"))
 
 
 def _room_limit(count: int, what: str) -> None:

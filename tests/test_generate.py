@@ -179,10 +179,27 @@ def test_pair_index_enumerates_every_pair_once():
     ],
 )
 def test_bad_arguments_are_usage_errors(call, message):
+    """The library names the arguments by their Python names; the command line words them as flags."""
+    from dusty_cli.cli import _PLAN_FLAGS
+    from dusty_cli.generate import PlanError
+
     with pytest.raises(UsageError) as caught:
         call()
-    assert message in str(caught.value)
-    assert caught.value.exit_code == 2
+    error = caught.value
+    assert message in (error.worded(_PLAN_FLAGS) if isinstance(error, PlanError) else str(error))
+    assert "--" not in str(error) and "{" not in str(error)
+    assert error.exit_code == 2
+
+
+def test_library_messages_name_the_python_arguments():
+    from dusty_cli.generate import PlanError
+
+    with pytest.raises(PlanError) as caught:
+        building(2, 0)
+    assert str(caught.value) == "rooms_per_floor must be a whole number of at least 1, not 0"
+    with pytest.raises(PlanError) as caught:
+        grid(2, 2, dusty_rooms=["r{1}"])
+    assert str(caught.value).startswith("unknown room 'r{1}' for dusty_rooms; ")
 
 
 # ----------------------------------------------------------------------------
