@@ -557,15 +557,22 @@ def rooms_table(apartment: Apartment) -> Table:
         title="Rooms and doors", title_justify="left", header_style="bold", box=box.SIMPLE_HEAD, pad_edge=False
     )
     table.add_column("#", justify="right", no_wrap=True)
-    table.add_column("room")
+    table.add_column("room", overflow="fold")  # fold, never cut: every name is shown whole
     table.add_column("dust")
-    table.add_column("doors to")
+    if apartment.positions is not None:
+        table.add_column("x, y", justify="right", no_wrap=True)
+    table.add_column("doors to", overflow="fold")
     dusty = set(apartment.dusty)
     for room, others in enumerate(_neighbours(apartment)):
         mark = ("dusty, may stay" if apartment.stay else "dusty") if room in dusty else ""
         doors = Text(", ".join(apartment.rooms[i] for i in others)) if others else Text("no door", style="dim")
-        table.add_row(str(room), Text(apartment.rooms[room]), mark, doors)  # Text: a name is never markup
+        where = [_point(apartment.positions[room])] if apartment.positions is not None else []
+        table.add_row(str(room), Text(apartment.rooms[room]), mark, *where, doors)  # Text: a name is never markup
     return table
+
+
+def _point(point: tuple[float, float]) -> str:
+    return ", ".join(number(value) for value in point)
 
 
 def _room_lines(apartment: Apartment) -> list[str]:
@@ -636,18 +643,21 @@ def apartment_json(apartment: Apartment) -> dict[str, Any]:
             {rooms[i]: p for i, p in enumerate(apartment.slip) if p}} if apartment.slip else {}),  # fmt: skip
         "doors": {rooms[room]: [rooms[i] for i in others] for room, others in enumerate(_neighbours(apartment))},
         "R": apartment.rewards.dense().astype(int).tolist() if small else None,
+        "positions": ({rooms[i]: list(point) for i, point in enumerate(apartment.positions)}
+                      if apartment.positions is not None else None),  # fmt: skip
         "training": dict(apartment.training),
         "warnings": list(apartment.warnings),
     }
 
 
 def apartment_json_text(apartment: Apartment) -> str:
-    """``apartment_json`` as indented JSON text, each row of R on one line like the article's matrix."""
-    return json_text(apartment_json(apartment), one_line=_is_row_of_r)
+    """``apartment_json`` as indented JSON text, each row of R (and each position) on one line."""
+    return json_text(apartment_json(apartment), one_line=_is_numbers)
 
 
-def _is_row_of_r(value: list[Any]) -> bool:
-    return bool(value) and all(type(cell) is int for cell in value)
+def _is_numbers(value: list[Any]) -> bool:
+    """A row of R or an [x, y] position: a list of numbers, written on one line."""
+    return bool(value) and all(type(cell) in (int, float) for cell in value)
 
 
 # ----------------------------------------------------------------------------

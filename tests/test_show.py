@@ -44,7 +44,7 @@ def test_show_json(runner, workdir, snapshot, name):
     result = runner.invoke(app, ["show", copy_apartment(workdir, name), "--json"])
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
-    assert list(data) == ["name", "source", "rooms", "dusty", "stay", "doors", "R", "training", "warnings"]
+    assert list(data) == ["name", "source", "rooms", "dusty", "stay", "doors", "R", "positions", "training", "warnings"]
     assert result.stdout == snapshot
 
 
@@ -85,7 +85,7 @@ def test_the_text_marks_dusty_rooms_and_labels_the_matrix():
         "dust in children's room, stay: false"
     )
     children = next(line for line in lines if line.split()[:3] == ["5", "children's", "room"])
-    assert children.split()[3:] == ["dusty", "bedroom,", "study"]
+    assert children.split()[3:] == ["dusty", "3,", "0.5", "bedroom,", "study"]
     header = next(line for line in lines if line.lstrip().startswith("from \\ to"))
     assert header.split()[3:6] == ["hallway", "bathroom", "bedroom"]
     study = next(line for line in lines if line.strip().startswith("study") and "-1" in line)
