@@ -11,7 +11,7 @@ Two kinds of drawing:
   (scaled so no two boxes overlap) or laid out automatically (``layout``);
 - ``grid``: when the positions form a grid plan (``layout.grid_cells``), a floor-plan
   heat map: one tile per cell, doors as openings in the walls, arrows from the middle
-  of a tile to the edge it shares with the next tile.
+  of a tile to the edge it shares with the next tile (tied moves fan out from the middle).
 
 Coordinates are page pixels, x to the right and y downward; every number is rounded
 to 2 decimals so the renderers write the same bytes every time.
@@ -240,7 +240,7 @@ def _grid_scene(apartment, cells, values, span, dusty, best, title) -> Scene:
         cx, cy = x + w / 2, y + h / 2
         for b in best[a]:
             dx, dy = cells[b][0] - cells[a][0], cells[b][1] - cells[a][1]
-            start = (_r(cx - dx * tile * 0.12), _r(cy - dy * tile * 0.12))
+            start = (_r(cx), _r(cy))  # from the middle: tied moves fan out from one point
             end = (_r(cx + dx * w / 2), _r(cy + dy * h / 2))
             moves.append(Move(a, b, (start, end), _r(line)))
     width = max(MARGIN * 2 + columns * tile, _header_width(title))

@@ -207,6 +207,9 @@ def column_blocks(
     def fits(start: int, stop: int) -> bool:
         return _fits(console, make(title, start, stop))
 
+    whole = make(title, 0, n)
+    if _fits(console, whole):  # the usual case, measured once
+        return [whole], None
     blocks: list[tuple[int, int]] = []
     start = 0
     while start < n:
