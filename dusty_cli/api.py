@@ -121,7 +121,7 @@ class Result:
     @property
     def q(self) -> dict[str, dict[str, float]]:
         """``{from_room: {to_room: normalized value}}`` for every move, as ``train --json``'s ``q``."""
-        return render._table_json(self.policy)
+        return render.table_json(self.policy)
 
     @property
     def next(self) -> dict[str, str | None]:

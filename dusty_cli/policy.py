@@ -12,6 +12,7 @@ import hashlib
 import json
 import math
 import os
+import stat
 from dataclasses import dataclass, field
 from collections.abc import Mapping
 from pathlib import Path
@@ -467,3 +468,36 @@ def _positions(value: Any, n_rooms: int, bad) -> tuple[tuple[float, float], ...]
             raise bad("'positions' must hold pairs of finite numbers")
         points.append((float(point[0]), float(point[1])))
     return tuple(points)
+
+
+HEADER_BYTES = 1 << 16
+"""How much of a policy file ``peek_apartment`` reads: its ``apartment`` field comes first."""
+
+
+def peek_apartment(path: str | Path) -> dict[str, Any] | None:
+    """The ``apartment`` field of the policy file at ``path`` (name, source, path, sha256), read from the
+    file's first ``HEADER_BYTES`` only; None when there is no such regular file or no such field there.
+
+    For telling whose policy a save replaces without reading (and checking) a file of any size.
+    """
+    try:
+        # Without blocking: a FIFO at ``path`` must not wait for a writer (it is refused just below).
+        handle = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except OSError:
+        return None
+    try:
+        if not stat.S_ISREG(os.fstat(handle).st_mode):
+            return None
+        head = os.read(handle, HEADER_BYTES).decode("utf-8", errors="replace")
+    except OSError:
+        return None
+    finally:
+        os.close(handle)
+    start = head.find('"apartment":')
+    if start < 0:
+        return None
+    try:
+        value, _ = json.JSONDecoder().raw_decode(head, start + len('"apartment":') + 1)
+    except ValueError:
+        return None
+    return value if isinstance(value, dict) else None

@@ -671,7 +671,8 @@ def route_names(policy: Policy, route: Route) -> list[str]:
     return [policy.rooms[i] for i in route.rooms]
 
 
-def _table_json(policy: Policy) -> dict[str, dict[str, float]]:
+def table_json(policy: Policy) -> dict[str, dict[str, float]]:
+    """``--json``'s ``q``: each room's normalized value of each move, by room name (also ``Result.q``)."""
     values = policy.normalized()
     q: dict[str, dict[str, float]] = {}
     for room in range(policy.n_rooms):
@@ -702,7 +703,7 @@ def _values_json(
         "dusty": [policy.rooms[i] for i in policy.dusty],
         "settings": settings,
         **extra,
-        "q": _table_json(policy),
+        "q": table_json(policy),
         "next": next_json(policy),
     }
     if all_routes or policy.n_rooms <= ROUTES_JSON_ROOMS:

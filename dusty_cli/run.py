@@ -24,7 +24,7 @@ import numpy as np
 from dusty_cli.apartment import Apartment, load_apartment
 from dusty_cli.errors import DustyError, PolicyError, UsageError
 from dusty_cli.names import find_room, suggestion
-from dusty_cli.policy import Policy, PolicyNotFound, Route, load_policy, save_policy, summary_rooms
+from dusty_cli.policy import Policy, PolicyNotFound, Route, load_policy, peek_apartment, save_policy, summary_rooms
 from dusty_cli.settings import Settings, resolve
 from dusty_cli.solver import OPTIMAL_TOLERANCE, Convergence, Solution, compare, reference, solve as exact_solution
 from dusty_cli.trainer import Training, check_window, train as train_q
@@ -149,14 +149,15 @@ def train(
 
 
 def _other_apartment(path: str | Path, apartment: Apartment) -> str | None:
-    """The name of the apartment the policy at ``path`` was trained on, if it is not ``apartment``."""
-    try:
-        previous = load_policy(path)
-    except DustyError:
+    """The name of the apartment the policy at ``path`` was trained on, if it is not ``apartment``
+    (the same file, edited since, is the same apartment)."""
+    previous = peek_apartment(path)
+    if previous is None or not isinstance(previous.get("name"), str):
         return None  # nothing there, or nothing worth naming: the save replaces it either way
-    if previous.digest == apartment.digest or previous.source == apartment.source:
+    same_file = previous.get("path") == apartment.path if apartment.path else previous.get("source") == apartment.source
+    if previous.get("sha256") == apartment.digest or same_file:
         return None
-    return previous.apartment
+    return previous["name"]
 
 
 def advice(apartment: Apartment, settings: Settings, training: Training, convergence: Convergence | None) -> Advice | None:

@@ -94,3 +94,23 @@ def test_every_help_ends_with_examples_and_reads_plainly(runner, command):
 
 def test_help_text_keeps_brackets(runner):
     assert "dusty[fast]" in runner.invoke(app, ["train", "--help"]).stdout
+
+
+def test_peek_reads_only_the_apartment_field_of_a_policy(runner, flat, workdir):
+    from dusty_cli.policy import peek_apartment
+
+    assert runner.invoke(app, ["train", flat, "--alpha", "0.95"]).exit_code == 0
+    peeked = peek_apartment(workdir / ".dusty/policy.json")
+    assert peeked["name"] == "flat" and peeked["source"] == "flat.yaml" and len(peeked["sha256"]) == 64
+    (workdir / "junk.json").write_text("not json", encoding="utf-8")
+    assert peek_apartment(workdir / "junk.json") is None and peek_apartment(workdir / "missing.json") is None
+    assert peek_apartment(workdir) is None  # a directory
+
+
+def test_peek_never_waits_on_a_fifo(workdir):
+    import os
+
+    from dusty_cli.policy import peek_apartment
+
+    os.mkfifo(workdir / "pipe")
+    assert peek_apartment(workdir / "pipe") is None
