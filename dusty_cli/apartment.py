@@ -30,7 +30,7 @@ import yaml
 
 from dusty_cli.errors import ApartmentError, SettingsError
 from dusty_cli.files import NotARegularFile, TooBig, read_bounded, reason
-from dusty_cli.names import describe_character, invisible, nfc, normalize_name, printable, suggestion
+from dusty_cli.names import describe_character, invisible, listing, nfc, normalize_name, printable, suggestion
 from dusty_cli.rewards import Rewards
 from dusty_cli.settings import SETTING_NAMES, check_setting, describe, maximum, upper_bound
 
@@ -104,10 +104,6 @@ class Apartment:
             target = np.concatenate([target, stays])
             reward = np.concatenate([reward, np.ones(len(stays))])
         return Rewards.from_edges(n, source, target, reward)
-
-    def doors_of(self, room: int) -> list[int]:
-        """The rooms one door away from ``room``, in room order."""
-        return sorted(b if a == room else a for a, b in self.doors if room in (a, b))
 
     def __deepcopy__(self, memo: dict) -> Apartment:
         return self  # immutable, so a copy is the apartment itself (Gymnasium deep-copies make's arguments)
@@ -1185,5 +1181,4 @@ def _reachability_warnings(rooms: list[str], doors: list[tuple[int, int]], dusty
 
 
 def _names(names: list[str], limit: int = 8) -> str:
-    shown = ", ".join(f"'{n}'" for n in names[:limit])
-    return shown + (f" and {len(names) - limit} more" if len(names) > limit else "")
+    return listing([f"'{n}'" for n in names[:limit]], limit, len(names))

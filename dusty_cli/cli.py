@@ -649,7 +649,7 @@ def _plan_flags():
 def _write_generated(plan, out: Optional[Path]) -> None:
     """Print the plan's YAML, or write it to ``out`` and say so."""
     from dusty_cli.apartment import MAX_FILE_BYTES
-    from dusty_cli.render import listing
+    from dusty_cli.names import listing
 
     text = plan.to_yaml()
     size = len(text.encode("utf-8"))

@@ -27,7 +27,7 @@ except ModuleNotFoundError as missing:  # pragma: no cover - exercised without t
 from dusty_cli import run
 from dusty_cli.apartment import Apartment
 from dusty_cli.errors import UsageError
-from dusty_cli.names import find_room, suggestion
+from dusty_cli.names import find_room, listing, suggestion
 from dusty_cli.settings import DEFAULTS
 from dusty_cli.solver import slip_per_room
 
@@ -267,10 +267,7 @@ def _slip_per_room(apartment: Apartment) -> NDArray[np.float64]:
 
 
 def _listing(names: list[str], limit: int = 6) -> str:
-    if not names:
-        return "none"
-    shown = ", ".join(names[:limit])
-    return shown + (f" and {len(names) - limit} more" if len(names) > limit else "")
+    return listing(names, limit) if names else "none"
 
 
 # ----------------------------------------------------------------------------

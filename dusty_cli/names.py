@@ -78,6 +78,19 @@ def closest(query: str, candidates: Sequence[str]) -> str | None:
     return by_key[found[0]] if found else None
 
 
+def listing(items: Sequence[str], limit: int = 3, total: int | None = None) -> str:
+    """'a, b, c', or 'a, b, c and 4 more' past ``limit`` items: the one way dusty lists a few names.
+
+    ``total`` is how many there are when ``items`` holds only the first ones.
+    """
+    total = len(items) if total is None else total
+    more = f" and {total - limit} more" if total > limit else ""
+    return ", ".join(items[:limit]) + more
+
+
+_listing = listing  # for suggestion, whose flag of the same name hides it
+
+
 def suggestion(
     query: str, candidates: Sequence[str], *, listing: bool = True, noun: str = "rooms", limit: int = 12
 ) -> str:
@@ -87,9 +100,8 @@ def suggestion(
     if near is not None:
         parts.append(f"did you mean '{printable(near)}'?")
     if listing:
-        shown = ", ".join(f"'{printable(c)}'" for c in candidates[:limit])
-        more = f" and {len(candidates) - limit} more" if len(candidates) > limit else ""
-        parts.append(f"the {noun} are {shown}{more}")
+        quoted = [f"'{printable(c)}'" for c in candidates[:limit]]
+        parts.append(f"the {noun} are {_listing(quoted, limit, len(candidates))}")
     return " ".join(parts) if near is None else f"{parts[0]} ({'; '.join(parts[1:])})" if len(parts) > 1 else parts[0]
 
 

@@ -21,7 +21,7 @@ from rich.table import Table
 from rich.text import Text
 
 from dusty_cli.jsontext import json_text
-from dusty_cli.names import printable
+from dusty_cli.names import listing, printable
 from dusty_cli.policy import DECIMALS, Policy, Route, summary_rooms
 from dusty_cli.solver import Convergence
 
@@ -50,12 +50,6 @@ ARROW = " → "
 
 _LOW = Color.from_rgb(40, 40, 40)
 _HIGH = Color.from_rgb(0, 110, 60)
-
-
-def listing(items: Sequence[str], limit: int = 3) -> str:
-    """'a, b, c', or 'a, b, c and 4 more' past ``limit`` items."""
-    more = f" and {len(items) - limit} more" if len(items) > limit else ""
-    return ", ".join(items[:limit]) + more
 
 
 def plural(count: int, noun: str) -> str:

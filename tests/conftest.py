@@ -67,3 +67,8 @@ def grid_rewards(width: int, height: int, dusty: int):
                 source += [room, other]
                 target += [other, room]
     return Rewards.from_edges(width * height, source, target, [1.0 if t == dusty else 0.0 for t in target])
+
+
+def neighbours(apartment, room: int) -> list[int]:
+    """The rooms one door away from ``room``, in room order (read from the doors themselves)."""
+    return sorted(b if a == room else a for a, b in apartment.doors if room in (a, b))

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from conftest import APARTMENTS
+from conftest import APARTMENTS, neighbours
 from dusty_cli.apartment import load_apartment, parse_apartment
 from dusty_cli.errors import ApartmentError
 
@@ -44,7 +44,7 @@ def test_apartment_is_immutable_and_keeps_settings_and_digest():
     assert dict(apartment.training) == {"alpha": 0.8, "gamma": 0.95, "episodes": 1000, "max_steps": 100, "seed": 0}
     assert len(apartment.digest) == 64
     assert apartment.name == "Seven-room test apartment"
-    assert apartment.doors_of(apartment.rooms.index("living room")) == [0, 2, 3, 6]
+    assert neighbours(apartment, apartment.rooms.index("living room")) == [0, 2, 3, 6]
 
 
 def test_names_in_doors_and_dust_match_loosely():

@@ -4,6 +4,8 @@ import json
 from collections import deque
 
 import pytest
+
+from conftest import neighbours
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -80,7 +82,7 @@ def test_building_rooms_doors_and_names():
     rooms = apartment.rooms
     assert sorted(rooms[b] for a, b in apartment.doors if rooms[a] == "stairs 1") == ["stairs 2"]
     on_floor_2 = [rooms.index(f"floor 2 room {i}") for i in range(1, 5)] + [rooms.index("stairs 2")]
-    assert apartment.doors_of(rooms.index("floor 2 hallway")) == on_floor_2
+    assert neighbours(apartment, rooms.index("floor 2 hallway")) == on_floor_2
 
 
 def test_random_plan_counts_and_connectivity():

@@ -7,9 +7,9 @@ from rich.console import Console
 
 from conftest import APARTMENTS
 from dusty_cli import run
+from dusty_cli.names import listing
 from dusty_cli.progress import progress_bar
 from dusty_cli.render import (
-    listing,
     number,
     print_matrix,
     print_training,
