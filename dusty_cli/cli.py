@@ -733,11 +733,6 @@ def generate_random_command(
     _write_generated(plan, out)
 
 
-def main() -> None:
-    """Entry point of the ``dusty`` console script."""
-    app()
-
-
 # ----------------------------------------------------------------------------
 # compare (the learners of issue 12 side by side)
 
@@ -1020,3 +1015,8 @@ def sweep_command(
         _print_json(render_sweep.sweep_json(report))
     else:
         render_sweep.print_sweep(_console(), report)
+
+
+def main() -> None:
+    """Run the ``dusty`` command line (``dusty_cli.__main__`` calls it, catching Ctrl-C while importing)."""
+    app()
