@@ -390,6 +390,9 @@ RoutesOpt = Annotated[
     Routes, typer.Option("--routes", help="auto: every route up to 1000 rooms (a few above); all: every route at any size.")
 ]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print the result as JSON instead of text.")]
+KernelOpt = Annotated[
+    Kernel, typer.Option("--kernel", help="Training loop: python, compiled (needs dusty[fast]) or auto. Results are identical.")
+]
 
 
 def _console(stderr: bool = False):
@@ -440,9 +443,7 @@ def train_command(
                      help="Train N independent runs (streams spawned from --seed), at most 1,000,000, and compare them; "
                      "saves nothing."),
     ] = None,
-    kernel: Annotated[
-        Kernel, typer.Option("--kernel", help="Training loop: python, compiled (needs dusty[fast]) or auto. Results are identical.")
-    ] = Kernel.AUTO,
+    kernel: KernelOpt = Kernel.AUTO,
     routes: RoutesOpt = Routes.AUTO,
     out: Annotated[Path, typer.Option("--out", help="Where to save the trained policy.")] = DEFAULT_POLICY,
     no_save: Annotated[bool, typer.Option("--no-save", help="Save nothing (the saved policy stays as it is).")] = False,
@@ -769,9 +770,7 @@ def compare_command(
                           help="Runs per learner, on streams spawned from --seed (the same for every learner), "
                           "at most 1,000,000.")
     ] = 10,
-    kernel: Annotated[
-        Kernel, typer.Option("--kernel", help="Training loop: python, compiled (needs dusty[fast]) or auto. Results are identical.")
-    ] = Kernel.AUTO,
+    kernel: KernelOpt = Kernel.AUTO,
     plot: Annotated[
         Optional[Path], typer.Option("--plot", metavar="FILE.svg", show_default=False,
                                      help="Also draw each learner's median learning curve, side by side, as SVG.")
@@ -949,9 +948,7 @@ def sweep_command(
         typer.Option("--scheduler", envvar=SCHEDULER_ENV, metavar="tcp://HOST:8786", show_default="run locally",
                      help=f"Run on the Dask cluster of this scheduler (or set {SCHEDULER_ENV}); needs dusty[dask]."),
     ] = None,
-    kernel: Annotated[
-        Kernel, typer.Option("--kernel", help="Training loop: python, compiled (needs dusty[fast]) or auto. Results are identical.")
-    ] = Kernel.AUTO,
+    kernel: KernelOpt = Kernel.AUTO,
     check: Annotated[bool, typer.Option("--check", help="Only check the sweep file and its apartments; run nothing.")] = False,
     plot: Annotated[
         Optional[Path], typer.Option("--plot", metavar="FILE.svg", show_default=False,

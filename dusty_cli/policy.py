@@ -119,7 +119,7 @@ class Policy:
             episodes=episodes,
             source=apartment.source,
             digest=apartment.digest,
-            apartment_path=getattr(apartment, "path", None),
+            apartment_path=apartment.path,
             tie_tolerance=tie_tolerance,
             positions=apartment.positions,
             quality=quality,

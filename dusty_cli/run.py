@@ -255,9 +255,7 @@ def train_seeds(
     """``count`` runs; run i uses ``SeedSequence(seed).spawn(count)[i]``. Nothing is saved."""
     apartment = apartment_of(apartment)
     settings = settings_for(apartment, flags)
-    solved = exact_solution(apartment.rewards, settings.gamma, slip=apartment.slip)
-    exact = solved.q
-    own = normalize(reference(apartment.rewards, settings, apartment.slip, q_star=solved)[0].q)
+    exact, own = references(apartment, settings)
     errors, optimal, episodes = np.zeros(count), np.zeros(count, dtype=np.int64), np.zeros(count, dtype=np.int64)
     curves = []
     judged = None
