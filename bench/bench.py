@@ -4,7 +4,7 @@ It measures, on this machine, and prints markdown tables:
 
 1. **Side by side on seven_rooms:** a literal implementation of the article's code listing
    (dense R, ``np.where`` over the row, ``np.random.choice`` at every move, the start room kept for the
-   whole episode) against ``dusty_cli.trainer.train`` with the Python kernel and, when numba is installed,
+   whole episode) against ``dusty_cli.learning.trainer.train`` with the Python kernel and, when numba is installed,
    the compiled kernel (warm: its first call, which loads or compiles the machine code, is timed apart in
    fresh processes); and two baselines that read pre-made draws: the compiled kernel's loop alone, and the
    same loop in plain C (``bench/c_loop.c``, built at bench time with ``cc -O2`` into a temporary folder,
@@ -99,11 +99,15 @@ def time_article(R, settings, repeats: int) -> dict:
         start = time.perf_counter_ns()
         Q, moves = article_q_learning(R, settings.gamma, settings.alpha, settings.episodes, settings.max_steps)
         runs.append(((time.perf_counter_ns() - start) / moves, moves))
-    return {"ns_per_move": statistics.median(r[0] for r in runs), "moves": statistics.median(r[1] for r in runs), "q": Q}
+    return {
+        "ns_per_move": statistics.median(r[0] for r in runs),
+        "moves": statistics.median(r[1] for r in runs),
+        "q": Q,
+    }
 
 
 def settings_for(episodes: int, seed: int = 0):
-    from dusty_cli.settings import Settings
+    from dusty_cli.model.settings import Settings
 
     return Settings(alpha=0.8, gamma=0.95, episodes=episodes, max_steps=100, seed=seed)
 
@@ -129,7 +133,7 @@ class Contenders:
     def __init__(self, rewards, settings, c_loop) -> None:
         import numpy as np
 
-        from dusty_cli.trainer import schedule
+        from dusty_cli.learning.trainer import schedule
 
         self.rewards, self.settings = rewards, settings
         s = settings
@@ -147,7 +151,7 @@ class Contenders:
         self.used = 0
 
     def train(self, kernel: str):
-        from dusty_cli.trainer import train
+        from dusty_cli.learning.trainer import train
 
         def run():
             start = time.perf_counter_ns()
@@ -162,19 +166,30 @@ class Contenders:
         """The compiled kernel's loop alone (``loop.run`` compiled), on the pre-generated draws (as the C loop)."""
         import numpy as np
 
-        from dusty_cli import loop
-        from dusty_cli.kernel_compiled import run as compiled_run
-        from dusty_cli.trainer import discount_table
+        from dusty_cli.learning import loop
+        from dusty_cli.learning.kernel_compiled import run as compiled_run
+        from dusty_cli.learning.trainer import discount_table
 
         s = self.settings
         graph = (self.indptr.astype(np.int32), self.target.astype(np.int32), self.reward, np.zeros(0))
         stream = (self.draws >> np.uint64(11)).astype(np.int64)
-        plan = (self.alphas, self.epsilons, s.gamma, s.max_steps, loop.Q_LEARNING,
-                np.array(discount_table(s.gamma, s.max_steps)))  # fmt: skip
+        plan = (
+            self.alphas,
+            self.epsilons,
+            s.gamma,
+            s.max_steps,
+            loop.Q_LEARNING,
+            np.array(discount_table(s.gamma, s.max_steps)),
+        )
 
         def run():
-            table = (np.zeros(self.rewards.n_moves), np.zeros(self.rewards.n_rooms), np.zeros(0), self.tied.copy(),
-                     np.zeros(1))  # fmt: skip
+            table = (
+                np.zeros(self.rewards.n_moves),
+                np.zeros(self.rewards.n_rooms),
+                np.zeros(0),
+                self.tied.copy(),
+                np.zeros(1),
+            )
             state = np.array(loop.new_state(), dtype=np.int64)
             start = time.perf_counter_ns()
             steps = compiled_run(graph, table, stream, state, plan)
@@ -197,11 +212,22 @@ class Contenders:
             q, best = np.zeros(self.rewards.n_moves), np.zeros(self.rewards.n_rooms)
             start = time.perf_counter_ns()
             steps = self.c_loop(
-                self.indptr.ctypes.data, self.target.ctypes.data, self.reward.ctypes.data, q.ctypes.data,
-                best.ctypes.data, self.draws.ctypes.data, len(self.draws), self.alphas.ctypes.data,
-                self.epsilons.ctypes.data, s.episodes, s.gamma, s.max_steps, self.rewards.n_rooms,
-                self.tied.ctypes.data, ctypes.byref(used),
-            )  # fmt: skip
+                self.indptr.ctypes.data,
+                self.target.ctypes.data,
+                self.reward.ctypes.data,
+                q.ctypes.data,
+                best.ctypes.data,
+                self.draws.ctypes.data,
+                len(self.draws),
+                self.alphas.ctypes.data,
+                self.epsilons.ctypes.data,
+                s.episodes,
+                s.gamma,
+                s.max_steps,
+                self.rewards.n_rooms,
+                self.tied.ctypes.data,
+                ctypes.byref(used),
+            )
             ns = time.perf_counter_ns() - start
             assert steps >= 0, "the C loop ran out of draws"
             self.results["C loop"] = q
@@ -249,13 +275,13 @@ def build_c_loop(folder: Path):
 
 def first_call_child() -> None:
     """In a fresh process: the one-time costs of the compiled kernel on seven_rooms; prints JSON."""
-    from dusty_cli.apartment import load_apartment
-    from dusty_cli.trainer import train
+    from dusty_cli.learning.trainer import train
+    from dusty_cli.model.apartment import load_apartment
 
     rewards = load_apartment(SEVEN_ROOMS).rewards
     settings = settings_for(1000)
     start = time.perf_counter()
-    import dusty_cli.kernel_compiled  # noqa: F401  (numba and the kernel's module)
+    import dusty_cli.learning.kernel_compiled  # noqa: F401  (numba and the kernel's module)
 
     imported = time.perf_counter()
     train(rewards, settings, kernel="compiled")
@@ -275,8 +301,9 @@ def first_call(runs: int) -> dict:
                 # An empty cache for each compiling run; the compiling runs leave it filled for the cached ones.
                 cache = Path(folder) / (f"empty{run}" if kind == "compile" else "empty0")
                 env = {**os.environ, "NUMBA_CACHE_DIR": str(cache)}
-                out = subprocess.run([sys.executable, __file__, "--first-call"], env=env, capture_output=True,
-                                     text=True, check=True)  # fmt: skip
+                out = subprocess.run(
+                    [sys.executable, __file__, "--first-call"], env=env, capture_output=True, text=True, check=True
+                )
                 measured.append(json.loads(out.stdout))
             result[kind] = {key: statistics.median(m[key] for m in measured) for key in measured[0]}
     return result
@@ -285,7 +312,7 @@ def first_call(runs: int) -> dict:
 def side_by_side(repeats: int, folder: Path, smoke: bool = False) -> list[str]:
     import numpy as np
 
-    from dusty_cli.apartment import load_apartment
+    from dusty_cli.model.apartment import load_apartment
 
     apartment = load_apartment(SEVEN_ROOMS)
     settings = settings_for(1000)
@@ -311,7 +338,7 @@ def side_by_side(repeats: int, folder: Path, smoke: bool = False) -> list[str]:
     for repeat in range(repeats):
         np.random.seed(settings.seed + repeat)
         start = time.perf_counter_ns()
-        Q, article_moves = article_q_learning(R, settings.gamma, settings.alpha, settings.episodes, settings.max_steps)
+        _Q, article_moves = article_q_learning(R, settings.gamma, settings.alpha, settings.episodes, settings.max_steps)
         article_runs.append(((time.perf_counter_ns() - start) / article_moves, article_moves))
         for name, (run, runs) in plan.items():
             timed[name].append(median_ns_per_move(run, runs)[0])
@@ -333,7 +360,7 @@ def side_by_side(repeats: int, folder: Path, smoke: bool = False) -> list[str]:
         identical = "-" if name not in same else "yes" if same[name] else "**no**"
         if name == "python":
             identical = "(itself)"
-        return (f"| {label} | {moves:,} | {ns[name]:,.1f} | {article / ns[name]:,.0f}x | {versus_c} | {identical} |")
+        return f"| {label} | {moves:,} | {ns[name]:,.1f} | {article / ns[name]:,.0f}x | {versus_c} | {identical} |"
 
     lines = [
         "### Side by side: seven_rooms, alpha 0.8, gamma 0.95, 1000 episodes, max_steps 100",
@@ -372,7 +399,7 @@ def side_by_side(repeats: int, folder: Path, smoke: bool = False) -> list[str]:
             f"The compiled line is **warm**: its first call in the process, which loads numba's cached machine code "
             f"(or compiles it), is not timed. Measured apart, in fresh processes (medians of "
             f"{max(1, min(repeats, 3))}): importing numba and the kernel module takes "
-            f"{cost['cached']['import_s'] * 1000:,.0f} ms; the first `train(kernel=\"compiled\")` then takes "
+            f'{cost["cached"]["import_s"] * 1000:,.0f} ms; the first `train(kernel="compiled")` then takes '
             f"{cost['cached']['first_s'] * 1000:,.0f} ms with numba's cache filled (the usual case after the first "
             "run) "
             f"and {cost['compile']['first_s']:,.1f} s with an empty cache (compiling); the second call takes "
@@ -417,18 +444,28 @@ def draws_per_move(rewards, settings, slip: float) -> float:
     """The draws one move takes on average: the Python loop run once over a pre-made stream."""
     import numpy as np
 
-    from dusty_cli import loop
-    from dusty_cli.trainer import LEARNER_CODES, discount_table, schedule
+    from dusty_cli.learning import loop
+    from dusty_cli.learning.trainer import LEARNER_CODES, discount_table, schedule
 
     s = settings
     stream = [x >> 11 for x in np.random.PCG64(s.seed).random_raw(s.episodes * (1 + 6 * s.max_steps)).tolist()]
     n_moves, n_rooms = rewards.n_moves, rewards.n_rooms
     twin = 2 * n_moves if s.learner == "double-q" else 0
-    graph = (rewards.indptr.tolist(), rewards.target.tolist(), rewards.reward.tolist(), [slip] * n_rooms if slip else [])
+    graph = (
+        rewards.indptr.tolist(),
+        rewards.target.tolist(),
+        rewards.reward.tolist(),
+        [slip] * n_rooms if slip else [],
+    )
     table = ([0.0] * n_moves, [0.0] * n_rooms, [0.0] * twin, [0] * n_moves, [0.0])
-    plan = (schedule(s.alpha, s.alpha_min, s.alpha_decay, s.episodes),
-            schedule(s.epsilon, s.epsilon_min, s.epsilon_decay, s.episodes), s.gamma, s.max_steps,
-            LEARNER_CODES[s.learner], discount_table(s.gamma, s.max_steps))  # fmt: skip
+    plan = (
+        schedule(s.alpha, s.alpha_min, s.alpha_decay, s.episodes),
+        schedule(s.epsilon, s.epsilon_min, s.epsilon_decay, s.episodes),
+        s.gamma,
+        s.max_steps,
+        LEARNER_CODES[s.learner],
+        discount_table(s.gamma, s.max_steps),
+    )
     state = loop.new_state()
     moves = loop.run(graph, table, stream, state, plan)
     assert state[loop.EPISODE] == s.episodes
@@ -441,9 +478,9 @@ def learners(repeats: int, smoke: bool = False) -> list[str]:
 
     import numpy as np
 
-    from dusty_cli.apartment import load_apartment
-    from dusty_cli.settings import LEARNERS
-    from dusty_cli.trainer import train
+    from dusty_cli.learning.trainer import train
+    from dusty_cli.model.apartment import load_apartment
+    from dusty_cli.model.settings import LEARNERS
 
     rewards = load_apartment(SEVEN_ROOMS).rewards
     kernels = ["python", "compiled"] if compiled_installed() else ["python"]
@@ -488,8 +525,10 @@ def learners(repeats: int, smoke: bool = False) -> list[str]:
         identical = "yes" if same[(learner, slip, epsilon)] else "**no**"
         if len(kernels) == 1:
             identical = "-"
-        lines.append(f"| {learner} | {epsilon:g} | {slip:g} | {draws_per_move(rewards, settings, slip):.2f} | "
-                     f"{' | '.join(cells)} | {identical} |")  # fmt: skip
+        lines.append(
+            f"| {learner} | {epsilon:g} | {slip:g} | {draws_per_move(rewards, settings, slip):.2f} | "
+            f"{' | '.join(cells)} | {identical} |"
+        )
     lines += [
         "",
         f"Medians over {repeats} rounds; each round runs every line {runs['python']} times with the Python kernel"
@@ -527,8 +566,8 @@ def peak_rss_mib() -> float:
 def child(path: str, episodes: int) -> None:
     """One measurement in a fresh process: load, train, peak memory; prints JSON."""
     before = peak_rss_mib()
-    from dusty_cli.apartment import load_apartment
-    from dusty_cli.trainer import train
+    from dusty_cli.learning.trainer import train
+    from dusty_cli.model.apartment import load_apartment
 
     settings = settings_for(episodes)
     imported = peak_rss_mib()
@@ -572,23 +611,27 @@ def child(path: str, episodes: int) -> None:
         train(rewards, settings, kernel="compiled")  # loads (or compiles) the kernel; not timed
         compiled_ns = warm("compiled")
         compiled_marginal = marginal("compiled")
-    print(json.dumps({
-        "rooms": len(apartment.rooms),
-        "doors": len(apartment.doors),
-        "load_s": (loaded - start) / 1e9,
-        "compile_s": (compiled - loaded) / 1e9,
-        "train_s": (trained - compiled) / 1e9,
-        "total_s": (trained - start) / 1e9,
-        "steps": training.steps,
-        "ns_per_move": python_ns,
-        "compiled_ns_per_move": compiled_ns,
-        "marginal_ns_per_move": python_marginal,
-        "compiled_marginal_ns_per_move": compiled_marginal,
-        "cold_ns_per_move": (trained - compiled) / training.steps,
-        "rss_start_mib": before,
-        "rss_imported_mib": imported,
-        "peak_rss_mib": peak,
-    }))
+    print(
+        json.dumps(
+            {
+                "rooms": len(apartment.rooms),
+                "doors": len(apartment.doors),
+                "load_s": (loaded - start) / 1e9,
+                "compile_s": (compiled - loaded) / 1e9,
+                "train_s": (trained - compiled) / 1e9,
+                "total_s": (trained - start) / 1e9,
+                "steps": training.steps,
+                "ns_per_move": python_ns,
+                "compiled_ns_per_move": compiled_ns,
+                "marginal_ns_per_move": python_marginal,
+                "compiled_marginal_ns_per_move": compiled_marginal,
+                "cold_ns_per_move": (trained - compiled) / training.steps,
+                "rss_start_mib": before,
+                "rss_imported_mib": imported,
+                "peak_rss_mib": peak,
+            }
+        )
+    )
 
 
 def cli_env(folder: str) -> dict[str, str]:
@@ -615,8 +658,9 @@ print(json.dumps({"s": time.perf_counter() - start, "mib": usage.ru_maxrss / 102
 
 def run_measured(argv: list[str], cwd: str) -> tuple[float, float]:
     """Run a command; return its wall-clock seconds and its own peak RSS in MiB."""
-    out = subprocess.run([sys.executable, "-c", LAUNCHER, *argv], cwd=cwd, env=cli_env(cwd), capture_output=True,
-                         text=True, check=True)  # fmt: skip
+    out = subprocess.run(
+        [sys.executable, "-c", LAUNCHER, *argv], cwd=cwd, env=cli_env(cwd), capture_output=True, text=True, check=True
+    )
     result = json.loads(out.stdout)
     if result["code"] != 0:
         raise RuntimeError(f"{' '.join(argv)} failed ({result['code']}): {result['error']}")
@@ -624,9 +668,9 @@ def run_measured(argv: list[str], cwd: str) -> tuple[float, float]:
 
 
 def sweep(sizes: list[int], repeats: int, article_max: int, article_repeats: int) -> list[str]:
-    from dusty_cli.apartment import load_apartment
-    from dusty_cli.files import write_atomic
-    from dusty_cli.generate import grid
+    from dusty_cli.model.apartment import load_apartment
+    from dusty_cli.model.generate import grid
+    from dusty_cli.reading.files import write_atomic
 
     rows = []
     with tempfile.TemporaryDirectory(prefix="dusty-bench-") as folder:
@@ -638,11 +682,15 @@ def sweep(sizes: list[int], repeats: int, article_max: int, article_repeats: int
             for _ in range(repeats):
                 out = subprocess.run(
                     [sys.executable, __file__, "--child", str(path), str(SWEEP_EPISODES)],
-                    capture_output=True, text=True, check=True,
+                    capture_output=True,
+                    text=True,
+                    check=True,
                 )
                 runs.append(json.loads(out.stdout))
-            row = {key: statistics.median(run[key] for run in runs) if runs[0][key] is not None else None
-                   for key in runs[0]}  # fmt: skip
+            row = {
+                key: statistics.median(run[key] for run in runs) if runs[0][key] is not None else None
+                for key in runs[0]
+            }
             command = [*dusty_command(), "train", path.name, "--episodes", str(SWEEP_EPISODES), "--out", "policy.json"]
             ends = [run_measured(command, folder) for _ in range(repeats + 1)][1:]  # the first fills the bytecode cache
             row["cli_s"] = statistics.median(end[0] for end in ends)
@@ -672,8 +720,10 @@ def sweep(sizes: list[int], repeats: int, article_max: int, article_repeats: int
     ]
     for row in rows:
         article = row["article"]
-        versus = f"{article['ns_per_move']:,.0f} | {article['ns_per_move'] / row['ns_per_move']:,.1f}x" if article else (
-            "skipped (dense N x N) | -"
+        versus = (
+            f"{article['ns_per_move']:,.0f} | {article['ns_per_move'] / row['ns_per_move']:,.1f}x"
+            if article
+            else ("skipped (dense N x N) | -")
         )
         fast = row["compiled_ns_per_move"]
         fast_text = f"{fast:,.1f} | {fast / fastest_compiled:.2f}x" if fast is not None else "not installed | -"
@@ -694,7 +744,7 @@ def sweep(sizes: list[int], repeats: int, article_max: int, article_repeats: int
         "(read, YAML compose, checks); *train s* is the first `trainer.train` of the process (the Python kernel); "
         "*ns/move* is the time per move (Q update), the median of three more runs in the same process (the first run "
         "pays one-time costs such as the first chunk of draws); *compiled ns/move* the same for "
-        "`train(kernel=\"compiled\")` after one untimed call that loads numba's cached kernel, with the same Q and "
+        '`train(kernel="compiled")` after one untimed call that loads numba\'s cached kernel, with the same Q and '
         "steps (checked); *marginal ns/move* is what one more move costs, without the per-run setup that a whole "
         "run's ns/move spreads over its moves (turning the reward arrays into lists, fetching the first draws): the "
         f"time of a {2 * SWEEP_EPISODES:,}-episode run less that of a {SWEEP_EPISODES:,}-episode one, over the moves "
@@ -711,8 +761,10 @@ def sweep(sizes: list[int], repeats: int, article_max: int, article_repeats: int
         "",
         "| rooms | `dusty train` s | peak RSS MiB | policy file MiB |",
         "| ---: | ---: | ---: | ---: |",
-        *(f"| {row['rooms']:,.0f} | {row['cli_s']:.2f} | {row['cli_mib']:,.0f} | {row['policy_mib']:.2f} |"
-          for row in rows),
+        *(
+            f"| {row['rooms']:,.0f} | {row['cli_s']:.2f} | {row['cli_mib']:,.0f} | {row['policy_mib']:.2f} |"
+            for row in rows
+        ),
         "",
     ]
     return lines
@@ -732,7 +784,9 @@ FLOOR_IMPORTS = "import numpy, yaml, pydantic, typer, rich.console, rich.table"
 # The `train` floor, then `dusty train` with the command's body replaced by a no-op: typer still builds the command
 # and turns every option into its value. So this run costs the floor plus typer's parsing, and nothing of dusty's
 # work but importing dusty_cli.cli (about a millisecond).
-PARSE_ONLY = FLOOR_IMPORTS + """
+PARSE_ONLY = (
+    FLOOR_IMPORTS
+    + """
 import functools, sys
 import dusty_cli.cli as cli
 for command in cli.app.registered_commands:
@@ -741,19 +795,34 @@ for command in cli.app.registered_commands:
 sys.argv = ["dusty", *sys.argv[1:]]
 cli.main()
 """
+)
 
 # (module, function, what it is) for the in-process breakdown of one `dusty train`.
 STAGES = (
-    ("typer.core", "build_runtime_param", "typer turning the options into values (it imports typer._adapters and "
-     "builds a pydantic TypeAdapter per option, given or not)"),
-    ("dusty_cli.apartment", "load_apartment", "dusty: load the apartment file"),
-    ("dusty_cli.solver", "solve", "dusty: exact solution (value iteration) for the convergence report"),
-    ("dusty_cli.trainer", "train", "dusty: train, recording the learning curve (its first call imports numpy.random)"),
-    ("dusty_cli.solver", "compare", "dusty: compare with the exact solution"),
-    ("dusty_cli.policy", "save_policy", "dusty: save the policy"),
-    ("dusty_cli.render", "print_training", "dusty: print the table, routes and report"),
+    (
+        "typer.core",
+        "build_runtime_param",
+        "typer turning the options into values (it imports typer._adapters and "
+        "builds a pydantic TypeAdapter per option, given or not)",
+    ),
+    ("dusty_cli.model.apartment", "load_apartment", "dusty: load the apartment file"),
+    ("dusty_cli.learning.solver", "solve", "dusty: exact solution (value iteration) for the convergence report"),
+    (
+        "dusty_cli.learning.trainer",
+        "train",
+        "dusty: train, recording the learning curve (its first call imports numpy.random)",
+    ),
+    ("dusty_cli.learning.solver", "compare", "dusty: compare with the exact solution"),
+    ("dusty_cli.learning.policy", "save_policy", "dusty: save the policy"),
+    ("dusty_cli.text.render", "print_training", "dusty: print the table, routes and report"),
 )
-DUSTY_MODULES = ("dusty_cli.apartment", "dusty_cli.solver", "dusty_cli.trainer", "dusty_cli.policy", "dusty_cli.render")
+DUSTY_MODULES = (
+    "dusty_cli.model.apartment",
+    "dusty_cli.learning.solver",
+    "dusty_cli.learning.trainer",
+    "dusty_cli.learning.policy",
+    "dusty_cli.text.render",
+)
 
 
 def stages_child(args: list[str]) -> None:
@@ -814,8 +883,12 @@ def startup(runs: int) -> list[str]:
         ("`dusty --help`", "help", '`python -c "import typer, typer.rich_utils"`', "help floor"),
         ("`dusty train apartments/seven_rooms.yaml`", "train", f'`python -c "{floor}"`', "train floor"),
         ("(same)", "train", "the same + `typer._adapters`", "train floor + adapters"),
-        ("the `train` floor, then `dusty train …` with a no-op body (typer's parsing)", "parse only", "the `train` floor",
-         "train floor"),
+        (
+            "the `train` floor, then `dusty train …` with a no-op body (typer's parsing)",
+            "parse only",
+            "the `train` floor",
+            "train floor",
+        ),
     ]
     with tempfile.TemporaryDirectory(prefix="dusty-bench-") as folder:
         (Path(folder) / "apartments").mkdir()
@@ -829,8 +902,14 @@ def startup(runs: int) -> list[str]:
                 times[key].append(time.perf_counter() - start)
         parts = []
         for _ in range(runs):
-            out = subprocess.run([sys.executable, __file__, "--stages", *seven], cwd=folder, env=env, check=True,
-                                 capture_output=True, text=True)  # fmt: skip
+            out = subprocess.run(
+                [sys.executable, __file__, "--stages", *seven],
+                cwd=folder,
+                env=env,
+                check=True,
+                capture_output=True,
+                text=True,
+            )
             parts.append(json.loads(out.stdout))
     ms = {key: statistics.median(values[1:]) * 1000 for key, values in times.items()}
     lines = [
@@ -906,7 +985,9 @@ def cpu_ceiling() -> float:
     return alone / together
 
 
-def sweep_engines(repeats: int, folder: Path, tiny_runs: int = 512, memory_runs: tuple[int, int] = (1_000, 8_000)) -> list[str]:
+def sweep_engines(
+    repeats: int, folder: Path, tiny_runs: int = 512, memory_runs: tuple[int, int] = (1_000, 8_000)
+) -> list[str]:
     """``dusty sweep`` per engine, in interleaved rounds: a 64-run sweep, the engine's start-up and per-run costs."""
     sweep_file = folder / "engines.yaml"
     sweep_file.write_text(ENGINES_SWEEP, encoding="utf-8")
@@ -935,8 +1016,9 @@ def sweep_engines(repeats: int, folder: Path, tiny_runs: int = 512, memory_runs:
             for index, (name, options) in enumerate(engines.items()):
                 for kind, path in sweeps.items():
                     out = folder / f"{kind}-{number}-{index}.jsonl"
-                    elapsed, _ = run_measured([*dusty_command(), "sweep", str(path), "--out", str(out), *options],
-                                              str(folder))  # fmt: skip
+                    elapsed, _ = run_measured(
+                        [*dusty_command(), "sweep", str(path), "--out", str(out), *options], str(folder)
+                    )
                     data = out.read_bytes()
                     if expected.setdefault(kind, data) != data:
                         raise RuntimeError(f"{name} wrote other results than the first engine for {kind}")
@@ -969,8 +1051,10 @@ def sweep_engines(repeats: int, folder: Path, tiny_runs: int = 512, memory_runs:
             workers = 1 if name == "1 process" else 2
             per_run_wall = (large - small) / (tiny_runs - few)
             own = statistics.median(inside[name])
-            lines.append(f"| {name} | {wall:.2f} | {one / wall:.2f}x | {(small - few * per_run_wall) * 1000:.0f} | "
-                         f"{(per_run_wall * workers - own) * 1000:.2f} | {own * 1000:.2f} |")  # fmt: skip
+            lines.append(
+                f"| {name} | {wall:.2f} | {one / wall:.2f}x | {(small - few * per_run_wall) * 1000:.0f} | "
+                f"{(per_run_wall * workers - own) * 1000:.2f} | {own * 1000:.2f} |"
+            )
         lines.append("")
     finally:
         if cluster is not None:
@@ -1020,8 +1104,13 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, help="repeats per measurement (default 5, quick 2)")
     parser.add_argument("--runs", type=int, help="start-up runs per command (default 15, quick 5)")
     parser.add_argument("--article-max", type=int, default=1_000, help="largest sweep size for the article baseline")
-    parser.add_argument("--skip", action="append", default=[], choices=["side", "sweep", "startup", "draw", "engines"],
-                        help="leave a part out (repeatable)")
+    parser.add_argument(
+        "--skip",
+        action="append",
+        default=[],
+        choices=["side", "sweep", "startup", "draw", "engines"],
+        help="leave a part out (repeatable)",
+    )
     parser.add_argument("--child", nargs=2, metavar=("PATH", "EPISODES"), help=argparse.SUPPRESS)
     parser.add_argument("--first-call", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--stages", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
@@ -1072,8 +1161,16 @@ DRAW_CASES = (
     ("apartments/seven_rooms.yaml", None, "seven rooms (positions)"),
     (None, ["grid", "5", "5"], "5 x 5 grid heat map"),
     (None, ["random", "--rooms", "40", "--extra-doors", "10"], "random plan, 40 rooms (positions)"),
-    (None, ["random", "--rooms", "200", "--extra-doors", "100", "--no-positions"], "random plan, 200 rooms, laid out automatically"),
-    (None, ["random", "--rooms", "500", "--extra-doors", "250", "--no-positions"], "random plan, 500 rooms, laid out automatically"),
+    (
+        None,
+        ["random", "--rooms", "200", "--extra-doors", "100", "--no-positions"],
+        "random plan, 200 rooms, laid out automatically",
+    ),
+    (
+        None,
+        ["random", "--rooms", "500", "--extra-doors", "250", "--no-positions"],
+        "random plan, 500 rooms, laid out automatically",
+    ),
     (None, ["grid", "100", "100"], "100 x 100 grid heat map"),
     (None, ["grid", "200", "200"], "200 x 200 grid heat map"),
 )
@@ -1089,10 +1186,18 @@ def drawings(repeats: int, quick: bool, smoke: bool = False) -> list[str]:
         formats = ("svg",) if smoke else ("svg", "png")
     except ImportError:
         formats = ("svg",)
-    lines = ["", "### dusty draw", "", "`dusty draw FILE --exact --out OUT` end to end (median of "
-             f"{repeats}; load, exact solution, layout, drawing, writing).", "",
-             "| drawing | rooms | " + " | ".join(f"{f.upper()} s | {f.upper()} MiB RSS | {f.upper()} file" for f in formats) + " |",
-             "| --- | ---: | " + " | ".join("---: | ---: | ---:" for _ in formats) + " |"]  # fmt: skip
+    lines = [
+        "",
+        "### dusty draw",
+        "",
+        "`dusty draw FILE --exact --out OUT` end to end (median of "
+        f"{repeats}; load, exact solution, layout, drawing, writing).",
+        "",
+        "| drawing | rooms | "
+        + " | ".join(f"{f.upper()} s | {f.upper()} MiB RSS | {f.upper()} file" for f in formats)
+        + " |",
+        "| --- | ---: | " + " | ".join("---: | ---: | ---:" for _ in formats) + " |",
+    ]
     with tempfile.TemporaryDirectory(prefix="dusty-bench-draw-") as folder:
         for number, (bundled, generate, what) in enumerate(DRAW_CASES[:2] if smoke else DRAW_CASES):
             if quick and generate and "200" in generate[1:3] and generate[0] == "grid":
@@ -1102,20 +1207,26 @@ def drawings(repeats: int, quick: bool, smoke: bool = False) -> list[str]:
                 shutil.copy(ROOT / bundled, path)
             else:
                 args = [a for a in generate if a != "--no-positions"]
-                subprocess.run([*dusty_command(), "generate", *args, "--out", str(path)], check=True, capture_output=True)
+                subprocess.run(
+                    [*dusty_command(), "generate", *args, "--out", str(path)], check=True, capture_output=True
+                )
                 if "--no-positions" in generate:
                     text = path.read_text(encoding="utf-8")
                     path.write_text(text[: text.index("positions:")], encoding="utf-8")
-            from dusty_cli.apartment import load_apartment
+            from dusty_cli.model.apartment import load_apartment
 
             rooms = len(load_apartment(path).rooms)
             cells = []
             for fmt in formats:
                 out = Path(folder) / f"plan{number}.{fmt}"
-                runs = [run_measured([*dusty_command(), "draw", str(path), "--exact", "--out", str(out)], folder)
-                        for _ in range(repeats)]  # fmt: skip
-                cells.append(f"{statistics.median(r[0] for r in runs):.2f} | {statistics.median(r[1] for r in runs):.0f} | "
-                             f"{out.stat().st_size / 2**20:.2f} MiB")  # fmt: skip
+                runs = [
+                    run_measured([*dusty_command(), "draw", str(path), "--exact", "--out", str(out)], folder)
+                    for _ in range(repeats)
+                ]
+                cells.append(
+                    f"{statistics.median(r[0] for r in runs):.2f} | {statistics.median(r[1] for r in runs):.0f} | "
+                    f"{out.stat().st_size / 2**20:.2f} MiB"
+                )
             lines.append(f"| {what} | {rooms:,} | " + " | ".join(cells) + " |")
     return lines
 

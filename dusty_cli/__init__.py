@@ -12,22 +12,46 @@ __version__ = "0.1.0"
 
 if TYPE_CHECKING:
     from dusty_cli.api import ByName, Convergence, Result, TrainSettings, load, load_policy, solve, train
-    from dusty_cli.apartment import Apartment
     from dusty_cli.errors import ApartmentError, DustyError, PolicyError, SettingsError, UsageError
-    from dusty_cli.settings import Settings
+    from dusty_cli.model.apartment import Apartment
+    from dusty_cli.model.settings import Settings
 
 _EXPORTS = {
-    "load": "dusty_cli.api", "train": "dusty_cli.api", "solve": "dusty_cli.api", "load_policy": "dusty_cli.api",
-    "Result": "dusty_cli.api", "Convergence": "dusty_cli.api", "TrainSettings": "dusty_cli.api",
-    "ByName": "dusty_cli.api", "Apartment": "dusty_cli.apartment", "Settings": "dusty_cli.settings",
-    "DustyError": "dusty_cli.errors", "ApartmentError": "dusty_cli.errors", "PolicyError": "dusty_cli.errors",
-    "SettingsError": "dusty_cli.errors", "UsageError": "dusty_cli.errors",
-}  # fmt: skip
+    "load": "dusty_cli.api",
+    "train": "dusty_cli.api",
+    "solve": "dusty_cli.api",
+    "load_policy": "dusty_cli.api",
+    "Result": "dusty_cli.api",
+    "Convergence": "dusty_cli.api",
+    "TrainSettings": "dusty_cli.api",
+    "ByName": "dusty_cli.api",
+    "Apartment": "dusty_cli.model.apartment",
+    "Settings": "dusty_cli.model.settings",
+    "DustyError": "dusty_cli.errors",
+    "ApartmentError": "dusty_cli.errors",
+    "PolicyError": "dusty_cli.errors",
+    "SettingsError": "dusty_cli.errors",
+    "UsageError": "dusty_cli.errors",
+}
 
 __all__ = [
-    "Apartment", "ApartmentError", "ByName", "Convergence", "DustyError", "PolicyError", "Result", "Settings",
-    "SettingsError", "TrainSettings", "UsageError", "__version__", "load", "load_policy", "solve", "train",
-]  # fmt: skip
+    "Apartment",
+    "ApartmentError",
+    "ByName",
+    "Convergence",
+    "DustyError",
+    "PolicyError",
+    "Result",
+    "Settings",
+    "SettingsError",
+    "TrainSettings",
+    "UsageError",
+    "__version__",
+    "load",
+    "load_policy",
+    "solve",
+    "train",
+]
 
 
 def __getattr__(name: str) -> Any:

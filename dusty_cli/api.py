@@ -14,12 +14,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal, TypedDict, Unpack
 
-from dusty_cli import policy as _policy
-from dusty_cli import render, run
-from dusty_cli.apartment import Apartment, ByName
+from dusty_cli import run
 from dusty_cli.errors import SettingsError
+from dusty_cli.learning import policy as _policy
+from dusty_cli.model.apartment import Apartment, ByName
+from dusty_cli.model.settings import SETTING_NAMES, Settings, check_setting
 from dusty_cli.names import find_room, suggestion
-from dusty_cli.settings import SETTING_NAMES, Settings, check_setting
+from dusty_cli.text import render
 
 Kernel = Literal["auto", "python", "compiled"]
 
@@ -76,10 +77,12 @@ class Convergence:
     def of(cls, fields: Mapping[str, Any]) -> Convergence:
         """From ``Convergence.as_dict()`` of the solver, or the ``quality`` saved in a policy file."""
         return cls(
-            max_error=float(fields["max_error"]), optimal_rooms=int(fields["optimal_rooms"]),
-            rooms=int(fields["rooms"]), cannot_reach=int(fields["cannot_reach"]),
+            max_error=float(fields["max_error"]),
+            optimal_rooms=int(fields["optimal_rooms"]),
+            rooms=int(fields["rooms"]),
+            cannot_reach=int(fields["cannot_reach"]),
             episodes_run=int(fields["episodes_run"]),
-        )  # fmt: skip
+        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -157,9 +160,7 @@ def load(path: str | Path) -> Apartment:
     return run.apartment_of(Path(path))
 
 
-def train(
-    apartment: Apartment | str | Path, *, kernel: Kernel = "auto", **settings: Unpack[TrainSettings]
-) -> Result:
+def train(apartment: Apartment | str | Path, *, kernel: Kernel = "auto", **settings: Unpack[TrainSettings]) -> Result:
     """Train on ``apartment`` as ``dusty train`` does, compared with the exact table; nothing is saved.
 
     ``settings`` are the flags of ``dusty train`` as keyword arguments (``alpha=0.5``,

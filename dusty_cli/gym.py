@@ -25,11 +25,11 @@ except ModuleNotFoundError as missing:  # pragma: no cover - exercised without t
     ) from None
 
 from dusty_cli import run
-from dusty_cli.apartment import Apartment
 from dusty_cli.errors import UsageError
+from dusty_cli.learning.solver import slip_per_room
+from dusty_cli.model.apartment import Apartment
+from dusty_cli.model.settings import DEFAULTS
 from dusty_cli.names import find_room, listing, suggestion
-from dusty_cli.settings import DEFAULTS
-from dusty_cli.solver import slip_per_room
 
 ENV_ID = "dusty/Apartment-v0"
 
@@ -52,7 +52,7 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
     agent learns here is the one ``dusty train`` learns, and ``dusty_cli.solve`` gives it exactly.
 
     On a slippery floor (the file's ``slip``, p in a room) the robot slips as in
-    ``dusty_cli.trainer``: with probability p the move made is a uniformly random one of the
+    ``dusty_cli.learning.trainer``: with probability p the move made is a uniformly random one of the
     room's moves (possibly the chosen one) instead of the chosen one, a move into a room with no
     door included; the reward and the room are those of the move made. ``P`` lists each outcome
     with its probability; a step draws from ``self.np_random``.
@@ -95,7 +95,7 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
       ``gym`` extra installs), or None.
     """
 
-    metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 4}
+    metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 4}  # noqa: RUF012 (gymnasium.Env declares metadata as a plain dict attribute)
 
     def __init__(self, apartment: Apartment | str | Path, render_mode: str | None = None) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -163,7 +163,9 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
         """
         if self._transitions is None:
             n = len(self.rooms)
-            self._transitions = {room: {action: self.outcomes(room, action) for action in range(n)} for room in range(n)}
+            self._transitions = {
+                room: {action: self.outcomes(room, action) for action in range(n)} for room in range(n)
+            }
         return self._transitions
 
     def reset(
@@ -281,14 +283,14 @@ FRAMES_KEPT = 64 * 2**20
 
 def _drawing(apartment: Apartment) -> Any:
     """The drawing of ``apartment`` with its exact values and best moves, as ``dusty draw --exact`` makes it."""
-    from dusty_cli.drawing import build_scene
+    from dusty_cli.run.scene import build_scene
 
     return build_scene(apartment, run.solve(apartment).policy, "the exact solution")
 
 
 def _frame(scene: Any, room: int) -> NDArray[np.uint8]:
     """The pixels of ``scene`` with ``room`` filled in the robot's colour and noted as the robot's."""
-    from dusty_cli import png
+    from dusty_cli.drawing import png
 
     try:
         png.require()

@@ -12,7 +12,9 @@ _SEPARATORS = re.compile(r"[\s_\-]+")
 # Characters that would act on a terminal or hide in text: C0 and C1 controls (ESC starts every
 # terminal escape sequence), DEL, format characters (zero-width, bidi overrides and isolates),
 # line and paragraph separators, and the surrogates Python uses for undecodable bytes of file names.
-_UNPRINTABLE = re.compile("[\x00-\x1f\x7f-\x9f\u00ad\u061c\u180e\u200b-\u200f\u2028-\u202e\u2060-\u206f\ufeff\ufff9-\ufffb\ud800-\udfff]")
+_UNPRINTABLE = re.compile(
+    "[\x00-\x1f\x7f-\x9f\u00ad\u061c\u180e\u200b-\u200f\u2028-\u202e\u2060-\u206f\ufeff\ufff9-\ufffb\ud800-\udfff]"
+)
 _NAMED = {"\n": "\\n", "\r": "\\r", "\t": "\\t"}
 
 

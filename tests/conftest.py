@@ -19,8 +19,16 @@ hypothesis_settings.register_profile("dusty", derandomize=True, deadline=None, p
 hypothesis_settings.load_profile("dusty")
 
 # Output must not depend on the terminal: fixed width, no colour, nothing forced.
-CLI_ENV = {"COLUMNS": "100", "LINES": "50", "NO_COLOR": "1", "TERM": "dumb", "FORCE_COLOR": None,
-           "TTY_COMPATIBLE": None, "TTY_INTERACTIVE": None, "DUSTY_DEBUG": None}
+CLI_ENV = {
+    "COLUMNS": "100",
+    "LINES": "50",
+    "NO_COLOR": "1",
+    "TERM": "dumb",
+    "FORCE_COLOR": None,
+    "TTY_COMPATIBLE": None,
+    "TTY_INTERACTIVE": None,
+    "DUSTY_DEBUG": None,
+}
 
 
 @pytest.fixture(scope="session")
@@ -57,7 +65,7 @@ def copy_apartment(workdir: Path, name: str) -> str:
 
 def grid_rewards(width: int, height: int, dusty: int):
     """The reward graph of a width x height grid of rooms with one dusty room (numbered row by row)."""
-    from dusty_cli.rewards import Rewards
+    from dusty_cli.model.rewards import Rewards
 
     source, target = [], []
     for row in range(height):

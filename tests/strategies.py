@@ -92,8 +92,9 @@ def apartments(draw, max_rooms: int = 7) -> tuple[Model, str]:
     pairs = [(a, b) for a in range(n) for b in range(a + 1, n)]
     chosen = (
         draw(st.lists(st.sampled_from(pairs), unique=True, min_size=0 if sparse else 1, max_size=len(pairs)))
-        if pairs else []
-    )  # fmt: skip
+        if pairs
+        else []
+    )
     doors = tuple((b, a) if draw(st.booleans()) else (a, b) for a, b in chosen)
     dusty = tuple(draw(st.lists(st.integers(0, n - 1), min_size=1, max_size=n, unique=True)))
     stay = draw(st.booleans())

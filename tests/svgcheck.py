@@ -41,7 +41,9 @@ def inside(point: tuple[float, float], box: tuple[float, float, float, float]) -
 
 def overlap(a, b) -> bool:
     """Interiors overlap (touching edges, as grid tiles do, is not overlapping)."""
-    return a[0] < b[0] + b[2] - EPS and b[0] < a[0] + a[2] - EPS and a[1] < b[1] + b[3] - EPS and b[1] < a[1] + a[3] - EPS
+    return (
+        a[0] < b[0] + b[2] - EPS and b[0] < a[0] + a[2] - EPS and a[1] < b[1] + b[3] - EPS and b[1] < a[1] + a[3] - EPS
+    )
 
 
 def path_points(d: str) -> list[tuple[float, float]]:
@@ -73,7 +75,9 @@ def read_drawing(svg: str, apartment) -> Drawing:
                 width = len(text.text or "") * size * CHAR
                 left = x - width / 2 if text.get("text-anchor") == "middle" else x
                 assert box[0] - EPS <= left and left + width <= box[0] + box[2] + EPS, f"text sticks out: {text.text}"
-                assert box[1] - EPS <= float(text.get("y")) - size * 0.8 and float(text.get("y")) <= box[1] + box[3] + EPS
+                assert (
+                    box[1] - EPS <= float(text.get("y")) - size * 0.8 and float(text.get("y")) <= box[1] + box[3] + EPS
+                )
         elif "door" in kinds:
             doors.add(frozenset((element.get("data-from"), element.get("data-to"))))
         elif "move" in kinds:
@@ -81,7 +85,10 @@ def read_drawing(svg: str, apartment) -> Drawing:
             assert len(shapes) == 1
             shape = shapes[0]
             if shape.tag == NS + "line":
-                points = [(float(shape.get("x1")), float(shape.get("y1"))), (float(shape.get("x2")), float(shape.get("y2")))]
+                points = [
+                    (float(shape.get("x1")), float(shape.get("y1"))),
+                    (float(shape.get("x2")), float(shape.get("y2"))),
+                ]
             else:
                 points = path_points(shape.get("d"))
             marker = re.fullmatch(r"url\(#(.+)\)", shape.get("marker-end") or "")

@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
-
 from conftest import APARTMENTS, neighbours
-from dusty_cli.apartment import load_apartment, parse_apartment
+
 from dusty_cli.errors import ApartmentError
+from dusty_cli.model.apartment import load_apartment, parse_apartment
 
 
 def test_five_rooms_compiles_to_the_articles_first_matrix(article):
@@ -26,9 +26,7 @@ def test_seven_rooms_differs_from_the_articles_matrix_in_one_cell_only(article):
 
 
 def test_reward_rule():
-    apartment = parse_apartment(
-        "rooms: [a, b, c]\ndoors: [[a, b], [b, c]]\ndusty: [c]\nstay: true\n", source="t.yaml"
-    )
+    apartment = parse_apartment("rooms: [a, b, c]\ndoors: [[a, b], [b, c]]\ndusty: [c]\nstay: true\n", source="t.yaml")
     expected = np.array([[-1, 0, -1], [0, -1, 1], [-1, 0, 1]], dtype=float)
     assert np.array_equal(apartment.rewards.dense(), expected)
     without_stay = parse_apartment("rooms: [a, b, c]\ndoors: [[a, b], [b, c]]\ndusty: [c]\n")
@@ -54,7 +52,9 @@ def test_names_in_doors_and_dust_match_loosely():
 
 
 def test_yaml_booleans_stay_the_text_they_were_written_as():
-    apartment = parse_apartment("rooms: [no, yes, on, off, 12]\ndoors: [[no, yes], [on, off], [off, 12], [yes, on]]\ndusty: [12]\n")
+    apartment = parse_apartment(
+        "rooms: [no, yes, on, off, 12]\ndoors: [[no, yes], [on, off], [off, 12], [yes, on]]\ndusty: [12]\n"
+    )
     assert apartment.rooms == ("no", "yes", "on", "off", "12")
 
 

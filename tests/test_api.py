@@ -11,12 +11,12 @@ import sys
 import typing
 
 import pytest
+from conftest import APARTMENTS, ROOT, copy_apartment
 
 import dusty_cli
-from conftest import APARTMENTS, ROOT, copy_apartment
 from dusty_cli.cli import app
 from dusty_cli.errors import ApartmentError, PolicyError, SettingsError, UsageError
-from dusty_cli.settings import SETTING_NAMES
+from dusty_cli.model.settings import SETTING_NAMES
 
 SEVEN = APARTMENTS / "seven_rooms.yaml"
 
@@ -93,7 +93,9 @@ def test_solve_gives_what_solve_json_prints(runner, workdir):
 
 def test_keyword_settings_override_the_files_training_section_as_flags_do(tmp_path):
     path = tmp_path / "two.yaml"
-    path.write_text("rooms: [a, b]\ndoors: [[a, b]]\ndusty: [b]\ntraining: {episodes: 7, gamma: 0.5}\n", encoding="utf-8")
+    path.write_text(
+        "rooms: [a, b]\ndoors: [[a, b]]\ndusty: [b]\ntraining: {episodes: 7, gamma: 0.5}\n", encoding="utf-8"
+    )
     apartment = dusty_cli.load(path)
     assert dusty_cli.train(apartment).settings.episodes == 7
     assert dusty_cli.train(apartment, episodes=9).settings.episodes == 9
@@ -127,10 +129,12 @@ def test_an_unknown_setting_is_refused_with_the_closest_name():
         ({"episodes": 2.5}, "episodes must be a whole number of at least 1, not 2.5"),
         ({"until_converged": 1}, "until_converged must be true or false, not 1"),
         ({"epsilon_decay": "slow"}, "epsilon_decay must be one of none, linear, exponential, not 'slow'"),
-        ({"epsilon": 0.1, "epsilon_min": 0.5, "epsilon_decay": "linear"},
-         "epsilon_min (0.5) must not exceed epsilon (0.1) when epsilon decays"),
+        (
+            {"epsilon": 0.1, "epsilon_min": 0.5, "epsilon_decay": "linear"},
+            "epsilon_min (0.5) must not exceed epsilon (0.1) when epsilon decays",
+        ),
     ],
-)  # fmt: skip
+)
 def test_a_bad_setting_value_is_refused_as_a_flag_is(given, message):
     with pytest.raises(SettingsError) as caught:
         dusty_cli.train(SEVEN, **given)
@@ -242,6 +246,10 @@ def test_an_apartment_copies_as_itself_and_pickles_whole():
     assert copy.deepcopy(apartment) is apartment
     back = pickle.loads(pickle.dumps(apartment))
     assert (back.rooms, back.doors, back.dusty, dict(back.training)) == (
-        apartment.rooms, apartment.doors, apartment.dusty, dict(apartment.training))
+        apartment.rooms,
+        apartment.doors,
+        apartment.dusty,
+        dict(apartment.training),
+    )
     assert back.training_places == apartment.training_places and back.by_name == apartment.by_name
     assert dusty_cli.solve(back).q == dusty_cli.solve(apartment).q

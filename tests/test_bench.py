@@ -8,14 +8,22 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def test_the_benchmark_smoke_run_works_and_its_tables_agree():
-    done = subprocess.run([sys.executable, str(ROOT / "bench" / "bench.py"), "--smoke"], capture_output=True,
-                          text=True, timeout=300, cwd=ROOT)  # fmt: skip
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "bench" / "bench.py"), "--smoke"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=ROOT,
+    )
     assert done.returncode == 0, done.stderr
     rows = [line for line in done.stdout.splitlines() if line.startswith("| ") and "---" not in line]
     trained = [row for row in rows if row.rstrip().endswith(("| yes |", "| **no** |", "| (itself) |"))]
     assert trained, done.stdout
     assert "**no**" not in done.stdout, done.stdout
-    assert "| dusty `train(kernel=\"python\")` |" in done.stdout
-    learners = [row.split(" | ")[0] for row in rows if row.startswith(("| q |", "| sarsa |", "| expected-sarsa |",
-                                                                      "| double-q |"))]  # fmt: skip
+    assert '| dusty `train(kernel="python")` |' in done.stdout
+    learners = [
+        row.split(" | ")[0]
+        for row in rows
+        if row.startswith(("| q |", "| sarsa |", "| expected-sarsa |", "| double-q |"))
+    ]
     assert sorted(set(learners)) == ["| double-q", "| expected-sarsa", "| q", "| sarsa"], done.stdout

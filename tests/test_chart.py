@@ -6,8 +6,9 @@ import re
 import xml.etree.ElementTree as ET
 
 from conftest import copy_apartment
-from dusty_cli.chart import curve_svg, median_curve
+
 from dusty_cli.cli import app
+from dusty_cli.drawing.chart import curve_svg, median_curve
 
 NS = "{http://www.w3.org/2000/svg}"
 
@@ -26,7 +27,7 @@ def test_one_run_is_one_falling_line_on_a_log_scale():
     svg = curve_svg([[(100, 0.1), (200, 0.01), (300, 0.001)]], "flat: learning curve")
     drawn = curves_of(svg)["run 1"]
     assert [x for x, _ in drawn] == sorted(x for x, _ in drawn)
-    (x1, y1), (x2, y2), (x3, y3) = drawn
+    (_x1, y1), (_x2, y2), (_x3, y3) = drawn
     assert y1 < y2 < y3 and abs((y2 - y1) - (y3 - y2)) < 0.02  # each decade the same height
     texts = [t.text for t in ET.fromstring(svg).iter(NS + "text")]
     assert "episodes" in texts and "largest error vs the exact table (log scale)" in texts

@@ -3,8 +3,8 @@
 import json
 
 import pytest
-
 from conftest import copy_apartment
+
 from dusty_cli.cli import app
 
 BUNDLED = ["five_rooms", "seven_rooms"]
@@ -24,8 +24,20 @@ def test_train_json(runner, workdir, snapshot, name):
     result = runner.invoke(app, ["train", copy_apartment(workdir, name), "--json"])
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
-    assert list(data) == ["apartment", "rooms", "dusty", "settings", "steps", "q", "next", "routes", "convergence", "curve",
-                          "advice", "saved_to"]
+    assert list(data) == [
+        "apartment",
+        "rooms",
+        "dusty",
+        "settings",
+        "steps",
+        "q",
+        "next",
+        "routes",
+        "convergence",
+        "curve",
+        "advice",
+        "saved_to",
+    ]
     assert result.stdout == snapshot
 
 
@@ -85,12 +97,34 @@ def test_route_can_train_on_the_fly_without_saving(runner, workdir):
 
 def test_flags_override_the_file_and_out_moves_the_policy(runner, workdir):
     path = copy_apartment(workdir, "seven_rooms")
-    result = runner.invoke(app, ["train", path, "--episodes", "50", "--seed", "3", "--alpha", "0.5",
-                                 "--gamma", "0.9", "--max-steps", "20", "--out", "p/q.json", "--json"])
+    result = runner.invoke(
+        app,
+        [
+            "train",
+            path,
+            "--episodes",
+            "50",
+            "--seed",
+            "3",
+            "--alpha",
+            "0.5",
+            "--gamma",
+            "0.9",
+            "--max-steps",
+            "20",
+            "--out",
+            "p/q.json",
+            "--json",
+        ],
+    )
     assert result.exit_code == 0
     settings = json.loads(result.stdout)["settings"]
     assert {k: settings[k] for k in ("alpha", "gamma", "episodes", "max_steps", "seed")} == {
-        "alpha": 0.5, "gamma": 0.9, "episodes": 50, "max_steps": 20, "seed": 3
+        "alpha": 0.5,
+        "gamma": 0.9,
+        "episodes": 50,
+        "max_steps": 20,
+        "seed": 3,
     }
     assert settings["epsilon"] == 1.0 and settings["until_converged"] is False
     saved = json.loads((workdir / "p" / "q.json").read_text())

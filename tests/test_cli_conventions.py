@@ -3,13 +3,15 @@
 import os
 
 from conftest import copy_apartment
+
 from dusty_cli.cli import app
 
 
 def test_init_writes_a_commented_file_that_show_accepts_and_never_overwrites(runner, workdir):
     result = runner.invoke(app, ["init"])
     assert (result.exit_code, result.stdout) == (
-        0, "Wrote apartment.yaml: 5 rooms, 4 doors. Check it with 'dusty show apartment.yaml'.\n"
+        0,
+        "Wrote apartment.yaml: 5 rooms, 4 doors. Check it with 'dusty show apartment.yaml'.\n",
     )
     text = (workdir / "apartment.yaml").read_text(encoding="utf-8")
     assert text.startswith("# yaml-language-server: $schema=") and text.count("\n# ") >= 5
@@ -17,7 +19,8 @@ def test_init_writes_a_commented_file_that_show_accepts_and_never_overwrites(run
     (workdir / "apartment.yaml").write_text("mine", encoding="utf-8")
     again = runner.invoke(app, ["init"])
     assert (again.exit_code, again.stderr) == (
-        1, "dusty: error: apartment.yaml: already exists; dusty init never overwrites a file, so choose another path\n"
+        1,
+        "dusty: error: apartment.yaml: already exists; dusty init never overwrites a file, so choose another path\n",
     )
     assert (workdir / "apartment.yaml").read_text(encoding="utf-8") == "mine"
     assert sorted(p.name for p in workdir.iterdir()) == ["apartment.yaml"]  # no temp file left

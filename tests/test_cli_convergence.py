@@ -4,8 +4,8 @@ import json
 
 import numpy as np
 import pytest
-
 from conftest import copy_apartment
+
 from dusty_cli.cli import app
 
 
@@ -41,7 +41,10 @@ def test_train_reports_convergence_honestly(runner, workdir):
     short = json.loads(runner.invoke(app, ["train", path, "--episodes", "3", "--json"]).stdout)
     assert short["convergence"]["optimal_rooms"] < short["convergence"]["rooms"] == 7
     text = runner.invoke(app, ["train", path, "--episodes", "3"]).stdout
-    assert "✗ " in text and f"Convergence: greedy route optimal from {short['convergence']['optimal_rooms']} of 7 rooms" in text
+    assert (
+        "✗ " in text
+        and f"Convergence: greedy route optimal from {short['convergence']['optimal_rooms']} of 7 rooms" in text
+    )
     full = json.loads(runner.invoke(app, ["train", path, "--json"]).stdout)
     assert full["convergence"]["optimal_rooms"] == 7 and full["convergence"]["episodes_run"] == 1000
     # max_error is the largest gap between the printed q and the exact normalized table
@@ -65,16 +68,32 @@ def test_until_converged_stops_early_and_says_so(runner, workdir):
     result = runner.invoke(app, ["train", path, "--until-converged", "--episodes", "100000", "--json"])
     data = json.loads(result.stdout)
     assert data["convergence"]["episodes_run"] < 10_000 and data["convergence"]["max_error"] < 1e-3
-    text = runner.invoke(app, ["train", path, "--until-converged", "--episodes", "100000", "--tol", "0.001",
-                               "--check-every", "50"]).stdout
+    text = runner.invoke(
+        app, ["train", path, "--until-converged", "--episodes", "100000", "--tol", "0.001", "--check-every", "50"]
+    ).stdout
     assert "until converged (tol=0.001, check every 50)" in text.splitlines()[0]
     assert "stopped early, the table changed by less than 0.001 over the last 50 episodes (cap 100000)" in text
 
 
 def test_exploration_flags_show_in_the_settings_line_and_change_the_run(runner, workdir):
     path = copy_apartment(workdir, "seven_rooms")
-    text = runner.invoke(app, ["train", path, "--epsilon", "0.9", "--epsilon-decay", "linear", "--epsilon-min",
-                               "0.1", "--alpha-decay", "exponential", "--alpha-min", "0.2"]).stdout
+    text = runner.invoke(
+        app,
+        [
+            "train",
+            path,
+            "--epsilon",
+            "0.9",
+            "--epsilon-decay",
+            "linear",
+            "--epsilon-min",
+            "0.1",
+            "--alpha-decay",
+            "exponential",
+            "--alpha-min",
+            "0.2",
+        ],
+    ).stdout
     assert text.splitlines()[0].endswith(
         "alpha=0.8→0.2 exponential gamma=0.95 episodes=1000 max_steps=100 seed=0 epsilon=0.9→0.1 linear"
     )
@@ -84,7 +103,7 @@ def test_exploration_flags_show_in_the_settings_line_and_change_the_run(runner, 
     uniform = json.loads(runner.invoke(app, ["train", path, "--json", "--no-save", "--epsilon", "1"]).stdout)
     greedy = json.loads(runner.invoke(app, ["train", path, "--json", "--no-save", "--epsilon", "0.2"]).stdout)
     from dusty_cli import run
-    from dusty_cli.render import training_json
+    from dusty_cli.text.render import training_json
 
     assert from_file["settings"]["epsilon"] == 0.5 and uniform["settings"]["epsilon"] == 1.0
     assert uniform["q"] == training_json(run.train(file, {"epsilon": 1.0}))["q"] != from_file["q"]
@@ -120,17 +139,18 @@ def test_bad_exploration_flags_exit_2_naming_the_range(runner, workdir, flags, m
 
 
 def test_inconsistent_schedule_flags_exit_2(runner, workdir):
-    result = runner.invoke(app, ["train", copy_apartment(workdir, "seven_rooms"), "--epsilon", "0.01",
-                                 "--epsilon-decay", "linear"])
+    result = runner.invoke(
+        app, ["train", copy_apartment(workdir, "seven_rooms"), "--epsilon", "0.01", "--epsilon-decay", "linear"]
+    )
     assert result.exit_code == 2
     assert result.stderr == "dusty: error: epsilon_min (0.05) must not exceed epsilon (0.01) when epsilon decays\n"
 
 
 def test_seeds_reports_how_many_runs_are_optimal_and_the_spread(runner, workdir):
-    from dusty_cli.apartment import load_apartment
-    from dusty_cli.settings import Settings
-    from dusty_cli.solver import compare, solve
-    from dusty_cli.trainer import train
+    from dusty_cli.learning.solver import compare, solve
+    from dusty_cli.learning.trainer import train
+    from dusty_cli.model.apartment import load_apartment
+    from dusty_cli.model.settings import Settings
 
     path = copy_apartment(workdir, "seven_rooms")
     result = runner.invoke(app, ["train", path, "--seeds", "4", "--episodes", "60", "--json"])

@@ -27,7 +27,9 @@ def flat(workdir):
     return "flat.yaml"
 
 
-@pytest.mark.parametrize("command", [["show"], ["train"], ["solve"], ["train", "--seeds", "2"], ["train", "--alpha", "0.7"]])
+@pytest.mark.parametrize(
+    "command", [["show"], ["train"], ["solve"], ["train", "--seeds", "2"], ["train", "--alpha", "0.7"]]
+)
 def test_an_invalid_combination_in_the_file_is_the_files_error_everywhere(runner, flat, command):
     result = runner.invoke(app, [command[0], flat, *command[1:]])
     assert (result.exit_code, result.stderr, result.stdout) == (1, MESSAGE, "")
@@ -44,9 +46,7 @@ def test_a_flag_that_makes_a_valid_file_invalid_is_a_command_line_error(runner, 
     (workdir / "ok.yaml").write_text(FILE.replace("alpha_min: 0.9", "alpha_min: 0.1"), encoding="utf-8")
     result = runner.invoke(app, ["train", "ok.yaml", "--alpha-min", "0.9"])
     assert result.exit_code == 2
-    assert result.stderr == (
-        "dusty: error: alpha_min (0.9) must not exceed alpha (0.5) when alpha decays\n"
-    )
+    assert result.stderr == ("dusty: error: alpha_min (0.9) must not exceed alpha (0.5) when alpha decays\n")
 
 
 def test_no_save_saves_nothing_and_json_says_where_it_saved(runner, flat, workdir):
@@ -57,7 +57,9 @@ def test_no_save_saves_nothing_and_json_says_where_it_saved(runner, flat, workdi
 
 
 def test_replacing_another_apartments_policy_says_which_one(runner, flat, workdir):
-    (workdir / "other.yaml").write_text("name: Other flat\nrooms: [x, y]\ndoors: [[x, y]]\ndusty: [y]\n", encoding="utf-8")
+    (workdir / "other.yaml").write_text(
+        "name: Other flat\nrooms: [x, y]\ndoors: [[x, y]]\ndusty: [y]\n", encoding="utf-8"
+    )
     assert runner.invoke(app, ["train", "other.yaml"]).exit_code == 0
     result = runner.invoke(app, ["train", flat, "--alpha", "0.95"])
     assert result.stdout.splitlines()[-1] == (
@@ -79,8 +81,10 @@ def test_version(runner):
         assert (result.exit_code, result.stdout) == (0, f"dusty {__version__}\n")
 
 
-@pytest.mark.parametrize("command", [["train"], ["solve"], ["route"], ["show"], ["generate", "grid"],
-                                     ["generate", "building"], ["generate", "random"]])
+@pytest.mark.parametrize(
+    "command",
+    [["train"], ["solve"], ["route"], ["show"], ["generate", "grid"], ["generate", "building"], ["generate", "random"]],
+)
 def test_every_help_ends_with_examples_and_reads_plainly(runner, command):
     result = runner.invoke(app, [*command, "--help"])
     assert result.exit_code == 0
@@ -97,7 +101,7 @@ def test_help_text_keeps_brackets(runner):
 
 
 def test_peek_reads_only_the_apartment_field_of_a_policy(runner, flat, workdir):
-    from dusty_cli.policy import peek_apartment
+    from dusty_cli.learning.policy import peek_apartment
 
     assert runner.invoke(app, ["train", flat, "--alpha", "0.95"]).exit_code == 0
     peeked = peek_apartment(workdir / ".dusty/policy.json")
@@ -110,7 +114,7 @@ def test_peek_reads_only_the_apartment_field_of_a_policy(runner, flat, workdir):
 def test_peek_never_waits_on_a_fifo(workdir):
     import os
 
-    from dusty_cli.policy import peek_apartment
+    from dusty_cli.learning.policy import peek_apartment
 
     os.mkfifo(workdir / "pipe")
     assert peek_apartment(workdir / "pipe") is None

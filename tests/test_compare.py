@@ -7,13 +7,13 @@ import pytest
 from rich.console import Console
 
 from dusty_cli import run
-from dusty_cli.apartment import parse_apartment
 from dusty_cli.cli import app
-from dusty_cli.render_compare import compare_json, print_compare
-from dusty_cli.settings import Settings
-from dusty_cli.solver import compare, reference, solve
-from dusty_cli.trainer import train
-from dusty_cli.values import max_error, normalize
+from dusty_cli.learning.solver import compare, reference, solve
+from dusty_cli.learning.trainer import train
+from dusty_cli.learning.values import max_error, normalize
+from dusty_cli.model.apartment import parse_apartment
+from dusty_cli.model.settings import Settings
+from dusty_cli.text.compare import compare_json, print_compare
 
 WET = "name: wet\nrooms: [a, b, c, d]\ndoors: [[a, b], [b, c], [c, d], [a, c]]\ndusty: [d]\nslip: 0.2\n"
 FLAGS = {"episodes": 400, "epsilon": 0.3}
@@ -60,7 +60,9 @@ def test_compare_text_names_every_learner_in_one_table(workdir, wet):
     assert lines[1] == "2 runs per learner, the same streams for each: SeedSequence(0).spawn(2); nothing saved."
     spread_at = lines.index("Spread over the runs (min – max)")
     names = ("q", "sarsa", "expected-sarsa", "double-q")
-    medians = {line.split()[0]: line.split() for line in lines[3:spread_at] if line.split() and line.split()[0] in names}
+    medians = {
+        line.split()[0]: line.split() for line in lines[3:spread_at] if line.split() and line.split()[0] in names
+    }
     spreads = {line.split()[0]: line.split() for line in lines[spread_at:] if line.split() and line.split()[0] in names}
     assert list(medians) == list(spreads) == list(names)
     for runs in report.learners:
@@ -75,8 +77,9 @@ def test_compare_command_text_and_json(runner, workdir, wet):
     assert text.exit_code == 0, text.output
     assert text.stderr == ""
     assert "expected-sarsa" in text.stdout and "double-q" not in text.stdout
-    as_json = runner.invoke(app, ["compare", wet, "--episodes", "300", "--seeds", "2", "--learners", "q,expected-sarsa",
-                                  "--json"])  # fmt: skip
+    as_json = runner.invoke(
+        app, ["compare", wet, "--episodes", "300", "--seeds", "2", "--learners", "q,expected-sarsa", "--json"]
+    )
     data = json.loads(as_json.stdout)
     assert [entry["learner"] for entry in data["learners"]] == ["q", "expected-sarsa"]
     assert data["runs"] == 2 and data["slip"] == 0.2 and "learner" not in data["settings"]
@@ -88,7 +91,10 @@ def test_compare_command_text_and_json(runner, workdir, wet):
 @pytest.mark.parametrize(
     ("learners", "message"),
     [
-        ("q,foo", "dusty: error: --learners names an unknown learner 'foo'; use some of q,sarsa,expected-sarsa,double-q\n"),
+        (
+            "q,foo",
+            "dusty: error: --learners names an unknown learner 'foo'; use some of q,sarsa,expected-sarsa,double-q\n",
+        ),
         ("q,sarsa,q", "dusty: error: --learners names 'q' twice; name each learner once\n"),
         (" , ", "dusty: error: --learners names no learner; give some of q,sarsa,expected-sarsa,double-q\n"),
     ],
@@ -111,10 +117,14 @@ def test_train_names_the_learner_and_the_slip_on_its_first_line(runner, workdir,
     result = runner.invoke(app, ["train", wet, "--learner", "sarsa", "--episodes", "300", "--no-save"])
     assert result.exit_code == 0, result.output
     lines = result.stdout.splitlines()
-    assert lines[0] == ("wet: 4 rooms, 4 doors, dust in d | alpha=0.8 gamma=0.95 episodes=300 max_steps=100 seed=0 "
-                        "epsilon=1 learner=sarsa slip=0.2")  # fmt: skip
-    assert ("The errors are measured against the epsilon-greedy fixed point (epsilon=1), the table sarsa converges "
-            "to; the routes are marked against Q*.") in lines  # fmt: skip
+    assert lines[0] == (
+        "wet: 4 rooms, 4 doors, dust in d | alpha=0.8 gamma=0.95 episodes=300 max_steps=100 seed=0 "
+        "epsilon=1 learner=sarsa slip=0.2"
+    )
+    assert (
+        "The errors are measured against the epsilon-greedy fixed point (epsilon=1), the table sarsa converges "
+        "to; the routes are marked against Q*."
+    ) in lines
     (workdir / "dry.yaml").write_text(WET.replace("slip: 0.2\n", ""), encoding="utf-8")
     plain = runner.invoke(app, ["train", "dry.yaml", "--episodes", "300", "--no-save"])
     assert plain.stdout.splitlines()[0].endswith("seed=0 epsilon=1")
@@ -134,7 +144,9 @@ def test_solve_and_train_use_the_slippery_floor(runner, workdir, wet):
     table = solved["q"]
     source = rewards.source()
     names = ["a", "b", "c", "d"]
-    assert np.allclose([table[names[s]][names[t]] for s, t in zip(source, rewards.target)], expected, rtol=0, atol=1e-12)
+    assert np.allclose(
+        [table[names[s]][names[t]] for s, t in zip(source, rewards.target)], expected, rtol=0, atol=1e-12
+    )
     assert not np.allclose(expected, normalize(solve(rewards, 0.95).q), rtol=0, atol=1e-3)
     trained = json.loads(runner.invoke(app, ["train", wet, "--episodes", "200", "--json", "--no-save"]).stdout)
     assert trained["steps"] == train(rewards, Settings(episodes=200), slip=0.2).steps
@@ -159,8 +171,9 @@ def test_on_a_slippery_floor_the_advice_recommends_a_decaying_alpha(runner, work
         "Advice: The table had not settled when the episode cap was reached; try --episodes 600 --max-steps 100 "
         "--alpha-decay exponential (on a slippery floor a constant alpha keeps the table moving for ever)."
     ]
-    decaying = runner.invoke(app, ["train", wet, "--episodes", "300", "--until-converged", "--no-save",
-                                   "--alpha-decay", "linear"])  # fmt: skip
+    decaying = runner.invoke(
+        app, ["train", wet, "--episodes", "300", "--until-converged", "--no-save", "--alpha-decay", "linear"]
+    )
     assert "--alpha-decay exponential" not in decaying.stdout
 
 
@@ -180,7 +193,7 @@ def test_compare_tables_fit_narrow_terminals_without_cutting_a_number(workdir, w
 def test_compare_plot_draws_each_learners_median_curve_against_its_own_reference(runner, workdir, wet):
     import xml.etree.ElementTree as ET
 
-    from dusty_cli.chart import median_curve
+    from dusty_cli.drawing.chart import median_curve
 
     args = ["compare", wet, "--episodes", "400", "--seeds", "3", "--learners", "q,sarsa", "--plot", "c.svg"]
     assert runner.invoke(app, args).exit_code == 0
@@ -200,5 +213,6 @@ def test_compare_plot_draws_each_learners_median_curve_against_its_own_reference
 def test_compare_plot_must_be_svg(runner, workdir, wet):
     result = runner.invoke(app, ["compare", wet, "--plot", "c.png"])
     assert (result.exit_code, result.stderr) == (
-        2, "dusty: error: --plot c.png: the learning curve is written as SVG; end the name with .svg\n"
+        2,
+        "dusty: error: --plot c.png: the learning curve is written as SVG; end the name with .svg\n",
     )

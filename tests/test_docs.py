@@ -7,7 +7,6 @@ import re
 from pathlib import Path
 
 import pytest
-
 from conftest import ROOT
 
 README = ROOT / "README.md"
@@ -39,8 +38,11 @@ def anchors(text: str) -> set[str]:
 
 
 def relative_links(path: Path) -> list[str]:
-    return [target for target in LINK.findall(prose(path.read_text(encoding="utf-8")))
-            if not re.match(r"[a-z][a-z0-9+.-]*:", target, re.I)]  # fmt: skip
+    return [
+        target
+        for target in LINK.findall(prose(path.read_text(encoding="utf-8")))
+        if not re.match(r"[a-z][a-z0-9+.-]*:", target, re.I)
+    ]
 
 
 def broken_links(path: Path) -> list[str]:
@@ -58,8 +60,15 @@ def broken_links(path: Path) -> list[str]:
 
 def test_there_are_docs_pages_and_the_readme_links_to_each():
     names = {page.name for page in PAGES}
-    assert {"format.md", "output.md", "commands.md", "errors.md", "convergence.md", "performance.md",
-            "development.md"} <= names  # fmt: skip
+    assert {
+        "format.md",
+        "output.md",
+        "commands.md",
+        "errors.md",
+        "convergence.md",
+        "performance.md",
+        "development.md",
+    } <= names
     linked = {target.partition("#")[0] for target in relative_links(README)}
     assert {f"docs/{name}" for name in names} <= linked
 
@@ -114,7 +123,7 @@ def section(text: str, heading: str) -> str:
     match = re.search(rf"^(#+) {re.escape(heading)}[ \t]*$", text, re.M)
     assert match, f"no heading '{heading}'"
     level = len(match.group(1))
-    rest = text[match.end():]
+    rest = text[match.end() :]
     end = re.search(rf"^#{{1,{level}}} ", rest, re.M)
     return rest[: end.start()] if end else rest
 
@@ -161,10 +170,11 @@ def yaml_blocks(path: Path) -> list[str]:
     return re.findall(r"^```yaml\n(.*?)^```", path.read_text(encoding="utf-8"), re.S | re.M)
 
 
-@pytest.mark.parametrize("path", [p for p in DOCUMENTS if any("rooms:" in b for b in yaml_blocks(p))],
-                         ids=lambda p: str(p.relative_to(ROOT)))  # fmt: skip
+@pytest.mark.parametrize(
+    "path", [p for p in DOCUMENTS if any("rooms:" in b for b in yaml_blocks(p))], ids=lambda p: str(p.relative_to(ROOT))
+)
 def test_the_apartment_files_the_docs_show_load(path, tmp_path):
-    from dusty_cli.apartment import load_apartment
+    from dusty_cli.model.apartment import load_apartment
 
     for number, block in enumerate(b for b in yaml_blocks(path) if "rooms:" in b):
         file = tmp_path / f"shown_{number}.yaml"

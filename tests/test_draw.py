@@ -13,17 +13,17 @@ import shutil
 from pathlib import Path
 
 import pytest
-
 from conftest import APARTMENTS, ROOT, copy_apartment
-from dusty_cli.apartment import load_apartment, parse_apartment
-from dusty_cli.cli import app
-from dusty_cli.drawing import build_scene
-from dusty_cli.dot import scene_dot
-from dusty_cli.generate import building, grid, random_floorplan
-from dusty_cli.layout import grid_cells
-from dusty_cli.run import solve
-from dusty_cli.svg import scene_svg
 from svgcheck import inside, read_drawing
+
+from dusty_cli.cli import app
+from dusty_cli.drawing.dot import scene_dot
+from dusty_cli.drawing.svg import scene_svg
+from dusty_cli.model.apartment import load_apartment, parse_apartment
+from dusty_cli.model.generate import building, grid, random_floorplan
+from dusty_cli.model.layout import grid_cells
+from dusty_cli.run import solve
+from dusty_cli.run.scene import build_scene
 
 DOCS = ROOT / "docs"
 
@@ -40,8 +40,9 @@ def check_moves_follow(drawing, apartment, policy) -> None:
         drawn.setdefault(source, set()).add(target)
     expected = {
         rooms[r]: {rooms[m] for m in policy.best_moves(r)}
-        for r in range(len(rooms)) if r not in apartment.dusty and policy.best_moves(r)
-    }  # fmt: skip
+        for r in range(len(rooms))
+        if r not in apartment.dusty and policy.best_moves(r)
+    }
     assert drawn == expected
 
 
@@ -167,7 +168,10 @@ def test_exact_draws_the_exact_values_even_with_a_saved_policy(runner, workdir):
     saved = runner.invoke(app, ["draw", path, "--out", "saved.svg"])
     exact = runner.invoke(app, ["draw", path, "--exact", "--out", "exact.svg"])
     assert "values of the saved policy .dusty/policy.json" in saved.stderr
-    assert exact.stderr == "dusty draw: drew apartments/seven_rooms.yaml with the values of the exact solution to exact.svg\n"
+    assert (
+        exact.stderr
+        == "dusty draw: drew apartments/seven_rooms.yaml with the values of the exact solution to exact.svg\n"
+    )
     assert (workdir / "exact.svg").read_bytes() == exact_svg(load_apartment(path)).encode("utf-8")
     assert (workdir / "saved.svg").read_bytes() != (workdir / "exact.svg").read_bytes()
 
@@ -234,7 +238,9 @@ def test_the_readme_pictures_are_what_dusty_draws_today(runner, workdir):
     for name, data in made.items():
         committed = DOCS / name
         assert committed.exists(), f"docs/{name} is missing; redraw it with the commands in docs/drawings.md"
-        assert committed.read_bytes() == data, f"docs/{name} is not what dusty draws today; redraw it (docs/drawings.md)"
+        assert committed.read_bytes() == data, (
+            f"docs/{name} is not what dusty draws today; redraw it (docs/drawings.md)"
+        )
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     assert "(docs/seven_rooms.svg)" in readme and "(docs/grid_heatmap.svg)" in readme
     drawings = (DOCS / "drawings.md").read_text(encoding="utf-8")

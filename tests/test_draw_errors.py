@@ -5,50 +5,101 @@ from __future__ import annotations
 import sys
 
 import pytest
-
 from conftest import copy_apartment
-from dusty_cli.apartment import parse_apartment
+
 from dusty_cli.cli import app
 from dusty_cli.errors import ApartmentError
+from dusty_cli.model.apartment import parse_apartment
 
 BASE = "rooms: [hallway, kitchen, bedroom]\ndoors:\n  - [hallway, kitchen]\n  - [hallway, bedroom]\ndusty: [kitchen]\n"
 
 POSITION_CASES = [
-    ("partial", "positions:\n  hallway: [0, 0]\n  kitchen: [1, 0]\n",
-     "flat.yaml:6:1: 'positions' gives no position for 'bedroom'; list every room or remove 'positions'"),
-    ("partial-many", "positions: {hallway: [0, 0]}\n",
-     "flat.yaml:6:1: 'positions' gives no position for 'kitchen', 'bedroom'; list every room or remove 'positions'"),
-    ("unknown-room", "positions:\n  hallway: [0, 0]\n  kitchen: [1, 0]\n  bedrom: [0, 1]\n",
-     "flat.yaml:9:3: unknown room 'bedrom' in 'positions'; did you mean 'bedroom'? "
-     "(the rooms are 'hallway', 'kitchen', 'bedroom')"),
-    ("not-a-number", "positions:\n  hallway: [0, 0]\n  kitchen: [1, x]\n  bedroom: [0, 1]\n",
-     "flat.yaml:8:16: the position of 'kitchen' must be two finite numbers [x, y]; 'x' is not one"),
-    ("quoted-number", "positions:\n  hallway: [0, 0]\n  kitchen: [1, '2']\n  bedroom: [0, 1]\n",
-     "flat.yaml:8:16: the position of 'kitchen' must be two finite numbers [x, y]; the quoted text '2' is not one"),
-    ("a-boolean", "positions:\n  hallway: [0, 0]\n  kitchen: [true, 2]\n  bedroom: [0, 1]\n",
-     "flat.yaml:8:13: the position of 'kitchen' must be two finite numbers [x, y]; 'true' is not one"),
-    ("infinite", "positions:\n  hallway: [0, 0]\n  kitchen: [1, .inf]\n  bedroom: [0, 1]\n",
-     "flat.yaml:8:16: the position of 'kitchen' must be two finite numbers [x, y]; '.inf' is not one"),
-    ("too-big", "positions:\n  hallway: [0, 0]\n  kitchen: [1, 1e999]\n  bedroom: [0, 1]\n",
-     "flat.yaml:8:16: the position of 'kitchen' must be two finite numbers [x, y]; '1e999' is not one"),
-    ("nan", "positions:\n  hallway: [0, 0]\n  kitchen: [.nan, 1]\n  bedroom: [0, 1]\n",
-     "flat.yaml:8:13: the position of 'kitchen' must be two finite numbers [x, y]; '.nan' is not one"),
-    ("same-point", "positions:\n  hallway: [0, 0]\n  kitchen: [1, 1]\n  bedroom: [1.0, 1]\n",
-     "flat.yaml:9:12: 'bedroom' is on the same point as 'kitchen' (line 8); give each room its own position"),
-    ("same-point-negative-zero", "positions:\n  hallway: [0, 0]\n  kitchen: [-0.0, 0]\n  bedroom: [0, 1]\n",
-     "flat.yaml:8:12: 'kitchen' is on the same point as 'hallway' (line 7); give each room its own position"),
-    ("room-twice", "positions:\n  hallway: [0, 0]\n  Hallway: [1, 0]\n  kitchen: [2, 0]\n  bedroom: [0, 1]\n",
-     "flat.yaml:8:3: 'hallway' has two positions (first on line 7); give it one"),
-    ("one-number", "positions:\n  hallway: [0, 0]\n  kitchen: [1]\n  bedroom: [0, 1]\n",
-     "flat.yaml:8:12: the position of 'kitchen' must be [x, y], two numbers, not a list of 1 item"),
-    ("three-numbers", "positions:\n  hallway: [0, 0, 0]\n  kitchen: [1, 0]\n  bedroom: [0, 1]\n",
-     "flat.yaml:7:12: the position of 'hallway' must be [x, y], two numbers, not a list of 3 items"),
-    ("a-mapping-per-room", "positions:\n  hallway: {x: 0, y: 0}\n  kitchen: [1, 0]\n  bedroom: [0, 1]\n",
-     "flat.yaml:7:12: the position of 'hallway' must be [x, y], two numbers, not a mapping"),
-    ("a-list", "positions: [[0, 0], [1, 0], [0, 1]]\n",
-     "flat.yaml:6:12: 'positions' must be a mapping of rooms to [x, y], like positions: {hallway: [0, 0]}, not a list"),
-    ("no-value", "positions:\n",
-     "flat.yaml:6:11: 'positions' must be a mapping of rooms to [x, y], like positions: {hallway: [0, 0]}, not empty"),
+    (
+        "partial",
+        "positions:\n  hallway: [0, 0]\n  kitchen: [1, 0]\n",
+        "flat.yaml:6:1: 'positions' gives no position for 'bedroom'; list every room or remove 'positions'",
+    ),
+    (
+        "partial-many",
+        "positions: {hallway: [0, 0]}\n",
+        "flat.yaml:6:1: 'positions' gives no position for 'kitchen', 'bedroom'; list every room or remove 'positions'",
+    ),
+    (
+        "unknown-room",
+        "positions:\n  hallway: [0, 0]\n  kitchen: [1, 0]\n  bedrom: [0, 1]\n",
+        "flat.yaml:9:3: unknown room 'bedrom' in 'positions'; did you mean 'bedroom'? "
+        "(the rooms are 'hallway', 'kitchen', 'bedroom')",
+    ),
+    (
+        "not-a-number",
+        "positions:\n  hallway: [0, 0]\n  kitchen: [1, x]\n  bedroom: [0, 1]\n",
+        "flat.yaml:8:16: the position of 'kitchen' must be two finite numbers [x, y]; 'x' is not one",
+    ),
+    (
+        "quoted-number",
+        "positions:\n  hallway: [0, 0]\n  kitchen: [1, '2']\n  bedroom: [0, 1]\n",
+        "flat.yaml:8:16: the position of 'kitchen' must be two finite numbers [x, y]; the quoted text '2' is not one",
+    ),
+    (
+        "a-boolean",
+        "positions:\n  hallway: [0, 0]\n  kitchen: [true, 2]\n  bedroom: [0, 1]\n",
+        "flat.yaml:8:13: the position of 'kitchen' must be two finite numbers [x, y]; 'true' is not one",
+    ),
+    (
+        "infinite",
+        "positions:\n  hallway: [0, 0]\n  kitchen: [1, .inf]\n  bedroom: [0, 1]\n",
+        "flat.yaml:8:16: the position of 'kitchen' must be two finite numbers [x, y]; '.inf' is not one",
+    ),
+    (
+        "too-big",
+        "positions:\n  hallway: [0, 0]\n  kitchen: [1, 1e999]\n  bedroom: [0, 1]\n",
+        "flat.yaml:8:16: the position of 'kitchen' must be two finite numbers [x, y]; '1e999' is not one",
+    ),
+    (
+        "nan",
+        "positions:\n  hallway: [0, 0]\n  kitchen: [.nan, 1]\n  bedroom: [0, 1]\n",
+        "flat.yaml:8:13: the position of 'kitchen' must be two finite numbers [x, y]; '.nan' is not one",
+    ),
+    (
+        "same-point",
+        "positions:\n  hallway: [0, 0]\n  kitchen: [1, 1]\n  bedroom: [1.0, 1]\n",
+        "flat.yaml:9:12: 'bedroom' is on the same point as 'kitchen' (line 8); give each room its own position",
+    ),
+    (
+        "same-point-negative-zero",
+        "positions:\n  hallway: [0, 0]\n  kitchen: [-0.0, 0]\n  bedroom: [0, 1]\n",
+        "flat.yaml:8:12: 'kitchen' is on the same point as 'hallway' (line 7); give each room its own position",
+    ),
+    (
+        "room-twice",
+        "positions:\n  hallway: [0, 0]\n  Hallway: [1, 0]\n  kitchen: [2, 0]\n  bedroom: [0, 1]\n",
+        "flat.yaml:8:3: 'hallway' has two positions (first on line 7); give it one",
+    ),
+    (
+        "one-number",
+        "positions:\n  hallway: [0, 0]\n  kitchen: [1]\n  bedroom: [0, 1]\n",
+        "flat.yaml:8:12: the position of 'kitchen' must be [x, y], two numbers, not a list of 1 item",
+    ),
+    (
+        "three-numbers",
+        "positions:\n  hallway: [0, 0, 0]\n  kitchen: [1, 0]\n  bedroom: [0, 1]\n",
+        "flat.yaml:7:12: the position of 'hallway' must be [x, y], two numbers, not a list of 3 items",
+    ),
+    (
+        "a-mapping-per-room",
+        "positions:\n  hallway: {x: 0, y: 0}\n  kitchen: [1, 0]\n  bedroom: [0, 1]\n",
+        "flat.yaml:7:12: the position of 'hallway' must be [x, y], two numbers, not a mapping",
+    ),
+    (
+        "a-list",
+        "positions: [[0, 0], [1, 0], [0, 1]]\n",
+        "flat.yaml:6:12: 'positions' must be a mapping of rooms to [x, y], like positions: {hallway: [0, 0]}, not a list",
+    ),
+    (
+        "no-value",
+        "positions:\n",
+        "flat.yaml:6:11: 'positions' must be a mapping of rooms to [x, y], like positions: {hallway: [0, 0]}, not empty",
+    ),
 ]
 
 
@@ -81,17 +132,25 @@ def test_a_bad_position_through_the_cli_is_one_line(runner, workdir):
 
 
 OUT_CASES = [
-    (["--out", "plan.jpg"],
-     "dusty: error: --out plan.jpg: '.jpg' is not a drawing format dusty writes; end the name with .svg, .dot or .png "
-     "(or give - for SVG on stdout)"),
-    (["--out", "plan"],
-     "dusty: error: --out plan: no suffix is not a drawing format dusty writes; end the name with .svg, .dot or .png "
-     "(or give - for SVG on stdout)"),
-    (["--out", " "],
-     "dusty: error: --out is empty; give a file name ending in .svg, .dot or .png, or - for SVG on stdout"),
-    (["--out", "apartments/seven_rooms.yaml.svg", "--policy", "missing.json"],
-     "dusty: error: missing.json: no saved policy here; train one first with "
-     "'dusty train apartments/seven_rooms.yaml --out missing.json'"),
+    (
+        ["--out", "plan.jpg"],
+        "dusty: error: --out plan.jpg: '.jpg' is not a drawing format dusty writes; end the name with .svg, .dot or .png "
+        "(or give - for SVG on stdout)",
+    ),
+    (
+        ["--out", "plan"],
+        "dusty: error: --out plan: no suffix is not a drawing format dusty writes; end the name with .svg, .dot or .png "
+        "(or give - for SVG on stdout)",
+    ),
+    (
+        ["--out", " "],
+        "dusty: error: --out is empty; give a file name ending in .svg, .dot or .png, or - for SVG on stdout",
+    ),
+    (
+        ["--out", "apartments/seven_rooms.yaml.svg", "--policy", "missing.json"],
+        "dusty: error: missing.json: no saved policy here; train one first with "
+        "'dusty train apartments/seven_rooms.yaml --out missing.json'",
+    ),
     (["--exact", "--policy", "p.json"], "dusty: error: give either --policy PATH or --exact, not both"),
 ]
 
@@ -113,8 +172,10 @@ def test_out_may_not_be_the_apartment_file_a_directory_or_unwritable(runner, wor
     cases = [
         (["--out", path.replace(".yaml", ".svg")], None),
         (["--out", "drawings.svg"], "dusty: error: drawings.svg: is a directory; give the drawing a file name"),
-        (["--out", "taken/plan.svg"],
-         "dusty: error: taken/plan.svg: cannot write the drawing (taken is a file, not a folder); choose another place"),
+        (
+            ["--out", "taken/plan.svg"],
+            "dusty: error: taken/plan.svg: cannot write the drawing (taken is a file, not a folder); choose another place",
+        ),
     ]
     for args, message in cases:
         result = runner.invoke(app, ["draw", path, *args])
@@ -125,7 +186,9 @@ def test_out_may_not_be_the_apartment_file_a_directory_or_unwritable(runner, wor
     (workdir / "same.svg").write_bytes(before)
     result = runner.invoke(app, ["draw", "same.svg", "--out", "same.svg"])
     assert result.exit_code == 1
-    assert result.stderr == "dusty: error: same.svg: is the apartment file itself; choose another name for the drawing\n"
+    assert (
+        result.stderr == "dusty: error: same.svg: is the apartment file itself; choose another name for the drawing\n"
+    )
     assert (workdir / "same.svg").read_bytes() == before
 
 
@@ -188,11 +251,18 @@ def test_png_without_the_extra_says_how_to_install_it(runner, workdir, monkeypat
 
 
 PLOT_CASES = [
-    (["--plot", "curve.png"], "dusty: error: --plot curve.png: the learning curve is written as SVG; end the name with .svg"),
-    (["--plot", "apartments/seven_rooms.yaml"],
-     "dusty: error: --plot apartments/seven_rooms.yaml: the learning curve is written as SVG; end the name with .svg"),
-    (["--plot", "taken/curve.svg"],
-     "dusty: error: taken/curve.svg: cannot write the chart (taken is a file, not a folder); choose another place with --plot"),
+    (
+        ["--plot", "curve.png"],
+        "dusty: error: --plot curve.png: the learning curve is written as SVG; end the name with .svg",
+    ),
+    (
+        ["--plot", "apartments/seven_rooms.yaml"],
+        "dusty: error: --plot apartments/seven_rooms.yaml: the learning curve is written as SVG; end the name with .svg",
+    ),
+    (
+        ["--plot", "taken/curve.svg"],
+        "dusty: error: taken/curve.svg: cannot write the chart (taken is a file, not a folder); choose another place with --plot",
+    ),
 ]
 
 

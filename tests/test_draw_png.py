@@ -6,17 +6,17 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
-import numpy as np  # noqa: E402
+import numpy as np
+from conftest import APARTMENTS, copy_apartment
 
-from conftest import APARTMENTS, copy_apartment  # noqa: E402
-from dusty_cli.apartment import load_apartment, parse_apartment  # noqa: E402
-from dusty_cli.chart import curve_svg  # noqa: E402
-from dusty_cli.cli import app  # noqa: E402
-from dusty_cli.drawing import MOVE, build_scene  # noqa: E402
-from dusty_cli.generate import grid  # noqa: E402
-from dusty_cli.png import render_png, render_rgb  # noqa: E402
-from dusty_cli.run import solve  # noqa: E402
-from dusty_cli.svg import scene_svg  # noqa: E402
+from dusty_cli.cli import app
+from dusty_cli.drawing.chart import curve_svg
+from dusty_cli.drawing.png import render_rgb
+from dusty_cli.drawing.svg import scene_svg
+from dusty_cli.model.apartment import load_apartment, parse_apartment
+from dusty_cli.model.generate import grid
+from dusty_cli.run import solve
+from dusty_cli.run.scene import MOVE, build_scene
 
 
 def scene_of(apartment):

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from dusty_cli import draws
-from dusty_cli.draws import UNIT, Draws, pick
+from dusty_cli.learning import draws
+from dusty_cli.learning.draws import UNIT, Draws, pick
 from dusty_cli.run import spawned
 
 

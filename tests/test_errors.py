@@ -19,14 +19,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
+from conftest import APARTMENTS, CLI_ENV, ROOT
 from typer.testing import CliRunner
 
-from conftest import APARTMENTS, CLI_ENV, ROOT
-from dusty_cli.apartment import MAX_FILE_BYTES, load_apartment, parse_apartment
 from dusty_cli.cli import app
 from dusty_cli.errors import ApartmentError
-from dusty_cli.settings import SETTING_NAMES
+from dusty_cli.model.apartment import MAX_FILE_BYTES, load_apartment, parse_apartment
+from dusty_cli.model.settings import SETTING_NAMES
 
 BASE = "rooms: [hallway, kitchen, bedroom]\ndoors:\n  - [hallway, kitchen]\n  - [hallway, bedroom]\ndusty: [kitchen]\n"
 TWO = "rooms: [hallway, kitchen]\ndoors: [[hallway, kitchen]]\n"
@@ -35,277 +34,612 @@ ALL_TRAINING_KEYS = ", ".join(f"'{name}'" for name in SETTING_NAMES)
 # (case, the file's text, the exact message); the file is called flat.yaml.
 APARTMENT_CASES = [
     # --- YAML
-    ("syntax-error", "rooms: [hallway, kitchen\ndoors: []\ndusty: [kitchen]\n",
-     "flat.yaml:1:8: the '[' here is never closed; end the list with ']' on this line (or put each item on its own '- ' line)"),
-    ("syntax-error-mapping", "rooms: hallway: kitchen\n",
-     "flat.yaml:1:15: a second ':' on this line; write one key: value per line, and put a value that holds ': ' in quotes"),
-    ("two-documents", "rooms: [hallway]\ndoors: []\ndusty: [hallway]\n---\nrooms: [kitchen]\n",
-     "flat.yaml:4:1: a second YAML document starts here; an apartment file holds one, so remove the '---' line and what follows (or move it to a file of its own)"),
-    ("tab-indentation", "rooms:\n\t- hallway\ndoors: []\ndusty: [hallway]\n",
-     "flat.yaml:2:1: a tab is used for indentation; YAML allows spaces only, so replace the tab with spaces"),
-    ("tab-after-spaces", "rooms:\n  \t- hallway\ndoors: []\ndusty: [hallway]\n",
-     "flat.yaml:2:3: a tab is used for indentation; YAML allows spaces only, so replace the tab with spaces"),
-    ("tab-after-a-dash", "rooms:\n  -\thallway\ndoors: []\ndusty: [hallway]\n",
-     "flat.yaml:2:4: a tab is used here, where YAML allows only spaces; replace the tab with spaces"),
-    ("duplicate-key", "rooms: [hallway, kitchen]\ndoors: []\ndusty: [kitchen]\nrooms: [hallway]\n",
-     "flat.yaml:4:1: duplicate key 'rooms' (first on line 1); keep only one of them"),
-    ("duplicate-key-in-training", BASE + "training:\n  seed: 1\n  episodes: 5\n  seed: 2\n",
-     "flat.yaml:9:3: duplicate key 'seed' (first on line 7); keep only one of them"),
-    ("anchor", "rooms: &all [hallway, kitchen]\ndoors: []\ndusty: [kitchen]\n",
-     "flat.yaml:1:8: the anchor '&all' is not supported (dusty reads no anchors or aliases); "
-     "remove it and write values out in full"),
-    ("anchor-on-a-door", "rooms: [hallway, kitchen]\ndoors:\n  - &door [hallway, kitchen]\ndusty: [kitchen]\n",
-     "flat.yaml:3:5: the anchor '&door' is not supported (dusty reads no anchors or aliases); "
-     "remove it and write values out in full"),
-    ("alias", "rooms: [hallway, kitchen]\ndoors: []\ndusty: *kitchen\n",
-     "flat.yaml:3:8: the alias '*kitchen' is not supported (dusty reads no anchors or aliases); "
-     "write the value out in full"),
-    ("tag-python-object", "rooms: !!python/object/apply:os.system ['echo pwned']\ndoors: []\ndusty: [kitchen]\n",
-     "flat.yaml:1:8: the YAML tag '!!python/object/apply:os.system' is not allowed (dusty reads plain values "
-     "only); remove the tag"),
-    ("tag-str", "rooms: [!!str hallway, kitchen]\ndoors: []\ndusty: [kitchen]\n",
-     "flat.yaml:1:9: the YAML tag '!!str' is not allowed (dusty reads plain values only); remove the tag"),
-    ("tag-local", "rooms: [hallway, kitchen]\ndoors: !doors []\ndusty: [kitchen]\n",
-     "flat.yaml:2:8: the YAML tag '!doors' is not allowed (dusty reads plain values only); remove the tag"),
-    ("merge-key", "rooms: [hallway, kitchen]\ndoors: []\ndusty: [kitchen]\n<<: {stay: true}\n",
-     "flat.yaml:4:1: '<<' (a YAML merge key) is not supported; write the keys out in full"),
-    ("top-level-list", "- hallway\n- kitchen\n",
-     "flat.yaml:1:1: the apartment file must be a mapping of keys to values, not a list"),
-    ("top-level-text", "hallway, kitchen\n",
-     "flat.yaml:1:1: the apartment file must be a mapping of keys to values, not 'hallway, kitchen'"),
-    ("control-character", "rooms: [hallway, kit\x07chen]\ndoors: []\ndusty: [hallway]\n",
-     "flat.yaml:1:21: the control character U+0007 is not allowed in YAML; remove it"),
-    ("nul-character", "rooms: [hallway]\ndoors: []\ndusty: [hall\x00way]\n",
-     "flat.yaml:3:13: the control character U+0000 is not allowed in YAML; remove it"),
-    ("only-comments", "# an apartment, one day\n",
-     "flat.yaml: the file holds only comments; an apartment needs rooms, doors and dusty"),
+    (
+        "syntax-error",
+        "rooms: [hallway, kitchen\ndoors: []\ndusty: [kitchen]\n",
+        "flat.yaml:1:8: the '[' here is never closed; end the list with ']' on this line (or put each item on its own '- ' line)",
+    ),
+    (
+        "syntax-error-mapping",
+        "rooms: hallway: kitchen\n",
+        "flat.yaml:1:15: a second ':' on this line; write one key: value per line, and put a value that holds ': ' in quotes",
+    ),
+    (
+        "two-documents",
+        "rooms: [hallway]\ndoors: []\ndusty: [hallway]\n---\nrooms: [kitchen]\n",
+        "flat.yaml:4:1: a second YAML document starts here; an apartment file holds one, so remove the '---' line and what follows (or move it to a file of its own)",
+    ),
+    (
+        "tab-indentation",
+        "rooms:\n\t- hallway\ndoors: []\ndusty: [hallway]\n",
+        "flat.yaml:2:1: a tab is used for indentation; YAML allows spaces only, so replace the tab with spaces",
+    ),
+    (
+        "tab-after-spaces",
+        "rooms:\n  \t- hallway\ndoors: []\ndusty: [hallway]\n",
+        "flat.yaml:2:3: a tab is used for indentation; YAML allows spaces only, so replace the tab with spaces",
+    ),
+    (
+        "tab-after-a-dash",
+        "rooms:\n  -\thallway\ndoors: []\ndusty: [hallway]\n",
+        "flat.yaml:2:4: a tab is used here, where YAML allows only spaces; replace the tab with spaces",
+    ),
+    (
+        "duplicate-key",
+        "rooms: [hallway, kitchen]\ndoors: []\ndusty: [kitchen]\nrooms: [hallway]\n",
+        "flat.yaml:4:1: duplicate key 'rooms' (first on line 1); keep only one of them",
+    ),
+    (
+        "duplicate-key-in-training",
+        BASE + "training:\n  seed: 1\n  episodes: 5\n  seed: 2\n",
+        "flat.yaml:9:3: duplicate key 'seed' (first on line 7); keep only one of them",
+    ),
+    (
+        "anchor",
+        "rooms: &all [hallway, kitchen]\ndoors: []\ndusty: [kitchen]\n",
+        "flat.yaml:1:8: the anchor '&all' is not supported (dusty reads no anchors or aliases); "
+        "remove it and write values out in full",
+    ),
+    (
+        "anchor-on-a-door",
+        "rooms: [hallway, kitchen]\ndoors:\n  - &door [hallway, kitchen]\ndusty: [kitchen]\n",
+        "flat.yaml:3:5: the anchor '&door' is not supported (dusty reads no anchors or aliases); "
+        "remove it and write values out in full",
+    ),
+    (
+        "alias",
+        "rooms: [hallway, kitchen]\ndoors: []\ndusty: *kitchen\n",
+        "flat.yaml:3:8: the alias '*kitchen' is not supported (dusty reads no anchors or aliases); "
+        "write the value out in full",
+    ),
+    (
+        "tag-python-object",
+        "rooms: !!python/object/apply:os.system ['echo pwned']\ndoors: []\ndusty: [kitchen]\n",
+        "flat.yaml:1:8: the YAML tag '!!python/object/apply:os.system' is not allowed (dusty reads plain values "
+        "only); remove the tag",
+    ),
+    (
+        "tag-str",
+        "rooms: [!!str hallway, kitchen]\ndoors: []\ndusty: [kitchen]\n",
+        "flat.yaml:1:9: the YAML tag '!!str' is not allowed (dusty reads plain values only); remove the tag",
+    ),
+    (
+        "tag-local",
+        "rooms: [hallway, kitchen]\ndoors: !doors []\ndusty: [kitchen]\n",
+        "flat.yaml:2:8: the YAML tag '!doors' is not allowed (dusty reads plain values only); remove the tag",
+    ),
+    (
+        "merge-key",
+        "rooms: [hallway, kitchen]\ndoors: []\ndusty: [kitchen]\n<<: {stay: true}\n",
+        "flat.yaml:4:1: '<<' (a YAML merge key) is not supported; write the keys out in full",
+    ),
+    (
+        "top-level-list",
+        "- hallway\n- kitchen\n",
+        "flat.yaml:1:1: the apartment file must be a mapping of keys to values, not a list",
+    ),
+    (
+        "top-level-text",
+        "hallway, kitchen\n",
+        "flat.yaml:1:1: the apartment file must be a mapping of keys to values, not 'hallway, kitchen'",
+    ),
+    (
+        "control-character",
+        "rooms: [hallway, kit\x07chen]\ndoors: []\ndusty: [hallway]\n",
+        "flat.yaml:1:21: the control character U+0007 is not allowed in YAML; remove it",
+    ),
+    (
+        "nul-character",
+        "rooms: [hallway]\ndoors: []\ndusty: [hall\x00way]\n",
+        "flat.yaml:3:13: the control character U+0000 is not allowed in YAML; remove it",
+    ),
+    (
+        "only-comments",
+        "# an apartment, one day\n",
+        "flat.yaml: the file holds only comments; an apartment needs rooms, doors and dusty",
+    ),
     ("empty", "", "flat.yaml: the file is empty; an apartment needs rooms, doors and dusty"),
     ("blank", "  \n\n", "flat.yaml: the file is empty; an apartment needs rooms, doors and dusty"),
     # --- Structure
-    ("unknown-key", "rooms: [hallway, kitchen]\ndoor: []\ndusty: [kitchen]\n",
-     "flat.yaml:2:1: unknown key 'door' in the apartment file; did you mean 'doors'? (the keys are 'name', "
-     "'rooms', 'doors', 'dusty', 'stay', 'slip', 'training', 'positions')"),
-    ("unknown-key-unlike-any", "rooms: [hallway, kitchen]\ndoors: []\ndusty: [kitchen]\nwindows: 3\n",
-     "flat.yaml:4:1: unknown key 'windows' in the apartment file; the keys are 'name', 'rooms', 'doors', 'dusty', "
-     "'stay', 'slip', 'training', 'positions'"),
-    ("unknown-training-key", BASE + "training:\n  sed: 3\n",
-     f"flat.yaml:7:3: unknown key 'sed' in 'training'; did you mean 'seed'? (the keys are {ALL_TRAINING_KEYS})"),
-    ("missing-rooms", "doors: []\ndusty: [kitchen]\n",
-     "flat.yaml: missing key 'rooms'; add the list of rooms, like rooms: [hallway, kitchen]"),
-    ("missing-doors", "rooms: [hallway, kitchen]\ndusty: [kitchen]\n",
-     "flat.yaml: missing key 'doors'; add the list of doors, like doors: [[hallway, kitchen]] (doors: [] for none)"),
+    (
+        "unknown-key",
+        "rooms: [hallway, kitchen]\ndoor: []\ndusty: [kitchen]\n",
+        "flat.yaml:2:1: unknown key 'door' in the apartment file; did you mean 'doors'? (the keys are 'name', "
+        "'rooms', 'doors', 'dusty', 'stay', 'slip', 'training', 'positions')",
+    ),
+    (
+        "unknown-key-unlike-any",
+        "rooms: [hallway, kitchen]\ndoors: []\ndusty: [kitchen]\nwindows: 3\n",
+        "flat.yaml:4:1: unknown key 'windows' in the apartment file; the keys are 'name', 'rooms', 'doors', 'dusty', "
+        "'stay', 'slip', 'training', 'positions'",
+    ),
+    (
+        "unknown-training-key",
+        BASE + "training:\n  sed: 3\n",
+        f"flat.yaml:7:3: unknown key 'sed' in 'training'; did you mean 'seed'? (the keys are {ALL_TRAINING_KEYS})",
+    ),
+    (
+        "missing-rooms",
+        "doors: []\ndusty: [kitchen]\n",
+        "flat.yaml: missing key 'rooms'; add the list of rooms, like rooms: [hallway, kitchen]",
+    ),
+    (
+        "missing-doors",
+        "rooms: [hallway, kitchen]\ndusty: [kitchen]\n",
+        "flat.yaml: missing key 'doors'; add the list of doors, like doors: [[hallway, kitchen]] (doors: [] for none)",
+    ),
     ("missing-dusty", TWO, "flat.yaml: missing key 'dusty'; add the dusty rooms, like dusty: [kitchen]"),
-    ("rooms-not-a-list", "rooms: hallway\ndoors: []\ndusty: [hallway]\n",
-     "flat.yaml:1:8: 'rooms' must be a list, like rooms: [hallway, kitchen], not 'hallway'"),
-    ("rooms-a-mapping", "rooms: {hallway: 1}\ndoors: []\ndusty: [hallway]\n",
-     "flat.yaml:1:8: 'rooms' must be a list, like rooms: [hallway, kitchen], not a mapping"),
-    ("rooms-no-value", "rooms:\ndoors: []\ndusty: [hallway]\n",
-     "flat.yaml:1:7: 'rooms' must be a list, like rooms: [hallway, kitchen], not empty"),
-    ("rooms-empty", "rooms: []\ndoors: []\ndusty: [kitchen]\n",
-     "flat.yaml:1:8: 'rooms' is empty; list at least one room"),
-    ("doors-not-a-list", "rooms: [hallway, kitchen]\ndoors: hallway-kitchen\ndusty: [kitchen]\n",
-     "flat.yaml:2:8: 'doors' must be a list, like doors: [[hallway, kitchen]], not 'hallway-kitchen'"),
+    (
+        "rooms-not-a-list",
+        "rooms: hallway\ndoors: []\ndusty: [hallway]\n",
+        "flat.yaml:1:8: 'rooms' must be a list, like rooms: [hallway, kitchen], not 'hallway'",
+    ),
+    (
+        "rooms-a-mapping",
+        "rooms: {hallway: 1}\ndoors: []\ndusty: [hallway]\n",
+        "flat.yaml:1:8: 'rooms' must be a list, like rooms: [hallway, kitchen], not a mapping",
+    ),
+    (
+        "rooms-no-value",
+        "rooms:\ndoors: []\ndusty: [hallway]\n",
+        "flat.yaml:1:7: 'rooms' must be a list, like rooms: [hallway, kitchen], not empty",
+    ),
+    (
+        "rooms-empty",
+        "rooms: []\ndoors: []\ndusty: [kitchen]\n",
+        "flat.yaml:1:8: 'rooms' is empty; list at least one room",
+    ),
+    (
+        "doors-not-a-list",
+        "rooms: [hallway, kitchen]\ndoors: hallway-kitchen\ndusty: [kitchen]\n",
+        "flat.yaml:2:8: 'doors' must be a list, like doors: [[hallway, kitchen]], not 'hallway-kitchen'",
+    ),
     ("name-not-text", "name: [my, flat]\n" + BASE, "flat.yaml:1:7: 'name' must be plain text, not a list"),
     ("name-empty", "name: ''\n" + BASE, "flat.yaml:1:7: 'name' is empty; give it a name"),
     ("stay-not-a-bool", BASE + "stay: 2\n", "flat.yaml:6:7: 'stay' must be true or false, not '2'"),
-    ("stay-quoted", BASE + "stay: 'true'\n",
-     "flat.yaml:6:7: 'stay' must be true or false, not the quoted text 'true'"),
-    ("training-not-a-mapping", BASE + "training: fast\n",
-     "flat.yaml:6:11: 'training' must be a mapping of keys to values, not 'fast'"),
-    ("key-not-a-word", "[rooms]: [hallway]\n",
-     "flat.yaml:1:1: keys of the apartment file must be plain words, not a list"),
+    ("stay-quoted", BASE + "stay: 'true'\n", "flat.yaml:6:7: 'stay' must be true or false, not the quoted text 'true'"),
+    (
+        "training-not-a-mapping",
+        BASE + "training: fast\n",
+        "flat.yaml:6:11: 'training' must be a mapping of keys to values, not 'fast'",
+    ),
+    (
+        "key-not-a-word",
+        "[rooms]: [hallway]\n",
+        "flat.yaml:1:1: keys of the apartment file must be plain words, not a list",
+    ),
     # --- Room names
-    ("room-name-empty", "rooms: [hallway, '']\ndoors: []\ndusty: [hallway]\n",
-     "flat.yaml:1:18: a room name is empty; give it a name"),
-    ("room-name-blank", "rooms: [hallway, '   ']\ndoors: []\ndusty: [hallway]\n",
-     "flat.yaml:1:18: a room name is empty; give it a name"),
-    ("room-name-missing", "rooms:\n  - hallway\n  -\ndoors: []\ndusty: [hallway]\n",
-     "flat.yaml:3:4: a room name is empty; give it a name"),
-    ("room-name-no-letters", "rooms: [hallway, '-_-']\ndoors: []\ndusty: [hallway]\n",
-     "flat.yaml:1:18: room name '-_-' is nothing but '-', '_' and spaces; give it a real name"),
-    ("room-name-a-list", "rooms: [hallway, [kitchen]]\ndoors: []\ndusty: [hallway]\n",
-     "flat.yaml:1:18: a room name must be plain text, not a list"),
-    ("room-name-two-lines", 'rooms: [hallway, "kit\\nchen"]\ndoors: []\ndusty: [hallway]\n',
-     "flat.yaml:1:18: a room name 'kit\\nchen' holds a line break or control character; write it on one line"),
-    ("room-names-collide", "rooms: [Living room, hallway, living_room]\ndoors: []\ndusty: [hallway]\n",
-     "flat.yaml:1:31: room 'living_room' is the same name as 'Living room' (line 1) once case, spaces, '-' and "
-     "'_' are ignored; give each room its own name"),
-    ("room-listed-twice", "rooms:\n  - hallway\n  - kitchen\n  - hallway\ndoors: []\ndusty: [kitchen]\n",
-     "flat.yaml:4:5: room 'hallway' is listed twice (first on line 2); list each room once"),
+    (
+        "room-name-empty",
+        "rooms: [hallway, '']\ndoors: []\ndusty: [hallway]\n",
+        "flat.yaml:1:18: a room name is empty; give it a name",
+    ),
+    (
+        "room-name-blank",
+        "rooms: [hallway, '   ']\ndoors: []\ndusty: [hallway]\n",
+        "flat.yaml:1:18: a room name is empty; give it a name",
+    ),
+    (
+        "room-name-missing",
+        "rooms:\n  - hallway\n  -\ndoors: []\ndusty: [hallway]\n",
+        "flat.yaml:3:4: a room name is empty; give it a name",
+    ),
+    (
+        "room-name-no-letters",
+        "rooms: [hallway, '-_-']\ndoors: []\ndusty: [hallway]\n",
+        "flat.yaml:1:18: room name '-_-' is nothing but '-', '_' and spaces; give it a real name",
+    ),
+    (
+        "room-name-a-list",
+        "rooms: [hallway, [kitchen]]\ndoors: []\ndusty: [hallway]\n",
+        "flat.yaml:1:18: a room name must be plain text, not a list",
+    ),
+    (
+        "room-name-two-lines",
+        'rooms: [hallway, "kit\\nchen"]\ndoors: []\ndusty: [hallway]\n',
+        "flat.yaml:1:18: a room name 'kit\\nchen' holds a line break or control character; write it on one line",
+    ),
+    (
+        "room-names-collide",
+        "rooms: [Living room, hallway, living_room]\ndoors: []\ndusty: [hallway]\n",
+        "flat.yaml:1:31: room 'living_room' is the same name as 'Living room' (line 1) once case, spaces, '-' and "
+        "'_' are ignored; give each room its own name",
+    ),
+    (
+        "room-listed-twice",
+        "rooms:\n  - hallway\n  - kitchen\n  - hallway\ndoors: []\ndusty: [kitchen]\n",
+        "flat.yaml:4:5: room 'hallway' is listed twice (first on line 2); list each room once",
+    ),
     # --- Doors
-    ("door-unknown-room", "rooms: [hallway, kitchen]\ndoors: [[hallway, kichen]]\ndusty: [kitchen]\n",
-     "flat.yaml:2:19: unknown room 'kichen' in a door; did you mean 'kitchen'? (the rooms are 'hallway', "
-     "'kitchen')"),
-    ("door-unknown-room-unlike-any", "rooms: [hallway, kitchen]\ndoors: [[hallway, garage]]\ndusty: [kitchen]\n",
-     "flat.yaml:2:19: unknown room 'garage' in a door; the rooms are 'hallway', 'kitchen'"),
-    ("door-to-itself", "rooms: [hallway, kitchen]\ndoors: [[kitchen, Kitchen]]\ndusty: [kitchen]\n",
-     "flat.yaml:2:9: door from 'kitchen' to itself; remove it (with stay: true the robot may stay in a dusty room)"),
-    ("door-duplicate", "rooms: [hallway, kitchen]\ndoors:\n  - [hallway, kitchen]\n  - [hallway, kitchen]\n"
-     "dusty: [kitchen]\n",
-     "flat.yaml:4:5: duplicate door between 'hallway' and 'kitchen' (first on line 3); doors go both ways, "
-     "so list each one once"),
-    ("door-duplicate-reversed", "rooms: [hallway, kitchen]\ndoors:\n  - [hallway, kitchen]\n  - [kitchen, hallway]\n"
-     "dusty: [kitchen]\n",
-     "flat.yaml:4:5: duplicate door between 'kitchen' and 'hallway' (first on line 3); doors go both ways, "
-     "so list each one once"),
-    ("door-of-three-rooms", "rooms: [hallway, kitchen, bedroom]\ndoors: [[hallway, kitchen, bedroom]]\ndusty: [kitchen]\n",
-     "flat.yaml:2:9: a door must be a pair of two room names, like [hallway, kitchen]; this one has more than two"),
-    ("door-of-one-room", "rooms: [hallway, kitchen]\ndoors: [[hallway]]\ndusty: [kitchen]\n",
-     "flat.yaml:2:9: a door must be a pair of two room names, like [hallway, kitchen]; this one has 1 item"),
-    ("door-not-a-list", "rooms: [hallway, kitchen]\ndoors: [hallway]\ndusty: [kitchen]\n",
-     "flat.yaml:2:9: a door must be a pair of two room names, like [hallway, kitchen]; this one is 'hallway'"),
-    ("door-a-mapping", "rooms: [hallway, kitchen]\ndoors:\n  - hallway: kitchen\ndusty: [kitchen]\n",
-     "flat.yaml:3:5: a door must be a pair of two room names, like [hallway, kitchen]; this one is a mapping"),
+    (
+        "door-unknown-room",
+        "rooms: [hallway, kitchen]\ndoors: [[hallway, kichen]]\ndusty: [kitchen]\n",
+        "flat.yaml:2:19: unknown room 'kichen' in a door; did you mean 'kitchen'? (the rooms are 'hallway', 'kitchen')",
+    ),
+    (
+        "door-unknown-room-unlike-any",
+        "rooms: [hallway, kitchen]\ndoors: [[hallway, garage]]\ndusty: [kitchen]\n",
+        "flat.yaml:2:19: unknown room 'garage' in a door; the rooms are 'hallway', 'kitchen'",
+    ),
+    (
+        "door-to-itself",
+        "rooms: [hallway, kitchen]\ndoors: [[kitchen, Kitchen]]\ndusty: [kitchen]\n",
+        "flat.yaml:2:9: door from 'kitchen' to itself; remove it (with stay: true the robot may stay in a dusty room)",
+    ),
+    (
+        "door-duplicate",
+        "rooms: [hallway, kitchen]\ndoors:\n  - [hallway, kitchen]\n  - [hallway, kitchen]\ndusty: [kitchen]\n",
+        "flat.yaml:4:5: duplicate door between 'hallway' and 'kitchen' (first on line 3); doors go both ways, "
+        "so list each one once",
+    ),
+    (
+        "door-duplicate-reversed",
+        "rooms: [hallway, kitchen]\ndoors:\n  - [hallway, kitchen]\n  - [kitchen, hallway]\ndusty: [kitchen]\n",
+        "flat.yaml:4:5: duplicate door between 'kitchen' and 'hallway' (first on line 3); doors go both ways, "
+        "so list each one once",
+    ),
+    (
+        "door-of-three-rooms",
+        "rooms: [hallway, kitchen, bedroom]\ndoors: [[hallway, kitchen, bedroom]]\ndusty: [kitchen]\n",
+        "flat.yaml:2:9: a door must be a pair of two room names, like [hallway, kitchen]; this one has more than two",
+    ),
+    (
+        "door-of-one-room",
+        "rooms: [hallway, kitchen]\ndoors: [[hallway]]\ndusty: [kitchen]\n",
+        "flat.yaml:2:9: a door must be a pair of two room names, like [hallway, kitchen]; this one has 1 item",
+    ),
+    (
+        "door-not-a-list",
+        "rooms: [hallway, kitchen]\ndoors: [hallway]\ndusty: [kitchen]\n",
+        "flat.yaml:2:9: a door must be a pair of two room names, like [hallway, kitchen]; this one is 'hallway'",
+    ),
+    (
+        "door-a-mapping",
+        "rooms: [hallway, kitchen]\ndoors:\n  - hallway: kitchen\ndusty: [kitchen]\n",
+        "flat.yaml:3:5: a door must be a pair of two room names, like [hallway, kitchen]; this one is a mapping",
+    ),
     # --- Dust
     ("no-dusty-room", TWO + "dusty: []\n", "flat.yaml:3:8: no dusty room; list at least one room under 'dusty'"),
     ("dusty-no-value", TWO + "dusty:\n", "flat.yaml:3:7: 'dusty' must be a list, like dusty: [kitchen], not empty"),
-    ("dusty-unknown-room", TWO + "dusty: [kitchn]\n",
-     "flat.yaml:3:9: unknown room 'kitchn' in 'dusty'; did you mean 'kitchen'? (the rooms are 'hallway', 'kitchen')"),
-    ("dusty-listed-twice", TWO + "dusty: [kitchen, Kitchen]\n",
-     "flat.yaml:3:18: 'kitchen' is listed twice under 'dusty' (first on line 3); list it once"),
-    ("dusty-a-mapping", TWO + "dusty: {kitchen: 1}\n",
-     "flat.yaml:3:8: 'dusty' must be a list, like dusty: [kitchen], not a mapping"),
+    (
+        "dusty-unknown-room",
+        TWO + "dusty: [kitchn]\n",
+        "flat.yaml:3:9: unknown room 'kitchn' in 'dusty'; did you mean 'kitchen'? (the rooms are 'hallway', 'kitchen')",
+    ),
+    (
+        "dusty-listed-twice",
+        TWO + "dusty: [kitchen, Kitchen]\n",
+        "flat.yaml:3:18: 'kitchen' is listed twice under 'dusty' (first on line 3); list it once",
+    ),
+    (
+        "dusty-a-mapping",
+        TWO + "dusty: {kitchen: 1}\n",
+        "flat.yaml:3:8: 'dusty' must be a list, like dusty: [kitchen], not a mapping",
+    ),
     # --- The training section: the ranges of the flags, said with the value as written
-    ("training-alpha-too-big", BASE + "training:\n  alpha: 1.5\n",
-     "flat.yaml:7:10: in 'training': alpha must be a number in (0, 1], not 1.5"),
-    ("training-alpha-zero", BASE + "training:\n  alpha: 0\n",
-     "flat.yaml:7:10: in 'training': alpha must be a number in (0, 1], not 0"),
-    ("training-gamma-one", BASE + "training:\n  gamma: 1\n",
-     "flat.yaml:7:10: in 'training': gamma must be a number in [0, 1), not 1"),
-    ("training-episodes-zero", BASE + "training:\n  episodes: 0\n",
-     "flat.yaml:7:13: in 'training': episodes must be a whole number of at least 1, not 0"),
-    ("training-max-steps-zero", BASE + "training:\n  max_steps: 0\n",
-     "flat.yaml:7:14: in 'training': max_steps must be a whole number of at least 1, not 0"),
-    ("training-seed-negative", BASE + "training:\n  seed: -1\n",
-     "flat.yaml:7:9: in 'training': seed must be a whole number of at least 0, not -1"),
-    ("training-episodes-fraction", BASE + "training:\n  episodes: 2.5\n",
-     "flat.yaml:7:13: in 'training': episodes must be a whole number of at least 1, not 2.5"),
-    ("training-episodes-text", BASE + "training:\n  episodes: many\n",
-     "flat.yaml:7:13: in 'training': episodes must be a whole number of at least 1, not 'many'"),
-    ("training-seed-yaml-bool", BASE + "training:\n  seed: yes\n",
-     "flat.yaml:7:9: in 'training': seed must be a whole number of at least 0, not 'yes'"),
-    ("training-seed-quoted", BASE + "training:\n  seed: '3'\n",
-     "flat.yaml:7:9: in 'training': seed must be a whole number of at least 0, not the quoted text '3'"),
-    ("training-seed-list", BASE + "training:\n  seed: [1, 2]\n",
-     "flat.yaml:7:9: in 'training': seed must be a whole number of at least 0, not a list"),
-    ("training-alpha-nan", BASE + "training:\n  alpha: .nan\n",
-     "flat.yaml:7:10: in 'training': alpha must be a number in (0, 1], not .nan"),
-    ("training-gamma-inf", BASE + "training:\n  gamma: .inf\n",
-     "flat.yaml:7:10: in 'training': gamma must be a number in [0, 1), not .inf"),
-    ("training-alpha-minus-inf", BASE + "training:\n  alpha: -.inf\n",
-     "flat.yaml:7:10: in 'training': alpha must be a number in (0, 1], not -.inf"),
-    ("training-no-value", BASE + "training:\n  seed:\n",
-     "flat.yaml:7:8: in 'training': seed has no value; give a whole number of at least 0 or remove the line"),
+    (
+        "training-alpha-too-big",
+        BASE + "training:\n  alpha: 1.5\n",
+        "flat.yaml:7:10: in 'training': alpha must be a number in (0, 1], not 1.5",
+    ),
+    (
+        "training-alpha-zero",
+        BASE + "training:\n  alpha: 0\n",
+        "flat.yaml:7:10: in 'training': alpha must be a number in (0, 1], not 0",
+    ),
+    (
+        "training-gamma-one",
+        BASE + "training:\n  gamma: 1\n",
+        "flat.yaml:7:10: in 'training': gamma must be a number in [0, 1), not 1",
+    ),
+    (
+        "training-episodes-zero",
+        BASE + "training:\n  episodes: 0\n",
+        "flat.yaml:7:13: in 'training': episodes must be a whole number of at least 1, not 0",
+    ),
+    (
+        "training-max-steps-zero",
+        BASE + "training:\n  max_steps: 0\n",
+        "flat.yaml:7:14: in 'training': max_steps must be a whole number of at least 1, not 0",
+    ),
+    (
+        "training-seed-negative",
+        BASE + "training:\n  seed: -1\n",
+        "flat.yaml:7:9: in 'training': seed must be a whole number of at least 0, not -1",
+    ),
+    (
+        "training-episodes-fraction",
+        BASE + "training:\n  episodes: 2.5\n",
+        "flat.yaml:7:13: in 'training': episodes must be a whole number of at least 1, not 2.5",
+    ),
+    (
+        "training-episodes-text",
+        BASE + "training:\n  episodes: many\n",
+        "flat.yaml:7:13: in 'training': episodes must be a whole number of at least 1, not 'many'",
+    ),
+    (
+        "training-seed-yaml-bool",
+        BASE + "training:\n  seed: yes\n",
+        "flat.yaml:7:9: in 'training': seed must be a whole number of at least 0, not 'yes'",
+    ),
+    (
+        "training-seed-quoted",
+        BASE + "training:\n  seed: '3'\n",
+        "flat.yaml:7:9: in 'training': seed must be a whole number of at least 0, not the quoted text '3'",
+    ),
+    (
+        "training-seed-list",
+        BASE + "training:\n  seed: [1, 2]\n",
+        "flat.yaml:7:9: in 'training': seed must be a whole number of at least 0, not a list",
+    ),
+    (
+        "training-alpha-nan",
+        BASE + "training:\n  alpha: .nan\n",
+        "flat.yaml:7:10: in 'training': alpha must be a number in (0, 1], not .nan",
+    ),
+    (
+        "training-gamma-inf",
+        BASE + "training:\n  gamma: .inf\n",
+        "flat.yaml:7:10: in 'training': gamma must be a number in [0, 1), not .inf",
+    ),
+    (
+        "training-alpha-minus-inf",
+        BASE + "training:\n  alpha: -.inf\n",
+        "flat.yaml:7:10: in 'training': alpha must be a number in (0, 1], not -.inf",
+    ),
+    (
+        "training-no-value",
+        BASE + "training:\n  seed:\n",
+        "flat.yaml:7:8: in 'training': seed has no value; give a whole number of at least 0 or remove the line",
+    ),
     # --- YAML syntax in plain words, on the line of the mistake (issue 11)
-    ("indented-more-in-a-list", "rooms:\n  - hallway\n   - kitchen\ndoors: []\ndusty: [hallway]\n",
-     "flat.yaml:3:4: this line continues 'hallway - kitchen' from the line above, because it is indented more than "
-     "its siblings; indent it like them (or quote a value that spans lines)"),
-    ("indented-less-in-a-list", "rooms:\n  - hallway\n - kitchen\ndoors: []\ndusty: [hallway]\n",
-     "flat.yaml:3:2: this line is indented less than line 2 above it; indent the items of one list or mapping alike (nested ones further, always with spaces)"),
-    ("indented-more-key", "rooms: [hallway]\n doors: []\ndusty: [hallway]\n",
-     "flat.yaml:2:2: this line is indented more than line 1 above it; indent the items of one list or mapping alike (nested ones further, always with spaces)"),
-    ("indented-less-in-training", BASE + "training:\n    seed: 1\n  episodes: 3\n",
-     "flat.yaml:8:3: this line is indented less than line 7 above it; indent the items of one list or mapping alike (nested ones further, always with spaces)"),
-    ("indented-more-in-training", BASE + "training:\n  seed: 1\n   episodes: 3\n",
-     "flat.yaml:8:4: this line is indented more than line 7 above it; indent the items of one list or mapping alike (nested ones further, always with spaces)"),
-    ("missing-colon", "rooms [hallway, kitchen]\ndoors: []\ndusty: [kitchen]\n", "flat.yaml:1:1: this line has no ':' after its key; write it as key: value"),
-    ("missing-colon-later", "rooms: [hallway]\ndoors []\ndusty: [hallway]\n", "flat.yaml:2:1: this line has no ':' after its key; write it as key: value"),
-    ("missing-colon-in-training", BASE + "training:\n  seed 1\n  episodes: 3\n", "flat.yaml:7:3: this line has no ':' after its key; write it as key: value"),
-    ("unclosed-bracket-at-the-end", "rooms: [hallway]\ndusty: [hallway]\ndoors: [[hallway, kitchen]\n",
-     "flat.yaml:3:8: the '[' here is never closed; end the list with ']' on this line (or put each item on its own "
-     "'- ' line)"),
-    ("unclosed-brace", BASE + "training: {seed: 1\n",
-     "flat.yaml:6:11: the '{' here is never closed; end the mapping with '}' on this line (or put each key: value "
-     "on its own line)"),
-    ("missing-comma", 'rooms: [hallway kitchen, "bath" room]\ndoors: []\ndusty: [hallway]\n',
-     "flat.yaml:1:33: a ',' or ']' is missing before this; separate the items of a list with ', ' and end it with ']'"),
-    ("unclosed-double-quote", 'name: "my flat\n' + BASE,
-     'flat.yaml:1:7: the quote " here is never closed; end the text with " on the same line'),
-    ("unclosed-single-quote", "name: 'my flat\n" + BASE,
-     "flat.yaml:1:7: the quote ' here is never closed; end the text with ' on the same line"),
-    ("second-colon", "name: my: flat\n" + BASE,
-     "flat.yaml:1:9: a second ':' on this line; write one key: value per line, and put a value that holds ': ' in "
-     "quotes"),
-    ("dusty-names-several-rooms", "rooms: [hallway, kitchen, kids room]\ndoors: []\ndusty: kitchen, kids room\n",
-     "flat.yaml:3:8: unknown room 'kitchen, kids room' in 'dusty'; to name several rooms, write a list: "
-     "dusty: [kitchen, kids room]"),
+    (
+        "indented-more-in-a-list",
+        "rooms:\n  - hallway\n   - kitchen\ndoors: []\ndusty: [hallway]\n",
+        "flat.yaml:3:4: this line continues 'hallway - kitchen' from the line above, because it is indented more than "
+        "its siblings; indent it like them (or quote a value that spans lines)",
+    ),
+    (
+        "indented-less-in-a-list",
+        "rooms:\n  - hallway\n - kitchen\ndoors: []\ndusty: [hallway]\n",
+        "flat.yaml:3:2: this line is indented less than line 2 above it; indent the items of one list or mapping alike (nested ones further, always with spaces)",
+    ),
+    (
+        "indented-more-key",
+        "rooms: [hallway]\n doors: []\ndusty: [hallway]\n",
+        "flat.yaml:2:2: this line is indented more than line 1 above it; indent the items of one list or mapping alike (nested ones further, always with spaces)",
+    ),
+    (
+        "indented-less-in-training",
+        BASE + "training:\n    seed: 1\n  episodes: 3\n",
+        "flat.yaml:8:3: this line is indented less than line 7 above it; indent the items of one list or mapping alike (nested ones further, always with spaces)",
+    ),
+    (
+        "indented-more-in-training",
+        BASE + "training:\n  seed: 1\n   episodes: 3\n",
+        "flat.yaml:8:4: this line is indented more than line 7 above it; indent the items of one list or mapping alike (nested ones further, always with spaces)",
+    ),
+    (
+        "missing-colon",
+        "rooms [hallway, kitchen]\ndoors: []\ndusty: [kitchen]\n",
+        "flat.yaml:1:1: this line has no ':' after its key; write it as key: value",
+    ),
+    (
+        "missing-colon-later",
+        "rooms: [hallway]\ndoors []\ndusty: [hallway]\n",
+        "flat.yaml:2:1: this line has no ':' after its key; write it as key: value",
+    ),
+    (
+        "missing-colon-in-training",
+        BASE + "training:\n  seed 1\n  episodes: 3\n",
+        "flat.yaml:7:3: this line has no ':' after its key; write it as key: value",
+    ),
+    (
+        "unclosed-bracket-at-the-end",
+        "rooms: [hallway]\ndusty: [hallway]\ndoors: [[hallway, kitchen]\n",
+        "flat.yaml:3:8: the '[' here is never closed; end the list with ']' on this line (or put each item on its own "
+        "'- ' line)",
+    ),
+    (
+        "unclosed-brace",
+        BASE + "training: {seed: 1\n",
+        "flat.yaml:6:11: the '{' here is never closed; end the mapping with '}' on this line (or put each key: value "
+        "on its own line)",
+    ),
+    (
+        "missing-comma",
+        'rooms: [hallway kitchen, "bath" room]\ndoors: []\ndusty: [hallway]\n',
+        "flat.yaml:1:33: a ',' or ']' is missing before this; separate the items of a list with ', ' and end it with ']'",
+    ),
+    (
+        "unclosed-double-quote",
+        'name: "my flat\n' + BASE,
+        'flat.yaml:1:7: the quote " here is never closed; end the text with " on the same line',
+    ),
+    (
+        "unclosed-single-quote",
+        "name: 'my flat\n" + BASE,
+        "flat.yaml:1:7: the quote ' here is never closed; end the text with ' on the same line",
+    ),
+    (
+        "second-colon",
+        "name: my: flat\n" + BASE,
+        "flat.yaml:1:9: a second ':' on this line; write one key: value per line, and put a value that holds ': ' in "
+        "quotes",
+    ),
+    (
+        "dusty-names-several-rooms",
+        "rooms: [hallway, kitchen, kids room]\ndoors: []\ndusty: kitchen, kids room\n",
+        "flat.yaml:3:8: unknown room 'kitchen, kids room' in 'dusty'; to name several rooms, write a list: "
+        "dusty: [kitchen, kids room]",
+    ),
     # --- Names: invisible characters refused, control characters escaped in the message, NFC
-    ("room-zero-width-space", 'rooms: [hallway, "kit\\u200bchen"]\ndoors: []\ndusty: [hallway]\n',
-     "flat.yaml:1:18: a room name 'kit\\u200bchen' holds the invisible character U+200B (ZERO WIDTH SPACE); remove it, so that the name looks like what it is"),
-    ("room-bidi-override", 'rooms: [hallway, "kit\\u202echen"]\ndoors: []\ndusty: [hallway]\n',
-     "flat.yaml:1:18: a room name 'kit\\u202echen' holds the invisible character U+202E (RIGHT-TO-LEFT OVERRIDE); "
-     "remove it, so that the name looks like what it is"),
-    ("door-bidi-isolate", 'rooms: [hallway, kitchen]\ndoors: [[hallway, "kitchen\\u2066"]]\ndusty: [hallway]\n',
-     "flat.yaml:2:19: a room name 'kitchen\\u2066' holds the invisible character U+2066 (LEFT-TO-RIGHT ISOLATE); "
-     "remove it, so that the name looks like what it is"),
-    ("room-terminal-escape", 'rooms: [hallway, "kit\\e[31mchen"]\ndoors: []\ndusty: [hallway]\n',
-     "flat.yaml:1:18: a room name 'kit\\x1b[31mchen' holds a line break or control character; write it on one line"),
-    ("room-names-equal-in-nfc", 'rooms: ["caf\\u00e9", "cafe\\u0301"]\ndoors: []\ndusty: [hallway]\n',
-     "flat.yaml:1:22: room 'café' is listed twice (first on line 1); list each room once"),
-    ("merge-key-as-a-room", "rooms: [hallway, <<]\ndoors: []\ndusty: [hallway]\n",
-     "flat.yaml:1:18: '<<' (a YAML merge key) is not supported; write the keys out in full"),
-    ("value-word-as-a-room", "rooms: [hallway, =]\ndoors: []\ndusty: [hallway]\n",
-     "flat.yaml:1:18: '=' has a special meaning in YAML (!!value); put it in quotes"),
-    ("a-long-value-is-shortened", "rooms: " + "x" * 500 + "\ndoors: []\ndusty: [x]\n",
-     "flat.yaml:1:8: 'rooms' must be a list, like rooms: [hallway, kitchen], not "
-     "'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx… (500 characters)'"),
+    (
+        "room-zero-width-space",
+        'rooms: [hallway, "kit\\u200bchen"]\ndoors: []\ndusty: [hallway]\n',
+        "flat.yaml:1:18: a room name 'kit\\u200bchen' holds the invisible character U+200B (ZERO WIDTH SPACE); remove it, so that the name looks like what it is",
+    ),
+    (
+        "room-bidi-override",
+        'rooms: [hallway, "kit\\u202echen"]\ndoors: []\ndusty: [hallway]\n',
+        "flat.yaml:1:18: a room name 'kit\\u202echen' holds the invisible character U+202E (RIGHT-TO-LEFT OVERRIDE); "
+        "remove it, so that the name looks like what it is",
+    ),
+    (
+        "door-bidi-isolate",
+        'rooms: [hallway, kitchen]\ndoors: [[hallway, "kitchen\\u2066"]]\ndusty: [hallway]\n',
+        "flat.yaml:2:19: a room name 'kitchen\\u2066' holds the invisible character U+2066 (LEFT-TO-RIGHT ISOLATE); "
+        "remove it, so that the name looks like what it is",
+    ),
+    (
+        "room-terminal-escape",
+        'rooms: [hallway, "kit\\e[31mchen"]\ndoors: []\ndusty: [hallway]\n',
+        "flat.yaml:1:18: a room name 'kit\\x1b[31mchen' holds a line break or control character; write it on one line",
+    ),
+    (
+        "room-names-equal-in-nfc",
+        'rooms: ["caf\\u00e9", "cafe\\u0301"]\ndoors: []\ndusty: [hallway]\n',
+        "flat.yaml:1:22: room 'café' is listed twice (first on line 1); list each room once",
+    ),
+    (
+        "merge-key-as-a-room",
+        "rooms: [hallway, <<]\ndoors: []\ndusty: [hallway]\n",
+        "flat.yaml:1:18: '<<' (a YAML merge key) is not supported; write the keys out in full",
+    ),
+    (
+        "value-word-as-a-room",
+        "rooms: [hallway, =]\ndoors: []\ndusty: [hallway]\n",
+        "flat.yaml:1:18: '=' has a special meaning in YAML (!!value); put it in quotes",
+    ),
+    (
+        "a-long-value-is-shortened",
+        "rooms: " + "x" * 500 + "\ndoors: []\ndusty: [x]\n",
+        "flat.yaml:1:8: 'rooms' must be a list, like rooms: [hallway, kitchen], not "
+        "'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx… (500 characters)'",
+    ),
     # --- Line numbers whatever the line ends
-    ("control-character-cr-only", "rooms: [hallway]\rdoors: []\rdusty: [hall\x07way]\r",
-     "flat.yaml:3:13: the control character U+0007 is not allowed in YAML; remove it"),
-    ("control-character-crlf", "rooms: [hallway]\r\ndoors: []\r\ndusty: [hall\x07way]\r\n",
-     "flat.yaml:3:13: the control character U+0007 is not allowed in YAML; remove it"),
+    (
+        "control-character-cr-only",
+        "rooms: [hallway]\rdoors: []\rdusty: [hall\x07way]\r",
+        "flat.yaml:3:13: the control character U+0007 is not allowed in YAML; remove it",
+    ),
+    (
+        "control-character-crlf",
+        "rooms: [hallway]\r\ndoors: []\r\ndusty: [hall\x07way]\r\n",
+        "flat.yaml:3:13: the control character U+0007 is not allowed in YAML; remove it",
+    ),
     # --- Shapes refused at their first event, whatever follows
-    ("door-of-many-rooms", "rooms: [a, b]\ndusty: [a]\ndoors: [[a, b, " + "a, " * 1000 + "b]]\n",
-     "flat.yaml:3:9: a door must be a pair of two room names, like [hallway, kitchen]; this one has more than two"),
-    ("doors-before-rooms-repeat", "doors: [[a, b], [B, A]]\nrooms: [a, b]\ndusty: [a]\n",
-     "flat.yaml:1:17: duplicate door between 'B' and 'A' (first on line 1); doors go both ways, so list each one once"),
-    ("dusty-before-rooms-repeat", "dusty: [a, A]\nrooms: [a, b]\ndoors: []\n",
-     "flat.yaml:1:12: 'A' is listed twice under 'dusty' (first on line 1); list it once"),
-    ("a-mapping-of-rooms-with-more-keys-than-rooms", "rooms: [a]\ndoors: []\ndusty: [a]\nslip: {a: 0.1, a: 0.2}\n",
-     "flat.yaml:4:16: this mapping has more keys than the 1 room listed above; give each room at most one"),
+    (
+        "door-of-many-rooms",
+        "rooms: [a, b]\ndusty: [a]\ndoors: [[a, b, " + "a, " * 1000 + "b]]\n",
+        "flat.yaml:3:9: a door must be a pair of two room names, like [hallway, kitchen]; this one has more than two",
+    ),
+    (
+        "doors-before-rooms-repeat",
+        "doors: [[a, b], [B, A]]\nrooms: [a, b]\ndusty: [a]\n",
+        "flat.yaml:1:17: duplicate door between 'B' and 'A' (first on line 1); doors go both ways, so list each one once",
+    ),
+    (
+        "dusty-before-rooms-repeat",
+        "dusty: [a, A]\nrooms: [a, b]\ndoors: []\n",
+        "flat.yaml:1:12: 'A' is listed twice under 'dusty' (first on line 1); list it once",
+    ),
+    (
+        "a-mapping-of-rooms-with-more-keys-than-rooms",
+        "rooms: [a]\ndoors: []\ndusty: [a]\nslip: {a: 0.1, a: 0.2}\n",
+        "flat.yaml:4:16: this mapping has more keys than the 1 room listed above; give each room at most one",
+    ),
     # --- Numbers: maxima, and what YAML 1.1 reads surprisingly
-    ("training-episodes-thousands-of-digits", BASE + "training:\n  episodes: " + "9" * 5000 + "\n",
-     "flat.yaml:7:13: in 'training': episodes must be a whole number of at least 1 and below 2**63, "
-     "not a number of 5,000 digits"),
-    ("training-episodes-2-63", BASE + "training:\n  episodes: 9223372036854775808\n",
-     "flat.yaml:7:13: in 'training': episodes must be a whole number of at least 1 and below 2**63, "
-     "not 9223372036854775808"),
-    ("training-max-steps-10-100", BASE + "training:\n  max_steps: 1" + "0" * 100 + "\n",
-     "flat.yaml:7:14: in 'training': max_steps must be a whole number of at least 1 and below 2**63, "
-     "not a number of 101 digits"),
-    ("training-seed-2-128", BASE + "training:\n  seed: 340282366920938463463374607431768211456\n",
-     "flat.yaml:7:9: in 'training': seed must be a whole number of at least 0 and below 2**128, "
-     "not 340282366920938463463374607431768211456"),
-    ("training-alpha-thousands-of-digits", BASE + "training:\n  alpha: " + "1" * 5000 + "\n",
-     "flat.yaml:7:10: in 'training': alpha must be a number in (0, 1], not a number of 5,000 digits"),
-    ("training-leading-zero", BASE + "training:\n  seed: 017\n",
-     "flat.yaml:7:9: in 'training': seed is written 017, with a leading zero, which YAML 1.1 reads as an octal "
-     "number; write it without, like 17"),
-    ("training-leading-zero-negative", BASE + "training:\n  seed: -017\n",
-     "flat.yaml:7:9: in 'training': seed is written -017, with a leading zero, which YAML 1.1 reads as an octal "
-     "number; write it without, like -17"),
-    ("training-leading-zero-decimal", BASE + "training:\n  alpha: 00.5\n",
-     "flat.yaml:7:10: in 'training': alpha is written 00.5, with a leading zero; write it without, like 0.5"),
-    ("training-hexadecimal", BASE + "training:\n  seed: 0x1F\n",
-     "flat.yaml:7:9: in 'training': seed is written 0x1F, a hexadecimal number; write it in decimal, like 31"),
-    ("training-octal-0o", BASE + "training:\n  seed: 0o17\n",
-     "flat.yaml:7:9: in 'training': seed is written 0o17, an octal number; write it in decimal, like 15"),
-    ("training-binary", BASE + "training:\n  seed: 0b101\n",
-     "flat.yaml:7:9: in 'training': seed is written 0b101, a binary number; write it in decimal, like 5"),
-    ("training-sexagesimal", BASE + "training:\n  episodes: 1:30\n",
-     "flat.yaml:7:13: in 'training': episodes is written 1:30, which YAML 1.1 reads as a base-60 number (90); "
-     "write the number in decimal"),
-    ("training-sexagesimal-float", BASE + "training:\n  alpha: 1:30.5\n",
-     "flat.yaml:7:10: in 'training': alpha is written 1:30.5, which YAML 1.1 reads as a base-60 number (90.5); "
-     "write the number in decimal"),
-    ("training-underscores", BASE + "training:\n  episodes: 1_000\n",
-     "flat.yaml:7:13: in 'training': episodes is written 1_000, with '_' between digits, which YAML 1.1 drops; "
-     "write it without them, like 1000"),
-    ("training-exponent-not-whole", BASE + "training:\n  seed: 1e-3\n",
-     "flat.yaml:7:9: in 'training': seed must be a whole number of at least 0, not 1e-3"),
-    ("training-exponent-out-of-range", BASE + "training:\n  alpha: 1e400\n",
-     "flat.yaml:7:10: in 'training': alpha must be a number in (0, 1], not 1e400"),
-]  # fmt: skip
+    (
+        "training-episodes-thousands-of-digits",
+        BASE + "training:\n  episodes: " + "9" * 5000 + "\n",
+        "flat.yaml:7:13: in 'training': episodes must be a whole number of at least 1 and below 2**63, "
+        "not a number of 5,000 digits",
+    ),
+    (
+        "training-episodes-2-63",
+        BASE + "training:\n  episodes: 9223372036854775808\n",
+        "flat.yaml:7:13: in 'training': episodes must be a whole number of at least 1 and below 2**63, "
+        "not 9223372036854775808",
+    ),
+    (
+        "training-max-steps-10-100",
+        BASE + "training:\n  max_steps: 1" + "0" * 100 + "\n",
+        "flat.yaml:7:14: in 'training': max_steps must be a whole number of at least 1 and below 2**63, "
+        "not a number of 101 digits",
+    ),
+    (
+        "training-seed-2-128",
+        BASE + "training:\n  seed: 340282366920938463463374607431768211456\n",
+        "flat.yaml:7:9: in 'training': seed must be a whole number of at least 0 and below 2**128, "
+        "not 340282366920938463463374607431768211456",
+    ),
+    (
+        "training-alpha-thousands-of-digits",
+        BASE + "training:\n  alpha: " + "1" * 5000 + "\n",
+        "flat.yaml:7:10: in 'training': alpha must be a number in (0, 1], not a number of 5,000 digits",
+    ),
+    (
+        "training-leading-zero",
+        BASE + "training:\n  seed: 017\n",
+        "flat.yaml:7:9: in 'training': seed is written 017, with a leading zero, which YAML 1.1 reads as an octal "
+        "number; write it without, like 17",
+    ),
+    (
+        "training-leading-zero-negative",
+        BASE + "training:\n  seed: -017\n",
+        "flat.yaml:7:9: in 'training': seed is written -017, with a leading zero, which YAML 1.1 reads as an octal "
+        "number; write it without, like -17",
+    ),
+    (
+        "training-leading-zero-decimal",
+        BASE + "training:\n  alpha: 00.5\n",
+        "flat.yaml:7:10: in 'training': alpha is written 00.5, with a leading zero; write it without, like 0.5",
+    ),
+    (
+        "training-hexadecimal",
+        BASE + "training:\n  seed: 0x1F\n",
+        "flat.yaml:7:9: in 'training': seed is written 0x1F, a hexadecimal number; write it in decimal, like 31",
+    ),
+    (
+        "training-octal-0o",
+        BASE + "training:\n  seed: 0o17\n",
+        "flat.yaml:7:9: in 'training': seed is written 0o17, an octal number; write it in decimal, like 15",
+    ),
+    (
+        "training-binary",
+        BASE + "training:\n  seed: 0b101\n",
+        "flat.yaml:7:9: in 'training': seed is written 0b101, a binary number; write it in decimal, like 5",
+    ),
+    (
+        "training-sexagesimal",
+        BASE + "training:\n  episodes: 1:30\n",
+        "flat.yaml:7:13: in 'training': episodes is written 1:30, which YAML 1.1 reads as a base-60 number (90); "
+        "write the number in decimal",
+    ),
+    (
+        "training-sexagesimal-float",
+        BASE + "training:\n  alpha: 1:30.5\n",
+        "flat.yaml:7:10: in 'training': alpha is written 1:30.5, which YAML 1.1 reads as a base-60 number (90.5); "
+        "write the number in decimal",
+    ),
+    (
+        "training-underscores",
+        BASE + "training:\n  episodes: 1_000\n",
+        "flat.yaml:7:13: in 'training': episodes is written 1_000, with '_' between digits, which YAML 1.1 drops; "
+        "write it without them, like 1000",
+    ),
+    (
+        "training-exponent-not-whole",
+        BASE + "training:\n  seed: 1e-3\n",
+        "flat.yaml:7:9: in 'training': seed must be a whole number of at least 0, not 1e-3",
+    ),
+    (
+        "training-exponent-out-of-range",
+        BASE + "training:\n  alpha: 1e400\n",
+        "flat.yaml:7:10: in 'training': alpha must be a number in (0, 1], not 1e400",
+    ),
+]
 MESSAGES = {case: message for case, _, message in APARTMENT_CASES}
 TEXTS = {case: text for case, text, _ in APARTMENT_CASES}
 
@@ -362,7 +696,7 @@ def test_a_directory(tmp_path):
 def test_an_unreadable_file(tmp_path, monkeypatch):
     path = tmp_path / "flat.yaml"
     path.write_text(BASE)
-    import dusty_cli.files as files
+    import dusty_cli.reading.files as files
 
     real_open = files.os.open
 
@@ -404,7 +738,7 @@ def test_larger_than_the_cap_is_refused_before_reading(tmp_path, monkeypatch):
     with path.open("wb") as out:  # sparse: nothing is written but the size
         out.truncate(MAX_FILE_BYTES + 1024**2)
 
-    import dusty_cli.files as files
+    import dusty_cli.reading.files as files
 
     def no_reading(*args, **kwargs):
         raise AssertionError("a file over the cap must not be opened")
@@ -510,8 +844,13 @@ def test_stranded_rooms_do_not_crash_train_route_or_show(runner, workdir):
     assert trained.stderr == "".join(f"dusty: warning: flat.yaml: {w}\n" for w in STRANDED_WARNINGS)
     routes = json.loads(runner.invoke(app, ["route", "--json"]).stdout)
     outcomes = {r["from"]: r["outcome"] for r in routes}
-    assert outcomes == {"hall": "dust", "kitchen": "already there", "attic": "no path", "loft": "no path",
-                        "cellar": "no path"}
+    assert outcomes == {
+        "hall": "dust",
+        "kitchen": "already there",
+        "attic": "no path",
+        "loft": "no path",
+        "cellar": "no path",
+    }
     text = runner.invoke(app, ["route", "--from", "attic"])
     assert (text.exit_code, text.stdout) == (0, "attic: no path to dust\n")
     shown = runner.invoke(app, ["show", "flat.yaml", "--json"])
@@ -533,10 +872,26 @@ def test_an_apartment_without_any_door_trains(runner, workdir):
 # ----------------------------------------------------------------------------
 # The same messages through the command line: one line on stderr, exit 1, nothing saved
 
-CLI_CASES = ["syntax-error", "tab-indentation", "duplicate-key", "alias", "tag-python-object", "top-level-list",
-             "unknown-key", "missing-dusty", "rooms-empty", "room-names-collide", "door-unknown-room",
-             "door-duplicate-reversed", "door-of-three-rooms", "no-dusty-room", "dusty-listed-twice",
-             "training-alpha-nan", "training-seed-yaml-bool", "control-character"]  # fmt: skip
+CLI_CASES = [
+    "syntax-error",
+    "tab-indentation",
+    "duplicate-key",
+    "alias",
+    "tag-python-object",
+    "top-level-list",
+    "unknown-key",
+    "missing-dusty",
+    "rooms-empty",
+    "room-names-collide",
+    "door-unknown-room",
+    "door-duplicate-reversed",
+    "door-of-three-rooms",
+    "no-dusty-room",
+    "dusty-listed-twice",
+    "training-alpha-nan",
+    "training-seed-yaml-bool",
+    "control-character",
+]
 
 
 @pytest.mark.parametrize("command", ["train", "show", "route", "solve"])
@@ -554,10 +909,18 @@ def test_bad_apartments_through_the_cli(runner, workdir, case, command):
     "make, message",
     [
         (lambda w: None, "nope.yaml: no such file; check the path (bundled examples are in apartments/)"),
-        (lambda w: (w / "nope.yaml").mkdir(), "nope.yaml: is a directory, not an apartment file; give the path of a .yaml file"),
-        (lambda w: (w / "nope.yaml").write_bytes(b"rooms: [\xff]\n"),
-         "nope.yaml:1:9: the file is not UTF-8 text (the byte 0xff here); save it as UTF-8"),
-        (lambda w: (w / "nope.yaml").write_bytes(b""), "nope.yaml: the file is empty; an apartment needs rooms, doors and dusty"),
+        (
+            lambda w: (w / "nope.yaml").mkdir(),
+            "nope.yaml: is a directory, not an apartment file; give the path of a .yaml file",
+        ),
+        (
+            lambda w: (w / "nope.yaml").write_bytes(b"rooms: [\xff]\n"),
+            "nope.yaml:1:9: the file is not UTF-8 text (the byte 0xff here); save it as UTF-8",
+        ),
+        (
+            lambda w: (w / "nope.yaml").write_bytes(b""),
+            "nope.yaml: the file is empty; an apartment needs rooms, doors and dusty",
+        ),
     ],
     ids=["missing", "directory", "not-utf8", "empty"],
 )
@@ -577,18 +940,31 @@ MAX_STEPS = "max_steps must be a whole number of at least 1"
 SEED = "seed must be a whole number of at least 0"
 
 BAD_FLAGS = [
-    ("--alpha", "0", f"{ALPHA}, not 0"), ("--alpha", "1.5", f"{ALPHA}, not 1.5"), ("--alpha", "-0.1", f"{ALPHA}, not -0.1"),
-    ("--alpha", "nan", f"{ALPHA}, not nan"), ("--alpha", "inf", f"{ALPHA}, not inf"), ("--alpha", "-inf", f"{ALPHA}, not -inf"),
+    ("--alpha", "0", f"{ALPHA}, not 0"),
+    ("--alpha", "1.5", f"{ALPHA}, not 1.5"),
+    ("--alpha", "-0.1", f"{ALPHA}, not -0.1"),
+    ("--alpha", "nan", f"{ALPHA}, not nan"),
+    ("--alpha", "inf", f"{ALPHA}, not inf"),
+    ("--alpha", "-inf", f"{ALPHA}, not -inf"),
     ("--alpha", "fast", f"{ALPHA}, not 'fast'"),
-    ("--gamma", "1", f"{GAMMA}, not 1"), ("--gamma", "-0.5", f"{GAMMA}, not -0.5"), ("--gamma", "nan", f"{GAMMA}, not nan"),
-    ("--gamma", "inf", f"{GAMMA}, not inf"), ("--gamma", "", f"{GAMMA}, not ''"),
-    ("--episodes", "0", f"{EPISODES}, not 0"), ("--episodes", "-3", f"{EPISODES}, not -3"),
-    ("--episodes", "2.5", f"{EPISODES}, not 2.5"), ("--episodes", "nan", f"{EPISODES}, not nan"),
-    ("--episodes", "inf", f"{EPISODES}, not inf"), ("--episodes", "many", f"{EPISODES}, not 'many'"),
-    ("--max-steps", "0", f"{MAX_STEPS}, not 0"), ("--max-steps", "1e9", f"{MAX_STEPS}, not 1000000000.0"),
-    ("--seed", "-1", f"{SEED}, not -1"), ("--seed", "1.5", f"{SEED}, not 1.5"), ("--seed", "nan", f"{SEED}, not nan"),
+    ("--gamma", "1", f"{GAMMA}, not 1"),
+    ("--gamma", "-0.5", f"{GAMMA}, not -0.5"),
+    ("--gamma", "nan", f"{GAMMA}, not nan"),
+    ("--gamma", "inf", f"{GAMMA}, not inf"),
+    ("--gamma", "", f"{GAMMA}, not ''"),
+    ("--episodes", "0", f"{EPISODES}, not 0"),
+    ("--episodes", "-3", f"{EPISODES}, not -3"),
+    ("--episodes", "2.5", f"{EPISODES}, not 2.5"),
+    ("--episodes", "nan", f"{EPISODES}, not nan"),
+    ("--episodes", "inf", f"{EPISODES}, not inf"),
+    ("--episodes", "many", f"{EPISODES}, not 'many'"),
+    ("--max-steps", "0", f"{MAX_STEPS}, not 0"),
+    ("--max-steps", "1e9", f"{MAX_STEPS}, not 1000000000.0"),
+    ("--seed", "-1", f"{SEED}, not -1"),
+    ("--seed", "1.5", f"{SEED}, not 1.5"),
+    ("--seed", "nan", f"{SEED}, not nan"),
     ("--seed", "x", f"{SEED}, not 'x'"),
-]  # fmt: skip
+]
 
 
 @pytest.mark.parametrize("flag, value, message", BAD_FLAGS, ids=[f"{f}={v}" for f, v, _ in BAD_FLAGS])
@@ -596,9 +972,7 @@ def test_each_invalid_flag_exits_2_and_states_the_valid_range(runner, workdir, f
     shutil.copy(APARTMENTS / "five_rooms.yaml", workdir / "flat.yaml")
     result = runner.invoke(app, ["train", "flat.yaml", flag, value])
     assert result.exit_code == 2
-    assert result.stderr == (
-        f"dusty train: error: Invalid value for '{flag}': {message} (see 'dusty train --help')\n"
-    )
+    assert result.stderr == (f"dusty train: error: Invalid value for '{flag}': {message} (see 'dusty train --help')\n")
     assert result.stdout == "" and not (workdir / ".dusty").exists()
 
 
@@ -606,13 +980,32 @@ def test_gamma_is_checked_for_solve_too(runner, workdir):
     shutil.copy(APARTMENTS / "five_rooms.yaml", workdir / "flat.yaml")
     result = runner.invoke(app, ["solve", "flat.yaml", "--gamma", "nan"])
     assert result.exit_code == 2
-    assert result.stderr == f"dusty solve: error: Invalid value for '--gamma': {GAMMA}, not nan (see 'dusty solve --help')\n"
+    assert (
+        result.stderr
+        == f"dusty solve: error: Invalid value for '--gamma': {GAMMA}, not nan (see 'dusty solve --help')\n"
+    )
 
 
 def test_the_edges_of_every_range_are_accepted(runner, workdir):
     shutil.copy(APARTMENTS / "five_rooms.yaml", workdir / "flat.yaml")
-    result = runner.invoke(app, ["train", "flat.yaml", "--alpha", "1", "--gamma", "0", "--episodes", "1",
-                                 "--max-steps", "1", "--seed", "0", "--json"])  # fmt: skip
+    result = runner.invoke(
+        app,
+        [
+            "train",
+            "flat.yaml",
+            "--alpha",
+            "1",
+            "--gamma",
+            "0",
+            "--episodes",
+            "1",
+            "--max-steps",
+            "1",
+            "--seed",
+            "0",
+            "--json",
+        ],
+    )
     assert result.exit_code == 0, result.output
     settings = json.loads(result.stdout)["settings"]
     assert [settings[k] for k in ("alpha", "gamma", "episodes", "max_steps", "seed")] == [1.0, 0.0, 1, 1, 0]
@@ -644,33 +1037,69 @@ def edited(policy: Path, change) -> str:
 
 
 POLICY_CASES = [
-    ("not-json", lambda p: "this is not JSON\n",
-     "p.json:1:1: the policy is not valid JSON (Expecting value), perhaps truncated; retrain to replace it"),
-    ("empty", lambda p: "",
-     "p.json:1:1: the policy is not valid JSON (Expecting value), perhaps truncated; retrain to replace it"),
-    ("not-a-policy", lambda p: '{"rooms": ["a"]}',
-     "p.json: not a dusty policy file (it lacks \"format\": \"dusty-policy\"); pass a file written by 'dusty train'"),
-    ("a-json-list", lambda p: "[1, 2, 3]",
-     "p.json: not a dusty policy file (it lacks \"format\": \"dusty-policy\"); pass a file written by 'dusty train'"),
-    ("unsupported-version", lambda p: edited(p, lambda d: d.update(format_version=3)),
-     "p.json: policy format version 3 is not supported; dusty 0.1.0 reads versions 1 to 2, so retrain with this dusty"),
-    ("no-version", lambda p: edited(p, lambda d: d.pop("format_version")),
-     "p.json: policy format version None is not supported; dusty 0.1.0 reads versions 1 to 2, so retrain with "
-     "this dusty"),
-    ("q-too-short", lambda p: edited(p, lambda d: d.update(q=d["q"][:-1])),
-     "p.json: damaged policy: Q has 10 values and 11 targets, but the rooms' moves need 11; retrain to replace it"),
-    ("q-for-other-rooms", lambda p: edited(p, lambda d: d.update(rooms=d["rooms"][1:])),
-     "p.json: damaged policy: 'moves.indptr' must rise from 0 in 5 entries for 4 rooms, it has 6; "
-     "retrain to replace it"),
-    ("q-not-numbers", lambda p: edited(p, lambda d: d.update(q=["x"] * len(d["q"]))),
-     "p.json: damaged policy: 'q' must be a list of numbers; retrain to replace it"),
-    ("q-nan", lambda p: edited(p, lambda d: d.update(q=[float("nan")] * len(d["q"]))),
-     "p.json: damaged policy: Q holds a value that is not a finite number; retrain to replace it"),
-    ("missing-key", lambda p: edited(p, lambda d: d.pop("moves")),
-     "p.json: damaged policy: the key 'moves' is missing; retrain to replace it"),
-    ("nested-too-deeply", lambda p: "[" * 100_000,
-     "p.json: not a dusty policy file (JSON that dusty cannot read); retrain to replace it"),
-]  # fmt: skip
+    (
+        "not-json",
+        lambda p: "this is not JSON\n",
+        "p.json:1:1: the policy is not valid JSON (Expecting value), perhaps truncated; retrain to replace it",
+    ),
+    (
+        "empty",
+        lambda p: "",
+        "p.json:1:1: the policy is not valid JSON (Expecting value), perhaps truncated; retrain to replace it",
+    ),
+    (
+        "not-a-policy",
+        lambda p: '{"rooms": ["a"]}',
+        'p.json: not a dusty policy file (it lacks "format": "dusty-policy"); pass a file written by \'dusty train\'',
+    ),
+    (
+        "a-json-list",
+        lambda p: "[1, 2, 3]",
+        'p.json: not a dusty policy file (it lacks "format": "dusty-policy"); pass a file written by \'dusty train\'',
+    ),
+    (
+        "unsupported-version",
+        lambda p: edited(p, lambda d: d.update(format_version=3)),
+        "p.json: policy format version 3 is not supported; dusty 0.1.0 reads versions 1 to 2, so retrain with this dusty",
+    ),
+    (
+        "no-version",
+        lambda p: edited(p, lambda d: d.pop("format_version")),
+        "p.json: policy format version None is not supported; dusty 0.1.0 reads versions 1 to 2, so retrain with "
+        "this dusty",
+    ),
+    (
+        "q-too-short",
+        lambda p: edited(p, lambda d: d.update(q=d["q"][:-1])),
+        "p.json: damaged policy: Q has 10 values and 11 targets, but the rooms' moves need 11; retrain to replace it",
+    ),
+    (
+        "q-for-other-rooms",
+        lambda p: edited(p, lambda d: d.update(rooms=d["rooms"][1:])),
+        "p.json: damaged policy: 'moves.indptr' must rise from 0 in 5 entries for 4 rooms, it has 6; "
+        "retrain to replace it",
+    ),
+    (
+        "q-not-numbers",
+        lambda p: edited(p, lambda d: d.update(q=["x"] * len(d["q"]))),
+        "p.json: damaged policy: 'q' must be a list of numbers; retrain to replace it",
+    ),
+    (
+        "q-nan",
+        lambda p: edited(p, lambda d: d.update(q=[float("nan")] * len(d["q"]))),
+        "p.json: damaged policy: Q holds a value that is not a finite number; retrain to replace it",
+    ),
+    (
+        "missing-key",
+        lambda p: edited(p, lambda d: d.pop("moves")),
+        "p.json: damaged policy: the key 'moves' is missing; retrain to replace it",
+    ),
+    (
+        "nested-too-deeply",
+        lambda p: "[" * 100_000,
+        "p.json: not a dusty policy file (JSON that dusty cannot read); retrain to replace it",
+    ),
+]
 
 
 @pytest.mark.parametrize("make, message", [c[1:] for c in POLICY_CASES], ids=[c[0] for c in POLICY_CASES])
@@ -703,10 +1132,14 @@ def test_route_refuses_a_binary_file_and_a_directory(runner, trained):
     (work / "p.json").write_bytes(bytes(range(256)))
     result = runner.invoke(app, ["route", "--policy", "p.json"])
     assert (result.exit_code, result.stderr) == (
-        1, "dusty: error: p.json: not a dusty policy (not UTF-8 text); retrain to replace it\n")
+        1,
+        "dusty: error: p.json: not a dusty policy (not UTF-8 text); retrain to replace it\n",
+    )
     result = runner.invoke(app, ["route", "--policy", ".dusty"])
     assert (result.exit_code, result.stderr) == (
-        1, "dusty: error: .dusty: is a directory, not a policy file; pass the policy's JSON file with --policy\n")
+        1,
+        "dusty: error: .dusty: is a directory, not a policy file; pass the policy's JSON file with --policy\n",
+    )
 
 
 def test_route_without_the_policy_file_names_the_train_command(runner, workdir):
@@ -724,7 +1157,7 @@ def test_route_without_the_policy_file_names_the_train_command(runner, workdir):
 
 def test_a_crash_in_the_middle_of_writing_leaves_the_old_policy(runner, trained, monkeypatch):
     before = trained.read_bytes()
-    import dusty_cli.files as files
+    import dusty_cli.reading.files as files
 
     real_fdopen = files.os.fdopen
 
@@ -761,7 +1194,7 @@ def test_a_crash_in_the_middle_of_writing_leaves_the_old_policy(runner, trained,
 
 def test_a_failing_rename_leaves_the_old_policy(runner, trained, monkeypatch):
     before = trained.read_bytes()
-    import dusty_cli.files as files
+    import dusty_cli.reading.files as files
 
     def full_disk(*args, **kwargs):
         raise OSError(errno.ENOSPC, "No space left on device")
@@ -802,7 +1235,7 @@ def test_out_that_is_a_directory(runner, workdir):
 
 def test_ctrl_c_in_the_middle_of_training_exits_130_and_keeps_the_old_policy(runner, trained, monkeypatch):
     before = trained.read_bytes()
-    import dusty_cli.trainer as trainer
+    import dusty_cli.learning.trainer as trainer
 
     calls = []
     real_ensure = trainer.Draws.ensure
@@ -839,7 +1272,7 @@ def test_ctrl_c_outside_training_exits_130_with_a_short_message(runner, workdir,
 
 BUG = (
     "import sys\n"
-    "import dusty_cli.apartment as apartment\n"
+    "import dusty_cli.model.apartment as apartment\n"
     "def bug(path):\n"
     "    raise RuntimeError('the loader broke')\n"
     "apartment.load_apartment = bug\n"
@@ -869,8 +1302,9 @@ def run_bug(*args: str, debug_env: str | None = None) -> subprocess.CompletedPro
     env = {k: v for k, v in os.environ.items() if k != "DUSTY_DEBUG"}
     if debug_env is not None:
         env["DUSTY_DEBUG"] = debug_env
-    return subprocess.run([sys.executable, "-c", BUG, *args], capture_output=True, text=True, env=env, cwd=ROOT,
-                          check=False, timeout=60)  # fmt: skip
+    return subprocess.run(
+        [sys.executable, "-c", BUG, *args], capture_output=True, text=True, env=env, cwd=ROOT, check=False, timeout=60
+    )
 
 
 @pytest.mark.parametrize(
@@ -903,28 +1337,38 @@ def test_a_symbolic_link_loop_is_not_called_missing(runner, workdir):
     (workdir / "loop.yaml").symlink_to("loop.yaml")
     result = runner.invoke(app, ["show", "loop.yaml"])
     assert (result.exit_code, result.stderr) == (
-        1, "dusty: error: loop.yaml: is a symbolic link loop (or too many links); point the link at the file\n")
+        1,
+        "dusty: error: loop.yaml: is a symbolic link loop (or too many links); point the link at the file\n",
+    )
     result = runner.invoke(app, ["route", "--policy", "loop.yaml"])
     assert (result.exit_code, result.stderr) == (
-        1, "dusty: error: loop.yaml: is a symbolic link loop (or too many links); point the link at the policy\n")
+        1,
+        "dusty: error: loop.yaml: is a symbolic link loop (or too many links); point the link at the policy\n",
+    )
 
 
 def test_a_path_through_a_regular_file(runner, workdir):
     shutil.copy(APARTMENTS / "five_rooms.yaml", workdir / "flat.yaml")
     result = runner.invoke(app, ["show", "flat.yaml/inside.yaml"])
     assert (result.exit_code, result.stderr) == (
-        1, "dusty: error: flat.yaml/inside.yaml: a part of the path is a file, not a folder; check the path\n")
+        1,
+        "dusty: error: flat.yaml/inside.yaml: a part of the path is a file, not a folder; check the path\n",
+    )
     result = runner.invoke(app, ["train", "flat.yaml", "--episodes", "5", "--out", "flat.yaml/p.json"])
     assert (result.exit_code, result.stderr) == (
-        1, "dusty: error: flat.yaml/p.json: cannot write the policy (flat.yaml is a file, not a folder); "
-        "choose another place with --out\n")
+        1,
+        "dusty: error: flat.yaml/p.json: cannot write the policy (flat.yaml is a file, not a folder); "
+        "choose another place with --out\n",
+    )
 
 
 def test_a_file_name_that_is_not_utf8_is_shown_escaped(runner, workdir):
     name = os.fsdecode(b"fl\xffat.yaml")
     result = runner.invoke(app, ["show", name])
     assert (result.exit_code, result.stderr) == (
-        1, "dusty: error: fl\\xffat.yaml: no such file; check the path (bundled examples are in apartments/)\n")
+        1,
+        "dusty: error: fl\\xffat.yaml: no such file; check the path (bundled examples are in apartments/)\n",
+    )
     (workdir / name).write_text(TEXTS["door-unknown-room"])
     result = runner.invoke(app, ["show", name])
     assert result.exit_code == 1 and result.stderr.startswith("dusty: error: fl\\xffat.yaml:2:19: unknown room")
@@ -956,7 +1400,7 @@ def as_nobody(function):
             os.setgid(65534)
             os.setuid(65534)
             payload = json.dumps({"result": function()})
-        except BaseException as error:  # noqa: BLE001 - reported to the parent
+        except BaseException as error:
             payload = json.dumps({"error": repr(error)})
         os.write(writer, payload.encode())
         os._exit(0)
@@ -999,11 +1443,17 @@ def test_unreadable_files_as_a_user_without_privileges(shared):
     (shared / "flat.yaml").chmod(0)
     (shared / "p.json").chmod(0)
     assert invoke_as_nobody(["show", str(shared / "flat.yaml")]) == (
-        1, f"dusty: error: {shared}/flat.yaml: permission denied; make the file readable\n")
+        1,
+        f"dusty: error: {shared}/flat.yaml: permission denied; make the file readable\n",
+    )
     assert invoke_as_nobody(["train", str(shared / "flat.yaml")]) == (
-        1, f"dusty: error: {shared}/flat.yaml: permission denied; make the file readable\n")
+        1,
+        f"dusty: error: {shared}/flat.yaml: permission denied; make the file readable\n",
+    )
     assert invoke_as_nobody(["route", "--policy", str(shared / "p.json")]) == (
-        1, f"dusty: error: {shared}/p.json: permission denied; make the policy file readable\n")
+        1,
+        f"dusty: error: {shared}/p.json: permission denied; make the policy file readable\n",
+    )
 
 
 def test_an_unreadable_folder_as_a_user_without_privileges(shared):
@@ -1011,8 +1461,10 @@ def test_an_unreadable_folder_as_a_user_without_privileges(shared):
     shutil.copy(shared / "flat.yaml", shared / "closed" / "flat.yaml")
     (shared / "closed").chmod(0)
     assert invoke_as_nobody(["show", str(shared / "closed" / "flat.yaml")]) == (
-        1, f"dusty: error: {shared}/closed/flat.yaml: permission denied on a folder of the path; make the folders "
-        "readable or copy the file\n")
+        1,
+        f"dusty: error: {shared}/closed/flat.yaml: permission denied on a folder of the path; make the folders "
+        "readable or copy the file\n",
+    )
 
 
 def test_out_needs_only_to_be_writable(shared):
@@ -1023,8 +1475,10 @@ def test_out_needs_only_to_be_writable(shared):
     flat = str(shared / "flat.yaml")
     assert invoke_as_nobody(["train", flat, "--episodes", "5", "--out", str(shared / "mine.json")]) == (0, "")
     assert invoke_as_nobody(["train", flat, "--episodes", "5", "--out", str(shared / "locked" / "p.json")]) == (
-        1, f"dusty: error: {shared}/locked/p.json: cannot write the policy (permission denied); "
-        "choose another place with --out\n")
+        1,
+        f"dusty: error: {shared}/locked/p.json: cannot write the policy (permission denied); "
+        "choose another place with --out\n",
+    )
 
 
 # ----------------------------------------------------------------------------
@@ -1054,19 +1508,27 @@ def test_out_refuses_what_is_not_a_regular_file_and_leaves_it(runner, workdir, t
     before = os.stat(path)
     result = runner.invoke(app, ["train", "flat.yaml", "--episodes", "5", "--out", str(path)])
     assert (result.exit_code, result.stderr, result.stdout) == (
-        1, f"dusty: error: {path}: cannot write the policy (it is {what}, not a regular file); "
-        "choose another place with --out\n", "")
+        1,
+        f"dusty: error: {path}: cannot write the policy (it is {what}, not a regular file); "
+        "choose another place with --out\n",
+        "",
+    )
     after = os.stat(path)
     assert (stat.S_IFMT(after.st_mode), after.st_ino, after.st_rdev) == (
-        stat.S_IFMT(before.st_mode), before.st_ino, before.st_rdev)
+        stat.S_IFMT(before.st_mode),
+        before.st_ino,
+        before.st_rdev,
+    )
     assert not [p for p in workdir.iterdir() if p.name.endswith(".tmp")]
 
 
 def test_generate_out_refuses_a_device_too(runner, workdir):
     result = runner.invoke(app, ["generate", "grid", "2", "2", "--out", "/dev/null"])
     assert (result.exit_code, result.stderr) == (
-        1, "dusty: error: /dev/null: cannot write the apartment file (it is a character device, not a regular file); "
-        "check the path\n")
+        1,
+        "dusty: error: /dev/null: cannot write the apartment file (it is a character device, not a regular file); "
+        "check the path\n",
+    )
     assert Path("/dev/null").is_char_device()
 
 
@@ -1081,12 +1543,15 @@ def test_out_through_a_symbolic_link_replaces_the_file_it_names_and_keeps_the_li
     (workdir / "loop.json").symlink_to("loop.json")
     result = runner.invoke(app, ["train", "flat.yaml", "--episodes", "5", "--out", "loop.json"])
     assert (result.exit_code, result.stderr) == (
-        1, "dusty: error: loop.json: cannot write the policy (a symbolic link loop); choose another place with --out\n")
+        1,
+        "dusty: error: loop.json: cannot write the policy (a symbolic link loop); choose another place with --out\n",
+    )
 
 
 def test_a_stale_temp_file_of_a_killed_writer_is_removed_by_the_next_write(runner, trained):
-    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True,
-                          check=True).stdout.strip()  # fmt: skip
+    dead = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True, check=True
+    ).stdout.strip()
     stale = trained.parent / f".policy.json.{dead}.x1y2z3.tmp"
     stale.write_text("half a policy")
     alive = trained.parent / f".policy.json.{os.getppid()}.a1b2c3.tmp"  # a writer that may still be at work
@@ -1097,7 +1562,7 @@ def test_a_stale_temp_file_of_a_killed_writer_is_removed_by_the_next_write(runne
 
 SIGNAL_WHILE_WRITING = """
 import os, signal, sys
-import dusty_cli.files as files
+import dusty_cli.reading.files as files
 real_fsync = files.os.fsync
 number = getattr(signal, sys.argv[1])
 def fsync_then_signal(fd):
@@ -1115,8 +1580,14 @@ def test_a_signal_while_writing_removes_the_temp_file_and_keeps_the_old_policy(t
     import signal
 
     before = trained.read_bytes()
-    done = subprocess.run([sys.executable, "-c", SIGNAL_WHILE_WRITING, name], capture_output=True, text=True,
-                          cwd=trained.parent.parent, timeout=60, check=False)  # fmt: skip
+    done = subprocess.run(
+        [sys.executable, "-c", SIGNAL_WHILE_WRITING, name],
+        capture_output=True,
+        text=True,
+        cwd=trained.parent.parent,
+        timeout=60,
+        check=False,
+    )
     number = getattr(signal, name)
     message = "dusty: interrupted\n" if name == "SIGINT" else f"dusty: stopped by {name}; no file was changed\n"
     assert (done.returncode, done.stderr, done.stdout) == (128 + number, message, "")
@@ -1147,18 +1618,32 @@ class FailingOutput(__import__("io").RawIOBase):
 
 
 OUTPUT_COMMANDS = [
-    ["show", "flat.yaml"], ["show", "--json", "flat.yaml"], ["solve", "flat.yaml"], ["solve", "--json", "flat.yaml"],
+    ["show", "flat.yaml"],
+    ["show", "--json", "flat.yaml"],
+    ["solve", "flat.yaml"],
+    ["solve", "--json", "flat.yaml"],
     ["train", "flat.yaml", "--episodes", "5", "--out", "other.json"],
     ["train", "flat.yaml", "--episodes", "5", "--json", "--out", "other.json"],
-    ["train", "flat.yaml", "--episodes", "5", "--seeds", "2"], ["route"], ["route", "--json"],
-    ["route", "--from", "kitchen"], ["route", "flat.yaml"], ["generate", "grid", "2", "2"], ["--help"],
+    ["train", "flat.yaml", "--episodes", "5", "--seeds", "2"],
+    ["route"],
+    ["route", "--json"],
+    ["route", "--from", "kitchen"],
+    ["route", "flat.yaml"],
+    ["generate", "grid", "2", "2"],
+    ["--help"],
     ["train", "--help"],
-]  # fmt: skip
+]
 
 
-@pytest.mark.parametrize("code, why", [(errno.ENOSPC, "No space left on device"),
-                                       (errno.EPIPE, "the reader closed the pipe"),
-                                       (errno.EIO, "Input/output error")], ids=["full", "broken-pipe", "io-error"])  # fmt: skip
+@pytest.mark.parametrize(
+    "code, why",
+    [
+        (errno.ENOSPC, "No space left on device"),
+        (errno.EPIPE, "the reader closed the pipe"),
+        (errno.EIO, "Input/output error"),
+    ],
+    ids=["full", "broken-pipe", "io-error"],
+)
 @pytest.mark.parametrize("args", OUTPUT_COMMANDS, ids=[" ".join(a) for a in OUTPUT_COMMANDS])
 def test_every_command_says_when_its_output_cannot_be_written(trained, monkeypatch, args, code, why):
     import io
@@ -1175,41 +1660,85 @@ def test_every_command_says_when_its_output_cannot_be_written(trained, monkeypat
     with pytest.raises(SystemExit) as leaving:
         app(args, prog_name="dusty")
     assert (leaving.value.code, errors.getvalue()) == (
-        1, f"dusty: error: cannot write the output ({why}); nothing more was printed\n")
+        1,
+        f"dusty: error: cannot write the output ({why}); nothing more was printed\n",
+    )
 
 
 def run_dusty(*args, **kwargs) -> subprocess.CompletedProcess:
     env = {k: v for k, v in os.environ.items() if k not in ("DUSTY_DEBUG",)}
     env.update(kwargs.pop("env", {}))
-    return subprocess.run([sys.executable, "-m", "dusty_cli", *args], capture_output=kwargs.pop("capture", True),
-                          text=True, timeout=60, check=False, env=env, **kwargs)  # fmt: skip
+    return subprocess.run(
+        [sys.executable, "-m", "dusty_cli", *args],
+        capture_output=kwargs.pop("capture", True),
+        text=True,
+        timeout=60,
+        check=False,
+        env=env,
+        **kwargs,
+    )
 
 
 def test_a_full_disk_a_closed_stdout_and_a_broken_pipe_for_real(trained):
     work = trained.parent.parent
     with open("/dev/full", "w") as full:
-        done = subprocess.run([sys.executable, "-m", "dusty_cli", "show", "flat.yaml"], stdout=full,
-                              stderr=subprocess.PIPE, text=True, cwd=work, timeout=60, check=False)  # fmt: skip
+        done = subprocess.run(
+            [sys.executable, "-m", "dusty_cli", "show", "flat.yaml"],
+            stdout=full,
+            stderr=subprocess.PIPE,
+            text=True,
+            cwd=work,
+            timeout=60,
+            check=False,
+        )
     assert (done.returncode, done.stderr) == (
-        1, "dusty: error: cannot write the output (No space left on device); nothing more was printed\n")
-    done = subprocess.run([sys.executable, "-m", "dusty_cli", "route"], stdout=subprocess.DEVNULL,
-                          stderr=subprocess.PIPE, text=True, cwd=work, timeout=60, check=False,
-                          preexec_fn=lambda: os.close(1))  # fmt: skip
+        1,
+        "dusty: error: cannot write the output (No space left on device); nothing more was printed\n",
+    )
+    done = subprocess.run(
+        [sys.executable, "-m", "dusty_cli", "route"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=work,
+        timeout=60,
+        check=False,
+        preexec_fn=lambda: os.close(1),
+    )
     assert (done.returncode, done.stderr) == (
-        1, "dusty: error: the standard output is closed; run dusty with its output going to a terminal, a file or a "
-        "pipe\n")
+        1,
+        "dusty: error: the standard output is closed; run dusty with its output going to a terminal, a file or a "
+        "pipe\n",
+    )
     reader, writer = os.pipe()
     os.close(reader)  # nobody will ever read: the first write fails
-    done = subprocess.run([sys.executable, "-m", "dusty_cli", "route", "--json"], stdout=writer,
-                          stderr=subprocess.PIPE, text=True, cwd=work, timeout=60, check=False)  # fmt: skip
+    done = subprocess.run(
+        [sys.executable, "-m", "dusty_cli", "route", "--json"],
+        stdout=writer,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=work,
+        timeout=60,
+        check=False,
+    )
     os.close(writer)
     assert (done.returncode, done.stderr) == (
-        1, "dusty: error: cannot write the output (the reader closed the pipe); nothing more was printed\n")
+        1,
+        "dusty: error: cannot write the output (the reader closed the pipe); nothing more was printed\n",
+    )
 
 
 def test_a_terminal_that_cannot_encode_gets_ascii_stand_ins(trained):
-    done = run_dusty("train", "flat.yaml", "--episodes", "50", "--out", "other.json", cwd=trained.parent.parent,
-                     env={"PYTHONIOENCODING": "ascii", "COLUMNS": "100"})  # fmt: skip
+    done = run_dusty(
+        "train",
+        "flat.yaml",
+        "--episodes",
+        "50",
+        "--out",
+        "other.json",
+        cwd=trained.parent.parent,
+        env={"PYTHONIOENCODING": "ascii", "COLUMNS": "100"},
+    )
     assert done.returncode == 0 and done.stderr == ""
     assert done.stdout.isascii() and "hallway -> living room" in done.stdout
     done = run_dusty("route", "--from", "kitchen", cwd=trained.parent.parent, env={"PYTHONIOENCODING": "ascii"})
@@ -1231,8 +1760,14 @@ main()
 
 
 def test_ctrl_c_while_starting_up_is_one_line_and_exit_130(tmp_path):
-    done = subprocess.run([sys.executable, "-c", CTRL_C_WHILE_IMPORTING], capture_output=True, text=True,
-                          cwd=tmp_path, timeout=60, check=False)  # fmt: skip
+    done = subprocess.run(
+        [sys.executable, "-c", CTRL_C_WHILE_IMPORTING],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=60,
+        check=False,
+    )
     assert (done.returncode, done.stderr, done.stdout) == (130, "dusty: interrupted\n", "")
 
 
@@ -1241,8 +1776,14 @@ def test_route_after_training_from_stdin_does_not_wait_on_stdin(tmp_path):
     done = run_dusty("train", "/dev/stdin", "--episodes", "20", "--out", "p.json", cwd=tmp_path, input=text)
     assert done.returncode == 0, done.stderr
     assert json.loads((tmp_path / "p.json").read_text())["apartment"]["path"] is None
-    waiting = subprocess.Popen([sys.executable, "-m", "dusty_cli", "route", "--policy", "p.json"], cwd=tmp_path,
-                               stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    waiting = subprocess.Popen(
+        [sys.executable, "-m", "dusty_cli", "route", "--policy", "p.json"],
+        cwd=tmp_path,
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         out, err = waiting.communicate(timeout=30)  # stdin stays open and empty: reading it would hang
     finally:
@@ -1267,7 +1808,7 @@ def test_route_with_a_policy_naming_a_device_or_a_fifo_does_not_hang(runner, tra
 
 MEMORY_PROBE = """
 import resource, sys, time
-from dusty_cli.apartment import load_apartment
+from dusty_cli.model.apartment import load_apartment
 from dusty_cli.errors import ApartmentError
 for path in sys.argv[1:]:
     started = time.perf_counter()
@@ -1294,10 +1835,13 @@ def test_millions_of_tiny_nodes_at_the_size_limit_cost_little_memory(tmp_path):
         at_the_limit(tmp_path / "doors.yaml", "rooms: [a, b]\ndusty: [a]\ndoors: [", "[a, b], ", "[a, b]]\n"),
         at_the_limit(tmp_path / "doors_first.yaml", "doors: [", "[a, b], ", "[a, b]]\nrooms: [a, b]\ndusty: [a]\n"),
         at_the_limit(tmp_path / "door.yaml", "rooms: [a, b]\ndusty: [a]\ndoors: [[", "a, ", "b]]\n"),
-        at_the_limit(tmp_path / "training.yaml", "rooms: [a]\ndoors: []\ndusty: [a]\ntraining: {seed: [", "1, ", "1]}\n"),
+        at_the_limit(
+            tmp_path / "training.yaml", "rooms: [a]\ndoors: []\ndusty: [a]\ntraining: {seed: [", "1, ", "1]}\n"
+        ),
     ]
-    done = subprocess.run([sys.executable, "-c", MEMORY_PROBE, *map(str, files)], capture_output=True, text=True,
-                          timeout=120, check=True)  # fmt: skip
+    done = subprocess.run(
+        [sys.executable, "-c", MEMORY_PROBE, *map(str, files)], capture_output=True, text=True, timeout=120, check=True
+    )
     *messages, peak = done.stdout.splitlines()
     assert [m.split(": ", 1)[1] for m in messages] == [
         "'name' must be plain text, not a list",

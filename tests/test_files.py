@@ -3,7 +3,7 @@ import stat
 
 import pytest
 
-from dusty_cli.files import write_atomic
+from dusty_cli.reading.files import write_atomic
 
 
 def test_writes_the_text_and_leaves_no_temp_file(tmp_path):
@@ -43,7 +43,7 @@ def test_a_failure_before_the_rename_keeps_the_old_file(tmp_path, monkeypatch):
 
 
 def test_an_existing_target_that_is_not_a_regular_file_is_refused_and_left(tmp_path):
-    from dusty_cli.files import NotARegularFile
+    from dusty_cli.reading.files import NotARegularFile
 
     os.mkfifo(tmp_path / "fifo")
     (tmp_path / "dir").mkdir()
@@ -70,12 +70,13 @@ def test_temp_files_of_dead_writers_are_removed_and_others_kept(tmp_path):
     (tmp_path / f".p.json.{os.getppid()}.abc.tmp").write_text("alive")
     (tmp_path / ".other.json.999999999.abc.tmp").write_text("another file's")
     write_atomic(tmp_path / "p.json", "x")
-    assert sorted(os.listdir(tmp_path)) == sorted([f".p.json.{os.getppid()}.abc.tmp", ".other.json.999999999.abc.tmp",
-                                                   "p.json"])  # fmt: skip
+    assert sorted(os.listdir(tmp_path)) == sorted(
+        [f".p.json.{os.getppid()}.abc.tmp", ".other.json.999999999.abc.tmp", "p.json"]
+    )
 
 
 def test_read_bounded_never_reads_past_the_limit(tmp_path):
-    from dusty_cli.files import NotARegularFile, TooBig, read_bounded
+    from dusty_cli.reading.files import NotARegularFile, TooBig, read_bounded
 
     (tmp_path / "small").write_bytes(b"12345")
     assert read_bounded(tmp_path / "small", 5) == (b"12345", True)

@@ -4,15 +4,14 @@ import json
 from collections import deque
 
 import pytest
-
 from conftest import neighbours
 from hypothesis import given
 from hypothesis import strategies as st
 
-from dusty_cli.apartment import load_apartment, parse_apartment
 from dusty_cli.cli import app
 from dusty_cli.errors import UsageError
-from dusty_cli.generate import (
+from dusty_cli.model.apartment import load_apartment, parse_apartment
+from dusty_cli.model.generate import (
     MAX_ROOMS,
     _pair,
     building,
@@ -75,7 +74,12 @@ def test_building_rooms_doors_and_names():
     assert len(apartment.rooms) == 3 * (4 + 2)
     assert len(apartment.doors) == 3 * (4 + 1) + 2
     assert apartment.rooms[:6] == (
-        "floor 1 hallway", "floor 1 room 1", "floor 1 room 2", "floor 1 room 3", "floor 1 room 4", "stairs 1",
+        "floor 1 hallway",
+        "floor 1 room 1",
+        "floor 1 room 2",
+        "floor 1 room 3",
+        "floor 1 room 4",
+        "stairs 1",
     )
     assert connected(apartment)
     assert len(apartment.dusty) == 2
@@ -183,7 +187,7 @@ def test_pair_index_enumerates_every_pair_once():
 def test_bad_arguments_are_usage_errors(call, message):
     """The library names the arguments by their Python names; the command line words them as flags."""
     from dusty_cli.cli import _PLAN_FLAGS
-    from dusty_cli.generate import PlanError
+    from dusty_cli.model.generate import PlanError
 
     with pytest.raises(UsageError) as caught:
         call()
@@ -194,7 +198,7 @@ def test_bad_arguments_are_usage_errors(call, message):
 
 
 def test_library_messages_name_the_python_arguments():
-    from dusty_cli.generate import PlanError
+    from dusty_cli.model.generate import PlanError
 
     with pytest.raises(PlanError) as caught:
         building(2, 0)
@@ -238,9 +242,12 @@ def test_generated_files_load_with_the_expected_counts(runner, workdir, args, ro
     assert (len(apartment.rooms), len(apartment.doors), len(apartment.dusty)) == (rooms, doors, dusty)
     assert connected(apartment)
     assert apartment.warnings == ()
-    assert result.stdout == f"Wrote {out}: {rooms} rooms, {doors} doors, dust in " + ", ".join(
-        apartment.rooms[d] for d in apartment.dusty
-    ) + ".\n"
+    assert (
+        result.stdout
+        == f"Wrote {out}: {rooms} rooms, {doors} doors, dust in "
+        + ", ".join(apartment.rooms[d] for d in apartment.dusty)
+        + ".\n"
+    )
     assert sorted(p.name for p in out.parent.iterdir()) == ["flat.yaml"]  # no temp file left behind
     again = workdir / "again.yaml"
     assert runner.invoke(app, ["generate", *args, "--seed", "9", "--out", str(again)]).exit_code == 0
@@ -284,7 +291,7 @@ def test_bad_command_lines_exit_2_with_one_line(runner, workdir, args, message):
 
 
 def test_a_file_too_large_to_load_is_refused(runner, workdir, monkeypatch):
-    monkeypatch.setattr("dusty_cli.apartment.MAX_FILE_BYTES", 2**20)
+    monkeypatch.setattr("dusty_cli.model.apartment.MAX_FILE_BYTES", 2**20)
     result = runner.invoke(app, ["generate", "grid", "150", "150", "--out", "big.yaml"])
     assert result.exit_code == 2
     assert result.stderr == (

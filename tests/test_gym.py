@@ -9,13 +9,13 @@ import pytest
 
 gymnasium = pytest.importorskip("gymnasium")
 
+from conftest import APARTMENTS  # noqa: E402
 from gymnasium.utils.env_checker import check_env  # noqa: E402
+from test_api import readme_python_blocks, run_doctest  # noqa: E402
 
 import dusty_cli  # noqa: E402
-from conftest import APARTMENTS  # noqa: E402
 from dusty_cli.errors import UsageError  # noqa: E402
 from dusty_cli.gym import ENV_ID, ApartmentEnv  # noqa: E402
-from test_api import readme_python_blocks, run_doctest  # noqa: E402
 
 SEVEN = str(APARTMENTS / "seven_rooms.yaml")
 KITCHEN, LIVING, CHILDREN, STUDY = 3, 4, 5, 6
@@ -103,13 +103,16 @@ def test_p_is_the_article_r_in_toy_text_form():
 
 
 def planned(env) -> dict[str, dict[str, float]]:
-    """Value iteration on ``env.P`` with the trainer's rule (see dusty_cli.solver), normalized like ``Result.q``."""
+    """Value iteration on ``env.P`` with the trainer's rule (see dusty_cli.learning.solver), normalized like ``Result.q``."""
     n = len(env.rooms)
     q = np.zeros((n, n))
     for _ in range(1000):
-        q = np.array([[sum(p * (r + 0.95 * q[s].max()) for p, s, r, _ in env.P[room][a]) for a in range(n)]
-                      for room in range(n)])  # fmt: skip
-    return {env.rooms[s]: {env.rooms[a]: q[s, a] / q.max() for a in np.flatnonzero(env.action_mask(s))} for s in range(n)}
+        q = np.array(
+            [[sum(p * (r + 0.95 * q[s].max()) for p, s, r, _ in env.P[room][a]) for a in range(n)] for room in range(n)]
+        )
+    return {
+        env.rooms[s]: {env.rooms[a]: q[s, a] / q.max() for a in np.flatnonzero(env.action_mask(s))} for s in range(n)
+    }
 
 
 @pytest.mark.parametrize("slip", [None, "0.3", "{living room: 0.5, study: 0.2}"])
@@ -145,18 +148,28 @@ def test_reset_starts_in_a_seeded_uniformly_random_room_or_the_one_asked_for():
 @pytest.mark.parametrize(
     ("call", "message"),
     [
-        (lambda env: env.reset(options={"start": "attic"}),
-         "unknown room 'attic'; the rooms are 'hallway', 'bathroom', 'bedroom', 'kitchen', 'living room', "
-         "'children's room', 'study'"),
-        (lambda env: env.reset(options={"start": 7}), "the start room must be a room's name or an index from 0 to 6, not 7"),
-        (lambda env: env.reset(options={"from": 1}), "unknown reset option 'from'; the only option is 'start' (a room)"),
+        (
+            lambda env: env.reset(options={"start": "attic"}),
+            "unknown room 'attic'; the rooms are 'hallway', 'bathroom', 'bedroom', 'kitchen', 'living room', "
+            "'children's room', 'study'",
+        ),
+        (
+            lambda env: env.reset(options={"start": 7}),
+            "the start room must be a room's name or an index from 0 to 6, not 7",
+        ),
+        (
+            lambda env: env.reset(options={"from": 1}),
+            "unknown reset option 'from'; the only option is 'start' (a room)",
+        ),
         (lambda env: (env.reset(), env.step(-1)), "the action must be a room index from 0 to 6, not -1"),
         (lambda env: (env.reset(), env.step(np.int64(7))), "the action must be a room index from 0 to 6, not 7"),
         (lambda env: (env.reset(), env.step("study")), "the action must be a room index from 0 to 6, not 'study'"),
-        (lambda env: ApartmentEnv(SEVEN, render_mode="human"),
-         "unknown render mode 'human'; use one of 'ansi', 'rgb_array' or None"),
+        (
+            lambda env: ApartmentEnv(SEVEN, render_mode="human"),
+            "unknown render mode 'human'; use one of 'ansi', 'rgb_array' or None",
+        ),
     ],
-)  # fmt: skip
+)
 def test_bad_calls_are_refused_in_one_line(call, message):
     with pytest.raises(UsageError) as caught:
         call(ApartmentEnv(SEVEN))
@@ -183,13 +196,18 @@ def test_ansi_says_where_the_robot_is_and_where_it_can_go():
 def amber_inside(frame, box) -> bool:
     """Is the robot's amber fill there, and only inside ``box`` (a drawn room)?"""
     ys, xs = np.nonzero(np.all(frame == (0xFF, 0xB3, 0x00), axis=2))
-    return len(xs) > 100 and box.x - 1 <= xs.min() and xs.max() <= box.x + box.width + 1 and \
-        box.y - 1 <= ys.min() and ys.max() <= box.y + box.height + 1
+    return (
+        len(xs) > 100
+        and box.x - 1 <= xs.min()
+        and xs.max() <= box.x + box.width + 1
+        and box.y - 1 <= ys.min()
+        and ys.max() <= box.y + box.height + 1
+    )
 
 
 def test_rgb_array_is_the_drawing_with_the_robots_room_filled_the_same_way_every_time():
     pytest.importorskip("matplotlib")
-    from dusty_cli.drawing import build_scene
+    from dusty_cli.run.scene import build_scene
 
     scene = build_scene(dusty_cli.load(SEVEN), dusty_cli.solve(SEVEN).policy, "the exact solution")
     env = make(render_mode="rgb_array")
@@ -215,7 +233,11 @@ def test_the_readmes_tabular_agent_learns_what_solve_says(monkeypatch):
 
 def slippery(tmp_path, slip: str):
     """The seven-room apartment with ``slip: <slip>`` in its file."""
-    text = (APARTMENTS / "seven_rooms.yaml").read_text(encoding="utf-8").replace("stay: false\n", f"stay: false\nslip: {slip}\n")
+    text = (
+        (APARTMENTS / "seven_rooms.yaml")
+        .read_text(encoding="utf-8")
+        .replace("stay: false\n", f"stay: false\nslip: {slip}\n")
+    )
     assert f"slip: {slip}" in text
     return dusty_cli.load(write(tmp_path, text))
 
@@ -258,7 +280,7 @@ def test_a_slippery_env_passes_check_env_too(tmp_path):
 
 
 def test_rgb_array_without_matplotlib_says_what_to_install(monkeypatch):
-    from dusty_cli import png
+    from dusty_cli.drawing import png
 
     def missing() -> None:
         raise png.MissingExtra("no matplotlib")

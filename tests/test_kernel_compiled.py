@@ -5,14 +5,13 @@ Runs wherever the `fast` extra (numba) is installed; CI installs it.
 
 import numpy as np
 import pytest
-
 from conftest import APARTMENTS, grid_rewards
-from dusty_cli import draws
-from dusty_cli.apartment import load_apartment
+
 from dusty_cli.errors import DustyError
-from dusty_cli.rewards import Rewards
-from dusty_cli.settings import Settings
-from dusty_cli.trainer import choose_kernel, train
+from dusty_cli.learning import draws
+from dusty_cli.learning.trainer import choose_kernel, train
+from dusty_cli.model.apartment import load_apartment
+from dusty_cli.model.settings import Settings
 
 numba = pytest.importorskip("numba")
 
@@ -28,7 +27,11 @@ SETTINGS = [
 @pytest.mark.parametrize("settings", SETTINGS, ids=lambda s: f"eps{s.epsilon}-ep{s.episodes}")
 @pytest.mark.parametrize("which", ["five_rooms", "seven_rooms", "grid"])
 def test_compiled_equals_python_bit_for_bit(settings, which):
-    rewards = grid_rewards(12, 9, dusty=12 * 9 - 1) if which == "grid" else load_apartment(APARTMENTS / f"{which}.yaml").rewards
+    rewards = (
+        grid_rewards(12, 9, dusty=12 * 9 - 1)
+        if which == "grid"
+        else load_apartment(APARTMENTS / f"{which}.yaml").rewards
+    )
     python = train(rewards, settings, kernel="python")
     compiled = train(rewards, settings, kernel="compiled")
     assert compiled.steps == python.steps and compiled.episodes == python.episodes
@@ -53,7 +56,7 @@ def test_auto_picks_the_compiled_kernel_only_for_big_jobs():
 
 
 def test_the_compiled_kernel_is_the_loop_itself_compiled():
-    from dusty_cli import kernel_compiled, loop
+    from dusty_cli.learning import kernel_compiled, loop
 
     assert kernel_compiled.run.py_func is loop.run
 

@@ -8,15 +8,15 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from dusty_cli.apartment import parse_apartment
-from dusty_cli.drawing import build_scene
-from dusty_cli.errors import ApartmentError
-from dusty_cli.generate import building, grid, random_floorplan
-from dusty_cli.layout import MAX_AUTO_ROOMS, auto_layout, fit_scale, grid_cells, snap_to_cells
-from dusty_cli.run import solve
-from dusty_cli.svg import scene_svg
 from svgcheck import overlap, read_drawing
+
+from dusty_cli.drawing.svg import scene_svg
+from dusty_cli.errors import ApartmentError
+from dusty_cli.model.apartment import parse_apartment
+from dusty_cli.model.generate import building, grid, random_floorplan
+from dusty_cli.model.layout import MAX_AUTO_ROOMS, auto_layout, fit_scale, grid_cells, snap_to_cells
+from dusty_cli.run import solve
+from dusty_cli.run.scene import build_scene
 
 
 def without_positions(apartment):
@@ -30,10 +30,17 @@ def boxes_apart(scene) -> None:
             assert not overlap(a, b)
 
 
-@pytest.mark.parametrize("text", [
-    grid(7, 4), building(4, 5), random_floorplan(60, 30, seed=1), random_floorplan(25, 0, seed=9),
-    random_floorplan(30, 200, seed=2),
-], ids=["grid", "building", "random", "tree", "dense"])  # fmt: skip
+@pytest.mark.parametrize(
+    "text",
+    [
+        grid(7, 4),
+        building(4, 5),
+        random_floorplan(60, 30, seed=1),
+        random_floorplan(25, 0, seed=9),
+        random_floorplan(30, 200, seed=2),
+    ],
+    ids=["grid", "building", "random", "tree", "dense"],
+)
 def test_generated_plans_laid_out_automatically_have_no_overlapping_boxes(text):
     apartment = without_positions(parse_apartment(text, source="plan.yaml"))
     scene = build_scene(apartment, solve(apartment).policy, "the exact solution")
@@ -110,13 +117,10 @@ def test_given_positions_are_scaled_until_boxes_are_apart_and_keep_their_shape()
 
 
 def test_a_plan_with_positions_is_drawn_at_them():
-    text = (
-        "rooms: [a, b, c]\ndoors: [[a, b], [b, c]]\ndusty: [c]\n"
-        "positions: {a: [0, 0], b: [2, 0], c: [2, 1.5]}\n"
-    )
+    text = "rooms: [a, b, c]\ndoors: [[a, b], [b, c]]\ndusty: [c]\npositions: {a: [0, 0], b: [2, 0], c: [2, 1.5]}\n"
     apartment = parse_apartment(text)
     drawing = read_drawing(scene_svg(build_scene(apartment, solve(apartment).policy, "x")), apartment)
-    (ax, ay, w, h), (bx, by, _, _), (cx, cy, _, _) = (drawing.boxes[n] for n in "abc")
+    (ax, ay, _w, _h), (bx, by, _, _), (cx, cy, _, _) = (drawing.boxes[n] for n in "abc")
     assert ay == by and bx == cx and bx > ax and cy > by
     assert (bx - ax) / (cy - by) == pytest.approx(2 / 1.5, abs=0.01)
 

@@ -4,15 +4,15 @@ the table it is documented to converge to."""
 
 import numpy as np
 import pytest
-
 from conftest import dense
-from dusty_cli.apartment import parse_apartment
+
 from dusty_cli.errors import ApartmentError, SettingsError
-from dusty_cli.rewards import Rewards
-from dusty_cli.settings import LEARNERS, Settings, check_setting
-from dusty_cli.solver import reference, solve
-from dusty_cli.values import greedy_slots, max_error, normalize
-from dusty_cli.trainer import train
+from dusty_cli.learning.solver import reference, solve
+from dusty_cli.learning.trainer import train
+from dusty_cli.learning.values import greedy_slots, max_error, normalize
+from dusty_cli.model.apartment import parse_apartment
+from dusty_cli.model.rewards import Rewards
+from dusty_cli.model.settings import LEARNERS, Settings, check_setting
 
 
 def reference_run(matrix, s: Settings, slip=()):
@@ -93,8 +93,15 @@ SETTINGS = {
     "uniform": Settings(episodes=250, seed=2),
     "eps0.3": Settings(episodes=250, seed=2, epsilon=0.3),
     "greedy": Settings(episodes=250, seed=5, epsilon=0.0, max_steps=12),
-    "decays": Settings(episodes=250, seed=1, epsilon_decay="linear", epsilon_min=0.0, alpha=0.9,
-                       alpha_decay="exponential", alpha_min=0.1),
+    "decays": Settings(
+        episodes=250,
+        seed=1,
+        epsilon_decay="linear",
+        epsilon_min=0.0,
+        alpha=0.9,
+        alpha_decay="exponential",
+        alpha_min=0.1,
+    ),
 }
 SLIPS = {"none": None, "everywhere": 0.3, "per-room": "per-room"}
 
@@ -136,8 +143,8 @@ def test_no_slip_draws_nothing_and_changes_nothing(article, learner):
 def test_slip_takes_one_draw_per_move_and_one_more_when_it_slips(learner):
     # Two rooms with a door each way, every move earns 1: each episode is one move. Its draws: the start
     # room, the choice (epsilon 1: one pick), u, a door when u < p; Double Q's coin; SARSA's next choice.
-    from dusty_cli import loop
-    from dusty_cli.trainer import LEARNER_CODES
+    from dusty_cli.learning import loop
+    from dusty_cli.learning.trainer import LEARNER_CODES
 
     p, episodes = 0.5, 600
     stream = [x >> 11 for x in np.random.PCG64(3).random_raw(5000).tolist()]
@@ -198,8 +205,16 @@ def test_sarsa_with_a_constant_epsilon_converges_to_its_epsilon_greedy_fixed_poi
 
 @pytest.mark.parametrize("learner", ["sarsa", "expected-sarsa"])
 def test_sarsa_with_epsilon_decaying_to_0_converges_to_q_star_where_it_goes(article, learner):
-    result, rewards, _, name, exact = converged_error(article, "five_rooms", learner, None, alpha=0.3, alpha_decay="none",
-                                                      epsilon_decay="exponential", epsilon_min=1e-4)  # fmt: skip
+    result, rewards, _, name, exact = converged_error(
+        article,
+        "five_rooms",
+        learner,
+        None,
+        alpha=0.3,
+        alpha_decay="none",
+        epsilon_decay="exponential",
+        epsilon_min=1e-4,
+    )
     assert name == "the epsilon-greedy fixed point (epsilon=0.0001)"
     _, name_at_zero = reference(rewards, Settings(learner=learner, epsilon_decay="linear", epsilon_min=0.0))
     assert name_at_zero == "Q*"

@@ -8,12 +8,12 @@ import re
 import pytest
 from rich.console import Console
 
-from dusty_cli.apartment import load_apartment
 from dusty_cli.cli import app
-from dusty_cli.policy import Policy
-from dusty_cli.render import q_tables
-from dusty_cli.settings import Settings
-from dusty_cli.trainer import train
+from dusty_cli.learning.policy import Policy
+from dusty_cli.learning.trainer import train
+from dusty_cli.model.apartment import load_apartment
+from dusty_cli.model.settings import Settings
+from dusty_cli.text.render import q_tables
 
 NAMES = ["[storage]", "hall :bulb:", "[bold]x[/bold]"]
 APARTMENT = """\

@@ -5,14 +5,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from conftest import APARTMENTS
-from dusty_cli.apartment import MAX_FILE_BYTES, load_apartment, parse_apartment
+
 from dusty_cli.errors import PolicyError
-from dusty_cli.policy import MAX_POLICY_BYTES, Policy, PolicyNotFound, load_policy, save_policy
-from dusty_cli.rewards import Rewards
-from dusty_cli.settings import Settings
-from dusty_cli.trainer import train
+from dusty_cli.learning.policy import MAX_POLICY_BYTES, Policy, PolicyNotFound, load_policy, save_policy
+from dusty_cli.learning.trainer import train
+from dusty_cli.model.apartment import MAX_FILE_BYTES, load_apartment, parse_apartment
+from dusty_cli.model.rewards import Rewards
+from dusty_cli.model.settings import Settings
 
 
 def make_policy(matrix, q_matrix, dusty, rooms=None):
@@ -21,8 +21,15 @@ def make_policy(matrix, q_matrix, dusty, rooms=None):
     q = np.asarray(q_matrix, dtype=float)[rewards.source(), rewards.target]
     rooms = rooms or tuple("abcdefgh"[: rewards.n_rooms])
     return Policy(
-        apartment="test", rooms=tuple(rooms), dusty=tuple(dusty), indptr=rewards.indptr, target=rewards.target,
-        q=q, settings=Settings(), steps=0, episodes=0,
+        apartment="test",
+        rooms=tuple(rooms),
+        dusty=tuple(dusty),
+        indptr=rewards.indptr,
+        target=rewards.target,
+        q=q,
+        settings=Settings(),
+        steps=0,
+        episodes=0,
     )
 
 
@@ -155,7 +162,9 @@ def test_the_stale_check_finds_the_apartment_from_any_directory(tmp_path, monkey
     Path("flat.yaml").write_text("rooms: [a, b]\ndoors: [[a, b]]\ndusty: [b]\n")
     save_policy(trained_on("flat.yaml"), "p.json")
     monkeypatch.chdir(tmp_path / "elsewhere")
-    (tmp_path / "elsewhere" / "flat.yaml").write_text("rooms: [x]\ndoors: []\ndusty: [x]\n")  # a different file, same name
+    (tmp_path / "elsewhere" / "flat.yaml").write_text(
+        "rooms: [x]\ndoors: []\ndusty: [x]\n"
+    )  # a different file, same name
     policy = load_policy(tmp_path / "home" / "p.json")
     assert not policy.is_stale()  # the file it was trained on is unchanged
     (tmp_path / "home" / "flat.yaml").write_text("rooms: [a, b]\ndoors: [[a, b]]\ndusty: [a]\n")
@@ -186,7 +195,7 @@ def test_a_changed_apartment_over_the_limit_is_stale_without_being_read(tmp_path
     policy = trained_on(source)
     with source.open("r+b") as out:
         out.truncate(MAX_FILE_BYTES + 1)
-    import dusty_cli.files as files
+    import dusty_cli.reading.files as files
 
     monkeypatch.setattr(files.os, "open", lambda *a, **k: pytest.fail("a file over the limit must not be opened"))
     assert policy.is_stale()
@@ -194,7 +203,7 @@ def test_a_changed_apartment_over_the_limit_is_stale_without_being_read(tmp_path
 
 @pytest.mark.parametrize("make", ["fifo", "device", "too-big"])
 def test_a_policy_path_that_is_not_a_small_regular_file_is_refused_unread(tmp_path, make, monkeypatch):
-    import dusty_cli.files as files
+    import dusty_cli.reading.files as files
 
     if make == "fifo":
         path = tmp_path / "p.json"
@@ -209,10 +218,14 @@ def test_a_policy_path_that_is_not_a_small_regular_file_is_refused_unread(tmp_pa
         path = tmp_path / "p.json"
         with path.open("wb") as out:
             out.truncate(MAX_POLICY_BYTES + 1)
-        message = (f"{path}: the file is {MAX_POLICY_BYTES + 1:,} bytes, larger than the limit for policy files "
-                   "(256 MiB); pass the policy's JSON file with --policy")  # fmt: skip
+        message = (
+            f"{path}: the file is {MAX_POLICY_BYTES + 1:,} bytes, larger than the limit for policy files "
+            "(256 MiB); pass the policy's JSON file with --policy"
+        )
     real_read = files.os.read
-    monkeypatch.setattr(files.os, "read", lambda *a: pytest.fail("nothing may be read") if make != "fifo" else real_read(*a))
+    monkeypatch.setattr(
+        files.os, "read", lambda *a: pytest.fail("nothing may be read") if make != "fifo" else real_read(*a)
+    )
     with pytest.raises(PolicyError) as caught:
         load_policy(path)
     assert str(caught.value) == message
@@ -222,20 +235,39 @@ def test_a_policy_path_that_is_not_a_small_regular_file_is_refused_unread(tmp_pa
     "change, message",
     [
         (lambda d: d["apartment"].update(source=12), "'apartment.source' must be text without NUL characters, or null"),
-        (lambda d: d["apartment"].update(path="/tmp/a\0b"), "'apartment.path' must be text without NUL characters, or null"),
+        (
+            lambda d: d["apartment"].update(path="/tmp/a\0b"),
+            "'apartment.path' must be text without NUL characters, or null",
+        ),
         (lambda d: d["apartment"].update(path="relative.yaml"), "'apartment.path' must be an absolute path, or null"),
-        (lambda d: d["apartment"].update(sha256=[1]), "'apartment.sha256' must be text without NUL characters, or null"),
+        (
+            lambda d: d["apartment"].update(sha256=[1]),
+            "'apartment.sha256' must be text without NUL characters, or null",
+        ),
         (lambda d: d["apartment"].update(name=None), "'apartment.name' must be text"),
         (lambda d: d.update(apartment="flat"), "'apartment' must be a mapping"),
-        (lambda d: d.update(rooms=["a\x1b[2J", *d["rooms"][1:]]),
-         "a room name holds a control or invisible character, which dusty never writes"),
+        (
+            lambda d: d.update(rooms=["a\x1b[2J", *d["rooms"][1:]]),
+            "a room name holds a control or invisible character, which dusty never writes",
+        ),
         (lambda d: d.update(steps=2**70), "'steps' and 'episodes' must be whole numbers from 0 to below 2**63"),
-        (lambda d: d["settings"].update(seed=2**128),
-         "in 'settings': seed must be a whole number of at least 0 and below 2**128, not "
-         "340282366920938463463374607431768211456"),
+        (
+            lambda d: d["settings"].update(seed=2**128),
+            "in 'settings': seed must be a whole number of at least 0 and below 2**128, not "
+            "340282366920938463463374607431768211456",
+        ),
     ],
-    ids=["source-a-number", "path-with-nul", "path-relative", "digest-a-list", "name-null", "apartment-text", "room-escape",
-         "steps-too-big", "seed-too-big"],
+    ids=[
+        "source-a-number",
+        "path-with-nul",
+        "path-relative",
+        "digest-a-list",
+        "name-null",
+        "apartment-text",
+        "room-escape",
+        "steps-too-big",
+        "seed-too-big",
+    ],
 )
 def test_policy_fields_of_the_wrong_type_are_refused(tmp_path, change, message):
     data = trained_on(APARTMENTS / "five_rooms.yaml").to_json()

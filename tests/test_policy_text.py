@@ -6,11 +6,11 @@ import json
 
 import numpy as np
 
-from dusty_cli.apartment import parse_apartment
-from dusty_cli.generate import grid
-from dusty_cli.policy import Policy, load_policy, policy_text, save_policy
-from dusty_cli.settings import Settings
-from dusty_cli.trainer import train
+from dusty_cli.learning.policy import Policy, load_policy, policy_text, save_policy
+from dusty_cli.learning.trainer import train
+from dusty_cli.model.apartment import parse_apartment
+from dusty_cli.model.generate import grid
+from dusty_cli.model.settings import Settings
 
 ODD = """\
 name: 'A "quoted" name \\ with ünïcode'

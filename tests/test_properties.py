@@ -16,15 +16,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import APARTMENTS, CLI_ENV
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-
-from conftest import APARTMENTS, CLI_ENV
-from dusty_cli.apartment import parse_apartment
-from dusty_cli.cli import app
 from strategies import apartments, reward_matrix
-
 from typer.testing import CliRunner
+
+from dusty_cli.cli import app
+from dusty_cli.model.apartment import parse_apartment
 
 RUNNER = CliRunner(env=CLI_ENV)
 SEEDS = [(APARTMENTS / f"{name}.yaml").read_text(encoding="utf-8") for name in ("five_rooms", "seven_rooms")]
@@ -74,8 +73,9 @@ def test_random_valid_apartments_through_show_and_train(folder, drawn):
     data = json.loads(shown.stdout)
     assert data["R"] == reward_matrix(model)
     obeys_the_rule(data)
-    trained = RUNNER.invoke(app, ["train", str(folder / "random.yaml"), "--episodes", "5",
-                                  "--out", str(folder / "policy.json"), "--json"])  # fmt: skip
+    trained = RUNNER.invoke(
+        app, ["train", str(folder / "random.yaml"), "--episodes", "5", "--out", str(folder / "policy.json"), "--json"]
+    )
     assert trained.exit_code == 0, trained.output
     assert set(json.loads(trained.stdout)["routes"]) == set(model.rooms)
 
@@ -83,17 +83,70 @@ def test_random_valid_apartments_through_show_and_train(folder, drawn):
 # ----------------------------------------------------------------------------
 # Mutations of valid files
 
-YAML_BITS = ["\t", ":", ": ", "- ", "-", "[", "]", "{", "}", ",", "&a ", "*a", "!!python/object:os.system ",
-             "!x ", "<<: ", "'", '"', "#", "|", "> ", "%", "@", "`", "?", "\n", "  ", "\x00", "\x07", "\ufeff",
-             "~", "null", "yes", "no", "12", ".nan", "-1", "0x1F", "1e3", "living room", "kitchen"]  # fmt: skip
+YAML_BITS = [
+    "\t",
+    ":",
+    ": ",
+    "- ",
+    "-",
+    "[",
+    "]",
+    "{",
+    "}",
+    ",",
+    "&a ",
+    "*a",
+    "!!python/object:os.system ",
+    "!x ",
+    "<<: ",
+    "'",
+    '"',
+    "#",
+    "|",
+    "> ",
+    "%",
+    "@",
+    "`",
+    "?",
+    "\n",
+    "  ",
+    "\x00",
+    "\x07",
+    "\ufeff",
+    "~",
+    "null",
+    "yes",
+    "no",
+    "12",
+    ".nan",
+    "-1",
+    "0x1F",
+    "1e3",
+    "living room",
+    "kitchen",
+]
 
 
 @st.composite
 def mutation(draw, data: bytes) -> bytes:
     """One random damage to ``data``."""
     lines = data.split(b"\n")
-    kind = draw(st.sampled_from(["delete line", "duplicate line", "swap lines", "replace line", "insert bit",
-                                 "swap characters", "delete character", "random bytes", "truncate", "tab indent"]))
+    kind = draw(
+        st.sampled_from(
+            [
+                "delete line",
+                "duplicate line",
+                "swap lines",
+                "replace line",
+                "insert bit",
+                "swap characters",
+                "delete character",
+                "random bytes",
+                "truncate",
+                "tab indent",
+            ]
+        )
+    )
     if kind in ("delete line", "duplicate line", "replace line", "tab indent", "swap lines") and lines:
         i = draw(st.integers(0, len(lines) - 1))
         if kind == "delete line":
@@ -139,7 +192,7 @@ def damaged_files(draw) -> bytes:
 def test_damaged_files_get_an_answer_never_a_traceback(folder, data, command):
     path = folder / "damaged.yaml"
     path.write_bytes(data)
-    args = command.split() + [str(path)]
+    args = [*command.split(), str(path)]
     if command == "train":
         args += ["--episodes", "5", "--out", str(folder / "policy.json")]
     result = RUNNER.invoke(app, args)
@@ -161,8 +214,8 @@ def test_damaged_files_get_an_answer_never_a_traceback(folder, data, command):
 # ----------------------------------------------------------------------------
 # Hostile input through the command line: huge settings, odd file-system targets, any names
 
+from dusty_cli.model.settings import SETTING_NAMES  # noqa: E402
 from dusty_cli.names import printable  # noqa: E402
-from dusty_cli.settings import SETTING_NAMES  # noqa: E402
 
 COUNTS = {"episodes": 2**63, "max_steps": 2**63, "seed": 2**128, "check_every": 2**63, "seeds": 1_000_001}
 FLAGS = {name: "--" + name.replace("_", "-") for name in COUNTS}
@@ -181,8 +234,9 @@ def one_clean_line(result, codes=(1, 2)) -> None:
 @pytest.fixture(scope="module")
 def trained_folder(folder):
     (folder / "flat.yaml").write_text(SEEDS[0], encoding="utf-8")
-    done = RUNNER.invoke(app, ["train", str(folder / "flat.yaml"), "--episodes", "20",
-                               "--out", str(folder / "policy.json")])  # fmt: skip
+    done = RUNNER.invoke(
+        app, ["train", str(folder / "flat.yaml"), "--episodes", "20", "--out", str(folder / "policy.json")]
+    )
     assert done.exit_code == 0, done.output
     return folder
 
@@ -205,18 +259,30 @@ too_big = st.sampled_from(sorted(COUNTS)).flatmap(
 def test_huge_or_wrong_flags_are_one_line_and_exit_2(trained_folder, drawn):
     name, value = drawn
     before = (trained_folder / "policy.json").read_bytes()
-    result = RUNNER.invoke(app, ["train", str(trained_folder / "flat.yaml"), f"{FLAGS[name]}={value}",
-                                 "--out", str(trained_folder / "policy.json")])  # fmt: skip
+    result = RUNNER.invoke(
+        app,
+        [
+            "train",
+            str(trained_folder / "flat.yaml"),
+            f"{FLAGS[name]}={value}",
+            "--out",
+            str(trained_folder / "policy.json"),
+        ],
+    )
     one_clean_line(result, codes=(2,))
     assert (trained_folder / "policy.json").read_bytes() == before
 
 
 @settings(max_examples=40, suppress_health_check=[HealthCheck.too_slow])
-@given(st.sampled_from([n for n in SETTING_NAMES if n != "until_converged"]),
-       st.one_of(st.integers(min_value=-(10**60), max_value=10**60).map(str),
-                 st.integers(min_value=30, max_value=6000).map(lambda n: "1" * n),
-                 st.floats(allow_nan=True, allow_infinity=True).map(repr),
-                 st.sampled_from(["017", "0x1F", "0o7", "0b1", "1:30", "1_000", "1e-3", "1E5", ".5", "00.5"])))  # fmt: skip
+@given(
+    st.sampled_from([n for n in SETTING_NAMES if n != "until_converged"]),
+    st.one_of(
+        st.integers(min_value=-(10**60), max_value=10**60).map(str),
+        st.integers(min_value=30, max_value=6000).map(lambda n: "1" * n),
+        st.floats(allow_nan=True, allow_infinity=True).map(repr),
+        st.sampled_from(["017", "0x1F", "0o7", "0b1", "1:30", "1_000", "1e-3", "1E5", ".5", "00.5"]),
+    ),
+)
 def test_any_number_in_the_training_section_is_checked_by_show(folder, name, value):
     path = folder / "numbers.yaml"
     path.write_text(SEEDS[0].split("training:")[0] + f"training:\n  {name}: {value}\n", encoding="utf-8")
@@ -258,8 +324,20 @@ def make_target(kind: str, where: Path) -> Path:
     return where
 
 
-TARGETS = ["missing", "directory", "fifo", "socket", "loop", "dangling", "regular", "under-a-file", "/dev/null",
-           "/dev/zero", "/dev/full", "empty"]  # fmt: skip
+TARGETS = [
+    "missing",
+    "directory",
+    "fifo",
+    "socket",
+    "loop",
+    "dangling",
+    "regular",
+    "under-a-file",
+    "/dev/null",
+    "/dev/zero",
+    "/dev/full",
+    "empty",
+]
 
 
 def snapshot(path: Path):
@@ -280,9 +358,11 @@ def test_any_file_system_target_gets_an_answer_and_nothing_else_is_touched(train
     target = make_target(kind, place / "target")
     before, policy_before = snapshot(target), (trained_folder / "policy.json").read_bytes()
     flat = str(trained_folder / "flat.yaml")
-    args = {"out": ["train", flat, "--episodes", "5", "--out", str(target)],
-            "policy": ["route", "--policy", str(target)],
-            "apartment": ["show", str(target)]}[role]  # fmt: skip
+    args = {
+        "out": ["train", flat, "--episodes", "5", "--out", str(target)],
+        "policy": ["route", "--policy", str(target)],
+        "apartment": ["show", str(target)],
+    }[role]
     result = RUNNER.invoke(app, args)
     if result.exit_code != 0:
         one_clean_line(result, codes=(1,))

@@ -3,13 +3,13 @@
 import io
 
 import pytest
+from conftest import APARTMENTS
 from rich.console import Console
 
-from conftest import APARTMENTS
 from dusty_cli import run
 from dusty_cli.names import listing
-from dusty_cli.progress import progress_bar
-from dusty_cli.render import (
+from dusty_cli.text.progress import progress_bar
+from dusty_cli.text.render import (
     number,
     print_matrix,
     print_training,
@@ -60,14 +60,17 @@ def test_below_forty_columns_a_line_says_what_was_left_out(report):
 def test_route_text_names_ties_in_room_order_and_counts_moves(report):
     policy = report.policy
     rooms = policy.rooms
-    assert route_text(policy, policy.route(rooms.index("children's room"))) == "children's room: already there (dusty room)"
+    assert (
+        route_text(policy, policy.route(rooms.index("children's room")))
+        == "children's room: already there (dusty room)"
+    )
     assert route_text(policy, policy.route(rooms.index("bedroom"))) == "bedroom → children's room (1 move)"
     living = route_text(policy, policy.route(rooms.index("living room")))
     assert living == "living room → study → children's room (2 moves; via bedroom or study)"
 
 
 def test_a_tie_on_the_last_move_is_not_described_as_via_the_dusty_room():
-    from dusty_cli.apartment import parse_apartment
+    from dusty_cli.model.apartment import parse_apartment
 
     apartment = parse_apartment("rooms: [a, b, c, d]\ndoors: [[a, b], [b, c], [b, d]]\ndusty: [c, d]\n")
     report = run.solve(apartment)
@@ -84,7 +87,10 @@ def test_settings_line_shows_the_apartment_and_every_setting(report):
 
 def test_numbers_are_short_but_never_rounded_into_another_value():
     assert (number(0.95), number(1e-4), number(0.9999999), number(0.99999999999)) == (
-        "0.95", "0.0001", "0.9999999", "0.99999999999"
+        "0.95",
+        "0.0001",
+        "0.9999999",
+        "0.99999999999",
     )
 
 
@@ -118,7 +124,7 @@ def test_advice_appears_when_training_is_not_good_enough():
 
 
 def test_advice_numbers_round_up_to_two_digits_and_distance_counts_doors():
-    from dusty_cli.apartment import parse_apartment
+    from dusty_cli.model.apartment import parse_apartment
 
     assert [run._round_up(v) for v in (7, 99, 421, 12_345)] == [7, 99, 430, 13_000]
     line = parse_apartment("rooms: [a, b, c, d]\ndoors: [[a, b], [b, c], [c, d]]\ndusty: [a]\n")
@@ -139,7 +145,7 @@ def test_no_advice_when_every_room_is_optimal(report):
 
 
 def test_a_long_route_shows_its_ends_and_many_ties_are_counted():
-    from dusty_cli.apartment import parse_apartment
+    from dusty_cli.model.apartment import parse_apartment
 
     rooms = [f"r{i}" for i in range(20)]
     doors = ", ".join(f"[r{i}, r{i + 1}]" for i in range(19))
@@ -147,7 +153,7 @@ def test_a_long_route_shows_its_ends_and_many_ties_are_counted():
     solved = run.solve(line)
     text = route_text(solved.policy, solved.policy.route(0))
     assert text == "r0 → r1 → r2 → r3 → r4 → … 10 more … → r15 → r16 → r17 → r18 → r19 (19 moves)"
-    from dusty_cli.generate import grid_plan
+    from dusty_cli.model.generate import grid_plan
 
     grid = run.solve(parse_apartment(grid_plan(5, 5, dusty_rooms=["r5c5"]).to_yaml()))
     assert route_text(grid.policy, grid.policy.route(0)) == (
@@ -157,10 +163,12 @@ def test_a_long_route_shows_its_ends_and_many_ties_are_counted():
 
 
 def test_an_unconverged_exact_solution_is_not_used_to_judge_routes(monkeypatch):
-    import dusty_cli.solver as solver
+    import dusty_cli.learning.solver as solver
 
     real = solver.solve
-    monkeypatch.setattr(run, "exact_solution", lambda rewards, gamma, **options: real(rewards, gamma, max_iterations=2, **options))
+    monkeypatch.setattr(
+        run, "exact_solution", lambda rewards, gamma, **options: real(rewards, gamma, max_iterations=2, **options)
+    )
     out = console()
     print_training(out, run.train(APARTMENTS / "seven_rooms.yaml"))
     text = out.file.getvalue()
@@ -190,11 +198,16 @@ def test_the_progress_bar_appears_only_after_its_delay():
 
 @pytest.mark.parametrize(
     "as_json, terminal, environ, shown",
-    [(False, True, {}, True), (True, True, {}, False), (False, False, {}, False), (False, True, {"CI": "true"}, False),
-     (False, True, {"CI": ""}, True)],
-)  # fmt: skip
+    [
+        (False, True, {}, True),
+        (True, True, {}, False),
+        (False, False, {}, False),
+        (False, True, {"CI": "true"}, False),
+        (False, True, {"CI": ""}, True),
+    ],
+)
 def test_a_bar_is_offered_only_on_a_terminal_outside_ci_and_not_for_json(as_json, terminal, environ, shown):
-    from dusty_cli.progress import wanted
+    from dusty_cli.text.progress import wanted
 
     assert wanted(as_json, terminal, environ) is shown
 
@@ -205,8 +218,8 @@ def test_no_progress_bar_when_disabled():
 
 
 def test_above_thirty_rooms_train_prints_a_summary_with_routes_from_evenly_spaced_rooms():
-    from dusty_cli.apartment import parse_apartment
-    from dusty_cli.generate import grid_plan
+    from dusty_cli.model.apartment import parse_apartment
+    from dusty_cli.model.generate import grid_plan
 
     apartment = parse_apartment(grid_plan(6, 6, seed=0).to_yaml(), source="grid.yaml")
     report = run.train(apartment, {"episodes": 300})
@@ -224,7 +237,7 @@ def test_above_thirty_rooms_train_prints_a_summary_with_routes_from_evenly_space
 
 
 def test_a_file_name_with_terminal_escapes_is_printed_escaped(workdir):
-    from dusty_cli.render import print_apartment
+    from dusty_cli.text.render import print_apartment
 
     odd = workdir / "flat\x1b]0;pwned\x07.yaml"
     odd.write_text("rooms: [a, b]\ndoors: [[a, b]]\ndusty: [b]\n", encoding="utf-8")

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from dusty_cli.errors import DustyError
-from dusty_cli.rewards import Rewards
+from dusty_cli.model.rewards import Rewards
 
 
 def test_matrix_round_trip(article):

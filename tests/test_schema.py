@@ -29,14 +29,13 @@ from pathlib import Path
 import jsonschema
 import pytest
 import yaml
-from hypothesis import given, settings
-from hypothesis import strategies as st
-
 from conftest import APARTMENTS, ROOT
-from dusty_cli.apartment import load_apartment, parse_apartment
-from dusty_cli.errors import ApartmentError
-from dusty_cli.settings import SETTING_NAMES
+from hypothesis import given, settings
 from strategies import apartments
+
+from dusty_cli.errors import ApartmentError
+from dusty_cli.model.apartment import load_apartment, parse_apartment
+from dusty_cli.model.settings import SETTING_NAMES
 
 SCHEMA_PATH = ROOT / "schema" / "apartment.schema.json"
 CORPUS = Path(__file__).resolve().parent / "corpus"
@@ -120,8 +119,33 @@ def test_random_valid_apartments_are_accepted_by_the_schema(drawn):
 # The training section: the schema's ranges are the loader's ranges, value by value, each value
 # written in YAML and read by both (the loader from its text, the schema through safe_load).
 
-PROBES = ["-1", "0", "0.000001", "0.5", "0.999999", "1", "1.5", "2", "100", "100000000000000000000", ".inf", "-.inf",
-          "true", "false", "yes", "'0.5'", "'1'", "none", "linear", "exponential", "quick", "''", "[1]", "{a: 1}", "~"]
+PROBES = [
+    "-1",
+    "0",
+    "0.000001",
+    "0.5",
+    "0.999999",
+    "1",
+    "1.5",
+    "2",
+    "100",
+    "100000000000000000000",
+    ".inf",
+    "-.inf",
+    "true",
+    "false",
+    "yes",
+    "'0.5'",
+    "'1'",
+    "none",
+    "linear",
+    "exponential",
+    "quick",
+    "''",
+    "[1]",
+    "{a: 1}",
+    "~",
+]
 # Where they differ, and why (each has a beyond-schema file in the corpus too):
 INTEGRAL_FLOATS = ["1.0", "-0.0", "100.0"]  # JSON Schema counts 1.0 as an integer; dusty wants 1
 NAN = [".nan", ".NaN"]  # NaN compares false to every bound, so no JSON Schema range refuses it

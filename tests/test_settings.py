@@ -3,7 +3,7 @@ import math
 import pytest
 
 from dusty_cli.errors import ApartmentError, SettingsError
-from dusty_cli.settings import SETTING_NAMES, Settings, check_setting, describe, resolve
+from dusty_cli.model.settings import SETTING_NAMES, Settings, check_setting, describe, resolve
 
 
 def test_defaults_are_the_articles():

@@ -7,19 +7,19 @@ import json
 
 import numpy as np
 import pytest
+from conftest import APARTMENTS, copy_apartment
 from rich.console import Console
 
-from conftest import APARTMENTS, copy_apartment
-from dusty_cli.apartment import load_apartment, parse_apartment
 from dusty_cli.cli import app
-from dusty_cli.render import (
+from dusty_cli.model.apartment import load_apartment, parse_apartment
+from dusty_cli.model.settings import Settings
+from dusty_cli.run import ShowReport
+from dusty_cli.text.render import (
     MAX_MATRIX_ROOMS,
     apartment_json,
     apartment_json_text,
     print_apartment,
 )
-from dusty_cli.run import ShowReport
-from dusty_cli.settings import Settings
 
 BUNDLED = ["five_rooms", "seven_rooms"]
 

@@ -1,13 +1,13 @@
 import numpy as np
 import pytest
-
 from conftest import APARTMENTS, dense
-from dusty_cli.apartment import load_apartment
-from dusty_cli.rewards import Rewards
-from dusty_cli.settings import Settings
-from dusty_cli.render import verdict_text
-from dusty_cli.solver import compare, normalize, room_max, solve
-from dusty_cli.trainer import train
+
+from dusty_cli.learning.solver import compare, normalize, room_max, solve
+from dusty_cli.learning.trainer import train
+from dusty_cli.model.apartment import load_apartment
+from dusty_cli.model.rewards import Rewards
+from dusty_cli.model.settings import Settings
+from dusty_cli.text.render import verdict_text
 
 
 @pytest.mark.parametrize("key", ["five_rooms", "seven_rooms"])
@@ -43,8 +43,13 @@ def test_report_is_honest_after_three_episodes_and_after_the_default_run():
     assert verdict_text(early).startswith(f"greedy route optimal from {early.optimal_rooms} of 7 rooms")
     full = compare(apartment.rewards, train(apartment.rewards, Settings()).q, exact, 1000, apartment.dusty)
     assert full.optimal_rooms == 7 and full.max_error < 1e-3
-    assert full.as_dict() == {"max_error": full.max_error, "optimal_rooms": 7, "rooms": 7, "cannot_reach": 0,
-                              "episodes_run": 1000}
+    assert full.as_dict() == {
+        "max_error": full.max_error,
+        "optimal_rooms": 7,
+        "rooms": 7,
+        "cannot_reach": 0,
+        "episodes_run": 1000,
+    }
 
 
 def test_a_room_never_updated_is_not_optimal_and_a_wrong_move_is_caught():
@@ -59,7 +64,7 @@ def test_a_room_never_updated_is_not_optimal_and_a_wrong_move_is_caught():
 
 
 def test_rooms_that_cannot_reach_dust_are_counted_apart_and_dusty_rooms_are_never_wrong():
-    from dusty_cli.apartment import parse_apartment
+    from dusty_cli.model.apartment import parse_apartment
 
     apartment = parse_apartment("rooms: [a, b, c, d]\ndoors: [[a, b], [c, d]]\ndusty: [a]\n", source="x.yaml")
     exact = solve(apartment.rewards, 0.95).q

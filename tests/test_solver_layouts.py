@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from conftest import APARTMENTS, grid_rewards
-from dusty_cli import solver
-from dusty_cli.apartment import load_apartment, parse_apartment
-from dusty_cli.generate import building, grid, random_floorplan
-from dusty_cli.rewards import Rewards
-from dusty_cli.solver import MAX_ITERATIONS, TOLERANCE, _solve_csr, _solve_padded, solve
+
+from dusty_cli.learning import solver
+from dusty_cli.learning.solver import MAX_ITERATIONS, TOLERANCE, _solve_csr, _solve_padded, solve
+from dusty_cli.model.apartment import load_apartment, parse_apartment
+from dusty_cli.model.generate import building, grid, random_floorplan
+from dusty_cli.model.rewards import Rewards
 
 
 def reward_into(rewards: Rewards) -> np.ndarray:

@@ -3,12 +3,12 @@ and an independent plain implementation (dense, one value at a time)."""
 
 import numpy as np
 import pytest
-
 from conftest import dense, grid_rewards
-from dusty_cli.apartment import parse_apartment
-from dusty_cli.rewards import Rewards
-from dusty_cli.settings import Settings
-from dusty_cli.solver import reference, solve
+
+from dusty_cli.learning.solver import reference, solve
+from dusty_cli.model.apartment import parse_apartment
+from dusty_cli.model.rewards import Rewards
+from dusty_cli.model.settings import Settings
 
 # Rooms a and b, a door between them, dust in b and stay: true. Moves a->b (1), b->a (0), b->b (1).
 TWO_ROOMS = "rooms: [a, b]\ndoors: [[a, b]]\ndusty: [b]\nstay: true\n"
@@ -40,11 +40,13 @@ def plain_fixed_point(rewards, gamma, slip, epsilon):
     doors = [[b for b in range(n) if R[s, b] != -1] for s in range(n)]
     Q = {(s, a): 0.0 for s in range(n) for a in doors[s]}
     for _ in range(10_000):
+
         def value(room):
             if not doors[room]:
                 return 0.0
             values = [Q[room, b] for b in doors[room]]
             return (1 - epsilon) * max(values) + epsilon * sum(values) / len(values)
+
         V = [value(room) for room in range(n)]
         new = {}
         for s in range(n):
@@ -69,8 +71,9 @@ def test_the_fixed_points_match_an_independent_plain_implementation(article, cas
     elif case == "article":
         rewards = Rewards.from_matrix(article["five_rooms"]["R"])
     else:
-        rewards = parse_apartment("rooms: [a, b, c, d]\ndoors: [[a, b], [b, c], [c, d], [a, c]]\ndusty: [d]\n"
-                                  "stay: true\n").rewards  # fmt: skip
+        rewards = parse_apartment(
+            "rooms: [a, b, c, d]\ndoors: [[a, b], [b, c], [c, d], [a, c]]\ndusty: [d]\nstay: true\n"
+        ).rewards
     slip = tuple(0.1 * (room % 4) for room in range(rewards.n_rooms))
     for gamma in (0.5, 0.95):
         expected = plain_fixed_point(rewards, gamma, slip, epsilon)

@@ -16,14 +16,16 @@ import tracemalloc
 from pathlib import Path
 
 import pytest
-
 from conftest import ROOT
+
 from dusty_cli import run
-from dusty_cli import sweep as sweeps
+from dusty_cli import sweeps as sweeps
 from dusty_cli.cli import app
 
 TRIANGLE = "name: triangle\nrooms: [a, b, c]\ndoors: [[a, b], [b, c]]\ndusty: [c]\n"
-SQUARE = "name: square\nrooms: [a, b, c, d]\ndoors: [[a, b], [b, c], [c, d], [d, a]]\ndusty: [a]\ntraining:\n  gamma: 0.8\n"
+SQUARE = (
+    "name: square\nrooms: [a, b, c, d]\ndoors: [[a, b], [b, c], [c, d], [d, a]]\ndusty: [a]\ntraining:\n  gamma: 0.8\n"
+)
 SWEEP = """\
 apartments:
   - flats/*.yaml
@@ -116,9 +118,21 @@ def test_the_results_file_holds_only_run_lines_sorted_by_key(sequential):
     assert keys == sorted(keys) and len(set(keys)) == RUNS
     assert sequential.decode().splitlines() == sorted(sequential.decode().splitlines())
     first = found[0]
-    assert list(first) == ["key", "apartment", "settings", "seed_index", "steps", "episodes_run", "stopped_early",
-                           "max_error", "max_error_q_star", "optimal_rooms", "rooms", "cannot_reach",
-                           "all_optimal"]  # fmt: skip
+    assert list(first) == [
+        "key",
+        "apartment",
+        "settings",
+        "seed_index",
+        "steps",
+        "episodes_run",
+        "stopped_early",
+        "max_error",
+        "max_error_q_star",
+        "optimal_rooms",
+        "rooms",
+        "cannot_reach",
+        "all_optimal",
+    ]
     assert set(first["apartment"]) >= {"name", "path", "sha256"}
     assert not any("seconds" in line or "worker" in line for line in found)
 
@@ -147,7 +161,9 @@ def test_two_local_jobs_write_the_same_bytes(sequential, sweep_file, tmp_path):
 
 def test_a_dask_cluster_writes_the_same_bytes(sequential, sweep_file, tmp_path):
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None) as cluster:
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None
+    ) as cluster:
         by_address = run.sweep(sweep_file, scheduler=cluster.scheduler_address, out=tmp_path / "dask.jsonl")
         with distributed.Client(cluster, set_as_default=False) as client:
             by_client = run.sweep(sweep_file, scheduler=client, out=tmp_path / "client.jsonl")
@@ -252,8 +268,9 @@ def test_memory_stays_flat_in_the_number_of_runs(tmp_path, monkeypatch):
     outcome = sweeps.outcome_of(run.sweep_run(triangle, {"episodes": 2}, 0, 1))
     # each run says it took 1 ms, so batches get BATCH_SECONDS / 1 ms runs in both sweeps: what is in
     # flight is one batch, whatever the number of runs
-    monkeypatch.setattr(sweeps, "run_batch", lambda payload, batch, seeds, kernel: [
-        (key, outcome, 0.001, "here") for key, *_ in batch])  # fmt: skip
+    monkeypatch.setattr(
+        sweeps, "run_batch", lambda payload, batch, seeds, kernel: [(key, outcome, 0.001, "here") for key, *_ in batch]
+    )
     monkeypatch.setattr(sweeps, "finish", lambda results: None)
 
     def peaks(seeds: int, name: str = "measured") -> tuple[int, int]:
@@ -294,20 +311,35 @@ def test_the_command_prints_the_summary_table(runner, sweep_file):
     result = runner.invoke(app, ["sweep", str(sweep_file), "--jobs", "1"])
     assert result.exit_code == 0, result.output
     out = result.stdout
-    assert out.startswith(f"Sweep {sweep_file}: 3 apartments x 2 combinations x 3 seeds = 18 runs.\n"
-                          "Ran 18 runs; 0 were in the results file already.\n"
-                          "In every combination: episodes=30.\n")  # fmt: skip
+    assert out.startswith(
+        f"Sweep {sweep_file}: 3 apartments x 2 combinations x 3 seeds = 18 runs.\n"
+        "Ran 18 runs; 0 were in the results file already.\n"
+        "In every combination: episodes=30.\n"
+    )
     header = next(line for line in out.splitlines() if line.startswith("┃"))
-    assert [cell.strip() for cell in header.strip("┃").split("┃")] == ["alpha", "optimal", "max error", "min-max", "episodes"]
+    assert [cell.strip() for cell in header.strip("┃").split("┃")] == [
+        "alpha",
+        "optimal",
+        "max error",
+        "min-max",
+        "episodes",
+    ]
     rows = [[cell.strip() for cell in line.strip("│").split("│")] for line in out.splitlines() if line.startswith("│")]
     results = lines(sweep_file.with_name("sweep.results.jsonl").read_bytes())
     for row, alpha in zip(rows, (0.5, 0.9), strict=True):
         mine = [line for line in results if line["settings"]["alpha"] == alpha]
         errors = [line["max_error"] for line in mine]
-        assert row == [str(alpha), f"{sum(line['all_optimal'] for line in mine)}/9", f"{statistics.median(errors):.4f}",
-                       f"{min(errors):.4f}-{max(errors):.4f}", "30"]  # fmt: skip
-    assert out.rstrip().endswith(f"Results: {sweep_file.with_name('sweep.results.jsonl')} "
-                                 f"(timings: {sweep_file.with_name('sweep.results.times.jsonl')}).")  # fmt: skip
+        assert row == [
+            str(alpha),
+            f"{sum(line['all_optimal'] for line in mine)}/9",
+            f"{statistics.median(errors):.4f}",
+            f"{min(errors):.4f}-{max(errors):.4f}",
+            "30",
+        ]
+    assert out.rstrip().endswith(
+        f"Results: {sweep_file.with_name('sweep.results.jsonl')} "
+        f"(timings: {sweep_file.with_name('sweep.results.times.jsonl')})."
+    )
 
 
 def test_json_prints_the_summary_and_the_same_bytes_on_a_rerun(runner, sweep_file, sequential):
@@ -315,7 +347,10 @@ def test_json_prints_the_summary_and_the_same_bytes_on_a_rerun(runner, sweep_fil
     assert first.exit_code == 0, first.output
     data = json.loads(first.stdout)
     assert (data["runs"], data["ran"], data["skipped"], data["combinations"], data["seeds"]) == (RUNS, RUNS, 0, 2, 3)
-    assert [row["settings"] for row in data["summary"]] == [{"alpha": 0.5, "episodes": 30}, {"alpha": 0.9, "episodes": 30}]
+    assert [row["settings"] for row in data["summary"]] == [
+        {"alpha": 0.5, "episodes": 30},
+        {"alpha": 0.9, "episodes": 30},
+    ]
     again = json.loads(runner.invoke(app, ["sweep", str(sweep_file), "--json", "--jobs", "2"]).stdout)
     assert again["summary"] == data["summary"] and (again["ran"], again["skipped"]) == (0, RUNS)
     assert sweep_file.with_name("sweep.results.jsonl").read_bytes() == sequential
@@ -340,9 +375,11 @@ def test_the_out_option_and_its_times_file(runner, sweep_file, tmp_path, sequent
 
 
 def test_help_ends_with_examples_and_imports_nothing_heavy():
-    code = ("import sys; sys.argv = ['dusty', 'sweep', '--help']\nfrom dusty_cli.cli import main\n"
-            "try:\n    main()\nexcept SystemExit:\n    pass\n"
-            "print('heavy:' + ','.join(m for m in ('numpy', 'yaml', 'dusty_cli.sweep') if m in sys.modules))")  # fmt: skip
+    code = (
+        "import sys; sys.argv = ['dusty', 'sweep', '--help']\nfrom dusty_cli.cli import main\n"
+        "try:\n    main()\nexcept SystemExit:\n    pass\n"
+        "print('heavy:' + ','.join(m for m in ('numpy', 'yaml', 'dusty_cli.sweeps') if m in sys.modules))"
+    )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=ROOT)
     assert result.returncode == 0, result.stderr
     assert "Examples:" in result.stdout and "dusty sweep sweeps/calibrate.yaml --check" in result.stdout
@@ -363,16 +400,22 @@ def test_sweep_files_beside_apartments_do_not_glob_themselves(tmp_path):
 
 
 def test_long_lists_are_read_whole(tmp_path):
-    path = make_sweep(tmp_path, "apartments: [flats/triangle.yaml]\nsettings:\n  alpha: [0.2, 0.4, 0.6, 0.8, 1.0]\n"
-                                "  gamma:\n    - 0.5\n    - 0.6\n    - 0.7\n    - 0.8\n")  # fmt: skip
+    path = make_sweep(
+        tmp_path,
+        "apartments: [flats/triangle.yaml]\nsettings:\n  alpha: [0.2, 0.4, 0.6, 0.8, 1.0]\n"
+        "  gamma:\n    - 0.5\n    - 0.6\n    - 0.7\n    - 0.8\n",
+    )
     plan = sweeps.load_sweep(path)
     assert [c["alpha"] for c in plan.combinations[::4]] == [0.2, 0.4, 0.6, 0.8, 1.0]
     assert [c["gamma"] for c in plan.combinations[:4]] == [0.5, 0.6, 0.7, 0.8] and plan.runs == 20
 
 
 def test_the_learner_is_a_setting_like_the_others(tmp_path):
-    path = make_sweep(tmp_path, "apartments: [flats/triangle.yaml]\nsettings:\n  learner: [q, sarsa]\n"
-                                "  epsilon: 0.3\n  episodes: 40\nseeds: 2\n")  # fmt: skip
+    path = make_sweep(
+        tmp_path,
+        "apartments: [flats/triangle.yaml]\nsettings:\n  learner: [q, sarsa]\n"
+        "  epsilon: 0.3\n  episodes: 40\nseeds: 2\n",
+    )
     report = run.sweep(path, jobs=1)
     assert [summary.settings["learner"] for summary in report.summary] == ["q", "sarsa"]
     apartment = sweeps.load_sweep(path).apartments[0].apartment
@@ -390,7 +433,10 @@ def test_apartment_warnings_go_to_stderr(runner, tmp_path):
     for extra in (["--check"], ["--jobs", "1"]):
         result = runner.invoke(app, ["sweep", str(tmp_path / "sweep.yaml"), *extra])
         assert result.exit_code == 0, result.output
-        assert result.stderr == f"dusty: warning: {tmp_path / 'lonely.yaml'}: 'c' has no door; add doors or remove the room\n"
+        assert (
+            result.stderr
+            == f"dusty: warning: {tmp_path / 'lonely.yaml'}: 'c' has no door; add doors or remove the room\n"
+        )
 
 
 def test_batches_hold_about_a_tenth_of_a_second_and_shrink_at_the_end():
@@ -422,8 +468,19 @@ def test_plot_draws_the_summary_as_svg_the_same_whatever_ran_it(runner, sweep_fi
     import xml.etree.ElementTree as ElementTree
 
     one = runner.invoke(app, ["sweep", str(sweep_file), "--jobs", "1", "--plot", str(tmp_path / "one.svg")])
-    two = runner.invoke(app, ["sweep", str(sweep_file), "--jobs", "2", "--out", str(tmp_path / "r.jsonl"),
-                              "--plot", str(tmp_path / "two.svg")])  # fmt: skip
+    two = runner.invoke(
+        app,
+        [
+            "sweep",
+            str(sweep_file),
+            "--jobs",
+            "2",
+            "--out",
+            str(tmp_path / "r.jsonl"),
+            "--plot",
+            str(tmp_path / "two.svg"),
+        ],
+    )
     assert one.exit_code == two.exit_code == 0, one.output + two.output
     assert (tmp_path / "one.svg").read_bytes() == (tmp_path / "two.svg").read_bytes()
     svg = ElementTree.parse(tmp_path / "one.svg").getroot()
@@ -434,10 +491,16 @@ def test_plot_draws_the_summary_as_svg_the_same_whatever_ran_it(runner, sweep_fi
     assert all(row.find("svg:circle", ns) is not None for row in rows)  # the median of each
 
 
-@pytest.mark.parametrize(("extra", "message"), [
-    (["--plot", "chart.png"], "--plot chart.png: the summary chart is written as SVG; end the name with .svg"),
-    (["--plot", "chart.svg", "--check"], "--plot draws the results of a sweep, and --check runs none; leave one of them out"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--plot", "chart.png"], "--plot chart.png: the summary chart is written as SVG; end the name with .svg"),
+        (
+            ["--plot", "chart.svg", "--check"],
+            "--plot draws the results of a sweep, and --check runs none; leave one of them out",
+        ),
+    ],
+)
 def test_plot_refuses_what_it_cannot_draw(runner, sweep_file, extra, message):
     result = runner.invoke(app, ["sweep", str(sweep_file), "--jobs", "1", *extra])
     assert (result.exit_code, result.stderr) == (2, f"dusty: error: {message}\n")

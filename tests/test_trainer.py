@@ -1,11 +1,13 @@
+import itertools
+
 import numpy as np
 import pytest
-
 from conftest import dense, grid_rewards
-from dusty_cli import draws, trainer
-from dusty_cli.rewards import Rewards
-from dusty_cli.settings import Settings
-from dusty_cli.trainer import train
+
+from dusty_cli.learning import draws, trainer
+from dusty_cli.learning.trainer import train
+from dusty_cli.model.rewards import Rewards
+from dusty_cli.model.settings import Settings
 
 SEEDS = range(5)  # every one of these must pass: no lucky seed
 
@@ -199,12 +201,12 @@ def test_greedy_ties_are_broken_by_the_stream_not_the_door_order():
 
 
 def test_schedules_start_and_end_where_documented():
-    from dusty_cli.trainer import schedule
+    from dusty_cli.learning.trainer import schedule
 
     assert schedule(0.8, 0.1, "none", 4) == [0.8] * 4
     linear = schedule(1.0, 0.2, "linear", 5)
     assert isinstance(linear, list)
-    assert linear[0] == 1.0 and abs(linear[-1] - 0.2) < 1e-15 and all(a > b for a, b in zip(linear, linear[1:]))
+    assert linear[0] == 1.0 and abs(linear[-1] - 0.2) < 1e-15 and all(a > b for a, b in itertools.pairwise(linear))
     exponential = schedule(1.0, 0.01, "exponential", 3)
     assert exponential[0] == 1.0 and abs(exponential[1] - 0.1) < 1e-12 and abs(exponential[-1] - 0.01) < 1e-15
     assert schedule(0.5, 0.1, "linear", 1) == [0.5]
@@ -252,8 +254,8 @@ def test_a_falling_maximum_rescans_the_room_like_the_reference(article, kernel, 
     # the room's maximum: the loop must rescan the room then, or bootstrap (and choose) on a stale best.
     if kernel == "compiled":
         pytest.importorskip("numba")
-    from dusty_cli.solver import solve
-    from dusty_cli.values import room_max
+    from dusty_cli.learning.solver import solve
+    from dusty_cli.learning.values import room_max
 
     matrix = article["seven_rooms"]["R"]
     rewards = Rewards.from_matrix(matrix)
@@ -271,7 +273,7 @@ def test_a_falling_maximum_rescans_the_room_like_the_reference(article, kernel, 
 
 @pytest.mark.parametrize("key, cap", [("five_rooms", 100_000), ("seven_rooms", 100_000)])
 def test_early_stopping_stops_well_before_a_generous_cap_with_a_small_error(article, key, cap):
-    from dusty_cli.solver import normalize, solve
+    from dusty_cli.learning.solver import normalize, solve
 
     rewards = Rewards.from_matrix(article[key]["R"])
     exact = normalize(solve(rewards, 0.95).q)
@@ -292,7 +294,7 @@ def test_early_stopping_never_stops_while_the_table_is_still_all_zero():
 
 
 def test_early_stopping_never_consults_the_reference(article):
-    from dusty_cli.solver import normalize, solve
+    from dusty_cli.learning.solver import normalize, solve
 
     rewards = Rewards.from_matrix(article["seven_rooms"]["R"])
     settings = Settings(episodes=50_000, until_converged=True)
@@ -320,7 +322,7 @@ def test_the_compiled_kernel_is_refused_clearly_without_numba(monkeypatch):
 
 
 def test_the_check_window_scales_with_the_rooms_when_stopping_early():
-    from dusty_cli.trainer import check_window
+    from dusty_cli.learning.trainer import check_window
 
     assert check_window(Settings(until_converged=True), 7) == 100
     assert check_window(Settings(until_converged=True), 400) == 4000
@@ -330,7 +332,7 @@ def test_the_check_window_scales_with_the_rooms_when_stopping_early():
 
 
 def test_leads_to_reward_reads_the_map_only():
-    from dusty_cli.trainer import leads_to_reward
+    from dusty_cli.learning.trainer import leads_to_reward
 
     # 0 <-> 1 -> dust in 2; 3 <-> 4 cannot reach any reward.
     matrix = np.full((5, 5), -1.0)
@@ -347,7 +349,7 @@ def test_leads_to_reward_reads_the_map_only():
 def test_early_stopping_waits_until_every_move_towards_dust_is_valued():
     # In a 10 x 10 grid the moves out of the dusty room are only valued after an episode starts there:
     # until then the rest of the table looks settled. Stopping must wait for them, and be accurate.
-    from dusty_cli.solver import compare, solve
+    from dusty_cli.learning.solver import compare, solve
 
     rewards = grid_rewards(10, 10, dusty=63)
     result = train(rewards, Settings(episodes=200_000, until_converged=True))

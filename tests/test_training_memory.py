@@ -5,6 +5,7 @@ one move away (``max_steps`` of 10**8 ends every episode after one move), or the
 a number of draw fetches, as Ctrl-C would, which must come out of ``train`` as KeyboardInterrupt.
 """
 
+import itertools
 import json
 import subprocess
 import sys
@@ -13,19 +14,19 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dusty_cli import trainer
-from dusty_cli.rewards import Rewards
-from dusty_cli.settings import Settings
-from dusty_cli.trainer import train
+from dusty_cli.learning import trainer
+from dusty_cli.learning.trainer import train
+from dusty_cli.model.rewards import Rewards
+from dusty_cli.model.settings import Settings
 
 ROOT = Path(__file__).resolve().parent.parent
 
 CHILD = """
 import json, sys
 sys.path.insert(0, {root!r})
-from dusty_cli import draws, trainer
-from dusty_cli.rewards import Rewards
-from dusty_cli.settings import Settings
+from dusty_cli.learning import draws, trainer
+from dusty_cli.model.rewards import Rewards
+from dusty_cli.model.settings import Settings
 
 def peak_mib():
     for line in open("/proc/self/status"):
@@ -56,16 +57,27 @@ outcome["fetches"] = fetches
 print(json.dumps(outcome))
 """
 
-KERNELS = ["python", pytest.param("compiled", marks=pytest.mark.skipif(
-    not trainer.compiled_available(), reason="the compiled kernel needs numba (the fast extra)"))]
+KERNELS = [
+    "python",
+    pytest.param(
+        "compiled",
+        marks=pytest.mark.skipif(
+            not trainer.compiled_available(), reason="the compiled kernel needs numba (the fast extra)"
+        ),
+    ),
+]
 
 
 def run_child(kernel: str, settings: dict, stop_after: int = 0) -> dict:
     if not Path("/proc/self/status").exists():
         pytest.skip("peak RSS is read from /proc/self/status (Linux)")
     script = CHILD.format(root=str(ROOT))
-    done = subprocess.run([sys.executable, "-c", script, kernel, str(stop_after), json.dumps(settings)],
-                          capture_output=True, text=True, timeout=120)  # fmt: skip
+    done = subprocess.run(
+        [sys.executable, "-c", script, kernel, str(stop_after), json.dumps(settings)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert done.returncode == 0, done.stderr
     return json.loads(done.stdout)
 
@@ -95,5 +107,5 @@ def test_a_long_learning_curve_is_thinned_not_grown(monkeypatch):
     thinned = train(rewards, settings, reference=reference).curve
     assert len(thinned) <= 9 and thinned[0] == full[0] and thinned[-1] == full[-1]
     assert set(thinned) <= set(full)
-    strides = {b[0] - a[0] for a, b in zip(thinned, thinned[1:-1])}
+    strides = {b[0] - a[0] for a, b in itertools.pairwise(thinned[:-1])}  # the last stride may be shorter
     assert strides == {16}

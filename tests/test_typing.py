@@ -13,13 +13,12 @@ import tomllib
 from pathlib import Path
 
 import pytest
-
 from conftest import ROOT
 
 pytest.importorskip("mypy")
 
 # A script using the API: right on every line but the two marked ones, which mypy must report.
-SCRIPT = '''\
+SCRIPT = """\
 import dusty_cli
 
 apartment = dusty_cli.load("apartments/seven_rooms.yaml")
@@ -30,7 +29,7 @@ best: str | None = result.next["hallway"]
 error: float = result.convergence.max_error if result.convergence else 0.0
 dusty_cli.train(apartment, alpah=0.5)
 count: int = dusty_cli.solve(apartment).q
-'''
+"""
 
 
 def test_the_public_api_is_strictly_typed_and_checks_its_callers(tmp_path):
@@ -40,8 +39,17 @@ def test_the_public_api_is_strictly_typed_and_checks_its_callers(tmp_path):
         files.remove("dusty_cli/gym.py")
     script = tmp_path / "script.py"
     script.write_text(SCRIPT, encoding="utf-8")
-    command = [sys.executable, "-m", "mypy", "--cache-dir", str(Path(sys.prefix) / ".mypy_cache"),
-               "--no-error-summary", "--hide-error-context", *files, str(script)]  # fmt: skip
+    command = [
+        sys.executable,
+        "-m",
+        "mypy",
+        "--cache-dir",
+        str(Path(sys.prefix) / ".mypy_cache"),
+        "--no-error-summary",
+        "--hide-error-context",
+        *files,
+        str(script),
+    ]
     result = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert result.stderr == ""
     lines = [line for line in result.stdout.splitlines() if " error: " in line]

@@ -52,18 +52,28 @@ def print_sweep_check(console: Console, report: SweepReport) -> None:
     for place in plan.apartments:
         apartment = place.apartment
         origin = place.path if place.path is not None else place.generated
-        table.add_row(printable(apartment.name), printable(origin), str(len(apartment.rooms)), str(len(apartment.doors)),
-                      apartment.digest[:12])  # fmt: skip
+        table.add_row(
+            printable(apartment.name),
+            printable(origin),
+            str(len(apartment.rooms)),
+            str(len(apartment.doors)),
+            apartment.digest[:12],
+        )
     console.print(table)
     if plan.swept:
-        console.print(_line("Settings swept (the rest come from each apartment file, then the defaults):"), soft_wrap=True)
+        console.print(
+            _line("Settings swept (the rest come from each apartment file, then the defaults):"), soft_wrap=True
+        )
         for name in plan.swept:
             values = ", ".join(_value(combo[name]) for combo in _distinct(plan, name))
             console.print(_line(f"  {name}: {values}"), soft_wrap=True)
     else:
-        console.print(_line("No settings swept: each apartment file's training section, then the defaults."), soft_wrap=True)
+        console.print(
+            _line("No settings swept: each apartment file's training section, then the defaults."), soft_wrap=True
+        )
     console.print(
-        _line(f"Results: {report.results} holds {report.skipped} of the {plan.runs} runs; nothing was run."), soft_wrap=True
+        _line(f"Results: {report.results} holds {report.skipped} of the {plan.runs} runs; nothing was run."),
+        soft_wrap=True,
     )
 
 
@@ -85,8 +95,14 @@ def print_sweep(console: Console, report: SweepReport) -> None:
     varying = [name for name in plan.swept if len(_distinct(plan, name)) > 1]
     fixed = [name for name in plan.swept if name not in varying]
     if fixed:
-        console.print(_line("In every combination: " + ", ".join(f"{name}={_value(plan.combinations[0][name])}"
-                                                                for name in fixed) + "."), soft_wrap=True)  # fmt: skip
+        console.print(
+            _line(
+                "In every combination: "
+                + ", ".join(f"{name}={_value(plan.combinations[0][name])}" for name in fixed)
+                + "."
+            ),
+            soft_wrap=True,
+        )
     table = Table(title="Per settings combination, over every apartment and seed", title_justify="left")
     for name in varying:
         table.add_column(name, justify="right", overflow="fold")
@@ -96,16 +112,20 @@ def print_sweep(console: Console, report: SweepReport) -> None:
         spread = "-" if summary.runs == 0 else f"{_number(summary.max_error_min)}-{_number(summary.max_error_max)}"
         table.add_row(
             *(_value(summary.settings[name]) for name in varying),
-            f"{summary.optimal_runs}/{summary.runs}", _number(summary.max_error_median), spread,
+            f"{summary.optimal_runs}/{summary.runs}",
+            _number(summary.max_error_median),
+            spread,
             _count(summary.episodes_median),
-        )  # fmt: skip
+        )
     console.print(table)
     console.print(
-        _line("optimal: runs optimal from every room that can reach dust; max error: the median of the runs' largest "
-             "error, min-max its spread; episodes: the median episodes run (with until_converged, until the table "
-             "settled)."),
+        _line(
+            "optimal: runs optimal from every room that can reach dust; max error: the median of the runs' largest "
+            "error, min-max its spread; episodes: the median episodes run (with until_converged, until the table "
+            "settled)."
+        ),
         soft_wrap=True,
-    )  # fmt: skip
+    )
     console.print(_line(f"Results: {report.results} (timings: {report.times})."), soft_wrap=True)
 
 
@@ -138,10 +158,13 @@ def sweep_json(report: SweepReport) -> dict[str, Any]:
                 "settings": {name: _plain(value) for name, value in summary.settings.items()},
                 "runs": summary.runs,
                 "optimal_runs": summary.optimal_runs,
-                "max_error": {"median": summary.max_error_median, "min": summary.max_error_min,
-                              "max": summary.max_error_max},
+                "max_error": {
+                    "median": summary.max_error_median,
+                    "min": summary.max_error_min,
+                    "max": summary.max_error_max,
+                },
                 "episodes_median": summary.episodes_median,
-            }  # fmt: skip
+            }
             for summary in report.summary
         ],
     }
@@ -166,7 +189,7 @@ def summary_svg(report: SweepReport) -> str:
     import math
     from xml.sax.saxutils import escape
 
-    from dusty_cli.chart import AXIS, GRID, INK, MEDIAN, RUN, _decade, _n
+    from dusty_cli.drawing.chart import AXIS, GRID, INK, MEDIAN, RUN, _decade, _n
 
     plan = report.plan
     varying = [name for name in plan.swept if len(_distinct(plan, name)) > 1]
@@ -197,28 +220,38 @@ def summary_svg(report: SweepReport) -> str:
         "dot the median, line min to max</text>",
         f'<text x="{_n(width - right + 12)}" y="{_n(top - 14)}" font-size="12" fill="{INK}">optimal runs</text>',
         '<g class="axes">',
-    ]  # fmt: skip
+    ]
     bottom_y = top + row_height * max(1, len(rows))
     for decade in range(low, high + 1):
         x = x_at(10.0**decade)
-        out.append(f'<line x1="{_n(x)}" y1="{_n(top)}" x2="{_n(x)}" y2="{_n(bottom_y)}" stroke="{GRID}" stroke-width="1"/>')
-        out.append(f'<text x="{_n(x)}" y="{_n(bottom_y + 18)}" font-size="11" text-anchor="middle" fill="{INK}">'
-                   f"{_decade(decade)}</text>")  # fmt: skip
-    out.append(f'<line x1="{_n(left)}" y1="{_n(bottom_y)}" x2="{_n(width - right)}" y2="{_n(bottom_y)}" '
-               f'stroke="{AXIS}" stroke-width="1.5"/>')  # fmt: skip
+        out.append(
+            f'<line x1="{_n(x)}" y1="{_n(top)}" x2="{_n(x)}" y2="{_n(bottom_y)}" stroke="{GRID}" stroke-width="1"/>'
+        )
+        out.append(
+            f'<text x="{_n(x)}" y="{_n(bottom_y + 18)}" font-size="11" text-anchor="middle" fill="{INK}">'
+            f"{_decade(decade)}</text>"
+        )
+    out.append(
+        f'<line x1="{_n(left)}" y1="{_n(bottom_y)}" x2="{_n(width - right)}" y2="{_n(bottom_y)}" '
+        f'stroke="{AXIS}" stroke-width="1.5"/>'
+    )
     out.append("</g>")
     out.append('<g class="combinations">')
     for number, (summary, label) in enumerate(zip(rows, labels)):
         y = top + row_height * (number + 0.5)
         out.append(f'<g class="combination" data-runs="{summary.runs}">')
-        out.append(f'<text x="{_n(left - 10)}" y="{_n(y + 4)}" font-size="12" text-anchor="end" fill="{INK}">'
-                   f"{escape(label)}</text>")  # fmt: skip
+        out.append(
+            f'<text x="{_n(left - 10)}" y="{_n(y + 4)}" font-size="12" text-anchor="end" fill="{INK}">'
+            f"{escape(label)}</text>"
+        )
         if summary.runs:
             x1, x2, xm = x_at(summary.max_error_min), x_at(summary.max_error_max), x_at(summary.max_error_median)
             out.append(f'<line x1="{_n(x1)}" y1="{_n(y)}" x2="{_n(x2)}" y2="{_n(y)}" stroke="{RUN}" stroke-width="3"/>')
             out.append(f'<circle cx="{_n(xm)}" cy="{_n(y)}" r="5" fill="{MEDIAN}"/>')
-        out.append(f'<text x="{_n(width - right + 12)}" y="{_n(y + 4)}" font-size="12" fill="{INK}">'
-                   f"{summary.optimal_runs} of {summary.runs}</text>")  # fmt: skip
+        out.append(
+            f'<text x="{_n(width - right + 12)}" y="{_n(y + 4)}" font-size="12" fill="{INK}">'
+            f"{summary.optimal_runs} of {summary.runs}</text>"
+        )
         out.append("</g>")
     out.append("</g>")
     out.append("</svg>")

@@ -8,7 +8,7 @@ edges with arrows.
 
 from __future__ import annotations
 
-from dusty_cli.drawing import DOOR, DUST, MOVE, WALL, Scene, value_text
+from dusty_cli.run.scene import DOOR, DUST, MOVE, WALL, Scene, value_text
 
 
 def scene_dot(scene: Scene, source_name: str = "drawing") -> str:
@@ -18,9 +18,9 @@ def scene_dot(scene: Scene, source_name: str = "drawing") -> str:
         f"// {_comment(scene.title)}",
         f"// Draw it with dusty's layout: neato -n2 -Tsvg {_comment(source_name)}.dot -o {_comment(source_name)}.svg",
         "digraph dusty {",
-        f"  graph [label={_q(scene.title)}, labelloc=t, fontname=\"DejaVu Sans\", outputorder=edgesfirst, "
+        f'  graph [label={_q(scene.title)}, labelloc=t, fontname="DejaVu Sans", outputorder=edgesfirst, '
         "splines=false, overlap=false];",
-        f"  node [shape=box, style=filled, fontname=\"DejaVu Sans\", fontsize=11, color=\"{WALL}\", fixedsize=true];",
+        f'  node [shape=box, style=filled, fontname="DejaVu Sans", fontsize=11, color="{WALL}", fixedsize=true];',
     ]
     shrink = 0.7 if scene.kind == "grid" else 1.0  # grid tiles touch: smaller boxes leave room for the edges
     for room in scene.rooms:
@@ -29,13 +29,13 @@ def scene_dot(scene: Scene, source_name: str = "drawing") -> str:
         label = f"{room.name}\\n{note}"
         extra = f', color="{DUST}", penwidth=3' if room.dusty else ""
         out.append(
-            f"  {_q(room.name, label=False)} [label={_q(label, label=True)}, fillcolor=\"{room.fill}\", "
-            f"pos=\"{_n(cx)},{_n(cy)}!\", width={_n(room.width * shrink / 72, 3)}, height={_n(room.height * shrink / 72, 3)}{extra}];"
+            f'  {_q(room.name, label=False)} [label={_q(label, label=True)}, fillcolor="{room.fill}", '
+            f'pos="{_n(cx)},{_n(cy)}!", width={_n(room.width * shrink / 72, 3)}, height={_n(room.height * shrink / 72, 3)}{extra}];'
         )
-    out.append(f"  edge [dir=none, color=\"{DOOR}\", penwidth=1.5];")
+    out.append(f'  edge [dir=none, color="{DOOR}", penwidth=1.5];')
     for door in scene.doors:
         out.append(f"  {_q(names[door.a])} -> {_q(names[door.b])} [class=door];")
-    out.append(f"  edge [dir=forward, color=\"{MOVE}\", penwidth=2, arrowsize=0.8, constraint=false];")
+    out.append(f'  edge [dir=forward, color="{MOVE}", penwidth=2, arrowsize=0.8, constraint=false];')
     for move in scene.moves:
         out.append(f"  {_q(names[move.a])} -> {_q(names[move.b])} [class=move];")
     out.append("}")

@@ -42,11 +42,11 @@ from typing import Any
 
 import yaml
 
-from dusty_cli import apartment as loader
-from dusty_cli.apartment import Apartment, load_apartment, parse_apartment
 from dusty_cli.errors import ApartmentError, DustyError, SettingsError, UsageError
+from dusty_cli.model import apartment as loader
+from dusty_cli.model.apartment import Apartment, load_apartment, parse_apartment
+from dusty_cli.model.settings import SETTING_NAMES, Settings, check_setting, describe
 from dusty_cli.names import suggestion
-from dusty_cli.settings import SETTING_NAMES, Settings, check_setting, describe
 
 MAX_SWEEP_BYTES = 1024 * 1024
 """Sweep files larger than this (1 MiB) are refused before parsing."""
@@ -169,7 +169,7 @@ def run_key(digest: str, settings: Settings, seed_index: int) -> str:
 
 def load_sweep(path: str | Path) -> SweepPlan:
     """Read and check the sweep file at ``path``, load its apartments and check every combination on each."""
-    from dusty_cli.files import TooBig, read_bounded, reason
+    from dusty_cli.reading.files import TooBig, read_bounded, reason
 
     where = str(path)
     try:
@@ -177,8 +177,10 @@ def load_sweep(path: str | Path) -> SweepPlan:
     except FileNotFoundError:
         raise SweepError(f"{where}: no such file; check the path of the sweep file") from None
     except TooBig:
-        raise SweepError(f"{where}: the file is larger than the {MAX_SWEEP_BYTES // 2**20} MiB limit for sweep files; "
-                         "check that this is the right file") from None  # fmt: skip
+        raise SweepError(
+            f"{where}: the file is larger than the {MAX_SWEEP_BYTES // 2**20} MiB limit for sweep files; "
+            "check that this is the right file"
+        ) from None
     except OSError as error:
         raise SweepError(f"{where}: cannot read the sweep file ({reason(error)}); check the path") from None
     return parse_sweep(data, source=where, folder=Path(path).parent)
@@ -213,7 +215,9 @@ class _SweepReader(loader._Reader):
     def document(self) -> SweepPlan:  # called by ``read``, which turns YAML errors into one line
         self.next()  # the stream starts
         if isinstance(self.next(), yaml.StreamEndEvent):
-            raise SweepError(f"{self.where}: the file holds only comments; a sweep needs apartments (and settings and seeds)")
+            raise SweepError(
+                f"{self.where}: the file holds only comments; a sweep needs apartments (and settings and seeds)"
+            )
         event = self.next()
         if not isinstance(event, yaml.MappingStartEvent):
             node = self.scalar(event) if isinstance(event, yaml.ScalarEvent) else self.stub(event)
@@ -226,8 +230,10 @@ class _SweepReader(loader._Reader):
         event = self.next()
         self.streaming = False
         if isinstance(event, yaml.DocumentStartEvent):
-            raise SweepError(f"{loader._mark(self.where, event.start_mark)}: a second YAML document starts here; a sweep "
-                             "file holds one, so remove the '---' line and what follows")  # fmt: skip
+            raise SweepError(
+                f"{loader._mark(self.where, event.start_mark)}: a second YAML document starts here; a sweep "
+                "file holds one, so remove the '---' line and what follows"
+            )
         return self.plan(top)
 
     def whole_node(self, event: yaml.Event, what: str, depth: int = 3) -> yaml.Node:
@@ -250,8 +256,11 @@ class _SweepReader(loader._Reader):
                 raise self.fail(stub, f"keys of {what} must be plain words, not {loader._kind(stub)}")
             key = self.scalar(item)
             if key.value in seen:
-                raise self.fail(key, f"duplicate key '{loader._shown(key.value)}' (first on line "
-                                     f"{loader._line(seen[key.value][0])}); keep only one of them")  # fmt: skip
+                raise self.fail(
+                    key,
+                    f"duplicate key '{loader._shown(key.value)}' (first on line "
+                    f"{loader._line(seen[key.value][0])}); keep only one of them",
+                )
             seen[key.value] = (key, self.whole_node(self.next(), what, depth - 1))
             node.value.append(seen[key.value])
         return node
@@ -275,8 +284,10 @@ class _SweepReader(loader._Reader):
 
     def plan(self, top: dict[str, tuple[yaml.Node, yaml.Node]]) -> SweepPlan:
         if "apartments" not in top:
-            raise SweepError(f"{self.where}: missing key 'apartments'; add a list of apartment files, "
-                             "like apartments: [apartments/*.yaml]")  # fmt: skip
+            raise SweepError(
+                f"{self.where}: missing key 'apartments'; add a list of apartment files, "
+                "like apartments: [apartments/*.yaml]"
+            )
         places, duplicates, seen = [], 0, set()
         for place in self.apartments(top["apartments"][1]):
             if place.apartment.digest in seen:
@@ -304,18 +315,26 @@ class _SweepReader(loader._Reader):
             elif isinstance(item, yaml.ScalarNode) and item.tag == loader._YAML + "str" and item.value.strip():
                 yield from self.files(item)
             else:
-                raise self.fail(item, f"an apartment must be a path, a glob or a generator like "
-                                      f"{{generate: grid, width: 5, height: 5}}, not {loader._kind(item)}")  # fmt: skip
+                raise self.fail(
+                    item,
+                    f"an apartment must be a path, a glob or a generator like "
+                    f"{{generate: grid, width: 5, height: 5}}, not {loader._kind(item)}",
+                )
 
     def files(self, node: yaml.Node) -> Iterator[SweepApartment]:
         written = node.value.strip()
         pattern = self.folder / written
         if glob.has_magic(written):
             itself = Path(self.source).resolve()  # a glob like *.yaml beside the sweep file must not take it in
-            found = sorted(Path(p) for p in glob.glob(str(pattern), recursive=True)
-                           if Path(p).is_file() and Path(p).resolve() != itself)  # fmt: skip
+            found = sorted(
+                Path(p)
+                for p in glob.glob(str(pattern), recursive=True)
+                if Path(p).is_file() and Path(p).resolve() != itself
+            )
             if not found:
-                raise self.fail(node, f"'{written}' matches no file; check the pattern (it is relative to the sweep file)")
+                raise self.fail(
+                    node, f"'{written}' matches no file; check the pattern (it is relative to the sweep file)"
+                )
         else:
             if not pattern.is_file():
                 what = "is a directory" if pattern.is_dir() else "no such file"
@@ -327,12 +346,16 @@ class _SweepReader(loader._Reader):
             yield SweepApartment(apartment, _relative(path, self.folder), None, data)
 
     def generated(self, node: yaml.MappingNode) -> SweepApartment:
-        kind_node = next((value for key, value in node.value if isinstance(key, yaml.ScalarNode) and key.value == "generate"), None)
+        kind_node = next(
+            (value for key, value in node.value if isinstance(key, yaml.ScalarNode) and key.value == "generate"), None
+        )
         if kind_node is None:
             raise self.fail(node, f"a generator needs 'generate', one of {', '.join(GENERATORS)}")
         kind = kind_node.value if isinstance(kind_node, yaml.ScalarNode) else None
         if kind not in GENERATORS:
-            raise self.fail(kind_node, f"'generate' must be one of {', '.join(GENERATORS)}, not {loader._kind(kind_node)}")
+            raise self.fail(
+                kind_node, f"'generate' must be one of {', '.join(GENERATORS)}, not {loader._kind(kind_node)}"
+            )
         own = GENERATORS[kind]
         entries = self.mapping(node, f"the {kind} generator", GENERATOR_COMMON + own)
         for name in own:
@@ -344,12 +367,16 @@ class _SweepReader(loader._Reader):
                 least = 0 if name in ("seed", "extra_doors") else 1
                 numbers[name] = self.whole(entries[name][1], f"'{name}' of the {kind} generator", least)
         name = self.text(entries["name"][1], "'name' of the generator") if "name" in entries else None
-        from dusty_cli import generate
+        from dusty_cli.model import generate
 
         make = {"grid": generate.grid_plan, "building": generate.building_plan, "random": generate.random_plan}[kind]
         try:
-            plan = make(*(numbers[k] for k in own if k in numbers), seed=numbers.get("seed", 0),
-                        dusty=numbers.get("dusty"), name=name)  # fmt: skip
+            plan = make(
+                *(numbers[k] for k in own if k in numbers),
+                seed=numbers.get("seed", 0),
+                dusty=numbers.get("dusty"),
+                name=name,
+            )
         except UsageError as error:
             raise self.fail(node, f"cannot generate this {_PLANS[kind]}: {_as_keys(str(error))}") from None
         text = plan.to_yaml()
@@ -359,7 +386,11 @@ class _SweepReader(loader._Reader):
     def whole(self, node: yaml.Node, what: str, least: int) -> int:
         value = loader._number(node) if node.tag == loader._YAML + "int" else None
         if not isinstance(value, int) or isinstance(value, bool) or value < least:
-            shown = node.value if isinstance(node, yaml.ScalarNode) and node.tag != loader._YAML + "null" else loader._kind(node)
+            shown = (
+                node.value
+                if isinstance(node, yaml.ScalarNode) and node.tag != loader._YAML + "null"
+                else loader._kind(node)
+            )
             raise self.fail(node, f"{what} must be a whole number of at least {least}, not {shown}")
         return value
 
@@ -378,8 +409,10 @@ class _SweepReader(loader._Reader):
                 one = self.setting(name, item)
                 if one in checked:
                     first = lines[checked.index(one)]
-                    raise self.fail(item, f"in 'settings': {name} lists {item.value} twice (first on line {first}); "
-                                          "list each value once")  # fmt: skip
+                    raise self.fail(
+                        item,
+                        f"in 'settings': {name} lists {item.value} twice (first on line {first}); list each value once",
+                    )
                 checked.append(one)
                 lines.append(loader._line(item))
             values.append(tuple(checked))
@@ -389,7 +422,9 @@ class _SweepReader(loader._Reader):
         if node.tag == loader._YAML + "null" and name != "check_every":
             raise self.fail(node, f"in 'settings': {name} has no value; give {describe(name)}, or a list of them")
         if not isinstance(node, yaml.ScalarNode):
-            raise self.fail(node, f"in 'settings': a value of {name} must be {describe(name)}, not {loader._kind(node)}")
+            raise self.fail(
+                node, f"in 'settings': a value of {name} must be {describe(name)}, not {loader._kind(node)}"
+            )
         if node.tag == loader._YAML + "null":
             return None  # check_every: the automatic window
         number = loader._number(node)  # a number as written: 017, 1:30 or 1_000 are refused with advice
@@ -414,15 +449,29 @@ class _SweepReader(loader._Reader):
         try:
             return settings_for(apartment, combo)
         except SettingsError as error:
-            at = next((nodes[name] for name in error.settings if name in nodes), top["settings"][1] if "settings" in top else None)
+            at = next(
+                (nodes[name] for name in error.settings if name in nodes),
+                top["settings"][1] if "settings" in top else None,
+            )
             shown = ", ".join(f"{name}={_shown(value)}" for name, value in combo.items())
-            raise self.fail(at, f"in 'settings': the combination {shown} does not work on {apartment.source}: {error}; "
-                                "change the sweep's settings")  # fmt: skip
+            raise self.fail(
+                at,
+                f"in 'settings': the combination {shown} does not work on {apartment.source}: {error}; "
+                "change the sweep's settings",
+            ) from error
 
 
-_FLAG_KEYS = (("--rooms-per-floor", "rooms_per_floor"), ("--extra-doors", "extra_doors"), ("--floors", "floors"),
-              ("--rooms", "rooms"), ("--dusty", "dusty"), ("--seed", "seed"), ("--name", "name"),
-              ("grid width W", "width"), ("grid height H", "height"))  # fmt: skip
+_FLAG_KEYS = (
+    ("--rooms-per-floor", "rooms_per_floor"),
+    ("--extra-doors", "extra_doors"),
+    ("--floors", "floors"),
+    ("--rooms", "rooms"),
+    ("--dusty", "dusty"),
+    ("--seed", "seed"),
+    ("--name", "name"),
+    ("grid width W", "width"),
+    ("grid height H", "height"),
+)
 
 
 def _as_keys(message: str) -> str:
@@ -517,8 +566,10 @@ def read_results(results: Path, *, complete_only: bool = False) -> Iterator[dict
             except ValueError:
                 record = None
             if not isinstance(record, dict) or not isinstance(record.get("key"), str) or not _is_result(record):
-                raise SweepError(f"{results}:{number}: this line is not a sweep result; give another results file, "
-                                 "or move this one away")  # fmt: skip
+                raise SweepError(
+                    f"{results}:{number}: this line is not a sweep result; give another results file, "
+                    "or move this one away"
+                )
             yield record
 
 
@@ -526,8 +577,12 @@ _RESULT_FIELDS = ("apartment", "settings", "seed_index", "max_error", "episodes_
 
 
 def _is_result(record: Mapping[str, Any]) -> bool:
-    return all(name in record for name in _RESULT_FIELDS) and isinstance(record["apartment"], dict) \
-        and isinstance(record["settings"], dict) and isinstance(record["seed_index"], int)
+    return (
+        all(name in record for name in _RESULT_FIELDS)
+        and isinstance(record["apartment"], dict)
+        and isinstance(record["settings"], dict)
+        and isinstance(record["seed_index"], int)
+    )
 
 
 def _planned(plan: SweepPlan, lookup: Mapping[tuple[str, str], int], record: Mapping[str, Any]) -> int | None:
@@ -598,7 +653,7 @@ def _unique_keys(lines: Iterable[bytes]) -> Iterator[bytes]:
 
 
 def _write_atomic_lines(path: Path, lines: Iterable[bytes]) -> None:
-    from dusty_cli.files import write_atomic
+    from dusty_cli.reading.files import write_atomic
 
     try:
         write_atomic(path, lines)
@@ -610,7 +665,9 @@ def _write_atomic_lines(path: Path, lines: Iterable[bytes]) -> None:
 # Running
 
 
-def execute(plan: SweepPlan, results: Path, *, engine: Any, kernel: str = "auto", progress: Any = None) -> tuple[int, int]:
+def execute(
+    plan: SweepPlan, results: Path, *, engine: Any, kernel: str = "auto", progress: Any = None
+) -> tuple[int, int]:
     """Run the runs of ``plan`` that ``results`` lacks, then sort the file; return (ran, skipped)."""
     results = Path(results)
     repair(results)
@@ -627,8 +684,10 @@ def execute(plan: SweepPlan, results: Path, *, engine: Any, kernel: str = "auto"
         results.parent.mkdir(parents=True, exist_ok=True)
         if not todo_count:
             return 0, len(done)
-        with results.open("a", encoding="utf-8", newline="\n") as out, \
-                times_path(results).open("a", encoding="utf-8", newline="\n") as times:  # fmt: skip
+        with (
+            results.open("a", encoding="utf-8", newline="\n") as out,
+            times_path(results).open("a", encoding="utf-8", newline="\n") as times,
+        ):
             finished = contextlib.closing(engine.map(payload, _batches(tasks, sizes, specs), plan.seeds, kernel))
             with finished as batches:
                 for outcomes in batches:
@@ -805,8 +864,12 @@ class LocalEngine:
         from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
         from concurrent.futures.process import BrokenProcessPool
 
-        pool = ProcessPoolExecutor(self.jobs, mp_context=multiprocessing.get_context(_start_method()),
-                                   initializer=_pool_start, initargs=(payload,))  # fmt: skip
+        pool = ProcessPoolExecutor(
+            self.jobs,
+            mp_context=multiprocessing.get_context(_start_method()),
+            initializer=_pool_start,
+            initargs=(payload,),
+        )
         pending: set = set()
         try:
             for batch in itertools.chain(batches, [None]):
@@ -818,8 +881,9 @@ class LocalEngine:
                         try:
                             outcomes = future.result()
                         except BrokenProcessPool:
-                            raise SweepError(f"a process of the sweep stopped unexpectedly (killed, or out of memory); "
-                                             f"{RESUME}") from None  # fmt: skip
+                            raise SweepError(
+                                f"a process of the sweep stopped unexpectedly (killed, or out of memory); {RESUME}"
+                            ) from None
                         yield outcomes
             pool.shutdown(wait=True)
         except BaseException:  # Ctrl-C, a failed run, the caller closing the generator: stop at once
@@ -850,7 +914,9 @@ class DaskEngine:
         try:
             import distributed  # noqa: F401
         except ImportError:
-            raise SweepError(f"running a sweep on a Dask cluster needs the dask extra; install it with {DASK_EXTRA}") from None
+            raise SweepError(
+                f"running a sweep on a Dask cluster needs the dask extra; install it with {DASK_EXTRA}"
+            ) from None
         self.client, self.owned = self._connect(scheduler)
         self.workers = max(1, sum(self.client.nthreads().values()))
 
@@ -863,8 +929,10 @@ class DaskEngine:
             return Client(scheduler, timeout="10s", set_as_default=False), True
         except (OSError, TimeoutError, ValueError) as error:
             reason = " ".join(str(error).split()) or type(error).__name__
-            raise SweepError(f"cannot reach the Dask scheduler at {scheduler} ({reason}); start one with "
-                             "'dask scheduler' or check the address") from None  # fmt: skip
+            raise SweepError(
+                f"cannot reach the Dask scheduler at {scheduler} ({reason}); start one with "
+                "'dask scheduler' or check the address"
+            ) from None
 
     def map(self, payload: _Payload, batches: Iterator[list], seeds: int, kernel: str) -> Iterator[list]:
         try:
@@ -877,7 +945,9 @@ class DaskEngine:
         except Exception as error:
             if type(error).__name__ != "KilledWorker":
                 raise
-            raise SweepError(f"Dask workers died running the sweep ({' '.join(str(error).split())}); {RESUME}") from None
+            raise SweepError(
+                f"Dask workers died running the sweep ({' '.join(str(error).split())}); {RESUME}"
+            ) from None
 
     def _map(self, payload: _Payload, batches: Iterator[list], seeds: int, kernel: str) -> Iterator[list]:
         from distributed import as_completed
@@ -950,11 +1020,15 @@ def summarize(plan: SweepPlan, results: Path) -> tuple[CombinationSummary, ...]:
     for c, combo in enumerate(plan.combinations):
         found = np.frombuffer(errors[c], dtype=np.float64) if errors[c] else None  # a view: no copy, no objects
         ran = np.frombuffer(episodes[c], dtype=np.int64) if episodes[c] else None
-        summaries.append(CombinationSummary(
-            settings=dict(combo), runs=len(errors[c]), optimal_runs=optimal[c],
-            max_error_median=float(np.median(found)) if found is not None else None,
-            max_error_min=float(found.min()) if found is not None else None,
-            max_error_max=float(found.max()) if found is not None else None,
-            episodes_median=float(np.median(ran)) if ran is not None else None,
-        ))  # fmt: skip
+        summaries.append(
+            CombinationSummary(
+                settings=dict(combo),
+                runs=len(errors[c]),
+                optimal_runs=optimal[c],
+                max_error_median=float(np.median(found)) if found is not None else None,
+                max_error_min=float(found.min()) if found is not None else None,
+                max_error_max=float(found.max()) if found is not None else None,
+                episodes_median=float(np.median(ran)) if ran is not None else None,
+            )
+        )
     return tuple(summaries)

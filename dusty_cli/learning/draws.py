@@ -16,7 +16,7 @@ never changes a result. numpy is imported only when a stream is made.
 
 from __future__ import annotations
 
-from dusty_cli.loop import UNIT, pick  # they live with the loop, so that numba's cache sees their changes
+from dusty_cli.learning.loop import UNIT, pick  # they live with the loop, so that numba's cache sees their changes
 
 __all__ = ["CHUNK", "FIRST_CHUNK", "UNIT", "Draws", "pick"]
 
@@ -78,4 +78,3 @@ class Draws:
             self.buffer = np.concatenate([self.buffer[self.pos :], fresh]) if self.pos < len(self.buffer) else fresh
             self.pos = 0
         return self.buffer
-

@@ -7,6 +7,7 @@ caller passes one in, so tests render at a fixed width without colour.
 
 from __future__ import annotations
 
+import itertools
 import math
 import statistics
 from collections.abc import Callable, Sequence
@@ -20,15 +21,15 @@ from rich.style import Style
 from rich.table import Table
 from rich.text import Text
 
-from dusty_cli.jsontext import json_text
+from dusty_cli.learning.policy import DECIMALS, Policy, Route, summary_rooms
+from dusty_cli.learning.solver import Convergence
 from dusty_cli.names import listing, printable
-from dusty_cli.policy import DECIMALS, Policy, Route, summary_rooms
-from dusty_cli.solver import Convergence
+from dusty_cli.reading.jsontext import json_text
 
 if TYPE_CHECKING:
-    from dusty_cli.apartment import Apartment
+    from dusty_cli.model.apartment import Apartment
+    from dusty_cli.model.settings import Settings
     from dusty_cli.run import Advice, RouteReport, SeedsReport, ShowReport, SolveReport, TrainReport
-    from dusty_cli.settings import Settings
 
 TABLE_ROOMS = 30
 """Above this many rooms, ``train`` and ``solve`` print a summary instead of the full table and every route."""
@@ -39,7 +40,8 @@ LONG_ROUTE = 12
 NARROWEST = 40
 """Tables are split into column blocks down to this width; below it, a line says what was left out."""
 
-def Line(text: str, style: str = "") -> Text:  # noqa: N802 (it stands where Text stood)
+
+def Line(text: str, style: str = "") -> Text:
     """A line of output for a terminal: control characters and escapes in names and paths shown escaped."""
     return Text(printable(text), style=style)
 
@@ -245,7 +247,7 @@ def _balanced(blocks: list[tuple[int, int]], n: int, fits: Callable[[int, int], 
     if count < 2:
         return blocks
     edges = [round(i * n / count) for i in range(count + 1)]
-    even = list(zip(edges[:-1], edges[1:]))
+    even = list(itertools.pairwise(edges))
     return even if all(fits(a, b) for a, b in even) else blocks
 
 
@@ -366,7 +368,9 @@ def print_training(console: Console, report: TrainReport) -> None:
     convergence = report.convergence
     if report.exact is not None and not report.exact.converged:
         convergence = None  # no ✓/✗ against an exact solution that is not one
-    _print_table_and_routes(console, report.apartment, report.policy, "Normalized Q (Q / max Q)", "Greedy routes", convergence)
+    _print_table_and_routes(
+        console, report.apartment, report.policy, "Normalized Q (Q / max Q)", "Greedy routes", convergence
+    )
     if report.exact is not None and not report.exact.converged:
         console.print()
         console.print(
@@ -382,10 +386,12 @@ def print_training(console: Console, report: TrainReport) -> None:
         console.print(Line(f"Convergence: {verdict_text(report.convergence)}", style="bold"), soft_wrap=True)
         if report.reference != "Q*":
             console.print(
-                Line(f"The errors are measured against {report.reference}, the table {report.settings.learner} "
-                     "converges to; the routes are marked against Q*."),
+                Line(
+                    f"The errors are measured against {report.reference}, the table {report.settings.learner} "
+                    "converges to; the routes are marked against Q*."
+                ),
                 soft_wrap=True,
-            )  # fmt: skip
+            )
         if report.training.curve:
             console.print(Line(curve_text(report.training.curve)), soft_wrap=True)
     if report.advice is not None:
@@ -401,9 +407,13 @@ def print_training(console: Console, report: TrainReport) -> None:
 
 
 def _print_table_and_routes(
-    console: Console, apartment: Apartment, policy: Policy, table_title: str, routes_title: str,
+    console: Console,
+    apartment: Apartment,
+    policy: Policy,
+    table_title: str,
+    routes_title: str,
     convergence: Convergence | None = None,
-) -> None:  # fmt: skip
+) -> None:
     """The table, its legend and every route; above TABLE_ROOMS rooms a note and a few routes instead."""
     if policy.n_rooms > TABLE_ROOMS:
         console.print(Line(summary_note(policy)), soft_wrap=True)
@@ -422,7 +432,7 @@ def _print_table_and_routes(
 
 def print_map(console: Console, policy: Policy) -> None:
     """The map of a grid plan under the heading ``Map``, then a blank line; nothing for other plans."""
-    from dusty_cli.textmap import map_lines
+    from dusty_cli.text.textmap import map_lines
 
     lines = map_lines(policy, console.width, console.height - 2 if console.is_terminal else None)
     if not lines:
@@ -454,9 +464,12 @@ def print_solution(console: Console, report: SolveReport) -> None:
     console.print(Line(status), soft_wrap=True)
     console.print()
     _print_table_and_routes(
-        console, report.apartment, report.policy, "Exact normalized Q* (Q* / max Q*)",
+        console,
+        report.apartment,
+        report.policy,
+        "Exact normalized Q* (Q* / max Q*)",
         "Optimal routes (every equally good move is named)",
-    )  # fmt: skip
+    )
 
 
 def print_seeds(console: Console, report: SeedsReport) -> None:
@@ -636,12 +649,22 @@ def apartment_json(apartment: Apartment) -> dict[str, Any]:
         "rooms": list(rooms),
         "dusty": [rooms[i] for i in apartment.dusty],
         "stay": apartment.stay,
-        **({"slip": apartment.slip if isinstance(apartment.slip, float) else
-            {rooms[i]: p for i, p in enumerate(apartment.slip) if p}} if apartment.slip else {}),  # fmt: skip
+        **(
+            {
+                "slip": apartment.slip
+                if isinstance(apartment.slip, float)
+                else {rooms[i]: p for i, p in enumerate(apartment.slip) if p}
+            }
+            if apartment.slip
+            else {}
+        ),
         "doors": {rooms[room]: [rooms[i] for i in others] for room, others in enumerate(_neighbours(apartment))},
         "R": apartment.rewards.dense().astype(int).tolist() if small else None,
-        "positions": ({rooms[i]: list(point) for i, point in enumerate(apartment.positions)}
-                      if apartment.positions is not None else None),  # fmt: skip
+        "positions": (
+            {rooms[i]: list(point) for i, point in enumerate(apartment.positions)}
+            if apartment.positions is not None
+            else None
+        ),
         "training": dict(apartment.training),
         "warnings": list(apartment.warnings),
     }
@@ -708,8 +731,12 @@ def _values_json(
 def advice_json(advice: Advice | None) -> dict[str, Any] | None:
     if advice is None:
         return None
-    return {"episodes": advice.episodes, "max_steps": advice.max_steps, "reason": advice.reason,
-            "text": advice_text(advice)}  # fmt: skip
+    return {
+        "episodes": advice.episodes,
+        "max_steps": advice.max_steps,
+        "reason": advice.reason,
+        "text": advice_text(advice),
+    }
 
 
 def training_json(report: TrainReport, all_routes: bool = False) -> dict[str, Any]:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-SCHEMA = Path(__file__).resolve().parent.parent / "schema" / "apartment.schema.json"
+SCHEMA = Path(__file__).resolve().parent.parent.parent / "schema" / "apartment.schema.json"
 
 BODY = """\
 # An apartment for the Dusty3000: rooms, the doors between them, and where the dust is.

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from xml.sax.saxutils import escape
 
-from dusty_cli.drawing import DOOR, DUST, INK, MOVE, WALL, Scene, value_text
+from dusty_cli.run.scene import DOOR, DUST, INK, MOVE, WALL, Scene, value_text
 
 FONT_FAMILY = "DejaVu Sans, Verdana, Arial, sans-serif"
 
@@ -37,14 +37,20 @@ def scene_svg(scene: Scene) -> str:
     ]
     for text in scene.texts:
         weight = ' font-weight="bold"' if text.bold else ""
-        out.append(f'<text x="{_n(text.x)}" y="{_n(text.y)}" font-size="{_n(text.size)}"{weight} fill="{INK}">'
-                   f"{_t(text.text)}</text>")  # fmt: skip
+        out.append(
+            f'<text x="{_n(text.x)}" y="{_n(text.y)}" font-size="{_n(text.size)}"{weight} fill="{INK}">'
+            f"{_t(text.text)}</text>"
+        )
     for s in scene.swatches:
-        out.append(f'<rect x="{_n(s.x)}" y="{_n(s.y)}" width="{_n(s.width)}" height="{_n(s.height)}" fill="{s.fill}" '
-                   f'stroke="{s.stroke}" stroke-width="{_n(s.stroke_width)}"/>')  # fmt: skip
+        out.append(
+            f'<rect x="{_n(s.x)}" y="{_n(s.y)}" width="{_n(s.width)}" height="{_n(s.height)}" fill="{s.fill}" '
+            f'stroke="{s.stroke}" stroke-width="{_n(s.stroke_width)}"/>'
+        )
     (x1, y1), (x2, y2) = scene.legend_arrow
-    out.append(f'<line x1="{_n(x1)}" y1="{_n(y1)}" x2="{_n(x2)}" y2="{_n(y2)}" stroke="{MOVE}" '
-               f'stroke-width="{_n(scene.arrow_width)}" marker-end="url(#arrowhead)"/>')  # fmt: skip
+    out.append(
+        f'<line x1="{_n(x1)}" y1="{_n(y1)}" x2="{_n(x2)}" y2="{_n(y2)}" stroke="{MOVE}" '
+        f'stroke-width="{_n(scene.arrow_width)}" marker-end="url(#arrowhead)"/>'
+    )
     out.append("</g>")
     layers = {"doors": _doors(scene), "moves": _moves(scene), "rooms": _rooms(scene)}
     order = ("doors", "moves", "rooms") if scene.kind == "plan" else ("rooms", "doors", "moves")
@@ -67,19 +73,28 @@ def _rooms(scene: Scene) -> list[str]:
         lines.append(
             f'<rect x="{_n(room.x)}" y="{_n(room.y)}" width="{_n(room.width)}" height="{_n(room.height)}" '
             f'fill="{room.fill}" stroke="{stroke}" stroke-width="{_n(room.stroke_width)}"'
-            + (' rx="4"' if scene.kind == "plan" else "") + "/>"
+            + (' rx="4"' if scene.kind == "plan" else "")
+            + "/>"
         )
         if room.label and scene.kind == "plan":
             cx, cy = room.x + room.width / 2, room.y + room.height / 2
-            lines.append(f'<text x="{_n(cx)}" y="{_n(cy - 3)}" font-size="{_n(room.font_size)}" text-anchor="middle" '
-                         f'fill="{INK}">{_t(room.label)}</text>')  # fmt: skip
-            lines.append(f'<text x="{_n(cx)}" y="{_n(cy + 13)}" font-size="{_n(room.font_size - 2)}" '
-                         f'text-anchor="middle" fill="{INK}">{_t(room.note)}</text>')  # fmt: skip
+            lines.append(
+                f'<text x="{_n(cx)}" y="{_n(cy - 3)}" font-size="{_n(room.font_size)}" text-anchor="middle" '
+                f'fill="{INK}">{_t(room.label)}</text>'
+            )
+            lines.append(
+                f'<text x="{_n(cx)}" y="{_n(cy + 13)}" font-size="{_n(room.font_size - 2)}" '
+                f'text-anchor="middle" fill="{INK}">{_t(room.note)}</text>'
+            )
         elif room.label:
-            lines.append(f'<text x="{_n(room.x + 4)}" y="{_n(room.y + room.font_size + 2)}" '
-                         f'font-size="{_n(room.font_size)}" fill="{INK}">{_t(room.label)}</text>')  # fmt: skip
-            lines.append(f'<text x="{_n(room.x + 4)}" y="{_n(room.y + room.height - 5)}" '
-                         f'font-size="{_n(room.font_size - 1)}" fill="{INK}">{_t(room.note)}</text>')  # fmt: skip
+            lines.append(
+                f'<text x="{_n(room.x + 4)}" y="{_n(room.y + room.font_size + 2)}" '
+                f'font-size="{_n(room.font_size)}" fill="{INK}">{_t(room.label)}</text>'
+            )
+            lines.append(
+                f'<text x="{_n(room.x + 4)}" y="{_n(room.y + room.height - 5)}" '
+                f'font-size="{_n(room.font_size - 1)}" fill="{INK}">{_t(room.note)}</text>'
+            )
         lines.append("</g>")
     return lines
 
@@ -88,14 +103,17 @@ def _doors(scene: Scene) -> list[str]:
     names = [room.name for room in scene.rooms]
     lines = []
     for d in scene.doors:
-        ends = f'data-from={_a(names[d.a])} data-to={_a(names[d.b])}'
+        ends = f"data-from={_a(names[d.a])} data-to={_a(names[d.b])}"
         paint = f'stroke="{d.colour if scene.kind == "grid" else DOOR}" stroke-width="{_n(d.width)}"'
         if d.bend is None:
-            lines.append(f'<line class="door" {ends} x1="{_n(d.x1)}" y1="{_n(d.y1)}" x2="{_n(d.x2)}" y2="{_n(d.y2)}" '
-                         f"{paint}/>")  # fmt: skip
+            lines.append(
+                f'<line class="door" {ends} x1="{_n(d.x1)}" y1="{_n(d.y1)}" x2="{_n(d.x2)}" y2="{_n(d.y2)}" {paint}/>'
+            )
         else:
-            lines.append(f'<path class="door" {ends} d="M {_n(d.x1)} {_n(d.y1)} Q {_n(d.bend[0])} {_n(d.bend[1])} '
-                         f'{_n(d.x2)} {_n(d.y2)}" fill="none" {paint}/>')  # fmt: skip
+            lines.append(
+                f'<path class="door" {ends} d="M {_n(d.x1)} {_n(d.y1)} Q {_n(d.bend[0])} {_n(d.bend[1])} '
+                f'{_n(d.x2)} {_n(d.y2)}" fill="none" {paint}/>'
+            )
     return lines
 
 

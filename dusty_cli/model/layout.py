@@ -86,10 +86,12 @@ def snap_to_cells(points: np.ndarray, cell_width: float, cell_height: float, spr
     offsets = _offsets(4, cell_width / cell_height)
     for room in order:
         u, v = wanted[room]
-        base = (int(math.floor(u + 0.5)), int(math.floor(v + 0.5)))
+        base = (math.floor(u + 0.5), math.floor(v + 0.5))
         radius = 4
         while True:
-            found = next(((base[0] + dx, base[1] + dy) for dx, dy in offsets if (base[0] + dx, base[1] + dy) not in taken), None)
+            found = next(
+                ((base[0] + dx, base[1] + dy) for dx, dy in offsets if (base[0] + dx, base[1] + dy) not in taken), None
+            )
             if found is not None:
                 break
             radius *= 2

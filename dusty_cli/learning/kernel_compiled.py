@@ -11,7 +11,7 @@ from __future__ import annotations
 from numba import njit
 from numba.extending import register_jitable
 
-from dusty_cli import loop
+from dusty_cli.learning import loop
 
 # The helpers the loop calls, compiled for it. They allocate nothing, so they are compiled without
 # numba's reference counting (``_nrt=False``): counting the arrays handed to ``choose`` at every move

@@ -13,8 +13,8 @@ import json
 import math
 import os
 import stat
-from dataclasses import dataclass, field
 from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
@@ -23,11 +23,11 @@ import numpy as np
 
 from dusty_cli import __version__
 from dusty_cli.errors import PolicyError, SettingsError
-from dusty_cli.files import NotARegularFile, TooBig, kind_of, read_bounded, reason, write_atomic
-from dusty_cli.jsontext import json_text
+from dusty_cli.learning.values import greedy_slots, normalize
+from dusty_cli.model.settings import SETTING_NAMES, Settings, check_setting
 from dusty_cli.names import printable
-from dusty_cli.settings import SETTING_NAMES, Settings, check_setting
-from dusty_cli.values import greedy_slots, normalize
+from dusty_cli.reading.files import NotARegularFile, TooBig, kind_of, read_bounded, reason, write_atomic
+from dusty_cli.reading.jsontext import json_text
 
 DECIMALS = 4
 """Values are shown, and greedy ties are judged, at this many decimals."""
@@ -96,14 +96,25 @@ class Policy:
     def from_training(cls, apartment, training, settings: Settings, convergence=None) -> Policy:
         """The policy a training run learned; ``convergence`` (if the run was compared) is kept as its quality."""
         return cls.from_values(
-            apartment, training.q, settings, steps=training.steps, episodes=training.episodes,
+            apartment,
+            training.q,
+            settings,
+            steps=training.steps,
+            episodes=training.episodes,
             quality=MappingProxyType(convergence.as_dict()) if convergence is not None else None,
-        )  # fmt: skip
+        )
 
     @classmethod
     def from_values(
-        cls, apartment, q: np.ndarray, settings: Settings, *, steps: int = 0, episodes: int = 0,
-        tie_tolerance: float | None = None, quality: Mapping[str, Any] | None = None,
+        cls,
+        apartment,
+        q: np.ndarray,
+        settings: Settings,
+        *,
+        steps: int = 0,
+        episodes: int = 0,
+        tie_tolerance: float | None = None,
+        quality: Mapping[str, Any] | None = None,
     ) -> Policy:
         """A policy of the given per-move values (learned, exact, or zeros) on ``apartment``."""
         rewards = apartment.rewards
@@ -123,7 +134,7 @@ class Policy:
             tie_tolerance=tie_tolerance,
             positions=apartment.positions,
             quality=quality,
-        )  # fmt: skip
+        )
 
     @property
     def n_rooms(self) -> int:
@@ -230,7 +241,12 @@ class Policy:
             "format": FORMAT,
             "format_version": FORMAT_VERSION,
             "dusty_version": self.version,
-            "apartment": {"name": self.apartment, "source": self.source, "path": self.apartment_path, "sha256": self.digest},
+            "apartment": {
+                "name": self.apartment,
+                "source": self.source,
+                "path": self.apartment_path,
+                "sha256": self.digest,
+            },
             "rooms": list(self.rooms),
             "dusty": [self.rooms[i] for i in self.dusty],
             "settings": self.settings.as_dict(),
@@ -250,8 +266,8 @@ class Policy:
         apartment limit, so a path that now names a FIFO, a device or a pipe neither hangs
         nor grows: an apartment read from a pipe has no stale check.
         """
-        from dusty_cli.apartment import MAX_FILE_BYTES
-        from dusty_cli.files import NotARegularFile, TooBig, read_bounded
+        from dusty_cli.model.apartment import MAX_FILE_BYTES
+        from dusty_cli.reading.files import NotARegularFile, TooBig, read_bounded
 
         where = self.apartment_path
         if not where or not self.digest:
@@ -316,7 +332,9 @@ def load_policy(path: str | Path) -> Policy:
         if error.errno in (errno.EACCES, errno.EPERM):
             raise PolicyError(f"{where}: permission denied; make the policy file readable") from None
         if error.errno == errno.ELOOP:
-            raise PolicyError(f"{where}: is a symbolic link loop (or too many links); point the link at the policy") from None
+            raise PolicyError(
+                f"{where}: is a symbolic link loop (or too many links); point the link at the policy"
+            ) from None
         raise PolicyError(f"{where}: cannot read the policy ({reason(error)}); check the path") from None
     except ValueError:
         raise PolicyError(f"{where}: the path holds a NUL character; check the path") from None
@@ -332,14 +350,17 @@ def load_policy(path: str | Path) -> Policy:
             "perhaps truncated; retrain to replace it"
         ) from None
     except (ValueError, RecursionError):  # a number too long to read, or arrays nested too deeply
-        raise PolicyError(f"{where}: not a dusty policy file (JSON that dusty cannot read); retrain to replace it") from None
+        raise PolicyError(
+            f"{where}: not a dusty policy file (JSON that dusty cannot read); retrain to replace it"
+        ) from None
     return _parse_policy(data, where)
 
 
 def _parse_policy(data: Any, where: str) -> Policy:
     if not isinstance(data, dict) or data.get("format") != FORMAT:
-        raise PolicyError(f"{where}: not a dusty policy file (it lacks \"format\": \"{FORMAT}\"); "
-                          "pass a file written by 'dusty train'")
+        raise PolicyError(
+            f'{where}: not a dusty policy file (it lacks "format": "{FORMAT}"); pass a file written by \'dusty train\''
+        )
     version = data.get("format_version")
     if version not in READABLE_VERSIONS or isinstance(version, bool):
         shown = repr(version) if len(repr(version)) <= 40 else repr(version)[:40] + "…"
@@ -398,7 +419,8 @@ def _parse_policy(data: Any, where: str) -> Policy:
         steps, episodes = data["steps"], data["episodes"]
         quality = data.get("quality")
         if quality is not None and not (
-            isinstance(quality, dict) and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in quality.values())
+            isinstance(quality, dict)
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in quality.values())
         ):
             raise bad("'quality' must be a mapping of numbers")
         positions = _positions(data.get("positions"), len(rooms), bad)
@@ -463,8 +485,11 @@ def _positions(value: Any, n_rooms: int, bad) -> tuple[tuple[float, float], ...]
         raise bad(f"'positions' must list one [x, y] per room ({n_rooms})")
     points = []
     for point in value:
-        if not (isinstance(point, list) and len(point) == 2
-                and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in point)):
+        if not (
+            isinstance(point, list)
+            and len(point) == 2
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in point)
+        ):
             raise bad("'positions' must hold pairs of finite numbers")
         points.append((float(point[0]), float(point[1])))
     return tuple(points)

@@ -5,7 +5,7 @@ the same bytes, on any machine and with any numpy version.
 
 Random draws:
     Like the trainer, a generator picks among ``k`` choices from the seed's
-    PCG64 stream with ``dusty_cli.draws.Draws``: the high 32 bits of a raw
+    PCG64 stream with ``dusty_cli.learning.draws.Draws``: the high 32 bits of a raw
     64-bit output ``x`` scaled to ``[0, k)``, ``((x >> 32) * k) >> 32``. Draws
     are consumed in a fixed order: first the topology's (only the random floor
     plan has any), then the dusty rooms'.
@@ -29,8 +29,8 @@ import shlex
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
-from dusty_cli.draws import Draws
 from dusty_cli.errors import UsageError
+from dusty_cli.learning.draws import Draws
 from dusty_cli.names import normalize_name, suggestion
 
 MAX_ROOMS = 1_000_000
@@ -82,8 +82,13 @@ class Floorplan:
 
 
 def grid_plan(
-    width: int, height: int, *, seed: int = 0, dusty: int | None = None,
-    dusty_rooms: Sequence[str] = (), name: str | None = None,
+    width: int,
+    height: int,
+    *,
+    seed: int = 0,
+    dusty: int | None = None,
+    dusty_rooms: Sequence[str] = (),
+    name: str | None = None,
 ) -> Floorplan:
     """A ``width`` x ``height`` grid: room ``r{row}c{column}`` (from 1) has a door to each neighbour.
 
@@ -110,8 +115,13 @@ def grid_plan(
 
 
 def building_plan(
-    floors: int, rooms_per_floor: int, *, seed: int = 0, dusty: int | None = None,
-    dusty_rooms: Sequence[str] = (), name: str | None = None,
+    floors: int,
+    rooms_per_floor: int,
+    *,
+    seed: int = 0,
+    dusty: int | None = None,
+    dusty_rooms: Sequence[str] = (),
+    name: str | None = None,
 ) -> Floorplan:
     """A building: each floor has a hallway, its rooms, and stairs to the floors above and below.
 
@@ -153,8 +163,13 @@ def building_plan(
 
 
 def random_plan(
-    rooms: int, extra_doors: int = 0, *, seed: int = 0, dusty: int | None = None,
-    dusty_rooms: Sequence[str] = (), name: str | None = None,
+    rooms: int,
+    extra_doors: int = 0,
+    *,
+    seed: int = 0,
+    dusty: int | None = None,
+    dusty_rooms: Sequence[str] = (),
+    name: str | None = None,
 ) -> Floorplan:
     """A random connected floor plan: a random tree of doors, plus ``extra_doors`` more.
 
@@ -250,7 +265,7 @@ def _random_positions(n: int, doors: list[tuple[int, int]]) -> tuple[tuple[float
 
     Rooms sit on cells twice as wide as high (x whole, y in halves), one room per cell.
     """
-    from dusty_cli.layout import MAX_AUTO_ROOMS, auto_layout, snap_to_cells
+    from dusty_cli.model.layout import MAX_AUTO_ROOMS, auto_layout, snap_to_cells
 
     if n <= MAX_AUTO_ROOMS:
         cells = snap_to_cells(auto_layout(n, doors), 2.0, 1.0).tolist()
@@ -300,9 +315,14 @@ def _named(rooms: Sequence[str], wanted: Sequence[str]) -> list[int]:
     for query in wanted:
         found = index.get(normalize_name(query))
         if found is None:
-            raise PlanError(_literal(f"unknown room '{query}' for ") + "{dusty_rooms}" + _literal(f"; {suggestion(query, rooms)}"))
+            raise PlanError(
+                _literal(f"unknown room '{query}' for ") + "{dusty_rooms}" + _literal(f"; {suggestion(query, rooms)}")
+            )
         if found in chosen:
-            raise PlanError("{dusty_rooms}" + _literal(f" names '{rooms[found]}' twice ('{chosen[found]}', '{query}'); name it once"))
+            raise PlanError(
+                "{dusty_rooms}"
+                + _literal(f" names '{rooms[found]}' twice ('{chosen[found]}', '{query}'); name it once")
+            )
         chosen[found] = query
     return sorted(chosen)
 

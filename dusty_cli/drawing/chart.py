@@ -60,7 +60,7 @@ def learners_svg(learners: Sequence[tuple[str, Sequence[Curve]]], title: str) ->
     top = TOP + 22  # a row for the legend between the title and the axis label
     out, at = _frame([curve for _, curve in medians], title, "median largest error vs own reference (log scale)", top)
     out.append('<g class="medians">')
-    for (name, curve), colour in zip(medians, _cycle(LEARNER_COLOURS, len(medians))):  # noqa: B020
+    for (name, curve), colour in zip(medians, _cycle(LEARNER_COLOURS, len(medians))):
         out.append(_path(curve, at, colour, 2.5, name))
     out.append("</g>")
     colours = _cycle(LEARNER_COLOURS, len(medians))
@@ -103,22 +103,36 @@ def _frame(curves: Sequence[Curve], title: str, y_label: str, top: float = TOP):
     ]
     for decade in range(low, high + 1):
         _, y = at(1, 10.0**decade)
-        out.append(f'<line x1="{_n(LEFT)}" y1="{_n(y)}" x2="{_n(WIDTH - RIGHT)}" y2="{_n(y)}" stroke="{GRID}" '
-                   'stroke-width="1"/>')  # fmt: skip
-        out.append(f'<text x="{_n(LEFT - 8)}" y="{_n(y + 4)}" font-size="11" text-anchor="end" fill="{INK}">'
-                   f"{_decade(decade)}</text>")  # fmt: skip
+        out.append(
+            f'<line x1="{_n(LEFT)}" y1="{_n(y)}" x2="{_n(WIDTH - RIGHT)}" y2="{_n(y)}" stroke="{GRID}" '
+            'stroke-width="1"/>'
+        )
+        out.append(
+            f'<text x="{_n(LEFT - 8)}" y="{_n(y + 4)}" font-size="11" text-anchor="end" fill="{INK}">'
+            f"{_decade(decade)}</text>"
+        )
     for tick in _ticks(last):
         x, _ = at(tick, 1.0)
-        out.append(f'<line x1="{_n(x)}" y1="{_n(HEIGHT - BOTTOM)}" x2="{_n(x)}" y2="{_n(HEIGHT - BOTTOM + 5)}" '
-                   f'stroke="{AXIS}" stroke-width="1"/>')  # fmt: skip
-        out.append(f'<text x="{_n(x)}" y="{_n(HEIGHT - BOTTOM + 18)}" font-size="11" text-anchor="middle" '
-                   f'fill="{INK}">{tick:,}</text>')  # fmt: skip
-    out.append(f'<line x1="{_n(LEFT)}" y1="{_n(top)}" x2="{_n(LEFT)}" y2="{_n(HEIGHT - BOTTOM)}" stroke="{AXIS}" '
-               'stroke-width="1.5"/>')  # fmt: skip
-    out.append(f'<line x1="{_n(LEFT)}" y1="{_n(HEIGHT - BOTTOM)}" x2="{_n(WIDTH - RIGHT)}" y2="{_n(HEIGHT - BOTTOM)}" '
-               f'stroke="{AXIS}" stroke-width="1.5"/>')  # fmt: skip
-    out.append(f'<text x="{_n(LEFT + plot_w / 2)}" y="{_n(HEIGHT - 14)}" font-size="12" text-anchor="middle" '
-               f'fill="{INK}">episodes</text>')  # fmt: skip
+        out.append(
+            f'<line x1="{_n(x)}" y1="{_n(HEIGHT - BOTTOM)}" x2="{_n(x)}" y2="{_n(HEIGHT - BOTTOM + 5)}" '
+            f'stroke="{AXIS}" stroke-width="1"/>'
+        )
+        out.append(
+            f'<text x="{_n(x)}" y="{_n(HEIGHT - BOTTOM + 18)}" font-size="11" text-anchor="middle" '
+            f'fill="{INK}">{tick:,}</text>'
+        )
+    out.append(
+        f'<line x1="{_n(LEFT)}" y1="{_n(top)}" x2="{_n(LEFT)}" y2="{_n(HEIGHT - BOTTOM)}" stroke="{AXIS}" '
+        'stroke-width="1.5"/>'
+    )
+    out.append(
+        f'<line x1="{_n(LEFT)}" y1="{_n(HEIGHT - BOTTOM)}" x2="{_n(WIDTH - RIGHT)}" y2="{_n(HEIGHT - BOTTOM)}" '
+        f'stroke="{AXIS}" stroke-width="1.5"/>'
+    )
+    out.append(
+        f'<text x="{_n(LEFT + plot_w / 2)}" y="{_n(HEIGHT - 14)}" font-size="12" text-anchor="middle" '
+        f'fill="{INK}">episodes</text>'
+    )
     out.append(f'<text x="{_n(LEFT)}" y="{_n(top - 12)}" font-size="12" fill="{INK}">{escape(y_label)}</text>')
     out.append("</g>")
     return out, at
@@ -131,8 +145,10 @@ def _legend(entries: Sequence[tuple[str, str, float]], baseline: float = TOP - 1
     x = LEFT if left else WIDTH - RIGHT - sum(widths)
     out = ['<g class="legend">']
     for (label, colour, width), room in zip(entries, widths):
-        out.append(f'<line x1="{_n(x)}" y1="{_n(baseline - 4)}" x2="{_n(x + 24)}" y2="{_n(baseline - 4)}" '
-                   f'stroke="{colour}" stroke-width="{_n(width)}"/>')  # fmt: skip
+        out.append(
+            f'<line x1="{_n(x)}" y1="{_n(baseline - 4)}" x2="{_n(x + 24)}" y2="{_n(baseline - 4)}" '
+            f'stroke="{colour}" stroke-width="{_n(width)}"/>'
+        )
         out.append(f'<text x="{_n(x + 30)}" y="{_n(baseline)}" font-size="11" fill="{INK}">{escape(label)}</text>')
         x += room
     out.append("</g>")
@@ -159,9 +175,11 @@ def _path(curve, at, colour: str, width: float, name: str) -> str:
         return f"<!-- {name}: no checks -->"
     coords = [at(ep, err) for ep, err in curve]
     if len(coords) == 1:  # one check: a dot
-        (x, y), = coords
-        return (f'<path class="curve" data-name="{name}" d="M {_n(x - 3)} {_n(y)} L {_n(x + 3)} {_n(y)}" '
-                f'fill="none" stroke="{colour}" stroke-width="{_n(max(width, 3))}"/>')  # fmt: skip
+        ((x, y),) = coords
+        return (
+            f'<path class="curve" data-name="{name}" d="M {_n(x - 3)} {_n(y)} L {_n(x + 3)} {_n(y)}" '
+            f'fill="none" stroke="{colour}" stroke-width="{_n(max(width, 3))}"/>'
+        )
     d = "M " + " L ".join(f"{_n(x)} {_n(y)}" for x, y in coords)
     return f'<path class="curve" data-name="{name}" d="{d}" fill="none" stroke="{colour}" stroke-width="{_n(width)}"/>'
 

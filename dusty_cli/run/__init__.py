@@ -21,14 +21,30 @@ from typing import Any
 
 import numpy as np
 
-from dusty_cli.apartment import Apartment, load_apartment
 from dusty_cli.errors import DustyError, PolicyError, UsageError
+from dusty_cli.learning.policy import (
+    Policy,
+    PolicyNotFound,
+    Route,
+    load_policy,
+    peek_apartment,
+    save_policy,
+    summary_rooms,
+)
+from dusty_cli.learning.solver import (
+    OPTIMAL_TOLERANCE,
+    Convergence,
+    Solution,
+    compare,
+    reference,
+)
+from dusty_cli.learning.solver import solve as exact_solution
+from dusty_cli.learning.trainer import Training, check_window
+from dusty_cli.learning.trainer import train as train_q
+from dusty_cli.learning.values import max_error, normalize
+from dusty_cli.model.apartment import Apartment, load_apartment
+from dusty_cli.model.settings import Settings, resolve
 from dusty_cli.names import find_room, suggestion
-from dusty_cli.policy import Policy, PolicyNotFound, Route, load_policy, peek_apartment, save_policy, summary_rooms
-from dusty_cli.settings import Settings, resolve
-from dusty_cli.solver import OPTIMAL_TOLERANCE, Convergence, Solution, compare, reference, solve as exact_solution
-from dusty_cli.trainer import Training, check_window, train as train_q
-from dusty_cli.values import max_error, normalize
 
 ProgressFactory = Callable[[int], Callable[[int], None]]
 """Given the episodes a run will make at most, a callback told the episodes done after each check."""
@@ -125,10 +141,13 @@ def train(
     exact = exact_solution(rewards, settings.gamma, slip=apartment.slip) if compare_exact else None
     own, name = reference(rewards, settings, apartment.slip, q_star=exact) if exact is not None else (None, "Q*")
     training = train_q(
-        rewards, settings, kernel=kernel, slip=apartment.slip,
+        rewards,
+        settings,
+        kernel=kernel,
+        slip=apartment.slip,
         reference=normalize(own.q) if own is not None else None,
         progress=progress(settings.episodes) if progress is not None else None,
-    )  # fmt: skip
+    )
     convergence = None
     if exact is not None:
         convergence = compare(rewards, training.q, exact.q, training.episodes, apartment.dusty)
@@ -140,12 +159,18 @@ def train(
         replaced = _other_apartment(save_to, apartment)
         save_policy(policy, save_to)
     return TrainReport(
-        apartment=apartment, settings=settings, policy=policy, training=training,
-        window=check_window(settings, rewards.n_rooms), exact=exact, convergence=convergence,
+        apartment=apartment,
+        settings=settings,
+        policy=policy,
+        training=training,
+        window=check_window(settings, rewards.n_rooms),
+        exact=exact,
+        convergence=convergence,
         advice=advice(apartment, settings, training, convergence),
-        saved_to=str(save_to) if save_to is not None else None, replaced=replaced, reference=name,
-    )  # fmt: skip
-
+        saved_to=str(save_to) if save_to is not None else None,
+        replaced=replaced,
+        reference=name,
+    )
 
 
 def _other_apartment(path: str | Path, apartment: Apartment) -> str | None:
@@ -160,7 +185,9 @@ def _other_apartment(path: str | Path, apartment: Apartment) -> str | None:
     return previous["name"]
 
 
-def advice(apartment: Apartment, settings: Settings, training: Training, convergence: Convergence | None) -> Advice | None:
+def advice(
+    apartment: Apartment, settings: Settings, training: Training, convergence: Convergence | None
+) -> Advice | None:
     """Advice when not every room that can reach dust is optimal, or early stopping reached its cap."""
     capped = settings.until_converged and not training.stopped_early
     if convergence is None or (convergence.all_optimal and not capped):
@@ -169,10 +196,11 @@ def advice(apartment: Apartment, settings: Settings, training: Training, converg
     episodes = max(2 * training.episodes, 20 * len(apartment.rooms) * distance)
     max_steps = max(settings.max_steps, 4 * distance * max(1, len(apartment.rooms) // max(1, len(apartment.dusty))))
     return Advice(
-        episodes=_round_up(episodes), max_steps=_round_up(max_steps),
+        episodes=_round_up(episodes),
+        max_steps=_round_up(max_steps),
         reason="cap reached" if capped and convergence.all_optimal else "not optimal",
         alpha_decay=bool(apartment.slip) and settings.alpha_decay == "none",
-    )  # fmt: skip
+    )
 
 
 def _round_up(value: int) -> int:
@@ -262,14 +290,24 @@ def train_seeds(
     for index, child in enumerate(spawned(settings.seed, count)):
         training = train_q(apartment.rewards, settings, slip=apartment.slip, reference=own, seed=child, kernel=kernel)
         judged = compare(apartment.rewards, training.q, exact, training.episodes, apartment.dusty)
-        errors[index], optimal[index], episodes[index] = max_error(normalize(training.q), own), judged.optimal_rooms, training.episodes
+        errors[index], optimal[index], episodes[index] = (
+            max_error(normalize(training.q), own),
+            judged.optimal_rooms,
+            training.episodes,
+        )
         if keep_curves:
             curves.append(training.curve)
     assert judged is not None  # count >= 1
     return SeedsReport(
-        apartment, settings, errors, optimal, episodes, judged.reaching_rooms, judged.cannot_reach,
+        apartment,
+        settings,
+        errors,
+        optimal,
+        episodes,
+        judged.reaching_rooms,
+        judged.cannot_reach,
         tuple(curves) if keep_curves else None,
-    )  # fmt: skip
+    )
 
 
 def spawned(seed: int, count: int):
@@ -317,14 +355,19 @@ def references(apartment: Apartment, settings: Settings) -> tuple[np.ndarray, np
 
 
 def sweep_run(
-    apartment: Apartment | str | Path, flags: Mapping[str, Any] | None, seed_index: int, count: int,
-    *, kernel: str = "auto", judged_by: tuple[np.ndarray, np.ndarray] | None = None,
+    apartment: Apartment | str | Path,
+    flags: Mapping[str, Any] | None,
+    seed_index: int,
+    count: int,
+    *,
+    kernel: str = "auto",
+    judged_by: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> RunResult:
     """Run ``seed_index`` of ``train --seeds count``: the same stream, so the same numbers, as that run.
 
     ``judged_by`` is ``references(apartment, settings)``, when the caller has it already (a sweep
     makes many runs of one apartment and settings).
-    """  # fmt: skip
+    """
     if not 0 <= seed_index < count:
         raise UsageError(f"seed index {seed_index} is not one of the {count} runs (0 to {count - 1})")
     apartment = apartment_of(apartment)
@@ -333,8 +376,15 @@ def sweep_run(
     child = spawned_child(settings.seed, seed_index)
     training = train_q(apartment.rewards, settings, slip=apartment.slip, reference=own, seed=child, kernel=kernel)
     judged = compare(apartment.rewards, training.q, exact, training.episodes, apartment.dusty)
-    return RunResult(settings, seed_index, training.steps, training.episodes, training.stopped_early,
-                     max_error(normalize(training.q), own), judged)  # fmt: skip
+    return RunResult(
+        settings,
+        seed_index,
+        training.steps,
+        training.episodes,
+        training.stopped_early,
+        max_error(normalize(training.q), own),
+        judged,
+    )
 
 
 def sweep(
@@ -352,7 +402,7 @@ def sweep(
     ``jobs`` local processes (default: every core), or the Dask scheduler at ``scheduler`` (an address,
     or a ``distributed.Client``). With ``check``, the file is only loaded and checked: nothing runs.
     """
-    from dusty_cli import sweep as sweeps
+    from dusty_cli import sweeps as sweeps
 
     plan = sweeps.load_sweep(path)
     results = Path(out) if out is not None else sweeps.default_out(plan.source)
@@ -361,8 +411,9 @@ def sweep(
     ran, skipped = sweeps.execute(
         plan, results, engine=sweeps.engine_for(jobs, scheduler), kernel=kernel, progress=progress
     )
-    return SweepReport(plan, str(results), str(sweeps.times_path(results)), skipped, ran,
-                       sweeps.summarize(plan, results))  # fmt: skip
+    return SweepReport(
+        plan, str(results), str(sweeps.times_path(results)), skipped, ran, sweeps.summarize(plan, results)
+    )
 
 
 @dataclass(frozen=True)
@@ -370,14 +421,14 @@ class SweepReport:
     """A sweep: what it plans, where its results are, and the summary per settings combination."""
 
     plan: Any
-    """The loaded sweep file (``dusty_cli.sweep.SweepPlan``)."""
+    """The loaded sweep file (``dusty_cli.sweeps.SweepPlan``)."""
     results: str
     times: str | None
     skipped: int
     """Runs already in the results file, not run again."""
     ran: int
     summary: Any
-    """One ``dusty_cli.sweep.CombinationSummary`` per combination (a tuple), or None when only checked."""
+    """One ``dusty_cli.sweeps.CombinationSummary`` per combination (a tuple), or None when only checked."""
 
 
 # ----------------------------------------------------------------------------
@@ -457,18 +508,35 @@ def compare_learners(
         settings = replace(base, learner=learner)
         own, name = reference(rewards, settings, slip, q_star=q_star)
         own_normalized = normalize(own.q)
-        arrays = [np.zeros(count), np.zeros(count), np.zeros(count, dtype=np.int64), np.zeros(count, dtype=np.int64),
-                  np.zeros(count)]  # fmt: skip
+        arrays = [
+            np.zeros(count),
+            np.zeros(count),
+            np.zeros(count, dtype=np.int64),
+            np.zeros(count, dtype=np.int64),
+            np.zeros(count),
+        ]
         curves = []
         for index, child in enumerate(spawned(settings.seed, count)):
-            training = train_q(rewards, settings, slip=slip, seed=child, kernel=kernel, returns=True,
-                               reference=own_normalized if keep_curves else None)  # fmt: skip
+            training = train_q(
+                rewards,
+                settings,
+                slip=slip,
+                seed=child,
+                kernel=kernel,
+                returns=True,
+                reference=own_normalized if keep_curves else None,
+            )
             if keep_curves:
                 curves.append(training.curve)
             judged = compare(rewards, training.q, q_star.q, training.episodes, apartment.dusty)
             learned = normalize(training.q)
-            row = (max_error(learned, own_normalized), max_error(learned, exact), judged.optimal_rooms,
-                   training.episodes, training.earned / training.episodes)  # fmt: skip
+            row = (
+                max_error(learned, own_normalized),
+                max_error(learned, exact),
+                judged.optimal_rooms,
+                training.episodes,
+                training.earned / training.episodes,
+            )
             for values, value in zip(arrays, row):
                 values[index] = value
         results.append(LearnerRuns(str(settings.learner), name, *arrays, tuple(curves) if keep_curves else None))
@@ -562,8 +630,8 @@ class InitReport:
 
 def init(path: str | Path) -> InitReport:
     """Write the commented template to ``path``, which must not exist yet."""
-    from dusty_cli.files import write_new
-    from dusty_cli.template import template
+    from dusty_cli.model.template import template
+    from dusty_cli.reading.files import write_new
 
     where = str(path)
     target = Path(path)
@@ -572,18 +640,43 @@ def init(path: str | Path) -> InitReport:
     try:
         write_new(target, template(target))
     except FileExistsError:
-        raise DustyError(f"{where}: already exists; dusty init never overwrites a file, so choose another path") from None
+        raise DustyError(
+            f"{where}: already exists; dusty init never overwrites a file, so choose another path"
+        ) from None
     except OSError as error:
         raise DustyError(f"{where}: cannot write the file ({error.strerror}); check the path") from None
     return InitReport(where, load_apartment(target))
 
 
 __all__ = [
-    "Advice", "InitReport", "PolicyError", "PolicyNotFound", "RouteReport", "RunResult", "SeedsReport", "ShowReport",
-    "SolveReport", "SweepReport", "TrainReport", "UnknownRoom", "apartment_of", "init", "references", "route",
-    "settings_for", "show", "solve", "spawned_child", "sweep", "sweep_run", "train", "train_seeds",
-    "CompareReport", "LearnerRuns", "compare_learners",
-]  # fmt: skip
+    "Advice",
+    "CompareReport",
+    "InitReport",
+    "LearnerRuns",
+    "PolicyError",
+    "PolicyNotFound",
+    "RouteReport",
+    "RunResult",
+    "SeedsReport",
+    "ShowReport",
+    "SolveReport",
+    "SweepReport",
+    "TrainReport",
+    "UnknownRoom",
+    "apartment_of",
+    "compare_learners",
+    "init",
+    "references",
+    "route",
+    "settings_for",
+    "show",
+    "solve",
+    "spawned_child",
+    "sweep",
+    "sweep_run",
+    "train",
+    "train_seeds",
+]
 
 
 # ----------------------------------------------------------------------------
@@ -651,7 +744,7 @@ def draw(
     ``default_policy`` is drawn when it belongs, else the exact solution. ``exact`` draws the exact
     solution whatever is saved.
     """
-    from dusty_cli.drawing import build_scene
+    from dusty_cli.run.scene import build_scene
 
     apartment = apartment_of(apartment)
     if format not in DRAWING_FORMATS:
@@ -685,7 +778,7 @@ def draw(
     content = _drawing(scene, format, Path(out).stem if out is not None else Path(apartment.source).stem)
     if out is None:
         return DrawReport(apartment, policy, values, path, why_exact, stale, format, None, content)
-    from dusty_cli.files import write_atomic
+    from dusty_cli.reading.files import write_atomic
 
     if Path(out).is_dir():
         raise DustyError(f"{out}: is a directory; give the drawing a file name")
@@ -701,15 +794,15 @@ def draw(
 
 def _drawing(scene, format: str, stem: str) -> str | bytes:
     if format == "dot":
-        from dusty_cli.dot import scene_dot
+        from dusty_cli.drawing.dot import scene_dot
 
         return scene_dot(scene, stem)
-    from dusty_cli.svg import scene_svg
+    from dusty_cli.drawing.svg import scene_svg
 
     svg = scene_svg(scene)
     if format == "svg":
         return svg
-    from dusty_cli.png import render_png
+    from dusty_cli.drawing.png import render_png
 
     return render_png(svg)
 

@@ -8,7 +8,7 @@ plain lines; the command line prints them under the heading ``Map``.
 
 from __future__ import annotations
 
-from dusty_cli.layout import grid_cells
+from dusty_cli.model.layout import grid_cells
 
 ARROWS = {(-1, 0): "←", (0, -1): "↑", (1, 0): "→", (0, 1): "↓"}
 DUSTY = "D"

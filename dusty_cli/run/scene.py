@@ -25,8 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from dusty_cli.errors import ApartmentError
-from dusty_cli.layout import MAX_AUTO_ROOMS, auto_layout, fit_scale, grid_cells, snap_to_cells
-from dusty_cli.solver import room_max
+from dusty_cli.learning.solver import room_max
+from dusty_cli.model.layout import MAX_AUTO_ROOMS, auto_layout, fit_scale, grid_cells, snap_to_cells
 
 FONT_SIZE = 13.0
 CHAR_WIDTH = 0.62
@@ -164,7 +164,7 @@ def value_text(value: float | None) -> str:
 def _plan_scene(apartment, values, span, dusty, best, title) -> Scene:
     n = len(apartment.rooms)
     labels = [_shorten(name, MAX_LABEL) for name in apartment.rooms]
-    longest = max(len(label) for label in labels + ["dusty · 0.00"])
+    longest = max(len(label) for label in [*labels, "dusty · 0.00"])
     box_w = _r(max(96.0, longest * FONT_SIZE * CHAR_WIDTH + 20))
     box_h = 42.0
     cell_w, cell_h = box_w + 56, box_h + 46
@@ -192,8 +192,23 @@ def _plan_scene(apartment, values, span, dusty, best, title) -> Scene:
         x, y = _r(cx - box_w / 2), _r(cy - box_h / 2)
         boxes.append((x, y, box_w, box_h))
         note = value_text(values[i]) + (" · dusty" if i in dusty else "")
-        rooms.append(Room(i, name, x, y, box_w, box_h, shade(values[i], *span), values[i], i in dusty, labels[i], note,
-                          FONT_SIZE, 4.0 if i in dusty else 1.5))  # fmt: skip
+        rooms.append(
+            Room(
+                i,
+                name,
+                x,
+                y,
+                box_w,
+                box_h,
+                shade(values[i], *span),
+                values[i],
+                i in dusty,
+                labels[i],
+                note,
+                FONT_SIZE,
+                4.0 if i in dusty else 1.5,
+            )
+        )
     centre = [(x + w / 2, y + h / 2) for x, y, w, h in boxes]
     width = max(float(centres[:, 0].max()) + left + box_w / 2 + MARGIN if n else 0.0, _header_width(title))
     height = float(centres[:, 1].max()) + top + box_h / 2 + MARGIN
@@ -202,8 +217,19 @@ def _plan_scene(apartment, values, span, dusty, best, title) -> Scene:
     doors = []
     for a, b in apartment.doors:
         bend = bends.get((min(a, b), max(a, b)))
-        doors.append(Door(a, b, _r(centre[a][0]), _r(centre[a][1]), _r(centre[b][0]), _r(centre[b][1]), 2.0, DOOR,
-                          None if bend is None else (_r(bend[0]), _r(bend[1]))))  # fmt: skip
+        doors.append(
+            Door(
+                a,
+                b,
+                _r(centre[a][0]),
+                _r(centre[a][1]),
+                _r(centre[b][0]),
+                _r(centre[b][1]),
+                2.0,
+                DOOR,
+                None if bend is None else (_r(bend[0]), _r(bend[1])),
+            )
+        )
     doors = tuple(doors)
     moves = []
     for a in range(n):
@@ -213,7 +239,19 @@ def _plan_scene(apartment, values, span, dusty, best, title) -> Scene:
             points = _between(boxes[a], boxes[b], shift) if bend is None else _curve(boxes[a], boxes[b], bend, shift)
             moves.append(Move(a, b, points, 2.5))
     texts, swatches, arrow = _legend(title, span, dusty_width=4.0)
-    return Scene(float(math.ceil(width)), float(math.ceil(height)), "plan", title, tuple(rooms), doors, tuple(moves), texts, swatches, arrow, 2.5)
+    return Scene(
+        float(math.ceil(width)),
+        float(math.ceil(height)),
+        "plan",
+        title,
+        tuple(rooms),
+        doors,
+        tuple(moves),
+        texts,
+        swatches,
+        arrow,
+        2.5,
+    )
 
 
 def _grid_scene(apartment, cells, values, span, dusty, best, title) -> Scene:
@@ -231,8 +269,10 @@ def _grid_scene(apartment, cells, values, span, dusty, best, title) -> Scene:
         x, y, w, h = boxes[i]
         label = _shorten(name, max(1, int((tile - 8) / (font * CHAR_WIDTH)))) if labelled else ""
         note = (("dust " if i in dusty and tile >= 64 else "") + value_text(values[i])) if labelled else ""
-        wall = (max(2.5, tile / 12) if i in dusty else max(0.5, tile / 48))
-        rooms.append(Room(i, name, x, y, w, h, shade(values[i], *span), values[i], i in dusty, label, note, font, _r(wall)))
+        wall = max(2.5, tile / 12) if i in dusty else max(0.5, tile / 48)
+        rooms.append(
+            Room(i, name, x, y, w, h, shade(values[i], *span), values[i], i in dusty, label, note, font, _r(wall))
+        )
     doors = [_grid_door(a, b, cells, tile, top) for a, b in apartment.doors]
     moves = []
     for a in range(n):
@@ -246,8 +286,19 @@ def _grid_scene(apartment, cells, values, span, dusty, best, title) -> Scene:
     width = max(MARGIN * 2 + columns * tile, _header_width(title))
     height = top + rows * tile + MARGIN
     texts, swatches, arrow = _legend(title, span, dusty_width=3.0)
-    return Scene(float(math.ceil(width)), float(math.ceil(height)), "grid", title, tuple(rooms), tuple(doors), tuple(moves), texts, swatches,
-                 arrow, _r(line))  # fmt: skip
+    return Scene(
+        float(math.ceil(width)),
+        float(math.ceil(height)),
+        "grid",
+        title,
+        tuple(rooms),
+        tuple(doors),
+        tuple(moves),
+        texts,
+        swatches,
+        arrow,
+        _r(line),
+    )
 
 
 def _grid_door(a: int, b: int, cells, tile: float, top: float) -> Door:
@@ -344,8 +395,12 @@ def _bezier(p0, p1, p2, t: float) -> tuple[float, float]:
 def _crossed(rects: np.ndarray, line: list[tuple[float, float]], ends: tuple[int, int]) -> int:
     """How many boxes besides those of ``ends`` the polyline passes through (with a margin of 3 pixels)."""
     xs, ys = [p[0] for p in line], [p[1] for p in line]
-    near = np.flatnonzero((rects[:, 0] - 3 < max(xs)) & (rects[:, 0] + rects[:, 2] + 3 > min(xs))
-                          & (rects[:, 1] - 3 < max(ys)) & (rects[:, 1] + rects[:, 3] + 3 > min(ys)))  # fmt: skip
+    near = np.flatnonzero(
+        (rects[:, 0] - 3 < max(xs))
+        & (rects[:, 0] + rects[:, 2] + 3 > min(xs))
+        & (rects[:, 1] - 3 < max(ys))
+        & (rects[:, 1] + rects[:, 3] + 3 > min(ys))
+    )
     near = near[(near != ends[0]) & (near != ends[1])]
     if not len(near):
         return 0

@@ -26,7 +26,7 @@ class Decay(StrEnum):
 
 
 class Learner(StrEnum):
-    """The learning rule (see ``dusty_cli.trainer``)."""
+    """The learning rule (see ``dusty_cli.learning.trainer``)."""
 
     Q = "q"
     SARSA = "sarsa"
@@ -48,15 +48,22 @@ class Settings:
     episodes: int = _setting(1000, "Number of episodes; each starts in a uniformly random room.")
     max_steps: int = _setting(100, "Moves per episode at most; an episode also ends when a move finds dust.")
     seed: int = _setting(0, "Seed of the PCG64 stream that decides every random draw of the run.")
-    epsilon: float = _setting(1.0, "Exploration rate ε in [0, 1]: the chance of a uniformly random move; 1 is the article's.")
+    epsilon: float = _setting(
+        1.0, "Exploration rate ε in [0, 1]: the chance of a uniformly random move; 1 is the article's."
+    )
     epsilon_decay: Decay = _setting(Decay.NONE, "Per-episode schedule of ε, reaching epsilon_min at the last episode.")
-    epsilon_min: float = _setting(0.05, "The floor ε decays to, in [0, 1] and at most epsilon (above 0 for exponential).")
+    epsilon_min: float = _setting(
+        0.05, "The floor ε decays to, in [0, 1] and at most epsilon (above 0 for exponential)."
+    )
     alpha_decay: Decay = _setting(Decay.NONE, "Per-episode schedule of α, reaching alpha_min at the last episode.")
     alpha_min: float = _setting(0.05, "The floor α decays to, in (0, 1] and at most alpha.")
-    until_converged: bool = _setting(False, "Stop early once the normalized table changes by less than tol over a check window.")
+    until_converged: bool = _setting(
+        False, "Stop early once the normalized table changes by less than tol over a check window."
+    )
     tol: float = _setting(1e-4, "Early-stopping threshold on the largest change of the normalized table, in (0, 1).")
     check_every: int | None = _setting(
-        None, "Episodes per check window; default max(100, 10 x rooms) for early stopping, else max(100, episodes / 100)."
+        None,
+        "Episodes per check window; default max(100, 10 x rooms) for early stopping, else max(100, episodes / 100).",
     )
     learner: Learner = _setting(
         Learner.Q, "The learning rule: q (the article's Q-learning), sarsa, expected-sarsa or double-q."
@@ -203,7 +210,9 @@ def resolve(
     given = {name: value for name, value in (flags or {}).items() if value is not None}
     unknown = sorted(set(given) - set(SETTING_NAMES))
     if unknown:
-        raise SettingsError(f"unknown setting '{unknown[0]}'; the settings are {', '.join(SETTING_NAMES)}", tuple(unknown))
+        raise SettingsError(
+            f"unknown setting '{unknown[0]}'; the settings are {', '.join(SETTING_NAMES)}", tuple(unknown)
+        )
     try:
         return replace(DEFAULTS, **{**file_values, **given})
     except SettingsError as error:

@@ -118,7 +118,7 @@ class Signalled(BaseException):
 TERMINATING = tuple(getattr(signal, name) for name in ("SIGTERM", "SIGHUP", "SIGQUIT") if hasattr(signal, name))
 
 
-def raise_on_signal(signum: int, frame: object) -> None:  # noqa: ARG001
+def raise_on_signal(signum: int, frame: object) -> None:
     """A signal handler that turns a termination signal into ``Signalled``, so cleanups run."""
     raise Signalled(signum)
 

@@ -5,7 +5,7 @@
 arrays. Both make the same draws and the same floating-point operations in the
 same order, so they give bit-identical tables and step counts. The rules it
 follows (update, exploration, slip, learners, the order of the draws) are
-documented in ``dusty_cli.trainer``.
+documented in ``dusty_cli.learning.trainer``.
 
 The loop reads four small groups, so that it stays one readable function:
 
@@ -17,7 +17,7 @@ The loop reads four small groups, so that it stays one readable function:
   room's best value, and ``earned[0]``, the discounted return the episodes earned
   (``gamma ** (t - 1)`` for an episode that finds dust at its t-th move), kept
   when ``discounts`` is not empty;
-- ``stream``: the draws ``y`` (see ``dusty_cli.draws``);
+- ``stream``: the draws ``y`` (see ``dusty_cli.learning.draws``);
 - ``plan`` = (alphas, epsilons, gamma, max_steps, learner, discounts): one alpha
   and one epsilon per episode to run, the run's constants, and ``gamma ** t`` for
   the first few t (``discounts``, so that an episode's return rarely costs a
@@ -34,7 +34,7 @@ change of the file that holds the function it compiles).
 from __future__ import annotations
 
 UNIT = 2.0**-53
-"""A draw ``y`` as a uniform number in [0, 1) is ``y * UNIT`` (see ``dusty_cli.draws``)."""
+"""A draw ``y`` as a uniform number in [0, 1) is ``y * UNIT`` (see ``dusty_cli.learning.draws``)."""
 
 
 def pick(y, k):

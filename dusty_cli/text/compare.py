@@ -11,9 +11,8 @@ from typing import TYPE_CHECKING, Any
 from rich import box
 from rich.console import Console
 from rich.table import Table
-from rich.text import Text
 
-from dusty_cli.render import Line, column_blocks, min_median_max, plural, print_matrix, settings_text
+from dusty_cli.text.render import Line, column_blocks, min_median_max, plural, print_matrix, settings_text
 
 if TYPE_CHECKING:
     from dusty_cli.run import CompareReport
@@ -42,23 +41,38 @@ def compare_tables(console: Console, report: CompareReport) -> list[tuple[list[T
     medians, spreads = [], []
     for runs in report.learners:
         middle = [min_median_max(values)[1] for values in (runs.max_error, runs.max_error_q_star, runs.mean_return)]
-        medians.append([
-            f"{report.optimal_runs(runs)} of {report.count}", f"{middle[0]:.4f}", f"{middle[1]:.4f}",
-            f"{min_median_max(runs.episodes_run)[1]:,.0f}", f"{middle[2]:.4f}",
-        ])  # fmt: skip
-        spreads.append([
-            _range(runs.max_error), _range(runs.max_error_q_star), _range(runs.episodes_run, 0), _range(runs.mean_return)
-        ])  # fmt: skip
+        medians.append(
+            [
+                f"{report.optimal_runs(runs)} of {report.count}",
+                f"{middle[0]:.4f}",
+                f"{middle[1]:.4f}",
+                f"{min_median_max(runs.episodes_run)[1]:,.0f}",
+                f"{middle[2]:.4f}",
+            ]
+        )
+        spreads.append(
+            [
+                _range(runs.max_error),
+                _range(runs.max_error_q_star),
+                _range(runs.episodes_run, 0),
+                _range(runs.mean_return),
+            ]
+        )
     learners = [runs.learner for runs in report.learners]
     return [
-        column_blocks(console, title, len(columns), lambda name, a, b, c=columns, r=rows: _table(name, learners, c, r, a, b))
-        for title, columns, rows in (
-            ("Medians over the runs", MEDIANS, medians), ("Spread over the runs (min – max)", SPREADS, spreads)
+        column_blocks(
+            console, title, len(columns), lambda name, a, b, c=columns, r=rows: _table(name, learners, c, r, a, b)
         )
-    ]  # fmt: skip
+        for title, columns, rows in (
+            ("Medians over the runs", MEDIANS, medians),
+            ("Spread over the runs (min – max)", SPREADS, spreads),
+        )
+    ]
 
 
-def _table(title: str, learners: list[str], columns: tuple[str, ...], rows: list[list[str]], start: int, stop: int) -> Table:
+def _table(
+    title: str, learners: list[str], columns: tuple[str, ...], rows: list[list[str]], start: int, stop: int
+) -> Table:
     table = Table(box=box.SIMPLE_HEAD, show_edge=False, pad_edge=False, collapse_padding=True)
     table.title = title  # print_matrix prints it above the table
     table.add_column("learner", no_wrap=True)
@@ -75,10 +89,12 @@ def print_compare(console: Console, report: CompareReport) -> None:
     shared = replace(settings, learner="q")  # every learner runs them; the table names the learners
     console.print(Line(settings_text(report.apartment, shared, report.window)), soft_wrap=True)
     console.print(
-        Line(f"{plural(report.count, 'run')} per learner, the same streams for each: SeedSequence({settings.seed})"
-             f".spawn({report.count}); nothing saved."),
+        Line(
+            f"{plural(report.count, 'run')} per learner, the same streams for each: SeedSequence({settings.seed})"
+            f".spawn({report.count}); nothing saved."
+        ),
         soft_wrap=True,
-    )  # fmt: skip
+    )
     console.print()
     for index, (tables, left_out) in enumerate(compare_tables(console, report)):
         if index:
@@ -87,18 +103,22 @@ def print_compare(console: Console, report: CompareReport) -> None:
     console.print()
     every = "every room that can reach dust" if report.cannot_reach else "every room"
     console.print(
-        Line(f"Optimal runs: the greedy route is optimal (against Q*) from {every}. Errors: the largest "
-             "difference of the final normalized table from the learner's own reference (own ref) and from Q*."),
+        Line(
+            f"Optimal runs: the greedy route is optimal (against Q*) from {every}. Errors: the largest "
+            "difference of the final normalized table from the learner's own reference (own ref) and from Q*."
+        ),
         soft_wrap=True,
-    )  # fmt: skip
+    )
     for runs in report.learners:
         if runs.reference != "Q*":
             console.print(Line(f"{runs.learner}'s own reference: {runs.reference}."), soft_wrap=True)
     console.print(
-        Line("Episodes: episodes run (fewer than the cap when --until-converged stopped early). Return: the "
-             "discounted reward per training episode, gamma^(t-1) for dust found at move t, on average."),
+        Line(
+            "Episodes: episodes run (fewer than the cap when --until-converged stopped early). Return: the "
+            "discounted reward per training episode, gamma^(t-1) for dust found at move t, on average."
+        ),
         soft_wrap=True,
-    )  # fmt: skip
+    )
 
 
 def compare_json(report: CompareReport) -> dict[str, Any]:

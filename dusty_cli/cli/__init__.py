@@ -17,14 +17,14 @@ import signal
 import sys
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated, Any, Optional
+from typing import Annotated, Any
 
 import typer
 from typer.core import TyperCommand, TyperGroup
 
 from dusty_cli import __version__
 from dusty_cli.errors import DustyError, UsageError
-from dusty_cli.settings import CHOICES, DEFAULTS, DOCS
+from dusty_cli.model.settings import CHOICES, DEFAULTS, DOCS
 
 DEBUG_ENV = "DUSTY_DEBUG"
 DEFAULT_POLICY = Path(".dusty/policy.json")
@@ -37,8 +37,8 @@ class _DustyGroup(TyperGroup):
     """Runs a command and reports every failure as one line on stderr, with exit codes 0, 1, 2, 130
     (Ctrl-C) and 128 + N for the termination signal N (SIGTERM, SIGHUP, SIGQUIT)."""
 
-    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):  # noqa: ARG002
-        from dusty_cli.files import TERMINATING, raise_on_signal
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        from dusty_cli.reading.files import TERMINATING, raise_on_signal
 
         previous = {}
         for signum in TERMINATING:  # a termination signal unwinds like Ctrl-C: temp files are removed
@@ -115,8 +115,8 @@ def _fail(message: str, code: int) -> None:
     sys.exit(code)
 
 
-def _Signalled():  # noqa: N802 - the exception class, imported when needed
-    from dusty_cli.files import Signalled
+def _Signalled():
+    from dusty_cli.reading.files import Signalled
 
     return Signalled
 
@@ -126,7 +126,9 @@ _OUTPUT_ERRORS = {errno.EPIPE, errno.ENOSPC, errno.EBADF, errno.EIO, errno.EDQUO
 
 def _output_failed(error: OSError) -> bool:
     """True when ``error`` came from writing to stdout (full, closed, a broken pipe), not from a file."""
-    if isinstance(error, BrokenPipeError) or (error.errno in _OUTPUT_ERRORS and getattr(error, "filename", None) is None):
+    if isinstance(error, BrokenPipeError) or (
+        error.errno in _OUTPUT_ERRORS and getattr(error, "filename", None) is None
+    ):
         # Nothing more can be written there; let the exit not try again (and complain) either.
         with contextlib.suppress(OSError, ValueError, AttributeError):
             os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
@@ -140,7 +142,7 @@ def _flush_stdout() -> None:
 
 
 def _reason(error: OSError) -> str:
-    from dusty_cli.files import reason
+    from dusty_cli.reading.files import reason
 
     return "the reader closed the pipe" if isinstance(error, BrokenPipeError) else reason(error)
 
@@ -149,8 +151,11 @@ def _check_streams() -> None:
     """A closed stdout is an error, never a silent success; output the terminal cannot encode is
     printed with ASCII stand-ins ('->' for '→') instead of failing."""
     if sys.stdout is None:
-        _fail("dusty: error: the standard output is closed; run dusty with its output going to a terminal, "
-              "a file or a pipe", 1)  # fmt: skip
+        _fail(
+            "dusty: error: the standard output is closed; run dusty with its output going to a terminal, "
+            "a file or a pipe",
+            1,
+        )
     for stream in (sys.stdout, sys.stderr):
         encoding = (getattr(stream, "encoding", None) or "ascii").lower().replace("_", "-")
         if stream is not None and encoding not in ("utf-8", "utf8") and hasattr(stream, "reconfigure"):
@@ -162,9 +167,35 @@ def _ascii_fallback() -> str:
     """The name of a codec error handler that writes ASCII stand-ins for dusty's symbols, '?' for others."""
     import codecs
 
-    stand_ins = {"→": "->", "←": "<-", "↑": "^", "↓": "v", "✓": "+", "✗": "x", "·": ".", "…": "...", "─": "-",
-                 "│": "|", "α": "alpha", "γ": "gamma", "ε": "epsilon", "≥": ">=", "≤": "<=", "×": "x", "–": "-",
-                 "—": "-", "’": "'", "▁": "_", "▂": "_", "▃": "-", "▄": "-", "▅": "=", "▆": "=", "▇": "#", "█": "#"}  # fmt: skip
+    stand_ins = {
+        "→": "->",
+        "←": "<-",
+        "↑": "^",
+        "↓": "v",
+        "✓": "+",
+        "✗": "x",
+        "·": ".",
+        "…": "...",
+        "─": "-",
+        "│": "|",
+        "α": "alpha",
+        "γ": "gamma",
+        "ε": "epsilon",
+        "≥": ">=",
+        "≤": "<=",
+        "×": "x",
+        "–": "-",
+        "—": "-",
+        "’": "'",
+        "▁": "_",
+        "▂": "_",
+        "▃": "-",
+        "▄": "-",
+        "▅": "=",
+        "▆": "=",
+        "▇": "#",
+        "█": "#",
+    }
 
     def replace(error: UnicodeError):
         text = error.object[error.start : error.end]
@@ -217,7 +248,9 @@ class _DustyCommand(TyperCommand):
 def _command(group: typer.Typer, name: str, *examples: str):
     """Register a command on ``group``; its help ends with an Examples section listing ``examples``."""
     examples_text = "\n".join(f"  {example}" for example in examples)
-    return group.command(name, cls=_DustyCommand, epilog=f"Examples:\n\n\b\n{examples_text}")  # \b: click keeps the lines
+    return group.command(
+        name, cls=_DustyCommand, epilog=f"Examples:\n\n\b\n{examples_text}"
+    )  # \b: click keeps the lines
 
 
 class Interrupted(DustyError):
@@ -249,7 +282,8 @@ def _options(
         bool, typer.Option("--debug", help=f"Show the full traceback of an internal error (or set {DEBUG_ENV}=1).")
     ] = False,
     version: Annotated[
-        bool, typer.Option("--version", "-V", help="Print dusty's version and exit.", callback=_show_version, is_eager=True)
+        bool,
+        typer.Option("--version", "-V", help="Print dusty's version and exit.", callback=_show_version, is_eager=True),
     ] = False,
 ) -> None:
     """Calibrate the Dusty3000 vacuum robot: train tabular Q-learning on an apartment and read its routes."""
@@ -282,7 +316,7 @@ def _checked(name: str):
 
     def parse(text: str):
         from dusty_cli.errors import SettingsError
-        from dusty_cli.settings import check_setting
+        from dusty_cli.model.settings import check_setting
 
         try:
             return check_setting(name, _as_number(text) if isinstance(text, str) else text)
@@ -309,7 +343,7 @@ def _flag(name: str) -> str:
 
 
 def _setting_option(name: str) -> Any:
-    """The typed option of setting ``name``: its help, default and check come from ``dusty_cli.settings``."""
+    """The typed option of setting ``name``: its help, default and check come from ``dusty_cli.model.settings``."""
     default = getattr(DEFAULTS, name)
     if name in CHOICES:
         choices = "|".join(CHOICES[name])
@@ -318,8 +352,10 @@ def _setting_option(name: str) -> Any:
     if isinstance(default, bool):
         return Annotated[bool, typer.Option(f"{_flag(name)}/--no-{_flag(name)[2:]}", help=DOCS[name])]
     kind, metavar = (int, "<int>") if name in ("episodes", "max_steps", "seed", "check_every") else (float, "<float>")
-    option = typer.Option(_flag(name), help=DOCS[name], parser=_checked(name), metavar=metavar, show_default=default is not None)
-    return Annotated[Optional[kind], option]
+    option = typer.Option(
+        _flag(name), help=DOCS[name], parser=_checked(name), metavar=metavar, show_default=default is not None
+    )
+    return Annotated[kind | None, option]
 
 
 def _given(context: typer.Context, name: str) -> bool:
@@ -339,17 +375,17 @@ def with_settings(*names: str):
         signature = inspect.signature(command)
         kept = [p for p in signature.parameters.values() if p.name != "flags"]
         added = [
-            inspect.Parameter(name, inspect.Parameter.KEYWORD_ONLY, default=getattr(DEFAULTS, name),
-                              annotation=_setting_option(name))
+            inspect.Parameter(
+                name, inspect.Parameter.KEYWORD_ONLY, default=getattr(DEFAULTS, name), annotation=_setting_option(name)
+            )
             for name in names
-        ]  # fmt: skip
+        ]
         context = inspect.Parameter("_context", inspect.Parameter.POSITIONAL_OR_KEYWORD, annotation=typer.Context)
 
         @functools.wraps(command)
         def wrapper(_context: typer.Context, **kwargs: Any) -> Any:
             given = {name: kwargs.pop(name) for name in names}
-            flags = {name: value if _given(_context, name) else None
-                     for name, value in given.items()}  # fmt: skip
+            flags = {name: value if _given(_context, name) else None for name, value in given.items()}
             return command(flags=flags, **kwargs)
 
         wrapper.__signature__ = signature.replace(parameters=[context, *kept, *added])
@@ -360,6 +396,7 @@ def with_settings(*names: str):
 
 
 TRAINING_SETTINGS = tuple(DOCS)
+
 
 def _complete_apartment(incomplete: str) -> list[str]:
     """Apartment files (``.yaml``, ``.yml``) and folders that start like ``incomplete``."""
@@ -383,15 +420,20 @@ def _complete_apartment(incomplete: str) -> list[str]:
 
 ApartmentArg = Annotated[
     Path,
-    typer.Argument(help="The apartment YAML file.", show_default=False, metavar="APARTMENT",
-                   autocompletion=_complete_apartment),
-]  # fmt: skip
+    typer.Argument(
+        help="The apartment YAML file.", show_default=False, metavar="APARTMENT", autocompletion=_complete_apartment
+    ),
+]
 RoutesOpt = Annotated[
-    Routes, typer.Option("--routes", help="auto: every route up to 1000 rooms (a few above); all: every route at any size.")
+    Routes,
+    typer.Option("--routes", help="auto: every route up to 1000 rooms (a few above); all: every route at any size."),
 ]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print the result as JSON instead of text.")]
 KernelOpt = Annotated[
-    Kernel, typer.Option("--kernel", help="Training loop: python, compiled (needs dusty[fast]) or auto. Results are identical.")
+    Kernel,
+    typer.Option(
+        "--kernel", help="Training loop: python, compiled (needs dusty[fast]) or auto. Results are identical."
+    ),
 ]
 
 
@@ -402,7 +444,7 @@ def _console(stderr: bool = False):
 
 
 def _print_json(data: Any) -> None:
-    from dusty_cli.render import dumps
+    from dusty_cli.text.render import dumps
 
     typer.echo(dumps(data))
 
@@ -418,7 +460,7 @@ def _interruptible():
 
 def _progress(as_json: bool):
     """The progress bar's factory: on an interactive terminal only, never in CI or for --json."""
-    from dusty_cli.progress import progress_bar, wanted
+    from dusty_cli.text.progress import progress_bar, wanted
 
     err = _console(stderr=True)
     return progress_bar(err, enabled=wanted(as_json, err.is_terminal, os.environ))
@@ -429,7 +471,9 @@ def _progress(as_json: bool):
 
 
 @_command(
-    app, "train", "dusty train apartments/seven_rooms.yaml",
+    app,
+    "train",
+    "dusty train apartments/seven_rooms.yaml",
     "dusty train apartments/seven_rooms.yaml --epsilon 0.5 --epsilon-decay linear --until-converged",
     "dusty train apartments/five_rooms.yaml --seeds 20 --json",
 )
@@ -438,27 +482,37 @@ def train_command(
     apartment: ApartmentArg,
     flags: dict[str, Any],
     seeds: Annotated[
-        Optional[int],
-        typer.Option("--seeds", parser=_checked("seeds"), metavar="N",
-                     help="Train N independent runs (streams spawned from --seed), at most 1,000,000, and compare them; "
-                     "saves nothing."),
+        int | None,
+        typer.Option(
+            "--seeds",
+            parser=_checked("seeds"),
+            metavar="N",
+            help="Train N independent runs (streams spawned from --seed), at most 1,000,000, and compare them; "
+            "saves nothing.",
+        ),
     ] = None,
     kernel: KernelOpt = Kernel.AUTO,
     routes: RoutesOpt = Routes.AUTO,
     out: Annotated[Path, typer.Option("--out", help="Where to save the trained policy.")] = DEFAULT_POLICY,
     no_save: Annotated[bool, typer.Option("--no-save", help="Save nothing (the saved policy stays as it is).")] = False,
     plot: Annotated[
-        Optional[Path], typer.Option("--plot", metavar="FILE.svg", show_default=False,
-                                     help="Also write the learning curve as an SVG chart (with --seeds: every run and the median).")
+        Path | None,
+        typer.Option(
+            "--plot",
+            metavar="FILE.svg",
+            show_default=False,
+            help="Also write the learning curve as an SVG chart (with --seeds: every run and the median).",
+        ),
     ] = None,
     as_json: JsonOpt = False,
-) -> None:  # fmt: skip
+) -> None:
     """Train Q-learning on APARTMENT, print the normalized Q-table and routes, and save the policy.
 
     Settings come from the flags, then the file's training section, then the article's defaults.
     The result is compared with the exact solution (see 'dusty solve').
     """
-    from dusty_cli import render, run
+    from dusty_cli import run
+    from dusty_cli.text import render
 
     err = _console(stderr=True)
     _check_plot(plot, apartment)
@@ -482,14 +536,22 @@ def train_command(
         render.print_training(_console(), report)
 
 
-@_command(app, "solve", "dusty solve apartments/seven_rooms.yaml", "dusty solve apartments/seven_rooms.yaml --gamma 0.8 --json")
+@_command(
+    app,
+    "solve",
+    "dusty solve apartments/seven_rooms.yaml",
+    "dusty solve apartments/seven_rooms.yaml --gamma 0.8 --json",
+)
 @with_settings("gamma")
-def solve_command(apartment: ApartmentArg, flags: dict[str, Any], routes: RoutesOpt = Routes.AUTO, as_json: JsonOpt = False) -> None:
+def solve_command(
+    apartment: ApartmentArg, flags: dict[str, Any], routes: RoutesOpt = Routes.AUTO, as_json: JsonOpt = False
+) -> None:
     """Compute the exact Q-table the trainer converges to, and every optimal route.
 
     Value iteration on Q*(s,a) = R(s,a) + γ·max Q*(a,·) until no value changes by more than 1e-12.
     """
-    from dusty_cli import render, run
+    from dusty_cli import run
+    from dusty_cli.text import render
 
     report = run.solve(apartment, flags)
     render.print_warnings(_console(stderr=True), report.apartment)
@@ -522,27 +584,39 @@ def _complete_room(ctx: typer.Context, incomplete: str) -> list[str]:
 
 
 @_command(
-    app, "route", "dusty route --from kitchen", "dusty route",
+    app,
+    "route",
+    "dusty route --from kitchen",
+    "dusty route",
     "dusty route apartments/five_rooms.yaml --from bathroom --json",
 )
 def route_command(
     apartment: Annotated[
-        Optional[Path],
-        typer.Argument(help="Train on this apartment file first (nothing is saved) instead of reading the saved policy.",
-                       metavar="[APARTMENT]", show_default=False),
+        Path | None,
+        typer.Argument(
+            help="Train on this apartment file first (nothing is saved) instead of reading the saved policy.",
+            metavar="[APARTMENT]",
+            show_default=False,
+        ),
     ] = None,
     start: Annotated[
-        Optional[str],
-        typer.Option("--from", metavar="ROOM", autocompletion=_complete_room, show_default="every room",
-                     help="The room to start from (case, spaces, '-' and '_' don't matter)."),
+        str | None,
+        typer.Option(
+            "--from",
+            metavar="ROOM",
+            autocompletion=_complete_room,
+            show_default="every room",
+            help="The room to start from (case, spaces, '-' and '_' don't matter).",
+        ),
     ] = None,
     policy_path: Annotated[Path, typer.Option("--policy", help="The policy file to read.")] = DEFAULT_POLICY,
     routes: RoutesOpt = Routes.AUTO,
     as_json: JsonOpt = False,
-) -> None:  # fmt: skip
+) -> None:
     """Print the greedy route from a room, read from the saved policy without retraining."""
-    from dusty_cli import render, run
-    from dusty_cli.policy import PolicyNotFound
+    from dusty_cli import run
+    from dusty_cli.learning.policy import PolicyNotFound
+    from dusty_cli.text import render
 
     err = _console(stderr=True)
     try:
@@ -564,14 +638,17 @@ def route_command(
 
 @_command(app, "show", "dusty show apartments/seven_rooms.yaml", "dusty show apartments/seven_rooms.yaml --json")
 def show_command(
-    apartment: Annotated[Path, typer.Argument(help="The apartment YAML file to check.", show_default=False, metavar="APARTMENT")],
+    apartment: Annotated[
+        Path, typer.Argument(help="The apartment YAML file to check.", show_default=False, metavar="APARTMENT")
+    ],
     as_json: Annotated[bool, typer.Option("--json", help="Print the same facts as JSON instead of text.")] = False,
 ) -> None:
     """Check APARTMENT and print what dusty understood: rooms, doors, the reward matrix R, warnings.
 
     Nothing is trained or saved. Run it while writing an apartment file.
     """
-    from dusty_cli import render, run
+    from dusty_cli import run
+    from dusty_cli.text import render
 
     report = run.show(apartment)
     if as_json:
@@ -587,15 +664,17 @@ def init_command(
     ] = Path("apartment.yaml"),
 ) -> None:
     """Write a commented apartment file to start from (apartment.yaml by default); never overwrites a file."""
-    from dusty_cli import render, run
-
+    from dusty_cli import run
     from dusty_cli.names import printable
+    from dusty_cli.text import render
 
     report = run.init(path)
-    typer.echo(printable(
-        f"Wrote {report.path}: {render.plural(len(report.apartment.rooms), 'room')}, "
-        f"{render.plural(len(report.apartment.doors), 'door')}. Check it with 'dusty show {report.path}'."
-    ))  # fmt: skip
+    typer.echo(
+        printable(
+            f"Wrote {report.path}: {render.plural(len(report.apartment.rooms), 'room')}, "
+            f"{render.plural(len(report.apartment.doors), 'door')}. Check it with 'dusty show {report.path}'."
+        )
+    )
 
 
 # ----------------------------------------------------------------------------
@@ -612,34 +691,43 @@ app.add_typer(generate_app, name="generate")
 
 GenSeed = Annotated[int, typer.Option("--seed", help="Seed that picks the dusty rooms (and a random plan's doors).")]
 GenDusty = Annotated[
-    Optional[int], typer.Option("--dusty", metavar="N", help="How many dusty rooms the seed picks.", show_default="1")
+    int | None, typer.Option("--dusty", metavar="N", help="How many dusty rooms the seed picks.", show_default="1")
 ]
 GenDustyRoom = Annotated[
-    Optional[list[str]],
-    typer.Option("--dusty-room", metavar="NAME", help="A dusty room by name, instead of --dusty (repeat for more).",
-                 show_default=False),
-]  # fmt: skip
-GenName = Annotated[
-    Optional[str], typer.Option("--name", help="The apartment's name.", show_default="describes the plan")
+    list[str] | None,
+    typer.Option(
+        "--dusty-room",
+        metavar="NAME",
+        help="A dusty room by name, instead of --dusty (repeat for more).",
+        show_default=False,
+    ),
 ]
+GenName = Annotated[str | None, typer.Option("--name", help="The apartment's name.", show_default="describes the plan")]
 GenOut = Annotated[
-    Optional[Path],
+    Path | None,
     typer.Option("--out", help="Write the apartment file here (atomically).", show_default="print it"),
 ]
 
 
 _PLAN_FLAGS = {
-    "seed": "--seed", "width": "grid width W", "height": "grid height H", "floors": "--floors",
-    "rooms_per_floor": "--rooms-per-floor", "rooms": "--rooms", "extra_doors": "--extra-doors", "dusty": "--dusty",
-    "dusty_rooms": "--dusty-room", "name": "--name",
-}  # fmt: skip
+    "seed": "--seed",
+    "width": "grid width W",
+    "height": "grid height H",
+    "floors": "--floors",
+    "rooms_per_floor": "--rooms-per-floor",
+    "rooms": "--rooms",
+    "extra_doors": "--extra-doors",
+    "dusty": "--dusty",
+    "dusty_rooms": "--dusty-room",
+    "name": "--name",
+}
 """How the generators' arguments are called on the command line."""
 
 
 @contextlib.contextmanager
 def _plan_flags():
     """A generator's argument error, worded with the command line's flags."""
-    from dusty_cli.generate import PlanError
+    from dusty_cli.model.generate import PlanError
 
     try:
         yield
@@ -647,9 +735,9 @@ def _plan_flags():
         raise UsageError(error.worded(_PLAN_FLAGS)) from None
 
 
-def _write_generated(plan, out: Optional[Path]) -> None:
+def _write_generated(plan, out: Path | None) -> None:
     """Print the plan's YAML, or write it to ``out`` and say so."""
-    from dusty_cli.apartment import MAX_FILE_BYTES
+    from dusty_cli.model.apartment import MAX_FILE_BYTES
     from dusty_cli.names import listing
 
     text = plan.to_yaml()
@@ -662,7 +750,7 @@ def _write_generated(plan, out: Optional[Path]) -> None:
     if out is None:
         typer.echo(text, nl=False)
         return
-    from dusty_cli.files import write_atomic
+    from dusty_cli.reading.files import write_atomic
 
     try:
         write_atomic(out, text)
@@ -674,7 +762,9 @@ def _write_generated(plan, out: Optional[Path]) -> None:
     typer.echo(printable(f"Wrote {out}: {len(plan.rooms)} rooms, {len(plan.doors)} doors, dust in {dust}."))
 
 
-@_command(generate_app, "grid", "dusty generate grid 5 5 --out grid.yaml", "dusty generate grid 20 10 --dusty 3 --seed 7")
+@_command(
+    generate_app, "grid", "dusty generate grid 5 5 --out grid.yaml", "dusty generate grid 20 10 --dusty 3 --seed 7"
+)
 def generate_grid_command(
     width: Annotated[int, typer.Argument(metavar="W", help="Rooms per row, at least 1.", show_default=False)],
     height: Annotated[int, typer.Argument(metavar="H", help="Rows, at least 1.", show_default=False)],
@@ -685,7 +775,7 @@ def generate_grid_command(
     out: GenOut = None,
 ) -> None:
     """A W x H grid of rooms r1c1 … rHcW, each with a door to its neighbours."""
-    from dusty_cli.generate import grid_plan
+    from dusty_cli.model.generate import grid_plan
 
     with _plan_flags():
         plan = grid_plan(width, height, seed=seed, dusty=dusty, dusty_rooms=dusty_room or (), name=name)
@@ -693,12 +783,16 @@ def generate_grid_command(
 
 
 @_command(
-    generate_app, "building", "dusty generate building --floors 3 --rooms-per-floor 6 --out house.yaml",
+    generate_app,
+    "building",
+    "dusty generate building --floors 3 --rooms-per-floor 6 --out house.yaml",
     "dusty generate building --floors 10 --rooms-per-floor 20 --dusty 4",
 )
 def generate_building_command(
     floors: Annotated[int, typer.Option("--floors", help="Floors, at least 1.", show_default=False)],
-    rooms_per_floor: Annotated[int, typer.Option("--rooms-per-floor", help="Rooms on each floor, at least 1.", show_default=False)],
+    rooms_per_floor: Annotated[
+        int, typer.Option("--rooms-per-floor", help="Rooms on each floor, at least 1.", show_default=False)
+    ],
     seed: GenSeed = 0,
     dusty: GenDusty = None,
     dusty_room: GenDustyRoom = None,
@@ -706,7 +800,7 @@ def generate_building_command(
     out: GenOut = None,
 ) -> None:
     """A building: on each floor a hallway with doors to the floor's rooms and to the stairs, which join the floors."""
-    from dusty_cli.generate import building_plan
+    from dusty_cli.model.generate import building_plan
 
     with _plan_flags():
         plan = building_plan(floors, rooms_per_floor, seed=seed, dusty=dusty, dusty_rooms=dusty_room or (), name=name)
@@ -714,12 +808,16 @@ def generate_building_command(
 
 
 @_command(
-    generate_app, "random", "dusty generate random --rooms 40 --extra-doors 10 --out plan.yaml",
+    generate_app,
+    "random",
+    "dusty generate random --rooms 40 --extra-doors 10 --out plan.yaml",
     "dusty generate random --rooms 200 --seed 3 --dusty 2",
 )
 def generate_random_command(
     rooms: Annotated[int, typer.Option("--rooms", help="Rooms, at least 1.", show_default=False)],
-    extra_doors: Annotated[int, typer.Option("--extra-doors", help="Doors beyond the random tree that connects the rooms.")] = 0,
+    extra_doors: Annotated[
+        int, typer.Option("--extra-doors", help="Doors beyond the random tree that connects the rooms.")
+    ] = 0,
     seed: GenSeed = 0,
     dusty: GenDusty = None,
     dusty_room: GenDustyRoom = None,
@@ -727,7 +825,7 @@ def generate_random_command(
     out: GenOut = None,
 ) -> None:
     """A random connected floor plan: a random tree of doors between the rooms, plus extra random doors."""
-    from dusty_cli.generate import random_plan
+    from dusty_cli.model.generate import random_plan
 
     with _plan_flags():
         plan = random_plan(rooms, extra_doors, seed=seed, dusty=dusty, dusty_rooms=dusty_room or (), name=name)
@@ -740,7 +838,7 @@ def generate_random_command(
 
 def _learner_list(text: str) -> tuple[str, ...]:
     """``--learners q,sarsa``: each name once, each one a learner."""
-    from dusty_cli.settings import LEARNERS
+    from dusty_cli.model.settings import LEARNERS
 
     names = tuple(name.strip() for name in text.split(",") if name.strip())
     if not names:
@@ -754,7 +852,9 @@ def _learner_list(text: str) -> tuple[str, ...]:
 
 
 @_command(
-    app, "compare", "dusty compare apartments/seven_rooms.yaml",
+    app,
+    "compare",
+    "dusty compare apartments/seven_rooms.yaml",
     "dusty compare apartments/seven_rooms.yaml --learners q,sarsa --seeds 20 --epsilon 0.2",
     "dusty compare apartments/five_rooms.yaml --until-converged --alpha-decay exponential --json",
 )
@@ -766,17 +866,26 @@ def compare_command(
         str, typer.Option("--learners", metavar="NAMES", help="The learners to compare, separated by commas.")
     ] = "q,sarsa,expected-sarsa,double-q",
     seeds: Annotated[
-        int, typer.Option("--seeds", parser=_checked("seeds"), metavar="N",
-                          help="Runs per learner, on streams spawned from --seed (the same for every learner), "
-                          "at most 1,000,000.")
+        int,
+        typer.Option(
+            "--seeds",
+            parser=_checked("seeds"),
+            metavar="N",
+            help="Runs per learner, on streams spawned from --seed (the same for every learner), at most 1,000,000.",
+        ),
     ] = 10,
     kernel: KernelOpt = Kernel.AUTO,
     plot: Annotated[
-        Optional[Path], typer.Option("--plot", metavar="FILE.svg", show_default=False,
-                                     help="Also draw each learner's median learning curve, side by side, as SVG.")
+        Path | None,
+        typer.Option(
+            "--plot",
+            metavar="FILE.svg",
+            show_default=False,
+            help="Also draw each learner's median learning curve, side by side, as SVG.",
+        ),
     ] = None,
     as_json: JsonOpt = False,
-) -> None:  # fmt: skip
+) -> None:
     """Train several learners on APARTMENT, each on the same N streams, and compare them in one table.
 
     Per learner: runs whose greedy route is optimal from every room, the final largest error against
@@ -784,18 +893,23 @@ def compare_command(
     Saves nothing.
     """
     from dusty_cli import run
-    from dusty_cli.render import print_warnings
-    from dusty_cli.render_compare import compare_json, print_compare
+    from dusty_cli.text.compare import compare_json, print_compare
+    from dusty_cli.text.render import print_warnings
 
     names = _learner_list(learners)
     _check_plot(plot, apartment)
     with _interruptible():
         report = run.compare_learners(apartment, flags, names, seeds, kernel=kernel, keep_curves=plot is not None)
     if plot is not None:
-        from dusty_cli.chart import learners_svg
+        from dusty_cli.drawing.chart import learners_svg
 
-        _write_chart(plot, learners_svg([(r.learner, r.curves or ()) for r in report.learners],
-                                        f"{report.apartment.name}: {seeds} runs per learner"))  # fmt: skip
+        _write_chart(
+            plot,
+            learners_svg(
+                [(r.learner, r.curves or ()) for r in report.learners],
+                f"{report.apartment.name}: {seeds} runs per learner",
+            ),
+        )
     print_warnings(_console(stderr=True), report.apartment)
     if as_json:
         _print_json(compare_json(report))
@@ -807,7 +921,7 @@ def compare_command(
 # dusty draw
 
 
-def _drawing_out(out: Optional[str], apartment: Path) -> tuple[Optional[Path], str]:
+def _drawing_out(out: str | None, apartment: Path) -> tuple[Path | None, str]:
     """Where the drawing goes (None: stdout) and its format, from --out's suffix."""
     if out == "-":
         return None, "svg"
@@ -827,42 +941,57 @@ def _drawing_out(out: Optional[str], apartment: Path) -> tuple[Optional[Path], s
 
 
 @_command(
-    app, "draw", "dusty draw apartments/seven_rooms.yaml", "dusty draw apartments/seven_rooms.yaml --exact --out seven.png",
+    app,
+    "draw",
+    "dusty draw apartments/seven_rooms.yaml",
+    "dusty draw apartments/seven_rooms.yaml --exact --out seven.png",
     "dusty draw grid.yaml --policy runs/grid.json --out grid.dot",
 )
 def draw_command(
     apartment: ApartmentArg,
     out: Annotated[
-        Optional[str],
-        typer.Option("--out", metavar="FILE", show_default="STEM.svg, STEM being APARTMENT's name without .yaml",
-                     help="The drawing: .svg, .dot (Graphviz) or .png (needs the png extra); - writes SVG to stdout."),
+        str | None,
+        typer.Option(
+            "--out",
+            metavar="FILE",
+            show_default="STEM.svg, STEM being APARTMENT's name without .yaml",
+            help="The drawing: .svg, .dot (Graphviz) or .png (needs the png extra); - writes SVG to stdout.",
+        ),
     ] = None,
     policy_path: Annotated[
-        Optional[Path],
-        typer.Option("--policy", metavar="PATH", show_default=False,
-                     help=f"Draw this saved policy (it must be of APARTMENT). Default: {DEFAULT_POLICY} when it is."),
+        Path | None,
+        typer.Option(
+            "--policy",
+            metavar="PATH",
+            show_default=False,
+            help=f"Draw this saved policy (it must be of APARTMENT). Default: {DEFAULT_POLICY} when it is.",
+        ),
     ] = None,
-    exact: Annotated[bool, typer.Option("--exact", help="Draw the exact solution's values (see 'dusty solve').")] = False,
-) -> None:  # fmt: skip
+    exact: Annotated[
+        bool, typer.Option("--exact", help="Draw the exact solution's values (see 'dusty solve').")
+    ] = False,
+) -> None:
     """Draw APARTMENT: rooms shaded by their best value, doors, and the best move from each room as an arrow.
 
     The values come from the saved policy when it belongs to APARTMENT, else from the exact solution;
     a line on stderr says which. A grid plan (positions on whole-number cells, doors between
     neighbours) is drawn as a floor-plan heat map.
     """
-    from dusty_cli import render, run
-    from dusty_cli.policy import PolicyNotFound
+    from dusty_cli import run
+    from dusty_cli.learning.policy import PolicyNotFound
+    from dusty_cli.text import render
 
     if exact and policy_path is not None:
         raise UsageError("give either --policy PATH or --exact, not both")
     target, fmt = _drawing_out(out, apartment)
     if fmt == "png":
-        from dusty_cli.png import require
+        from dusty_cli.drawing.png import require
 
         require()
     try:
-        report = run.draw(apartment, out=target, format=fmt, policy_path=policy_path,
-                          default_policy=DEFAULT_POLICY, exact=exact)  # fmt: skip
+        report = run.draw(
+            apartment, out=target, format=fmt, policy_path=policy_path, default_policy=DEFAULT_POLICY, exact=exact
+        )
     except PolicyNotFound:
         raise DustyError(_missing_policy_hint(policy_path or DEFAULT_POLICY)) from None
     except run.PolicyOfAnotherApartment as error:
@@ -872,7 +1001,9 @@ def draw_command(
         else:
             why = f"it is the policy of {error.policy.apartment} ({error.policy.source}), not of {source}"
         train = f"dusty train {source}" + ("" if Path(error.path) == DEFAULT_POLICY else f" --out {error.path}")
-        raise UsageError(f"{error.path}: {why}; train it with '{train}', or draw the exact values with --exact") from None
+        raise UsageError(
+            f"{error.path}: {why}; train it with '{train}', or draw the exact values with --exact"
+        ) from None
     err = _console(stderr=True)
     render.print_warnings(err, report.apartment)
     if report.stale:
@@ -883,13 +1014,16 @@ def draw_command(
         origin = f"the saved policy {report.policy_path}"
     else:
         origin = "the exact solution" + (f" ({report.why_exact})" if report.why_exact != "asked for" else "")
-    err.print(f"dusty draw: drew {report.apartment.source} with the values of {origin} to {where}", markup=False,
-              soft_wrap=True)  # fmt: skip
+    err.print(
+        f"dusty draw: drew {report.apartment.source} with the values of {origin} to {where}",
+        markup=False,
+        soft_wrap=True,
+    )
     if report.text is not None:
         typer.echo(report.text, nl=False)
 
 
-def _check_plot(plot: Optional[Path], apartment: Path) -> None:
+def _check_plot(plot: Path | None, apartment: Path) -> None:
     """Refuse a --plot name that is not .svg, or that is the apartment file, before anything is trained."""
     if plot is None:
         return
@@ -898,26 +1032,30 @@ def _check_plot(plot: Optional[Path], apartment: Path) -> None:
     if plot.resolve() == apartment.resolve():
         raise UsageError(f"--plot {plot}: is the apartment file itself; choose another name for the chart")
     if plot.parent.exists() and not plot.parent.is_dir():
-        raise DustyError(f"{plot}: cannot write the chart ({plot.parent} is a file, not a folder); choose another place with --plot")
+        raise DustyError(
+            f"{plot}: cannot write the chart ({plot.parent} is a file, not a folder); choose another place with --plot"
+        )
 
 
-def _write_plot(plot: Optional[Path], apartment, curves) -> None:
+def _write_plot(plot: Path | None, apartment, curves) -> None:
     """Write the learning-curve chart of ``curves`` (one per run) to ``plot``, atomically."""
     if plot is None:
         return
-    from dusty_cli.chart import curve_svg
+    from dusty_cli.drawing.chart import curve_svg
 
     runs = f"{len(curves)} runs" if len(curves) > 1 else "learning curve"
     _write_chart(plot, curve_svg(curves, f"{apartment.name}: {runs}"))
 
 
 def _write_chart(plot: Path, svg: str) -> None:
-    from dusty_cli.files import write_atomic
+    from dusty_cli.reading.files import write_atomic
 
     try:
         write_atomic(plot, svg)
     except OSError as error:
-        raise DustyError(f"{plot}: cannot write the chart ({error.strerror}); choose another place with --plot") from None
+        raise DustyError(
+            f"{plot}: cannot write the chart ({error.strerror}); choose another place with --plot"
+        ) from None
 
 
 # ----------------------------------------------------------------------------
@@ -927,41 +1065,62 @@ SCHEDULER_ENV = "DUSTY_SCHEDULER"
 
 
 @_command(
-    app, "sweep", "dusty sweep sweeps/calibrate.yaml", "dusty sweep sweeps/calibrate.yaml --jobs 2 --json",
-    "dusty sweep sweeps/calibrate.yaml --check", "dusty sweep sweeps/calibrate.yaml --plot summary.svg",
+    app,
+    "sweep",
+    "dusty sweep sweeps/calibrate.yaml",
+    "dusty sweep sweeps/calibrate.yaml --jobs 2 --json",
+    "dusty sweep sweeps/calibrate.yaml --check",
+    "dusty sweep sweeps/calibrate.yaml --plot summary.svg",
     "dusty sweep sweeps/calibrate.yaml --scheduler tcp://scheduler:8786",
 )
 def sweep_command(
     sweep_file: Annotated[Path, typer.Argument(help="The sweep YAML file.", show_default=False, metavar="SWEEP")],
     out: Annotated[
-        Optional[Path],
-        typer.Option("--out", help="The results file (JSON Lines); runs already in it are skipped.",
-                     show_default="SWEEP's name with .results.jsonl, beside it"),
+        Path | None,
+        typer.Option(
+            "--out",
+            help="The results file (JSON Lines); runs already in it are skipped.",
+            show_default="SWEEP's name with .results.jsonl, beside it",
+        ),
     ] = None,
     jobs: Annotated[
-        Optional[int],
-        typer.Option("--jobs", "-j", min=1, max=4096, metavar="N", help="Local processes to run on.",
-                     show_default="every core"),
+        int | None,
+        typer.Option(
+            "--jobs", "-j", min=1, max=4096, metavar="N", help="Local processes to run on.", show_default="every core"
+        ),
     ] = None,
     scheduler: Annotated[
-        Optional[str],
-        typer.Option("--scheduler", envvar=SCHEDULER_ENV, metavar="tcp://HOST:8786", show_default="run locally",
-                     help=f"Run on the Dask cluster of this scheduler (or set {SCHEDULER_ENV}); needs dusty[dask]."),
+        str | None,
+        typer.Option(
+            "--scheduler",
+            envvar=SCHEDULER_ENV,
+            metavar="tcp://HOST:8786",
+            show_default="run locally",
+            help=f"Run on the Dask cluster of this scheduler (or set {SCHEDULER_ENV}); needs dusty[dask].",
+        ),
     ] = None,
     kernel: KernelOpt = Kernel.AUTO,
-    check: Annotated[bool, typer.Option("--check", help="Only check the sweep file and its apartments; run nothing.")] = False,
+    check: Annotated[
+        bool, typer.Option("--check", help="Only check the sweep file and its apartments; run nothing.")
+    ] = False,
     plot: Annotated[
-        Optional[Path], typer.Option("--plot", metavar="FILE.svg", show_default=False,
-                                     help="Also draw the summary as an SVG chart: per combination, the runs' largest error."),
+        Path | None,
+        typer.Option(
+            "--plot",
+            metavar="FILE.svg",
+            show_default=False,
+            help="Also draw the summary as an SVG chart: per combination, the runs' largest error.",
+        ),
     ] = None,
     as_json: JsonOpt = False,
-) -> None:  # fmt: skip
+) -> None:
     """Train every apartment x settings combination x seed of a sweep file, on every core or a Dask cluster.
 
     Results stream to a JSON Lines file, one line per run, sorted by run key at the end; rerunning the
     command resumes where it stopped. A summary per settings combination is printed.
     """
-    from dusty_cli import render_sweep, run
+    from dusty_cli import run
+    from dusty_cli.text import sweep as render_sweep
 
     if scheduler is not None and not scheduler.strip():
         scheduler = None
@@ -974,7 +1133,7 @@ def sweep_command(
             raise UsageError(f"--plot {plot}: the summary chart is written as SVG; end the name with .svg")
         if plot.resolve() == sweep_file.resolve():
             raise UsageError(f"--plot {plot}: is the sweep file itself; choose another name for the chart")
-    from dusty_cli.render import print_warnings
+    from dusty_cli.text.render import print_warnings
 
     err = _console(stderr=True)
     if check:
@@ -986,28 +1145,33 @@ def sweep_command(
         else:
             render_sweep.print_sweep_check(_console(), report)
         return
-    from dusty_cli.progress import progress_bar, wanted
+    from dusty_cli.text.progress import progress_bar, wanted
 
     try:
         with progress_bar(err, wanted(as_json, err.is_terminal, os.environ), label="sweep") as progress:
             report = run.sweep(sweep_file, out=out, jobs=jobs, scheduler=scheduler, kernel=kernel, progress=progress)
     except KeyboardInterrupt:
-        raise Interrupted("sweep interrupted; the runs that finished are in the results file, "
-                          "run the same command again to resume") from None  # fmt: skip
+        raise Interrupted(
+            "sweep interrupted; the runs that finished are in the results file, run the same command again to resume"
+        ) from None
     except _Signalled() as caught:  # SIGTERM and the like: the same, with exit code 128 + N
-        stopped = Interrupted(f"sweep stopped by {caught.name}; the runs that finished are in the results file, "
-                              "run the same command again to resume")  # fmt: skip
+        stopped = Interrupted(
+            f"sweep stopped by {caught.name}; the runs that finished are in the results file, "
+            "run the same command again to resume"
+        )
         stopped.exit_code = 128 + caught.signum
         raise stopped from None
     for place in report.plan.apartments:
         print_warnings(err, place.apartment)
     if plot is not None:
-        from dusty_cli.files import write_atomic
+        from dusty_cli.reading.files import write_atomic
 
         try:
             write_atomic(plot, render_sweep.summary_svg(report))
         except OSError as error:
-            raise DustyError(f"{plot}: cannot write the chart ({error.strerror}); choose another place with --plot") from None
+            raise DustyError(
+                f"{plot}: cannot write the chart ({error.strerror}); choose another place with --plot"
+            ) from None
     if as_json:
         _print_json(render_sweep.sweep_json(report))
     else:

@@ -27,8 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dusty_cli.rewards import Rewards
-from dusty_cli.values import greedy_slots, max_error, normalize, room_max
+from dusty_cli.learning.values import greedy_slots, max_error, normalize, room_max
+from dusty_cli.model.rewards import Rewards
 
 TOLERANCE = 1e-12
 """Value iteration stops once no value changes by more than this (times max(1, max |Q|))."""
@@ -64,9 +64,14 @@ def slip_per_room(slip, n_rooms: int) -> tuple[float, ...]:
 
 
 def solve(
-    rewards: Rewards, gamma: float, tolerance: float = TOLERANCE, max_iterations: int = MAX_ITERATIONS, *,
-    slip=None, epsilon: float = 0.0,
-) -> Solution:  # fmt: skip
+    rewards: Rewards,
+    gamma: float,
+    tolerance: float = TOLERANCE,
+    max_iterations: int = MAX_ITERATIONS,
+    *,
+    slip=None,
+    epsilon: float = 0.0,
+) -> Solution:
     """Value iteration from Q = 0 until the largest change is below ``tolerance``.
 
     ``slip`` (one probability or one per room) and ``epsilon`` (the value of a room is
@@ -157,7 +162,9 @@ def reference(rewards: Rewards, settings, slip=None, q_star: Solution | None = N
     """
     final = settings.epsilon if settings.epsilon_decay == "none" else settings.epsilon_min
     if settings.learner in ("sarsa", "expected-sarsa") and final > 0:
-        return solve(rewards, settings.gamma, slip=slip, epsilon=final), f"the epsilon-greedy fixed point (epsilon={final:g})"
+        return solve(
+            rewards, settings.gamma, slip=slip, epsilon=final
+        ), f"the epsilon-greedy fixed point (epsilon={final:g})"
     return (q_star if q_star is not None else solve(rewards, settings.gamma, slip=slip)), "Q*"
 
 

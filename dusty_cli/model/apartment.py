@@ -19,20 +19,20 @@ import math
 import os
 import re
 from array import array
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field, fields
 from functools import cached_property
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, Mapping
+from typing import Any
 
 import yaml
 
 from dusty_cli.errors import ApartmentError, SettingsError
-from dusty_cli.files import NotARegularFile, TooBig, read_bounded, reason
+from dusty_cli.model.rewards import Rewards
+from dusty_cli.model.settings import SETTING_NAMES, check_setting, describe, maximum, upper_bound
 from dusty_cli.names import describe_character, invisible, listing, nfc, normalize_name, printable, suggestion
-from dusty_cli.rewards import Rewards
-from dusty_cli.settings import SETTING_NAMES, check_setting, describe, maximum, upper_bound
+from dusty_cli.reading.files import NotARegularFile, TooBig, read_bounded, reason
 
 MAX_FILE_BYTES = 32 * 1024 * 1024
 """Apartment files larger than this (32 MiB) are refused before parsing."""
@@ -219,7 +219,9 @@ def parse_apartment(data: bytes | str, source: str = "<apartment>", path: str | 
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as error:
-        line, column = _position(raw.decode("utf-8", errors="replace"), len(raw[: error.start].decode("utf-8", "replace")))
+        line, column = _position(
+            raw.decode("utf-8", errors="replace"), len(raw[: error.start].decode("utf-8", "replace"))
+        )
         raise ApartmentError(
             f"{where}:{line}:{column}: the file is not UTF-8 text (the byte 0x{raw[error.start]:02x} here); "
             "save it as UTF-8"
@@ -319,7 +321,10 @@ def _syntax_error(error: yaml.MarkedYAMLError, text: str, where: str) -> Apartme
         or problem.startswith("expected <block end>")
         or problem.startswith("mapping values are not allowed")
     ):
-        previous = next((i for i in range(mark.line - 1, -1, -1) if lines[i].strip() and not lines[i].lstrip().startswith("#")), None)
+        previous = next(
+            (i for i in range(mark.line - 1, -1, -1) if lines[i].strip() and not lines[i].lstrip().startswith("#")),
+            None,
+        )
         if previous is not None:
             mine = len(line) - len(line.lstrip(" "))
             theirs = len(lines[previous]) - len(lines[previous].lstrip(" "))
@@ -381,8 +386,14 @@ def _kind(node: yaml.Node) -> str:
 
 _CONTROL = re.compile("[\x00-\x1f\x7f-\x9f]")
 _NULLS = {"", "~", "null", "Null", "NULL"}
-_PLAIN_EVENTS = (yaml.SequenceEndEvent, yaml.MappingEndEvent, yaml.DocumentStartEvent, yaml.DocumentEndEvent,
-                 yaml.StreamStartEvent, yaml.StreamEndEvent)  # fmt: skip
+_PLAIN_EVENTS = (
+    yaml.SequenceEndEvent,
+    yaml.MappingEndEvent,
+    yaml.DocumentStartEvent,
+    yaml.DocumentEndEvent,
+    yaml.StreamStartEvent,
+    yaml.StreamEndEvent,
+)
 _VALUE_EVENTS = (yaml.ScalarEvent, yaml.SequenceStartEvent, yaml.MappingStartEvent)
 _SPECIAL_WORDS = ("<<", "=")
 
@@ -391,10 +402,14 @@ def _simple(event: yaml.ScalarEvent, flow: bool) -> bool:
     """True for the common room name that needs no check: ASCII, printable, trimmed, one line, no special word."""
     value = event.value
     return bool(
-        value and value.isascii() and value.isprintable() and value[0] != " " and value[-1] != " "
+        value
+        and value.isascii()
+        and value.isprintable()
+        and value[0] != " "
+        and value[-1] != " "
         and not (event.implicit[0] and value in _SPECIAL_WORDS)
         and (flow or event.start_mark.line == event.end_mark.line)
-    )  # fmt: skip
+    )
 
 
 _SCALARS_IN_A_SHORT_LIST = 3
@@ -517,9 +532,10 @@ class _Reader:
             if self.rooms_read and len(node.value) >= len(self.rooms):  # its keys are rooms (slip, positions)
                 rooms = len(self.rooms)
                 raise self.fail(
-                    key, f"this mapping has more keys than the {rooms:,} room{'s' * (rooms != 1)} listed above; "
+                    key,
+                    f"this mapping has more keys than the {rooms:,} room{'s' * (rooms != 1)} listed above; "
                     "give each room at most one",
-                )  # fmt: skip
+                )
             node.value.append((key, self.node(self.next(), depth - 1)))
         return node
 
@@ -554,7 +570,9 @@ class _Reader:
     def document(self) -> Apartment:
         self.next()  # the stream starts
         if isinstance(self.next(), yaml.StreamEndEvent):
-            raise ApartmentError(f"{self.where}: the file holds only comments; an apartment needs rooms, doors and dusty")
+            raise ApartmentError(
+                f"{self.where}: the file holds only comments; an apartment needs rooms, doors and dusty"
+            )
         event = self.next()
         if not isinstance(event, yaml.MappingStartEvent):
             node = self.scalar(event) if isinstance(event, yaml.ScalarEvent) else self.stub(event)
@@ -582,7 +600,9 @@ class _Reader:
         key = self.scalar(event)
         name = key.value
         if name in seen:
-            raise self.fail(key, f"duplicate key '{_shown(name)}' (first on line {_line(seen[name][0])}); keep only one of them")
+            raise self.fail(
+                key, f"duplicate key '{_shown(name)}' (first on line {_line(seen[name][0])}); keep only one of them"
+            )
         if name not in allowed:
             hint = suggestion(name, allowed, noun="keys", limit=len(allowed))
             raise self.fail(key, f"unknown key '{_shown(name)}' in {what}; {hint}")
@@ -629,8 +649,15 @@ class _Reader:
         if not value:
             raise self.fail(node, f"{what} is empty; give it a name")
         if _CONTROL.search(node.value):
-            raise self.fail(node, f"{what} '{_shown(node.value)}' holds a line break or control character; write it on one line")
-        if room and node.style is None and node.start_mark.line != node.end_mark.line and not getattr(node, "flow", True):
+            raise self.fail(
+                node, f"{what} '{_shown(node.value)}' holds a line break or control character; write it on one line"
+            )
+        if (
+            room
+            and node.style is None
+            and node.start_mark.line != node.end_mark.line
+            and not getattr(node, "flow", True)
+        ):
             lines = _lines(self.yaml_text)
             line = node.start_mark.line + 1
             column = len(lines[line]) - len(lines[line].lstrip(" ")) + 1 if line < len(lines) else 1
@@ -642,9 +669,10 @@ class _Reader:
             hidden = invisible(value)
             if hidden is not None:
                 raise self.fail(
-                    node, f"{what} '{_shown(value)}' holds the invisible character {describe_character(hidden)}; "
+                    node,
+                    f"{what} '{_shown(value)}' holds the invisible character {describe_character(hidden)}; "
                     "remove it, so that the name looks like what it is",
-                )  # fmt: skip
+                )
             value = nfc(value)
         return value
 
@@ -673,12 +701,15 @@ class _Reader:
             if key == room:
                 key = room  # one string for both
             if not key:
-                raise self.fail(item, f"room name '{_shown(room)}' is nothing but '-', '_' and spaces; give it a real name")
+                raise self.fail(
+                    item, f"room name '{_shown(room)}' is nothing but '-', '_' and spaces; give it a real name"
+                )
             first = index.get(key)
             if first is not None:
                 if rooms[first] == room:
                     raise self.fail(
-                        item, f"room '{_shown(room)}' is listed twice (first on line {lines[first]}); list each room once"
+                        item,
+                        f"room '{_shown(room)}' is listed twice (first on line {lines[first]}); list each room once",
                     )
                 raise self.fail(
                     item,
@@ -686,7 +717,9 @@ class _Reader:
                     "spaces, '-' and '_' are ignored; give each room its own name",
                 )
             if len(rooms) >= MAX_ROOMS:
-                raise self.fail(item, f"more than {MAX_ROOMS:,} rooms; dusty reads apartments of at most {MAX_ROOMS:,} rooms")
+                raise self.fail(
+                    item, f"more than {MAX_ROOMS:,} rooms; dusty reads apartments of at most {MAX_ROOMS:,} rooms"
+                )
             index[key] = len(rooms)
             lines.append(_line(item))
             rooms.append(room)
@@ -726,10 +759,14 @@ class _Reader:
                         a, b = index.get(first.value), index.get(second.value)
                         end = step()
                         if (
-                            end.__class__ is yaml.SequenceEndEvent and a is not None and b is not None and a != b
-                            and _simple(first, flow) and _simple(second, flow)
+                            end.__class__ is yaml.SequenceEndEvent
+                            and a is not None
+                            and b is not None
+                            and a != b
+                            and _simple(first, flow)
+                            and _simple(second, flow)
                             and ((min(a, b) << 21) | max(a, b)) not in keys
-                        ):  # fmt: skip
+                        ):
                             keys.add((min(a, b) << 21) | max(a, b))
                             self.door_a.append(a)
                             self.door_b.append(b)
@@ -751,9 +788,9 @@ class _Reader:
                 size += 1
                 if size > 2:  # refused at once: a door of a million names costs no more than one of three
                     raise self.fail(
-                        self.stub(door), "a door must be a pair of two room names, like [hallway, kitchen]; "
-                        "this one has more than two",
-                    )  # fmt: skip
+                        self.stub(door),
+                        "a door must be a pair of two room names, like [hallway, kitchen]; this one has more than two",
+                    )
                 if isinstance(event, yaml.ScalarEvent):
                     item = self.room_item(event, flow)
                 else:
@@ -763,12 +800,15 @@ class _Reader:
                     items.append(item)
             if size != 2:
                 raise self.fail(
-                    self.stub(door), f"a door must be a pair of two room names, like [hallway, kitchen]; "
+                    self.stub(door),
+                    f"a door must be a pair of two room names, like [hallway, kitchen]; "
                     f"this one has {size} item{'s' * (size != 1)}",
-                )  # fmt: skip
+                )
             count += 1
             if count > MAX_DOORS:
-                raise self.fail(door, f"more than {MAX_DOORS:,} doors; dusty reads apartments of at most {MAX_DOORS:,} doors")
+                raise self.fail(
+                    door, f"more than {MAX_DOORS:,} doors; dusty reads apartments of at most {MAX_DOORS:,} doors"
+                )
             if self.rooms_read:
                 self.add_door(items[0], items[1], door)
             else:  # the rooms come later in the file: keep the door, but refuse a repeat at once
@@ -776,13 +816,17 @@ class _Reader:
         return start
 
     def pending_door(self, a: yaml.Node, b: yaml.Node, door: yaml.Node) -> None:
-        names = [normalize_name(self.text(a, "a room name", room=True)), normalize_name(self.text(b, "a room name", room=True))]
+        names = [
+            normalize_name(self.text(a, "a room name", room=True)),
+            normalize_name(self.text(b, "a room name", room=True)),
+        ]
         key = (min(names), max(names))
         if key in self.pending_keys:
             raise self.fail(
-                door, f"duplicate door between '{_shown(a.value.strip())}' and '{_shown(b.value.strip())}' (first on "
+                door,
+                f"duplicate door between '{_shown(a.value.strip())}' and '{_shown(b.value.strip())}' (first on "
                 f"line {self.pending_keys[key]}); doors go both ways, so list each one once",
-            )  # fmt: skip
+            )
         self.pending_keys[key] = _line(door)
         self.pending_doors.append((a, b, door))
 
@@ -792,12 +836,14 @@ class _Reader:
         rooms = self.rooms
         if a == b:
             raise self.fail(
-                door, f"door from '{_shown(rooms[a])}' to itself; remove it (with stay: true the robot may stay in a dusty room)"
+                door,
+                f"door from '{_shown(rooms[a])}' to itself; remove it (with stay: true the robot may stay in a dusty room)",
             )
         key = (min(a, b) << 21) | max(a, b)
         if key in self.door_keys:
-            first = next(self.door_lines[i] for i in range(len(self.door_a))
-                         if {self.door_a[i], self.door_b[i]} == {a, b})  # fmt: skip
+            first = next(
+                self.door_lines[i] for i in range(len(self.door_a)) if {self.door_a[i], self.door_b[i]} == {a, b}
+            )
             raise self.fail(
                 door,
                 f"duplicate door between '{_shown(rooms[a])}' and '{_shown(rooms[b])}' (first on line {first}); "
@@ -830,7 +876,9 @@ class _Reader:
                     item, f"'{_shown(shown)}' is listed twice under 'dusty' (first on line {seen[name]}); list it once"
                 )
             if len(seen) >= MAX_ROOMS:
-                raise self.fail(item, f"more than {MAX_ROOMS:,} dusty rooms; an apartment has at most {MAX_ROOMS:,} rooms")
+                raise self.fail(
+                    item, f"more than {MAX_ROOMS:,} dusty rooms; an apartment has at most {MAX_ROOMS:,} rooms"
+                )
             seen[name] = _line(item)
             if self.rooms_read:
                 self.room(item, "'dusty'")
@@ -852,7 +900,8 @@ class _Reader:
                 raise
             if room in lines:
                 raise self.fail(
-                    item, f"'{_shown(self.rooms[room])}' is listed twice under 'dusty' (first on line {lines[room]}); list it once"
+                    item,
+                    f"'{_shown(self.rooms[room])}' is listed twice under 'dusty' (first on line {lines[room]}); list it once",
                 )
             lines[room] = _line(item)
             dusty.append(room)
@@ -891,7 +940,8 @@ class _Reader:
             room = self.room(key, "'slip'")
             if room in lines:
                 raise self.fail(
-                    key, f"'{_shown(self.rooms[room])}' is listed twice under 'slip' (first on line {lines[room]}); list it once"
+                    key,
+                    f"'{_shown(self.rooms[room])}' is listed twice under 'slip' (first on line {lines[room]}); list it once",
                 )
             lines[room] = _line(key)
             per_room[room] = self.probability(value, f"'slip' of '{_shown(self.rooms[room])}'")
@@ -940,11 +990,16 @@ class _Reader:
         try:
             return check_setting(name, number)
         except SettingsError:  # said with the value as written, not as Python read it
-            numeric = isinstance(number, (int, float)) and not isinstance(number, bool) or isinstance(number, _Digits)
+            numeric = (isinstance(number, (int, float)) and not isinstance(number, bool)) or isinstance(number, _Digits)
             shown = _digits_shown(value.value) if numeric else _kind(value)
             rule = describe(name)
             limit = maximum(name)
-            if limit and isinstance(number, (int, _Digits)) and not isinstance(number, bool) and _too_large(number, name):
+            if (
+                limit
+                and isinstance(number, (int, _Digits))
+                and not isinstance(number, bool)
+                and _too_large(number, name)
+            ):
                 rule += f" and {limit}"
             raise self.fail(value, f"in 'training': {name} must be {rule}, not {shown}") from None
 
@@ -986,7 +1041,8 @@ class _Reader:
             room = self.room(name_node, "'positions'")
             if room in lines:
                 raise self.fail(
-                    name_node, f"'{_shown(self.rooms[room])}' has two positions (first on line {lines[room]}); give it one"
+                    name_node,
+                    f"'{_shown(self.rooms[room])}' has two positions (first on line {lines[room]}); give it one",
                 )
             lines[room] = _line(name_node)
         return lines
@@ -999,7 +1055,8 @@ class _Reader:
         rooms = self.rooms
         if not isinstance(node, yaml.MappingNode):
             raise self.fail(
-                node, "'positions' must be a mapping of rooms to [x, y], like positions: {hallway: [0, 0]}, "
+                node,
+                "'positions' must be a mapping of rooms to [x, y], like positions: {hallway: [0, 0]}, "
                 f"not {_kind(node)}",
             )
         if not node.value:
@@ -1022,7 +1079,8 @@ class _Reader:
                 number = _number(item)
                 if isinstance(number, _Surprise):
                     raise self.fail(
-                        item, f"the position of '{_shown(rooms[room])}' is written {_shown(item.value)}, {number.advice}"
+                        item,
+                        f"the position of '{_shown(rooms[room])}' is written {_shown(item.value)}, {number.advice}",
                     )
                 if isinstance(number, (int, float)) and not isinstance(number, bool):
                     try:
@@ -1031,7 +1089,8 @@ class _Reader:
                         number = math.inf
                 if not isinstance(number, float) or not math.isfinite(number):
                     raise self.fail(
-                        item, f"the position of '{_shown(rooms[room])}' must be two finite numbers [x, y]; "
+                        item,
+                        f"the position of '{_shown(rooms[room])}' must be two finite numbers [x, y]; "
                         f"{_kind(item)} is not one",
                     )
                 point.append(number + 0.0)  # -0.0 is the point 0.0
@@ -1039,7 +1098,8 @@ class _Reader:
             if where in taken:
                 other = taken[where]
                 raise self.fail(
-                    value, f"'{_shown(rooms[room])}' is on the same point as '{_shown(rooms[other])}' "
+                    value,
+                    f"'{_shown(rooms[room])}' is on the same point as '{_shown(rooms[other])}' "
                     f"(line {lines[other]}); give each room its own position",
                 )
             taken[where] = room
@@ -1055,9 +1115,7 @@ class _Reader:
 def _several_rooms(text: str, reader: _Reader) -> str:
     parts = [part.strip() for part in text.split(",") if part.strip()]
     listed = ", ".join(parts)
-    return (
-        f"unknown room '{_shown(text.strip())}' in 'dusty'; to name several rooms, write a list: dusty: [{_shown(listed)}]"
-    )
+    return f"unknown room '{_shown(text.strip())}' in 'dusty'; to name several rooms, write a list: dusty: [{_shown(listed)}]"
 
 
 # ----------------------------------------------------------------------------
@@ -1108,7 +1166,9 @@ def _number(node: yaml.Node) -> Any:
     bare = text.lstrip("+-")
     sign = "-" if text.startswith("-") else ""
     if "_" in bare:
-        return _Surprise(f"with '_' between digits, which YAML 1.1 drops; write it without them, like {sign}{bare.replace('_', '')}")
+        return _Surprise(
+            f"with '_' between digits, which YAML 1.1 drops; write it without them, like {sign}{bare.replace('_', '')}"
+        )
     if bare[:2].lower() in ("0x", "0b", "0o"):
         base = {"0x": (16, "a hexadecimal"), "0b": (2, "a binary"), "0o": (8, "an octal")}[bare[:2].lower()]
         value = int(bare[2:], base[0])

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import itertools
 import warnings
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
@@ -81,7 +82,7 @@ def _quiet():
 def _svg_of(scene_or_svg) -> str:
     if isinstance(scene_or_svg, str):
         return scene_or_svg
-    from dusty_cli.svg import scene_svg
+    from dusty_cli.drawing.svg import scene_svg
 
     return scene_svg(scene_or_svg)
 
@@ -116,10 +117,16 @@ def _paint(shapes: _Shapes, scale: float):
     for depth, (kind, items) in enumerate(_layers(shapes), start=1):
         if kind == "rects":
             corners = np.array([[(x, y), (x + w, y), (x + w, y + h), (x, y + h)] for x, y, w, h, *_ in items])
-            axes.add_collection(PolyCollection(
-                corners, closed=True, facecolors=rgba([r[4] for r in items]), edgecolors=rgba([r[5] for r in items]),
-                linewidths=np.array([r[6] for r in items]) * _PX_TO_PT, zorder=depth,
-            ))  # fmt: skip
+            axes.add_collection(
+                PolyCollection(
+                    corners,
+                    closed=True,
+                    facecolors=rgba([r[4] for r in items]),
+                    edgecolors=rgba([r[5] for r in items]),
+                    linewidths=np.array([r[6] for r in items]) * _PX_TO_PT,
+                    zorder=depth,
+                )
+            )
         elif kind == "lines":
             segments, heads, head_colours = [], [], []
             for x1, y1, x2, y2, colour, width, arrow, _ in items:
@@ -129,24 +136,46 @@ def _paint(shapes: _Shapes, scale: float):
                     head_colours.append(colour)
                     x2, y2 = line_end
                 segments.append(((x1, y1), (x2, y2)))
-            axes.add_collection(LineCollection(
-                np.array(segments), colors=rgba([r[4] for r in items]),
-                linewidths=np.array([r[5] for r in items]) * _PX_TO_PT, capstyle="butt", zorder=depth,
-            ))  # fmt: skip
+            axes.add_collection(
+                LineCollection(
+                    np.array(segments),
+                    colors=rgba([r[4] for r in items]),
+                    linewidths=np.array([r[5] for r in items]) * _PX_TO_PT,
+                    capstyle="butt",
+                    zorder=depth,
+                )
+            )
             if heads:
-                axes.add_collection(PolyCollection(np.array(heads), closed=True, facecolors=rgba(head_colours),
-                                                   edgecolors="none", zorder=depth))  # fmt: skip
+                axes.add_collection(
+                    PolyCollection(
+                        np.array(heads), closed=True, facecolors=rgba(head_colours), edgecolors="none", zorder=depth
+                    )
+                )
         elif kind == "texts":
             for x, y, text, size, anchor, bold, colour in items:
-                axes.text(x, y, text, fontsize=size * _PX_TO_PT, ha=anchor, va="baseline", color=colour,
-                          family=_FONT, fontweight="bold" if bold else "normal", zorder=depth)  # fmt: skip
+                axes.text(
+                    x,
+                    y,
+                    text,
+                    fontsize=size * _PX_TO_PT,
+                    ha=anchor,
+                    va="baseline",
+                    color=colour,
+                    family=_FONT,
+                    fontweight="bold" if bold else "normal",
+                    zorder=depth,
+                )
     return figure, canvas
 
 
 def _layers(shapes: _Shapes):
     """Consecutive runs of one kind of shape, in document order (so what the SVG paints later is on top)."""
-    order = sorted([(i, "rects", r) for i, r in shapes.rects] + [(i, "lines", r) for i, r in shapes.lines]
-                   + [(i, "texts", r) for i, r in shapes.texts], key=lambda e: e[0])  # fmt: skip
+    order = sorted(
+        [(i, "rects", r) for i, r in shapes.rects]
+        + [(i, "lines", r) for i, r in shapes.lines]
+        + [(i, "texts", r) for i, r in shapes.texts],
+        key=lambda e: e[0],
+    )
     runs: list[tuple[str, list]] = []
     for _, kind, item in order:
         if runs and runs[-1][0] == kind:
@@ -182,37 +211,66 @@ def _read(svg: str) -> _Shapes:
         tag = element.tag.replace(_NS, "")
         order += 1
         if tag == "rect":
-            rects.append((order, (
-                float(element.get("x", 0)), float(element.get("y", 0)), float(element.get("width")),
-                float(element.get("height")), _colour(element.get("fill", "#000000")),
-                _colour(element.get("stroke", "none")), float(element.get("stroke-width", 0))
-                if element.get("stroke", "none") != "none" else 0.0,
-            )))  # fmt: skip
+            rects.append(
+                (
+                    order,
+                    (
+                        float(element.get("x", 0)),
+                        float(element.get("y", 0)),
+                        float(element.get("width")),
+                        float(element.get("height")),
+                        _colour(element.get("fill", "#000000")),
+                        _colour(element.get("stroke", "none")),
+                        float(element.get("stroke-width", 0)) if element.get("stroke", "none") != "none" else 0.0,
+                    ),
+                )
+            )
         elif tag == "line":
-            lines.append((order, (
-                float(element.get("x1")), float(element.get("y1")), float(element.get("x2")), float(element.get("y2")),
-                _colour(element.get("stroke", "#000000")), float(element.get("stroke-width", 1)),
-                element.get("marker-end") is not None, element.get("stroke-dasharray"),
-            )))  # fmt: skip
+            lines.append(
+                (
+                    order,
+                    (
+                        float(element.get("x1")),
+                        float(element.get("y1")),
+                        float(element.get("x2")),
+                        float(element.get("y2")),
+                        _colour(element.get("stroke", "#000000")),
+                        float(element.get("stroke-width", 1)),
+                        element.get("marker-end") is not None,
+                        element.get("stroke-dasharray"),
+                    ),
+                )
+            )
         elif tag == "path" and element.get("fill") == "none":  # dusty's paths: M then L (a polyline) or one Q
             d = element.get("d", "")
             numbers = [float(v) for v in d.replace("M", " ").replace("L", " ").replace("Q", " ").split()]
             corners = list(zip(numbers[0::2], numbers[1::2]))
             if "Q" in d:  # a quadratic curve, as 24 straight pieces
                 p0, p1, p2 = corners
-                corners = [tuple((1 - t) ** 2 * p0[i] + 2 * (1 - t) * t * p1[i] + t * t * p2[i] for i in (0, 1))
-                           for t in (k / 24 for k in range(25))]  # fmt: skip
+                corners = [
+                    tuple((1 - t) ** 2 * p0[i] + 2 * (1 - t) * t * p1[i] + t * t * p2[i] for i in (0, 1))
+                    for t in (k / 24 for k in range(25))
+                ]
             colour, stroke = _colour(element.get("stroke", "#000000")), float(element.get("stroke-width", 1))
             arrow = element.get("marker-end") is not None
-            for k, ((x1, y1), (x2, y2)) in enumerate(zip(corners, corners[1:])):
+            for k, ((x1, y1), (x2, y2)) in enumerate(itertools.pairwise(corners)):
                 lines.append((order, (x1, y1, x2, y2, colour, stroke, arrow and k == len(corners) - 2, None)))
         elif tag == "text" and element.text:
             anchor = {"middle": "center", "end": "right"}.get(element.get("text-anchor", "start"), "left")
-            texts.append((order, (
-                float(element.get("x")), float(element.get("y")), element.text,
-                float(element.get("font-size", inherited_font or 12)), anchor,
-                element.get("font-weight") == "bold", _colour(element.get("fill", "#000000")),
-            )))  # fmt: skip
+            texts.append(
+                (
+                    order,
+                    (
+                        float(element.get("x")),
+                        float(element.get("y")),
+                        element.text,
+                        float(element.get("font-size", inherited_font or 12)),
+                        anchor,
+                        element.get("font-weight") == "bold",
+                        _colour(element.get("fill", "#000000")),
+                    ),
+                )
+            )
     return _Shapes(width, height, rects, lines, texts)
 
 
@@ -228,7 +286,7 @@ class _Colours:
         out = []
         for colour in colours:
             if colour not in self.known:
-                self.known[colour] = tuple(int(colour[i : i + 2], 16) / 255 for i in (1, 3, 5)) + (1.0,)
+                self.known[colour] = (*tuple(int(colour[i : i + 2], 16) / 255 for i in (1, 3, 5)), 1.0)
             out.append(self.known[colour])
         return np.array(out)
 

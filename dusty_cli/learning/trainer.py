@@ -23,7 +23,7 @@ Exploration:
     start value to a floor reached at the last episode.
 
 Random draws:
-    Every draw comes from the seed's PCG64 stream (see ``dusty_cli.draws``): a
+    Every draw comes from the seed's PCG64 stream (see ``dusty_cli.learning.draws``): a
     pick among ``k`` choices, or a uniform number ``u`` in [0, 1). An episode
     takes one pick for its start room (``k`` = number of rooms). Then each move
     takes, in this order:
@@ -52,7 +52,7 @@ Slippery floors:
     reward and room are those of the move made, the episode ends when that
     move earns 1, and the update is applied to the chosen move.
 
-Learners (``learner``), each in the one loop of ``dusty_cli.loop``:
+Learners (``learner``), each in the one loop of ``dusty_cli.learning.loop``:
     - ``q``: the update above (the article's, the default);
     - ``sarsa``: bootstraps on the value of the next move it chose (step 4)
       instead of the best one; 0 from a room without moves;
@@ -87,13 +87,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dusty_cli import loop
-from dusty_cli.draws import Draws
 from dusty_cli.errors import DustyError
-from dusty_cli.rewards import Rewards
-from dusty_cli.settings import LEARNERS, Settings
-from dusty_cli.solver import slip_per_room
-from dusty_cli.values import max_error, normalize
+from dusty_cli.learning import loop
+from dusty_cli.learning.draws import Draws
+from dusty_cli.learning.solver import slip_per_room
+from dusty_cli.learning.values import max_error, normalize
+from dusty_cli.model.rewards import Rewards
+from dusty_cli.model.settings import LEARNERS, Settings
 
 SCHEDULE_CHUNK = 1 << 12
 """Episodes whose alpha and epsilon are computed at a time, at most: memory never grows with ``episodes``."""
@@ -155,7 +155,9 @@ def choose_kernel(kernel: str, settings: Settings) -> str:
     return kernel
 
 
-def schedule(start: float, floor: float, decay: str, episodes: int, first: int = 0, stop: int | None = None) -> list[float]:
+def schedule(
+    start: float, floor: float, decay: str, episodes: int, first: int = 0, stop: int | None = None
+) -> list[float]:
     """The value of a decaying setting at episodes ``first``..``stop - 1`` of ``episodes``.
 
     It is ``start`` at the first episode and ``floor`` at the last; linear moves
@@ -220,9 +222,13 @@ def train(
             break
         previous = normalized
     return Training(
-        q=kernel.values(), steps=steps, episodes=done, curve=curve.points(), stopped_early=stopped_early,
+        q=kernel.values(),
+        steps=steps,
+        episodes=done,
+        curve=curve.points(),
+        stopped_early=stopped_early,
         earned=float(kernel.table[4][0]),
-    )  # fmt: skip
+    )
 
 
 class Curve:
@@ -284,7 +290,9 @@ class Kernel:
     """One run's graph and tables, stepped by ``loop.run``: as lists with the Python kernel, as arrays
     with the compiled one (``loop.run`` compiled by numba). Both give bit-identical results."""
 
-    def __init__(self, rewards: Rewards, settings: Settings, slip: tuple[float, ...], kernel: str, returns: bool) -> None:
+    def __init__(
+        self, rewards: Rewards, settings: Settings, slip: tuple[float, ...], kernel: str, returns: bool
+    ) -> None:
         if settings.learner not in LEARNER_CODES:
             raise DustyError(f"unknown learner '{settings.learner}'; use one of {', '.join(LEARNERS)}")
         self.learner = LEARNER_CODES[settings.learner]
@@ -294,7 +302,7 @@ class Kernel:
         twin = 2 * n_moves if self.learner == loop.DOUBLE_Q else 0
         tied = max(1, int(np.diff(rewards.indptr).max(initial=0)))
         if self.compiled:
-            from dusty_cli.kernel_compiled import run
+            from dusty_cli.learning.kernel_compiled import run
 
             # 32-bit room and move numbers halve the memory the loop walks through (apartments stay far
             # below 2**31 moves); the values stay float64, so results are unchanged.
@@ -304,7 +312,13 @@ class Kernel:
                 np.ascontiguousarray(rewards.reward, dtype=np.float64),
                 np.array(slip, dtype=np.float64),
             )
-            self.table = (np.zeros(n_moves), np.zeros(n_rooms), np.zeros(twin), np.zeros(tied, dtype=np.int64), np.zeros(1))
+            self.table = (
+                np.zeros(n_moves),
+                np.zeros(n_rooms),
+                np.zeros(twin),
+                np.zeros(tied, dtype=np.int64),
+                np.zeros(1),
+            )
             self._run = run
             self.discounts = np.array(discounts, dtype=np.float64)
         else:
