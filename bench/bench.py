@@ -669,8 +669,8 @@ def run_measured(argv: list[str], cwd: str) -> tuple[float, float]:
 
 def sweep(sizes: list[int], repeats: int, article_max: int, article_repeats: int) -> list[str]:
     from dusty_cli.model.apartment import load_apartment
-    from dusty_cli.model.generate import grid
     from dusty_cli.reading.files import write_atomic
+    from dusty_cli.run.generate import grid
 
     rows = []
     with tempfile.TemporaryDirectory(prefix="dusty-bench-") as folder:

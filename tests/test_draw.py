@@ -20,9 +20,9 @@ from dusty_cli.cli import app
 from dusty_cli.drawing.dot import scene_dot
 from dusty_cli.drawing.svg import scene_svg
 from dusty_cli.model.apartment import load_apartment, parse_apartment
-from dusty_cli.model.generate import building, grid, random_floorplan
 from dusty_cli.model.layout import grid_cells
 from dusty_cli.run import solve
+from dusty_cli.run.generate import building, grid, random_floorplan
 from dusty_cli.run.scene import build_scene
 
 DOCS = ROOT / "docs"

@@ -14,8 +14,8 @@ from dusty_cli.drawing.chart import curve_svg
 from dusty_cli.drawing.png import render_rgb
 from dusty_cli.drawing.svg import scene_svg
 from dusty_cli.model.apartment import load_apartment, parse_apartment
-from dusty_cli.model.generate import grid
 from dusty_cli.run import solve
+from dusty_cli.run.generate import grid
 from dusty_cli.run.scene import MOVE, build_scene
 
 

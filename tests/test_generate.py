@@ -11,7 +11,8 @@ from hypothesis import strategies as st
 from dusty_cli.cli import app
 from dusty_cli.errors import UsageError
 from dusty_cli.model.apartment import load_apartment, parse_apartment
-from dusty_cli.model.generate import (
+from dusty_cli.names import normalize_name
+from dusty_cli.run.generate import (
     MAX_ROOMS,
     _pair,
     building,
@@ -21,7 +22,6 @@ from dusty_cli.model.generate import (
     random_floorplan,
     random_plan,
 )
-from dusty_cli.names import normalize_name
 
 
 def connected(apartment) -> bool:
@@ -187,7 +187,7 @@ def test_pair_index_enumerates_every_pair_once():
 def test_bad_arguments_are_usage_errors(call, message):
     """The library names the arguments by their Python names; the command line words them as flags."""
     from dusty_cli.cli import _PLAN_FLAGS
-    from dusty_cli.model.generate import PlanError
+    from dusty_cli.run.generate import PlanError
 
     with pytest.raises(UsageError) as caught:
         call()
@@ -198,7 +198,7 @@ def test_bad_arguments_are_usage_errors(call, message):
 
 
 def test_library_messages_name_the_python_arguments():
-    from dusty_cli.model.generate import PlanError
+    from dusty_cli.run.generate import PlanError
 
     with pytest.raises(PlanError) as caught:
         building(2, 0)

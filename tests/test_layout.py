@@ -13,9 +13,9 @@ from svgcheck import overlap, read_drawing
 from dusty_cli.drawing.svg import scene_svg
 from dusty_cli.errors import ApartmentError
 from dusty_cli.model.apartment import parse_apartment
-from dusty_cli.model.generate import building, grid, random_floorplan
 from dusty_cli.model.layout import MAX_AUTO_ROOMS, auto_layout, fit_scale, grid_cells, snap_to_cells
 from dusty_cli.run import solve
+from dusty_cli.run.generate import building, grid, random_floorplan
 from dusty_cli.run.scene import build_scene
 
 

@@ -10,8 +10,8 @@ from conftest import copy_apartment
 from dusty_cli.cli import app
 from dusty_cli.learning.policy import load_policy
 from dusty_cli.model.apartment import load_apartment, parse_apartment
-from dusty_cli.model.generate import grid
 from dusty_cli.run import solve
+from dusty_cli.run.generate import grid
 from dusty_cli.text.textmap import map_lines
 
 STEP = {"←": (-1, 0), "→": (1, 0), "↑": (0, -1), "↓": (0, 1)}
@@ -73,7 +73,7 @@ def test_plans_that_are_not_grids_have_no_map(name, workdir):
 
 def test_train_solve_and_route_print_the_map_of_a_grid_plan_and_json_never_does(runner, workdir):
     from dusty_cli.cli import app
-    from dusty_cli.model.generate import grid_plan
+    from dusty_cli.run.generate import grid_plan
 
     (workdir / "grid.yaml").write_text(grid_plan(4, 3, dusty_rooms=["r2c3"]).to_yaml(), encoding="utf-8")
     trained = runner.invoke(app, ["train", "grid.yaml"])

@@ -153,7 +153,7 @@ def test_a_long_route_shows_its_ends_and_many_ties_are_counted():
     solved = run.solve(line)
     text = route_text(solved.policy, solved.policy.route(0))
     assert text == "r0 → r1 → r2 → r3 → r4 → … 10 more … → r15 → r16 → r17 → r18 → r19 (19 moves)"
-    from dusty_cli.model.generate import grid_plan
+    from dusty_cli.run.generate import grid_plan
 
     grid = run.solve(parse_apartment(grid_plan(5, 5, dusty_rooms=["r5c5"]).to_yaml()))
     assert route_text(grid.policy, grid.policy.route(0)) == (
@@ -219,7 +219,7 @@ def test_no_progress_bar_when_disabled():
 
 def test_above_thirty_rooms_train_prints_a_summary_with_routes_from_evenly_spaced_rooms():
     from dusty_cli.model.apartment import parse_apartment
-    from dusty_cli.model.generate import grid_plan
+    from dusty_cli.run.generate import grid_plan
 
     apartment = parse_apartment(grid_plan(6, 6, seed=0).to_yaml(), source="grid.yaml")
     report = run.train(apartment, {"episodes": 300})

@@ -9,8 +9,8 @@ from conftest import APARTMENTS, grid_rewards
 from dusty_cli.learning import solver
 from dusty_cli.learning.solver import MAX_ITERATIONS, TOLERANCE, _solve_csr, _solve_padded, solve
 from dusty_cli.model.apartment import load_apartment, parse_apartment
-from dusty_cli.model.generate import building, grid, random_floorplan
 from dusty_cli.model.rewards import Rewards
+from dusty_cli.run.generate import building, grid, random_floorplan
 
 
 def reward_into(rewards: Rewards) -> np.ndarray:

@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-HEAVY = ("numpy", "yaml", "dusty_cli.learning.trainer", "dusty_cli.model.apartment", "dusty_cli.model.generate")
+HEAVY = ("numpy", "yaml", "dusty_cli.learning.trainer", "dusty_cli.model.apartment", "dusty_cli.run.generate")
 
 # After the command has run (help exits through SystemExit), print the heavy modules that got imported.
 _REPORT = f"""
@@ -48,4 +48,4 @@ def test_the_report_sees_heavy_modules_when_a_command_needs_them():
     command = [sys.executable, "-c", _REPORT, "generate", "grid", "2", "2"]
     result = subprocess.run(command, capture_output=True, text=True, timeout=60)
     assert result.returncode == 0, result.stderr
-    assert result.stdout.splitlines()[-1] == "heavy:numpy,yaml,dusty_cli.model.apartment,dusty_cli.model.generate"
+    assert result.stdout.splitlines()[-1] == "heavy:numpy,yaml,dusty_cli.model.apartment,dusty_cli.run.generate"

@@ -727,7 +727,7 @@ _PLAN_FLAGS = {
 @contextlib.contextmanager
 def _plan_flags():
     """A generator's argument error, worded with the command line's flags."""
-    from dusty_cli.model.generate import PlanError
+    from dusty_cli.run.generate import PlanError
 
     try:
         yield
@@ -775,7 +775,7 @@ def generate_grid_command(
     out: GenOut = None,
 ) -> None:
     """A W x H grid of rooms r1c1 … rHcW, each with a door to its neighbours."""
-    from dusty_cli.model.generate import grid_plan
+    from dusty_cli.run.generate import grid_plan
 
     with _plan_flags():
         plan = grid_plan(width, height, seed=seed, dusty=dusty, dusty_rooms=dusty_room or (), name=name)
@@ -800,7 +800,7 @@ def generate_building_command(
     out: GenOut = None,
 ) -> None:
     """A building: on each floor a hallway with doors to the floor's rooms and to the stairs, which join the floors."""
-    from dusty_cli.model.generate import building_plan
+    from dusty_cli.run.generate import building_plan
 
     with _plan_flags():
         plan = building_plan(floors, rooms_per_floor, seed=seed, dusty=dusty, dusty_rooms=dusty_room or (), name=name)
@@ -825,7 +825,7 @@ def generate_random_command(
     out: GenOut = None,
 ) -> None:
     """A random connected floor plan: a random tree of doors between the rooms, plus extra random doors."""
-    from dusty_cli.model.generate import random_plan
+    from dusty_cli.run.generate import random_plan
 
     with _plan_flags():
         plan = random_plan(rooms, extra_doors, seed=seed, dusty=dusty, dusty_rooms=dusty_room or (), name=name)

@@ -367,7 +367,7 @@ class _SweepReader(loader._Reader):
                 least = 0 if name in ("seed", "extra_doors") else 1
                 numbers[name] = self.whole(entries[name][1], f"'{name}' of the {kind} generator", least)
         name = self.text(entries["name"][1], "'name' of the generator") if "name" in entries else None
-        from dusty_cli.model import generate
+        from dusty_cli.run import generate
 
         make = {"grid": generate.grid_plan, "building": generate.building_plan, "random": generate.random_plan}[kind]
         try:
