@@ -56,7 +56,7 @@ def sweep_file(tmp_path) -> Path:
 def sequential(tmp_path_factory) -> bytes:
     """The results file of the sweep run in this process, one job."""
     path = make_sweep(tmp_path_factory.mktemp("sequential"))
-    report = run.sweep(path, jobs=1)
+    report = sweeps.sweep(path, jobs=1)
     assert (report.ran, report.skipped) == (RUNS, 0)
     return Path(report.results).read_bytes()
 
@@ -146,7 +146,7 @@ def test_the_key_is_a_hash_of_apartment_settings_and_seed_index(sequential, swee
 
 
 def test_timings_go_to_the_side_file(sweep_file):
-    report = run.sweep(sweep_file, jobs=1)
+    report = sweeps.sweep(sweep_file, jobs=1)
     assert report.times == str(sweep_file.with_name("sweep.results.times.jsonl"))
     times = lines(Path(report.times).read_bytes())
     assert len(times) == RUNS and all(t["seconds"] >= 0 for t in times)
@@ -154,7 +154,7 @@ def test_timings_go_to_the_side_file(sweep_file):
 
 
 def test_two_local_jobs_write_the_same_bytes(sequential, sweep_file, tmp_path):
-    report = run.sweep(sweep_file, jobs=2, out=tmp_path / "two.jsonl")
+    report = sweeps.sweep(sweep_file, jobs=2, out=tmp_path / "two.jsonl")
     assert report.ran == RUNS
     assert (tmp_path / "two.jsonl").read_bytes() == sequential
 
@@ -164,13 +164,13 @@ def test_a_dask_cluster_writes_the_same_bytes(sequential, sweep_file, tmp_path):
     with distributed.LocalCluster(
         n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None
     ) as cluster:
-        by_address = run.sweep(sweep_file, scheduler=cluster.scheduler_address, out=tmp_path / "dask.jsonl")
+        by_address = sweeps.sweep(sweep_file, scheduler=cluster.scheduler_address, out=tmp_path / "dask.jsonl")
         with distributed.Client(cluster, set_as_default=False) as client:
-            by_client = run.sweep(sweep_file, scheduler=client, out=tmp_path / "client.jsonl")
+            by_client = sweeps.sweep(sweep_file, scheduler=client, out=tmp_path / "client.jsonl")
     assert by_address.ran == by_client.ran == RUNS
     assert (tmp_path / "dask.jsonl").read_bytes() == sequential
     assert (tmp_path / "client.jsonl").read_bytes() == sequential
-    assert by_address.summary == run.sweep(sweep_file, jobs=1, out=tmp_path / "dask.jsonl").summary
+    assert by_address.summary == sweeps.sweep(sweep_file, jobs=1, out=tmp_path / "dask.jsonl").summary
 
 
 def test_the_order_runs_finish_in_changes_nothing(sequential, tmp_path, monkeypatch):
@@ -186,7 +186,7 @@ def test_the_order_runs_finish_in_changes_nothing(sequential, tmp_path, monkeypa
 def test_a_rerun_skips_every_run_in_the_file(sequential, sweep_file):
     results = sweep_file.with_name("sweep.results.jsonl")
     results.write_bytes(sequential)
-    report = run.sweep(sweep_file, jobs=1)
+    report = sweeps.sweep(sweep_file, jobs=1)
     assert (report.ran, report.skipped) == (0, RUNS)
     assert results.read_bytes() == sequential
 
@@ -196,7 +196,7 @@ def test_resume_after_a_crash_drops_the_torn_line_and_runs_the_rest(sequential, 
     random.Random(1).shuffle(kept)  # a crash leaves lines in the order they finished, the last one torn
     results = sweep_file.with_name("sweep.results.jsonl")
     results.write_text("".join(kept[:7]) + kept[7][:50], encoding="utf-8")
-    report = run.sweep(sweep_file, jobs=1)
+    report = sweeps.sweep(sweep_file, jobs=1)
     assert (report.ran, report.skipped) == (RUNS - 7, 7)
     assert results.read_bytes() == sequential
 
@@ -213,32 +213,32 @@ def test_ctrl_c_keeps_the_finished_runs_and_the_rerun_completes_them(sequential,
         return told
 
     with pytest.raises(KeyboardInterrupt):
-        run.sweep(sweep_file, jobs=1, progress=progress)
+        sweeps.sweep(sweep_file, jobs=1, progress=progress)
     results = sweep_file.with_name("sweep.results.jsonl")
     partial = results.read_bytes().decode().splitlines(keepends=True)
     assert len(partial) == calls[1][1] < RUNS  # every finished batch is in the file, sorted, whole lines
     assert set(partial) <= set(sequential.decode().splitlines(keepends=True)) and partial == sorted(partial)
-    report = run.sweep(sweep_file, jobs=1)
+    report = sweeps.sweep(sweep_file, jobs=1)
     assert (report.ran, report.skipped) == (RUNS - len(partial), len(partial))
     assert results.read_bytes() == sequential
 
 
 def test_progress_counts_runs(sweep_file):
     told = []
-    run.sweep(sweep_file, jobs=1, progress=lambda total: lambda done: told.append((total, done)))
+    sweeps.sweep(sweep_file, jobs=1, progress=lambda total: lambda done: told.append((total, done)))
     assert told[-1] == (RUNS, RUNS) and [done for _, done in told] == sorted(done for _, done in told)
 
 
 def test_more_seeds_reuse_the_runs_done(sequential, sweep_file):
     sweep_file.with_name("sweep.results.jsonl").write_bytes(sequential)
     sweep_file.write_text(SWEEP.replace("seeds: 3", "seeds: 4"), encoding="utf-8")
-    report = run.sweep(sweep_file, jobs=1)
+    report = sweeps.sweep(sweep_file, jobs=1)
     assert (report.ran, report.skipped) == (6, RUNS)
 
 
 def test_the_summary_per_combination(sequential, sweep_file):
     sweep_file.with_name("sweep.results.jsonl").write_bytes(sequential)
-    report = run.sweep(sweep_file, jobs=1)
+    report = sweeps.sweep(sweep_file, jobs=1)
     for summary in report.summary:
         mine = [line for line in lines(sequential) if line["settings"]["alpha"] == summary.settings["alpha"]]
         errors = [line["max_error"] for line in mine]
@@ -416,7 +416,7 @@ def test_the_learner_is_a_setting_like_the_others(tmp_path):
         "apartments: [flats/triangle.yaml]\nsettings:\n  learner: [q, sarsa]\n"
         "  epsilon: 0.3\n  episodes: 40\nseeds: 2\n",
     )
-    report = run.sweep(path, jobs=1)
+    report = sweeps.sweep(path, jobs=1)
     assert [summary.settings["learner"] for summary in report.summary] == ["q", "sarsa"]
     apartment = sweeps.load_sweep(path).apartments[0].apartment
     found = lines(Path(report.results).read_bytes())

@@ -18,7 +18,6 @@ import pytest
 import yaml
 from conftest import ROOT
 
-from dusty_cli import run
 from dusty_cli import sweeps as sweeps
 from dusty_cli.cli import app
 from dusty_cli.errors import DustyError
@@ -331,7 +330,7 @@ def test_a_results_file_with_a_line_that_is_not_a_result(folder):
     results.write_text('{"key": "x"}\n', encoding="utf-8")
     message = "sweep.results.jsonl:1: this line is not a sweep result; give another results file, or move this one away"
     with pytest.raises(DustyError) as raised:
-        run.sweep("sweep.yaml", jobs=1)
+        sweeps.sweep("sweep.yaml", jobs=1)
     assert str(raised.value) == message
     assert results.read_text(encoding="utf-8") == '{"key": "x"}\n'  # the user's file is left as it was
 
@@ -341,7 +340,7 @@ def test_a_scheduler_without_the_dask_extra(folder, monkeypatch):
     monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed fails as when not installed
     message = "running a sweep on a Dask cluster needs the dask extra; install it with pip install 'dusty[dask]'"
     with pytest.raises(DustyError) as raised:
-        run.sweep("sweep.yaml", scheduler="tcp://127.0.0.1:8786")
+        sweeps.sweep("sweep.yaml", scheduler="tcp://127.0.0.1:8786")
     assert str(raised.value) == message
 
 

@@ -1119,7 +1119,7 @@ def sweep_command(
     Results stream to a JSON Lines file, one line per run, sorted by run key at the end; rerunning the
     command resumes where it stopped. A summary per settings combination is printed.
     """
-    from dusty_cli import run
+    from dusty_cli import sweeps
     from dusty_cli.text import sweep as render_sweep
 
     if scheduler is not None and not scheduler.strip():
@@ -1137,7 +1137,7 @@ def sweep_command(
 
     err = _console(stderr=True)
     if check:
-        report = run.sweep(sweep_file, out=out, check=True)
+        report = sweeps.sweep(sweep_file, out=out, check=True)
         for place in report.plan.apartments:
             print_warnings(err, place.apartment)
         if as_json:
@@ -1149,7 +1149,7 @@ def sweep_command(
 
     try:
         with progress_bar(err, wanted(as_json, err.is_terminal, os.environ), label="sweep") as progress:
-            report = run.sweep(sweep_file, out=out, jobs=jobs, scheduler=scheduler, kernel=kernel, progress=progress)
+            report = sweeps.sweep(sweep_file, out=out, jobs=jobs, scheduler=scheduler, kernel=kernel, progress=progress)
     except KeyboardInterrupt:
         raise Interrupted(
             "sweep interrupted; the runs that finished are in the results file, run the same command again to resume"

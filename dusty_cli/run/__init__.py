@@ -387,50 +387,6 @@ def sweep_run(
     )
 
 
-def sweep(
-    path: str | Path,
-    *,
-    out: str | Path | None = None,
-    jobs: int | None = None,
-    scheduler: Any = None,
-    kernel: str = "auto",
-    progress: ProgressFactory | None = None,
-    check: bool = False,
-) -> SweepReport:
-    """Run the sweep file at ``path`` (only the runs its results file lacks) and summarize it.
-
-    ``jobs`` local processes (default: every core), or the Dask scheduler at ``scheduler`` (an address,
-    or a ``distributed.Client``). With ``check``, the file is only loaded and checked: nothing runs.
-    """
-    from dusty_cli import sweeps as sweeps
-
-    plan = sweeps.load_sweep(path)
-    results = Path(out) if out is not None else sweeps.default_out(plan.source)
-    if check:
-        return SweepReport(plan, str(results), None, sweeps.count_done(plan, results), 0, None)
-    ran, skipped = sweeps.execute(
-        plan, results, engine=sweeps.engine_for(jobs, scheduler), kernel=kernel, progress=progress
-    )
-    return SweepReport(
-        plan, str(results), str(sweeps.times_path(results)), skipped, ran, sweeps.summarize(plan, results)
-    )
-
-
-@dataclass(frozen=True)
-class SweepReport:
-    """A sweep: what it plans, where its results are, and the summary per settings combination."""
-
-    plan: Any
-    """The loaded sweep file (``dusty_cli.sweeps.SweepPlan``)."""
-    results: str
-    times: str | None
-    skipped: int
-    """Runs already in the results file, not run again."""
-    ran: int
-    summary: Any
-    """One ``dusty_cli.sweeps.CombinationSummary`` per combination (a tuple), or None when only checked."""
-
-
 # ----------------------------------------------------------------------------
 # compare
 

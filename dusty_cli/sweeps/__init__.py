@@ -47,6 +47,7 @@ from dusty_cli.model import apartment as loader
 from dusty_cli.model.apartment import Apartment, load_apartment, parse_apartment
 from dusty_cli.model.settings import SETTING_NAMES, Settings, check_setting, describe
 from dusty_cli.names import suggestion
+from dusty_cli.run import ProgressFactory
 
 MAX_SWEEP_BYTES = 1024 * 1024
 """Sweep files larger than this (1 MiB) are refused before parsing."""
@@ -1032,3 +1033,45 @@ def summarize(plan: SweepPlan, results: Path) -> tuple[CombinationSummary, ...]:
             )
         )
     return tuple(summaries)
+
+
+# ----------------------------------------------------------------------------
+# the command's work
+
+
+def sweep(
+    path: str | Path,
+    *,
+    out: str | Path | None = None,
+    jobs: int | None = None,
+    scheduler: Any = None,
+    kernel: str = "auto",
+    progress: ProgressFactory | None = None,
+    check: bool = False,
+) -> SweepReport:
+    """Run the sweep file at ``path`` (only the runs its results file lacks) and summarize it.
+
+    ``jobs`` local processes (default: every core), or the Dask scheduler at ``scheduler`` (an address,
+    or a ``distributed.Client``). With ``check``, the file is only loaded and checked: nothing runs.
+    """
+    plan = load_sweep(path)
+    results = Path(out) if out is not None else default_out(plan.source)
+    if check:
+        return SweepReport(plan, str(results), None, count_done(plan, results), 0, None)
+    ran, skipped = execute(plan, results, engine=engine_for(jobs, scheduler), kernel=kernel, progress=progress)
+    return SweepReport(plan, str(results), str(times_path(results)), skipped, ran, summarize(plan, results))
+
+
+@dataclass(frozen=True)
+class SweepReport:
+    """A sweep: what it plans, where its results are, and the summary per settings combination."""
+
+    plan: Any
+    """The loaded sweep file (``dusty_cli.SweepPlan``)."""
+    results: str
+    times: str | None
+    skipped: int
+    """Runs already in the results file, not run again."""
+    ran: int
+    summary: Any
+    """One ``dusty_cli.CombinationSummary`` per combination (a tuple), or None when only checked."""

@@ -1,6 +1,6 @@
 """What ``dusty sweep`` prints: the summary table per settings combination, the plan of ``--check``, their JSON.
 
-Renderers read the run layer's ``SweepReport`` and write through the Console they are given.
+Renderers read the sweep's ``SweepReport`` and write through the Console they are given.
 Nothing here depends on timings, so the same sweep prints the same bytes whatever engine ran it.
 """
 
@@ -13,7 +13,7 @@ from rich.table import Table
 from rich.text import Text
 
 from dusty_cli.names import printable
-from dusty_cli.run import SweepReport
+from dusty_cli.sweeps import SweepReport
 
 
 def _value(value: Any) -> str:
