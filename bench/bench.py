@@ -163,11 +163,11 @@ class Contenders:
         return run
 
     def compiled_loop(self):
-        """The compiled kernel's loop alone (``loop.run`` compiled), on the pre-generated draws (as the C loop)."""
+        """The compiled kernel's loop alone (``loop.learn`` compiled), on the pre-generated draws (as the C loop)."""
         import numpy as np
 
         from dusty_cli.learning import loop
-        from dusty_cli.learning.kernel_compiled import run as compiled_run
+        from dusty_cli.learning.kernel_compiled import learn as compiled_learn
         from dusty_cli.learning.trainer import discount_table
 
         s = self.settings
@@ -192,7 +192,7 @@ class Contenders:
             )
             state = np.array(loop.new_state(), dtype=np.int64)
             start = time.perf_counter_ns()
-            steps = compiled_run(graph, table, stream, state, plan)
+            steps = compiled_learn(graph, table, stream, state, plan)
             ns = time.perf_counter_ns() - start
             assert state[loop.EPISODE] == s.episodes
             self.results["compiled loop"] = table[0]
@@ -374,7 +374,7 @@ def side_by_side(repeats: int, folder: Path, smoke: bool = False) -> list[str]:
     ]
     if compiled:
         lines.append(row('dusty `train(kernel="compiled")`, warm', "compiled"))
-        lines.append(row("compiled loop alone (`kernel_compiled.run` on pre-made draws)", "compiled loop"))
+        lines.append(row("compiled loop alone (`kernel_compiled.learn` on pre-made draws)", "compiled loop"))
     if c_loop is not None:
         lines.append(row("C loop (`bench/c_loop.c` on pre-made draws)", "C loop"))
         lines.append(
@@ -467,7 +467,7 @@ def draws_per_move(rewards, settings, slip: float) -> float:
         discount_table(s.gamma, s.max_steps),
     )
     state = loop.new_state()
-    moves = loop.run(graph, table, stream, state, plan)
+    moves = loop.learn(graph, table, stream, state, plan)
     assert state[loop.EPISODE] == s.episodes
     return state[loop.POS] / moves
 

@@ -12,17 +12,16 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal, TypedDict, Unpack
+from typing import Any, TypedDict, Unpack
 
 from dusty_cli import run
 from dusty_cli.errors import SettingsError
 from dusty_cli.learning import policy as _policy
+from dusty_cli.learning.kernels import Kernel
 from dusty_cli.model.apartment import Apartment, ByName
 from dusty_cli.model.settings import SETTING_NAMES, Settings, check_setting
 from dusty_cli.names import find_room, suggestion
 from dusty_cli.text import render
-
-Kernel = Literal["auto", "python", "compiled"]
 
 
 class TrainSettings(TypedDict, total=False):

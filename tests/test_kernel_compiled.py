@@ -43,6 +43,8 @@ def test_compiled_results_do_not_depend_on_the_chunk_size(monkeypatch, chunk):
     rewards = grid_rewards(6, 6, dusty=35)
     reference = train(rewards, Settings(episodes=300, epsilon=0.5), kernel="python")
     monkeypatch.setattr(draws, "CHUNK", chunk)
+    monkeypatch.setattr(draws, "ARRAY_CHUNK", chunk)
+    monkeypatch.setattr(draws, "FIRST_CHUNK", min(chunk, draws.FIRST_CHUNK))
     result = train(rewards, Settings(episodes=300, epsilon=0.5), kernel="compiled")
     assert np.array_equal(result.q, reference.q) and result.steps == reference.steps
 
@@ -58,7 +60,7 @@ def test_auto_picks_the_compiled_kernel_only_for_big_jobs():
 def test_the_compiled_kernel_is_the_loop_itself_compiled():
     from dusty_cli.learning import kernel_compiled, loop
 
-    assert kernel_compiled.run.py_func is loop.run
+    assert kernel_compiled.learn.py_func is loop.learn
 
 
 LEARNER_SETTINGS = [

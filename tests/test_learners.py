@@ -157,7 +157,7 @@ def test_slip_takes_one_draw_per_move_and_one_more_when_it_slips(learner):
     table = ([0.0, 0.0], [0.0, 0.0], [0.0] * 4 if learner == "double-q" else [], [0], [0.0])
     state = loop.new_state()
     plan = ([0.8] * episodes, [1.0] * episodes, 0.95, 100, LEARNER_CODES[learner], [1.0])
-    assert loop.run(graph, table, stream, state, plan) == episodes
+    assert loop.learn(graph, table, stream, state, plan) == episodes
     assert state[loop.POS] == expected and state[loop.EPISODE] == episodes
     assert expected < episodes * (4 + extra)  # some moves did not slip
 

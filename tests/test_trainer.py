@@ -261,14 +261,14 @@ def test_a_falling_maximum_rescans_the_room_like_the_reference(article, kernel, 
     rewards = Rewards.from_matrix(matrix)
     settings = Settings(episodes=300, epsilon=epsilon, seed=6)
     above = solve(rewards, settings.gamma).q + np.random.default_rng(0).uniform(1.0, 5.0, rewards.n_moves)
-    run = trainer.Kernel(rewards, settings, (), kernel, False)
-    q, best = run.table[0], run.table[1]
+    learning = trainer.Learning(rewards, settings, (), kernel, False)
+    q, best = learning.table[0], learning.table[1]
     q[:] = above.tolist()
     best[:] = room_max(above, rewards.indptr).tolist()
-    steps = run.run(draws.Draws(settings.seed), settings, 0, settings.episodes)
+    steps = learning.episodes(draws.Draws(settings.seed), settings, 0, settings.episodes)
     expected, expected_steps = reference_run(matrix, settings, start=dense(rewards, above))
-    assert steps == expected_steps and np.array_equal(dense(rewards, run.values()), expected)
-    assert np.all(room_max(run.values(), rewards.indptr) < room_max(above, rewards.indptr))  # every maximum fell
+    assert steps == expected_steps and np.array_equal(dense(rewards, learning.values()), expected)
+    assert np.all(room_max(learning.values(), rewards.indptr) < room_max(above, rewards.indptr))  # every maximum fell
 
 
 @pytest.mark.parametrize("key, cap", [("five_rooms", 100_000), ("seven_rooms", 100_000)])

@@ -40,12 +40,12 @@ before = peak_mib()
 fetches = 0
 for name in ("ensure", "array"):
     real = getattr(draws.Draws, name)
-    def counted(self, needed, _real=real):
+    def counted(self, needed, *wanted, _real=real):
         global fetches
         fetches += 1
         if fetches == stop_after:
             raise KeyboardInterrupt
-        return _real(self, needed)
+        return _real(self, needed, *wanted)
     setattr(draws.Draws, name, counted)
 try:
     result = trainer.train(rewards, Settings(**settings), kernel=kernel)

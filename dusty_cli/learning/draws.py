@@ -16,15 +16,24 @@ never changes a result. numpy is imported only when a stream is made.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from dusty_cli.learning.loop import UNIT, pick  # they live with the loop, so that numba's cache sees their changes
 
-__all__ = ["CHUNK", "FIRST_CHUNK", "UNIT", "Draws", "pick"]
+if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import NDArray
+
+__all__ = ["ARRAY_CHUNK", "CHUNK", "FIRST_CHUNK", "UNIT", "Draws", "pick"]
 
 CHUNK = 1 << 13
-"""Raw draws fetched from the bit generator at a time, at most: 64 KiB, small enough for the
-allocator to reuse memory instead of mapping fresh pages for every chunk."""
+"""Raw draws fetched from the bit generator at a time for the list stream, at most: 64 KiB, small enough
+for the allocator to reuse memory instead of mapping fresh pages for every chunk."""
 FIRST_CHUNK = 1 << 12
 """The first fetch is this small (a short run needs few draws); each next one doubles, up to the chunk."""
+ARRAY_CHUNK = 1 << 16
+"""The most draws fetched at a time for the compiled kernel's array stream (512 KiB): each fetch costs a
+call of the compiled loop, so its chunks are larger; memory still never depends on the run's length."""
 
 
 class Draws:
@@ -35,20 +44,17 @@ class Draws:
     after ``ensure`` or ``array`` made enough draws available, and moves ``pos`` on.
     """
 
-    def __init__(self, seed) -> None:
+    def __init__(self, seed: int | np.random.SeedSequence | None) -> None:
         import numpy as np
 
         self._np = np
         self._shift = np.uint64(11)
         self._bits = np.random.PCG64(seed)
-        self._chunk = CHUNK
         self._next = min(FIRST_CHUNK, CHUNK)
-        self.buffer: list[int] = []
+        self.buffer: list[int] | NDArray[np.int64] = []
         self.pos = 0
 
-    def _fetch(self, needed: int):
-        size = max(self._next, needed)
-        self._next = min(2 * self._next, self._chunk)
+    def _fetch(self, size: int) -> NDArray[np.int64]:
         raw = self._bits.random_raw(size)
         self._np.right_shift(raw, self._shift, out=raw)  # in place: y < 2**53 reads the same as int64
         return raw.view(self._np.int64)
@@ -56,7 +62,7 @@ class Draws:
     def __call__(self, k: int) -> int:
         """One of ``k`` choices, ``0 <= draw < k``."""
         self.ensure(1)
-        y = self.buffer[self.pos]
+        y = int(self.buffer[self.pos])
         self.pos += 1
         return pick(y, k)
 
@@ -65,16 +71,24 @@ class Draws:
         if len(self.buffer) - self.pos >= needed:
             return
         rest = list(self.buffer[self.pos :])
-        self.buffer = rest + self._fetch(needed).tolist()
+        size = max(self._next, needed)
+        self._next = min(2 * self._next, CHUNK)
+        self.buffer = rest + self._fetch(size).tolist()
         self.pos = 0
 
-    def array(self, needed: int):
-        """Like ``ensure``, for the compiled kernel: ``buffer`` becomes an int64 array."""
+    def array(self, needed: int, wanted: int = 0) -> NDArray[np.int64]:
+        """Like ``ensure``, for the compiled kernel: ``buffer`` becomes an int64 array. When it must fetch,
+        it fetches about ``wanted`` draws (at most ``ARRAY_CHUNK``); without a wish, the doubling chunks."""
         np = self._np
-        if not isinstance(self.buffer, np.ndarray):
-            self.buffer = np.asarray(self.buffer, dtype=np.int64)
-        if len(self.buffer) - self.pos < needed:
-            fresh = self._fetch(needed)
-            self.buffer = np.concatenate([self.buffer[self.pos :], fresh]) if self.pos < len(self.buffer) else fresh
+        buffer = self.buffer if isinstance(self.buffer, np.ndarray) else np.asarray(self.buffer, dtype=np.int64)
+        if len(buffer) - self.pos < needed:
+            if wanted:
+                size = max(needed, min(wanted, ARRAY_CHUNK))
+            else:
+                size = max(self._next, needed)
+                self._next = min(2 * self._next, ARRAY_CHUNK)
+            fresh = self._fetch(size)
+            buffer = np.concatenate([buffer[self.pos :], fresh]) if self.pos < len(buffer) else fresh
             self.pos = 0
-        return self.buffer
+        self.buffer = buffer
+        return buffer

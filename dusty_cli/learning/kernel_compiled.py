@@ -1,4 +1,4 @@
-"""The optional compiled kernel (``pip install 'dusty[fast]'``): ``loop.run`` compiled by numba.
+"""The optional compiled kernel (``pip install 'dusty[fast]'``): ``loop.learn`` compiled by numba.
 
 There is no second copy of the loop: numba compiles the very function the
 Python kernel runs (and the helpers it calls), so both give bit-identical
@@ -8,16 +8,32 @@ does so when numba is installed and the job is big enough.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 from numba import njit
-from numba.extending import register_jitable
+from numba.extending import overload
 
 from dusty_cli.learning import loop
 
-# The helpers the loop calls, compiled for it. They allocate nothing, so they are compiled without
-# numba's reference counting (``_nrt=False``): counting the arrays handed to ``choose`` at every move
-# made the loop about five times slower.
-for _helper in (loop.pick, loop.choose, loop.room_max, loop.first_argmax):
-    register_jitable(_nrt=False)(_helper)
 
-run = njit(cache=True, nogil=True)(loop.run)
-"""``loop.run`` as machine code, for arrays: int32 rooms and moves, float64 values, int64 draws."""
+def _inlined(helper: Callable[..., Any]) -> None:
+    """Compile ``helper`` for the loop, inlined where the loop calls it (numba's IR inlining).
+
+    Without it numba calls ``choose`` as a function at every greedy move, and its tuple return and
+    arguments cost more than its work. The helpers allocate nothing, so they need none of numba's
+    reference counting (``_nrt=False``): counting the arrays handed to ``choose`` at every move made the
+    loop about five times slower.
+    """
+
+    def implementation(*args: Any) -> Callable[..., Any]:
+        return helper
+
+    overload(helper, inline="always", jit_options={"_nrt": False}, strict=False)(implementation)
+
+
+for _helper in (loop.pick, loop.choose, loop.room_max, loop.first_argmax):
+    _inlined(_helper)
+
+learn = njit(cache=True, nogil=True, _nrt=False)(loop.learn)
+"""``loop.learn`` as machine code, for arrays: int32 rooms and moves, float64 values, int64 draws."""

@@ -1,6 +1,6 @@
 """The training loop, written once: plain Python over lists, and compiled as it is by numba.
 
-``run`` is the whole learner: the Python kernel calls it on lists, and
+``learn`` is the whole learner: the Python kernel calls it on lists, and
 ``kernel_compiled`` hands this same function to ``numba.njit`` and calls it on
 arrays. Both make the same draws and the same floating-point operations in the
 same order, so they give bit-identical tables and step counts. The rules it
@@ -33,11 +33,25 @@ change of the file that holds the function it compiles).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # the loop runs on lists (the Python kernel) and on arrays (the compiled one)
+    from typing import TypeAlias
+
+    import numpy as np
+    from numpy.typing import NDArray
+
+    Ints: TypeAlias = list[int] | NDArray[np.int32] | NDArray[np.int64]
+    Floats: TypeAlias = list[float] | NDArray[np.float64]
+    Graph: TypeAlias = tuple[Ints, Ints, Floats, Floats]
+    Table: TypeAlias = tuple[Floats, Floats, Floats, Ints, Floats]
+    Plan: TypeAlias = tuple[Floats, Floats, float, int, int, Floats]
+
 UNIT = 2.0**-53
 """A draw ``y`` as a uniform number in [0, 1) is ``y * UNIT`` (see ``dusty_cli.learning.draws``)."""
 
 
-def pick(y, k):
+def pick(y: int, k: int) -> int:
     """One of ``k`` choices (``0 <= pick < k``, for ``k < 2**31``) from the draw ``y``: the only
     draw-to-index rule, for the loop and the generators alike."""
     return ((y >> 21) * k) >> 32
@@ -48,7 +62,7 @@ Q_LEARNING, SARSA, EXPECTED_SARSA, DOUBLE_Q = 0, 1, 2, 3
 
 MOST_DRAWS = 6
 """The most draws one move takes (choice 2, slip 2, SARSA's next choice 2 or Double Q's coin 1);
-an episode's start takes one. ``run`` only starts a move with this many draws in the stream."""
+an episode's start takes one. ``learn`` only starts a move with this many draws in the stream."""
 
 # Slots of ``state``: where the run is.
 POS = 0
@@ -61,7 +75,6 @@ STEP = 3
 """Moves made in this episode."""
 CHOSEN = 4
 """SARSA's move chosen for the next step, or -1 (none yet)."""
-STATE_SIZE = 5
 
 
 def new_state() -> list[int]:
@@ -69,12 +82,15 @@ def new_state() -> list[int]:
     return [0, 0, -1, 0, -1]
 
 
-def choose(stream, pos, q, best, tied, room, lo, k, epsilon):
+def choose(stream, pos, q, best, tied, room, lo, k, epsilon):  # type: (Ints, int, Floats, Floats, Ints, int, int, int, float) -> tuple[int, int]
     """An epsilon-greedy choice among the moves ``lo .. lo + k - 1`` of ``room``; returns (move, pos).
 
     While epsilon is 1, one pick among the moves. Otherwise one ``u`` (explore when
     ``u < epsilon``), then a pick among the moves when exploring, or, when greedy and
     several moves tie for the room's largest value, a pick among the tied moves.
+
+    Its types are a comment for mypy, not annotations: numba reads a helper's return annotation, and
+    ``tuple[int, int]`` made the compiled loop twice as slow wherever it calls ``choose``.
     """
     if epsilon >= 1.0:
         return lo + pick(stream[pos], k), pos + 1
@@ -91,7 +107,7 @@ def choose(stream, pos, q, best, tied, room, lo, k, epsilon):
     return tied[pick(stream[pos + 1], count)], pos + 2
 
 
-def room_max(values, lo, k):
+def room_max(values: Floats, lo: int, k: int) -> float:
     """The largest of ``values[lo : lo + k]`` (``k`` >= 1), scanning in room order."""
     top = values[lo]
     for i in range(lo + 1, lo + k):
@@ -100,7 +116,7 @@ def room_max(values, lo, k):
     return top
 
 
-def first_argmax(values, lo, k):
+def first_argmax(values: Floats, lo: int, k: int) -> int:
     """The first slot of ``lo .. lo + k - 1`` holding their largest value (``k`` >= 1)."""
     found = lo
     for i in range(lo + 1, lo + k):
@@ -109,7 +125,7 @@ def first_argmax(values, lo, k):
     return found
 
 
-def run(graph, table, stream, state, plan):
+def learn(graph: Graph, table: Table, stream: Ints, state: Ints, plan: Plan) -> int:
     """Run the plan's episodes from ``state`` until they end or the stream runs short; return the moves made.
 
     On return ``state`` says where to go on: ``state[EPISODE] == len(alphas)`` when every

@@ -90,6 +90,7 @@ import numpy as np
 from dusty_cli.errors import DustyError
 from dusty_cli.learning import loop
 from dusty_cli.learning.draws import Draws
+from dusty_cli.learning.kernels import KERNELS
 from dusty_cli.learning.solver import slip_per_room
 from dusty_cli.learning.values import max_error, normalize
 from dusty_cli.model.rewards import Rewards
@@ -126,8 +127,6 @@ class Training:
     an episode that found dust at its t-th move, 0 for one that did not (``earned / episodes`` is the mean
     return per episode); else 0."""
 
-
-KERNELS = ("auto", "python", "compiled")
 
 AUTO_COMPILED_MOVES = 4_000_000
 """With ``kernel="auto"``, the compiled kernel is used when numba is installed and
@@ -195,7 +194,9 @@ def train(
     ``kernel`` is ``python``, ``compiled`` (numba) or ``auto``; all give identical results.
     ``returns`` makes the run add up the episodes' returns (``Training.earned``).
     """
-    kernel = Kernel(rewards, settings, slip_per_room(slip, rewards.n_rooms), choose_kernel(kernel, settings), returns)
+    learning = Learning(
+        rewards, settings, slip_per_room(slip, rewards.n_rooms), choose_kernel(kernel, settings), returns
+    )
     draws = Draws(settings.seed if seed is None else seed)
     checking = settings.until_converged or reference is not None or progress is not None
     window = check_window(settings, rewards.n_rooms) if checking else settings.episodes
@@ -206,11 +207,11 @@ def train(
     stopped_early = False
     while done < settings.episodes:
         end = min(done + window, settings.episodes)
-        steps += kernel.run(draws, settings, done, end)
+        steps += learning.episodes(draws, settings, done, end)
         done = end
         if not checking:
             continue
-        q = kernel.values()
+        q = learning.values()
         normalized = normalize(q)
         if reference is not None:
             curve.add(done, max_error(normalized, reference))
@@ -222,12 +223,12 @@ def train(
             break
         previous = normalized
     return Training(
-        q=kernel.values(),
+        q=learning.values(),
         steps=steps,
         episodes=done,
         curve=curve.points(),
         stopped_early=stopped_early,
-        earned=float(kernel.table[4][0]),
+        earned=float(learning.table[4][0]),
     )
 
 
@@ -286,9 +287,9 @@ def leads_to_reward(rewards: Rewards) -> np.ndarray:
     return (rewards.reward > 0) | np.array(reaches, dtype=bool)[rewards.target]
 
 
-class Kernel:
-    """One run's graph and tables, stepped by ``loop.run``: as lists with the Python kernel, as arrays
-    with the compiled one (``loop.run`` compiled by numba). Both give bit-identical results."""
+class Learning:
+    """One run's graph and tables, stepped by ``loop.learn``: as lists with the Python kernel, as arrays
+    with the compiled one (``loop.learn`` compiled by numba). Both give bit-identical results."""
 
     def __init__(
         self, rewards: Rewards, settings: Settings, slip: tuple[float, ...], kernel: str, returns: bool
@@ -300,14 +301,22 @@ class Kernel:
         discounts = discount_table(settings.gamma, settings.max_steps) if returns else []
         n_rooms, n_moves = rewards.n_rooms, rewards.n_moves
         twin = 2 * n_moves if self.learner == loop.DOUBLE_Q else 0
-        tied = max(1, int(np.diff(rewards.indptr).max(initial=0)))
+        indptr = rewards.indptr
+        tied = max(1, int((indptr[1:] - indptr[:-1]).max())) if n_rooms else 1
+        self.drawn = 0
+        """Draws the loop read so far (with ``self.ended``, how the compiled kernel sizes its fetches)."""
+        self.ended = 0
+        """Episodes run so far."""
+        self.graph: loop.Graph
+        self.table: loop.Table
+        self.discounts: loop.Floats
         if self.compiled:
-            from dusty_cli.learning.kernel_compiled import run
+            from dusty_cli.learning.kernel_compiled import learn
 
             # 32-bit room and move numbers halve the memory the loop walks through (apartments stay far
             # below 2**31 moves); the values stay float64, so results are unchanged.
             self.graph = (
-                np.ascontiguousarray(rewards.indptr, dtype=np.int32),
+                np.ascontiguousarray(indptr, dtype=np.int32),
                 np.ascontiguousarray(rewards.target, dtype=np.int32),
                 np.ascontiguousarray(rewards.reward, dtype=np.float64),
                 np.array(slip, dtype=np.float64),
@@ -319,45 +328,64 @@ class Kernel:
                 np.zeros(tied, dtype=np.int64),
                 np.zeros(1),
             )
-            self._run = run
+            self._learn: Callable[[loop.Graph, loop.Table, loop.Ints, loop.Ints, loop.Plan], int] = learn
             self.discounts = np.array(discounts, dtype=np.float64)
         else:
-            self.graph = (rewards.indptr.tolist(), rewards.target.tolist(), rewards.reward.tolist(), list(slip))
+            self.graph = (indptr.tolist(), rewards.target.tolist(), rewards.reward.tolist(), list(slip))
             self.table = ([0.0] * n_moves, [0.0] * n_rooms, [0.0] * twin, [0] * tied, [0.0])
-            self._run = loop.run
+            self._learn = loop.learn
             self.discounts = discounts
 
     def values(self) -> np.ndarray:
         q = np.array(self.table[0], dtype=np.float64)
         return q * 0.5 if self.learner == loop.DOUBLE_Q else q  # Double Q's table holds A + B
 
-    def run(self, draws: Draws, s: Settings, first: int, stop: int) -> int:
+    def episodes(self, draws: Draws, s: Settings, first: int, stop: int) -> int:
         """Run episodes ``first``..``stop - 1`` of the settings' schedule; return the moves made."""
         moves = 0
         for start in range(first, stop, SCHEDULE_CHUNK):
             end = min(start + SCHEDULE_CHUNK, stop)
-            alphas = schedule(s.alpha, s.alpha_min, s.alpha_decay, s.episodes, start, end)
-            epsilons = schedule(s.epsilon, s.epsilon_min, s.epsilon_decay, s.episodes, start, end)
+            alphas: loop.Floats
+            epsilons: loop.Floats
             if self.compiled:
-                alphas, epsilons = _as_array(alphas), _as_array(epsilons)
-            moves += self._episodes(draws, (alphas, epsilons, s.gamma, s.max_steps, self.learner, self.discounts))
+                alphas = schedule_array(s.alpha, s.alpha_min, s.alpha_decay, s.episodes, start, end)
+                epsilons = schedule_array(s.epsilon, s.epsilon_min, s.epsilon_decay, s.episodes, start, end)
+            else:
+                alphas = schedule(s.alpha, s.alpha_min, s.alpha_decay, s.episodes, start, end)
+                epsilons = schedule(s.epsilon, s.epsilon_min, s.epsilon_decay, s.episodes, start, end)
+            plan = (alphas, epsilons, s.gamma, s.max_steps, self.learner, self.discounts)
+            moves += self._plan_compiled(draws, plan) if self.compiled else self._plan_python(draws, plan)
         return moves
 
-    def _episodes(self, draws: Draws, plan: tuple) -> int:
+    def _plan_python(self, draws: Draws, plan: loop.Plan) -> int:
         """Every episode of ``plan``, fetching draws whenever the loop stops short of them."""
         state = loop.new_state()
-        if self.compiled:
-            state = np.array(state, dtype=np.int64)
         moves = 0
         while state[loop.EPISODE] < len(plan[0]):
-            if self.compiled:
-                stream = draws.array(loop.MOST_DRAWS)
-            else:
-                draws.ensure(loop.MOST_DRAWS)
-                stream = draws.buffer
+            draws.ensure(loop.MOST_DRAWS)
             state[loop.POS] = draws.pos
-            moves += self._run(self.graph, self.table, stream, state, plan)
+            moves += self._learn(self.graph, self.table, draws.buffer, state, plan)
+            draws.pos = state[loop.POS]
+        return moves
+
+    def _plan_compiled(self, draws: Draws, plan: loop.Plan) -> int:
+        """``_plan_python`` for arrays. Each fetch asks for about the draws the plan's remaining episodes
+        will read at the run's rate so far: a call of the compiled loop and a fetch cost microseconds
+        each, a draw made and never read about 2 ns (the chunk size never changes a result)."""
+        state = np.array(loop.new_state(), dtype=np.int64)
+        episodes = len(plan[0])
+        moves = 0
+        while state[loop.EPISODE] < episodes:
+            done = int(state[loop.EPISODE])
+            wanted = 0
+            if self.ended:
+                wanted = (self.drawn * (episodes - done)) // self.ended + (self.drawn // self.ended + 1) * 8
+            stream = draws.array(loop.MOST_DRAWS, wanted)
+            state[loop.POS] = before = draws.pos
+            moves += self._learn(self.graph, self.table, stream, state, plan)
             draws.pos = int(state[loop.POS])
+            self.drawn += draws.pos - before
+            self.ended += int(state[loop.EPISODE]) - done
         return moves
 
 
@@ -366,8 +394,11 @@ def discount_table(gamma: float, max_steps: int) -> list[float]:
     return [gamma ** float(t) for t in range(min(max_steps, DISCOUNTS))]
 
 
-def _as_array(values: list[float]) -> np.ndarray:
-    """A schedule as an array; a constant one (equal ends of a monotone schedule) without a Python loop."""
-    if values and values[0] == values[-1]:
+def schedule_array(start: float, floor: float, decay: str, episodes: int, first: int, stop: int) -> np.ndarray:
+    """``schedule`` as an array for the compiled kernel; a constant one without a Python list."""
+    if decay == "none" or episodes == 1:
+        return np.full(stop - first, float(start))
+    values = schedule(start, floor, decay, episodes, first, stop)
+    if values and values[0] == values[-1]:  # equal ends of a monotone schedule: constant
         return np.full(len(values), values[0])
     return np.asarray(values, dtype=np.float64)
