@@ -61,6 +61,14 @@ def plans() -> dict[str, Rewards]:
         doors = [(a, b) for a in range(n - 1) for b in range(a + 1, n - 1) if a != case and rng.random() < 4 / n]
         dusty = {int(d) for d in rng.choice(n, size=1 + case, replace=False)}
         found[f"random doors {n}, stay {case % 2}"] = article_rule(n, doors, dusty, stay=bool(case % 2))
+    for case in range(3):  # one-way moves: a room's predecessors are not its successors
+        n = 30 + 40 * case
+        matrix = np.full((n, n), -1)
+        dusty = {int(d) for d in rng.choice(n, size=1 + case, replace=False)}
+        for a in range(n):
+            for b in rng.choice(n, size=int(rng.integers(0, 4)), replace=False):
+                matrix[a, b] = int(b in dusty)
+        found[f"one-way moves {n}"] = Rewards.from_matrix(matrix)
     return found
 
 
@@ -85,6 +93,30 @@ def test_the_random_plans_have_rooms_without_doors_and_stay_moves():
 @pytest.mark.parametrize("max_iterations", [1, 2, 7])
 def test_an_unfinished_solution_is_the_same_in_both_layouts(max_iterations):
     csr, padded = both(PLANS["grid 20 x 20"], 0.95, max_iterations)
+    assert not csr.converged and csr.iterations == max_iterations
+    assert_identical(csr, padded)
+
+
+@pytest.fixture
+def compiled(monkeypatch):
+    """The padded sweeps compiled by numba, at any size (they are compiled only for big plans otherwise)."""
+    pytest.importorskip("numba")
+    monkeypatch.setattr(solver, "COMPILED_MIN_MOVES", 0)
+
+
+@pytest.mark.parametrize("gamma", [0.0, 0.5, 0.95, 0.99])
+@pytest.mark.parametrize("name", sorted(PLANS))
+def test_compiled_padded_sweeps_equal_csr_sweeps_bit_for_bit(compiled, name, gamma):
+    if not solver.compiled_sweep(PLANS[name].n_moves):
+        pytest.fail("the compiled sweep was not used")
+    csr, padded = both(PLANS[name], gamma)
+    assert_identical(csr, padded)
+
+
+@pytest.mark.parametrize("max_iterations", [1, 2, 7, 30])
+def test_an_unfinished_compiled_solution_is_the_same_too(compiled, max_iterations):
+    rewards = grid_rewards(31, 17, dusty=31 * 8 + 3)
+    csr, padded = both(rewards, 0.95, max_iterations)
     assert not csr.converged and csr.iterations == max_iterations
     assert_identical(csr, padded)
 

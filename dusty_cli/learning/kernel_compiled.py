@@ -14,7 +14,7 @@ from typing import Any
 from numba import njit
 from numba.extending import overload
 
-from dusty_cli.learning import loop
+from dusty_cli.learning import loop, solver
 
 
 def _inlined(helper: Callable[..., Any]) -> None:
@@ -37,3 +37,6 @@ for _helper in (loop.pick, loop.choose, loop.room_max, loop.first_argmax):
 
 learn = njit(cache=True, nogil=True, _nrt=False)(loop.learn)
 """``loop.learn`` as machine code, for arrays: int32 rooms and moves, float64 values, int64 draws."""
+
+sweep_padded = njit(cache=True, nogil=True)(solver.sweep_padded)
+"""One sweep of the exact solver's padded layout (``solver.sweep_padded``) as machine code."""
