@@ -53,6 +53,9 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import scale  # noqa: E402  (bench/scale.py, beside this script)
+
 SEVEN_ROOMS = ROOT / "apartments" / "seven_rooms.yaml"
 ARTICLE_NUMBERS = ROOT / "tests" / "data" / "article_numbers.json"
 SIZES = (7, 100, 1_000, 10_000, 100_000)
@@ -434,6 +437,53 @@ def side_by_side(repeats: int, folder: Path, smoke: bool = False) -> list[str]:
             "",
         ]
     return lines
+
+
+LONG_EPISODES = 110_000
+"""seven_rooms episodes for the long run: a little over 10^6 moves."""
+
+
+def long_run(repeats: int, folder: Path) -> list[str]:
+    """The compiled kernel on a run of more than a million moves, against the C loop on pre-made draws."""
+    import numpy as np
+
+    from dusty_cli.model.apartment import load_apartment
+
+    if not compiled_installed():
+        return ["The long run was not measured: numba is not installed.", ""]
+    c_loop, how = build_c_loop(folder)
+    if c_loop is None:
+        return [f"The long run was not measured: {how}.", ""]
+    rewards = load_apartment(SEVEN_ROOMS).rewards
+    contenders = Contenders(rewards, settings_for(LONG_EPISODES), c_loop)
+    plan = {
+        "compiled": contenders.train("compiled"),
+        "compiled loop": contenders.compiled_loop(),
+        "C loop": contenders.c(),
+    }
+    for run in plan.values():  # warm-up
+        _, moves = run()
+    timed: dict[str, list[float]] = {name: [] for name in plan}
+    for _ in range(repeats):
+        for name, run in plan.items():
+            timed[name].append(median_ns_per_move(run, 3)[0])
+    ns = {name: statistics.median(values) for name, values in timed.items()}
+    same = all(np.array_equal(q, contenders.results["compiled"]) for q in contenders.results.values())
+    c_ns = ns["C loop"]
+    return [
+        f"### A long run: seven_rooms, {LONG_EPISODES:,} episodes ({moves:,} moves)",
+        "",
+        "| implementation | ns per move | vs C loop |",
+        "| --- | ---: | ---: |",
+        f'| dusty `train(kernel="compiled")`, warm | {ns["compiled"]:.2f} | {ns["compiled"] / c_ns:.2f}x |',
+        f"| compiled loop alone, on pre-made draws | {ns['compiled loop']:.2f} | {ns['compiled loop'] / c_ns:.2f}x |",
+        f"| C loop, on pre-made draws | {c_ns:.2f} | 1.00x |",
+        "",
+        f"Medians over {repeats} rounds of 3 runs each; the three tables are bit-identical: "
+        f"{'yes' if same else '**no**'}. The compiled kernel's line is the whole `train` call (numpy's generator "
+        "making the draws in chunks, the loop, the setup); the C loop reads draws made beforehand.",
+        "",
+    ]
 
 
 # ----------------------------------------------------------------------------
@@ -1108,14 +1158,18 @@ def main() -> None:
         "--skip",
         action="append",
         default=[],
-        choices=["side", "sweep", "startup", "draw", "engines"],
+        choices=["side", "long", "sweep", "startup", "draw", "engines", "commands", "exact", "converge"],
         help="leave a part out (repeatable)",
     )
     parser.add_argument("--child", nargs=2, metavar=("PATH", "EPISODES"), help=argparse.SUPPRESS)
     parser.add_argument("--first-call", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--stages", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
+    parser.add_argument("--solve-child", nargs=2, type=int, metavar=("WIDTH", "HEIGHT"), help=argparse.SUPPRESS)
     args = parser.parse_args()
     sys.path.insert(0, str(ROOT))  # dusty_cli from this checkout, installed or not
+    if args.solve_child:
+        scale.solve_child(*args.solve_child)
+        return
     if args.child:
         child(args.child[0], int(args.child[1]))
         return
@@ -1132,7 +1186,7 @@ def main() -> None:
     else:
         sizes = [s for s in SIZES if not args.quick or s <= 10_000]
     if args.smoke:
-        repeats, args.skip = 1, ["sweep", "startup", "engines"]
+        repeats, args.skip = 1, ["long", "sweep", "startup", "engines", "commands", "exact", "converge"]
     lines = ["## dusty benchmarks", "", *machine()]
     if "side" not in args.skip:
         with tempfile.TemporaryDirectory(prefix="dusty-bench-c-") as folder:
@@ -1140,6 +1194,13 @@ def main() -> None:
         lines += learners(repeats, smoke=args.smoke)
         print("\n".join(lines), flush=True)
         lines = []
+    if "long" not in args.skip:
+        with tempfile.TemporaryDirectory(prefix="dusty-bench-c-") as folder:
+            print("\n".join(long_run(max(1, min(repeats, 3)), Path(folder))), flush=True)
+    if "exact" not in args.skip:
+        side = 300 if args.quick else 1000
+        print("\n".join(scale.exact_at_scale(side, side)), flush=True)
+        print("\n".join(scale.versus_mdptoolbox((2_500, 10_000) if args.quick else (10_000, 40_000))), flush=True)
     if "sweep" not in args.skip:
         lines += sweep(sizes, max(1, min(repeats, 3)), args.article_max, max(1, min(repeats, 3)))
         print("\n".join(lines), flush=True)
@@ -1148,6 +1209,11 @@ def main() -> None:
         print("\n".join(startup(runs)), flush=True)
     if "draw" not in args.skip:
         print("\n".join(drawings(max(1, min(repeats, 3)), args.quick, smoke=args.smoke)), flush=True)
+    if "commands" not in args.skip:
+        sizes = (100, 1_000, 10_000) if args.quick else scale.COMMAND_SIZES
+        print("\n".join(scale.every_command(sizes, max(1, min(repeats, 3)), run_measured, dusty_command())), flush=True)
+    if "converge" not in args.skip:
+        print("\n".join(scale.until_converged(run_measured, dusty_command(), 100 if args.quick else 316)), flush=True)
     if "engines" not in args.skip:
         with tempfile.TemporaryDirectory(prefix="dusty-bench-sweep-") as folder:
             smaller = {"tiny_runs": 256, "memory_runs": (500, 4_000)} if args.quick else {}

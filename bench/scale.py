@@ -1,0 +1,307 @@
+"""The benchmark's parts about size (imported by bench.py): every command at 10^3 to 10^5 rooms, the exact
+solver at a million rooms and against mdptoolbox-hiive, training until converged on a 316 x 316 grid, and
+several seeds on two cores. Each part returns markdown lines.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+COMMAND_SIZES = (1_000, 10_000, 100_000)
+COMMAND_EPISODES = 2_000
+GROWTH_TARGET = 12.0
+"""The most time a command may take per 10 x more rooms (issue 18)."""
+
+
+def grid_shape(rooms: int) -> tuple[int, int]:
+    """The most nearly square W x H grid with exactly ``rooms`` rooms (a row when ``rooms`` is prime)."""
+    height = max(h for h in range(1, int(rooms**0.5) + 1) if rooms % h == 0)
+    return rooms // height, height
+
+
+def grid_rewards(width: int, height: int, dusty: tuple[int, ...]) -> Any:
+    """The reward graph ``load_apartment`` compiles from ``dusty generate grid`` (rooms in row order, doors
+    to the four neighbours, 1 for a move into a dusty room), built with numpy instead of from a file."""
+    import numpy as np
+
+    from dusty_cli.model.rewards import Rewards
+
+    room = np.arange(width * height).reshape(height, width)
+    a = np.concatenate([room[:, :-1].ravel(), room[:-1, :].ravel()])
+    b = np.concatenate([room[:, 1:].ravel(), room[1:, :].ravel()])
+    source, target = np.concatenate([a, b]), np.concatenate([b, a])
+    return Rewards.from_edges(width * height, source, target, np.isin(target, dusty).astype(np.float64))
+
+
+def generated_dusty(width: int, height: int) -> tuple[int, ...]:
+    """The dusty rooms ``dusty generate grid W H`` picks (seed 0), without building the plan's names."""
+    from dusty_cli.run.generate import grid_plan
+
+    return grid_plan(width, height, seed=0).dusty
+
+
+def peak_mib() -> float:
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+# ----------------------------------------------------------------------------
+# Every command at 10^3, 10^4 and 10^5 rooms
+
+
+def command_lines(files: dict[int, Path]) -> dict[str, Callable[[Path, Path], list[str]]]:
+    """Each command as it is timed: (apartment file, scratch folder) -> its arguments after ``dusty``."""
+
+    def sweep_file(path: Path, folder: Path) -> list[str]:
+        plan = folder / f"{path.stem}.sweep.yaml"
+        plan.write_text(
+            f"apartments: [{path.name}]\nsettings: {{episodes: {COMMAND_EPISODES}}}\nseeds: 1\n", encoding="utf-8"
+        )
+        return ["sweep", str(plan), "--out", str(folder / f"{path.stem}.results.jsonl"), "--jobs", "1"]
+
+    episodes = ["--episodes", str(COMMAND_EPISODES)]
+    return {
+        "`show`": lambda path, folder: ["show", str(path)],
+        "`show --json`": lambda path, folder: ["show", str(path), "--json"],
+        "`train`": lambda path, folder: ["train", str(path), *episodes, "--out", str(folder / "policy.json")],
+        "`train --json`": lambda path, folder: [
+            "train",
+            str(path),
+            *episodes,
+            "--json",
+            "--out",
+            str(folder / "policy.json"),
+        ],
+        "`solve`": lambda path, folder: ["solve", str(path)],
+        "`route` (the saved policy)": lambda path, folder: ["route", "--policy", str(folder / "policy.json")],
+        "`draw` (SVG, the saved policy)": lambda path, folder: [
+            "draw",
+            str(path),
+            "--policy",
+            str(folder / "policy.json"),
+            "--out",
+            str(folder / "plan.svg"),
+        ],
+        "`sweep` of one run": sweep_file,
+    }
+
+
+def every_command(sizes: tuple[int, ...], repeats: int, measured: Callable[..., tuple[float, float]], dusty: list[str]):
+    """``dusty COMMAND`` end to end on generated grids of each size; the time per 10 x more rooms."""
+    results: dict[str, dict[int, tuple[float, float]]] = {}
+    with tempfile.TemporaryDirectory(prefix="dusty-bench-commands-") as name:
+        folder = Path(name)
+        files = {}
+        for size in sizes:
+            width, height = grid_shape(size)
+            path = folder / f"grid_{size}.yaml"
+            subprocess.run([*dusty, "generate", "grid", str(width), str(height), "--out", str(path)], check=True)
+            files[size] = path
+        lines = command_lines(files)
+        for size, path in files.items():
+            scratch = folder / f"work_{size}"
+            scratch.mkdir()
+            for label, argv in lines.items():
+                command = [*dusty, *argv(path, scratch)]
+                runs = [measured(command, str(scratch)) for _ in range(repeats)]
+                results.setdefault(label, {})[size] = (
+                    statistics.median(r[0] for r in runs),
+                    statistics.median(r[1] for r in runs),
+                )
+    header = " | ".join(f"{size:,} rooms s" for size in sizes)
+    out = [
+        "### Every command at 10^3, 10^4 and 10^5 rooms",
+        "",
+        f"`dusty COMMAND` end to end on `dusty generate grid` files (medians of {repeats}; `train` runs "
+        f"{COMMAND_EPISODES:,} episodes, `route` and `draw` read the policy `train` saved). *per 10x* is the "
+        f"largest ratio between two neighbouring sizes (target: at most {GROWTH_TARGET:g}x).",
+        "",
+        f"| command | {header} | per 10x | peak RSS MiB at {sizes[-1]:,} |",
+        "| --- | " + " | ".join("---:" for _ in sizes) + " | ---: | ---: |",
+    ]
+    for label, by_size in results.items():
+        seconds = [by_size[size][0] for size in sizes]
+        growth = max(later / earlier for earlier, later in itertools.pairwise(seconds)) if len(seconds) > 1 else 1.0
+        flag = "" if growth <= GROWTH_TARGET else " **over**"
+        out.append(
+            f"| {label} | "
+            + " | ".join(f"{s:.2f}" for s in seconds)
+            + f" | {growth:.1f}x{flag} | {by_size[sizes[-1]][1]:,.0f} |"
+        )
+    out.append("")
+    return out
+
+
+# ----------------------------------------------------------------------------
+# The exact solver: a million rooms, and mdptoolbox-hiive on the same MDP
+
+
+def solve_child(width: int, height: int) -> None:
+    """In a fresh process: solve a width x height grid built in memory; prints JSON."""
+    import numpy as np
+
+    from dusty_cli.learning import solver
+
+    dusty = generated_dusty(width, height)
+    rewards = grid_rewards(width, height, dusty)
+    built = peak_mib()
+    compiled = solver.compiled_sweep(rewards.n_moves) is not None  # imports numba when it will be used
+    start = time.perf_counter()
+    solution = solver.solve(rewards, 0.95)
+    seconds = time.perf_counter() - start
+    print(
+        json.dumps(
+            {
+                "rooms": rewards.n_rooms,
+                "moves": rewards.n_moves,
+                "s": seconds,
+                "iterations": solution.iterations,
+                "converged": solution.converged,
+                "compiled": compiled,
+                "built_mib": built,
+                "peak_mib": peak_mib(),
+                "nonzero": int(np.count_nonzero(solution.q)),
+            }
+        )
+    )
+
+
+def exact_at_scale(width: int = 1000, height: int = 1000, repeats: int = 1) -> list[str]:
+    """``solve`` on a width x height grid, in fresh processes (the plan built in memory)."""
+    runs = []
+    for _ in range(repeats):
+        out = subprocess.run(
+            [sys.executable, str(Path(__file__).with_name("bench.py")), "--solve-child", str(width), str(height)],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        runs.append(json.loads(out.stdout))
+    row = runs[-1]
+    seconds = statistics.median(r["s"] for r in runs)
+    how = "compiled sweeps (numba)" if row["compiled"] else "numpy sweeps (numba not installed)"
+    return [
+        f"### The exact solution at {row['rooms']:,} rooms",
+        "",
+        f"`solver.solve` on a {width} x {height} grid ({row['rooms']:,} rooms, {row['moves']:,} moves, the dusty "
+        "room `dusty generate grid` picks with seed 0), built in memory with numpy in a fresh process: the "
+        "text-map loader that reads such a file in moments is not in this tree yet, and the rooms/doors file "
+        "of this size is 80 MB of YAML.",
+        "",
+        "| rooms | sweeps | how | solve s | peak RSS MiB (with the plan) | plan alone MiB |",
+        "| ---: | ---: | --- | ---: | ---: | ---: |",
+        f"| {row['rooms']:,} | {row['iterations']:,} | {how} | {seconds:.2f} | {row['peak_mib']:,.0f} "
+        f"| {row['built_mib']:,.0f} |",
+        "",
+    ]
+
+
+def mdptoolbox_mdp(rewards: Any) -> tuple[list[Any], Any]:
+    """The same MDP in mdptoolbox's form: action j of room s is its j-th door (a room with fewer doors
+    repeats its last one), one sparse S x S transition matrix per action, and R[s, j] that door's reward."""
+    import numpy as np
+    from scipy.sparse import csr_matrix
+
+    n, indptr = rewards.n_rooms, rewards.indptr
+    degree = np.diff(indptr)
+    actions = int(degree.max())
+    rows = np.arange(n)
+    transitions, reward = [], np.zeros((n, actions))
+    for j in range(actions):
+        move = indptr[:-1] + np.minimum(j, degree - 1)
+        transitions.append(csr_matrix((np.ones(n), (rows, rewards.target[move])), shape=(n, n)))
+        reward[:, j] = rewards.reward[move]
+    return transitions, reward
+
+
+def versus_mdptoolbox(sizes: tuple[int, ...] = (10_000, 40_000)) -> list[str]:
+    """dusty's exact value iteration against mdptoolbox-hiive's ValueIteration, end to end from the reward graph."""
+    try:
+        from hiive.mdptoolbox.mdp import ValueIteration
+    except ImportError:
+        return [
+            "The comparison with mdptoolbox-hiive was skipped: it is not installed "
+            "(`pip install mdptoolbox-hiive`; the bench's own, not an extra of dusty).",
+            "",
+        ]
+    import numpy as np
+
+    from dusty_cli.learning.solver import solve
+    from dusty_cli.learning.values import room_max
+
+    out = [
+        "### Exact value iteration against mdptoolbox-hiive",
+        "",
+        "The same sparse MDP (rooms as states, doors as actions) solved by `dusty_cli.learning.solver.solve` and by "
+        "mdptoolbox-hiive's `ValueIteration` (epsilon 1e-12, so that it stops within 1e-9 of the fixed point), end "
+        "to end from the reward graph: for mdptoolbox, building its transition matrices and rewards, its "
+        "constructor (which checks them) and `run()`. *largest difference* is over the rooms' values, V(s) = "
+        "max_a Q(s, a).",
+        "",
+        "| rooms | dusty s | mdptoolbox s (build / constructor / run) | dusty faster | largest difference |",
+        "| ---: | ---: | ---: | ---: | ---: |",
+    ]
+    for size in sizes:
+        width, height = grid_shape(size)
+        rewards = grid_rewards(width, height, generated_dusty(width, height))
+        start = time.perf_counter()
+        ours = solve(rewards, 0.95)
+        dusty_s = time.perf_counter() - start
+        start = time.perf_counter()
+        transitions, reward = mdptoolbox_mdp(rewards)
+        built = time.perf_counter()
+        toolbox = ValueIteration(transitions, reward, 0.95, epsilon=1e-12, max_iter=100_000)
+        made = time.perf_counter()
+        toolbox.run()
+        ran = time.perf_counter()
+        gap = float(np.max(np.abs(np.asarray(toolbox.V) - room_max(ours.q, rewards.indptr))))
+        theirs = ran - start
+        out.append(
+            f"| {size:,} | {dusty_s:.3f} | {theirs:.1f} ({built - start:.1f} / {made - built:.1f} / "
+            f"{ran - made:.1f}) | {theirs / dusty_s:,.0f}x | {gap:.1e} |"
+        )
+    out.append("")
+    return out
+
+
+# ----------------------------------------------------------------------------
+# Training until converged on a 316 x 316 grid; several seeds on two cores
+
+
+def until_converged(
+    measured: Callable[..., tuple[float, float]], dusty: list[str], side: int = 316, cap: int = 100_000_000
+) -> list[str]:
+    """``dusty train --until-converged`` on a side x side grid, end to end, with its verdict."""
+    with tempfile.TemporaryDirectory(prefix="dusty-bench-converge-") as name:
+        folder = Path(name)
+        path = folder / "grid.yaml"
+        subprocess.run([*dusty, "generate", "grid", str(side), str(side), "--out", str(path)], check=True)
+        command = [*dusty, "train", str(path), "--until-converged", "--episodes", str(cap), "--json"]
+        command += ["--out", str(folder / "policy.json")]
+        out_file = folder / "out.json"
+        start = time.perf_counter()
+        with out_file.open("w", encoding="utf-8") as sink:
+            subprocess.run(command, stdout=sink, check=True, env={**os.environ, "CI": "1"})
+        seconds = time.perf_counter() - start
+        report = json.loads(out_file.read_text(encoding="utf-8"))
+    convergence = report.get("convergence", {})
+    return [
+        f"### Until converged: a {side} x {side} grid",
+        "",
+        f"`dusty train grid.yaml --until-converged --episodes {cap:,} --json` end to end (one run): "
+        f"{seconds:.1f} s wall; it ran {convergence.get('episodes_run', '?'):,} episodes and is optimal from "
+        f"{convergence.get('optimal_rooms', '?'):,} of {convergence.get('rooms', '?'):,} rooms.",
+        "",
+    ]
