@@ -670,14 +670,14 @@ def run_measured(argv: list[str], cwd: str) -> tuple[float, float]:
 def sweep(sizes: list[int], repeats: int, article_max: int, article_repeats: int) -> list[str]:
     from dusty_cli.model.apartment import load_apartment
     from dusty_cli.reading.files import write_atomic
-    from dusty_cli.run.generate import grid
+    from dusty_cli.run.generate import grid_plan
 
     rows = []
     with tempfile.TemporaryDirectory(prefix="dusty-bench-") as folder:
         for size in sizes:
             width, height = grid_shape(size)
             path = Path(folder) / f"grid_{width}x{height}.yaml"
-            write_atomic(path, grid(width, height, seed=0))
+            write_atomic(path, grid_plan(width, height, seed=0).to_yaml())
             runs = []
             for _ in range(repeats):
                 out = subprocess.run(

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 from conftest import APARTMENTS, ROOT, copy_apartment
+from plans import building, grid, random_floorplan
 from svgcheck import inside, read_drawing
 
 from dusty_cli.cli import app
@@ -22,7 +23,6 @@ from dusty_cli.drawing.svg import scene_svg
 from dusty_cli.model.apartment import load_apartment, parse_apartment
 from dusty_cli.model.layout import grid_cells
 from dusty_cli.run import solve
-from dusty_cli.run.generate import building, grid, random_floorplan
 from dusty_cli.run.scene import build_scene
 
 DOCS = ROOT / "docs"

@@ -8,6 +8,7 @@ pytest.importorskip("matplotlib")
 
 import numpy as np
 from conftest import APARTMENTS, copy_apartment
+from plans import grid
 
 from dusty_cli.cli import app
 from dusty_cli.drawing.chart import curve_svg
@@ -15,7 +16,6 @@ from dusty_cli.drawing.png import render_rgb
 from dusty_cli.drawing.svg import scene_svg
 from dusty_cli.model.apartment import load_apartment, parse_apartment
 from dusty_cli.run import solve
-from dusty_cli.run.generate import grid
 from dusty_cli.run.scene import MOVE, build_scene
 
 

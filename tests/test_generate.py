@@ -7,6 +7,7 @@ import pytest
 from conftest import neighbours
 from hypothesis import given
 from hypothesis import strategies as st
+from plans import building, grid, random_floorplan
 
 from dusty_cli.cli import app
 from dusty_cli.errors import UsageError
@@ -15,11 +16,8 @@ from dusty_cli.names import normalize_name
 from dusty_cli.run.generate import (
     MAX_ROOMS,
     _pair,
-    building,
     building_plan,
-    grid,
     grid_plan,
-    random_floorplan,
     random_plan,
 )
 

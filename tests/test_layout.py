@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from plans import building, grid, random_floorplan
 from svgcheck import overlap, read_drawing
 
 from dusty_cli.drawing.svg import scene_svg
@@ -15,7 +16,6 @@ from dusty_cli.errors import ApartmentError
 from dusty_cli.model.apartment import parse_apartment
 from dusty_cli.model.layout import MAX_AUTO_ROOMS, auto_layout, fit_scale, grid_cells, snap_to_cells
 from dusty_cli.run import solve
-from dusty_cli.run.generate import building, grid, random_floorplan
 from dusty_cli.run.scene import build_scene
 
 

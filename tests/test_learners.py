@@ -5,13 +5,13 @@ the table it is documented to converge to."""
 import numpy as np
 import pytest
 from conftest import dense
+from plans import rewards_from_matrix
 
 from dusty_cli.errors import ApartmentError, SettingsError
 from dusty_cli.learning.solver import reference, solve
 from dusty_cli.learning.trainer import train
 from dusty_cli.learning.values import greedy_slots, max_error, normalize
 from dusty_cli.model.apartment import parse_apartment
-from dusty_cli.model.rewards import Rewards
 from dusty_cli.model.settings import LEARNERS, Settings, check_setting
 
 
@@ -118,7 +118,7 @@ def slips_for(rewards, how):
 @pytest.mark.parametrize("key", ["five_rooms", "seven_rooms"])
 def test_each_learner_is_bit_identical_to_its_documented_rule(article, key, learner, name, slip):
     matrix = article[key]["R"]
-    rewards = Rewards.from_matrix(matrix)
+    rewards = rewards_from_matrix(matrix)
     settings = Settings(**{**SETTINGS[name].as_dict(), "learner": learner})
     slips = slips_for(rewards, SLIPS[slip])
     per_room = () if slips is None else (slips,) * rewards.n_rooms if np.isscalar(slips) else slips
@@ -131,7 +131,7 @@ def test_each_learner_is_bit_identical_to_its_documented_rule(article, key, lear
 
 @pytest.mark.parametrize("learner", LEARNERS)
 def test_no_slip_draws_nothing_and_changes_nothing(article, learner):
-    rewards = Rewards.from_matrix(article["seven_rooms"]["R"])
+    rewards = rewards_from_matrix(article["seven_rooms"]["R"])
     settings = Settings(episodes=300, epsilon=0.4, learner=learner)
     plain = train(rewards, settings)
     for slip in (0.0, (0.0,) * rewards.n_rooms):
@@ -163,7 +163,7 @@ def test_slip_takes_one_draw_per_move_and_one_more_when_it_slips(learner):
 
 
 def test_double_q_reports_the_mean_of_its_two_tables(article):
-    rewards = Rewards.from_matrix(article["five_rooms"]["R"])
+    rewards = rewards_from_matrix(article["five_rooms"]["R"])
     settings = Settings(episodes=200, learner="double-q", epsilon=0.5)
     expected, _, _ = reference_run(article["five_rooms"]["R"], settings)
     result = train(rewards, settings)
@@ -177,7 +177,7 @@ def test_double_q_reports_the_mean_of_its_two_tables(article):
 
 
 def converged_error(article, key, learner, slip=None, **changes):
-    rewards = Rewards.from_matrix(article[key]["R"])
+    rewards = rewards_from_matrix(article[key]["R"])
     chosen = {"alpha": 0.5, "alpha_decay": "exponential", "alpha_min": 0.005, **changes}
     settings = Settings(episodes=20_000, learner=learner, **chosen)
     result = train(rewards, settings, slip=slip)

@@ -6,12 +6,12 @@ import json
 
 import pytest
 from conftest import copy_apartment
+from plans import grid
 
 from dusty_cli.cli import app
 from dusty_cli.learning.policy import load_policy
 from dusty_cli.model.apartment import load_apartment, parse_apartment
 from dusty_cli.run import solve
-from dusty_cli.run.generate import grid
 from dusty_cli.text.textmap import map_lines
 
 STEP = {"←": (-1, 0), "→": (1, 0), "↑": (0, -1), "↓": (0, 1)}

@@ -6,18 +6,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import APARTMENTS
+from plans import rewards_from_matrix
 
 from dusty_cli.errors import PolicyError
 from dusty_cli.learning.policy import MAX_POLICY_BYTES, Policy, PolicyNotFound, load_policy, save_policy
 from dusty_cli.learning.trainer import train
 from dusty_cli.model.apartment import MAX_FILE_BYTES, load_apartment, parse_apartment
-from dusty_cli.model.rewards import Rewards
 from dusty_cli.model.settings import Settings
 
 
 def make_policy(matrix, q_matrix, dusty, rooms=None):
     """A policy with hand-written values: q_matrix[s][a] for every move of the reward matrix."""
-    rewards = Rewards.from_matrix(matrix)
+    rewards = rewards_from_matrix(matrix)
     q = np.asarray(q_matrix, dtype=float)[rewards.source(), rewards.target]
     rooms = rooms or tuple("abcdefgh"[: rewards.n_rooms])
     return Policy(

@@ -5,12 +5,12 @@ from __future__ import annotations
 import json
 
 import numpy as np
+from plans import grid
 
 from dusty_cli.learning.policy import Policy, load_policy, policy_text, save_policy
 from dusty_cli.learning.trainer import train
 from dusty_cli.model.apartment import parse_apartment
 from dusty_cli.model.settings import Settings
-from dusty_cli.run.generate import grid
 
 ODD = """\
 name: 'A "quoted" name \\ with ünïcode'

@@ -6,10 +6,11 @@ import math
 
 import pytest
 from conftest import APARTMENTS
+from plans import grid
 
 from dusty_cli.model.apartment import load_apartment, parse_apartment
 from dusty_cli.model.layout import MAX_AUTO_ROOMS, grid_cells
-from dusty_cli.run.generate import building_plan, grid, random_plan
+from dusty_cli.run.generate import building_plan, random_plan
 
 
 def test_a_generated_grid_puts_each_room_at_its_column_and_row():

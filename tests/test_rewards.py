@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+from plans import rewards_from_matrix
 
 from dusty_cli.errors import DustyError
 from dusty_cli.model.rewards import Rewards
@@ -8,7 +9,7 @@ from dusty_cli.model.rewards import Rewards
 def test_matrix_round_trip(article):
     for key in ("five_rooms", "seven_rooms"):
         matrix = np.array(article[key]["R"], dtype=float)
-        rewards = Rewards.from_matrix(matrix)
+        rewards = rewards_from_matrix(matrix)
         assert np.array_equal(rewards.dense(), matrix)
         assert rewards.n_moves == int((matrix != -1).sum())
 
@@ -23,7 +24,7 @@ def test_moves_are_grouped_by_room_and_sorted_by_target():
 
 
 def test_arrays_are_read_only():
-    rewards = Rewards.from_matrix([[-1, 1], [0, -1]])
+    rewards = rewards_from_matrix([[-1, 1], [0, -1]])
     with pytest.raises(ValueError):
         rewards.reward[0] = 5
 
@@ -34,4 +35,4 @@ def test_arrays_are_read_only():
 )
 def test_bad_matrices_are_refused(matrix):
     with pytest.raises(DustyError):
-        Rewards.from_matrix(matrix)
+        rewards_from_matrix(matrix)

@@ -1,37 +1,37 @@
 import numpy as np
 import pytest
 from conftest import APARTMENTS, dense
+from plans import rewards_from_matrix
 
 from dusty_cli.learning.solver import compare, normalize, room_max, solve
 from dusty_cli.learning.trainer import train
 from dusty_cli.model.apartment import load_apartment
-from dusty_cli.model.rewards import Rewards
 from dusty_cli.model.settings import Settings
 from dusty_cli.text.render import verdict_text
 
 
 @pytest.mark.parametrize("key", ["five_rooms", "seven_rooms"])
 def test_solve_matches_the_exact_fixed_point_of_the_article_matrices(article, key):
-    rewards = Rewards.from_matrix(article[key]["R"])
+    rewards = rewards_from_matrix(article[key]["R"])
     solution = solve(rewards, 0.95)
     assert solution.converged and solution.iterations > 1
     assert np.abs(dense(rewards, normalize(solution.q)) - article[key]["exact_normalized_Q"]).max() < 1e-6
 
 
 def test_the_solution_is_a_fixed_point_of_the_rule(article):
-    rewards = Rewards.from_matrix(article["seven_rooms"]["R"])
+    rewards = rewards_from_matrix(article["seven_rooms"]["R"])
     q = solve(rewards, 0.9).q
     assert np.allclose(q, rewards.reward + 0.9 * room_max(q, rewards.indptr)[rewards.target], rtol=0, atol=1e-10)
 
 
 def test_non_convergence_is_reported():
-    rewards = Rewards.from_matrix([[-1, 1], [0, -1]])
+    rewards = rewards_from_matrix([[-1, 1], [0, -1]])
     solution = solve(rewards, 0.99, max_iterations=5)
     assert not solution.converged and solution.iterations == 5
 
 
 def test_room_max_handles_rooms_without_moves():
-    rewards = Rewards.from_matrix([[-1, 0, 1], [-1, -1, -1], [0, -1, -1]])
+    rewards = rewards_from_matrix([[-1, 0, 1], [-1, -1, -1], [0, -1, -1]])
     assert room_max(np.array([3.0, 5.0, 2.0]), rewards.indptr).tolist() == [5.0, 0.0, 2.0]
 
 
@@ -53,7 +53,7 @@ def test_report_is_honest_after_three_episodes_and_after_the_default_run():
 
 
 def test_a_room_never_updated_is_not_optimal_and_a_wrong_move_is_caught():
-    rewards = Rewards.from_matrix([[-1, 0, 1], [0, -1, -1], [-1, -1, -1]])  # 0 -> 2 is the dust
+    rewards = rewards_from_matrix([[-1, 0, 1], [0, -1, -1], [-1, -1, -1]])  # 0 -> 2 is the dust
     exact = solve(rewards, 0.9).q
     learned = np.zeros(rewards.n_moves)
     learned[0] = 1.0  # room 0 prefers room 1: wrong; room 1 never updated; room 2 has no move
@@ -79,7 +79,7 @@ def test_rooms_that_cannot_reach_dust_are_counted_apart_and_dusty_rooms_are_neve
 def test_a_route_one_move_longer_is_not_optimal_even_when_it_is_only_1e3_worse():
     # Room 0 reaches the dust in 2 directly or through room 1. With gamma 0.999 the detour's normalized
     # value is only 1 - gamma = 1e-3 below the direct move's: far above OPTIMAL_TOLERANCE, so it is wrong.
-    rewards = Rewards.from_matrix([[-1, 0, 1], [0, -1, 1], [0, 0, -1]])
+    rewards = rewards_from_matrix([[-1, 0, 1], [0, -1, 1], [0, 0, -1]])
     exact = solve(rewards, 0.999).q
     direct, detour = rewards.indptr[0] + 1, rewards.indptr[0]  # moves 0 -> 2 and 0 -> 1
     gap = normalize(exact)[direct] - normalize(exact)[detour]

@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import APARTMENTS, grid_rewards
+from plans import building, grid, random_floorplan, rewards_from_matrix
 
 from dusty_cli.learning import solver
 from dusty_cli.learning.solver import MAX_ITERATIONS, TOLERANCE, _solve_csr, _solve_padded, solve
 from dusty_cli.model.apartment import load_apartment, parse_apartment
 from dusty_cli.model.rewards import Rewards
-from dusty_cli.run.generate import building, grid, random_floorplan
 
 
 def reward_into(rewards: Rewards) -> np.ndarray:
@@ -41,14 +41,14 @@ def article_rule(n: int, doors, dusty: set[int], stay: bool) -> Rewards:
     if stay:
         for d in dusty:
             matrix[d, d] = 1
-    return Rewards.from_matrix(matrix)
+    return rewards_from_matrix(matrix)
 
 
 def plans() -> dict[str, Rewards]:
     found = {
         "five_rooms": load_apartment(APARTMENTS / "five_rooms.yaml").rewards,
         "seven_rooms": load_apartment(APARTMENTS / "seven_rooms.yaml").rewards,
-        "one room, stay": Rewards.from_matrix([[1]]),
+        "one room, stay": rewards_from_matrix([[1]]),
         "grid 9 x 7, 3 dusty": parse_apartment(grid(9, 7, seed=4, dusty=3)).rewards,
         "grid 20 x 20": grid_rewards(20, 20, dusty=137),
         "building 4 x 9": parse_apartment(building(4, 9, seed=2, dusty=2)).rewards,
@@ -115,7 +115,7 @@ def test_solve_keeps_csr_when_rewards_differ_between_moves_into_one_room(monkeyp
     rng = np.random.default_rng(11)
     n = 60
     matrix = np.where(rng.random((n, n)) < 0.2, rng.integers(0, 3, (n, n)), -1)
-    rewards = Rewards.from_matrix(matrix)
+    rewards = rewards_from_matrix(matrix)
     assert rewards.n_moves >= solver.PADDED_MIN_MOVES
     monkeypatch.setattr(solver, "_solve_padded", refuse)
     assert solve(rewards, 0.9).converged

@@ -4,10 +4,10 @@ and an independent plain implementation (dense, one value at a time)."""
 import numpy as np
 import pytest
 from conftest import dense, grid_rewards
+from plans import rewards_from_matrix
 
 from dusty_cli.learning.solver import reference, solve
 from dusty_cli.model.apartment import parse_apartment
-from dusty_cli.model.rewards import Rewards
 from dusty_cli.model.settings import Settings
 
 # Rooms a and b, a door between them, dust in b and stay: true. Moves a->b (1), b->a (0), b->b (1).
@@ -69,7 +69,7 @@ def test_the_fixed_points_match_an_independent_plain_implementation(article, cas
     if case == "grid":
         rewards = grid_rewards(3, 3, dusty=8)
     elif case == "article":
-        rewards = Rewards.from_matrix(article["five_rooms"]["R"])
+        rewards = rewards_from_matrix(article["five_rooms"]["R"])
     else:
         rewards = parse_apartment(
             "rooms: [a, b, c, d]\ndoors: [[a, b], [b, c], [c, d], [a, c]]\ndusty: [d]\nstay: true\n"

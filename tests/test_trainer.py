@@ -3,10 +3,10 @@ import itertools
 import numpy as np
 import pytest
 from conftest import dense, grid_rewards
+from plans import rewards_from_matrix
 
 from dusty_cli.learning import draws, trainer
 from dusty_cli.learning.trainer import train
-from dusty_cli.model.rewards import Rewards
 from dusty_cli.model.settings import Settings
 
 SEEDS = range(5)  # every one of these must pass: no lucky seed
@@ -21,7 +21,7 @@ def normalized(rewards, result):
 def test_seven_rooms_matches_the_article_within_1e3_and_the_exact_table_to_rounding(article, seed):
     # The article prints 4 digits (its 0.9023 is 0.9025 exactly), so it is met within 1e-3 only. The
     # default 1000 episodes reach the exact fixed point up to rounding (measured: at most 1.2e-14).
-    rewards = Rewards.from_matrix(article["seven_rooms"]["R"])
+    rewards = rewards_from_matrix(article["seven_rooms"]["R"])
     result = train(rewards, Settings(seed=seed))
     assert np.abs(normalized(rewards, result) - article["seven_rooms"]["article_normalized_Q"]).max() < 1e-3
     assert np.abs(normalized(rewards, result) - article["seven_rooms"]["exact_normalized_Q"]).max() < 1e-12
@@ -31,7 +31,7 @@ def test_seven_rooms_matches_the_article_within_1e3_and_the_exact_table_to_round
 # Measured errors: at most 0.025 after 1000 episodes and 6.3e-6 after 5000 (seeds 0-4).
 @pytest.mark.parametrize("episodes, tolerance", [(1000, 5e-2), (5000, 1e-5)])
 def test_five_rooms_matches_the_article(article, seed, episodes, tolerance):
-    rewards = Rewards.from_matrix(article["five_rooms"]["R"])
+    rewards = rewards_from_matrix(article["five_rooms"]["R"])
     result = train(rewards, Settings(seed=seed, episodes=episodes))
     assert np.abs(normalized(rewards, result) - article["five_rooms"]["article_normalized_Q"]).max() < tolerance
 
@@ -39,7 +39,7 @@ def test_five_rooms_matches_the_article(article, seed, episodes, tolerance):
 def test_one_move_follows_the_documented_stream_and_update_rule():
     # Room 0 has moves to 1 (reward 0) and 2 (reward 1); room 1 leads back to 0; room 2 has none.
     # Seed 8 starts in room 0 and its two-way pick takes the dusty room: the one update earns a reward.
-    rewards = Rewards.from_matrix([[-1, 0, 1], [0, -1, -1], [-1, -1, -1]])
+    rewards = rewards_from_matrix([[-1, 0, 1], [0, -1, -1], [-1, -1, -1]])
     settings = Settings(alpha=0.5, gamma=0.9, episodes=1, max_steps=1, seed=8)
     raw = np.random.PCG64(8).random_raw(2).tolist()
     start = ((raw[0] >> 32) * 3) >> 32  # the start room: a pick among the 3 rooms
@@ -54,7 +54,7 @@ def test_one_move_follows_the_documented_stream_and_update_rule():
 
 
 def test_the_same_seed_gives_the_same_run_and_another_seed_another(article):
-    rewards = Rewards.from_matrix(article["seven_rooms"]["R"])
+    rewards = rewards_from_matrix(article["seven_rooms"]["R"])
     first, again = train(rewards, Settings(seed=3)), train(rewards, Settings(seed=3))
     other = train(rewards, Settings(seed=4))
     assert np.array_equal(first.q, again.q) and first.steps == again.steps
@@ -63,7 +63,7 @@ def test_the_same_seed_gives_the_same_run_and_another_seed_another(article):
 
 @pytest.mark.parametrize("chunk", [1, 7, 101, 1 << 20])
 def test_chunk_size_never_changes_a_result(article, monkeypatch, chunk):
-    rewards = Rewards.from_matrix(article["seven_rooms"]["R"])
+    rewards = rewards_from_matrix(article["seven_rooms"]["R"])
     reference = train(rewards, Settings(episodes=200))
     monkeypatch.setattr(draws, "CHUNK", chunk)
     monkeypatch.setattr(draws, "FIRST_CHUNK", max(1, chunk // 3))
@@ -72,7 +72,7 @@ def test_chunk_size_never_changes_a_result(article, monkeypatch, chunk):
 
 
 def test_global_random_state_plays_no_part(article):
-    rewards = Rewards.from_matrix(article["seven_rooms"]["R"])
+    rewards = rewards_from_matrix(article["seven_rooms"]["R"])
     np.random.seed(1)
     first = train(rewards, Settings(episodes=50))
     np.random.seed(2)
@@ -87,10 +87,10 @@ def test_episode_length_is_capped_and_dust_ends_an_episode():
     # No dust reachable: an episode started in room 0 or 1 runs max_steps moves, one started in room 2
     # none. The step count is therefore 4 x (starts outside room 2), which the start-room draws decide.
     settings = Settings(episodes=30, max_steps=4)
-    result = train(Rewards.from_matrix(LONELY), settings)
+    result = train(rewards_from_matrix(LONELY), settings)
     expected, steps = reference_run(LONELY, settings)
     assert result.steps == steps
-    assert np.array_equal(dense(Rewards.from_matrix(LONELY), result.q), expected)
+    assert np.array_equal(dense(rewards_from_matrix(LONELY), result.q), expected)
     # The same count read off the stream by hand: a start pick, then 4 one-way picks unless in room 2.
     raw, outside = iter(np.random.PCG64(settings.seed).random_raw(30 * 5).tolist()), 0
     for _ in range(30):
@@ -100,12 +100,12 @@ def test_episode_length_is_capped_and_dust_ends_an_episode():
                 next(raw)
     assert 0 < outside < 30 and steps == 4 * outside  # both kinds of start occur, and the cap holds
     # Dust one move away from everywhere: no episode makes more than one move.
-    rewards = Rewards.from_matrix([[-1, 1], [1, -1]])
+    rewards = rewards_from_matrix([[-1, 1], [1, -1]])
     assert train(rewards, Settings(episodes=40)).steps == 40
 
 
 def test_values_never_go_negative_or_exceed_the_bound(article):
-    rewards = Rewards.from_matrix(article["five_rooms"]["R"])
+    rewards = rewards_from_matrix(article["five_rooms"]["R"])
     result = train(rewards, Settings(episodes=3000))
     assert result.q.min() >= 0 and result.q.max() <= 1 / (1 - 0.95) + 1e-9
 
@@ -174,7 +174,7 @@ def reference_run(matrix, s: Settings, start=None):
 )
 @pytest.mark.parametrize("key", ["five_rooms", "seven_rooms"])
 def test_trainer_is_bit_identical_to_the_documented_algorithm(article, key, settings):
-    rewards = Rewards.from_matrix(article[key]["R"])
+    rewards = rewards_from_matrix(article[key]["R"])
     expected, steps = reference_run(article[key]["R"], settings)
     result = train(rewards, settings)
     assert result.steps == steps
@@ -189,7 +189,7 @@ def test_greedy_ties_are_broken_by_the_stream_not_the_door_order():
     for leaf in range(1, 5):
         matrix[0, leaf] = 1
         matrix[leaf, 0] = 0
-    rewards = Rewards.from_matrix(matrix)
+    rewards = rewards_from_matrix(matrix)
     favourites = set()
     for seed in range(40):
         result = train(rewards, Settings(epsilon=0.0, episodes=30, max_steps=1, seed=seed))
@@ -238,7 +238,7 @@ def test_epsilon_one_spends_exactly_one_draw_per_move(article, monkeypatch, key)
     monkeypatch.setattr(CountingDraws, "made", [])
     monkeypatch.setattr(trainer, "Draws", CountingDraws)
     settings = Settings(episodes=100, epsilon=1.0, seed=3)
-    rewards = Rewards.from_matrix(article[key]["R"])
+    rewards = rewards_from_matrix(article[key]["R"])
     result = train(rewards, settings)
     (stream,) = CountingDraws.made
     assert stream.consumed() == settings.episodes + result.steps
@@ -258,7 +258,7 @@ def test_a_falling_maximum_rescans_the_room_like_the_reference(article, kernel, 
     from dusty_cli.learning.values import room_max
 
     matrix = article["seven_rooms"]["R"]
-    rewards = Rewards.from_matrix(matrix)
+    rewards = rewards_from_matrix(matrix)
     settings = Settings(episodes=300, epsilon=epsilon, seed=6)
     above = solve(rewards, settings.gamma).q + np.random.default_rng(0).uniform(1.0, 5.0, rewards.n_moves)
     run = trainer.Kernel(rewards, settings, (), kernel, False)
@@ -275,7 +275,7 @@ def test_a_falling_maximum_rescans_the_room_like_the_reference(article, kernel, 
 def test_early_stopping_stops_well_before_a_generous_cap_with_a_small_error(article, key, cap):
     from dusty_cli.learning.solver import normalize, solve
 
-    rewards = Rewards.from_matrix(article[key]["R"])
+    rewards = rewards_from_matrix(article[key]["R"])
     exact = normalize(solve(rewards, 0.95).q)
     result = train(rewards, Settings(episodes=cap, until_converged=True), reference=exact)
     assert result.stopped_early and result.episodes < cap // 10
@@ -287,7 +287,7 @@ def test_early_stopping_never_stops_while_the_table_is_still_all_zero():
     # No dust reachable: the table stays zero, so two checks in a row always look "unchanged" and no
     # move must be valued. A table that never learned anything has not converged: run the whole cap.
     settings = Settings(episodes=5000, until_converged=True)
-    result = train(Rewards.from_matrix(LONELY), settings)
+    result = train(rewards_from_matrix(LONELY), settings)
     assert not result.stopped_early and result.episodes == 5000
     assert not result.q.any()
     assert result.steps % 100 == 0 and result.steps > 100 * 3000  # whole episodes, about 2/3 of them moving
@@ -296,7 +296,7 @@ def test_early_stopping_never_stops_while_the_table_is_still_all_zero():
 def test_early_stopping_never_consults_the_reference(article):
     from dusty_cli.learning.solver import normalize, solve
 
-    rewards = Rewards.from_matrix(article["seven_rooms"]["R"])
+    rewards = rewards_from_matrix(article["seven_rooms"]["R"])
     settings = Settings(episodes=50_000, until_converged=True)
     with_reference = train(rewards, settings, reference=normalize(solve(rewards, 0.95).q))
     without = train(rewards, settings)
@@ -304,7 +304,7 @@ def test_early_stopping_never_consults_the_reference(article):
 
 
 def test_a_spawned_seed_sequence_gives_an_independent_reproducible_stream(article):
-    rewards = Rewards.from_matrix(article["seven_rooms"]["R"])
+    rewards = rewards_from_matrix(article["seven_rooms"]["R"])
     children = np.random.SeedSequence(0).spawn(2)
     first = train(rewards, Settings(episodes=100), seed=children[0])
     again = train(rewards, Settings(episodes=100), seed=np.random.SeedSequence(0).spawn(2)[0])
@@ -340,7 +340,7 @@ def test_leads_to_reward_reads_the_map_only():
     matrix[1, 2] = 1
     matrix[2, 1] = 0
     matrix[3, 4] = matrix[4, 3] = 0
-    rewards = Rewards.from_matrix(matrix)
+    rewards = rewards_from_matrix(matrix)
     expected = {(0, 1): True, (1, 0): True, (1, 2): True, (2, 1): True, (3, 4): False, (4, 3): False}
     mask = leads_to_reward(rewards)
     assert {(int(s), int(t)): bool(m) for s, t, m in zip(rewards.source(), rewards.target, mask)} == expected
@@ -361,6 +361,6 @@ def test_early_stopping_waits_until_every_move_towards_dust_is_valued():
 
 def test_stranded_rooms_do_not_keep_early_stopping_from_stopping():
     # Rooms 2 and 3 have a door between them and no way to dust: their values stay 0 for ever.
-    rewards = Rewards.from_matrix([[-1, 1, -1, -1], [0, -1, -1, -1], [-1, -1, -1, 0], [-1, -1, 0, -1]])
+    rewards = rewards_from_matrix([[-1, 1, -1, -1], [0, -1, -1, -1], [-1, -1, -1, 0], [-1, -1, 0, -1]])
     result = train(rewards, Settings(episodes=100_000, until_converged=True))
     assert result.stopped_early and result.episodes < 5_000

@@ -13,10 +13,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from plans import rewards_from_matrix
 
 from dusty_cli.learning import trainer
 from dusty_cli.learning.trainer import train
-from dusty_cli.model.rewards import Rewards
 from dusty_cli.model.settings import Settings
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -34,7 +34,7 @@ def peak_mib():
             return int(line.split()[1]) / 1024
 
 kernel, stop_after, settings = sys.argv[1], int(sys.argv[2]), json.loads(sys.argv[3])
-rewards = Rewards.from_matrix([[-1, 1, 0], [1, -1, -1], [0, -1, -1]])
+rewards = Rewards.from_edges(3, [0, 0, 1, 2], [1, 2, 0, 0], [1, 0, 1, 0])  # 0 <-> 1 earns 1, 0 <-> 2 nothing
 trainer.train(rewards, Settings(episodes=50), kernel=kernel)  # imports and (for numba) loads the kernel
 before = peak_mib()
 fetches = 0
@@ -98,7 +98,7 @@ def test_huge_episode_counts_run_in_constant_memory_and_stop_at_ctrl_c(kernel):
 
 
 def test_a_long_learning_curve_is_thinned_not_grown(monkeypatch):
-    rewards = Rewards.from_matrix([[-1, 1, 0], [1, -1, -1], [0, -1, -1]])
+    rewards = rewards_from_matrix([[-1, 1, 0], [1, -1, -1], [0, -1, -1]])
     reference = np.array([1.0, 0.95, 0.95, 0.95])[: rewards.n_moves]
     settings = Settings(episodes=100, check_every=1)
     full = train(rewards, settings, reference=reference).curve

@@ -92,6 +92,7 @@ from dusty_cli.learning import loop
 from dusty_cli.learning.draws import Draws
 from dusty_cli.learning.solver import slip_per_room
 from dusty_cli.learning.values import max_error, normalize
+from dusty_cli.model.graph import reached, reverse
 from dusty_cli.model.rewards import Rewards
 from dusty_cli.model.settings import LEARNERS, Settings
 
@@ -266,24 +267,10 @@ def check_window(settings: Settings, n_rooms: int) -> int:
 
 def leads_to_reward(rewards: Rewards) -> np.ndarray:
     """Per move: can a reward be earned by this move or by some walk after it? (From the map alone.)"""
-    source = rewards.source()
-    # Moves grouped by the room they lead into, to walk the map backwards.
-    order = np.argsort(rewards.target, kind="stable")
-    into = np.zeros(rewards.n_rooms + 1, dtype=np.int64)
-    np.cumsum(np.bincount(rewards.target, minlength=rewards.n_rooms), out=into[1:])
-    came_from = source[order].tolist()
-    into = into.tolist()
-    reaches = [False] * rewards.n_rooms
-    stack = sorted(set(source[rewards.reward > 0].tolist()))
-    for room in stack:
-        reaches[room] = True
-    while stack:
-        room = stack.pop()
-        for previous in came_from[into[room] : into[room + 1]]:
-            if not reaches[previous]:
-                reaches[previous] = True
-                stack.append(previous)
-    return (rewards.reward > 0) | np.array(reaches, dtype=bool)[rewards.target]
+    into, came_from = reverse(rewards.indptr, rewards.target)  # the map walked backwards
+    rewarding = sorted(set(rewards.source()[rewards.reward > 0].tolist()))
+    leads: np.ndarray = (rewards.reward > 0) | reached(into, came_from, rewarding)[rewards.target]
+    return leads
 
 
 class Kernel:

@@ -18,8 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
-from dusty_cli.errors import DustyError
+from numpy.typing import ArrayLike
 
 NO_DOOR = -1.0
 """The value the article's matrix uses for a move that does not exist."""
@@ -56,37 +55,19 @@ class Rewards:
         return matrix
 
     @classmethod
-    def from_edges(cls, n_rooms: int, source, target, reward) -> Rewards:
+    def from_edges(cls, n_rooms: int, source: ArrayLike, target: ArrayLike, reward: ArrayLike) -> Rewards:
         """Build from parallel arrays of moves, in any order (duplicates are not allowed)."""
-        source = np.asarray(source, dtype=np.int64)
-        target = np.asarray(target, dtype=np.int64)
-        reward = np.asarray(reward, dtype=np.float64)
-        order = np.lexsort((target, source))
-        counts = np.bincount(source, minlength=n_rooms)
+        sources = np.asarray(source, dtype=np.int64)
+        targets = np.asarray(target, dtype=np.int64)
+        rewards = np.asarray(reward, dtype=np.float64)
+        order = np.lexsort((targets, sources))
+        counts = np.bincount(sources, minlength=n_rooms)
         indptr = np.zeros(n_rooms + 1, dtype=np.int64)
         np.cumsum(counts, out=indptr[1:])
-        return cls._frozen(indptr, target[order], reward[order])
+        return cls._frozen(indptr, targets[order], rewards[order])
 
     @classmethod
-    def from_matrix(cls, matrix) -> Rewards:
-        """Build from a square reward matrix in the article's convention.
-
-        ``-1`` marks a move that does not exist; any other cell is a move with
-        that reward, which must be 0 or more.
-        """
-        matrix = np.asarray(matrix, dtype=np.float64)
-        if matrix.ndim != 2 or matrix.shape[0] != matrix.shape[1]:
-            raise DustyError(f"a reward matrix must be square, not of shape {matrix.shape}")
-        if not np.all(np.isfinite(matrix)):
-            raise DustyError("a reward matrix must hold finite numbers only")
-        exists = matrix != NO_DOOR
-        if np.any(matrix[exists] < 0):
-            raise DustyError("a reward matrix holds -1 for no door and rewards of 0 or more elsewhere")
-        source, target = np.nonzero(exists)
-        return cls.from_edges(matrix.shape[0], source, target, matrix[exists])
-
-    @classmethod
-    def _frozen(cls, indptr, target, reward) -> Rewards:
+    def _frozen(cls, indptr: np.ndarray, target: np.ndarray, reward: np.ndarray) -> Rewards:
         for array in (indptr, target, reward):
             array.setflags(write=False)
         return cls(indptr=indptr, target=target, reward=reward)

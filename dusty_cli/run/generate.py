@@ -31,12 +31,8 @@ from dataclasses import dataclass
 
 from dusty_cli.errors import UsageError
 from dusty_cli.learning.draws import Draws
+from dusty_cli.model.limits import MAX_DOORS, MAX_ROOMS
 from dusty_cli.names import normalize_name, suggestion
-
-MAX_ROOMS = 1_000_000
-"""The most rooms a generator writes."""
-MAX_DOORS = 2_000_000
-"""The most doors a generator writes."""
 
 SCHEMA_LINE = "# yaml-language-server: $schema=../schema/apartment.schema.json"
 
@@ -212,27 +208,21 @@ def random_plan(
     return _finish(name, default_name, names, doors, draw, seed, dusty, dusty_rooms, command, positions)
 
 
-def grid(width: int, height: int, **options) -> str:
-    """The apartment YAML of :func:`grid_plan`."""
-    return grid_plan(width, height, **options).to_yaml()
-
-
-def building(floors: int, rooms_per_floor: int, **options) -> str:
-    """The apartment YAML of :func:`building_plan`."""
-    return building_plan(floors, rooms_per_floor, **options).to_yaml()
-
-
-def random_floorplan(rooms: int, extra_doors: int = 0, **options) -> str:
-    """The apartment YAML of :func:`random_plan`."""
-    return random_plan(rooms, extra_doors, **options).to_yaml()
-
-
 # ----------------------------------------------------------------------------
 # Shared steps
 
 
 def _finish(
-    given_name, default_name, rooms, doors, draw, seed, dusty, dusty_rooms, command, positions=None
+    given_name: str | None,
+    default_name: str,
+    rooms: tuple[str, ...],
+    doors: list[tuple[int, int]],
+    draw: Draws,
+    seed: int,
+    dusty: int | None,
+    dusty_rooms: Sequence[str] | None,
+    command: str,
+    positions: tuple[tuple[float, float], ...] | None = None,
 ) -> Floorplan:
     name = default_name if given_name is None else " ".join(str(given_name).split())
     if not name:
@@ -340,7 +330,7 @@ class PlanError(UsageError):
         return self.template.format_map(_AsIs(names))
 
 
-class _AsIs(dict):
+class _AsIs(dict[str, str]):
     def __missing__(self, key: str) -> str:
         return key
 
