@@ -1257,7 +1257,7 @@ def test_ctrl_c_in_the_middle_of_training_exits_130_and_keeps_the_old_policy(run
 
 
 def test_ctrl_c_outside_training_exits_130_with_a_short_message(runner, workdir, monkeypatch):
-    import dusty_cli.run as run
+    import dusty_cli.run.common as run  # apartment_of loads the file there
 
     def interrupted(path):
         raise KeyboardInterrupt
@@ -1286,7 +1286,7 @@ INTERNAL = (
 
 
 def test_an_unexpected_exception_is_one_line_and_exit_1(runner, workdir, monkeypatch):
-    import dusty_cli.run as run
+    import dusty_cli.run.common as run  # apartment_of loads the file there
 
     def bug(path):
         raise RuntimeError("the loader\nbroke")

@@ -7,6 +7,7 @@ from conftest import APARTMENTS
 from rich.console import Console
 
 from dusty_cli import run
+from dusty_cli.run import training
 from dusty_cli.names import listing
 from dusty_cli.text.progress import progress_bar
 from dusty_cli.text.render import (
@@ -126,7 +127,7 @@ def test_advice_appears_when_training_is_not_good_enough():
 def test_advice_numbers_round_up_to_two_digits_and_distance_counts_doors():
     from dusty_cli.model.apartment import parse_apartment
 
-    assert [run._round_up(v) for v in (7, 99, 421, 12_345)] == [7, 99, 430, 13_000]
+    assert [training.round_up(v) for v in (7, 99, 421, 12_345)] == [7, 99, 430, 13_000]
     line = parse_apartment("rooms: [a, b, c, d]\ndoors: [[a, b], [b, c], [c, d]]\ndusty: [a]\n")
     assert run.farthest_dust(line) == 3
 
@@ -167,7 +168,7 @@ def test_an_unconverged_exact_solution_is_not_used_to_judge_routes(monkeypatch):
 
     real = solver.solve
     monkeypatch.setattr(
-        run, "exact_solution", lambda rewards, gamma, **options: real(rewards, gamma, max_iterations=2, **options)
+        training, "exact_solution", lambda rewards, gamma, **options: real(rewards, gamma, max_iterations=2, **options)
     )
     out = console()
     print_training(out, run.train(APARTMENTS / "seven_rooms.yaml"))

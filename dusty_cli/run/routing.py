@@ -1,0 +1,66 @@
+"""``dusty route``'s work: greedy routes from a saved policy, or from training first."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from dusty_cli.errors import UsageError
+from dusty_cli.learning.policy import (
+    Policy,
+    Route,
+    load_policy,
+    summary_rooms,
+)
+from dusty_cli.model.apartment import Apartment
+from dusty_cli.names import find_room, suggestion
+from dusty_cli.run.common import ROUTES_ROOMS
+from dusty_cli.run.training import train
+
+# ----------------------------------------------------------------------------
+# route
+
+
+@dataclass(frozen=True)
+class RouteReport:
+    """Greedy routes read from a policy: from one room, or from every room (a few above ``ROUTES_ROOMS``)."""
+
+    policy: Policy
+    routes: tuple[Route, ...]
+    one: bool
+    """True when one start room was asked for."""
+    stale: bool
+    """The apartment file the policy was trained on has changed since."""
+    trained_now: Apartment | None
+    """The apartment trained on the fly (nothing saved), or None when the routes come from a saved policy."""
+
+
+def route(
+    *,
+    policy_path: str | Path,
+    apartment: Apartment | str | Path | None = None,
+    start: str | None = None,
+    all_routes: bool = False,
+) -> RouteReport:
+    """Routes from the saved policy at ``policy_path``, or from training ``apartment`` first (saving nothing)."""
+    if apartment is not None:
+        trained = train(apartment, compare_exact=False)
+        policy, stale, trained_now = trained.policy, False, trained.apartment
+    else:
+        policy = load_policy(policy_path)
+        stale, trained_now = policy.is_stale(), None
+    if start is not None:
+        index = find_room(policy.rooms, start)
+        if index is None:
+            raise UnknownRoom(start, suggestion(start, policy.rooms))
+        return RouteReport(policy, (policy.route(index),), True, stale, trained_now)
+    starts = range(policy.n_rooms) if all_routes or policy.n_rooms <= ROUTES_ROOMS else summary_rooms(policy.n_rooms)
+    return RouteReport(policy, tuple(policy.route(room) for room in starts), False, stale, trained_now)
+
+
+class UnknownRoom(UsageError):
+    """A room name matches no room of the policy; ``hint`` names the closest and the rooms."""
+
+    def __init__(self, name: str, hint: str) -> None:
+        super().__init__(f"unknown room '{name}'; {hint}")
+        self.name, self.hint = name, hint

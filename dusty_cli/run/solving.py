@@ -1,0 +1,41 @@
+"""``dusty solve``'s work: the exact table, as a policy."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from dusty_cli.learning.policy import (
+    Policy,
+)
+from dusty_cli.learning.solver import (
+    OPTIMAL_TOLERANCE,
+    Solution,
+)
+from dusty_cli.learning.solver import solve as exact_solution
+from dusty_cli.model.apartment import Apartment
+from dusty_cli.model.settings import Settings
+from dusty_cli.run.common import apartment_of, settings_for
+
+# ----------------------------------------------------------------------------
+# solve
+
+
+@dataclass(frozen=True)
+class SolveReport:
+    """The exact table of an apartment, as a policy whose ties are judged at ``OPTIMAL_TOLERANCE``."""
+
+    apartment: Apartment
+    settings: Settings
+    policy: Policy
+    solution: Solution
+
+
+def solve(apartment: Apartment | str | Path, flags: Mapping[str, Any] | None = None) -> SolveReport:
+    apartment = apartment_of(apartment)
+    settings = settings_for(apartment, flags)
+    solution = exact_solution(apartment.rewards, settings.gamma, slip=apartment.slip)
+    policy = Policy.from_values(apartment, solution.q, settings, tie_tolerance=OPTIMAL_TOLERANCE)
+    return SolveReport(apartment, settings, policy, solution)

@@ -1,0 +1,258 @@
+"""``dusty train``'s work: one run (compared with the exact solution, saved), or several on spawned seeds."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from dusty_cli.learning.policy import (
+    Policy,
+    peek_apartment,
+    save_policy,
+)
+from dusty_cli.learning.solver import (
+    Convergence,
+    Solution,
+    compare,
+    reference,
+)
+from dusty_cli.learning.solver import solve as exact_solution
+from dusty_cli.learning.trainer import Training, check_window
+from dusty_cli.learning.trainer import train as train_q
+from dusty_cli.learning.values import max_error, normalize
+from dusty_cli.model.apartment import Apartment
+from dusty_cli.model.settings import Settings
+from dusty_cli.run.common import ProgressFactory, apartment_of, settings_for, spawned
+from dusty_cli.run.sweeping import references
+
+# ----------------------------------------------------------------------------
+# train
+
+
+@dataclass(frozen=True)
+class Advice:
+    """What to try when training was not good enough, computed from the run and the apartment."""
+
+    episodes: int
+    """Episodes to try (at least twice the episodes run)."""
+    max_steps: int
+    """Moves per episode to try (enough to cross the apartment to its farthest dust a few times)."""
+    reason: str
+    """Why advice is given: 'not optimal' or 'cap reached'."""
+    alpha_decay: bool = False
+    """The floor slips and alpha is constant: its updates never settle, a decaying alpha would."""
+
+
+@dataclass(frozen=True)
+class TrainReport:
+    """One training run: what was trained on, how, what was learned and how good it is."""
+
+    apartment: Apartment
+    settings: Settings
+    policy: Policy
+    training: Training
+    window: int
+    """Episodes per check window (early stopping, learning curve, progress)."""
+    exact: Solution | None
+    """The exact solution the run was compared with; None when no comparison was asked for."""
+    convergence: Convergence | None
+    """Routes judged against Q*; ``max_error`` (and the learning curve) against ``reference``."""
+    advice: Advice | None
+    saved_to: str | None
+    """Where the policy was saved, or None when nothing was saved."""
+    replaced: str | None
+    """The apartment of the policy that the save replaced, when it was another apartment's."""
+    reference: str = "Q*"
+    """The table the learner converges to, which the errors are measured against (``solver.reference``)."""
+
+
+def train(
+    apartment: Apartment | str | Path,
+    flags: Mapping[str, Any] | None = None,
+    *,
+    kernel: str = "auto",
+    progress: ProgressFactory | None = None,
+    save_to: str | Path | None = None,
+    compare_exact: bool = True,
+) -> TrainReport:
+    """Train one run; compare it with the exact solution (``compare_exact``) and save it (``save_to``).
+
+    The policy is saved only once training has finished: Ctrl-C before that changes no file.
+    """
+    apartment = apartment_of(apartment)
+    settings = settings_for(apartment, flags)
+    rewards = apartment.rewards
+    exact = exact_solution(rewards, settings.gamma, slip=apartment.slip) if compare_exact else None
+    own, name = reference(rewards, settings, apartment.slip, q_star=exact) if exact is not None else (None, "Q*")
+    training = train_q(
+        rewards,
+        settings,
+        kernel=kernel,
+        slip=apartment.slip,
+        reference=normalize(own.q) if own is not None else None,
+        progress=progress(settings.episodes) if progress is not None else None,
+    )
+    convergence = None
+    if exact is not None:
+        convergence = compare(rewards, training.q, exact.q, training.episodes, apartment.dusty)
+        if own is not exact:
+            convergence = replace(convergence, max_error=max_error(normalize(training.q), normalize(own.q)))
+    policy = Policy.from_training(apartment, training, settings, convergence)
+    replaced = None
+    if save_to is not None:
+        replaced = _other_apartment(save_to, apartment)
+        save_policy(policy, save_to)
+    return TrainReport(
+        apartment=apartment,
+        settings=settings,
+        policy=policy,
+        training=training,
+        window=check_window(settings, rewards.n_rooms),
+        exact=exact,
+        convergence=convergence,
+        advice=advice(apartment, settings, training, convergence),
+        saved_to=str(save_to) if save_to is not None else None,
+        replaced=replaced,
+        reference=name,
+    )
+
+
+def _other_apartment(path: str | Path, apartment: Apartment) -> str | None:
+    """The name of the apartment the policy at ``path`` was trained on, if it is not ``apartment``
+    (the same file, edited since, is the same apartment)."""
+    previous = peek_apartment(path)
+    if previous is None or not isinstance(previous.get("name"), str):
+        return None  # nothing there, or nothing worth naming: the save replaces it either way
+    same_file = previous.get("path") == apartment.path if apartment.path else previous.get("source") == apartment.source
+    if previous.get("sha256") == apartment.digest or same_file:
+        return None
+    return previous["name"]
+
+
+def advice(
+    apartment: Apartment, settings: Settings, training: Training, convergence: Convergence | None
+) -> Advice | None:
+    """Advice when not every room that can reach dust is optimal, or early stopping reached its cap."""
+    capped = settings.until_converged and not training.stopped_early
+    if convergence is None or (convergence.all_optimal and not capped):
+        return None
+    distance = max(1, farthest_dust(apartment))
+    episodes = max(2 * training.episodes, 20 * len(apartment.rooms) * distance)
+    max_steps = max(settings.max_steps, 4 * distance * max(1, len(apartment.rooms) // max(1, len(apartment.dusty))))
+    return Advice(
+        episodes=round_up(episodes),
+        max_steps=round_up(max_steps),
+        reason="cap reached" if capped and convergence.all_optimal else "not optimal",
+        alpha_decay=bool(apartment.slip) and settings.alpha_decay == "none",
+    )
+
+
+def round_up(value: int) -> int:
+    """``value`` rounded up to two significant digits, so advice reads like a person's."""
+    scale = 10 ** max(0, len(str(value)) - 2)
+    return -(-value // scale) * scale
+
+
+def farthest_dust(apartment: Apartment) -> int:
+    """The most doors between any room that can reach dust and its nearest dusty room (breadth-first)."""
+    rewards = apartment.rewards
+    indptr, target = rewards.indptr.tolist(), rewards.target.tolist()
+    distance = [-1] * rewards.n_rooms
+    frontier = list(apartment.dusty)
+    for room in frontier:
+        distance[room] = 0
+    steps = 0
+    while frontier:
+        steps += 1
+        following = []
+        for room in frontier:
+            for other in target[indptr[room] : indptr[room + 1]]:  # doors go both ways: out is also in
+                if distance[other] < 0:
+                    distance[other] = steps
+                    following.append(other)
+        frontier = following
+    return max(distance)
+
+
+@dataclass(frozen=True, eq=False)
+class SeedsReport:
+    """Several runs on streams spawned from one seed, each compared with the exact solution.
+
+    Per run it keeps four numbers in arrays (memory stays small whatever the count), and the
+    learning curves only when they were asked for.
+    """
+
+    apartment: Apartment
+    settings: Settings
+    max_error: np.ndarray
+    """Per run: the largest error of its final table against the exact one."""
+    optimal_rooms: np.ndarray
+    """Per run: rooms that can reach dust whose greedy move is optimal."""
+    episodes_run: np.ndarray
+    """Per run: episodes it ran (fewer than the cap when it stopped early)."""
+    reaching_rooms: int
+    """Rooms that can reach dust (the same for every run: it depends on the exact solution only)."""
+    cannot_reach: int
+    curves: tuple[tuple[tuple[int, float], ...], ...] | None
+    """Each run's learning curve, when ``keep_curves`` asked for them."""
+
+    @property
+    def count(self) -> int:
+        return len(self.max_error)
+
+    @property
+    def optimal_runs(self) -> int:
+        """Runs whose greedy route is optimal from every room that can reach dust."""
+        return int(np.count_nonzero(self.optimal_rooms == self.reaching_rooms))
+
+    def run(self, index: int) -> dict[str, float | int]:
+        """Run ``index``'s numbers, with the keys of ``Convergence.as_dict``."""
+        return {
+            "max_error": float(self.max_error[index]),
+            "optimal_rooms": int(self.optimal_rooms[index]),
+            "rooms": self.reaching_rooms,
+            "cannot_reach": self.cannot_reach,
+            "episodes_run": int(self.episodes_run[index]),
+        }
+
+
+def train_seeds(
+    apartment: Apartment | str | Path,
+    flags: Mapping[str, Any] | None,
+    count: int,
+    *,
+    kernel: str = "auto",
+    keep_curves: bool = False,
+) -> SeedsReport:
+    """``count`` runs; run i uses ``SeedSequence(seed).spawn(count)[i]``. Nothing is saved."""
+    apartment = apartment_of(apartment)
+    settings = settings_for(apartment, flags)
+    exact, own = references(apartment, settings)
+    errors, optimal, episodes = np.zeros(count), np.zeros(count, dtype=np.int64), np.zeros(count, dtype=np.int64)
+    curves = []
+    judged = None
+    for index, child in enumerate(spawned(settings.seed, count)):
+        training = train_q(apartment.rewards, settings, slip=apartment.slip, reference=own, seed=child, kernel=kernel)
+        judged = compare(apartment.rewards, training.q, exact, training.episodes, apartment.dusty)
+        errors[index], optimal[index], episodes[index] = (
+            max_error(normalize(training.q), own),
+            judged.optimal_rooms,
+            training.episodes,
+        )
+        if keep_curves:
+            curves.append(training.curve)
+    assert judged is not None  # count >= 1
+    return SeedsReport(
+        apartment,
+        settings,
+        errors,
+        optimal,
+        episodes,
+        judged.reaching_rooms,
+        judged.cannot_reach,
+        tuple(curves) if keep_curves else None,
+    )
