@@ -8,13 +8,13 @@ import sys
 def main() -> None:
     """Import the command line (the slow part of starting) and run it."""
     try:
-        from dusty_cli.cli import main as run
+        from dusty_cli.cli import main as run_cli
     except KeyboardInterrupt:
         try:
             sys.stderr.write("dusty: interrupted\n")
         finally:
             raise SystemExit(130) from None
-    run()
+    run_cli()
 
 
 if __name__ == "__main__":

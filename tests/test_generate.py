@@ -186,13 +186,13 @@ def test_pair_index_enumerates_every_pair_once():
 )
 def test_bad_arguments_are_usage_errors(call, message):
     """The library names the arguments by their Python names; the command line words them as flags."""
-    from dusty_cli.cli import _PLAN_FLAGS
+    from dusty_cli.cli.generate import PLAN_FLAGS
     from dusty_cli.run.generate import PlanError
 
     with pytest.raises(UsageError) as caught:
         call()
     error = caught.value
-    assert message in (error.worded(_PLAN_FLAGS) if isinstance(error, PlanError) else str(error))
+    assert message in (error.worded(PLAN_FLAGS) if isinstance(error, PlanError) else str(error))
     assert "--" not in str(error) and "{" not in str(error)
     assert error.exit_code == 2
 

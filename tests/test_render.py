@@ -7,18 +7,18 @@ from conftest import APARTMENTS
 from rich.console import Console
 
 from dusty_cli import run
-from dusty_cli.run import training
 from dusty_cli.names import listing
+from dusty_cli.run import training
+from dusty_cli.text.lines import number
 from dusty_cli.text.progress import progress_bar
 from dusty_cli.text.render import (
-    number,
-    print_matrix,
     print_training,
     q_tables,
     route_text,
     settings_text,
     training_json,
 )
+from dusty_cli.text.tables import print_matrix
 
 
 def console(width=100):
@@ -238,7 +238,7 @@ def test_above_thirty_rooms_train_prints_a_summary_with_routes_from_evenly_space
 
 
 def test_a_file_name_with_terminal_escapes_is_printed_escaped(workdir):
-    from dusty_cli.text.render import print_apartment
+    from dusty_cli.text.show import print_apartment
 
     odd = workdir / "flat\x1b]0;pwned\x07.yaml"
     odd.write_text("rooms: [a, b]\ndoors: [[a, b]]\ndusty: [b]\n", encoding="utf-8")

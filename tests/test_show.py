@@ -14,7 +14,7 @@ from dusty_cli.cli import app
 from dusty_cli.model.apartment import load_apartment, parse_apartment
 from dusty_cli.model.settings import Settings
 from dusty_cli.run import ShowReport
-from dusty_cli.text.render import (
+from dusty_cli.text.show import (
     MAX_MATRIX_ROOMS,
     apartment_json,
     apartment_json_text,

@@ -21,6 +21,7 @@ from conftest import ROOT
 from dusty_cli import run
 from dusty_cli import sweeps as sweeps
 from dusty_cli.cli import app
+from dusty_cli.errors import UsageError
 
 TRIANGLE = "name: triangle\nrooms: [a, b, c]\ndoors: [[a, b], [b, c]]\ndusty: [c]\n"
 SQUARE = (
@@ -99,7 +100,7 @@ def test_a_run_is_the_same_whatever_the_number_of_seeds(sweep_file):
     one = run.sweep_run(apartment, {"episodes": 30}, 2, 3)
     assert one == run.sweep_run(apartment, {"episodes": 30}, 2, 50)
     assert one.max_error == run.train_seeds(apartment, {"episodes": 30}, 3).run(2)["max_error"]
-    with pytest.raises(run.UsageError, match=r"^seed index 3 is not one of the 3 runs \(0 to 2\)$"):
+    with pytest.raises(UsageError, match=r"^seed index 3 is not one of the 3 runs \(0 to 2\)$"):
         run.sweep_run(apartment, {"episodes": 30}, 3, 3)
 
 

@@ -12,7 +12,9 @@ from rich import box
 from rich.console import Console
 from rich.table import Table
 
-from dusty_cli.text.render import Line, column_blocks, min_median_max, plural, print_matrix, settings_text
+from dusty_cli.text.lines import Line, plural
+from dusty_cli.text.render import min_median_max, settings_text
+from dusty_cli.text.tables import column_blocks, print_matrix
 
 if TYPE_CHECKING:
     from dusty_cli.run import CompareReport

@@ -7,29 +7,27 @@ caller passes one in, so tests render at a fixed width without colour.
 
 from __future__ import annotations
 
-import itertools
 import math
 import statistics
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
-from rich import box
-from rich.color import Color
 from rich.console import Console
-from rich.measure import Measurement
 from rich.style import Style
 from rich.table import Table
 from rich.text import Text
 
 from dusty_cli.learning.policy import DECIMALS, Policy, Route, summary_rooms
 from dusty_cli.learning.solver import Convergence
-from dusty_cli.names import listing, printable
+from dusty_cli.names import listing
 from dusty_cli.reading.jsontext import json_text
+from dusty_cli.text.lines import ARROW, BEST, NO_DOOR, Line, number, plural
+from dusty_cli.text.tables import matrix_tables, print_matrix, shade
 
 if TYPE_CHECKING:
     from dusty_cli.model.apartment import Apartment
     from dusty_cli.model.settings import Settings
-    from dusty_cli.run import Advice, RouteReport, SeedsReport, ShowReport, SolveReport, TrainReport
+    from dusty_cli.run import Advice, RouteReport, SeedsReport, SolveReport, TrainReport
 
 TABLE_ROOMS = 30
 """Above this many rooms, ``train`` and ``solve`` print a summary instead of the full table and every route."""
@@ -37,32 +35,6 @@ ROUTES_JSON_ROOMS = 1000
 """Above this many rooms, ``--json`` leaves out the full routes (``--routes all`` puts them back)."""
 LONG_ROUTE = 12
 """Routes of more rooms show their first and last few, with a count of the rest."""
-NARROWEST = 40
-"""Tables are split into column blocks down to this width; below it, a line says what was left out."""
-
-
-def Line(text: str, style: str = "") -> Text:
-    """A line of output for a terminal: control characters and escapes in names and paths shown escaped."""
-    return Text(printable(text), style=style)
-
-
-NO_DOOR = "·"
-BEST = "*"
-ARROW = " → "
-
-_LOW = Color.from_rgb(40, 40, 40)
-_HIGH = Color.from_rgb(0, 110, 60)
-
-
-def plural(count: int, noun: str) -> str:
-    """'1 door', '2 doors'."""
-    return f"{count} {noun}{'' if count == 1 else 's'}"
-
-
-def number(value: float) -> str:
-    """A setting's value, short but never rounded into another value (0.9999999 is not 'gamma=1')."""
-    text = f"{value:g}"
-    return text if float(text) == value else repr(float(value))
 
 
 def _schedule_text(name: str, start: float, decay: str, floor: float) -> str:
@@ -179,114 +151,6 @@ def advice_text(advice: Advice) -> str:
     return f"Advice: {why}; try --episodes {advice.episodes} --max-steps {advice.max_steps}."
 
 
-def _shade(value: float) -> Style:
-    blend = Color.from_rgb(
-        *(int(lo + (hi - lo) * value) for lo, hi in zip(_LOW.get_truecolor(), _HIGH.get_truecolor()))
-    )
-    return Style(bgcolor=blend)
-
-
-# ----------------------------------------------------------------------------
-# Labelled matrices (the Q table and R), split into column blocks that fit
-
-
-def column_blocks(
-    console: Console, title: str, n: int, make: Callable[[str, int, int], Table]
-) -> tuple[list[Table], str | None]:
-    """Tables of consecutive column blocks that each fit ``console``, the columns shared out evenly.
-
-    ``make(title, start, stop)`` builds the table of columns ``start:stop`` (its first, label column
-    is in every block). Returns the tables and, when even one column per block does not fit (a
-    console narrower than ``NARROWEST`` or a name too long), a line saying what was left out.
-    """
-
-    def fits(start: int, stop: int) -> bool:
-        return _fits(console, make(title, start, stop))
-
-    whole = make(title, 0, n)
-    if _fits(console, whole):  # the usual case, measured once
-        return [whole], None
-    blocks: list[tuple[int, int]] = []
-    start = 0
-    while start < n:
-        stop = start + 1
-        while stop < n and fits(start, stop + 1):
-            stop += 1
-        if not fits(start, stop):
-            shown = blocks[-1][1] if blocks else 0
-            return [make(_block_title(title, a, b, n), a, b) for a, b in blocks], (
-                f"{title}: {n - shown} of {n} columns do not fit {console.width} columns; "
-                "widen the terminal or use --json"
-            )
-        blocks.append((start, stop))
-        start = stop
-    blocks = _balanced(blocks, n, fits)
-    return [make(_block_title(title, a, b, n) if len(blocks) > 1 else title, a, b) for a, b in blocks], None
-
-
-def matrix_tables(
-    console: Console,
-    title: str,
-    labels: Sequence[str],
-    cell: Callable[[int, int], Text],
-    cell_width: int,
-) -> tuple[list[Table], str | None]:
-    """A labelled N x N matrix as tables of column blocks, each fitting ``console``, one after the other.
-
-    ``cell(row, column)`` gives each cell; ``cell_width`` is the widest a cell's text is. Column heads
-    are room names (wrapped at spaces).
-    """
-    return column_blocks(
-        console, title, len(labels), lambda name, start, stop: _matrix(name, labels, cell, cell_width, start, stop)
-    )
-
-
-def _balanced(blocks: list[tuple[int, int]], n: int, fits: Callable[[int, int], bool]) -> list[tuple[int, int]]:
-    """The same number of blocks with the columns shared out evenly, when each block still fits."""
-    count = len(blocks)
-    if count < 2:
-        return blocks
-    edges = [round(i * n / count) for i in range(count + 1)]
-    even = list(itertools.pairwise(edges))
-    return even if all(fits(a, b) for a, b in even) else blocks
-
-
-def _block_title(title: str, start: int, stop: int, n: int) -> str:
-    return f"{title}, columns {start + 1}–{stop} of {n}" if stop - start > 1 else f"{title}, column {start + 1} of {n}"
-
-
-def _fits(console: Console, table: Table) -> bool:
-    unbounded = console.options.update_width(10**6)  # measure the table's own width, not the console's
-    return Measurement.get(console, unbounded, table).maximum <= console.width
-
-
-def _matrix(
-    title: str, labels: Sequence[str], cell: Callable[[int, int], Text], cell_width: int, start: int, stop: int
-) -> Table:
-    table = Table(header_style="bold", box=box.SIMPLE_HEAD, pad_edge=False, padding=0)
-    table.title = title  # printed above the table by print_matrix, wrapped at the console's width
-    table.add_column(Text("from \\ to"), style="bold", no_wrap=True)
-    for column in range(start, stop):
-        width = max(cell_width, *(len(word) for word in labels[column].split()))
-        table.add_column(Text(labels[column]), justify="right", min_width=width)
-    for row, label in enumerate(labels):
-        table.add_row(Text(label), *(cell(row, column) for column in range(start, stop)))
-    return table
-
-
-def print_matrix(console: Console, tables: list[Table], left_out: str | None) -> None:
-    """Each block under its title, a blank line between blocks, then what was left out, if anything."""
-    for index, table in enumerate(tables):
-        if index:
-            console.print()
-        title, table.title = table.title, None
-        console.print(Line(str(title), style="bold"))
-        console.print(table)
-        table.title = title
-    if left_out is not None:
-        console.print(Line(left_out), soft_wrap=True)
-
-
 def q_tables(console: Console, policy: Policy, title: str) -> tuple[list[Table], str | None]:
     """The normalized table: a row per room the robot is in, a column per room it moves into, best moves starred."""
     rows = [policy.row(room) for room in range(policy.n_rooms)]
@@ -296,7 +160,7 @@ def q_tables(console: Console, policy: Policy, title: str) -> tuple[list[Table],
         if other not in rows[room]:
             return Text(NO_DOOR + " ", style="dim")
         value = rows[room][other]
-        style = _shade(max(0.0, min(1.0, value)))
+        style = shade(max(0.0, min(1.0, value)))
         starred = other in best[room]
         if starred:
             style += Style(bold=True)
@@ -523,161 +387,6 @@ def policy_origin_text(report: RouteReport) -> str:
             f"largest error {float(quality['max_error']):.4f}"
         )
     return f"Policy: {policy.apartment} ({policy.source}), {policy.episodes} episodes{how}."
-
-
-def warn(console: Console, message: str) -> None:
-    """One warning line (the console is normally stderr's)."""
-    console.print(Line(f"dusty: warning: {message}", style="yellow"), soft_wrap=True)
-
-
-def print_warnings(console: Console, apartment: Apartment) -> None:
-    for warning in apartment.warnings:
-        warn(console, f"{apartment.source}: {warning}")
-
-
-# ----------------------------------------------------------------------------
-# dusty show: what dusty understood of an apartment file
-
-MAX_MATRIX_ROOMS = 1000
-"""``show --json`` gives R as a list of lists up to this many rooms (a million cells), else null."""
-
-REWARD_TITLE = "Reward matrix R"
-
-
-def _neighbours(apartment: Apartment) -> list[list[int]]:
-    """Each room's doors, as room indices in room order (read from the compiled moves: linear time)."""
-    rewards = apartment.rewards
-    indptr, target = rewards.indptr.tolist(), rewards.target.tolist()
-    return [[t for t in target[indptr[r] : indptr[r + 1]] if t != r] for r in range(len(apartment.rooms))]
-
-
-def apartment_text(apartment: Apartment) -> str:
-    """One line: the apartment's name, its file and what it holds."""
-    dusty = ", ".join(apartment.rooms[i] for i in apartment.dusty)
-    rooms, doors = len(apartment.rooms), len(apartment.doors)
-    return (
-        f"{apartment.name} ({apartment.source}): {rooms} room{'s' * (rooms != 1)}, {doors} door{'s' * (doors != 1)}, "
-        f"dust in {dusty}, stay: {'true' if apartment.stay else 'false'}"
-    ) + (f", {slip_text(apartment.slip, ': ')}" if apartment.slip else "")
-
-
-def rooms_table(apartment: Apartment) -> Table:
-    """A row per room, in file order: its number, its name, whether it is dusty, and its doors."""
-    table = Table(
-        title="Rooms and doors", title_justify="left", header_style="bold", box=box.SIMPLE_HEAD, pad_edge=False
-    )
-    table.add_column("#", justify="right", no_wrap=True)
-    table.add_column("room", overflow="fold")  # fold, never cut: every name is shown whole
-    table.add_column("dust")
-    if apartment.positions is not None:
-        table.add_column("x, y", justify="right", no_wrap=True)
-    table.add_column("doors to", overflow="fold")
-    dusty = set(apartment.dusty)
-    for room, others in enumerate(_neighbours(apartment)):
-        mark = ("dusty, may stay" if apartment.stay else "dusty") if room in dusty else ""
-        doors = Text(", ".join(apartment.rooms[i] for i in others)) if others else Text("no door", style="dim")
-        where = [_point(apartment.positions[room])] if apartment.positions is not None else []
-        table.add_row(str(room), Text(apartment.rooms[room]), mark, *where, doors)  # Text: a name is never markup
-    return table
-
-
-def _point(point: tuple[float, float]) -> str:
-    return ", ".join(number(value) for value in point)
-
-
-def _room_lines(apartment: Apartment) -> list[str]:
-    dusty, width = set(apartment.dusty), len(str(len(apartment.rooms) - 1))
-    lines = []
-    for room, others in enumerate(_neighbours(apartment)):
-        mark = (" [dusty, may stay]" if apartment.stay else " [dusty]") if room in dusty else ""
-        doors = ", ".join(apartment.rooms[i] for i in others) if others else "no door"
-        lines.append(f"  {room:>{width}} {apartment.rooms[room]}{mark}: {doors}")
-    return lines
-
-
-def reward_tables(console: Console, apartment: Apartment) -> tuple[list[Table], str | None]:
-    """The article's reward matrix R, labelled like the Q table: -1 no door, 0 into a clean room, 1 into dust."""
-    matrix = apartment.rewards.dense().astype(int).tolist()
-
-    def cell(room: int, other: int) -> Text:
-        value = matrix[room][other]
-        return Text(str(value), style="dim" if value < 0 else "bold" if value > 0 else "")
-
-    return matrix_tables(console, REWARD_TITLE, apartment.rooms, cell, 2)
-
-
-def reward_legend(apartment: Apartment) -> str:
-    stay = "R[d][d] = 1 (stay: true)" if apartment.stay else "R[d][d] = -1 (stay: false)"
-    return f"-1 no door   0 door into a clean room   1 door into a dusty room   {stay}"
-
-
-def print_apartment(console: Console, report: ShowReport) -> None:
-    """The text output of ``dusty show``."""
-    apartment = report.apartment
-    console.print(Line(apartment_text(apartment)), soft_wrap=True)
-    console.print()
-    n = len(apartment.rooms)
-    if n <= MAX_MATRIX_ROOMS:
-        console.print(rooms_table(apartment))
-    else:  # one plain line per room: a table of this size would take rich seconds to lay out
-        console.print(Line("Rooms and doors (# room [dusty]: doors to)", style="bold"))
-        console.print(Text("\n".join(printable(line) for line in _room_lines(apartment))), soft_wrap=True)
-    console.print()
-    if n > TABLE_ROOMS:
-        where = "'dusty show --json' gives R as a list of rows" if n <= MAX_MATRIX_ROOMS else "the doors above give it"
-        console.print(Line(REWARD_TITLE, style="bold"), soft_wrap=True)
-        console.print(Line(f"  {n} x {n} cells are more than a terminal shows; {where}"), soft_wrap=True)
-    else:
-        print_matrix(console, *reward_tables(console, apartment))
-        console.print(Line(reward_legend(apartment), style="dim"))
-    console.print()
-    if apartment.warnings:
-        console.print(Line("Warnings", style="bold"))
-        for warning in apartment.warnings:
-            console.print(Line(f"  {warning}", style="yellow"), soft_wrap=True)
-    else:
-        console.print(Line("No warnings: every room has a door and a way to dust."))
-
-
-def apartment_json(apartment: Apartment) -> dict[str, Any]:
-    """The object ``dusty show --json`` prints: the same facts as the text, R as a list of rows."""
-    rooms = apartment.rooms
-    small = len(rooms) <= MAX_MATRIX_ROOMS
-    return {
-        "name": apartment.name,
-        "source": apartment.source,
-        "rooms": list(rooms),
-        "dusty": [rooms[i] for i in apartment.dusty],
-        "stay": apartment.stay,
-        **(
-            {
-                "slip": apartment.slip
-                if isinstance(apartment.slip, float)
-                else {rooms[i]: p for i, p in enumerate(apartment.slip) if p}
-            }
-            if apartment.slip
-            else {}
-        ),
-        "doors": {rooms[room]: [rooms[i] for i in others] for room, others in enumerate(_neighbours(apartment))},
-        "R": apartment.rewards.dense().astype(int).tolist() if small else None,
-        "positions": (
-            {rooms[i]: list(point) for i, point in enumerate(apartment.positions)}
-            if apartment.positions is not None
-            else None
-        ),
-        "training": dict(apartment.training),
-        "warnings": list(apartment.warnings),
-    }
-
-
-def apartment_json_text(apartment: Apartment) -> str:
-    """``apartment_json`` as indented JSON text, each row of R (and each position) on one line."""
-    return json_text(apartment_json(apartment), one_line=_is_numbers)
-
-
-def _is_numbers(value: list[Any]) -> bool:
-    """A row of R or an [x, y] position: a list of numbers, written on one line."""
-    return bool(value) and all(type(cell) in (int, float) for cell in value)
 
 
 # ----------------------------------------------------------------------------

@@ -1,0 +1,99 @@
+"""``dusty compare``: several learners on one apartment, each over the same spawned streams, in one table."""
+
+from typing import Annotated, Any
+
+import typer
+
+from dusty_cli.cli.options import (
+    TRAINING_SETTINGS,
+    ApartmentArg,
+    JsonOpt,
+    Kernel,
+    KernelOpt,
+    check_plot,
+    checked,
+    command,
+    plot_option,
+    with_settings,
+    write_chart,
+)
+from dusty_cli.cli.output import console, interruptible, print_json
+from dusty_cli.errors import UsageError
+
+PlotOpt = plot_option("Also draw each learner's median learning curve, side by side, as SVG.")
+
+
+def learner_list(text: str) -> tuple[str, ...]:
+    """``--learners q,sarsa``: each name once, each one a learner."""
+    from dusty_cli.model.settings import LEARNERS
+
+    names = tuple(name.strip() for name in text.split(",") if name.strip())
+    if not names:
+        raise UsageError(f"--learners names no learner; give some of {','.join(LEARNERS)}")
+    for name in names:
+        if name not in LEARNERS:
+            raise UsageError(f"--learners names an unknown learner '{name}'; use some of {','.join(LEARNERS)}")
+        if names.count(name) > 1:
+            raise UsageError(f"--learners names '{name}' twice; name each learner once")
+    return names
+
+
+@with_settings(*(name for name in TRAINING_SETTINGS if name != "learner"))
+def compare_command(
+    apartment: ApartmentArg,
+    flags: dict[str, Any],
+    learners: Annotated[
+        str, typer.Option("--learners", metavar="NAMES", help="The learners to compare, separated by commas.")
+    ] = "q,sarsa,expected-sarsa,double-q",
+    seeds: Annotated[
+        int,
+        typer.Option(
+            "--seeds",
+            parser=checked("seeds"),
+            metavar="N",
+            help="Runs per learner, on streams spawned from --seed (the same for every learner), at most 1,000,000.",
+        ),
+    ] = 10,
+    kernel: KernelOpt = Kernel.AUTO,
+    plot: PlotOpt = None,
+    as_json: JsonOpt = False,
+) -> None:
+    """Train several learners on APARTMENT, each on the same N streams, and compare them in one table.
+
+    Per learner: runs whose greedy route is optimal from every room, the final largest error against
+    the table it converges to and against Q*, the episodes run and the mean return per episode.
+    Saves nothing.
+    """
+    from dusty_cli.run import comparing
+    from dusty_cli.text.compare import compare_json, print_compare
+    from dusty_cli.text.lines import print_warnings
+
+    names = learner_list(learners)
+    check_plot(plot, apartment, chart="the learning curve", source_kind="apartment")
+    with interruptible():
+        report = comparing.compare_learners(apartment, flags, names, seeds, kernel=kernel, keep_curves=plot is not None)
+    if plot is not None:
+        from dusty_cli.drawing.chart import learners_svg
+
+        write_chart(
+            plot,
+            learners_svg(
+                [(r.learner, r.curves or ()) for r in report.learners],
+                f"{report.apartment.name}: {seeds} runs per learner",
+            ),
+        )
+    print_warnings(console(stderr=True), report.apartment)
+    if as_json:
+        print_json(compare_json(report))
+    else:
+        print_compare(console(), report)
+
+
+def register(app: typer.Typer) -> None:
+    command(
+        app,
+        "compare",
+        "dusty compare apartments/seven_rooms.yaml",
+        "dusty compare apartments/seven_rooms.yaml --learners q,sarsa --seeds 20 --epsilon 0.2",
+        "dusty compare apartments/five_rooms.yaml --until-converged --alpha-decay exponential --json",
+    )(compare_command)

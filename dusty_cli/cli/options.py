@@ -1,0 +1,254 @@
+"""What several commands share, written once: the APARTMENT argument, ``--json``, ``--kernel``,
+``--routes``, ``--plot``, the settings options (built from ``Settings``' fields), and how a command
+is registered (its usage line and its Examples section).
+"""
+
+from __future__ import annotations
+
+import functools
+import inspect
+import re
+from collections.abc import Callable
+from enum import StrEnum
+from pathlib import Path
+from typing import Annotated, Any, TypeVar
+
+import typer
+from typer.core import TyperCommand
+
+from dusty_cli.errors import DustyError, UsageError
+from dusty_cli.model.settings import CHOICES, DEFAULTS, DOCS
+
+DEFAULT_POLICY = Path(".dusty/policy.json")
+"""Where ``train`` saves the policy and ``route`` and ``draw`` read it, relative to the current directory."""
+
+Command = TypeVar("Command", bound=Callable[..., Any])
+
+
+class DustyCommand(TyperCommand):
+    """A command whose usage line names its arguments in plain words (``dusty train [OPTIONS] APARTMENT``)
+    and whose help shows every default one way, ``[default: …]``."""
+
+    def get_help(self, ctx: typer.Context) -> str:
+        return re.sub(r"\[default:(\s+)\(([^)]*)\)\]", r"[default:\1\2]", super().get_help(ctx))
+
+    def collect_usage_pieces(self, ctx: typer.Context) -> list[str]:
+        pieces = [self.options_metavar] if self.options_metavar else []
+        for param in self.get_params(ctx):
+            if param.param_type_name == "argument":
+                name = param.metavar or param.human_readable_name
+                pieces.append(name if param.required else f"[{name.strip('[]')}]")
+        return pieces
+
+
+def command(group: typer.Typer, name: str, *examples: str) -> Callable[[Command], Command]:
+    """Register a command on ``group``; its help ends with an Examples section listing ``examples``."""
+    examples_text = "\n".join(f"  {example}" for example in examples)
+    return group.command(
+        name, cls=DustyCommand, epilog=f"Examples:\n\n\b\n{examples_text}"
+    )  # \b: click keeps the lines
+
+
+# ----------------------------------------------------------------------------
+# The settings options
+
+
+def checked(name: str) -> Callable[[str], Any]:
+    """A parser for a setting's flag that checks the text typed with the setting's own rule, so that
+    '--seed 1.5' or '--alpha x' get the message stating the valid range."""
+
+    def parse(text: str) -> Any:
+        from dusty_cli.errors import SettingsError
+        from dusty_cli.model.settings import check_setting
+
+        try:
+            return check_setting(name, as_number(text) if isinstance(text, str) else text)
+        except SettingsError as error:
+            raise typer.BadParameter(str(error)) from None
+
+    return parse
+
+
+def as_number(text: str) -> Any:
+    """The int or float a flag's text spells, else the text unchanged (also for an integer too long
+    to convert, which the setting's check then refuses by its number of digits)."""
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            if kind is int and text.strip().lstrip("+-").isdigit():
+                return text.strip()
+    return text
+
+
+def flag(name: str) -> str:
+    """The flag of setting ``name``: ``--max-steps`` for ``max_steps``."""
+    return "--" + name.replace("_", "-")
+
+
+def setting_option(name: str) -> Any:
+    """The typed option of setting ``name``: its help, default and check come from ``dusty_cli.model.settings``."""
+    default = getattr(DEFAULTS, name)
+    if name in CHOICES:
+        choices = "|".join(CHOICES[name])
+        option = typer.Option(flag(name), help=DOCS[name], parser=checked(name), metavar=f"<{choices}>")
+        return Annotated[CHOICES[name], option]  # type: ignore[valid-type]
+    if isinstance(default, bool):
+        return Annotated[bool, typer.Option(f"{flag(name)}/--no-{flag(name)[2:]}", help=DOCS[name])]
+    kind, metavar = (int, "<int>") if name in ("episodes", "max_steps", "seed", "check_every") else (float, "<float>")
+    option = typer.Option(
+        flag(name), help=DOCS[name], parser=checked(name), metavar=metavar, show_default=default is not None
+    )
+    return Annotated[kind | None, option]
+
+
+def given(context: typer.Context, name: str) -> bool:
+    """Was option ``name`` typed (or set from the environment), rather than left at its default?"""
+    source = context.get_parameter_source(name)
+    # typer brings its own copy of click: take the enum from the value, and compare members, not names.
+    return source is not None and source is not type(source).DEFAULT
+
+
+def with_settings(*names: str) -> Callable[[Callable[..., None]], Callable[..., None]]:
+    """Add an option per setting in ``names`` to a command, handed to it as ``flags``.
+
+    An option shows the setting's default in its help; a flag left out is None in ``flags`` (click's
+    parameter source tells), so the apartment file's training section can decide it.
+    """
+
+    def decorate(command: Callable[..., None]) -> Callable[..., None]:
+        signature = inspect.signature(command)
+        kept = [p for p in signature.parameters.values() if p.name != "flags"]
+        added = [
+            inspect.Parameter(
+                name, inspect.Parameter.KEYWORD_ONLY, default=getattr(DEFAULTS, name), annotation=setting_option(name)
+            )
+            for name in names
+        ]
+        context = inspect.Parameter("_context", inspect.Parameter.POSITIONAL_OR_KEYWORD, annotation=typer.Context)
+
+        @functools.wraps(command)
+        def wrapper(_context: typer.Context, **kwargs: Any) -> None:
+            values = {name: kwargs.pop(name) for name in names}
+            flags = {name: value if given(_context, name) else None for name, value in values.items()}
+            command(flags=flags, **kwargs)
+
+        new_signature = signature.replace(parameters=[context, *kept, *added])
+        wrapper.__signature__ = new_signature  # type: ignore[attr-defined]
+        wrapper.__annotations__ = {p.name: p.annotation for p in new_signature.parameters.values()}
+        return wrapper
+
+    return decorate
+
+
+TRAINING_SETTINGS = tuple(DOCS)
+"""Every setting of a training run, in ``Settings``' order (the order of the options in the help)."""
+
+
+# ----------------------------------------------------------------------------
+# Arguments and options
+
+
+class Kernel(StrEnum):
+    """Which training loop runs: the results are identical."""
+
+    AUTO = "auto"
+    PYTHON = "python"
+    COMPILED = "compiled"
+
+
+class Routes(StrEnum):
+    """Which routes a big apartment's output lists."""
+
+    AUTO = "auto"
+    ALL = "all"
+
+
+def complete_apartment(incomplete: str) -> list[str]:
+    """Apartment files (``.yaml``, ``.yml``) and folders that start like ``incomplete``."""
+    folder, _, stem = incomplete.rpartition("/")
+    base = Path(folder or ".")
+    try:
+        entries = sorted(base.iterdir())
+    except OSError:
+        return []
+    found = []
+    for entry in entries:
+        if not entry.name.startswith(stem) or (entry.name.startswith(".") and not stem.startswith(".")):
+            continue
+        shown = f"{folder}/{entry.name}" if folder else entry.name
+        if entry.is_dir():
+            found.append(shown + "/")
+        elif entry.suffix in (".yaml", ".yml"):
+            found.append(shown)
+    return found
+
+
+def apartment_argument(help: str = "The apartment YAML file.") -> Any:
+    """The APARTMENT argument (with completion of apartment files), with ``help``."""
+    return Annotated[
+        Path,
+        typer.Argument(help=help, show_default=False, metavar="APARTMENT", autocompletion=complete_apartment),
+    ]
+
+
+ApartmentArg = apartment_argument()
+RoutesOpt = Annotated[
+    Routes,
+    typer.Option("--routes", help="auto: every route up to 1000 rooms (a few above); all: every route at any size."),
+]
+
+
+def json_option(help: str = "Print the result as JSON instead of text.") -> Any:
+    """The ``--json`` switch, with ``help``."""
+    return Annotated[bool, typer.Option("--json", help=help)]
+
+
+JsonOpt = json_option()
+KernelOpt = Annotated[
+    Kernel,
+    typer.Option(
+        "--kernel", help="Training loop: python, compiled (needs dusty[fast]) or auto. Results are identical."
+    ),
+]
+
+
+def plot_option(help: str) -> Any:
+    """The ``--plot FILE.svg`` option, with ``help`` saying what its chart shows; see ``check_plot``."""
+    return Annotated[Path | None, typer.Option("--plot", metavar="FILE.svg", show_default=False, help=help)]
+
+
+def check_plot(plot: Path | None, source: Path, *, chart: str, source_kind: str) -> None:
+    """Refuse a --plot name that is not .svg, or that is the input file, or whose folder is a file,
+    before anything runs. ``chart`` names what is drawn ('the learning curve'), ``source_kind`` the
+    input ('apartment')."""
+    if plot is None:
+        return
+    if plot.suffix.lower() != ".svg":
+        raise UsageError(f"--plot {plot}: {chart} is written as SVG; end the name with .svg")
+    if plot.resolve() == source.resolve():
+        raise UsageError(f"--plot {plot}: is the {source_kind} file itself; choose another name for the chart")
+    if plot.parent.exists() and not plot.parent.is_dir():
+        raise DustyError(
+            f"{plot}: cannot write the chart ({plot.parent} is a file, not a folder); choose another place with --plot"
+        )
+
+
+def write_chart(plot: Path, svg: str) -> None:
+    """Write a --plot chart, atomically."""
+    from dusty_cli.reading.files import write_atomic
+
+    try:
+        write_atomic(plot, svg)
+    except OSError as error:
+        raise DustyError(
+            f"{plot}: cannot write the chart ({error.strerror}); choose another place with --plot"
+        ) from None
+
+
+def missing_policy_hint(path: Path) -> str:
+    """The message for a policy file that is not there: which command makes one."""
+    examples = sorted(Path("apartments").glob("*.yaml")) or sorted(Path(".").glob("*.yaml"))
+    apartment = str(examples[0]) if examples else "APARTMENT.yaml"
+    out = "" if path == DEFAULT_POLICY else f" --out {path}"
+    return f"{path}: no saved policy here; train one first with 'dusty train {apartment}{out}'"

@@ -1,0 +1,115 @@
+"""``dusty sweep``: every apartment x settings x seed of a sweep file, on every core or a Dask cluster."""
+
+import os
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from dusty_cli.cli.options import JsonOpt, Kernel, KernelOpt, check_plot, command, plot_option, write_chart
+from dusty_cli.cli.output import console, print_json
+from dusty_cli.cli.process import Interrupted
+from dusty_cli.errors import UsageError
+
+SCHEDULER_ENV = "DUSTY_SCHEDULER"
+
+PlotOpt = plot_option("Also draw the summary as an SVG chart: per combination, the runs' largest error.")
+
+
+def sweep_command(
+    sweep_file: Annotated[Path, typer.Argument(help="The sweep YAML file.", show_default=False, metavar="SWEEP")],
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            "--out",
+            help="The results file (JSON Lines); runs already in it are skipped.",
+            show_default="SWEEP's name with .results.jsonl, beside it",
+        ),
+    ] = None,
+    jobs: Annotated[
+        int | None,
+        typer.Option(
+            "--jobs", "-j", min=1, max=4096, metavar="N", help="Local processes to run on.", show_default="every core"
+        ),
+    ] = None,
+    scheduler: Annotated[
+        str | None,
+        typer.Option(
+            "--scheduler",
+            envvar=SCHEDULER_ENV,
+            metavar="tcp://HOST:8786",
+            show_default="run locally",
+            help=f"Run on the Dask cluster of this scheduler (or set {SCHEDULER_ENV}); needs dusty[dask].",
+        ),
+    ] = None,
+    kernel: KernelOpt = Kernel.AUTO,
+    check: Annotated[
+        bool, typer.Option("--check", help="Only check the sweep file and its apartments; run nothing.")
+    ] = False,
+    plot: PlotOpt = None,
+    as_json: JsonOpt = False,
+) -> None:
+    """Train every apartment x settings combination x seed of a sweep file, on every core or a Dask cluster.
+
+    Results stream to a JSON Lines file, one line per run, sorted by run key at the end; rerunning the
+    command resumes where it stopped. A summary per settings combination is printed.
+    """
+    from dusty_cli import sweeps
+    from dusty_cli.reading.files import Signalled
+    from dusty_cli.text import sweep as render_sweep
+
+    if scheduler is not None and not scheduler.strip():
+        scheduler = None
+    if jobs is not None and scheduler is not None:
+        raise UsageError(f"give --jobs for local runs or --scheduler (or {SCHEDULER_ENV}) for a Dask cluster, not both")
+    if plot is not None and check:
+        raise UsageError("--plot draws the results of a sweep, and --check runs none; leave one of them out")
+    check_plot(plot, sweep_file, chart="the summary chart", source_kind="sweep")
+    from dusty_cli.text.lines import print_warnings
+
+    err = console(stderr=True)
+    if check:
+        checked = sweeps.sweep(sweep_file, out=out, check=True)
+        for place in checked.plan.apartments:
+            print_warnings(err, place.apartment)
+        if as_json:
+            print_json(render_sweep.sweep_check_json(checked))
+        else:
+            render_sweep.print_sweep_check(console(), checked)
+        return
+    from dusty_cli.text.progress import progress_bar, wanted
+
+    try:
+        with progress_bar(err, wanted(as_json, err.is_terminal, os.environ), label="sweep") as progress:
+            report = sweeps.sweep(sweep_file, out=out, jobs=jobs, scheduler=scheduler, kernel=kernel, progress=progress)
+    except KeyboardInterrupt:
+        raise Interrupted(
+            "sweep interrupted; the runs that finished are in the results file, run the same command again to resume"
+        ) from None
+    except Signalled as caught:  # SIGTERM and the like: the same, with exit code 128 + N
+        stopped = Interrupted(
+            f"sweep stopped by {caught.name}; the runs that finished are in the results file, "
+            "run the same command again to resume"
+        )
+        stopped.exit_code = 128 + caught.signum
+        raise stopped from None
+    for place in report.plan.apartments:
+        print_warnings(err, place.apartment)
+    if plot is not None:
+        write_chart(plot, render_sweep.summary_svg(report))
+    if as_json:
+        print_json(render_sweep.sweep_json(report))
+    else:
+        render_sweep.print_sweep(console(), report)
+
+
+def register(app: typer.Typer) -> None:
+    command(
+        app,
+        "sweep",
+        "dusty sweep sweeps/calibrate.yaml",
+        "dusty sweep sweeps/calibrate.yaml --jobs 2 --json",
+        "dusty sweep sweeps/calibrate.yaml --check",
+        "dusty sweep sweeps/calibrate.yaml --plot summary.svg",
+        "dusty sweep sweeps/calibrate.yaml --scheduler tcp://scheduler:8786",
+    )(sweep_command)

@@ -1,0 +1,101 @@
+"""``dusty train``: one run (or ``--seeds N`` runs) on an apartment, its table, routes and saved policy."""
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any
+
+import typer
+
+from dusty_cli.cli.options import (
+    DEFAULT_POLICY,
+    TRAINING_SETTINGS,
+    ApartmentArg,
+    JsonOpt,
+    Kernel,
+    KernelOpt,
+    Routes,
+    RoutesOpt,
+    check_plot,
+    checked,
+    command,
+    plot_option,
+    with_settings,
+    write_chart,
+)
+from dusty_cli.cli.output import console, interruptible, print_json, progress
+
+if TYPE_CHECKING:
+    from dusty_cli.model.apartment import Apartment
+
+PlotOpt = plot_option("Also write the learning curve as an SVG chart (with --seeds: every run and the median).")
+
+
+@with_settings(*TRAINING_SETTINGS)
+def train_command(
+    apartment: ApartmentArg,
+    flags: dict[str, Any],
+    seeds: Annotated[
+        int | None,
+        typer.Option(
+            "--seeds",
+            parser=checked("seeds"),
+            metavar="N",
+            help="Train N independent runs (streams spawned from --seed), at most 1,000,000, and compare them; "
+            "saves nothing.",
+        ),
+    ] = None,
+    kernel: KernelOpt = Kernel.AUTO,
+    routes: RoutesOpt = Routes.AUTO,
+    out: Annotated[Path, typer.Option("--out", help="Where to save the trained policy.")] = DEFAULT_POLICY,
+    no_save: Annotated[bool, typer.Option("--no-save", help="Save nothing (the saved policy stays as it is).")] = False,
+    plot: PlotOpt = None,
+    as_json: JsonOpt = False,
+) -> None:
+    """Train Q-learning on APARTMENT, print the normalized Q-table and routes, and save the policy.
+
+    Settings come from the flags, then the file's training section, then the article's defaults.
+    The result is compared with the exact solution (see 'dusty solve').
+    """
+    from dusty_cli.run import training
+    from dusty_cli.text import lines, render
+
+    err = console(stderr=True)
+    check_plot(plot, apartment, chart="the learning curve", source_kind="apartment")
+    if seeds is not None:
+        with interruptible():
+            seeds_report = training.train_seeds(apartment, flags, seeds, kernel=kernel, keep_curves=plot is not None)
+        write_plot(plot, seeds_report.apartment, seeds_report.curves or ())
+        lines.print_warnings(err, seeds_report.apartment)
+        if as_json:
+            print_json(render.seeds_json(seeds_report))
+        else:
+            render.print_seeds(console(), seeds_report)
+        return
+    with progress(as_json) as bar, interruptible():
+        report = training.train(apartment, flags, kernel=kernel, progress=bar, save_to=None if no_save else out)
+    write_plot(plot, report.apartment, [report.training.curve])
+    lines.print_warnings(err, report.apartment)
+    if as_json:
+        print_json(render.training_json(report, all_routes=routes == Routes.ALL))
+    else:
+        render.print_training(console(), report)
+
+
+def write_plot(plot: Path | None, apartment: "Apartment", curves: Sequence[Sequence[tuple[int, float]]]) -> None:
+    """Write the learning-curve chart of ``curves`` (one per run) to ``plot``, atomically."""
+    if plot is None:
+        return
+    from dusty_cli.drawing.chart import curve_svg
+
+    runs = f"{len(curves)} runs" if len(curves) > 1 else "learning curve"
+    write_chart(plot, curve_svg(curves, f"{apartment.name}: {runs}"))
+
+
+def register(app: typer.Typer) -> None:
+    command(
+        app,
+        "train",
+        "dusty train apartments/seven_rooms.yaml",
+        "dusty train apartments/seven_rooms.yaml --epsilon 0.5 --epsilon-decay linear --until-converged",
+        "dusty train apartments/five_rooms.yaml --seeds 20 --json",
+    )(train_command)
