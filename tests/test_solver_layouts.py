@@ -68,7 +68,7 @@ def plans() -> dict[str, Rewards]:
         for a in range(n):
             for b in rng.choice(n, size=int(rng.integers(0, 4)), replace=False):
                 matrix[a, b] = int(b in dusty)
-        found[f"one-way moves {n}"] = Rewards.from_matrix(matrix)
+        found[f"one-way moves {n}"] = rewards_from_matrix(matrix)
     return found
 
 
