@@ -9,13 +9,13 @@ from typing import Any
 
 import numpy as np
 
+from dusty_cli.learning.seeds import train_each
 from dusty_cli.learning.solver import (
     compare,
     reference,
 )
 from dusty_cli.learning.solver import solve as exact_solution
 from dusty_cli.learning.trainer import check_window
-from dusty_cli.learning.trainer import train as train_q
 from dusty_cli.learning.values import max_error, normalize
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.settings import Settings
@@ -106,16 +106,17 @@ def compare_learners(
             np.zeros(count),
         ]
         curves = []
-        for index, child in enumerate(spawned(settings.seed, count)):
-            training = train_q(
-                rewards,
-                settings,
-                slip=slip,
-                seed=child,
-                kernel=kernel,
-                returns=True,
-                reference=own_normalized if keep_curves else None,
-            )
+        runs = train_each(
+            rewards,
+            settings,
+            spawned(settings.seed, count),
+            count,
+            slip=slip,
+            kernel=kernel,
+            returns=True,
+            reference=own_normalized if keep_curves else None,
+        )
+        for index, training in enumerate(runs):
             if keep_curves:
                 curves.append(training.curve)
             judged = compare(rewards, training.q, q_star.q, training.episodes, apartment.dusty)

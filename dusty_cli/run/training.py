@@ -14,6 +14,7 @@ from dusty_cli.learning.policy import (
     peek_apartment,
     save_policy,
 )
+from dusty_cli.learning.seeds import train_each
 from dusty_cli.learning.solver import (
     Convergence,
     Solution,
@@ -235,8 +236,16 @@ def train_seeds(
     errors, optimal, episodes = np.zeros(count), np.zeros(count, dtype=np.int64), np.zeros(count, dtype=np.int64)
     curves = []
     judged = None
-    for index, child in enumerate(spawned(settings.seed, count)):
-        training = train_q(apartment.rewards, settings, slip=apartment.slip, reference=own, seed=child, kernel=kernel)
+    runs = train_each(
+        apartment.rewards,
+        settings,
+        spawned(settings.seed, count),
+        count,
+        slip=apartment.slip,
+        reference=own,
+        kernel=kernel,
+    )
+    for index, training in enumerate(runs):
         judged = compare(apartment.rewards, training.q, exact, training.episodes, apartment.dusty)
         errors[index], optimal[index], episodes[index] = (
             max_error(normalize(training.q), own),
