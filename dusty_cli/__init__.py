@@ -11,8 +11,9 @@ from typing import TYPE_CHECKING, Any
 __version__ = "0.1.0"
 
 if TYPE_CHECKING:
-    from dusty_cli.api import ByName, Convergence, Result, TrainSettings, load, load_policy, solve, train
-    from dusty_cli.errors import ApartmentError, DustyError, PolicyError, SettingsError, UsageError
+    from dusty_cli.api import ByName, Result, TrainResult, TrainSettings, load, load_policy, solve, train
+    from dusty_cli.errors import ApartmentError, DustyError, PolicyError, SettingsError, UnknownRoom, UsageError
+    from dusty_cli.learning.solver import Convergence
     from dusty_cli.model.apartment import Apartment
     from dusty_cli.model.settings import Settings
 
@@ -22,7 +23,8 @@ _EXPORTS = {
     "solve": "dusty_cli.api",
     "load_policy": "dusty_cli.api",
     "Result": "dusty_cli.api",
-    "Convergence": "dusty_cli.api",
+    "TrainResult": "dusty_cli.api",
+    "Convergence": "dusty_cli.learning.solver",
     "TrainSettings": "dusty_cli.api",
     "ByName": "dusty_cli.api",
     "Apartment": "dusty_cli.model.apartment",
@@ -32,6 +34,7 @@ _EXPORTS = {
     "PolicyError": "dusty_cli.errors",
     "SettingsError": "dusty_cli.errors",
     "UsageError": "dusty_cli.errors",
+    "UnknownRoom": "dusty_cli.errors",
 }
 
 __all__ = [
@@ -44,7 +47,9 @@ __all__ = [
     "Result",
     "Settings",
     "SettingsError",
+    "TrainResult",
     "TrainSettings",
+    "UnknownRoom",
     "UsageError",
     "__version__",
     "load",

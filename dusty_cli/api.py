@@ -3,26 +3,34 @@
 A thin layer on the run layer (``dusty_cli.run``): ``train`` and ``solve`` call the
 same functions as ``dusty train`` and ``dusty solve``, with the settings as keyword
 arguments where the commands take flags, so a script gets what a command computes.
-``Result`` reads the policy the way ``--json`` shows it (the same helpers build both).
-Nothing here prints or exits; every problem is a ``DustyError`` subclass.
+``Result`` reads the policy by room name the way ``--json`` shows it (the learning
+stage's ``by_name`` functions build both). Nothing here prints or exits; every problem
+is a ``DustyError`` subclass whose message names this API's arguments, not flags.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import os
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
-from typing import Any, Literal, TypedDict, Unpack
+from typing import Literal, TypedDict, TypeVar, Unpack
 
 from dusty_cli import run
-from dusty_cli.errors import SettingsError
-from dusty_cli.learning import policy as _policy
+from dusty_cli.errors import ArgumentTypeError, NoBestMove, NoDoor, PolicyError, SettingsError, UnknownRoom
+from dusty_cli.learning import policy as policies
+from dusty_cli.learning.by_name import next_by_name, q_by_name, route_names
+from dusty_cli.learning.solver import Convergence
 from dusty_cli.model.apartment import Apartment, ByName
-from dusty_cli.model.settings import SETTING_NAMES, Settings, check_setting
-from dusty_cli.names import find_room, suggestion
-from dusty_cli.text import render
+from dusty_cli.model.settings import SETTING_NAMES, Decay, Learner, Settings, check_setting
+from dusty_cli.names import listing, printable, room_index, suggestion
 
 Kernel = Literal["auto", "python", "compiled"]
+DecayName = Literal["none", "linear", "exponential"]
+"""The values of ``epsilon_decay`` and ``alpha_decay`` (``model.settings.Decay``'s)."""
+LearnerName = Literal["q", "sarsa", "expected-sarsa", "double-q"]
+"""The values of ``learner`` (``model.settings.Learner``'s)."""
 
 
 class TrainSettings(TypedDict, total=False):
@@ -34,74 +42,76 @@ class TrainSettings(TypedDict, total=False):
     ``"expected-sarsa"`` or ``"double-q"``.
     """
 
-    alpha: float
-    gamma: float
-    episodes: int
-    max_steps: int
-    seed: int
-    epsilon: float
-    epsilon_decay: str
-    epsilon_min: float
-    alpha_decay: str
-    alpha_min: float
-    until_converged: bool
-    tol: float
+    alpha: float | None
+    gamma: float | None
+    episodes: int | None
+    max_steps: int | None
+    seed: int | None
+    epsilon: float | None
+    epsilon_decay: DecayName | Decay | None
+    epsilon_min: float | None
+    alpha_decay: DecayName | Decay | None
+    alpha_min: float | None
+    until_converged: bool | None
+    tol: float | None
     check_every: int | None
-    learner: str
+    learner: LearnerName | Learner | None
 
 
-@dataclass(frozen=True)
-class Convergence:
-    """How a trained table compared with the exact one: the fields of ``convergence`` in ``train --json``."""
+V = TypeVar("V")
 
-    max_error: float
-    """Largest difference between the learned and the exact normalized values."""
-    optimal_rooms: int
-    """Rooms that can reach dust and whose greedy move is optimal."""
-    rooms: int
-    """Rooms that can reach dust."""
-    cannot_reach: int
-    """Rooms from which no dust can be reached (counted apart)."""
-    episodes_run: int
 
-    @property
-    def reaching_rooms(self) -> int:
-        """``rooms`` by the solver's name for it (a count, where ``Result.rooms`` holds names)."""
-        return self.rooms
+class RoomMap(Mapping[str, V]):
+    """A read-only mapping by room name that matches names as ``Result.route`` does.
 
-    @property
-    def all_optimal(self) -> bool:
-        return self.optimal_rooms == self.rooms
+    ``"Living-Room"`` finds ``"living room"``; a name that is no room raises ``UnknownRoom``
+    (a ``DustyError`` and a ``KeyError``) with the closest room. A room that is known but has
+    no entry raises what ``missing`` makes of its name (a ``KeyError`` too).
+    """
 
-    @classmethod
-    def of(cls, fields: Mapping[str, Any]) -> Convergence:
-        """From ``Convergence.as_dict()`` of the solver, or the ``quality`` saved in a policy file."""
-        return cls(
-            max_error=float(fields["max_error"]),
-            optimal_rooms=int(fields["optimal_rooms"]),
-            rooms=int(fields["rooms"]),
-            cannot_reach=int(fields["cannot_reach"]),
-            episodes_run=int(fields["episodes_run"]),
-        )
+    def __init__(self, rooms: tuple[str, ...], entries: dict[str, V], missing: Callable[[str], KeyError]) -> None:
+        self._rooms, self._entries, self._missing = rooms, entries, missing
+
+    def __getitem__(self, room: str) -> V:
+        if room in self._entries:
+            return self._entries[room]
+        if not isinstance(room, str):
+            raise room_error(room, self._rooms)
+        name = self._rooms[room_index(self._rooms, room)]
+        if name not in self._entries:
+            raise self._missing(name)
+        return self._entries[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._entries)
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+    def __repr__(self) -> str:
+        return repr(self._entries)
+
+
+def room_error(room: object, rooms: tuple[str, ...]) -> KeyError:
+    """What looking up something that is not a room's name raises: ``UnknownRoom``, naming the type."""
+    return UnknownRoom(
+        printable(repr(room)), f"rooms are named by text (str), not {type(room).__name__}; {suggestion('', rooms)}"
+    )
 
 
 @dataclass(frozen=True, eq=False)
 class Result:
-    """A trained, solved or loaded policy, read by room name.
+    """A solved or loaded policy, read by room name (``train`` gives a ``TrainResult``).
 
-    ``q``, ``next`` and ``route`` give exactly what ``--json`` prints under ``q``, ``next``
-    and ``routes``.
+    ``q``, ``next`` and ``route`` give what ``--json`` prints under ``q``, ``next`` and
+    ``routes``, and accept room names as loosely as the command line does.
     """
 
-    policy: _policy.Policy
+    policy: policies.Policy
     """The underlying index-based policy (what ``save`` writes)."""
-    convergence: Convergence | None = None
-    """How training compared with the exact table (None for ``solve``, or a policy trained without it)."""
-    report: run.TrainReport | None = None
-    """The run layer's report of a training (None for ``solve`` and ``load_policy``)."""
 
     def __repr__(self) -> str:
-        return f"<dusty Result: {self.apartment!r}, {self.policy.n_rooms} rooms>"
+        return f"<dusty {type(self).__name__}: {self.apartment!r}, {self.policy.n_rooms} rooms>"
 
     @property
     def apartment(self) -> str:
@@ -122,32 +132,80 @@ class Result:
         return self.policy.settings
 
     @property
-    def q(self) -> dict[str, dict[str, float]]:
+    def quality(self) -> Mapping[str, float] | None:
+        """How the table compared with the exact one when it was trained, as saved in the policy file
+        (``Convergence.as_dict()``: max_error, optimal_rooms, rooms, cannot_reach, episodes_run), or None."""
+        return self.policy.quality
+
+    @cached_property
+    def q(self) -> Mapping[str, Mapping[str, float]]:
         """``{from_room: {to_room: normalized value}}`` for every move, as ``train --json``'s ``q``."""
-        return render.table_json(self.policy)
+        rows = q_by_name(self.policy)
+        rooms = self.rooms
+
+        def no_door(origin: str) -> Callable[[str], KeyError]:
+            doors = listing([f"'{printable(room)}'" for room in rows[origin]], 12) if rows[origin] else "none"
+            return lambda to: NoDoor(
+                f"no door leads from '{printable(origin)}' into '{printable(to)}'; the moves from it are to {doors}"
+            )
+
+        def no_row(room: str) -> KeyError:  # every room has a row: never raised
+            return NoDoor(room)
+
+        return RoomMap(rooms, {room: RoomMap(rooms, row, no_door(room)) for room, row in rows.items()}, no_row)
+
+    @cached_property
+    def next(self) -> Mapping[str, str]:
+        """Each room's best next room, as ``--json``'s ``next``; the rooms without one are ``stuck``.
+
+        ``next[room]`` of a stuck room raises ``NoBestMove`` (a ``KeyError``); ``next.get(room)`` is None.
+        """
+        found = next_by_name(self.policy)
+        entries = {room: after for room, after in found.items() if after is not None}
+
+        def stuck(room: str) -> KeyError:
+            return NoBestMove(
+                f"'{printable(room)}' has no best next room: no move from it has a positive value (no dust can be "
+                "reached from it, or training has not valued its moves yet); Result.stuck lists such rooms"
+            )
+
+        return RoomMap(self.rooms, entries, stuck)
 
     @property
-    def next(self) -> dict[str, str | None]:
-        """Each room's best next room (None where no move has a positive value), as ``--json``'s ``next``."""
-        return render.next_json(self.policy)
+    def stuck(self) -> tuple[str, ...]:
+        """The rooms without a best next room (None in ``--json``'s ``next``): no move from them has a positive
+        value, because no dust can be reached from them or training has not valued their moves."""
+        return tuple(room for room in self.rooms if room not in self.next)
 
     def route(self, room: str) -> list[str]:
         """The greedy route from ``room`` (matched loosely), starting with it, as in ``--json``'s ``routes``."""
-        return render.route_names(self.policy, self.policy.route(self._index(room)))
+        return route_names(self.policy, self.policy.route(self._index(room, "route")))
 
     def best(self, room: str) -> list[str]:
         """Every best next room from ``room``: the best move and those tied with it, in room order."""
-        return [self.policy.rooms[i] for i in self.policy.best_moves(self._index(room))]
+        return [self.policy.rooms[i] for i in self.policy.best_moves(self._index(room, "best"))]
 
     def save(self, path: str | Path) -> None:
         """Write the policy file ``dusty route`` reads (atomically)."""
-        _policy.save_policy(self.policy, path)
+        try:
+            policies.save_policy(self.policy, _path(path, "Result.save", "path"))
+        except PolicyError as error:
+            raise reworded(error, SAVE_REMEDIES) from None
 
-    def _index(self, room: str) -> int:
-        index = find_room(self.policy.rooms, room)
-        if index is None:
-            raise run.UnknownRoom(room, suggestion(room, self.policy.rooms))
-        return index
+    def _index(self, room: object, method: str) -> int:
+        if not isinstance(room, str):
+            raise ArgumentTypeError(f"Result.{method}: room must be a room's name (str), not {kind(room)}")
+        return room_index(self.rooms, room)
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class TrainResult(Result):
+    """A trained policy, with how it compared with the exact table (``train`` always compares)."""
+
+    convergence: Convergence
+    """The solver's comparison: ``max_error``, ``optimal_rooms``, ``reaching_rooms``, ``all_optimal``, per-room ``optimal``."""
+    report: run.TrainReport
+    """The run layer's report of the training, as ``dusty train`` renders it."""
 
 
 def load(path: str | Path) -> Apartment:
@@ -157,37 +215,89 @@ def load(path: str | Path) -> Apartment:
     ``positions``); the fields of ``Apartment`` itself are index-based. Raises
     ``ApartmentError`` (a ``DustyError``) for a file that cannot be used.
     """
-    return run.apartment_of(Path(path))
+    return run.apartment_of(_path(path, "load", "path"))
 
 
-def train(apartment: Apartment | str | Path, *, kernel: Kernel = "auto", **settings: Unpack[TrainSettings]) -> Result:
+def train(
+    apartment: Apartment | str | Path, *, kernel: Kernel = "auto", **settings: Unpack[TrainSettings]
+) -> TrainResult:
     """Train on ``apartment`` as ``dusty train`` does, compared with the exact table; nothing is saved.
 
     ``settings`` are the flags of ``dusty train`` as keyword arguments (``alpha=0.5``,
     ``until_converged=True``, ...); a setting left out or None comes from the file's
     ``training`` section, then the defaults. An unknown or invalid one raises ``SettingsError``.
     """
-    report = run.train(apartment, _checked(settings), kernel=kernel)
-    convergence = Convergence.of(report.convergence.as_dict()) if report.convergence is not None else None
-    return Result(report.policy, convergence, report)
+    report = run.train(_apartment(apartment, "train"), _checked(settings), kernel=kernel)
+    assert report.convergence is not None  # compare_exact is run.train's default
+    return TrainResult(report.policy, report.convergence, report)
 
 
 def solve(apartment: Apartment | str | Path, gamma: float | None = None) -> Result:
     """The exact table ``dusty solve`` computes; ``gamma`` None takes the file's, else 0.95."""
-    report = run.solve(apartment, _checked({"gamma": gamma}))
+    report = run.solve(_apartment(apartment, "solve"), _checked({"gamma": gamma}))
     return Result(report.policy)
 
 
 def load_policy(path: str | Path) -> Result:
     """Read a policy file written by ``dusty train`` or ``Result.save``; raises ``PolicyError``."""
-    policy = _policy.load_policy(path)
-    quality = policy.quality
-    return Result(policy, Convergence.of(quality) if quality is not None else None)
+    checked = _path(path, "load_policy", "path")
+    try:
+        return Result(policies.load_policy(checked))
+    except PolicyError as error:
+        apartment_like = Path(checked).suffix.lower() in (".yaml", ".yml")
+        raise reworded(error, LOAD_REMEDIES, " (dusty_cli.load reads apartment files)" * apartment_like) from None
 
 
-def _checked(settings: Mapping[str, Any]) -> dict[str, Any]:
+# The remedies the policy file's reader and writer give on the command line, and the API's for them.
+_WRITTEN_BY = "pass a policy file written by Result.save or 'dusty train'"
+SAVE_REMEDIES = {
+    "choose another --out": "pass Result.save another path",
+    "choose another place with --out": "pass Result.save another path",
+}
+LOAD_REMEDIES = {
+    "pass the policy's JSON file with --policy": "pass load_policy the policy's JSON file",
+    "retrain to replace it": _WRITTEN_BY,
+    "perhaps truncated; retrain to replace it": f"perhaps truncated; {_WRITTEN_BY}",
+    "pass a file written by 'dusty train'": _WRITTEN_BY,
+}
+
+
+def reworded(error: PolicyError, remedies: Mapping[str, str], note: str = "") -> PolicyError:
+    """``error`` with the command line's remedy at the end of its message replaced by the API's (same class)."""
+    message = str(error)
+    for cli, api in sorted(remedies.items(), key=lambda item: -len(item[0])):  # the longest ending first
+        if message.endswith(cli):
+            return type(error)(message[: -len(cli)] + api + note)
+    return error
+
+
+def kind(value: object) -> str:
+    """The type of ``value`` as a message names it: ``None``, ``dict``, ``int``."""
+    return "None" if value is None else type(value).__name__
+
+
+def _path(value: object, function: str, parameter: str) -> str | Path:
+    if isinstance(value, str):
+        return value
+    if isinstance(value, os.PathLike):
+        return Path(value)
+    raise ArgumentTypeError(f"{function}: {parameter} must be a file's path (str or pathlib.Path), not {kind(value)}")
+
+
+def _apartment(value: object, function: str) -> Apartment | str | Path:
+    if isinstance(value, Apartment):
+        return value
+    if isinstance(value, (str, os.PathLike)):
+        return _path(value, function, "apartment")
+    raise ArgumentTypeError(
+        f"{function}: apartment must be an Apartment (from dusty_cli.load) or an apartment file's path "
+        f"(str or pathlib.Path), not {kind(value)}"
+    )
+
+
+def _checked(settings: Mapping[str, object]) -> dict[str, object]:
     """Each given setting checked alone, as a flag is; unknown names refused with the closest one."""
-    checked: dict[str, Any] = {}
+    checked: dict[str, object] = {}
     for name, value in settings.items():
         if name not in SETTING_NAMES:
             hint = suggestion(name, SETTING_NAMES, noun="settings", limit=len(SETTING_NAMES))
@@ -196,4 +306,18 @@ def _checked(settings: Mapping[str, Any]) -> dict[str, Any]:
     return checked
 
 
-__all__ = ["ByName", "Convergence", "Kernel", "Result", "TrainSettings", "load", "load_policy", "solve", "train"]
+__all__ = [
+    "ByName",
+    "Convergence",
+    "DecayName",
+    "Kernel",
+    "LearnerName",
+    "Result",
+    "RoomMap",
+    "TrainResult",
+    "TrainSettings",
+    "load",
+    "load_policy",
+    "solve",
+    "train",
+]

@@ -38,3 +38,30 @@ class SettingsError(UsageError):
     def __init__(self, message: str, settings: tuple[str, ...] = ()) -> None:
         super().__init__(message)
         self.settings = settings
+
+
+class RoomKeyError(UsageError, KeyError):
+    """A lookup by room name found nothing: a ``KeyError`` too, so that mappings by room name raise it."""
+
+    def __str__(self) -> str:  # the message, not KeyError's quoted repr of it
+        return str(self.args[0])
+
+
+class UnknownRoom(RoomKeyError):
+    """A room name matches no room; ``name`` is the name as given, ``hint`` names the closest room and the rooms."""
+
+    def __init__(self, name: str, hint: str) -> None:
+        super().__init__(f"unknown room '{name}'; {hint}")
+        self.name, self.hint = name, hint
+
+
+class NoBestMove(RoomKeyError):
+    """``Result.next`` of a room without a best next room (``Result.stuck`` lists them)."""
+
+
+class NoDoor(RoomKeyError):
+    """``Result.q[room][other]`` where no door leads from ``room`` into ``other``."""
+
+
+class ArgumentTypeError(UsageError, TypeError):
+    """An API call got an argument of the wrong type; the message names the parameter and the type it takes."""

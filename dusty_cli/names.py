@@ -7,6 +7,8 @@ import re
 import unicodedata
 from collections.abc import Sequence
 
+from dusty_cli.errors import UnknownRoom
+
 _SEPARATORS = re.compile(r"[\s_\-]+")
 
 # Characters that would act on a terminal or hide in text: C0 and C1 controls (ESC starts every
@@ -114,3 +116,11 @@ def find_room(rooms: Sequence[str], query: str) -> int | None:
         if normalize_name(room) == key:
             return index
     return None
+
+
+def room_index(rooms: Sequence[str], query: str) -> int:
+    """The index of the room called ``query`` (matched loosely); ``UnknownRoom`` with the closest rooms if none is."""
+    index = find_room(rooms, query)
+    if index is None:
+        raise UnknownRoom(query, suggestion(query, rooms))
+    return index

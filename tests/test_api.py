@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import doctest
 import json
+import os
 import re
 import subprocess
 import sys
@@ -76,9 +77,10 @@ def test_train_gives_what_train_json_prints(runner, workdir):
     shown = cli_json(runner, "train", path, "--episodes", "200", "--alpha", "0.5", "--no-save")
     result = dusty_cli.train(path, episodes=200, alpha=0.5)
     assert result.q == shown["q"]
-    assert result.next == shown["next"]
+    assert result.next == {room: after for room, after in shown["next"].items() if after is not None}
+    assert result.stuck == tuple(room for room, after in shown["next"].items() if after is None)
     assert {room: result.route(room) for room in result.rooms} == shown["routes"]
-    assert dataclasses.asdict(result.convergence) == shown["convergence"]
+    assert result.convergence.as_dict() == shown["convergence"] == result.quality
     assert result.settings.as_dict() == shown["settings"]
     assert result.dusty == tuple(shown["dusty"])
 
@@ -87,7 +89,8 @@ def test_solve_gives_what_solve_json_prints(runner, workdir):
     path = copy_apartment(workdir, "seven_rooms")
     shown = cli_json(runner, "solve", path, "--gamma", "0.8")
     result = dusty_cli.solve(dusty_cli.load(path), gamma=0.8)
-    assert (result.q, result.next, result.convergence) == (shown["q"], shown["next"], None)
+    assert (result.q, result.next, result.quality) == (shown["q"], shown["next"], None)
+    assert not isinstance(result, dusty_cli.TrainResult) and not hasattr(result, "convergence")
     assert {room: result.best(room) for room in result.rooms} == shown["optimal_next"]
 
 
@@ -106,9 +109,9 @@ def test_keyword_settings_override_the_files_training_section_as_flags_do(tmp_pa
 
 def test_train_until_converged_stops_early_and_reports_it():
     result = dusty_cli.train(SEVEN, until_converged=True, episodes=20_000, epsilon_decay="linear")
-    assert result.convergence is not None and result.convergence.all_optimal
+    assert result.convergence.all_optimal and isinstance(result.convergence, dusty_cli.Convergence)
     assert result.convergence.episodes_run < 20_000
-    assert result.report is not None and result.report.training.stopped_early
+    assert result.report.training.stopped_early
 
 
 def test_an_unknown_setting_is_refused_with_the_closest_name():
@@ -177,14 +180,152 @@ def test_save_writes_the_policy_route_reads_and_load_policy_reads_it_back(runner
     shown = cli_json(runner, "route", "--policy", "p.json", "--from", "kitchen")
     assert shown["route"] == trained.route("kitchen")
     loaded = dusty_cli.load_policy(workdir / "p.json")
-    assert (loaded.q, loaded.next, loaded.convergence) == (trained.q, trained.next, trained.convergence)
-    assert loaded.apartment == "Seven-room test apartment" and loaded.report is None
+    assert (loaded.q, loaded.next, loaded.quality) == (trained.q, trained.next, trained.convergence.as_dict())
+    assert loaded.apartment == "Seven-room test apartment" and type(loaded) is dusty_cli.Result
 
 
 def test_load_policy_raises_a_policy_error(tmp_path):
     with pytest.raises(PolicyError) as caught:
         dusty_cli.load_policy(tmp_path / "none.json")
     assert str(caught.value) == f"{tmp_path / 'none.json'}: no saved policy here"
+
+
+# ----------------------------------------------------------------------------
+# q and next by room name
+
+
+SEVEN_ROOMS = "the rooms are 'hallway', 'bathroom', 'bedroom', 'kitchen', 'living room', 'children's room', 'study'"
+
+
+def test_q_and_next_accept_room_names_as_route_does():
+    result = dusty_cli.solve(SEVEN)
+    assert result.next["Living Room"] == result.next["living_room"] == result.next["living room"] == "bedroom"
+    assert result.q["LIVING-ROOM"]["Study"] == result.q["living room"]["study"] > 0
+    assert "Living-Room" in result.next and "garage" not in result.q and 3 not in result.q
+    assert result.next.get("garage") is None and result.q.get("Kitchen") == result.q["kitchen"]
+    assert list(result.next) == list(result.q) == list(result.rooms) and result.stuck == ()
+
+
+@pytest.mark.parametrize(
+    "lookup", [lambda r: r.next["kitchn"], lambda r: r.q["kitchn"], lambda r: r.q["study"]["kitchn"]]
+)
+def test_an_unknown_room_in_q_or_next_is_an_unknown_room_with_the_suggestion(lookup):
+    with pytest.raises(dusty_cli.UnknownRoom) as caught:
+        lookup(dusty_cli.solve(SEVEN))
+    assert str(caught.value) == f"unknown room 'kitchn'; did you mean 'kitchen'? ({SEVEN_ROOMS})"
+    assert isinstance(caught.value, KeyError) and isinstance(caught.value, UsageError)
+
+
+def test_a_room_that_cannot_reach_dust_is_stuck_not_in_next(tmp_path):
+    path = tmp_path / "three.yaml"
+    path.write_text("rooms: [a, b, shed]\ndoors: [[a, b]]\ndusty: [b]\n", encoding="utf-8")
+    result = dusty_cli.solve(path)
+    assert result.stuck == ("shed",) and dict(result.next) == {"a": "b", "b": "a"}
+    assert result.next.get("Shed") is None and "shed" not in result.next
+    with pytest.raises(KeyError) as caught:
+        result.next["Shed"]
+    assert str(caught.value) == (
+        "'shed' has no best next room: no move from it has a positive value (no dust can be reached from it, or "
+        "training has not valued its moves yet); Result.stuck lists such rooms"
+    )
+    assert isinstance(caught.value, dusty_cli.DustyError) and not isinstance(caught.value, dusty_cli.UnknownRoom)
+    assert result.q["shed"] == {}
+
+
+def test_a_move_without_a_door_is_not_in_q():
+    with pytest.raises(KeyError) as caught:
+        dusty_cli.solve(SEVEN).q["hallway"]["Study"]
+    assert str(caught.value) == (
+        "no door leads from 'hallway' into 'study'; the moves from it are to 'bathroom', 'bedroom', 'living room'"
+    )
+    assert isinstance(caught.value, UsageError)
+
+
+# ----------------------------------------------------------------------------
+# the API's own wording
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (
+            lambda: dusty_cli.train({"rooms": ["a"]}),  # type: ignore[arg-type]
+            "train: apartment must be an Apartment (from dusty_cli.load) or an apartment file's path "
+            "(str or pathlib.Path), not dict",
+        ),
+        (
+            lambda: dusty_cli.solve(7),  # type: ignore[arg-type]
+            "solve: apartment must be an Apartment (from dusty_cli.load) or an apartment file's path "
+            "(str or pathlib.Path), not int",
+        ),
+        (lambda: dusty_cli.load(None), "load: path must be a file's path (str or pathlib.Path), not None"),
+        (
+            lambda: dusty_cli.load_policy(b"p.json"),
+            "load_policy: path must be a file's path (str or pathlib.Path), not bytes",
+        ),
+        (
+            lambda: dusty_cli.solve(SEVEN).save(1),
+            "Result.save: path must be a file's path (str or pathlib.Path), not int",
+        ),
+        (lambda: dusty_cli.solve(SEVEN).route(None), "Result.route: room must be a room's name (str), not None"),
+        (lambda: dusty_cli.solve(SEVEN).best(4), "Result.best: room must be a room's name (str), not int"),
+    ],
+)
+def test_a_wrong_argument_type_is_a_dusty_error_naming_the_parameter(call, message):
+    with pytest.raises(dusty_cli.DustyError) as caught:
+        call()
+    assert str(caught.value) == message
+    assert isinstance(caught.value, TypeError)
+
+
+def test_a_path_like_object_is_a_path(tmp_path):
+    class Where(os.PathLike):
+        def __fspath__(self) -> str:
+            return str(SEVEN)
+
+    assert dusty_cli.load(Where()).rooms == dusty_cli.load(SEVEN).rooms
+
+
+def test_save_and_load_policy_name_the_apis_arguments_not_flags(tmp_path):
+    apartment = tmp_path / "flat.yaml"
+    apartment.write_text(SEVEN.read_text(encoding="utf-8"), encoding="utf-8")
+    result = dusty_cli.solve(apartment)
+    messages = []
+    for call in (
+        lambda: result.save(apartment),
+        lambda: result.save(tmp_path),
+        lambda: dusty_cli.load_policy(apartment),
+        lambda: dusty_cli.load_policy(tmp_path),
+    ):
+        with pytest.raises(PolicyError) as caught:
+            call()
+        messages.append(str(caught.value))
+    assert messages == [
+        f"{apartment}: is the apartment file itself, not a place for the policy; pass Result.save another path",
+        f"{tmp_path}: cannot write the policy (it is a directory, not a regular file); pass Result.save another path",
+        f"{apartment}:1:1: the policy is not valid JSON (Expecting value), perhaps truncated; pass a policy file "
+        "written by Result.save or 'dusty train' (dusty_cli.load reads apartment files)",
+        f"{tmp_path}: is a directory, not a policy file; pass load_policy the policy's JSON file",
+    ]
+    damaged = tmp_path / "damaged.json"
+    damaged.write_text('{"format": "elsewhere"}', encoding="utf-8")
+    with pytest.raises(PolicyError) as caught:
+        dusty_cli.load_policy(damaged)
+    assert str(caught.value).endswith("; pass a policy file written by Result.save or 'dusty train'")
+
+
+def test_the_command_lines_wording_stays_the_command_lines(runner, workdir):
+    path = copy_apartment(workdir, "seven_rooms")
+    result = runner.invoke(app, ["train", path, "--out", path])
+    assert result.exit_code == 1
+    assert result.stderr.strip().endswith("not a place for the policy; choose another --out")
+
+
+def test_the_decay_and_learner_literals_are_the_settings_values():
+    from dusty_cli.model.settings import DECAYS, LEARNERS
+
+    assert typing.get_args(dusty_cli.api.DecayName) == DECAYS
+    assert typing.get_args(dusty_cli.api.LearnerName) == LEARNERS
 
 
 # ----------------------------------------------------------------------------
@@ -199,6 +340,17 @@ def test_importing_the_package_stays_light_and_exports_on_first_use():
     result = subprocess.run([sys.executable, "-c", check], capture_output=True, text=True, timeout=60)
     assert result.returncode == 0, result.stderr
     assert result.stdout == "dusty_cli.api\n"
+
+
+def test_training_from_python_never_imports_rich():
+    check = (
+        "import sys, dusty_cli; r = dusty_cli.train('apartments/seven_rooms.yaml', episodes=20); "
+        "r.q, r.next, r.route('kitchen'), r.best('kitchen'), dusty_cli.solve('apartments/seven_rooms.yaml').q; "
+        "print(sorted(m for m in sys.modules if m.split('.')[0] in ('rich', 'typer', 'click')))"
+    )
+    result = subprocess.run([sys.executable, "-c", check], capture_output=True, text=True, timeout=60, cwd=ROOT)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout == "[]\n"
 
 
 def test_every_export_resolves_and_an_unknown_name_is_an_attribute_error():

@@ -59,3 +59,16 @@ def test_invisible_characters_and_nfc():
     assert describe_character("\u202e") == "U+202E (RIGHT-TO-LEFT OVERRIDE)"
     assert nfc("cafe\u0301") == "caf\u00e9" and normalize_name("CAFE\u0301") == normalize_name("café")
     assert find_room(["café"], "Cafe\u0301") == 0
+
+
+def test_room_index_finds_a_room_loosely_or_raises_unknown_room_with_the_suggestion():
+    from dusty_cli.errors import DustyError, UnknownRoom
+    from dusty_cli.names import room_index
+
+    assert room_index(ROOMS, "LIVING-ROOM") == find_room(ROOMS, "LIVING-ROOM") == 1
+    with pytest.raises(UnknownRoom) as caught:
+        room_index(ROOMS, "kitchn")
+    assert str(caught.value) == f"unknown room 'kitchn'; {suggestion('kitchn', ROOMS)}"
+    assert (caught.value.name, caught.value.hint) == ("kitchn", suggestion("kitchn", ROOMS))
+    assert isinstance(caught.value, DustyError) and isinstance(caught.value, KeyError)
+    assert caught.value.exit_code == 2

@@ -21,6 +21,7 @@ from rich.style import Style
 from rich.table import Table
 from rich.text import Text
 
+from dusty_cli.learning.by_name import next_by_name, q_by_name, route_names
 from dusty_cli.learning.policy import DECIMALS, Policy, Route, summary_rooms
 from dusty_cli.learning.solver import Convergence
 from dusty_cli.names import listing, printable
@@ -684,26 +685,6 @@ def _is_numbers(value: list[Any]) -> bool:
 # --json
 
 
-def route_names(policy: Policy, route: Route) -> list[str]:
-    return [policy.rooms[i] for i in route.rooms]
-
-
-def table_json(policy: Policy) -> dict[str, dict[str, float]]:
-    """``--json``'s ``q``: each room's normalized value of each move, by room name (also ``Result.q``)."""
-    values = policy.normalized()
-    q: dict[str, dict[str, float]] = {}
-    for room in range(policy.n_rooms):
-        lo, hi = int(policy.indptr[room]), int(policy.indptr[room + 1])
-        q[policy.rooms[room]] = {policy.rooms[int(policy.target[i])]: float(values[i]) for i in range(lo, hi)}
-    return q
-
-
-def next_json(policy: Policy) -> dict[str, str | None]:
-    """Each room's best next room (None where no move has a positive value)."""
-    rooms = policy.rooms
-    return {rooms[room]: (rooms[nxt] if nxt >= 0 else None) for room, nxt in enumerate(policy.greedy_next())}
-
-
 def routes_json(policy: Policy) -> dict[str, list[str]]:
     """Every room's greedy route as room names; a dusty room's is [room]."""
     rooms = policy.rooms
@@ -720,8 +701,8 @@ def _values_json(
         "dusty": [policy.rooms[i] for i in policy.dusty],
         "settings": settings,
         **extra,
-        "q": table_json(policy),
-        "next": next_json(policy),
+        "q": q_by_name(policy),
+        "next": next_by_name(policy),
     }
     if all_routes or policy.n_rooms <= ROUTES_JSON_ROOMS:
         data["routes"] = routes_json(policy)
