@@ -29,7 +29,7 @@ from dusty_cli.errors import UsageError
 from dusty_cli.learning.solver import slip_per_room
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.settings import DEFAULTS
-from dusty_cli.names import find_room, listing, suggestion
+from dusty_cli.names import listing, room_index
 
 ENV_ID = "dusty/Apartment-v0"
 
@@ -38,6 +38,8 @@ NO_DOOR_REWARD = -1.0
 
 Transition = tuple[float, int, float, bool]
 """(probability, next room, reward, terminated), as toy-text environments list them in ``P``."""
+Outcome = tuple[int, float, bool]
+"""(next room, reward, terminated): what one move makes."""
 
 
 class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
@@ -104,7 +106,7 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
         self.rooms = self.apartment.rooms
         self.max_steps = run.settings_for(self.apartment).max_steps
         """The episode length ``gymnasium.make`` gives by default: the apartment's ``max_steps``."""
-        rewards = self.apartment.rewards  # the map, compiled once: each room's moves, their targets and rewards
+        rewards = self.apartment.rewards  # the model, compiled once: each room's moves, their targets and rewards
         self._indptr: NDArray[np.int64] = rewards.indptr
         self._target: NDArray[np.int64] = rewards.target
         self._reward: NDArray[np.float64] = rewards.reward
@@ -117,6 +119,7 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
         self._room: int | None = None
         self._last: tuple[int, float] | None = None
         self._steps = 0
+        self._ended = self._warned = False  # the episode has ended; a step after it has been warned about
         self._transitions: dict[int, dict[int, list[Transition]]] | None = None
         self._scene: Any = None
         self._frames: dict[int, NDArray[np.uint8]] = {}
@@ -124,17 +127,36 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
     # ------------------------------------------------------------------
     # The dynamics
 
-    def _move(self, room: int, action: int) -> tuple[int, float, bool]:
+    def _move(self, room: int, action: int) -> Outcome:
         """Where ``action`` from ``room`` leads, what it earns, and whether that ends the episode."""
         lo, hi = int(self._indptr[room]), int(self._indptr[room + 1])
         slot = lo + int(np.searchsorted(self._target[lo:hi], action))
         if slot == hi or int(self._target[slot]) != action:
             return room, NO_DOOR_REWARD, False
+        return self._made(slot)
+
+    def _made(self, slot: int) -> Outcome:
         reward = float(self._reward[slot])
-        return action, reward, reward >= 1.0
+        return int(self._target[slot]), reward, reward >= 1.0
+
+    def _model(self, room: int, action: int) -> tuple[Outcome, float, list[Outcome]]:
+        """The transition model of ``action`` in ``room``, the one home of the slip rule: the chosen move's
+        outcome, the probability p that the floor slips, and the outcomes a slip picks from uniformly
+        (every move of the room, the chosen one included). ``P`` lists it; ``step`` draws from it."""
+        p = float(self._slip[room])
+        lo, hi = int(self._indptr[room]), int(self._indptr[room + 1])
+        return self._move(room, action), p, [self._made(slot) for slot in range(lo, hi)] if p > 0.0 else []
+
+    def _check_index(self, value: object, what: str) -> int:
+        """``value`` as a room's index, or the one error of a room or an action out of range."""
+        if isinstance(value, (int, np.integer)) and not isinstance(value, bool) and 0 <= value < len(self.rooms):
+            return int(value)
+        shown = int(value) if isinstance(value, np.integer) else value
+        raise UsageError(f"the {what} must be a room index from 0 to {len(self.rooms) - 1}, not {shown!r}")
 
     def action_mask(self, room: int) -> NDArray[np.int8]:
         """1 for each room a door leads into from ``room`` (its own index too with ``stay`` in a dusty room)."""
+        room = self._check_index(room, "room")
         mask = np.zeros(len(self.rooms), dtype=np.int8)
         mask[self._target[self._indptr[room] : self._indptr[room + 1]]] = 1
         return mask
@@ -142,22 +164,18 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
     def outcomes(self, room: int, action: int) -> list[Transition]:
         """Every outcome of ``action`` in ``room`` with its probability: the chosen move first, then the
         other moves a slippery floor may make instead, in room order."""
-        chosen = self._move(room, action)
-        p = float(self._slip[room])
-        lo, hi = int(self._indptr[room]), int(self._indptr[room + 1])
-        if p == 0.0 or lo == hi:
+        chosen, p, moves = self._model(self._check_index(room, "room"), self._check_index(action, "action"))
+        if not moves:
             return [(1.0, *chosen)]
-        share = p / (hi - lo)
         found = {chosen: 1.0 - p}
-        for slot in range(lo, hi):
-            made = (int(self._target[slot]), float(self._reward[slot]), float(self._reward[slot]) >= 1.0)
-            found[made] = found.get(made, 0.0) + share
+        for made in moves:
+            found[made] = found.get(made, 0.0) + p / len(moves)
         return [(probability, *made) for made, probability in found.items()]
 
     @property
     def P(self) -> dict[int, dict[int, list[Transition]]]:
         """``P[room][action] = [(probability, next room, reward, terminated), ...]`` for planners: one
-        outcome of probability 1.0 on a floor that does not slip. Built on first use.
+        outcome of probability 1.0 on a floor that does not slip. Built once, on first use.
 
         It holds rooms x rooms entries: for a big apartment, read ``dusty_cli.solve`` instead.
         """
@@ -168,24 +186,36 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
             }
         return self._transitions
 
+    def check_reset(self, seed: object = None, options: object = None) -> int | None:
+        """The start room ``reset`` would take from ``options`` (None: a random one), or the error it would raise.
+
+        ``reset`` calls it before anything changes, and so does ``gymnasium.make``'s time limit before
+        Gymnasium's own checks see the call: a reset that raises leaves the environment as it was.
+        """
+        if seed is not None and not (isinstance(seed, (int, np.integer)) and not isinstance(seed, bool) and seed >= 0):
+            raise UsageError(f"reset's seed must be a whole number of at least 0, or None, not {seed!r}")
+        if options is None:
+            return None
+        if not isinstance(options, dict):
+            raise UsageError(f"reset's options must be a dict such as {{'start': 'kitchen'}}, not {options!r}")
+        unknown = sorted(str(key) for key in set(options) - {"start"})
+        if unknown:
+            raise UsageError(f"unknown reset option '{unknown[0]}'; the only option is 'start' (a room)")
+        start = options.get("start")
+        return None if start is None else self._start_room(start)
+
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.int64, dict[str, Any]]:
+        start = self.check_reset(seed, options)
         super().reset(seed=seed)
-        unknown = sorted(set(options or {}) - {"start"})
-        if unknown:
-            raise UsageError(f"unknown reset option '{unknown[0]}'; the only option is 'start' (a room)")
-        start = (options or {}).get("start")
-        self._room = int(self.np_random.integers(len(self.rooms))) if start is None else self._start_room(start)
-        self._last, self._steps = None, 0
+        self._room = int(self.np_random.integers(len(self.rooms))) if start is None else start
+        self._last, self._steps, self._ended, self._warned = None, 0, False, False
         return np.int64(self._room), self._info()
 
     def _start_room(self, start: object) -> int:
         if isinstance(start, str):
-            index = find_room(self.rooms, start)
-            if index is None:
-                raise run.UnknownRoom(start, suggestion(start, self.rooms))
-            return index
+            return room_index(self.rooms, start)
         if isinstance(start, (int, np.integer)) and not isinstance(start, bool) and 0 <= start < len(self.rooms):
             return int(start)
         raise UsageError(
@@ -195,19 +225,14 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
     def step(self, action: int | np.integer[Any]) -> tuple[np.int64, SupportsFloat, bool, bool, dict[str, Any]]:
         if self._room is None:
             raise gymnasium.error.ResetNeeded("call reset() before step()")
-        if not isinstance(action, (int, np.integer)) or isinstance(action, bool) or not 0 <= action < len(self.rooms):
-            shown = int(action) if isinstance(action, np.integer) else action
-            raise UsageError(f"the action must be a room index from 0 to {len(self.rooms) - 1}, not {shown!r}")
-        room, reward, terminated = self._move(self._room, int(action))
-        p = float(self._slip[self._room])
-        if p > 0.0 and self.np_random.random() < p:  # the floor slips: a random move of the room instead
-            lo, hi = int(self._indptr[self._room]), int(self._indptr[self._room + 1])
-            if hi > lo:
-                slot = lo + int(self.np_random.integers(hi - lo))
-                room, reward = int(self._target[slot]), float(self._reward[slot])
-                terminated = reward >= 1.0
+        move = self._check_index(action, "action")
+        if self._ended:
+            self._warned = warn_after_end("terminated", self._warned)
+        chosen, p, moves = self._model(self._room, move)
+        slipped = p > 0.0 and self.np_random.random() < p and moves  # the floor slips: a move of the room instead
+        room, reward, terminated = moves[int(self.np_random.integers(len(moves)))] if slipped else chosen
         self._last = (self._room, reward)
-        self._room, self._steps = room, self._steps + 1
+        self._room, self._steps, self._ended = room, self._steps + 1, self._ended or terminated
         # truncated is False: the time limit is the TimeLimit wrapper's, added by gymnasium.make
         return np.int64(room), reward, terminated, False, self._info()
 
@@ -310,15 +335,54 @@ def _frame(scene: Any, room: int) -> NDArray[np.uint8]:
 # Registration
 
 
+def warn_after_end(how: str, warned: bool) -> bool:
+    """Warn, once an episode, of a step after it ended, as Gymnasium's own environments do; True: warned."""
+    if not warned:
+        gymnasium.logger.warn(
+            f"You are calling 'step()' even though this environment has already returned {how} = True. "
+            f"You should always call 'reset()' once you receive '{how} = True' -- any further steps are "
+            "undefined behavior."
+        )
+    return True
+
+
+class ApartmentTimeLimit(TimeLimit[Any, Any]):
+    """Gymnasium's ``TimeLimit``, which also checks ``reset``'s arguments before the wrappers inside it see
+    them (so that a reset that raises leaves the environment usable) and warns of a step after truncation."""
+
+    def __init__(self, env: gymnasium.Env[Any, Any], max_episode_steps: int) -> None:
+        super().__init__(env, max_episode_steps)
+        self.truncated = self.warned = False
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
+        if isinstance(self.unwrapped, ApartmentEnv):
+            self.unwrapped.check_reset(seed, options)
+        self.truncated = self.warned = False
+        return super().reset(seed=seed, options=options)
+
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        if self.truncated:
+            self.warned = warn_after_end("truncated", self.warned)
+        observation, reward, terminated, truncated, info = super().step(action)
+        self.truncated = self.truncated or (truncated and not terminated)
+        return observation, reward, terminated, truncated, info
+
+
 def default_time_limit(env: gymnasium.Env[Any, Any]) -> gymnasium.Env[Any, Any]:
-    """The apartment's ``max_steps`` as the time limit, unless ``gymnasium.make`` was given ``max_episode_steps``."""
+    """The time limit of ``gymnasium.make``: the apartment's ``max_steps``, unless ``make`` was given
+    ``max_episode_steps`` (then that), as an ``ApartmentTimeLimit``."""
+    if isinstance(env, TimeLimit):
+        spec = env.spec
+        if spec is None or spec.max_episode_steps is None:  # pragma: no cover - make always gives a TimeLimit its spec
+            return env
+        return ApartmentTimeLimit(env.env, spec.max_episode_steps)
     inner: Any = env
     while isinstance(inner, gymnasium.Wrapper):
         if isinstance(inner, TimeLimit):
             return env
         inner = inner.env
     steps = env.unwrapped.max_steps if isinstance(env.unwrapped, ApartmentEnv) else DEFAULTS.max_steps
-    return TimeLimit(env, steps)
+    return ApartmentTimeLimit(env, steps)
 
 
 if ENV_ID not in gymnasium.registry:
@@ -328,4 +392,12 @@ if ENV_ID not in gymnasium.registry:
         additional_wrappers=(WrapperSpec("DefaultTimeLimit", "dusty_cli.gym:default_time_limit", {}),),
     )
 
-__all__ = ["ENV_ID", "NO_DOOR_REWARD", "ApartmentEnv", "Transition", "default_time_limit"]
+__all__ = [
+    "ENV_ID",
+    "NO_DOOR_REWARD",
+    "ApartmentEnv",
+    "ApartmentTimeLimit",
+    "Outcome",
+    "Transition",
+    "default_time_limit",
+]

@@ -54,7 +54,8 @@ def test_moves_earn_what_r_says():
     assert env.step(CHILDREN)[:4] == (LIVING, -1.0, False, False)  # no door: the robot stays
     assert env.step(STUDY)[:4] == (STUDY, 0.0, False, False)
     assert env.step(CHILDREN)[:4] == (CHILDREN, 1.0, True, False)
-    assert env.step(CHILDREN)[:4] == (CHILDREN, -1.0, False, False)  # no stay: true in this file
+    with pytest.warns(UserWarning, match="already returned terminated = True"):
+        assert env.step(CHILDREN)[:4] == (CHILDREN, -1.0, False, False)  # no stay: true in this file
 
 
 def test_with_stay_the_robot_may_stay_in_a_dusty_room(tmp_path):
@@ -62,6 +63,7 @@ def test_with_stay_the_robot_may_stay_in_a_dusty_room(tmp_path):
     _, info = env.reset(seed=0, options={"start": "b"})
     assert info["action_mask"].tolist() == [1, 1]
     assert env.step(1)[:3] == (1, 1.0, True)
+    env.reset(options={"start": "b"})
     assert env.step(0)[:3] == (0, 0.0, False)
     assert env.step(0)[:3] == (0, -1.0, False)
 
@@ -161,6 +163,15 @@ def test_reset_starts_in_a_seeded_uniformly_random_room_or_the_one_asked_for():
             lambda env: env.reset(options={"from": 1}),
             "unknown reset option 'from'; the only option is 'start' (a room)",
         ),
+        (
+            lambda env: env.reset(options="start"),
+            "reset's options must be a dict such as {'start': 'kitchen'}, not 'start'",
+        ),
+        (lambda env: env.reset(seed="x"), "reset's seed must be a whole number of at least 0, or None, not 'x'"),
+        (lambda env: env.outcomes(0, 99), "the action must be a room index from 0 to 6, not 99"),
+        (lambda env: env.outcomes(99, 0), "the room must be a room index from 0 to 6, not 99"),
+        (lambda env: env.action_mask(99), "the room must be a room index from 0 to 6, not 99"),
+        (lambda env: env.action_mask(np.int64(-1)), "the room must be a room index from 0 to 6, not -1"),
         (lambda env: (env.reset(), env.step(-1)), "the action must be a room index from 0 to 6, not -1"),
         (lambda env: (env.reset(), env.step(np.int64(7))), "the action must be a room index from 0 to 6, not 7"),
         (lambda env: (env.reset(), env.step("study")), "the action must be a room index from 0 to 6, not 'study'"),
@@ -227,8 +238,8 @@ def test_rgb_array_is_the_drawing_with_the_robots_room_filled_the_same_way_every
     assert np.array_equal(again.render(), living)
 
 
-def test_the_readmes_tabular_agent_learns_what_solve_says(monkeypatch):
-    run_doctest("".join(readme_python_blocks()), monkeypatch)
+def test_the_readmes_tabular_agent_learns_what_solve_says_on_its_own(monkeypatch):
+    run_doctest(readme_python_blocks()[1], monkeypatch)  # the block alone: it imports and loads what it uses
 
 
 def slippery(tmp_path, slip: str):
@@ -293,3 +304,76 @@ def test_rgb_array_without_matplotlib_says_what_to_install(monkeypatch):
     assert str(caught.value) == (
         "rgb_array frames are the PNG drawing, which needs matplotlib; install it with pip install 'dusty[gym]'"
     )
+
+
+def test_a_step_after_the_episode_ended_warns_once_as_gymnasiums_own_environments_do(tmp_path):
+    env = make()
+    env.reset(seed=0, options={"start": "study"})
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        assert env.step(CHILDREN)[2] is True
+        assert caught == []
+        env.step(STUDY)
+        env.step(CHILDREN)
+    assert [str(w.message).count("already returned terminated = True") for w in caught] == [1]
+    flat = write(tmp_path, "rooms: [a, b, c]\ndoors: [[a, b]]\ndusty: [b]\n")
+    env = make(flat, max_episode_steps=2)
+    for _ in range(2):  # each episode warns again
+        env.reset(options={"start": "c"})
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            assert [env.step(0)[3] for _ in range(2)] == [False, True]
+            assert caught == []
+            env.step(0)
+            env.step(0)
+        assert [str(w.message).count("already returned truncated = True") for w in caught] == [1]
+
+
+def test_a_first_reset_that_raises_leaves_the_made_environment_usable():
+    env = make()
+    with pytest.raises(UsageError):
+        env.reset(options={"start": "attic"})
+    with pytest.raises(UsageError):
+        env.reset(options="start")
+    fresh = make()
+    for made in (env, fresh):
+        made.action_space.seed(1)
+    runs = []
+    for made in (env, fresh):
+        room, info = made.reset(seed=4)
+        steps = [int(room)]
+        for _ in range(20):
+            room, _, terminated, truncated, info = made.step(made.action_space.sample(info["action_mask"]))
+            steps.append(int(room))
+            if terminated or truncated:
+                room, info = made.reset()
+        runs.append(steps)
+    assert runs[0] == runs[1]
+
+
+def old_step(env, room: int, action: int) -> tuple[int, float, bool]:
+    """The slip rule as step wrote it before ``P``'s model was its one home: the reference for same seed, same run."""
+    r = env.apartment.rewards.dense()
+    moves = np.flatnonzero(r[room] >= 0)
+    after, reward = (action, float(r[room, action])) if r[room, action] >= 0 else (room, -1.0)
+    p = env.apartment.slip if isinstance(env.apartment.slip, float) else env.apartment.slip[room]
+    if p > 0.0 and env.np_random.random() < p and len(moves):
+        after = int(moves[int(env.np_random.integers(len(moves)))])
+        reward = float(r[room, after])
+    return after, reward, reward >= 1.0
+
+
+@pytest.mark.parametrize("slip", ["0.4", "{living room: 0.5, study: 0.2}"])
+def test_a_seeded_slippery_run_is_the_one_it_was(tmp_path, slip):
+    apartment = slippery(tmp_path, slip)
+    for seed in range(5):
+        env, reference = ApartmentEnv(apartment), ApartmentEnv(apartment)
+        env.reset(seed=seed, options={"start": "kitchen"})
+        reference.reset(seed=seed, options={"start": "kitchen"})
+        room, moves = KITCHEN, np.random.default_rng(seed).integers(7, size=200)
+        for action in moves:
+            expected = old_step(reference, room, int(action))
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # steps after the dust was found go on
+                assert env.step(int(action))[:3] == expected
+            room = expected[0]
