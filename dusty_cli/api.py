@@ -13,7 +13,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, partial
 from pathlib import Path
 from typing import Literal, TypedDict, TypeVar, Unpack
 
@@ -67,9 +67,12 @@ class RoomMap(Mapping[str, V]):
     ``"Living-Room"`` finds ``"living room"``; a name that is no room raises ``UnknownRoom``
     (a ``DustyError`` and a ``KeyError``) with the closest room. A room that is known but has
     no entry raises what ``missing`` makes of its name (a ``KeyError`` too).
+    Iteration, ``len`` and ``==`` are those of the plain dict of its entries.
     """
 
-    def __init__(self, rooms: tuple[str, ...], entries: dict[str, V], missing: Callable[[str], KeyError]) -> None:
+    def __init__(
+        self, rooms: tuple[str, ...], entries: dict[str, V], missing: Callable[[str], KeyError] = KeyError
+    ) -> None:
         self._rooms, self._entries, self._missing = rooms, entries, missing
 
     def __getitem__(self, room: str) -> V:
@@ -90,6 +93,25 @@ class RoomMap(Mapping[str, V]):
 
     def __repr__(self) -> str:
         return repr(self._entries)
+
+
+def no_door(origin: str, row: Mapping[str, float], to: str) -> KeyError:
+    """What ``q[origin][to]`` raises where no door leads from ``origin`` into ``to``."""
+    moves = f"the moves from it are to {listing([repr_name(room) for room in row], 12)}" if row else "it has no doors"
+    return NoDoor(f"no door leads from {repr_name(origin)} into {repr_name(to)}; {moves}")
+
+
+def repr_name(room: str) -> str:
+    """A room's name as a message quotes it: ``'kitchen'``, control characters escaped."""
+    return f"'{printable(room)}'"
+
+
+def no_best_move(room: str) -> KeyError:
+    """What ``next[room]`` raises for a room in ``Result.stuck``."""
+    return NoBestMove(
+        f"{repr_name(room)} has no best next room: no move from it has a positive value (no dust can be "
+        "reached from it, or training has not valued its moves yet); Result.stuck lists such rooms"
+    )
 
 
 def room_error(room: object, rooms: tuple[str, ...]) -> KeyError:
@@ -140,19 +162,8 @@ class Result:
     @cached_property
     def q(self) -> Mapping[str, Mapping[str, float]]:
         """``{from_room: {to_room: normalized value}}`` for every move, as ``train --json``'s ``q``."""
-        rows = q_by_name(self.policy)
-        rooms = self.rooms
-
-        def no_door(origin: str) -> Callable[[str], KeyError]:
-            doors = listing([f"'{printable(room)}'" for room in rows[origin]], 12) if rows[origin] else "none"
-            return lambda to: NoDoor(
-                f"no door leads from '{printable(origin)}' into '{printable(to)}'; the moves from it are to {doors}"
-            )
-
-        def no_row(room: str) -> KeyError:  # every room has a row: never raised
-            return NoDoor(room)
-
-        return RoomMap(rooms, {room: RoomMap(rooms, row, no_door(room)) for room, row in rows.items()}, no_row)
+        rows, rooms = q_by_name(self.policy), self.rooms
+        return RoomMap(rooms, {room: RoomMap(rooms, row, partial(no_door, room, row)) for room, row in rows.items()})
 
     @cached_property
     def next(self) -> Mapping[str, str]:
@@ -160,22 +171,18 @@ class Result:
 
         ``next[room]`` of a stuck room raises ``NoBestMove`` (a ``KeyError``); ``next.get(room)`` is None.
         """
-        found = next_by_name(self.policy)
-        entries = {room: after for room, after in found.items() if after is not None}
-
-        def stuck(room: str) -> KeyError:
-            return NoBestMove(
-                f"'{printable(room)}' has no best next room: no move from it has a positive value (no dust can be "
-                "reached from it, or training has not valued its moves yet); Result.stuck lists such rooms"
-            )
-
-        return RoomMap(self.rooms, entries, stuck)
+        entries = {room: after for room, after in self._next_or_none.items() if after is not None}
+        return RoomMap(self.rooms, entries, no_best_move)
 
     @property
     def stuck(self) -> tuple[str, ...]:
         """The rooms without a best next room (None in ``--json``'s ``next``): no move from them has a positive
         value, because no dust can be reached from them or training has not valued their moves."""
-        return tuple(room for room in self.rooms if room not in self.next)
+        return tuple(room for room, after in self._next_or_none.items() if after is None)
+
+    @cached_property
+    def _next_or_none(self) -> dict[str, str | None]:
+        return next_by_name(self.policy)
 
     def route(self, room: str) -> list[str]:
         """The greedy route from ``room`` (matched loosely), starting with it, as in ``--json``'s ``routes``."""

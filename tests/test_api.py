@@ -230,6 +230,8 @@ def test_a_room_that_cannot_reach_dust_is_stuck_not_in_next(tmp_path):
     )
     assert isinstance(caught.value, dusty_cli.DustyError) and not isinstance(caught.value, dusty_cli.UnknownRoom)
     assert result.q["shed"] == {}
+    with pytest.raises(dusty_cli.DustyError, match=r"^no door leads from 'shed' into 'a'; it has no doors$"):
+        result.q["Shed"]["A"]
 
 
 def test_a_move_without_a_door_is_not_in_q():
