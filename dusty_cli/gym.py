@@ -56,8 +56,9 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
     On a slippery floor (the file's ``slip``, p in a room) the robot slips as in
     ``dusty_cli.learning.trainer``: with probability p the move made is a uniformly random one of the
     room's moves (possibly the chosen one) instead of the chosen one, a move into a room with no
-    door included; the reward and the room are those of the move made. ``P`` lists each outcome
-    with its probability; a step draws from ``self.np_random``.
+    door included; the reward and the room are those of the move made. One transition model holds
+    that rule: ``P`` lists its outcomes with their probabilities, and a step draws from it with
+    ``self.np_random`` (the chance p first, then the move a slip makes).
 
     ## Action Space
     ``Discrete(n_rooms)``: the index (in the file's order) of the room to move into.
@@ -82,7 +83,8 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
     ``max_episode_steps`` moves (Gymnasium's ``TimeLimit``, given to ``gymnasium.make``),
     by default the apartment's ``max_steps`` (its training section, else 100); ``make``'s
     ``max_episode_steps=-1`` gets that default too. An environment built directly
-    (``ApartmentEnv(...)``) has no time limit; its ``max_steps`` says the default.
+    (``ApartmentEnv(...)``) has no time limit; its ``max_steps`` says the default. A step after
+    the episode ended warns once, as Gymnasium's own environments do: call ``reset()``.
 
     ## Arguments
     ```python
