@@ -1213,7 +1213,7 @@ def main() -> None:
         sizes = (100, 1_000, 10_000) if args.quick else scale.COMMAND_SIZES
         print("\n".join(scale.every_command(sizes, max(1, min(repeats, 3)), run_measured, dusty_command())), flush=True)
     if "converge" not in args.skip:
-        print("\n".join(scale.until_converged(run_measured, dusty_command(), 100 if args.quick else 316)), flush=True)
+        print("\n".join(scale.until_converged(run_measured, dusty_command(), 30 if args.quick else 316)), flush=True)
     if "engines" not in args.skip:
         with tempfile.TemporaryDirectory(prefix="dusty-bench-sweep-") as folder:
             smaller = {"tiny_runs": 256, "memory_runs": (500, 4_000)} if args.quick else {}
