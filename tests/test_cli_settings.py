@@ -101,7 +101,7 @@ def test_help_text_keeps_brackets(runner):
 
 
 def test_peek_reads_only_the_apartment_field_of_a_policy(runner, flat, workdir):
-    from dusty_cli.learning.policy import peek_apartment
+    from dusty_cli.learning.policy_file import peek_apartment
 
     assert runner.invoke(app, ["train", flat, "--alpha", "0.95"]).exit_code == 0
     peeked = peek_apartment(workdir / ".dusty/policy.json")
@@ -114,7 +114,7 @@ def test_peek_reads_only_the_apartment_field_of_a_policy(runner, flat, workdir):
 def test_peek_never_waits_on_a_fifo(workdir):
     import os
 
-    from dusty_cli.learning.policy import peek_apartment
+    from dusty_cli.learning.policy_file import peek_apartment
 
     os.mkfifo(workdir / "pipe")
     assert peek_apartment(workdir / "pipe") is None

@@ -8,7 +8,7 @@ import pytest
 from conftest import copy_apartment
 
 from dusty_cli.cli import app
-from dusty_cli.learning.policy import load_policy
+from dusty_cli.learning.policy_file import load_policy
 from dusty_cli.model.apartment import load_apartment, parse_apartment
 from dusty_cli.run import solve
 from dusty_cli.run.generate import grid

@@ -8,7 +8,8 @@ import pytest
 from conftest import APARTMENTS
 
 from dusty_cli.errors import PolicyError
-from dusty_cli.learning.policy import MAX_POLICY_BYTES, Policy, PolicyNotFound, load_policy, save_policy
+from dusty_cli.learning.policy import Policy
+from dusty_cli.learning.policy_file import MAX_POLICY_BYTES, PolicyNotFound, load_policy, save_policy
 from dusty_cli.learning.trainer import train
 from dusty_cli.model.apartment import MAX_FILE_BYTES, load_apartment, parse_apartment
 from dusty_cli.model.rewards import Rewards
@@ -33,6 +34,14 @@ def make_policy(matrix, q_matrix, dusty, rooms=None):
     )
 
 
+def dense(policy):
+    """The normalized N x N table, NaN where there is no move (what the tests compare by hand)."""
+    table = np.full((policy.n_rooms, policy.n_rooms), np.nan)
+    source = np.repeat(np.arange(policy.n_rooms), np.diff(policy.indptr))
+    table[source, policy.target] = policy.normalized()
+    return table
+
+
 LINE = [[-1, 0, -1, -1], [0, -1, 0, -1], [-1, 0, -1, 1], [-1, -1, 0, -1]]  # a - b - c - d, dust in d
 
 
@@ -40,7 +49,7 @@ def test_normalized_divides_by_the_largest_value():
     policy = make_policy(LINE, [[0, 2, 0, 0], [1, 0, 4, 0], [0, 2, 0, 8], [0, 0, 0, 0]], dusty=[3])
     assert policy.normalized().max() == 1.0
     assert policy.row(1) == {0: 0.125, 2: 0.5}
-    assert np.isnan(policy.dense()[0, 0]) and policy.dense()[2, 3] == 1.0
+    assert np.isnan(dense(policy)[0, 0]) and dense(policy)[2, 3] == 1.0
 
 
 def test_nothing_learned_normalizes_to_zeros_and_routes_say_no_path():

@@ -6,7 +6,8 @@ import json
 
 import numpy as np
 
-from dusty_cli.learning.policy import Policy, load_policy, policy_text, save_policy
+from dusty_cli.learning.policy import Policy
+from dusty_cli.learning.policy_file import load_policy, policy_text, save_policy
 from dusty_cli.learning.trainer import train
 from dusty_cli.model.apartment import parse_apartment
 from dusty_cli.model.settings import Settings

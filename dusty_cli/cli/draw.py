@@ -1,13 +1,17 @@
 """``dusty draw``: an apartment drawn with one policy's values, as SVG, DOT or PNG."""
 
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from dusty_cli.cli.options import DEFAULT_POLICY, ApartmentArg, command, missing_policy_hint
 from dusty_cli.cli.output import console
 from dusty_cli.errors import DustyError, UsageError
+from dusty_cli.reading.files import same_file
+
+if TYPE_CHECKING:
+    from dusty_cli.run.scene import Scene
 
 
 def drawing_out(out: str | None, apartment: Path) -> tuple[Path | None, str]:
@@ -59,9 +63,10 @@ def draw_command(
     a line on stderr says which. A grid plan (positions on whole-number cells, doors between
     neighbours) is drawn as a floor-plan heat map.
     """
-    from dusty_cli.learning.policy import PolicyNotFound
+    from dusty_cli.learning.policy_file import PolicyNotFound
     from dusty_cli.run import picture
-    from dusty_cli.text import lines
+    from dusty_cli.run.common import apartment_of
+    from dusty_cli.text import lines, messages
 
     if exact and policy_path is not None:
         raise UsageError("give either --policy PATH or --exact, not both")
@@ -70,39 +75,58 @@ def draw_command(
         from dusty_cli.drawing.png import require
 
         require()
+    checked = apartment_of(apartment)
+    if target is not None and checked.source and same_file(target, checked.source):
+        raise DustyError(f"{target}: is the apartment file itself; choose another name for the drawing")
     try:
-        report = picture.draw(
-            apartment, out=target, format=fmt, policy_path=policy_path, default_policy=DEFAULT_POLICY, exact=exact
-        )
+        report = picture.draw(checked, policy_path=policy_path, default_policy=DEFAULT_POLICY, exact=exact)
     except PolicyNotFound:
         raise DustyError(missing_policy_hint(policy_path or DEFAULT_POLICY)) from None
     except picture.PolicyOfAnotherApartment as error:
-        source = error.apartment.source
-        if error.rooms_differ:
-            why = f"its rooms are not the rooms of {source} any more"
-        else:
-            why = f"it is the policy of {error.policy.apartment} ({error.policy.source}), not of {source}"
-        train = f"dusty train {source}" + ("" if Path(error.path) == DEFAULT_POLICY else f" --out {error.path}")
-        raise UsageError(
-            f"{error.path}: {why}; train it with '{train}', or draw the exact values with --exact"
-        ) from None
+        raise UsageError(messages.another_apartment_text(error, Path(error.path) == DEFAULT_POLICY)) from None
+    stem = target.stem if target is not None else Path(checked.source).stem
+    content = drawing(report.scene, fmt, stem)
+    if target is not None:
+        write_drawing(target, content)
     err = console(stderr=True)
     lines.print_warnings(err, report.apartment)
     if report.stale:
-        source = report.policy.source
-        lines.warn(err, f"the policy is stale: {source} changed since training; retrain with 'dusty train {source}'")
-    where = "stdout" if report.out is None else report.out
-    if report.policy_path is not None:
-        origin = f"the saved policy {report.policy_path}"
-    else:
-        origin = "the exact solution" + (f" ({report.why_exact})" if report.why_exact != "asked for" else "")
-    err.print(
-        f"dusty draw: drew {report.apartment.source} with the values of {origin} to {where}",
-        markup=False,
-        soft_wrap=True,
-    )
-    if report.text is not None:
-        typer.echo(report.text, nl=False)
+        lines.warn(err, messages.stale_text(report.policy))
+    err.print(messages.drew_text(report, "stdout" if target is None else str(target)), markup=False, soft_wrap=True)
+    if target is None:
+        assert isinstance(content, str)  # SVG
+        typer.echo(content, nl=False)
+
+
+def drawing(scene: "Scene", fmt: str, stem: str) -> str | bytes:
+    """The scene as ``fmt`` (svg, dot or png): the drawing package renders it."""
+    if fmt == "dot":
+        from dusty_cli.drawing.dot import scene_dot
+
+        return scene_dot(scene, stem)
+    from dusty_cli.drawing.svg import scene_svg
+
+    svg = scene_svg(scene)
+    if fmt == "svg":
+        return svg
+    from dusty_cli.drawing.png import render_png
+
+    return render_png(svg)
+
+
+def write_drawing(target: Path, content: str | bytes) -> None:
+    """Write the drawing to ``target`` atomically; a folder there, or a file as its folder, is refused."""
+    from dusty_cli.reading.files import cannot_write, write_atomic
+
+    if target.is_dir():
+        raise DustyError(f"{target}: is a directory; give the drawing a file name")
+    folder = target.parent
+    if folder.exists() and not folder.is_dir():
+        raise DustyError(f"{target}: cannot write the drawing ({folder} is a file, not a folder); choose another place")
+    try:
+        write_atomic(target, content)
+    except OSError as error:
+        raise DustyError(cannot_write(target, "the drawing", error, "choose another place")) from None
 
 
 def register(app: typer.Typer) -> None:

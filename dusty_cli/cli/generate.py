@@ -62,7 +62,7 @@ def plan_flags() -> Iterator[None]:
 def write_generated(plan: "Floorplan", out: Path | None) -> None:
     """Print the plan's YAML, or write it to ``out`` and say so."""
     from dusty_cli.model.apartment import MAX_FILE_BYTES
-    from dusty_cli.names import listing, printable
+    from dusty_cli.names import printable
 
     text = plan.to_yaml()
     size = len(text.encode("utf-8"))
@@ -74,14 +74,15 @@ def write_generated(plan: "Floorplan", out: Path | None) -> None:
     if out is None:
         typer.echo(text, nl=False)
         return
-    from dusty_cli.reading.files import write_atomic
+    from dusty_cli.reading.files import cannot_write, write_atomic
+    from dusty_cli.text.messages import generated_text
 
     try:
         write_atomic(out, text)
     except OSError as error:
-        raise DustyError(f"{out}: cannot write the apartment file ({error.strerror}); check the path") from None
-    dust = listing([plan.rooms[d] for d in plan.dusty])
-    typer.echo(printable(f"Wrote {out}: {len(plan.rooms)} rooms, {len(plan.doors)} doors, dust in {dust}."))
+        raise DustyError(cannot_write(out, "the apartment file", error, "check the path")) from None
+    dust = [plan.rooms[d] for d in plan.dusty]
+    typer.echo(printable(generated_text(str(out), len(plan.rooms), len(plan.doors), dust)))
 
 
 def generate_grid_command(

@@ -16,15 +16,10 @@ def init_command(
     """Write a commented apartment file to start from (apartment.yaml by default); never overwrites a file."""
     from dusty_cli.names import printable
     from dusty_cli.run import new_file
-    from dusty_cli.text.lines import plural
+    from dusty_cli.text.messages import wrote_apartment_text
 
     report = new_file.init(path)
-    typer.echo(
-        printable(
-            f"Wrote {report.path}: {plural(len(report.apartment.rooms), 'room')}, "
-            f"{plural(len(report.apartment.doors), 'door')}. Check it with 'dusty show {report.path}'."
-        )
-    )
+    typer.echo(printable(wrote_apartment_text(report.path, report.apartment)))
 
 
 def register(app: typer.Typer) -> None:

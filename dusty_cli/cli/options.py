@@ -18,6 +18,7 @@ from typer.core import TyperCommand
 
 from dusty_cli.errors import DustyError, UsageError
 from dusty_cli.model.settings import CHOICES, DEFAULTS, DOCS
+from dusty_cli.reading.files import same_file
 
 DEFAULT_POLICY = Path(".dusty/policy.json")
 """Where ``train`` saves the policy and ``route`` and ``draw`` read it, relative to the current directory."""
@@ -226,7 +227,7 @@ def check_plot(plot: Path | None, source: Path, *, chart: str, source_kind: str)
         return
     if plot.suffix.lower() != ".svg":
         raise UsageError(f"--plot {plot}: {chart} is written as SVG; end the name with .svg")
-    if plot.resolve() == source.resolve():
+    if same_file(plot, source):
         raise UsageError(f"--plot {plot}: is the {source_kind} file itself; choose another name for the chart")
     if plot.parent.exists() and not plot.parent.is_dir():
         raise DustyError(
@@ -236,19 +237,17 @@ def check_plot(plot: Path | None, source: Path, *, chart: str, source_kind: str)
 
 def write_chart(plot: Path, svg: str) -> None:
     """Write a --plot chart, atomically."""
-    from dusty_cli.reading.files import write_atomic
+    from dusty_cli.reading.files import cannot_write, write_atomic
 
     try:
         write_atomic(plot, svg)
     except OSError as error:
-        raise DustyError(
-            f"{plot}: cannot write the chart ({error.strerror}); choose another place with --plot"
-        ) from None
+        raise DustyError(cannot_write(plot, "the chart", error, "choose another place with --plot")) from None
 
 
 def missing_policy_hint(path: Path) -> str:
     """The message for a policy file that is not there: which command makes one."""
+    from dusty_cli.text.messages import missing_policy_text
+
     examples = sorted(Path("apartments").glob("*.yaml")) or sorted(Path(".").glob("*.yaml"))
-    apartment = str(examples[0]) if examples else "APARTMENT.yaml"
-    out = "" if path == DEFAULT_POLICY else f" --out {path}"
-    return f"{path}: no saved policy here; train one first with 'dusty train {apartment}{out}'"
+    return missing_policy_text(str(path), str(examples[0]) if examples else None, path == DEFAULT_POLICY)

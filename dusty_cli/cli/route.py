@@ -1,6 +1,5 @@
 """``dusty route``: greedy routes read from the saved policy (or from training first, saving nothing)."""
 
-import json
 from pathlib import Path
 from typing import Annotated
 
@@ -10,15 +9,16 @@ from dusty_cli.cli.options import DEFAULT_POLICY, JsonOpt, Routes, RoutesOpt, co
 from dusty_cli.cli.output import console, print_json
 from dusty_cli.errors import DustyError, UsageError
 
+COMPLETION_BYTES = 64 * 2**20
+"""Completion reads room names from the first 64 MiB of the policy file at most."""
+
 
 def complete_room(ctx: typer.Context, incomplete: str) -> list[str]:
     """Room names of the saved policy (``--policy``, else the default) that start like ``incomplete``."""
-    path = Path(ctx.params.get("policy_path") or DEFAULT_POLICY)
-    try:
-        if path.stat().st_size > 64 * 2**20:
-            return []
-        rooms = json.loads(path.read_text(encoding="utf-8"))["rooms"]
-    except (OSError, ValueError, KeyError, TypeError):
+    from dusty_cli.learning.policy_file import policy_field
+
+    rooms = policy_field(Path(ctx.params.get("policy_path") or DEFAULT_POLICY), "rooms", limit=COMPLETION_BYTES)
+    if not isinstance(rooms, list):
         return []
     typed = incomplete.casefold()
     return [room for room in rooms if isinstance(room, str) and room.casefold().startswith(typed)]
@@ -48,9 +48,9 @@ def route_command(
     as_json: JsonOpt = False,
 ) -> None:
     """Print the greedy route from a room, read from the saved policy without retraining."""
-    from dusty_cli.learning.policy import PolicyNotFound
+    from dusty_cli.learning.policy_file import PolicyNotFound
     from dusty_cli.run import routing
-    from dusty_cli.text import lines, render
+    from dusty_cli.text import lines, messages, render
 
     err = console(stderr=True)
     try:
@@ -60,12 +60,11 @@ def route_command(
     except PolicyNotFound:
         raise DustyError(missing_policy_hint(policy_path)) from None
     except routing.UnknownRoom as error:
-        raise UsageError(f"unknown room '{error.name}' for --from; {error.hint}") from None
+        raise UsageError(messages.unknown_start_text(error.name, error.hint)) from None
     if report.trained_now is not None:
         lines.print_warnings(err, report.trained_now)
     if report.stale:
-        source = report.policy.source
-        lines.warn(err, f"the policy is stale: {source} changed since training; retrain with 'dusty train {source}'")
+        lines.warn(err, messages.stale_text(report.policy))
     if as_json:
         print_json(render.route_report_json(report))
     else:

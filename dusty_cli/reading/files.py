@@ -34,6 +34,21 @@ def reason(error: OSError) -> str:
     return _REASONS.get(error.errno, error.strerror or type(error).__name__)
 
 
+def cannot_write(path: str | Path, what: str, error: OSError, then: str) -> str:
+    """The one wording of a failed write: ``PATH: cannot write WHAT (the reason); THEN``."""
+    return f"{path}: cannot write {what} ({reason(error)}); {then}"
+
+
+def same_file(path: str | Path, other: str | Path) -> bool:
+    """Does ``path`` name the file ``other`` (an output about to replace its own input)? Both are
+    resolved (symbolic links followed, from the current directory); a path that cannot be resolved
+    (a link loop) is not the same, and its write says what is wrong."""
+    try:
+        return Path(path).resolve() == Path(other).resolve()
+    except (OSError, RuntimeError, ValueError):
+        return False
+
+
 def kind_of(mode: int) -> str:
     """What a file of this ``st_mode`` is, as a noun phrase."""
     if stat.S_ISDIR(mode):

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from dusty_cli.errors import PolicyError
-    from dusty_cli.learning.policy import PolicyNotFound
+    from dusty_cli.learning.policy_file import PolicyNotFound
     from dusty_cli.run.common import ROUTES_ROOMS, ProgressFactory, apartment_of, settings_for, spawned, spawned_child
     from dusty_cli.run.comparing import CompareReport, LearnerRuns, compare_learners
     from dusty_cli.run.new_file import InitReport, init

@@ -23,7 +23,7 @@ class InitReport:
 def init(path: str | Path) -> InitReport:
     """Write the commented template to ``path``, which must not exist yet."""
     from dusty_cli.model.template import template
-    from dusty_cli.reading.files import write_new
+    from dusty_cli.reading.files import cannot_write, write_new
 
     where = str(path)
     target = Path(path)
@@ -36,5 +36,5 @@ def init(path: str | Path) -> InitReport:
             f"{where}: already exists; dusty init never overwrites a file, so choose another path"
         ) from None
     except OSError as error:
-        raise DustyError(f"{where}: cannot write the file ({error.strerror}); check the path") from None
+        raise DustyError(cannot_write(where, "the file", error, "check the path")) from None
     return InitReport(where, load_apartment(target))

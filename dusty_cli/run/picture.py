@@ -1,30 +1,43 @@
-"""``dusty draw``'s work: whose values to draw (a saved policy that belongs, or the exact solution), and the drawing."""
+"""``dusty draw``'s work: whose values to draw (a saved policy that belongs, or the exact solution), as a scene.
+
+The scene (``run.scene``) is renderer-neutral: the command line hands it to ``drawing.svg``,
+``drawing.dot`` or ``drawing.png`` and writes the file.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import StrEnum
 from pathlib import Path
 
-from dusty_cli.errors import DustyError, PolicyError, UsageError
-from dusty_cli.learning.policy import (
-    Policy,
-    PolicyNotFound,
-    load_policy,
-)
+from dusty_cli.errors import PolicyError, UsageError
+from dusty_cli.learning.policy import Policy
+from dusty_cli.learning.policy_file import PolicyNotFound, load_policy
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.run.common import apartment_of
+from dusty_cli.run.scene import Scene, build_scene
 from dusty_cli.run.solving import solve
 
-# ----------------------------------------------------------------------------
-# draw
-
 DRAWING_FORMATS = ("svg", "dot", "png")
-"""What ``draw`` writes, chosen by the output file's suffix."""
+"""What ``dusty draw`` writes, chosen by the output file's suffix."""
+
+
+class WhyExact(StrEnum):
+    """Why the exact solution was drawn rather than a saved policy."""
+
+    ASKED = "asked for"
+    NO_POLICY = "no saved policy"
+    UNREADABLE = "unreadable"
+    """The saved policy cannot be read."""
+    OTHER_APARTMENT = "other apartment"
+    """The saved policy was trained on another apartment (``DrawReport.saved_of`` names it)."""
+    OTHER_ROOMS = "other rooms"
+    """The saved policy's rooms are not the file's rooms any more."""
 
 
 @dataclass(frozen=True)
 class DrawReport:
-    """A drawing of an apartment shaded and arrowed by one policy's values, and where it went."""
+    """A drawing of an apartment shaded and arrowed by one policy's values."""
 
     apartment: Apartment
     policy: Policy
@@ -32,14 +45,13 @@ class DrawReport:
     """'saved policy' or 'exact solution': whose values were drawn."""
     policy_path: str | None
     """The saved policy drawn, or None for the exact solution."""
-    why_exact: str | None
-    """Why the exact solution was drawn: it was asked for, or no saved policy belongs to the apartment."""
+    why_exact: WhyExact | None
+    """Why the exact solution was drawn; None when a saved policy was."""
     stale: bool
     """The saved policy's apartment file has changed since training."""
-    format: str
-    out: str | None
-    """The file written, or None when the drawing is in ``text`` (SVG for stdout)."""
-    text: str | None
+    scene: Scene
+    saved_of: str | None = None
+    """The apartment of the saved policy that was not drawn because it is of another apartment."""
 
 
 class PolicyOfAnotherApartment(UsageError):
@@ -51,93 +63,47 @@ class PolicyOfAnotherApartment(UsageError):
         self.path, self.policy, self.apartment, self.rooms_differ = path, policy, apartment, rooms_differ
 
 
-def belongs(policy: Policy, apartment: Apartment) -> bool:
-    """The policy was trained on this apartment: the same file contents (digest), or the same file (its
-    recorded absolute path; a version 1 policy's path as typed, from the current directory)."""
-    if policy.digest and policy.digest == apartment.digest:
-        return True
-    recorded = policy.apartment_path or policy.source
-    if not recorded:
-        return False
-    try:
-        return Path(recorded).resolve() == Path(apartment.path or apartment.source).resolve()
-    except (OSError, RuntimeError, ValueError):
-        return False
+def fits(policy: Policy, apartment: Apartment) -> bool:
+    """The policy can be drawn on ``apartment``: it belongs to it and has its rooms."""
+    return policy.belongs_to(apartment) and tuple(policy.rooms) == tuple(apartment.rooms)
 
 
 def draw(
     apartment: Apartment | str | Path,
     *,
-    out: str | Path | None,
-    format: str = "svg",
     policy_path: str | Path | None = None,
     default_policy: str | Path | None = None,
     exact: bool = False,
 ) -> DrawReport:
-    """Draw ``apartment`` with the values of a saved policy or of the exact solution, to ``out`` (None: text).
+    """The scene of ``apartment`` with the values of a saved policy or of the exact solution.
 
-    ``policy_path`` must belong to the apartment (see ``belongs``); without it the policy at
-    ``default_policy`` is drawn when it belongs, else the exact solution. ``exact`` draws the exact
-    solution whatever is saved.
+    ``policy_path`` must belong to the apartment (``Policy.belongs_to``) and have its rooms; without it
+    the policy at ``default_policy`` is drawn when it does, else the exact solution. ``exact`` draws the
+    exact solution whatever is saved.
     """
-    from dusty_cli.run.scene import build_scene
-
     apartment = apartment_of(apartment)
-    if format not in DRAWING_FORMATS:
-        raise ValueError(f"unknown drawing format {format!r}")
-    if out is not None and apartment.source and Path(out).resolve() == Path(apartment.source).resolve():
-        raise DustyError(f"{out}: is the apartment file itself; choose another name for the drawing")
-    policy, path, why_exact, stale = None, None, "asked for", False
+    policy, path, why_exact, saved_of = None, None, WhyExact.ASKED, None
     if not exact and policy_path is not None:
         policy, path = load_policy(policy_path), str(policy_path)
-        if not belongs(policy, apartment) or tuple(policy.rooms) != tuple(apartment.rooms):
-            raise PolicyOfAnotherApartment(path, policy, apartment, belongs(policy, apartment))
+        if not fits(policy, apartment):
+            raise PolicyOfAnotherApartment(path, policy, apartment, policy.belongs_to(apartment))
     elif not exact and default_policy is not None:
         try:
             saved = load_policy(default_policy)
         except PolicyNotFound:
-            why_exact = "no saved policy"
+            why_exact = WhyExact.NO_POLICY
         except PolicyError:
-            why_exact = "the saved policy cannot be read"
+            why_exact = WhyExact.UNREADABLE
         else:
-            if not belongs(saved, apartment):
-                why_exact = f"the saved policy is of {saved.apartment}"
-            elif tuple(saved.rooms) != tuple(apartment.rooms):
-                why_exact = "the saved policy's rooms are not the file's rooms any more"
+            if not saved.belongs_to(apartment):
+                why_exact, saved_of = WhyExact.OTHER_APARTMENT, saved.apartment
+            elif not fits(saved, apartment):
+                why_exact = WhyExact.OTHER_ROOMS
             else:
                 policy, path = saved, str(default_policy)
     if policy is not None:  # it belongs: the same contents, or the same file changed since training (stale)
-        stale, values, why_exact = policy.digest != apartment.digest, "saved policy", None
+        stale, values, why = policy.is_stale(apartment), "saved policy", None
     else:
-        policy, values = solve(apartment).policy, "exact solution"
+        policy, values, stale, why = solve(apartment).policy, "exact solution", False, why_exact
     scene = build_scene(apartment, policy, f"the {values}" if path is None else f"the {values} {path}")
-    content = _drawing(scene, format, Path(out).stem if out is not None else Path(apartment.source).stem)
-    if out is None:
-        return DrawReport(apartment, policy, values, path, why_exact, stale, format, None, content)
-    from dusty_cli.reading.files import write_atomic
-
-    if Path(out).is_dir():
-        raise DustyError(f"{out}: is a directory; give the drawing a file name")
-    folder = Path(out).parent
-    if folder.exists() and not folder.is_dir():
-        raise DustyError(f"{out}: cannot write the drawing ({folder} is a file, not a folder); choose another place")
-    try:
-        write_atomic(out, content)
-    except OSError as error:
-        raise DustyError(f"{out}: cannot write the drawing ({error.strerror}); choose another place") from None
-    return DrawReport(apartment, policy, values, path, why_exact, stale, format, str(out), None)
-
-
-def _drawing(scene, format: str, stem: str) -> str | bytes:
-    if format == "dot":
-        from dusty_cli.drawing.dot import scene_dot
-
-        return scene_dot(scene, stem)
-    from dusty_cli.drawing.svg import scene_svg
-
-    svg = scene_svg(scene)
-    if format == "svg":
-        return svg
-    from dusty_cli.drawing.png import render_png
-
-    return render_png(svg)
+    return DrawReport(apartment, policy, values, path, why, stale, scene, saved_of)

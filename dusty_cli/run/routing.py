@@ -6,12 +6,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from dusty_cli.errors import UsageError
-from dusty_cli.learning.policy import (
-    Policy,
-    Route,
-    load_policy,
-    summary_rooms,
-)
+from dusty_cli.learning.policy import Policy, Route, summary_rooms
+from dusty_cli.learning.policy_file import load_policy
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.names import find_room, suggestion
 from dusty_cli.run.common import ROUTES_ROOMS

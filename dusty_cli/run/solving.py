@@ -7,9 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from dusty_cli.learning.policy import (
-    Policy,
-)
+from dusty_cli.learning.policy import Policy
 from dusty_cli.learning.solver import (
     OPTIMAL_TOLERANCE,
     Solution,

@@ -9,11 +9,8 @@ from typing import Any
 
 import numpy as np
 
-from dusty_cli.learning.policy import (
-    Policy,
-    peek_apartment,
-    save_policy,
-)
+from dusty_cli.learning.policy import Policy, trained_on
+from dusty_cli.learning.policy_file import peek_apartment, save_policy
 from dusty_cli.learning.solver import (
     Convergence,
     Solution,
@@ -123,14 +120,14 @@ def train(
 
 def _other_apartment(path: str | Path, apartment: Apartment) -> str | None:
     """The name of the apartment the policy at ``path`` was trained on, if it is not ``apartment``
-    (the same file, edited since, is the same apartment)."""
+    (``trained_on``: the same file, edited since, is the same apartment)."""
     previous = peek_apartment(path)
     if previous is None or not isinstance(previous.get("name"), str):
         return None  # nothing there, or nothing worth naming: the save replaces it either way
-    same_file = previous.get("path") == apartment.path if apartment.path else previous.get("source") == apartment.source
-    if previous.get("sha256") == apartment.digest or same_file:
+    recorded = previous.get("path") or previous.get("source")
+    if trained_on(previous.get("sha256"), recorded if isinstance(recorded, str) else None, apartment):
         return None
-    return previous["name"]
+    return str(previous["name"])
 
 
 def advice(
