@@ -39,7 +39,7 @@ def test_compare_runs_every_learner_on_the_same_spawned_streams(workdir, wet):
         for index, child in enumerate(np.random.SeedSequence(0).spawn(3)):
             training = train(rewards, settings, slip=0.2, seed=child, returns=True)
             judged = compare(rewards, training.q, q_star.q, training.episodes, apartment.dusty)
-            assert runs.run(index) == {
+            assert runs.numbers(index) == {
                 "max_error": max_error(normalize(training.q), normalize(own.q)),
                 "max_error_q_star": max_error(normalize(training.q), normalize(q_star.q)),
                 "optimal_rooms": judged.optimal_rooms,

@@ -14,14 +14,18 @@ from dusty_cli.cli import app
 from dusty_cli.model.apartment import load_apartment, parse_apartment
 from dusty_cli.model.settings import Settings
 from dusty_cli.run import ShowReport
+from dusty_cli.run.limits import MAX_MATRIX_ROOMS
 from dusty_cli.text.show import (
-    MAX_MATRIX_ROOMS,
     apartment_json,
     apartment_json_text,
     print_apartment,
 )
 
 BUNDLED = ["five_rooms", "seven_rooms"]
+
+
+def shown(apartment):
+    return ShowReport(apartment, Settings())
 
 
 def rendered(apartment, width=100) -> str:
@@ -51,12 +55,12 @@ def test_show_json(runner, workdir, snapshot, name):
 def test_json_text_is_the_json_data_with_one_line_per_row_of_R():
     for name in BUNDLED:
         apartment = load_apartment(APARTMENTS / f"{name}.yaml")
-        text = apartment_json_text(apartment)
-        assert json.loads(text) == apartment_json(apartment)
+        text = apartment_json_text(shown(apartment))
+        assert json.loads(text) == apartment_json(shown(apartment))
         rows = [line.strip().rstrip(",") for line in text.splitlines() if line.startswith("    [")]
-        assert [json.loads(row) for row in rows] == apartment_json(apartment)["R"]
+        assert [json.loads(row) for row in rows] == apartment_json(shown(apartment))["R"]
     odd = parse_apartment('rooms: ["[1, 2]", "-1"]\ndoors: [["[1, 2]", "-1"]]\ndusty: ["-1"]\n')
-    assert json.loads(apartment_json_text(odd))["rooms"] == ["[1, 2]", "-1"]
+    assert json.loads(apartment_json_text(shown(odd)))["rooms"] == ["[1, 2]", "-1"]
 
 
 def test_json_R_is_the_compiled_matrix_and_the_articles_first_one(runner, workdir, article):
@@ -123,14 +127,14 @@ def test_a_matrix_of_more_than_thirty_rooms_points_to_json():
     apartment = parse_apartment(f"rooms: [{', '.join(rooms)}]\ndoors:\n{doors}dusty: [room 0]\n", source="long.yaml")
     text = rendered(apartment, width=80)
     assert "  40 x 40 cells are more than a terminal shows; 'dusty show --json' gives R as a list of rows" in text
-    assert len(apartment_json(apartment)["R"]) == 40
+    assert len(apartment_json(shown(apartment))["R"]) == 40
 
 
 def test_beyond_the_cap_json_leaves_out_R_and_the_rooms_are_plain_lines():
     n = MAX_MATRIX_ROOMS + 1
     doors = "".join(f"  - [r{i}, r{i + 1}]\n" for i in range(n - 1))
     apartment = parse_apartment(f"rooms: [{', '.join(f'r{i}' for i in range(n))}]\ndoors:\n{doors}dusty: [r0]\n")
-    data = apartment_json(apartment)
+    data = apartment_json(shown(apartment))
     assert data["R"] is None and len(data["doors"]) == n and data["doors"]["r1"] == ["r0", "r2"]
     lines = rendered(apartment).splitlines()
     assert lines[2:5] == ["Rooms and doors (# room [dusty]: doors to)", "     0 r0 [dusty]: r1", "     1 r1: r0, r2"]

@@ -88,7 +88,7 @@ def test_each_run_is_the_run_of_train_seeds(sequential, sweep_file):
         for alpha in (0.5, 0.9):
             seeds = run.train_seeds(place.apartment, {"alpha": alpha, "episodes": 30}, 3)
             for index in range(seeds.count):
-                line, expected = found[(place.apartment.digest, alpha, index)], seeds.run(index)
+                line, expected = found[(place.apartment.digest, alpha, index)], seeds.numbers(index)
                 assert line["max_error"] == expected["max_error"]
                 assert line["optimal_rooms"] == expected["optimal_rooms"]
                 assert line["rooms"] == expected["rooms"] and line["cannot_reach"] == expected["cannot_reach"]
@@ -99,7 +99,7 @@ def test_a_run_is_the_same_whatever_the_number_of_seeds(sweep_file):
     apartment = sweeps.load_sweep(sweep_file).apartments[1].apartment
     one = run.sweep_run(apartment, {"episodes": 30}, 2, 3)
     assert one == run.sweep_run(apartment, {"episodes": 30}, 2, 50)
-    assert one.max_error == run.train_seeds(apartment, {"episodes": 30}, 3).run(2)["max_error"]
+    assert one.max_error == run.train_seeds(apartment, {"episodes": 30}, 3).numbers(2)["max_error"]
     with pytest.raises(UsageError, match=r"^seed index 3 is not one of the 3 runs \(0 to 2\)$"):
         run.sweep_run(apartment, {"episodes": 30}, 3, 3)
 
@@ -425,7 +425,7 @@ def test_the_learner_is_a_setting_like_the_others(tmp_path):
     for line in found:  # like policy files and --json, a line names the learner when it is not q
         learner = line["settings"].get("learner", "q")
         expected = run.train_seeds(apartment, {"learner": learner, "epsilon": 0.3, "episodes": 40}, 2)
-        assert line["max_error"] == expected.run(line["seed_index"])["max_error"]
+        assert line["max_error"] == expected.numbers(line["seed_index"])["max_error"]
 
 
 def test_apartment_warnings_go_to_stderr(runner, tmp_path):

@@ -8,7 +8,6 @@ from dusty_cli.cli.options import (
     TRAINING_SETTINGS,
     ApartmentArg,
     JsonOpt,
-    Kernel,
     KernelOpt,
     check_plot,
     checked,
@@ -19,6 +18,7 @@ from dusty_cli.cli.options import (
 )
 from dusty_cli.cli.output import console, interruptible, print_json
 from dusty_cli.errors import UsageError
+from dusty_cli.learning.kernel_names import KernelName
 
 PlotOpt = plot_option("Also draw each learner's median learning curve, side by side, as SVG.")
 
@@ -54,7 +54,7 @@ def compare_command(
             help="Runs per learner, on streams spawned from --seed (the same for every learner), at most 1,000,000.",
         ),
     ] = 10,
-    kernel: KernelOpt = Kernel.AUTO,
+    kernel: KernelOpt = KernelName.AUTO,
     plot: PlotOpt = None,
     as_json: JsonOpt = False,
 ) -> None:

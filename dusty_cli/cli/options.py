@@ -17,8 +17,10 @@ import typer
 from typer.core import TyperCommand
 
 from dusty_cli.errors import DustyError, UsageError
+from dusty_cli.learning.kernel_names import KernelName
 from dusty_cli.model.settings import CHOICES, DEFAULTS, DOCS
 from dusty_cli.reading.files import same_file
+from dusty_cli.run.limits import ROUTES_ROOMS
 
 DEFAULT_POLICY = Path(".dusty/policy.json")
 """Where ``train`` saves the policy and ``route`` and ``draw`` read it, relative to the current directory."""
@@ -150,14 +152,6 @@ TRAINING_SETTINGS = tuple(DOCS)
 # Arguments and options
 
 
-class Kernel(StrEnum):
-    """Which training loop runs: the results are identical."""
-
-    AUTO = "auto"
-    PYTHON = "python"
-    COMPILED = "compiled"
-
-
 class Routes(StrEnum):
     """Which routes a big apartment's output lists."""
 
@@ -196,7 +190,10 @@ def apartment_argument(help: str = "The apartment YAML file.") -> Any:
 ApartmentArg = apartment_argument()
 RoutesOpt = Annotated[
     Routes,
-    typer.Option("--routes", help="auto: every route up to 1000 rooms (a few above); all: every route at any size."),
+    typer.Option(
+        "--routes",
+        help=f"auto: every route up to {ROUTES_ROOMS} rooms (a few above); all: every route at any size.",
+    ),
 ]
 
 
@@ -207,7 +204,7 @@ def json_option(help: str = "Print the result as JSON instead of text.") -> Any:
 
 JsonOpt = json_option()
 KernelOpt = Annotated[
-    Kernel,
+    KernelName,
     typer.Option(
         "--kernel", help="Training loop: python, compiled (needs dusty[fast]) or auto. Results are identical."
     ),

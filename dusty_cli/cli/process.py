@@ -10,6 +10,7 @@ from __future__ import annotations
 import codecs
 import contextlib
 import errno
+import inspect
 import os
 import signal
 import sys
@@ -231,8 +232,6 @@ def no_click_file_checks(typer_app: typer.Typer) -> None:
     "File '...' is not readable." with exit 2 for what is a file problem (exit 1, dusty's message).
     The check reads each parameter's ParameterInfo when it converts a value, so turning it off
     once, when the commands are registered, is enough."""
-    import inspect
-
     from typer.models import ParameterInfo
 
     apps = [typer_app]

@@ -19,7 +19,7 @@ def show_command(
 
     report = showing.show(apartment)
     if as_json:
-        typer.echo(render_show.apartment_json_text(report.apartment))
+        typer.echo(render_show.apartment_json_text(report))
     else:
         render_show.print_apartment(console(), report)
 

@@ -6,10 +6,11 @@ from typing import Annotated
 
 import typer
 
-from dusty_cli.cli.options import JsonOpt, Kernel, KernelOpt, check_plot, command, plot_option, write_chart
+from dusty_cli.cli.options import JsonOpt, KernelOpt, check_plot, command, plot_option, write_chart
 from dusty_cli.cli.output import console, print_json
 from dusty_cli.cli.process import Interrupted
 from dusty_cli.errors import UsageError
+from dusty_cli.learning.kernel_names import KernelName
 
 SCHEDULER_ENV = "DUSTY_SCHEDULER"
 
@@ -42,7 +43,7 @@ def sweep_command(
             help=f"Run on the Dask cluster of this scheduler (or set {SCHEDULER_ENV}); needs dusty[dask].",
         ),
     ] = None,
-    kernel: KernelOpt = Kernel.AUTO,
+    kernel: KernelOpt = KernelName.AUTO,
     check: Annotated[
         bool, typer.Option("--check", help="Only check the sweep file and its apartments; run nothing.")
     ] = False,

@@ -11,7 +11,6 @@ from dusty_cli.cli.options import (
     TRAINING_SETTINGS,
     ApartmentArg,
     JsonOpt,
-    Kernel,
     KernelOpt,
     Routes,
     RoutesOpt,
@@ -23,6 +22,7 @@ from dusty_cli.cli.options import (
     write_chart,
 )
 from dusty_cli.cli.output import console, interruptible, print_json, progress
+from dusty_cli.learning.kernel_names import KernelName
 
 if TYPE_CHECKING:
     from dusty_cli.model.apartment import Apartment
@@ -44,7 +44,7 @@ def train_command(
             "saves nothing.",
         ),
     ] = None,
-    kernel: KernelOpt = Kernel.AUTO,
+    kernel: KernelOpt = KernelName.AUTO,
     routes: RoutesOpt = Routes.AUTO,
     out: Annotated[Path, typer.Option("--out", help="Where to save the trained policy.")] = DEFAULT_POLICY,
     no_save: Annotated[bool, typer.Option("--no-save", help="Save nothing (the saved policy stays as it is).")] = False,

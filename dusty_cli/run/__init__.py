@@ -23,12 +23,11 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from dusty_cli.errors import PolicyError
-    from dusty_cli.learning.policy_file import PolicyNotFound
-    from dusty_cli.run.common import ROUTES_ROOMS, ProgressFactory, apartment_of, settings_for, spawned, spawned_child
+    from dusty_cli.run.common import ProgressFactory, apartment_of, settings_for, spawned, spawned_child
     from dusty_cli.run.comparing import CompareReport, LearnerRuns, compare_learners
+    from dusty_cli.run.limits import MAX_MATRIX_ROOMS, ROUTES_JSON_ROOMS, ROUTES_ROOMS
     from dusty_cli.run.new_file import InitReport, init
-    from dusty_cli.run.picture import DRAWING_FORMATS, DrawReport, PolicyOfAnotherApartment, belongs, draw
+    from dusty_cli.run.picture import DRAWING_FORMATS, DrawReport, PolicyOfAnotherApartment, WhyExact, draw
     from dusty_cli.run.routing import RouteReport, UnknownRoom, route
     from dusty_cli.run.showing import ShowReport, show
     from dusty_cli.run.solving import SolveReport, solve
@@ -36,19 +35,11 @@ if TYPE_CHECKING:
     from dusty_cli.run.training import Advice, SeedsReport, TrainReport, advice, farthest_dust, train, train_seeds
 
 _HOMES = {
-    "dusty_cli.errors": ("PolicyError",),
-    "dusty_cli.learning.policy": ("PolicyNotFound",),
-    "dusty_cli.run.common": (
-        "ROUTES_ROOMS",
-        "ProgressFactory",
-        "apartment_of",
-        "settings_for",
-        "spawned",
-        "spawned_child",
-    ),
+    "dusty_cli.run.common": ("ProgressFactory", "apartment_of", "settings_for", "spawned", "spawned_child"),
     "dusty_cli.run.comparing": ("CompareReport", "LearnerRuns", "compare_learners"),
+    "dusty_cli.run.limits": ("MAX_MATRIX_ROOMS", "ROUTES_JSON_ROOMS", "ROUTES_ROOMS"),
     "dusty_cli.run.new_file": ("InitReport", "init"),
-    "dusty_cli.run.picture": ("DRAWING_FORMATS", "DrawReport", "PolicyOfAnotherApartment", "belongs", "draw"),
+    "dusty_cli.run.picture": ("DRAWING_FORMATS", "DrawReport", "PolicyOfAnotherApartment", "WhyExact", "draw"),
     "dusty_cli.run.routing": ("RouteReport", "UnknownRoom", "route"),
     "dusty_cli.run.showing": ("ShowReport", "show"),
     "dusty_cli.run.solving": ("SolveReport", "solve"),
@@ -69,14 +60,14 @@ _HOME_OF = {name: module for module, names in _HOMES.items() for name in names}
 
 __all__ = [
     "DRAWING_FORMATS",
+    "MAX_MATRIX_ROOMS",
+    "ROUTES_JSON_ROOMS",
     "ROUTES_ROOMS",
     "Advice",
     "CompareReport",
     "DrawReport",
     "InitReport",
     "LearnerRuns",
-    "PolicyError",
-    "PolicyNotFound",
     "PolicyOfAnotherApartment",
     "ProgressFactory",
     "RouteReport",
@@ -86,9 +77,9 @@ __all__ = [
     "SolveReport",
     "TrainReport",
     "UnknownRoom",
+    "WhyExact",
     "advice",
     "apartment_of",
-    "belongs",
     "compare_learners",
     "draw",
     "farthest_dust",

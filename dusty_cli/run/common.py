@@ -14,9 +14,6 @@ from dusty_cli.model.settings import Settings, resolve
 ProgressFactory = Callable[[int], Callable[[int], None]]
 """Given the episodes a run will make at most, a callback told the episodes done after each check."""
 
-ROUTES_ROOMS = 1000
-"""Above this many rooms, a report carries routes from a few rooms only, unless every route is asked for."""
-
 
 def apartment_of(apartment: Apartment | str | Path) -> Apartment:
     """The apartment itself, or the one loaded from a path (with every check of the loader)."""

@@ -45,7 +45,7 @@ class LearnerRuns:
     curves: tuple[tuple[tuple[int, float], ...], ...] | None = None
     """Per run: its learning curve against its own reference, when ``keep_curves`` asked for them."""
 
-    def run(self, index: int) -> dict[str, float | int]:
+    def numbers(self, index: int) -> dict[str, float | int]:
         return {
             "max_error": float(self.max_error[index]),
             "max_error_q_star": float(self.max_error_q_star[index]),

@@ -10,7 +10,7 @@ from dusty_cli.learning.policy import Policy, Route, summary_rooms
 from dusty_cli.learning.policy_file import load_policy
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.names import find_room, suggestion
-from dusty_cli.run.common import ROUTES_ROOMS
+from dusty_cli.run.limits import ROUTES_ROOMS
 from dusty_cli.run.training import train
 
 # ----------------------------------------------------------------------------

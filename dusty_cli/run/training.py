@@ -206,7 +206,7 @@ class SeedsReport:
         """Runs whose greedy route is optimal from every room that can reach dust."""
         return int(np.count_nonzero(self.optimal_rooms == self.reaching_rooms))
 
-    def run(self, index: int) -> dict[str, float | int]:
+    def numbers(self, index: int) -> dict[str, float | int]:
         """Run ``index``'s numbers, with the keys of ``Convergence.as_dict``."""
         return {
             "max_error": float(self.max_error[index]),

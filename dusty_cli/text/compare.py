@@ -144,7 +144,7 @@ def compare_json(report: CompareReport) -> dict[str, Any]:
                 "max_error_q_star": spread(runs.max_error_q_star),
                 "episodes_run": spread(runs.episodes_run),
                 "mean_return": spread(runs.mean_return),
-                "per_run": [runs.run(index) for index in range(report.count)],
+                "per_run": [runs.numbers(index) for index in range(report.count)],
             }
             for runs in report.learners
         ],

@@ -21,6 +21,7 @@ from dusty_cli.learning.policy import DECIMALS, Policy, Route, summary_rooms
 from dusty_cli.learning.solver import Convergence
 from dusty_cli.names import listing
 from dusty_cli.reading.jsontext import json_text
+from dusty_cli.run.limits import ROUTES_JSON_ROOMS
 from dusty_cli.text.lines import ARROW, BEST, NO_DOOR, Line, number, plural
 from dusty_cli.text.tables import matrix_tables, print_matrix, shade
 
@@ -31,8 +32,6 @@ if TYPE_CHECKING:
 
 TABLE_ROOMS = 30
 """Above this many rooms, ``train`` and ``solve`` print a summary instead of the full table and every route."""
-ROUTES_JSON_ROOMS = 1000
-"""Above this many rooms, ``--json`` leaves out the full routes (``--routes all`` puts them back)."""
 LONG_ROUTE = 12
 """Routes of more rooms show their first and last few, with a count of the rest."""
 
@@ -399,11 +398,9 @@ def route_names(policy: Policy, route: Route) -> list[str]:
 
 def table_json(policy: Policy) -> dict[str, dict[str, float]]:
     """``--json``'s ``q``: each room's normalized value of each move, by room name (also ``Result.q``)."""
-    values = policy.normalized()
     q: dict[str, dict[str, float]] = {}
     for room in range(policy.n_rooms):
-        lo, hi = int(policy.indptr[room]), int(policy.indptr[room + 1])
-        q[policy.rooms[room]] = {policy.rooms[int(policy.target[i])]: float(values[i]) for i in range(lo, hi)}
+        q[policy.rooms[room]] = {policy.rooms[other]: value for other, value in policy.row(room).items()}
     return q
 
 
@@ -485,7 +482,7 @@ def seeds_json(report: SeedsReport) -> dict[str, Any]:
             "runs": report.count,
             "optimal_runs": report.optimal_runs,
             "max_error": {"min": low, "median": middle, "max": high},
-            "per_run": [report.run(index) for index in range(report.count)],
+            "per_run": [report.numbers(index) for index in range(report.count)],
         },
     }
 

@@ -15,35 +15,27 @@ from dusty_cli.reading.jsontext import json_text
 if TYPE_CHECKING:
     from dusty_cli.model.apartment import Apartment
     from dusty_cli.run import ShowReport
-from dusty_cli.text.lines import Line, number
+from dusty_cli.run.limits import MAX_MATRIX_ROOMS
+from dusty_cli.text.lines import Line, number, plural
 from dusty_cli.text.render import TABLE_ROOMS, slip_text
 from dusty_cli.text.tables import matrix_tables, print_matrix
 
-MAX_MATRIX_ROOMS = 1000
-"""``show --json`` gives R as a list of lists up to this many rooms (a million cells), else null."""
-
 REWARD_TITLE = "Reward matrix R"
-
-
-def _neighbours(apartment: Apartment) -> list[list[int]]:
-    """Each room's doors, as room indices in room order (read from the compiled moves: linear time)."""
-    rewards = apartment.rewards
-    indptr, target = rewards.indptr.tolist(), rewards.target.tolist()
-    return [[t for t in target[indptr[r] : indptr[r + 1]] if t != r] for r in range(len(apartment.rooms))]
 
 
 def apartment_text(apartment: Apartment) -> str:
     """One line: the apartment's name, its file and what it holds."""
     dusty = ", ".join(apartment.rooms[i] for i in apartment.dusty)
-    rooms, doors = len(apartment.rooms), len(apartment.doors)
+    rooms, doors = plural(len(apartment.rooms), "room"), plural(len(apartment.doors), "door")
     return (
-        f"{apartment.name} ({apartment.source}): {rooms} room{'s' * (rooms != 1)}, {doors} door{'s' * (doors != 1)}, "
+        f"{apartment.name} ({apartment.source}): {rooms}, {doors}, "
         f"dust in {dusty}, stay: {'true' if apartment.stay else 'false'}"
     ) + (f", {slip_text(apartment.slip, ': ')}" if apartment.slip else "")
 
 
-def rooms_table(apartment: Apartment) -> Table:
+def rooms_table(report: ShowReport) -> Table:
     """A row per room, in file order: its number, its name, whether it is dusty, and its doors."""
+    apartment = report.apartment
     table = Table(
         title="Rooms and doors", title_justify="left", header_style="bold", box=box.SIMPLE_HEAD, pad_edge=False
     )
@@ -54,7 +46,7 @@ def rooms_table(apartment: Apartment) -> Table:
         table.add_column("x, y", justify="right", no_wrap=True)
     table.add_column("doors to", overflow="fold")
     dusty = set(apartment.dusty)
-    for room, others in enumerate(_neighbours(apartment)):
+    for room, others in enumerate(report.doors):
         mark = ("dusty, may stay" if apartment.stay else "dusty") if room in dusty else ""
         doors = Text(", ".join(apartment.rooms[i] for i in others)) if others else Text("no door", style="dim")
         where = [_point(apartment.positions[room])] if apartment.positions is not None else []
@@ -66,25 +58,27 @@ def _point(point: tuple[float, float]) -> str:
     return ", ".join(number(value) for value in point)
 
 
-def _room_lines(apartment: Apartment) -> list[str]:
+def room_lines(report: ShowReport) -> list[str]:
+    apartment = report.apartment
     dusty, width = set(apartment.dusty), len(str(len(apartment.rooms) - 1))
     lines = []
-    for room, others in enumerate(_neighbours(apartment)):
+    for room, others in enumerate(report.doors):
         mark = (" [dusty, may stay]" if apartment.stay else " [dusty]") if room in dusty else ""
         doors = ", ".join(apartment.rooms[i] for i in others) if others else "no door"
         lines.append(f"  {room:>{width}} {apartment.rooms[room]}{mark}: {doors}")
     return lines
 
 
-def reward_tables(console: Console, apartment: Apartment) -> tuple[list[Table], str | None]:
+def reward_tables(console: Console, report: ShowReport) -> tuple[list[Table], str | None]:
     """The article's reward matrix R, labelled like the Q table: -1 no door, 0 into a clean room, 1 into dust."""
-    matrix = apartment.rewards.dense().astype(int).tolist()
+    matrix = report.matrix
+    assert matrix is not None  # drawn up to TABLE_ROOMS rooms only
 
     def cell(room: int, other: int) -> Text:
         value = matrix[room][other]
         return Text(str(value), style="dim" if value < 0 else "bold" if value > 0 else "")
 
-    return matrix_tables(console, REWARD_TITLE, apartment.rooms, cell, 2)
+    return matrix_tables(console, REWARD_TITLE, report.apartment.rooms, cell, 2)
 
 
 def reward_legend(apartment: Apartment) -> str:
@@ -99,17 +93,17 @@ def print_apartment(console: Console, report: ShowReport) -> None:
     console.print()
     n = len(apartment.rooms)
     if n <= MAX_MATRIX_ROOMS:
-        console.print(rooms_table(apartment))
+        console.print(rooms_table(report))
     else:  # one plain line per room: a table of this size would take rich seconds to lay out
         console.print(Line("Rooms and doors (# room [dusty]: doors to)", style="bold"))
-        console.print(Text("\n".join(printable(line) for line in _room_lines(apartment))), soft_wrap=True)
+        console.print(Text("\n".join(printable(line) for line in room_lines(report))), soft_wrap=True)
     console.print()
     if n > TABLE_ROOMS:
         where = "'dusty show --json' gives R as a list of rows" if n <= MAX_MATRIX_ROOMS else "the doors above give it"
         console.print(Line(REWARD_TITLE, style="bold"), soft_wrap=True)
         console.print(Line(f"  {n} x {n} cells are more than a terminal shows; {where}"), soft_wrap=True)
     else:
-        print_matrix(console, *reward_tables(console, apartment))
+        print_matrix(console, *reward_tables(console, report))
         console.print(Line(reward_legend(apartment), style="dim"))
     console.print()
     if apartment.warnings:
@@ -120,10 +114,10 @@ def print_apartment(console: Console, report: ShowReport) -> None:
         console.print(Line("No warnings: every room has a door and a way to dust."))
 
 
-def apartment_json(apartment: Apartment) -> dict[str, Any]:
+def apartment_json(report: ShowReport) -> dict[str, Any]:
     """The object ``dusty show --json`` prints: the same facts as the text, R as a list of rows."""
+    apartment = report.apartment
     rooms = apartment.rooms
-    small = len(rooms) <= MAX_MATRIX_ROOMS
     return {
         "name": apartment.name,
         "source": apartment.source,
@@ -139,8 +133,8 @@ def apartment_json(apartment: Apartment) -> dict[str, Any]:
             if apartment.slip
             else {}
         ),
-        "doors": {rooms[room]: [rooms[i] for i in others] for room, others in enumerate(_neighbours(apartment))},
-        "R": apartment.rewards.dense().astype(int).tolist() if small else None,
+        "doors": {rooms[room]: [rooms[i] for i in others] for room, others in enumerate(report.doors)},
+        "R": [list(row) for row in report.matrix] if report.matrix is not None else None,
         "positions": (
             {rooms[i]: list(point) for i, point in enumerate(apartment.positions)}
             if apartment.positions is not None
@@ -151,9 +145,9 @@ def apartment_json(apartment: Apartment) -> dict[str, Any]:
     }
 
 
-def apartment_json_text(apartment: Apartment) -> str:
+def apartment_json_text(report: ShowReport) -> str:
     """``apartment_json`` as indented JSON text, each row of R (and each position) on one line."""
-    return json_text(apartment_json(apartment), one_line=_is_numbers)
+    return json_text(apartment_json(report), one_line=_is_numbers)
 
 
 def _is_numbers(value: list[Any]) -> bool:
