@@ -38,6 +38,18 @@ def test_train_json(runner, workdir, snapshot, name):
         "advice",
         "saved_to",
     ]
+    # What the snapshot must hold, whatever it is: the file's rooms, a table whose best value is 1,
+    # greedy next rooms through doors, routes that end in dust, and the save where --out says.
+    rooms, dusty = data["rooms"], set(data["dusty"])
+    assert set(data["q"]) == set(data["next"]) == set(data["routes"]) == set(rooms) and dusty <= set(rooms)
+    assert max(value for row in data["q"].values() for value in row.values()) == 1.0
+    for room, following in data["next"].items():
+        assert following in data["q"][room] or (room in dusty and following == room)
+    for room, route in data["routes"].items():
+        assert route[0] == room and route[-1] in dusty
+    assert data["convergence"]["optimal_rooms"] == data["convergence"]["rooms"] == len(rooms)
+    assert data["curve"][-1][0] == data["convergence"]["episodes_run"] == data["settings"]["episodes"]
+    assert data["saved_to"] == ".dusty/policy.json"
     assert result.stdout == snapshot
 
 

@@ -1399,17 +1399,23 @@ def as_nobody(function):
             os.setgroups([])
             os.setgid(65534)
             os.setuid(65534)
-            payload = json.dumps({"result": function()})
-        except BaseException as error:
-            payload = json.dumps({"error": repr(error)})
+        except BaseException as error:  # only the privilege drop may turn into a skip
+            payload = json.dumps({"cannot drop": repr(error)})
+        else:
+            try:
+                payload = json.dumps({"result": function()})
+            except BaseException as error:  # the function under test failed: the test fails
+                payload = json.dumps({"failed": repr(error)})
         os.write(writer, payload.encode())
         os._exit(0)
     os.close(writer)
     with os.fdopen(reader, "rb") as pipe:
-        answer = json.loads(pipe.read() or b'{"error": "no answer"}')
+        answer = json.loads(pipe.read() or b'{"failed": "the child gave no answer"}')
     os.waitpid(pid, 0)
-    if "error" in answer:
-        pytest.skip(f"cannot run as another user here: {answer['error']}")
+    if "cannot drop" in answer:
+        pytest.skip(f"cannot run as another user here: {answer['cannot drop']}")
+    if "failed" in answer:
+        pytest.fail(f"as the user nobody: {answer['failed']}")
     return answer["result"]
 
 

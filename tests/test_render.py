@@ -15,9 +15,9 @@ from dusty_cli.text.render import (
     print_training,
     q_tables,
     route_text,
-    settings_text,
     training_json,
 )
+from dusty_cli.text.summary import settings_text
 from dusty_cli.text.tables import print_matrix
 
 

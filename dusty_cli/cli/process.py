@@ -87,8 +87,9 @@ class DustyGroup(TyperGroup):
             )
             flush_stdout()
         except SystemExit as leaving:
-            # typer and rich meet a broken pipe with a silent exit 1; say what happened
-            if type(sys.stdout).__name__ == "PacifyFlushWrapper" or isinstance(leaving.__context__, BrokenPipeError):
+            # typer (click) and rich meet a broken pipe with a silent exit 1, raised while handling it; say what
+            # happened (an OSError of errno EPIPE is a BrokenPipeError)
+            if isinstance(leaving.__context__, BrokenPipeError):
                 output_failed(BrokenPipeError(errno.EPIPE, "Broken pipe"))
                 fail("dusty: error: cannot write the output (the reader closed the pipe); nothing more was printed", 1)
             raise

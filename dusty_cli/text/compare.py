@@ -13,7 +13,8 @@ from rich.console import Console
 from rich.table import Table
 
 from dusty_cli.text.lines import Line, plural
-from dusty_cli.text.render import min_median_max, settings_text
+from dusty_cli.text.render import min_median_max
+from dusty_cli.text.summary import settings_text
 from dusty_cli.text.tables import column_blocks, print_matrix
 
 if TYPE_CHECKING:

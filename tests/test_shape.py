@@ -1,0 +1,156 @@
+"""The package keeps its shape: the stages import one way, no module reaches into another's private
+names, and no module grows past about 500 lines (docs/development.md, "Code layout")."""
+
+import ast
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+PACKAGE = ROOT / "dusty_cli"
+MAX_LINES = 500
+
+# Modules still over the limit, each being split by the engineer who owns it (issue 16). Remove an
+# entry when its module is split; nothing else belongs here.
+TOO_LONG = {
+    "dusty_cli/model/apartment.py": "the YAML reader and the sections are being split out (shape-model)",
+    "dusty_cli/sweeps/__init__.py": "the sweep file, plan, results and engines are being split (sweeps)",
+    "dusty_cli/run/scene.py": "the grid and plan scenes are being split (drawing)",
+}
+
+# Modules that still reach into another module's private names, with the names; each is being
+# rewritten on the public names by the engineer who owns it (issue 16).
+PRIVATE_USERS = {
+    "dusty_cli/sweeps/__init__.py": "subclasses the apartment loader's private reader (sweeps, shape-model)",
+    "dusty_cli/text/sweep.py": "uses the chart's number formatter _n and _decade (sweeps, drawing)",
+}
+
+
+def modules() -> list[Path]:
+    return sorted(PACKAGE.rglob("*.py"))
+
+
+def relative(path: Path) -> str:
+    return path.relative_to(ROOT).as_posix()
+
+
+def module_name(path: Path) -> str:
+    parts = list(path.relative_to(ROOT).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def is_module(name: str) -> bool:
+    """Is ``name`` (dotted) a module or package of dusty_cli?"""
+    path = ROOT.joinpath(*name.split("."))
+    return path.with_suffix(".py").is_file() or (path / "__init__.py").is_file()
+
+
+def private(name: str) -> bool:
+    return name.startswith("_") and not (name.startswith("__") and name.endswith("__"))
+
+
+def private_uses(path: Path) -> list[str]:
+    """Each import of another dusty_cli module's private name, and each ``module._name`` of one."""
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    here = module_name(path)
+    package = here if path.name == "__init__.py" else here.rpartition(".")[0]
+    modules_named: dict[str, str] = {}  # local name -> the dusty_cli module it is bound to
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[: len(base) - (node.level - 1)]
+                source = ".".join([*base, *([node.module] if node.module else [])])
+            else:
+                source = node.module or ""
+            if source != "dusty_cli" and not source.startswith("dusty_cli."):
+                continue
+            for alias in node.names:
+                if private(alias.name) and source != here:
+                    found.append(f"line {node.lineno}: from {source} import {alias.name}")
+                if is_module(f"{source}.{alias.name}"):
+                    modules_named[alias.asname or alias.name] = f"{source}.{alias.name}"
+        elif isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name == "dusty_cli" or alias.name.startswith("dusty_cli."):
+                    if any(private(part) for part in alias.name.split(".")):
+                        found.append(f"line {node.lineno}: import {alias.name}")
+                    if alias.asname:
+                        modules_named[alias.asname] = alias.name
+                    else:
+                        modules_named["dusty_cli"] = "dusty_cli"
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute) and private(node.attr):
+            dotted = dotted_name(node.value)
+            if dotted is None:
+                continue
+            head, _, rest = dotted.partition(".")
+            if head not in modules_named:
+                continue
+            target = ".".join(filter(None, [modules_named[head], rest]))
+            if is_module(target) and target != here:
+                found.append(f"line {node.lineno}: {dotted}.{node.attr}")
+    return found
+
+
+def dotted_name(node: ast.expr) -> str | None:
+    """``a.b.c`` for a chain of names and attributes, else None."""
+    if isinstance(node, ast.Name):
+        return node.id
+    if isinstance(node, ast.Attribute):
+        inner = dotted_name(node.value)
+        return f"{inner}.{node.attr}" if inner is not None else None
+    return None
+
+
+def test_the_stages_import_one_way():
+    pytest.importorskip("importlinter")
+    linter = shutil.which("lint-imports", path=os.pathsep.join([str(Path(sys.executable).parent), os.environ["PATH"]]))
+    if linter is None:
+        pytest.skip("lint-imports is not installed (pip install 'dusty[test]')")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    result = subprocess.run([linter], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "0 broken" in result.stdout
+
+
+def test_no_module_uses_another_modules_private_names():
+    found = {relative(path): uses for path in modules() if (uses := private_uses(path))}
+    assert {path: uses for path, uses in found.items() if path not in PRIVATE_USERS} == {}
+
+
+def test_no_module_is_over_500_lines():
+    long = {
+        relative(path): n for path in modules() if (n := len(path.read_text(encoding="utf-8").splitlines())) > MAX_LINES
+    }
+    assert {path: n for path, n in long.items() if path not in TOO_LONG} == {}
+
+
+# The checks themselves: each finds what it is for.
+
+
+def test_the_private_name_check_finds_imports_and_attributes(tmp_path, monkeypatch):
+    fake = tmp_path / "dusty_cli"
+    (fake / "model").mkdir(parents=True)
+    for name in ("__init__.py", "model/__init__.py", "model/apartment.py"):
+        (fake / name).write_text("", encoding="utf-8")
+    (fake / "user.py").write_text(
+        "from dusty_cli.model.apartment import _Reader, load\n"
+        "from dusty_cli.model import apartment\n"
+        "import dusty_cli.model.apartment as ap\n"
+        "from .model import apartment as rel\n"
+        "x = apartment._mark, ap._n, rel._shown, apartment.public, dusty_cli_thing._y\n",
+        encoding="utf-8",
+    )
+    monkeypatch.setattr(sys.modules[__name__], "ROOT", tmp_path)
+    assert private_uses(fake / "user.py") == [
+        "line 1: from dusty_cli.model.apartment import _Reader",
+        "line 5: apartment._mark",
+        "line 5: ap._n",
+        "line 5: rel._shown",
+    ]
