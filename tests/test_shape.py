@@ -17,7 +17,6 @@ MAX_LINES = 500
 # Modules still over the limit, each being split by the engineer who owns it (issue 16). Remove an
 # entry when its module is split; nothing else belongs here.
 TOO_LONG = {
-    "dusty_cli/model/apartment.py": "the YAML reader and the sections are being split out (shape-model)",
     "dusty_cli/sweeps/__init__.py": "the sweep file, plan, results and engines are being split (sweeps)",
     "dusty_cli/run/scene.py": "the grid and plan scenes are being split (drawing)",
 }
