@@ -22,6 +22,14 @@ from dusty_cli.model.settings import Settings
 from dusty_cli.reading.files import NotARegularFile, TooBig, read_bounded
 
 if TYPE_CHECKING:
+    # The names ``__getattr__`` below still gives, for type checkers (``policy_file`` is their home).
+    from dusty_cli.learning.policy_file import (  # noqa: F401
+        PolicyNotFound,
+        load_policy,
+        peek_apartment,
+        policy_text,
+        save_policy,
+    )
     from dusty_cli.model.apartment import Apartment
 
 DECIMALS = 4
