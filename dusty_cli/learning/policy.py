@@ -23,13 +23,11 @@ from dusty_cli.reading.files import NotARegularFile, TooBig, read_bounded
 
 if TYPE_CHECKING:
     # The names ``__getattr__`` below still gives, for type checkers (``policy_file`` is their home).
-    from dusty_cli.learning.policy_file import (  # noqa: F401
-        PolicyNotFound,
-        load_policy,
-        peek_apartment,
-        policy_text,
-        save_policy,
-    )
+    from dusty_cli.learning.policy_file import PolicyNotFound as PolicyNotFound
+    from dusty_cli.learning.policy_file import load_policy as load_policy
+    from dusty_cli.learning.policy_file import peek_apartment as peek_apartment
+    from dusty_cli.learning.policy_file import policy_text as policy_text
+    from dusty_cli.learning.policy_file import save_policy as save_policy
     from dusty_cli.model.apartment import Apartment
 
 DECIMALS = 4
