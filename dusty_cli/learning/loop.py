@@ -61,12 +61,17 @@ STEP = 3
 """Moves made in this episode."""
 CHOSEN = 4
 """SARSA's move chosen for the next step, or -1 (none yet)."""
-STATE_SIZE = 5
+MOVE = 5
+"""The last move chosen in this call (the one updated), or -1 when the call made no move; written
+once, on return, so that it costs nothing per move (``dusty trace`` runs one move per call)."""
+TAKEN = 6
+"""The last move actually made in this call (the chosen one, unless the floor slipped), or -1."""
+STATE_SIZE = 7
 
 
 def new_state() -> list[int]:
     """The state before the first episode of a plan (the caller sets ``POS``)."""
-    return [0, 0, -1, 0, -1]
+    return [0, 0, -1, 0, -1, -1, -1]
 
 
 def choose(stream, pos, q, best, tied, room, lo, k, epsilon):
@@ -124,6 +129,7 @@ def run(graph, table, stream, state, plan):
     plain = learner == Q_LEARNING
     pos, episode, room, step, chosen = state[POS], state[EPISODE], state[ROOM], state[STEP], state[CHOSEN]
     moves = 0
+    move = taken = -1
     while episode < len(alphas):
         if room < 0:  # a new episode: its start room
             if len(stream) - pos < MOST_DRAWS:
@@ -222,4 +228,6 @@ def run(graph, table, stream, state, plan):
     state[ROOM] = room
     state[STEP] = step
     state[CHOSEN] = chosen
+    state[MOVE] = move
+    state[TAKEN] = taken
     return moves
