@@ -118,22 +118,27 @@ def trace(
     moves: int | None = None,
     walk: Sequence[str] | None = None,
     repeat: int = 1,
+    first: int | None = None,
 ) -> TraceReport:
-    """Trace the first ``flags['episodes']`` episodes (2 when not given), or ``repeat`` replays of ``walk``."""
+    """Trace the ``flags['episodes']`` episodes (2 when not given), or ``repeat`` replays of ``walk``.
+
+    ``first`` traces only the first episodes of that run (its decay schedules are the whole run's):
+    what ``dusty report``'s episode player shows.
+    """
     apartment = apartment_of(apartment)
     given = dict(flags or {})
     if walk is not None:
         given["episodes"] = repeat
-    elif given.get("episodes") is None:
+    elif given.get("episodes") is None and first is None:
         given["episodes"] = 2
     settings = settings_for(apartment, given)
     settings = replace(settings, until_converged=False)  # a trace shows the episodes asked for, all of them
-    if settings.episodes > MAX_TRACE_EPISODES:
+    if first is None and settings.episodes > MAX_TRACE_EPISODES:
         raise UsageError(f"--episodes {settings.episodes}: a trace shows at most {MAX_TRACE_EPISODES:,} episodes")
     if moves is not None and moves < 0:
         raise UsageError(f"--moves {moves}: give 0 or more moves to show")
     rooms = walk_rooms(apartment, walk) if walk is not None else None
-    tracer = Tracer(apartment, settings, moves)
+    tracer = Tracer(apartment, settings, moves, settings.episodes if first is None else min(first, settings.episodes))
     if rooms is None:
         tracer.train()
     else:
@@ -177,15 +182,15 @@ NEVER_SLIPS = (1 << 53) - 1
 class Tracer:
     """Runs the loop one move per call on a ``trainer.Kernel``'s lists, keeping each move as a ``TraceStep``."""
 
-    def __init__(self, apartment: Apartment, settings: Settings, keep: int | None) -> None:
+    def __init__(self, apartment: Apartment, settings: Settings, keep: int | None, episodes: int) -> None:
         self.apartment, self.settings, self.keep = apartment, settings, keep
         self.rewards = apartment.rewards
         self.slip = slip_per_room(apartment.slip, self.rewards.n_rooms)
         self.kernel = Kernel(self.rewards, settings, self.slip, "python", False)
         self.draws = Draws(settings.seed)
         s = settings
-        self.alphas = schedule(s.alpha, s.alpha_min, s.alpha_decay, s.episodes)
-        self.epsilons = schedule(s.epsilon, s.epsilon_min, s.epsilon_decay, s.episodes)
+        self.alphas = schedule(s.alpha, s.alpha_min, s.alpha_decay, s.episodes, 0, episodes)
+        self.epsilons = schedule(s.epsilon, s.epsilon_min, s.epsilon_decay, s.episodes, 0, episodes)
         self.plan = (self.alphas, self.epsilons, s.gamma, s.max_steps, self.kernel.learner, [])
         self.state = loop.new_state()
         self.steps: list[TraceStep] = []
@@ -193,7 +198,7 @@ class Tracer:
         self.made = 0
 
     def train(self) -> None:
-        """Training's own episodes, from the seed's stream."""
+        """Training's own episodes (the first ones of the plan), from the seed's stream."""
         while self.state[loop.EPISODE] < len(self.alphas):
             self.draws.ensure(loop.MOST_DRAWS)
             at = self.draws.pos

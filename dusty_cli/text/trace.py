@@ -14,8 +14,18 @@ from typing import Any
 from rich.console import Console
 from rich.text import Text
 
+from dusty_cli.drawing.html import Words
+from dusty_cli.run.report import PageReport
 from dusty_cli.run.trace import TraceReport, TraceStep
-from dusty_cli.text.render import TABLE_ROOMS, Line, matrix_tables, plural, print_matrix, settings_text
+from dusty_cli.text.render import (
+    TABLE_ROOMS,
+    Line,
+    matrix_tables,
+    plural,
+    print_matrix,
+    settings_text,
+    verdict_text,
+)
 
 MAX_LISTED = 4
 """A ``max[…]`` or ``mean[…]`` over more doors than this is written 'max over N doors of Q(room, ·)'."""
@@ -207,3 +217,23 @@ def trace_json(report: TraceReport) -> list[dict[str, Any]]:
     """The steps shown, as a list of step objects."""
     writer = Writer(report)
     return [step_json(writer, step) for step in report.steps]
+
+
+def page_words(report: PageReport) -> Words:
+    """What ``dusty report``'s page says in words: the same as the terminal's train and trace."""
+    run = report.run
+    convergence = run.convergence
+    assert convergence is not None
+    verdict = verdict_text(convergence)
+    if report.seeds is not None:
+        seeds = report.seeds
+        verdict += f"; {seeds.optimal_runs} of {plural(seeds.count, 'run')} optimal from every room"
+    steps: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    if report.trace is not None:
+        writer = Writer(report.trace)
+        steps = tuple(
+            (lines[0], tuple(line.removeprefix(INDENT) for line in lines[1:]))
+            for lines in (writer.lines(step) for step in report.trace.steps)
+        )
+    curve = f"{run.apartment.name}: largest error vs {run.reference}"
+    return Words(settings_text(run.apartment, run.settings), verdict, convergence.all_optimal, steps, curve)
