@@ -35,7 +35,7 @@ def complete(runner, words: str) -> list[str]:
 
 def test_completion_offers_commands_options_apartment_files_and_rooms_of_the_saved_policy(runner, workdir):
     path = copy_apartment(workdir, "seven_rooms")
-    assert complete(runner, "dusty tr") == ["train"]
+    assert complete(runner, "dusty tr") == ["train", "trace"]
     assert "--episodes" in complete(runner, f"dusty train {path} --epi")
     assert complete(runner, "dusty train apartments/sev") == ["apartments/seven_rooms.yaml"]
     assert complete(runner, "dusty train apa") == ["apartments/"]

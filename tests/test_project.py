@@ -24,6 +24,12 @@ def test_ci_runs_exactly_the_readme_test_command():
     assert quick_start_commands()[1] in script
 
 
+def test_ci_installs_chromium_for_the_browser_tests_before_the_tests_run():
+    script = (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
+    install = script.index("command -v chromium || (apt-get update && apt-get install -y chromium)")
+    assert install < script.index(quick_start_commands()[1])
+
+
 def test_the_docs_show_the_real_output_of_the_quick_start(runner, workdir):
     import shutil
 

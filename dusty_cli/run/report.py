@@ -19,9 +19,11 @@ from dusty_cli import __version__
 from dusty_cli.learning.policy import Policy, Route
 from dusty_cli.learning.solver import OPTIMAL_TOLERANCE
 from dusty_cli.model.settings import DEFAULTS, Settings
-from dusty_cli.run import SeedsReport, TrainReport, apartment_of, solve, train, train_seeds
+from dusty_cli.run.common import ProgressFactory, apartment_of
 from dusty_cli.run.scene import Scene, build_scene
+from dusty_cli.run.solving import solve
 from dusty_cli.run.trace import TraceReport, trace
+from dusty_cli.run.training import SeedsReport, TrainReport, train, train_seeds
 
 FULL_ROOMS = 1000
 """Above this many rooms the page keeps the drawing, the curve and the verdict only."""
@@ -68,10 +70,11 @@ def report(
     seeds: int | None = None,
     kernel: str = "auto",
     save_to: str | Path | None = None,
+    progress: ProgressFactory | None = None,
 ) -> PageReport:
     """Train as ``train`` does (saving to ``save_to`` unless None), and gather what the page shows."""
     apartment = apartment_of(apartment)
-    ran = train(apartment, flags, kernel=kernel, save_to=save_to)
+    ran = train(apartment, flags, kernel=kernel, save_to=save_to, progress=progress)
     exact = solve(apartment, flags).policy
     full = apartment.rewards.n_rooms <= FULL_ROOMS
     scene = build_scene(apartment, ran.policy, "the learned policy")

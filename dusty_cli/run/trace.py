@@ -33,7 +33,7 @@ from dusty_cli.learning.trainer import Kernel, schedule
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.settings import Settings
 from dusty_cli.names import find_room, listing, suggestion
-from dusty_cli.run import apartment_of, settings_for
+from dusty_cli.run.common import apartment_of, settings_for
 
 MAX_TRACE_EPISODES = 10_000
 """A trace runs at most this many episodes (it keeps every step it shows)."""

@@ -8,6 +8,7 @@ followed by the same with the values filled in and the result.
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Sequence
 from typing import Any
 
@@ -17,15 +18,9 @@ from rich.text import Text
 from dusty_cli.drawing.html import Words
 from dusty_cli.run.report import PageReport
 from dusty_cli.run.trace import TraceReport, TraceStep
-from dusty_cli.text.render import (
-    TABLE_ROOMS,
-    Line,
-    matrix_tables,
-    plural,
-    print_matrix,
-    settings_text,
-    verdict_text,
-)
+from dusty_cli.text.lines import Line, plural
+from dusty_cli.text.render import TABLE_ROOMS, settings_text, verdict_text
+from dusty_cli.text.tables import matrix_tables, print_matrix
 
 MAX_LISTED = 4
 """A ``max[…]`` or ``mean[…]`` over more doors than this is written 'max over N doors of Q(room, ·)'."""
@@ -68,9 +63,9 @@ class Writer:
             return "0"
         if self.learner == "sarsa":
             return self.q(step.next_move)
-        if self.learner == "expected-sarsa":
-            e = value(step.epsilon)
-            return f"((1 − {e})·{self.listed('max', step)} + {e}·{self.listed('mean', step)})"
+        if self.learner == "expected-sarsa":  # both over the same doors: named once, by the room
+            e, room = value(step.epsilon), self.rooms[self.target[step.taken]]
+            return f"((1 − {e})·max Q({room}, ·) + {e}·mean Q({room}, ·))"
         if self.learner == "double-q":
             other = "B" if step.table == "A" else "A"
             return f"{self.q(step.next_move, other)}"
@@ -125,7 +120,9 @@ class Writer:
                 else f"{INDENT}the floor held (u = {u} ≥ slip {p})"
             )
         if self.learner == "double-q":
-            out.append(f"{INDENT}coin: table {step.table} is updated")
+            other = "B" if step.table == "A" else "A"
+            best = f"; Q_{other} values Q_{step.table}'s best move out of {self.rooms[self.target[step.taken]]}"
+            out.append(f"{INDENT}coin: table {step.table} is updated{best if step.next_move >= 0 else ''}")
         if self.learner == "sarsa" and step.next_move >= 0:
             out.append(f"{INDENT}next move chosen: {self.rooms[self.target[step.next_move]]}")
         out.extend(INDENT + line for line in self.update(step))
@@ -142,10 +139,13 @@ def print_trace(console: Console, report: TraceReport) -> None:
     """The trace for people: the settings, each move as a line group, then the table it ends with."""
     writer = Writer(report)
     s = report.settings
-    what = f"replays of the walk {' → '.join(report.apartment.rooms[r] for r in report.walk)}" if report.walk else ""
     console.print(Line(settings_text(report.apartment, s)), soft_wrap=True)
-    episodes = plural(s.episodes, "episode")
-    console.print(Line(f"Trace of {episodes}{', ' + what if what else ''}: {plural(report.moves, 'move')}"))
+    if report.walk:
+        walk = " → ".join(report.apartment.rooms[r] for r in report.walk)
+        what = f"{plural(s.episodes, 'replay')} of the walk {walk}"
+    else:
+        what = plural(s.episodes, "episode")
+    console.print(Line(f"Trace of {what}: {plural(report.moves, 'move')}"))
     shown = 0
     for step in report.steps:
         if step.step == 1:
@@ -153,7 +153,8 @@ def print_trace(console: Console, report: TraceReport) -> None:
             start = report.starts[step.episode - 1]
             console.print(Line(f"Episode {step.episode} starts in {report.apartment.rooms[start]}.", style="bold"))
         for line in writer.lines(step):
-            console.print(Line(line), soft_wrap=True)
+            for piece in wrapped(line, console.width):
+                console.print(Line(piece), soft_wrap=True)
         shown += 1
     console.print()
     if report.left_out:
@@ -161,10 +162,27 @@ def print_trace(console: Console, report: TraceReport) -> None:
     print_raw_table(console, report)
 
 
+def wrapped(line: str, width: int) -> list[str]:
+    """A long line cut at spaces to ``width``, its continuations indented under the line's text."""
+    if len(line) <= width:
+        return [line]
+    lead = len(line) - len(line.lstrip(" "))
+    hang = " " * (lead + 4)
+    return textwrap.wrap(
+        line.strip(),
+        width=max(width, 40),
+        initial_indent=" " * lead,
+        subsequent_indent=hang,
+        break_long_words=False,
+        break_on_hyphens=False,
+    )
+
+
 def print_raw_table(console: Console, report: TraceReport) -> None:
     """The table after the traced episodes, raw values (as ``train --episodes N --json`` would give them)."""
     rooms = report.apartment.rooms
-    title = f"Q after {plural(report.settings.episodes, 'episode')} (raw values; train --episodes {report.settings.episodes} learns the same table)"
+    episodes = report.settings.episodes
+    title = f"Q after {plural(episodes, 'episode')}, raw values (train --episodes {episodes}'s table)"
     if len(rooms) > TABLE_ROOMS:
         console.print(Line(f"{title}: {len(rooms)} rooms, too many to print; use --json"), soft_wrap=True)
         return

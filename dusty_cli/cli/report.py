@@ -1,0 +1,87 @@
+"""``dusty report``: one training run as one self-contained, offline HTML page."""
+
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from dusty_cli.cli.options import (
+    DEFAULT_POLICY,
+    TRAINING_SETTINGS,
+    ApartmentArg,
+    Kernel,
+    KernelOpt,
+    checked,
+    command,
+    with_settings,
+)
+from dusty_cli.cli.output import console, interruptible, progress
+from dusty_cli.errors import DustyError, UsageError
+
+
+def check_out(out: Path, apartment: Path) -> None:
+    """Refuse a page name that is the apartment itself, a folder, or in a folder that is a file, before training."""
+    if out.suffix.lower() not in (".html", ".htm"):
+        raise UsageError(f"--out {out}: the report is an HTML page; end the name with .html")
+    if out.resolve() == apartment.resolve():
+        raise UsageError(f"--out {out}: is the apartment file itself; choose another name for the page")
+    if out.is_dir():
+        raise DustyError(f"{out}: is a directory; give the page a file name with --out")
+    if out.parent.exists() and not out.parent.is_dir():
+        raise DustyError(f"{out}: cannot write the page ({out.parent} is a file, not a folder); choose another place")
+
+
+@with_settings(*TRAINING_SETTINGS)
+def report_command(
+    apartment: ApartmentArg,
+    flags: dict[str, Any],
+    out: Annotated[Path, typer.Option("--out", metavar="FILE.html", help="Where to write the page.")] = Path(
+        "run.html"
+    ),
+    seeds: Annotated[
+        int | None,
+        typer.Option(
+            "--seeds",
+            parser=checked("seeds"),
+            metavar="N",
+            help="Also train N runs (streams spawned from --seed) and draw every run's learning curve and their median.",
+        ),
+    ] = None,
+    kernel: KernelOpt = Kernel.AUTO,
+    policy: Annotated[Path, typer.Option("--policy", help="Where to save the trained policy.")] = DEFAULT_POLICY,
+    no_save: Annotated[bool, typer.Option("--no-save", help="Save no policy (the saved one stays as it is).")] = False,
+) -> None:
+    """Train on APARTMENT as 'dusty train' does and write the run as one offline HTML page.
+
+    The page holds the run's settings, the command that makes it again and the verdict; the drawing
+    (hover a room for its values, click it for its route); a rollout player; the first episodes move
+    by move; the learning curve; the learned-vs-exact table and the normalized Q-table. Above 1,000
+    rooms it keeps the drawing, the curve and the verdict. It asks no network for anything.
+    """
+    from dusty_cli.drawing.html import page
+    from dusty_cli.reading.files import write_atomic
+    from dusty_cli.run import report as reporting
+    from dusty_cli.text import lines
+    from dusty_cli.text.trace import page_words
+
+    check_out(out, apartment)
+    with progress(False) as bar, interruptible():
+        made = reporting.report(
+            apartment, flags, out=out, seeds=seeds, kernel=kernel, save_to=None if no_save else policy, progress=bar
+        )
+    lines.print_warnings(console(stderr=True), made.run.apartment)
+    try:
+        write_atomic(out, page(made, page_words(made)))
+    except OSError as error:
+        raise DustyError(f"{out}: cannot write the page ({error.strerror}); choose another place with --out") from None
+    saved = f"; policy saved to {made.run.saved_to}" if made.run.saved_to else ""
+    console().print(f"dusty report: wrote {out} ({made.run.apartment.name}){saved}", highlight=False, soft_wrap=True)
+
+
+def register(app: typer.Typer) -> None:
+    command(
+        app,
+        "report",
+        "dusty report apartments/seven_rooms.yaml --out run.html",
+        "dusty report apartments/five_rooms.yaml --epsilon 0.5 --seeds 10 --out five.html --no-save",
+    )(report_command)
