@@ -14,7 +14,9 @@ SEVEN = str(APARTMENTS / "seven_rooms.yaml")
 
 
 def test_the_articles_episode_replayed_twice(runner):
-    result = runner.invoke(app, ["trace", FIVE, "--alpha", "1", "--walk", "hallway,bedroom,living room", "--repeat", "2"])
+    result = runner.invoke(
+        app, ["trace", FIVE, "--alpha", "1", "--walk", "hallway,bedroom,living room", "--repeat", "2"]
+    )
     assert result.exit_code == 0, result.output
     out = result.output
     assert "Episode 1 starts in hallway." in out and "Episode 2 starts in hallway." in out
@@ -46,7 +48,9 @@ def test_json_is_the_steps(runner):
 def test_moves_caps_the_lines(runner):
     result = runner.invoke(app, ["trace", SEVEN, "--moves", "2"])
     assert result.exit_code == 0
-    assert "1.2 " in result.output and "1.3 " not in result.output and "more moves not shown (--moves 2)" in result.output
+    assert (
+        "1.2 " in result.output and "1.3 " not in result.output and "more moves not shown (--moves 2)" in result.output
+    )
 
 
 def test_the_table_after_n_episodes_is_trains(runner, workdir):
@@ -123,7 +127,9 @@ def test_convergence_md_shows_the_traces_real_output(runner):
     section = page.split("## Differences from the article", 1)[1]
     block = re.search(r"  ```text\n(.*?)  ```", section, re.S).group(1)
     shown = "".join(line[2:] if line.strip() else "\n" for line in block.splitlines(True))
-    result = runner.invoke(app, ["trace", FIVE, "--alpha", "1", "--walk", "hallway,bedroom,living room", "--repeat", "2"])
+    result = runner.invoke(
+        app, ["trace", FIVE, "--alpha", "1", "--walk", "hallway,bedroom,living room", "--repeat", "2"]
+    )
     printed = "\n".join(line.rstrip() for line in result.stdout.splitlines()) + "\n"
     assert shown in printed
     assert "= 1·(0 + 0.95·0) = 0\n" in shown and "= 1·(0 + 0.95·1) = 0.95\n" in shown

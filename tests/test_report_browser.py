@@ -155,7 +155,8 @@ def test_it_prints_to_a_clean_pdf(opened, tmp_path):
     pdf = opened.pdf(path=str(tmp_path / "run.pdf"), print_background=False)
     assert pdf[:5] == b"%PDF-" and len(pdf) > 10_000
     opened.emulate_media(media="print")
-    assert not opened.locator(".controls").first.is_visible()
+    assert not opened.locator(".controls").first.is_visible() and not opened.locator("#episodes").is_visible()
+    assert opened.locator("#drawing svg").is_visible() and opened.locator("#q-table").is_visible()
 
 
 def test_the_json_in_the_page_is_the_runs(opened, made):

@@ -178,3 +178,21 @@ def test_long_max_lists_are_shortened():
 
 def test_values_are_short_and_signed_properly():
     assert value(0.857375) == "0.8574" and value(-1.0) == "−1" and value(0.0) == "0" and value(1.0) == "1"
+
+
+@pytest.mark.parametrize("learner", LEARNERS)
+def test_each_steps_value_is_the_reported_tables(learner):
+    """The value a step shows for its move is the one the final table holds, when no later step changed it."""
+    report = trace(slippery_seven(), {"episodes": 15, "learner": learner, "epsilon": 0.5})
+    last = {}
+    for step in report.steps:
+        last[step.move] = step.value
+    assert last and all(report.q[move] == value for move, value in last.items())
+
+
+def test_the_first_episodes_of_a_longer_run_follow_its_schedules():
+    flags = {"episodes": 40, "epsilon": 0.9, "epsilon_decay": "linear", "epsilon_min": 0.0, "alpha_decay": "linear"}
+    whole = trace(SEVEN, flags)
+    first = trace(SEVEN, flags, first=4)
+    assert first.steps == whole.steps[: len(first.steps)] and len(first.starts) == 4
+    assert first.steps[-1].episode == 4 and whole.steps[len(first.steps)].episode == 5

@@ -103,11 +103,11 @@ def header(report: PageReport, words: Words) -> str:
     apartment = run.apartment
     saved = f"saved to <code>{escape(run.saved_to)}</code>" if run.saved_to else "not saved (--no-save)"
     verdict = "good" if words.good else "bad"
+    facts, _, settings = words.settings.partition(" | ")
     rows = [
-        ("apartment", f"{escape(apartment.name)} (<code>{escape(apartment.source)}</code>)"),
-        ("settings", escape(words.settings)),
-        ("seed", str(run.settings.seed)),
-        ("dusty", escape(report.version)),
+        ("apartment", f"<code>{escape(apartment.source)}</code>: {escape(facts.split(': ', 1)[-1])}"),
+        ("settings", escape(settings or facts)),
+        ("run", f"seed {run.settings.seed} · dusty {escape(report.version)}"),
         ("reproduce", f'<code class="command">{escape(report.command)}</code>'),
         ("policy", saved),
         ("verdict", f'<span class="verdict {verdict}" id="verdict">{escape(words.verdict)}</span>'),

@@ -179,6 +179,16 @@ NEVER_SLIPS = (1 << 53) - 1
 """The largest draw: ``u`` just below 1, never below a slip probability (which is below 1)."""
 
 
+class Before:
+    """A table as it was before one move: the current list, with the entries the move wrote put back."""
+
+    def __init__(self, now: list[float], saved: dict[int, float]) -> None:
+        self.now, self.saved = now, saved
+
+    def __getitem__(self, index: int) -> float:
+        return self.saved.get(index, self.now[index])
+
+
 class Tracer:
     """Runs the loop one move per call on a ``trainer.Kernel``'s lists, keeping each move as a ``TraceStep``."""
 
@@ -255,9 +265,21 @@ class Tracer:
         self.draws.pos += consumed - len(prefix)
 
     def call(self, window: list[int], walk: bool = False) -> int:
-        """One call of the loop on ``window``; keeps the move it made; returns the draws it consumed."""
+        """One call of the loop on ``window``; keeps the move it made; returns the draws it consumed.
+
+        A move writes only its own room's entries (its Q value, the room's best value, Double Q's
+        two cells), so those are what is kept from before the call: O(doors of the room) a move.
+        """
         q, best, twin, _, _ = self.kernel.table
-        before = (list(q), list(best), list(twin), list(self.state))
+        room = self.state[loop.ROOM]
+        lo, hi = (self.kernel.graph[0][room], self.kernel.graph[0][room + 1]) if room >= 0 else (0, 0)
+        half = len(twin) // 2
+        before = (
+            Before(q, {i: q[i] for i in range(lo, hi)}),
+            Before(best, {room: best[room]} if room >= 0 else {}),
+            Before(twin, {j: twin[j] for i in range(lo, hi) for j in (i, half + i)} if half else {}),
+            list(self.state),
+        )
         self.state[loop.POS] = 0
         made = loop.run(self.kernel.graph, self.kernel.table, window, self.state, self.plan)
         consumed = self.state[loop.POS]
@@ -271,7 +293,7 @@ class Tracer:
             self.steps.append(self.step(before, window, walk))
         return consumed
 
-    def step(self, before: tuple[list[float], list[float], list[float], list[int]], window: list[int], walk: bool):
+    def step(self, before: tuple[Before, Before, Before, list[int]], window: list[int], walk: bool) -> TraceStep:
         q0, best0, twin0, state0 = before
         q, _, twin, _, _ = self.kernel.table
         state, rewards = self.state, self.rewards
@@ -308,7 +330,7 @@ class Tracer:
             other = n - own
             table_name = "A" if own == 0 else "B"
             old, new = twin0[own + move], twin[own + move]
-            assert all(twin[other + i] == twin0[other + i] for i in range(n))
+            assert twin[other + move] == twin0[other + move]
             ahead_values = tuple(twin0[other + i] for i in ahead_moves)
             ahead = 0.0
             if a_k > 0:
@@ -345,7 +367,7 @@ class Tracer:
             reward=r,
             old=old,
             new=new,
-            value=float(self.kernel.values()[move]),
+            value=q[move] * 0.5 if learner == loop.DOUBLE_Q else q[move],  # as Kernel.values() reports it
             ahead_moves=ahead_moves,
             ahead_values=ahead_values,
             ahead=ahead,
