@@ -89,9 +89,9 @@ def test_a_room_name_cannot_break_out_of_the_page():
 
 
 def grid(width, height):
-    from dusty_cli.run.generate import grid as make_grid
+    from plans import grid as grid_yaml
 
-    return parse_apartment(make_grid(width, height), source=f"grid{width}x{height}.yaml")
+    return parse_apartment(grid_yaml(width, height), source=f"grid{width}x{height}.yaml")
 
 
 def test_above_the_room_limit_the_page_keeps_drawing_curve_and_verdict():
