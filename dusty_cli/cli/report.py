@@ -9,7 +9,6 @@ from dusty_cli.cli.options import (
     DEFAULT_POLICY,
     TRAINING_SETTINGS,
     ApartmentArg,
-    Kernel,
     KernelOpt,
     checked,
     command,
@@ -17,6 +16,7 @@ from dusty_cli.cli.options import (
 )
 from dusty_cli.cli.output import console, interruptible, progress
 from dusty_cli.errors import DustyError, UsageError
+from dusty_cli.learning.kernel_names import KernelName
 
 
 def check_out(out: Path, apartment: Path) -> None:
@@ -47,7 +47,7 @@ def report_command(
             help="Also train N runs (streams spawned from --seed) and draw every run's learning curve and their median.",
         ),
     ] = None,
-    kernel: KernelOpt = Kernel.AUTO,
+    kernel: KernelOpt = KernelName.AUTO,
     policy: Annotated[Path, typer.Option("--policy", help="Where to save the trained policy.")] = DEFAULT_POLICY,
     no_save: Annotated[bool, typer.Option("--no-save", help="Save no policy (the saved one stays as it is).")] = False,
 ) -> None:
