@@ -7,6 +7,7 @@ environment, so ``gymnasium.make("dusty_cli.gym:dusty/Apartment-v0", apartment=P
 
 from __future__ import annotations
 
+from copy import deepcopy
 from dataclasses import replace
 from pathlib import Path
 from typing import Any, SupportsFloat
@@ -17,7 +18,7 @@ from numpy.typing import NDArray
 try:
     import gymnasium
     from gymnasium import spaces
-    from gymnasium.envs.registration import WrapperSpec
+    from gymnasium.envs.registration import EnvSpec, WrapperSpec
     from gymnasium.wrappers import TimeLimit
 except ModuleNotFoundError as missing:  # pragma: no cover - exercised without the extra only
     raise ModuleNotFoundError(
@@ -337,6 +338,10 @@ def _frame(scene: Any, room: int) -> NDArray[np.uint8]:
 # Registration
 
 
+DEFAULT_TIME_LIMIT = WrapperSpec("DefaultTimeLimit", "dusty_cli.gym:default_time_limit", {})
+"""The wrapper ``gymnasium.make`` adds to every ``dusty/Apartment-v0``: ``default_time_limit``."""
+
+
 def warn_after_end(how: str, warned: bool) -> bool:
     """Warn, once an episode, of a step after it ended, as Gymnasium's own environments do; True: warned."""
     if not warned:
@@ -355,6 +360,16 @@ class ApartmentTimeLimit(TimeLimit[Any, Any]):
     def __init__(self, env: gymnasium.Env[Any, Any], max_episode_steps: int) -> None:
         super().__init__(env, max_episode_steps)
         self.truncated = self.warned = False
+
+    @property  # gymnasium.Env declares spec an attribute, its wrappers (TimeLimit too) a property
+    def spec(self) -> EnvSpec | None:  # type: ignore[override]
+        """``TimeLimit``'s spec, which names this wrapper too, so that ``gymnasium.make(env.spec)`` makes it again."""
+        spec = super().spec
+        if spec is None or DEFAULT_TIME_LIMIT in spec.additional_wrappers:
+            return spec
+        spec = deepcopy(spec)
+        spec.additional_wrappers += (DEFAULT_TIME_LIMIT,)
+        return spec
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
         if isinstance(self.unwrapped, ApartmentEnv):
@@ -388,11 +403,7 @@ def default_time_limit(env: gymnasium.Env[Any, Any]) -> gymnasium.Env[Any, Any]:
 
 
 if ENV_ID not in gymnasium.registry:
-    gymnasium.register(
-        id=ENV_ID,
-        entry_point="dusty_cli.gym:ApartmentEnv",
-        additional_wrappers=(WrapperSpec("DefaultTimeLimit", "dusty_cli.gym:default_time_limit", {}),),
-    )
+    gymnasium.register(id=ENV_ID, entry_point="dusty_cli.gym:ApartmentEnv", additional_wrappers=(DEFAULT_TIME_LIMIT,))
 
 __all__ = [
     "ENV_ID",

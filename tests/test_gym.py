@@ -329,8 +329,9 @@ def test_a_step_after_the_episode_ended_warns_once_as_gymnasiums_own_environment
         assert [str(w.message).count("already returned truncated = True") for w in caught] == [1]
 
 
-def test_a_first_reset_that_raises_leaves_the_made_environment_usable():
-    env = make()
+@pytest.mark.parametrize("made", ["by id", "from its own spec"])
+def test_a_first_reset_that_raises_leaves_the_made_environment_usable(made):
+    env = make() if made == "by id" else gymnasium.make(make().spec)
     with pytest.raises(UsageError):
         env.reset(options={"start": "attic"})
     with pytest.raises(UsageError):
