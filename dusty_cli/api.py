@@ -21,7 +21,7 @@ from dusty_cli import run
 from dusty_cli.errors import ArgumentTypeError, NoBestMove, NoDoor, PolicyError, SettingsError, UnknownRoom
 from dusty_cli.learning import policy as policies
 from dusty_cli.learning.by_name import next_by_name, q_by_name, route_names
-from dusty_cli.learning.kernels import Kernel
+from dusty_cli.learning.kernel_names import Kernel
 from dusty_cli.learning.solver import Convergence
 from dusty_cli.model.apartment import Apartment, ByName
 from dusty_cli.model.settings import SETTING_NAMES, Decay, Learner, Settings, check_setting

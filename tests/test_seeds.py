@@ -14,11 +14,13 @@ from dusty_cli.run.common import spawned
 
 
 def same(first, second) -> bool:
-    return (
-        np.array_equal(first.q, second.q)
-        and (first.steps, first.episodes, first.curve, first.stopped_early, first.earned)
-        == (second.steps, second.episodes, second.curve, second.stopped_early, second.earned)
-    )
+    return np.array_equal(first.q, second.q) and (
+        first.steps,
+        first.episodes,
+        first.curve,
+        first.stopped_early,
+        first.earned,
+    ) == (second.steps, second.episodes, second.curve, second.stopped_early, second.earned)
 
 
 @pytest.mark.parametrize("kernel", ["python", "compiled"])
@@ -56,8 +58,9 @@ def test_stopping_early_stops_the_processes():
 @pytest.mark.parametrize("command", [["train", "--seeds", "5"], ["compare", "--seeds", "3", "--learners", "q,sarsa"]])
 @pytest.mark.parametrize("json", [[], ["--json"]])
 def test_the_commands_print_the_same_bytes_with_processes(runner, workdir, monkeypatch, command, json):
-    from dusty_cli.cli import app
     from plans import grid
+
+    from dusty_cli.cli import app
 
     (workdir / "grid.yaml").write_text(grid(5, 4, seed=2), encoding="utf-8")
     argv = [command[0], "grid.yaml", *command[1:], "--episodes", "400", "--epsilon", "0.5", *json]

@@ -16,7 +16,7 @@ never changes a result. numpy is imported only when a stream is made.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from dusty_cli.learning.loop import UNIT, pick  # they live with the loop, so that numba's cache sees their changes
 
@@ -51,6 +51,7 @@ class Draws:
         self._shift = np.uint64(11)
         self._bits = np.random.PCG64(seed)
         self._next = min(FIRST_CHUNK, CHUNK)
+        self._ahead: Any = None  # with ``prefetch``: the thread making the next chunk, and its future
         self.buffer: list[int] | NDArray[np.int64] = []
         self.pos = 0
 
@@ -76,12 +77,36 @@ class Draws:
         self.buffer = rest + self._fetch(size).tolist()
         self.pos = 0
 
+    def prefetch(self) -> None:
+        """From now on, make each next ``ARRAY_CHUNK`` of the array stream on a thread while the compiled loop
+        reads the one before (numpy's generator and the loop both run without the GIL): on a second core the
+        draws cost the loop nothing. The stream is the same; ``close`` stops the thread."""
+        if self._ahead is None:
+            from concurrent.futures import ThreadPoolExecutor
+
+            maker = ThreadPoolExecutor(1, thread_name_prefix="dusty-draws")
+            self._ahead = (maker, maker.submit(self._fetch, ARRAY_CHUNK))
+
+    def close(self) -> None:
+        """Stop the ``prefetch`` thread, if there is one."""
+        if self._ahead is not None:
+            maker, _ = self._ahead
+            self._ahead = None
+            maker.shutdown(wait=True, cancel_futures=True)
+
     def array(self, needed: int, wanted: int = 0) -> NDArray[np.int64]:
         """Like ``ensure``, for the compiled kernel: ``buffer`` becomes an int64 array. When it must fetch,
-        it fetches about ``wanted`` draws (at most ``ARRAY_CHUNK``); without a wish, the doubling chunks."""
+        it fetches about ``wanted`` draws (at most ``ARRAY_CHUNK``); without a wish, the doubling chunks;
+        after ``prefetch``, the chunk the thread made."""
         np = self._np
         buffer = self.buffer if isinstance(self.buffer, np.ndarray) else np.asarray(self.buffer, dtype=np.int64)
-        if len(buffer) - self.pos < needed:
+        if len(buffer) - self.pos < needed and self._ahead is not None:
+            maker, future = self._ahead
+            fresh = future.result()
+            self._ahead = (maker, maker.submit(self._fetch, ARRAY_CHUNK))
+            buffer = np.concatenate([buffer[self.pos :], fresh]) if self.pos < len(buffer) else fresh
+            self.pos = 0
+        elif len(buffer) - self.pos < needed:
             if wanted:
                 size = max(needed, min(wanted, ARRAY_CHUNK))
             else:

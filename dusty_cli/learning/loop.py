@@ -75,11 +75,16 @@ STEP = 3
 """Moves made in this episode."""
 CHOSEN = 4
 """SARSA's move chosen for the next step, or -1 (none yet)."""
+MOVE = 5
+"""The last move chosen in this call (the one updated), or -1 when the call made no move; written
+once, on return, so that it costs nothing per move (``dusty trace`` runs one move per call)."""
+TAKEN = 6
+"""The last move actually made in this call (the chosen one, unless the floor slipped), or -1."""
 
 
 def new_state() -> list[int]:
     """The state before the first episode of a plan (the caller sets ``POS``)."""
-    return [0, 0, -1, 0, -1]
+    return [0, 0, -1, 0, -1, -1, -1]
 
 
 def choose(stream, pos, q, best, tied, room, lo, k, epsilon):  # type: (Ints, int, Floats, Floats, Ints, int, int, int, float) -> tuple[int, int]
@@ -140,6 +145,7 @@ def learn(graph: Graph, table: Table, stream: Ints, state: Ints, plan: Plan) -> 
     plain = learner == Q_LEARNING
     pos, episode, room, step, chosen = state[POS], state[EPISODE], state[ROOM], state[STEP], state[CHOSEN]
     moves = 0
+    move = taken = -1
     while episode < len(alphas):
         if room < 0:  # a new episode: its start room
             if len(stream) - pos < MOST_DRAWS:
@@ -238,4 +244,6 @@ def learn(graph: Graph, table: Table, stream: Ints, state: Ints, plan: Plan) -> 
     state[ROOM] = room
     state[STEP] = step
     state[CHOSEN] = chosen
+    state[MOVE] = move
+    state[TAKEN] = taken
     return moves

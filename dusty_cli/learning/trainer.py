@@ -90,7 +90,7 @@ import numpy as np
 from dusty_cli.errors import DustyError
 from dusty_cli.learning import loop
 from dusty_cli.learning.draws import Draws
-from dusty_cli.learning.kernels import KERNELS
+from dusty_cli.learning.kernel_names import KERNEL_NAMES
 from dusty_cli.learning.solver import slip_per_room
 from dusty_cli.learning.values import max_error, normalize
 from dusty_cli.model.graph import reached, reverse
@@ -135,6 +135,22 @@ AUTO_COMPILED_MOVES = 4_000_000
 import and cached-compile load cost more than they save."""
 
 
+PREFETCH_DRAWS = 1 << 20
+"""Once a compiled run has read this many draws (tens of milliseconds of work), the rest are made on
+a thread ahead of the loop (``Draws.prefetch``), where a second core is free to make them."""
+
+
+@functools.cache
+def prefetch_pays() -> bool:
+    """Can this process run on two cores or more? (Looked up once per process.)"""
+    import os
+
+    try:
+        return len(os.sched_getaffinity(0)) > 1
+    except AttributeError:  # not on Linux
+        return (os.cpu_count() or 1) > 1
+
+
 @functools.cache
 def compiled_available() -> bool:
     """Is numba installed? (Looked up once per process.)"""
@@ -145,8 +161,8 @@ def compiled_available() -> bool:
 
 def choose_kernel(kernel: str, settings: Settings) -> str:
     """Resolve ``auto`` to ``python`` or ``compiled``; refuse ``compiled`` without numba."""
-    if kernel not in KERNELS:
-        raise DustyError(f"unknown kernel '{kernel}'; use one of {', '.join(KERNELS)}")
+    if kernel not in KERNEL_NAMES:
+        raise DustyError(f"unknown kernel '{kernel}'; use one of {', '.join(KERNEL_NAMES)}")
     if kernel == "compiled" and not compiled_available():
         raise DustyError("the compiled kernel needs numba; install it with: pip install 'dusty[fast]'")
     if kernel == "auto":
@@ -199,30 +215,33 @@ def train(
         rewards, settings, slip_per_room(slip, rewards.n_rooms), choose_kernel(kernel, settings), returns
     )
     draws = Draws(settings.seed if seed is None else seed)
-    checking = settings.until_converged or reference is not None or progress is not None
-    window = check_window(settings, rewards.n_rooms) if checking else settings.episodes
-    must_learn = leads_to_reward(rewards) if settings.until_converged else None
-    done = steps = 0
-    previous = np.zeros(rewards.n_moves)
-    curve = Curve()
-    stopped_early = False
-    while done < settings.episodes:
-        end = min(done + window, settings.episodes)
-        steps += learning.episodes(draws, settings, done, end)
-        done = end
-        if not checking:
-            continue
-        q = learning.values()
-        normalized = normalize(q)
-        if reference is not None:
-            curve.add(done, max_error(normalized, reference))
-        if progress is not None:
-            progress(done)
-        settled = bool(normalized.any()) and max_error(normalized, previous) < settings.tol
-        if settings.until_converged and settled and bool(np.all(q[must_learn] > 0)):
-            stopped_early = done < settings.episodes
-            break
-        previous = normalized
+    try:
+        checking = settings.until_converged or reference is not None or progress is not None
+        window = check_window(settings, rewards.n_rooms) if checking else settings.episodes
+        must_learn = leads_to_reward(rewards) if settings.until_converged else None
+        done = steps = 0
+        previous = np.zeros(rewards.n_moves)
+        curve = Curve()
+        stopped_early = False
+        while done < settings.episodes:
+            end = min(done + window, settings.episodes)
+            steps += learning.episodes(draws, settings, done, end)
+            done = end
+            if not checking:
+                continue
+            q = learning.values()
+            normalized = normalize(q)
+            if reference is not None:
+                curve.add(done, max_error(normalized, reference))
+            if progress is not None:
+                progress(done)
+            settled = bool(normalized.any()) and max_error(normalized, previous) < settings.tol
+            if settings.until_converged and settled and bool(np.all(q[must_learn] > 0)):
+                stopped_early = done < settings.episodes
+                break
+            previous = normalized
+    finally:
+        draws.close()
     return Training(
         q=learning.values(),
         steps=steps,
@@ -367,6 +386,8 @@ class Learning:
             wanted = 0
             if self.ended:
                 wanted = (self.drawn * (episodes - done)) // self.ended + (self.drawn // self.ended + 1) * 8
+            if self.drawn > PREFETCH_DRAWS and prefetch_pays():
+                draws.prefetch()
             stream = draws.array(loop.MOST_DRAWS, wanted)
             state[loop.POS] = before = draws.pos
             moves += self._learn(self.graph, self.table, stream, state, plan)
