@@ -65,7 +65,7 @@ def command_lines(files: dict[int, Path]) -> dict[str, Callable[[Path, Path], li
     """Each command as it is timed: (apartment file, scratch folder) -> its arguments after ``dusty``."""
 
     def sweep_file(path: Path, folder: Path) -> list[str]:
-        plan = folder / f"{path.stem}.sweep.yaml"
+        plan = path.with_name(f"{path.stem}.sweep.yaml")  # beside the apartment: the sweep names it relative to itself
         plan.write_text(
             f"apartments: [{path.name}]\nsettings: {{episodes: {COMMAND_EPISODES}}}\nseeds: 1\n", encoding="utf-8"
         )
@@ -107,15 +107,20 @@ def every_command(sizes: tuple[int, ...], repeats: int, measured: Callable[..., 
         for size in sizes:
             width, height = grid_shape(size)
             path = folder / f"grid_{size}.yaml"
-            subprocess.run([*dusty, "generate", "grid", str(width), str(height), "--out", str(path)], check=True)
+            subprocess.run(
+                [*dusty, "generate", "grid", str(width), str(height), "--out", str(path)],
+                check=True,
+                capture_output=True,
+            )
             files[size] = path
         lines = command_lines(files)
+        measured([*dusty, "show", str(files[sizes[0]])], str(folder))  # fills the bytecode cache, not timed
         for size, path in files.items():
             scratch = folder / f"work_{size}"
             scratch.mkdir()
             for label, argv in lines.items():
                 command = [*dusty, *argv(path, scratch)]
-                runs = [measured(command, str(scratch)) for _ in range(repeats)]
+                runs = [measured(command, str(folder)) for _ in range(repeats)]
                 results.setdefault(label, {})[size] = (
                     statistics.median(r[0] for r in runs),
                     statistics.median(r[1] for r in runs),
@@ -212,7 +217,7 @@ def mdptoolbox_mdp(rewards: Any) -> tuple[list[Any], Any]:
     """The same MDP in mdptoolbox's form: action j of room s is its j-th door (a room with fewer doors
     repeats its last one), one sparse S x S transition matrix per action, and R[s, j] that door's reward."""
     import numpy as np
-    from scipy.sparse import csr_matrix
+    from scipy.sparse import csc_matrix
 
     n, indptr = rewards.n_rooms, rewards.indptr
     degree = np.diff(indptr)
@@ -221,12 +226,12 @@ def mdptoolbox_mdp(rewards: Any) -> tuple[list[Any], Any]:
     transitions, reward = [], np.zeros((n, actions))
     for j in range(actions):
         move = indptr[:-1] + np.minimum(j, degree - 1)
-        transitions.append(csr_matrix((np.ones(n), (rows, rewards.target[move])), shape=(n, n)))
+        transitions.append(csc_matrix((np.ones(n), (rows, rewards.target[move])), shape=(n, n)))
         reward[:, j] = rewards.reward[move]
     return transitions, reward
 
 
-def versus_mdptoolbox(sizes: tuple[int, ...] = (10_000, 40_000)) -> list[str]:
+def versus_mdptoolbox(sizes: tuple[int, ...] = (10_000, 40_000), budget: float = 400.0) -> list[str]:
     """dusty's exact value iteration against mdptoolbox-hiive's ValueIteration, end to end from the reward graph."""
     try:
         from hiive.mdptoolbox.mdp import ValueIteration
@@ -246,14 +251,24 @@ def versus_mdptoolbox(sizes: tuple[int, ...] = (10_000, 40_000)) -> list[str]:
         "",
         "The same sparse MDP (rooms as states, doors as actions) solved by `dusty_cli.learning.solver.solve` and by "
         "mdptoolbox-hiive's `ValueIteration` (epsilon 1e-12, so that it stops within 1e-9 of the fixed point), end "
-        "to end from the reward graph: for mdptoolbox, building its transition matrices and rewards, its "
-        "constructor (which checks them) and `run()`. *largest difference* is over the rooms' values, V(s) = "
-        "max_a Q(s, a).",
+        "to end from the reward graph: for mdptoolbox, building its transition matrices (one scipy CSC matrix per "
+        "action) and rewards, its constructor and `run()`. Its constructor runs with `skip_check=True`: its check "
+        "of the matrices compares each sparse matrix with 0 densely (S x S booleans), 2.8 s at 400 rooms on this "
+        "machine and gigabytes at 40,000. *largest difference* is over the rooms' values, V(s) = max_a Q(s, a).",
         "",
         "| rooms | dusty s | mdptoolbox s (build / constructor / run) | dusty faster | largest difference |",
+    ]
+    theirs = 0.0
+    out += [
         "| ---: | ---: | ---: | ---: | ---: |",
     ]
-    for size in sizes:
+    for number, size in enumerate(sizes):
+        if number and theirs * (size / sizes[number - 1]) ** 2 > budget:  # its constructor grows as rooms squared
+            out.append(
+                f"| {size:,} | not run: mdptoolbox took {theirs:.0f} s at {sizes[number - 1]:,} rooms, its constructor "
+                f"grows as the rooms squared (about {theirs * (size / sizes[number - 1]) ** 2:.0f} s here) | | | |"
+            )
+            continue
         width, height = grid_shape(size)
         rewards = grid_rewards(width, height, generated_dusty(width, height))
         start = time.perf_counter()
@@ -262,7 +277,7 @@ def versus_mdptoolbox(sizes: tuple[int, ...] = (10_000, 40_000)) -> list[str]:
         start = time.perf_counter()
         transitions, reward = mdptoolbox_mdp(rewards)
         built = time.perf_counter()
-        toolbox = ValueIteration(transitions, reward, 0.95, epsilon=1e-12, max_iter=100_000)
+        toolbox = ValueIteration(transitions, reward, 0.95, epsilon=1e-12, max_iter=100_000, skip_check=True)
         made = time.perf_counter()
         toolbox.run()
         ran = time.perf_counter()
@@ -287,7 +302,9 @@ def until_converged(
     with tempfile.TemporaryDirectory(prefix="dusty-bench-converge-") as name:
         folder = Path(name)
         path = folder / "grid.yaml"
-        subprocess.run([*dusty, "generate", "grid", str(side), str(side), "--out", str(path)], check=True)
+        subprocess.run(
+            [*dusty, "generate", "grid", str(side), str(side), "--out", str(path)], check=True, capture_output=True
+        )
         command = [*dusty, "train", str(path), "--until-converged", "--episodes", str(cap), "--json"]
         command += ["--out", str(folder / "policy.json")]
         out_file = folder / "out.json"
@@ -297,11 +314,39 @@ def until_converged(
         seconds = time.perf_counter() - start
         report = json.loads(out_file.read_text(encoding="utf-8"))
     convergence = report.get("convergence", {})
+    checks, check_s = check_cost(side, int(convergence.get("episodes_run", 0)))
     return [
         f"### Until converged: a {side} x {side} grid",
         "",
         f"`dusty train grid.yaml --until-converged --episodes {cap:,} --json` end to end (one run): "
         f"{seconds:.1f} s wall; it ran {convergence.get('episodes_run', '?'):,} episodes and is optimal from "
-        f"{convergence.get('optimal_rooms', '?'):,} of {convergence.get('rooms', '?'):,} rooms.",
+        f"{convergence.get('optimal_rooms', '?'):,} of {convergence.get('rooms', '?'):,} rooms. Its {checks:,} "
+        f"checks (the learning curve and the stopping rule, once per window of 10 x rooms episodes) cost "
+        f"{check_s * 1000:.1f} ms each, measured apart on tables of this size: {checks * check_s:.2f} s in all, "
+        f"{100 * checks * check_s / seconds:.2f}% of the run (target: at most 5%).",
         "",
     ]
+
+
+def check_cost(side: int, episodes: int) -> tuple[int, float]:
+    """How many checks a run of ``episodes`` on a side x side grid makes, and what one costs (median of 5)."""
+    import numpy as np
+
+    from dusty_cli.learning.trainer import check_window, leads_to_reward
+    from dusty_cli.learning.values import max_error, normalize
+    from dusty_cli.model.settings import Settings
+
+    rewards = grid_rewards(side, side, (0,))
+    window = check_window(Settings(until_converged=True), rewards.n_rooms)
+    q = np.random.default_rng(0).random(rewards.n_moves)
+    reference, previous, must_learn = normalize(q), normalize(q[::-1].copy()), leads_to_reward(rewards)
+    times = []
+    for _ in range(5):
+        start = time.perf_counter()
+        values = np.array(q, dtype=np.float64)  # Learning.values()
+        normalized = normalize(values)
+        max_error(normalized, reference)
+        max_error(normalized, previous)
+        bool(np.all(values[must_learn] > 0))
+        times.append(time.perf_counter() - start)
+    return max(1, episodes // window), statistics.median(times)
