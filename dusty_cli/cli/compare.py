@@ -1,5 +1,6 @@
 """``dusty compare``: several learners on one apartment, each over the same spawned streams, in one table."""
 
+from pathlib import Path
 from typing import Annotated, Any
 
 import typer
@@ -20,7 +21,7 @@ from dusty_cli.cli.output import console, interruptible, print_json
 from dusty_cli.errors import UsageError
 from dusty_cli.learning.kernel_names import KernelName
 
-PlotOpt = plot_option("Also draw each learner's median learning curve, side by side, as SVG.")
+PlotOpt = Annotated[Path | None, plot_option("Also draw each learner's median learning curve, side by side, as SVG.")]
 
 
 def learner_list(text: str) -> tuple[str, ...]:

@@ -32,14 +32,14 @@ class DustyCommand(TyperCommand):
     """A command whose usage line names its arguments in plain words (``dusty train [OPTIONS] APARTMENT``)
     and whose help shows every default one way, ``[default: …]``."""
 
-    def get_help(self, ctx: typer.Context) -> str:
+    def get_help(self, ctx: Any) -> str:  # a click Context (typer brings its own click)
         return re.sub(r"\[default:(\s+)\(([^)]*)\)\]", r"[default:\1\2]", super().get_help(ctx))
 
-    def collect_usage_pieces(self, ctx: typer.Context) -> list[str]:
+    def collect_usage_pieces(self, ctx: Any) -> list[str]:
         pieces = [self.options_metavar] if self.options_metavar else []
         for param in self.get_params(ctx):
             if param.param_type_name == "argument":
-                name = param.metavar or param.human_readable_name
+                name = str(param.metavar or getattr(param, "human_readable_name", param.name))
                 pieces.append(name if param.required else f"[{name.strip('[]')}]")
         return pieces
 
@@ -95,7 +95,7 @@ def setting_option(name: str) -> Any:
     if name in CHOICES:
         choices = "|".join(CHOICES[name])
         option = typer.Option(flag(name), help=DOCS[name], parser=checked(name), metavar=f"<{choices}>")
-        return Annotated[CHOICES[name], option]  # type: ignore[valid-type]
+        return Annotated[CHOICES[name], option]
     if isinstance(default, bool):
         return Annotated[bool, typer.Option(f"{flag(name)}/--no-{flag(name)[2:]}", help=DOCS[name])]
     kind, metavar = (int, "<int>") if name in ("episodes", "max_steps", "seed", "check_every") else (float, "<float>")
@@ -180,14 +180,11 @@ def complete_apartment(incomplete: str) -> list[str]:
 
 
 def apartment_argument(help: str = "The apartment YAML file.") -> Any:
-    """The APARTMENT argument (with completion of apartment files), with ``help``."""
-    return Annotated[
-        Path,
-        typer.Argument(help=help, show_default=False, metavar="APARTMENT", autocompletion=complete_apartment),
-    ]
+    """The APARTMENT argument (with completion of apartment files), with ``help``: ``Annotated[Path, ...]``."""
+    return typer.Argument(help=help, show_default=False, metavar="APARTMENT", autocompletion=complete_apartment)
 
 
-ApartmentArg = apartment_argument()
+ApartmentArg = Annotated[Path, apartment_argument()]
 RoutesOpt = Annotated[
     Routes,
     typer.Option(
@@ -198,11 +195,11 @@ RoutesOpt = Annotated[
 
 
 def json_option(help: str = "Print the result as JSON instead of text.") -> Any:
-    """The ``--json`` switch, with ``help``."""
-    return Annotated[bool, typer.Option("--json", help=help)]
+    """The ``--json`` switch, with ``help``: ``Annotated[bool, ...]``."""
+    return typer.Option("--json", help=help)
 
 
-JsonOpt = json_option()
+JsonOpt = Annotated[bool, json_option()]
 KernelOpt = Annotated[
     KernelName,
     typer.Option(
@@ -212,8 +209,9 @@ KernelOpt = Annotated[
 
 
 def plot_option(help: str) -> Any:
-    """The ``--plot FILE.svg`` option, with ``help`` saying what its chart shows; see ``check_plot``."""
-    return Annotated[Path | None, typer.Option("--plot", metavar="FILE.svg", show_default=False, help=help)]
+    """The ``--plot FILE.svg`` option, with ``help`` saying what its chart shows; see ``check_plot``.
+    A command declares ``Annotated[Path | None, plot_option("...")]``."""
+    return typer.Option("--plot", metavar="FILE.svg", show_default=False, help=help)
 
 
 def check_plot(plot: Path | None, source: Path, *, chart: str, source_kind: str) -> None:

@@ -1,5 +1,8 @@
 """``dusty show``: what dusty understood of an apartment file; nothing is trained."""
 
+from pathlib import Path
+from typing import Annotated
+
 import typer
 
 from dusty_cli.cli.options import apartment_argument, command, json_option
@@ -7,8 +10,8 @@ from dusty_cli.cli.output import console
 
 
 def show_command(
-    apartment: apartment_argument("The apartment YAML file to check."),  # type: ignore[valid-type]
-    as_json: json_option("Print the same facts as JSON instead of text.") = False,  # type: ignore[valid-type]
+    apartment: Annotated[Path, apartment_argument("The apartment YAML file to check.")],
+    as_json: Annotated[bool, json_option("Print the same facts as JSON instead of text.")] = False,
 ) -> None:
     """Check APARTMENT and print what dusty understood: rooms, doors, the reward matrix R, warnings.
 

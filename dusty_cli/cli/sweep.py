@@ -14,7 +14,9 @@ from dusty_cli.learning.kernel_names import KernelName
 
 SCHEDULER_ENV = "DUSTY_SCHEDULER"
 
-PlotOpt = plot_option("Also draw the summary as an SVG chart: per combination, the runs' largest error.")
+PlotOpt = Annotated[
+    Path | None, plot_option("Also draw the summary as an SVG chart: per combination, the runs' largest error.")
+]
 
 
 def sweep_command(

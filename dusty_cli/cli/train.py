@@ -27,7 +27,9 @@ from dusty_cli.learning.kernel_names import KernelName
 if TYPE_CHECKING:
     from dusty_cli.model.apartment import Apartment
 
-PlotOpt = plot_option("Also write the learning curve as an SVG chart (with --seeds: every run and the median).")
+PlotOpt = Annotated[
+    Path | None, plot_option("Also write the learning curve as an SVG chart (with --seeds: every run and the median).")
+]
 
 
 @with_settings(*TRAINING_SETTINGS)

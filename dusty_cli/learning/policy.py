@@ -28,6 +28,8 @@ if TYPE_CHECKING:
     from dusty_cli.learning.policy_file import peek_apartment as peek_apartment
     from dusty_cli.learning.policy_file import policy_text as policy_text
     from dusty_cli.learning.policy_file import save_policy as save_policy
+    from dusty_cli.learning.solver import Convergence
+    from dusty_cli.learning.trainer import Training
     from dusty_cli.model.apartment import Apartment
 
 DECIMALS = 4
@@ -83,10 +85,12 @@ class Policy:
     """Each room's ``(x, y)`` from the apartment file, if it gave them (for the map of a grid plan)."""
     quality: Mapping[str, Any] | None = None
     """How the table compared with the exact one when it was trained (``Convergence.as_dict``), if it was."""
-    _norm: dict = field(default_factory=dict, repr=False)
+    _norm: dict[str, Any] = field(default_factory=dict, repr=False)
 
     @classmethod
-    def from_training(cls, apartment, training, settings: Settings, convergence=None) -> Policy:
+    def from_training(
+        cls, apartment: Apartment, training: Training, settings: Settings, convergence: Convergence | None = None
+    ) -> Policy:
         """The policy a training run learned; ``convergence`` (if the run was compared) is kept as its quality."""
         return cls.from_values(
             apartment,
@@ -100,7 +104,7 @@ class Policy:
     @classmethod
     def from_values(
         cls,
-        apartment,
+        apartment: Apartment,
         q: np.ndarray,
         settings: Settings,
         *,
@@ -144,7 +148,8 @@ class Policy:
         """Q / max Q per move; all zeros while nothing has been learned."""
         if "q" not in self._norm:
             self._norm["q"] = normalize(self.q)
-        return self._norm["q"]
+        values: np.ndarray = self._norm["q"]
+        return values
 
     def row(self, room: int) -> dict[int, float]:
         """Normalized value of each move out of ``room``, keyed by target room."""
@@ -181,7 +186,8 @@ class Policy:
             following = np.full(self.n_rooms, -1, dtype=np.int64)
             following[chosen] = self.target[slots[chosen]]
             self._norm["next"] = following.tolist()
-        return self._norm["next"]
+        chosen_next: list[int] = self._norm["next"]
+        return chosen_next
 
     def path(self, start: int) -> tuple[tuple[int, ...], str]:
         """The rooms of the greedy walk from ``start`` and its outcome (see ``Route``); O(its length)."""
@@ -214,7 +220,8 @@ class Policy:
     def _dusty_set(self) -> set[int]:
         if "dusty" not in self._norm:
             self._norm["dusty"] = set(self.dusty)
-        return self._norm["dusty"]
+        dusty: set[int] = self._norm["dusty"]
+        return dusty
 
     def routes(self) -> list[Route]:
         return [self.route(room) for room in range(self.n_rooms)]

@@ -12,6 +12,7 @@ import json
 import math
 import os
 import stat
+from collections.abc import Callable
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
@@ -222,13 +223,13 @@ def _as_typed(source: str | None) -> str | None:
     return os.path.abspath(source) if source else None
 
 
-def _int_array(value: Any, bad, what: str) -> np.ndarray:
+def _int_array(value: Any, bad: Callable[[str], PolicyError], what: str) -> np.ndarray:
     if not isinstance(value, list) or not all(isinstance(v, int) and not isinstance(v, bool) for v in value):
         raise bad(f"{what} must be a list of whole numbers")
     return np.asarray(value, dtype=np.int64)
 
 
-def _positions(value: Any, n_rooms: int, bad) -> tuple[tuple[float, float], ...] | None:
+def _positions(value: Any, n_rooms: int, bad: Callable[[str], PolicyError]) -> tuple[tuple[float, float], ...] | None:
     """A policy's optional 'positions': one finite [x, y] per room."""
     if value is None:
         return None

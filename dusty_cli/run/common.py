@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -25,7 +25,7 @@ def settings_for(apartment: Apartment, flags: Mapping[str, Any] | None = None) -
     return resolve(flags, apartment.training, apartment.training_places, apartment.source)
 
 
-def spawned(seed: int, count: int):
+def spawned(seed: int, count: int) -> Iterator[np.random.SeedSequence]:
     """The streams ``SeedSequence(seed).spawn(count)`` gives, made one at a time (memory stays flat)."""
     for index in range(count):
         yield spawned_child(seed, index)

@@ -18,7 +18,7 @@ from dusty_cli.learning.trainer import check_window
 from dusty_cli.learning.trainer import train as train_q
 from dusty_cli.learning.values import max_error, normalize
 from dusty_cli.model.apartment import Apartment
-from dusty_cli.model.settings import Settings
+from dusty_cli.model.settings import Learner, Settings
 from dusty_cli.run.common import apartment_of, settings_for, spawned
 
 # ----------------------------------------------------------------------------
@@ -95,16 +95,11 @@ def compare_learners(
     exact = normalize(q_star.q)
     results, judged = [], None
     for learner in learners:
-        settings = replace(base, learner=learner)
+        settings = replace(base, learner=Learner(learner))
         own, name = reference(rewards, settings, slip, q_star=q_star)
         own_normalized = normalize(own.q)
-        arrays = [
-            np.zeros(count),
-            np.zeros(count),
-            np.zeros(count, dtype=np.int64),
-            np.zeros(count, dtype=np.int64),
-            np.zeros(count),
-        ]
+        own_errors, q_star_errors, returns = np.zeros(count), np.zeros(count), np.zeros(count)
+        optimal, episodes = np.zeros(count, dtype=np.int64), np.zeros(count, dtype=np.int64)
         curves = []
         for index, child in enumerate(spawned(settings.seed, count)):
             training = train_q(
@@ -120,16 +115,13 @@ def compare_learners(
                 curves.append(training.curve)
             judged = compare(rewards, training.q, q_star.q, training.episodes, apartment.dusty)
             learned = normalize(training.q)
-            row = (
-                max_error(learned, own_normalized),
-                max_error(learned, exact),
-                judged.optimal_rooms,
-                training.episodes,
-                training.earned / training.episodes,
-            )
-            for values, value in zip(arrays, row):
-                values[index] = value
-        results.append(LearnerRuns(str(settings.learner), name, *arrays, tuple(curves) if keep_curves else None))
+            own_errors[index], q_star_errors[index] = max_error(learned, own_normalized), max_error(learned, exact)
+            optimal[index], episodes[index] = judged.optimal_rooms, training.episodes
+            returns[index] = training.earned / training.episodes
+        kept = tuple(curves) if keep_curves else None
+        results.append(
+            LearnerRuns(str(settings.learner), name, own_errors, q_star_errors, optimal, episodes, returns, kept)
+        )
     assert judged is not None  # at least one learner and one run
     window = check_window(base, rewards.n_rooms)
     return CompareReport(apartment, base, count, judged.reaching_rooms, judged.cannot_reach, window, tuple(results))

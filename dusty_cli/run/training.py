@@ -96,7 +96,7 @@ def train(
     convergence = None
     if exact is not None:
         convergence = compare(rewards, training.q, exact.q, training.episodes, apartment.dusty)
-        if own is not exact:
+        if own is not None and own is not exact:
             convergence = replace(convergence, max_error=max_error(normalize(training.q), normalize(own.q)))
     policy = Policy.from_training(apartment, training, settings, convergence)
     replaced = None
@@ -151,7 +151,7 @@ def advice(
 def round_up(value: int) -> int:
     """``value`` rounded up to two significant digits, so advice reads like a person's."""
     scale = 10 ** max(0, len(str(value)) - 2)
-    return -(-value // scale) * scale
+    return int(-(-value // scale) * scale)
 
 
 def farthest_dust(apartment: Apartment) -> int:

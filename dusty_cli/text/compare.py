@@ -5,6 +5,7 @@ Reads a ``run.CompareReport``; the Console is passed in, as everywhere in dusty.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
@@ -12,22 +13,25 @@ from rich import box
 from rich.console import Console
 from rich.table import Table
 
+from dusty_cli.model.settings import Learner
 from dusty_cli.text.lines import Line, plural
 from dusty_cli.text.render import min_median_max
 from dusty_cli.text.summary import settings_text
 from dusty_cli.text.tables import column_blocks, print_matrix
 
 if TYPE_CHECKING:
+    import numpy as np
+
     from dusty_cli.run import CompareReport
 
 
-def spread(values) -> dict[str, float]:
+def spread(values: np.ndarray) -> dict[str, float]:
     """Min, median and max of an array of numbers, by name (for JSON)."""
     low, middle, high = min_median_max(values)
     return {"min": low, "median": middle, "max": high}
 
 
-def _range(values, digits: int = 4) -> str:
+def _range(values: np.ndarray, digits: int = 4) -> str:
     low, _, high = min_median_max(values)
     return f"{low:,.{digits}f} – {high:,.{digits}f}"  # spaces: a narrow column wraps at the dash, not in a number
 
@@ -62,10 +66,12 @@ def compare_tables(console: Console, report: CompareReport) -> list[tuple[list[T
             ]
         )
     learners = [runs.learner for runs in report.learners]
+
+    def maker(columns: tuple[str, ...], rows: list[list[str]]) -> Callable[[str, int, int], Table]:
+        return lambda name, start, stop: _table(name, learners, columns, rows, start, stop)
+
     return [
-        column_blocks(
-            console, title, len(columns), lambda name, a, b, c=columns, r=rows: _table(name, learners, c, r, a, b)
-        )
+        column_blocks(console, title, len(columns), maker(columns, rows))
         for title, columns, rows in (
             ("Medians over the runs", MEDIANS, medians),
             ("Spread over the runs (min – max)", SPREADS, spreads),
@@ -89,7 +95,7 @@ def _table(
 def print_compare(console: Console, report: CompareReport) -> None:
     """The text output of ``dusty compare``."""
     settings = report.settings
-    shared = replace(settings, learner="q")  # every learner runs them; the table names the learners
+    shared = replace(settings, learner=Learner.Q)  # every learner runs them; the table names the learners
     console.print(Line(settings_text(report.apartment, shared, report.window)), soft_wrap=True)
     console.print(
         Line(

@@ -11,6 +11,7 @@ import statistics
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
 from rich.console import Console
 from rich.style import Style
 from rich.table import Table
@@ -241,7 +242,7 @@ def print_seeds(console: Console, report: SeedsReport) -> None:
     console.print(Line(f"Largest error: min {low:.4f}, median {middle:.4f}, max {high:.4f}."), soft_wrap=True)
 
 
-def min_median_max(values) -> tuple[float, float, float]:
+def min_median_max(values: np.ndarray) -> tuple[float, float, float]:
     """Min, median and max of an array of numbers (the spread of a set of runs)."""
     return float(values.min()), float(statistics.median(values.tolist())), float(values.max())
 
