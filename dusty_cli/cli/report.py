@@ -17,13 +17,14 @@ from dusty_cli.cli.options import (
 from dusty_cli.cli.output import console, interruptible, progress
 from dusty_cli.errors import DustyError, UsageError
 from dusty_cli.learning.kernel_names import KernelName
+from dusty_cli.reading.files import same_file
 
 
 def check_out(out: Path, apartment: Path) -> None:
     """Refuse a page name that is the apartment itself, a folder, or in a folder that is a file, before training."""
     if out.suffix.lower() not in (".html", ".htm"):
         raise UsageError(f"--out {out}: the report is an HTML page; end the name with .html")
-    if out.resolve() == apartment.resolve():
+    if same_file(out, apartment):
         raise UsageError(f"--out {out}: is the apartment file itself; choose another name for the page")
     if out.is_dir():
         raise DustyError(f"{out}: is a directory; give the page a file name with --out")
@@ -59,9 +60,10 @@ def report_command(
     rooms it keeps the drawing, the curve and the verdict. It asks no network for anything.
     """
     from dusty_cli.drawing.html import page
-    from dusty_cli.reading.files import write_atomic
+    from dusty_cli.reading.files import cannot_write, write_atomic
     from dusty_cli.run import report as reporting
     from dusty_cli.text import lines
+    from dusty_cli.text.messages import wrote_report_text
     from dusty_cli.text.trace import page_words
 
     check_out(out, apartment)
@@ -73,9 +75,8 @@ def report_command(
     try:
         write_atomic(out, page(made, page_words(made)))
     except OSError as error:
-        raise DustyError(f"{out}: cannot write the page ({error.strerror}); choose another place with --out") from None
-    saved = f"; policy saved to {made.run.saved_to}" if made.run.saved_to else ""
-    console().print(f"dusty report: wrote {out} ({made.run.apartment.name}){saved}", highlight=False, soft_wrap=True)
+        raise DustyError(cannot_write(out, "the page", error, "choose another place with --out")) from None
+    console().print(wrote_report_text(str(out), made.run), highlight=False, soft_wrap=True)
 
 
 def register(app: typer.Typer) -> None:

@@ -15,6 +15,7 @@ if TYPE_CHECKING:
     from dusty_cli.learning.policy import Policy
     from dusty_cli.model.apartment import Apartment
     from dusty_cli.run.picture import DrawReport, PolicyOfAnotherApartment
+    from dusty_cli.run.training import TrainReport
 
 
 def stale_text(policy: Policy) -> str:
@@ -79,3 +80,9 @@ def generated_text(path: str, rooms: int, doors: int, dust: Sequence[str]) -> st
     from dusty_cli.names import listing
 
     return f"Wrote {path}: {plural(rooms, 'room')}, {plural(doors, 'door')}, dust in {listing(list(dust))}."
+
+
+def wrote_report_text(path: str, run: TrainReport) -> str:
+    """What ``dusty report`` wrote (and where the policy went, when it was saved)."""
+    saved = f"; policy saved to {run.saved_to}" if run.saved_to else ""
+    return f"dusty report: wrote {path} ({run.apartment.name}){saved}"
