@@ -133,3 +133,22 @@ def test_convergence_md_shows_the_traces_real_output(runner):
     printed = "\n".join(line.rstrip() for line in result.stdout.splitlines()) + "\n"
     assert shown in printed
     assert "= 1·(0 + 0.95·0) = 0\n" in shown and "= 1·(0 + 0.95·1) = 0.95\n" in shown
+
+
+def test_a_terminal_that_cannot_encode_gets_the_trace_in_ascii():
+    import os
+    import subprocess
+    import sys
+
+    from conftest import ROOT
+
+    env = {**os.environ, "PYTHONIOENCODING": "ascii", "COLUMNS": "120", "PYTHONPATH": str(ROOT)}
+    done = subprocess.run(
+        [sys.executable, "-m", "dusty_cli", "trace", FIVE, "--walk", "hallway,bedroom"],
+        capture_output=True,
+        text=True,
+        env=env,
+        check=False,
+    )
+    assert done.returncode == 0 and done.stderr == "" and done.stdout.isascii()
+    assert "Q(hallway, bedroom) = (1 - 0.8).0 + 0.8.(0 + 0.95.max[Q(bedroom, hallway)" in done.stdout

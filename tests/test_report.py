@@ -107,3 +107,16 @@ def test_above_the_room_limit_the_page_keeps_drawing_curve_and_verdict():
     bigger = made(grid(60, 50), {"episodes": 200})[1]
     per_room = (len(bigger.encode()) - len(html.encode())) / (60 * 50 - len(apartment.rooms))
     assert per_room < 40 and len(html.encode()) - len(apartment.rooms) * per_room < 100_000
+
+
+def chain(n):
+    rooms = [f"r{i}" for i in range(n)]
+    doors = ", ".join(f"[r{i}, r{i + 1}]" for i in range(n - 1))
+    return parse_apartment(f"rooms: [{', '.join(rooms)}]\ndoors: [{doors}]\ndusty: [r{n - 1}]\n", source="chain.yaml")
+
+
+def test_an_apartment_that_cannot_be_drawn_still_gets_its_page():
+    result, html = made(chain(600), {"episodes": 50})
+    assert result.scene is None and "give every room a position" in (result.no_drawing or "")
+    assert 'id="no-drawing"' in html and 'id="episodes"' in html and 'id="q-table"' in html
+    assert embedded(html)["centers"] is None

@@ -163,3 +163,21 @@ def test_the_json_in_the_page_is_the_runs(opened, made):
     data = opened.evaluate("JSON.parse(document.getElementById('dusty-data').textContent)")
     assert data["rooms"] == list(made[2].run.apartment.rooms)
     assert json.dumps(data["routes"]) == json.dumps([list(r.rooms) for r in made[2].routes])
+
+
+def test_a_page_without_a_drawing_still_plays(browser, tmp_path):
+    from test_report import chain
+
+    result = report(chain(600), {"episodes": 50}, save_to=None)
+    path = tmp_path / "chain.html"
+    path.write_text(html_page(result, page_words(result)), encoding="utf-8")
+    page = browser.new_page()
+    problems = []
+    page.on("pageerror", lambda error: problems.append(str(error)))
+    page.on("console", lambda message: problems.append(message.text) if message.type == "error" else None)
+    page.goto(path.as_uri())
+    page.focus("#episodes")
+    page.keyboard.press("ArrowRight")
+    assert page.locator("#episodes-update").inner_text()
+    assert page.locator("#no-drawing").is_visible() and problems == []
+    page.close()

@@ -23,6 +23,7 @@ from dusty_cli.drawing.chart import curve_svg
 from dusty_cli.drawing.svg import scene_svg
 from dusty_cli.learning.values import normalize
 from dusty_cli.run.report import FULL_ROOMS, PageReport
+from dusty_cli.run.scene import Scene
 
 MATRIX_ROOMS = 30
 """Up to this many rooms a table is a matrix (in column blocks); above, one row per room lists its doors."""
@@ -124,6 +125,12 @@ def header(report: PageReport, words: Words) -> str:
 
 def drawing(report: PageReport) -> str:
     head = '<section id="drawing-section"><h2>The apartment</h2>'
+    if report.scene is None:
+        return (
+            f'{head}<div class="drawing" id="drawing"><p class="note" id="no-drawing">No drawing: '
+            f"{escape(report.no_drawing or '')}.</p></div>"
+            '<div class="info" id="room-info"></div><p class="status" id="route-text"></p></section>'
+        )
     if not report.full:
         return (
             f'{head}<div class="drawing" id="drawing"><canvas id="big-drawing" role="img" '
@@ -307,7 +314,7 @@ def page_data(report: PageReport, words: Words) -> dict[str, Any]:
     rewards = apartment.rewards
     dusty = set(apartment.dusty)
     if not report.full:
-        return {"big": big_drawing(report)}
+        return {"big": big_drawing(report.scene, apartment.dusty) if report.scene else None}
     data: dict[str, Any] = {"rooms": list(apartment.rooms), "dusty": [int(r in dusty) for r in range(rewards.n_rooms)]}
     routes = report.routes
     assert routes is not None and report.trace is not None
@@ -319,7 +326,7 @@ def page_data(report: PageReport, words: Words) -> dict[str, Any]:
         target=rewards.target.tolist(),
         norm=_rounded(normalize(report.run.policy.q)),
         exact=_rounded(normalize(report.exact.q)),
-        centers=[robot_spot(r, report.scene.kind) for r in report.scene.rooms],
+        centers=[robot_spot(r, report.scene.kind) for r in report.scene.rooms] if report.scene else None,
         routes=[list(route.rooms) for route in routes],
         outcomes=[route.outcome for route in routes],
         start=start,
@@ -345,19 +352,19 @@ def _rounded(values: np.ndarray) -> list[float]:
     return [round(float(v), 6) for v in values]
 
 
-def big_drawing(report: PageReport) -> dict[str, Any]:
+def big_drawing(scene: Scene, dusty: Sequence[int]) -> dict[str, Any]:
     """The scene's room boxes and fills, compact, for the canvas of an apartment above ``FULL_ROOMS``."""
     palette: dict[str, int] = {}
     boxes: list[float] = []
     fills: list[int] = []
-    for room in report.scene.rooms:
+    for room in scene.rooms:
         boxes += [round(room.x, 1), round(room.y, 1), round(room.width, 1), round(room.height, 1)]
         fills.append(palette.setdefault(room.fill, len(palette)))
     return {
-        "width": report.scene.width,
-        "height": report.scene.height,
+        "width": scene.width,
+        "height": scene.height,
         "boxes": [int(b) if b == int(b) else b for b in boxes],
         "fills": fills,
         "palette": list(palette),
-        "dusty": sorted(report.run.apartment.dusty),
+        "dusty": sorted(dusty),
     }

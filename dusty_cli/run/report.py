@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from dusty_cli import __version__
+from dusty_cli.errors import ApartmentError
 from dusty_cli.learning.policy import Policy, Route
 from dusty_cli.learning.solver import OPTIMAL_TOLERANCE
 from dusty_cli.model.settings import DEFAULTS, Settings
@@ -38,7 +39,8 @@ class PageReport:
     """Everything ``dusty report``'s page shows, computed; nothing here is HTML."""
 
     run: TrainReport
-    scene: Scene
+    scene: Scene | None
+    """The drawing's scene, or None when the apartment cannot be drawn (``no_drawing`` says why)."""
     exact: Policy
     """The exact solution, as a policy (the learned-vs-exact table)."""
     routes: tuple[Route, ...] | None
@@ -49,6 +51,7 @@ class PageReport:
     """With ``seeds``: every spawned run (their curves drawn with the median)."""
     command: str
     """The command that makes this page again."""
+    no_drawing: str | None = None
     version: str = __version__
 
     @property
@@ -77,7 +80,11 @@ def report(
     ran = train(apartment, flags, kernel=kernel, save_to=save_to, progress=progress)
     exact = solve(apartment, flags).policy
     full = apartment.rewards.n_rooms <= FULL_ROOMS
-    scene = build_scene(apartment, ran.policy, "the learned policy")
+    scene, no_drawing = None, None
+    try:
+        scene = build_scene(apartment, ran.policy, "the learned policy")
+    except ApartmentError as error:  # too many rooms to lay out, and no positions: the page goes on without it
+        no_drawing = str(error)
     routes = tuple(ran.policy.routes()) if full else None
     traced = trace(apartment, flags, first=PLAYER_EPISODES, moves=PLAYER_MOVES) if full else None
     spawned = train_seeds(apartment, flags, seeds, kernel=kernel, keep_curves=True) if seeds is not None else None
@@ -88,12 +95,21 @@ def report(
         routes=routes,
         trace=traced,
         seeds=spawned,
-        command=command_line(apartment.source, ran.settings, out, seeds, save_to is None),
+        command=command_line(apartment.source, ran.settings, out, seeds, save_to is None, save_to),
+        no_drawing=no_drawing,
     )
 
 
-def command_line(source: str, settings: Settings, out: str | Path, seeds: int | None, no_save: bool) -> str:
-    """``dusty report`` with every setting that is not the default, so that it makes the same page again."""
+def command_line(
+    source: str,
+    settings: Settings,
+    out: str | Path,
+    seeds: int | None,
+    no_save: bool,
+    policy: str | Path | None = None,
+) -> str:
+    """``dusty report`` with every setting that is not the default, so that it makes the same page again
+    (``policy``: where the policy was saved, named when it is not the default place)."""
     words = ["dusty", "report", source]
     for name, value in settings.as_dict().items():
         if name == "seed" or value != getattr(DEFAULTS, name):
@@ -107,6 +123,8 @@ def command_line(source: str, settings: Settings, out: str | Path, seeds: int | 
     words += ["--out", str(out)]
     if no_save:
         words.append("--no-save")
+    elif policy is not None and Path(policy) != Path(".dusty/policy.json"):
+        words += ["--policy", str(policy)]
     return " ".join(shlex.quote(word) for word in words)
 
 

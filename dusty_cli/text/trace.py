@@ -115,7 +115,7 @@ class Writer:
             made = self.rooms[self.target[step.taken]]
             p, u = value(step.slip), value(step.slip_draw)
             out.append(
-                f"{INDENT}slipped (u = {u} < {p}): went to {made}; the update goes to the chosen move"
+                f"{INDENT}slipped (u = {u} < slip {p}): a random door took it to {made}"
                 if step.slipped
                 else f"{INDENT}the floor held (u = {u} ≥ slip {p})"
             )

@@ -14,11 +14,12 @@
     return node;
   }
 
-  if (data.big) { drawBig(data.big); return; }
+  if ("big" in data) { if (data.big) { drawBig(data.big); } return; }
   var rooms = data.rooms;
   var n = rooms.length;
 
-  var svg = document.querySelector("#drawing svg");
+  // Without a drawing (too many rooms to lay out, no positions) the players still run, with no robot.
+  var svg = document.querySelector("#drawing svg") || document.createElementNS(NS, "svg");
   var out = [];
   for (var r = 0; r < n; r++) { out.push([]); }
   data.source.forEach(function (s, m) { out[s].push(m); });
@@ -99,11 +100,12 @@
   robot.setAttribute("visibility", "hidden");
   svg.appendChild(robot);
   function place(room) {
+    robot.setAttribute("data-room", rooms[room]);
+    if (!data.centers) { return; }
     var c = data.centers[room];
     robot.setAttribute("cx", c[0]);
     robot.setAttribute("cy", c[1]);
     robot.setAttribute("visibility", "visible");
-    robot.setAttribute("data-room", rooms[room]);
   }
 
   // ---------------------------------------------------------------- a player: step, play, pause, slider, keys
