@@ -167,7 +167,10 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
     def outcomes(self, room: int, action: int) -> list[Transition]:
         """Every outcome of ``action`` in ``room`` with its probability: the chosen move first, then the
         other moves a slippery floor may make instead, in room order."""
-        chosen, p, moves = self._model(self._check_index(room, "room"), self._check_index(action, "action"))
+        return self._outcomes(self._check_index(room, "room"), self._check_index(action, "action"))
+
+    def _outcomes(self, room: int, action: int) -> list[Transition]:
+        chosen, p, moves = self._model(room, action)
         if not moves:
             return [(1.0, *chosen)]
         found = {chosen: 1.0 - p}
@@ -185,7 +188,7 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
         if self._transitions is None:
             n = len(self.rooms)
             self._transitions = {
-                room: {action: self.outcomes(room, action) for action in range(n)} for room in range(n)
+                room: {action: self._outcomes(room, action) for action in range(n)} for room in range(n)
             }
         return self._transitions
 
