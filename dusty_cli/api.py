@@ -264,7 +264,6 @@ SAVE_REMEDIES = {
 LOAD_REMEDIES = {
     "pass the policy's JSON file with --policy": "pass load_policy the policy's JSON file",
     "retrain to replace it": _WRITTEN_BY,
-    "perhaps truncated; retrain to replace it": f"perhaps truncated; {_WRITTEN_BY}",
     "pass a file written by 'dusty train'": _WRITTEN_BY,
 }
 
