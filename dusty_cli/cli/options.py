@@ -17,7 +17,10 @@ import typer
 from typer.core import TyperCommand
 
 from dusty_cli.errors import DustyError, UsageError
+from dusty_cli.learning.kernel_names import KernelName
 from dusty_cli.model.settings import CHOICES, DEFAULTS, DOCS
+from dusty_cli.reading.files import same_file
+from dusty_cli.run.limits import ROUTES_ROOMS
 
 DEFAULT_POLICY = Path(".dusty/policy.json")
 """Where ``train`` saves the policy and ``route`` and ``draw`` read it, relative to the current directory."""
@@ -149,14 +152,6 @@ TRAINING_SETTINGS = tuple(DOCS)
 # Arguments and options
 
 
-class Kernel(StrEnum):
-    """Which training loop runs: the results are identical."""
-
-    AUTO = "auto"
-    PYTHON = "python"
-    COMPILED = "compiled"
-
-
 class Routes(StrEnum):
     """Which routes a big apartment's output lists."""
 
@@ -195,7 +190,10 @@ def apartment_argument(help: str = "The apartment YAML file.") -> Any:
 ApartmentArg = apartment_argument()
 RoutesOpt = Annotated[
     Routes,
-    typer.Option("--routes", help="auto: every route up to 1000 rooms (a few above); all: every route at any size."),
+    typer.Option(
+        "--routes",
+        help=f"auto: every route up to {ROUTES_ROOMS} rooms (a few above); all: every route at any size.",
+    ),
 ]
 
 
@@ -206,7 +204,7 @@ def json_option(help: str = "Print the result as JSON instead of text.") -> Any:
 
 JsonOpt = json_option()
 KernelOpt = Annotated[
-    Kernel,
+    KernelName,
     typer.Option(
         "--kernel", help="Training loop: python, compiled (needs dusty[fast]) or auto. Results are identical."
     ),
@@ -226,7 +224,7 @@ def check_plot(plot: Path | None, source: Path, *, chart: str, source_kind: str)
         return
     if plot.suffix.lower() != ".svg":
         raise UsageError(f"--plot {plot}: {chart} is written as SVG; end the name with .svg")
-    if plot.resolve() == source.resolve():
+    if same_file(plot, source):
         raise UsageError(f"--plot {plot}: is the {source_kind} file itself; choose another name for the chart")
     if plot.parent.exists() and not plot.parent.is_dir():
         raise DustyError(
@@ -236,19 +234,17 @@ def check_plot(plot: Path | None, source: Path, *, chart: str, source_kind: str)
 
 def write_chart(plot: Path, svg: str) -> None:
     """Write a --plot chart, atomically."""
-    from dusty_cli.reading.files import write_atomic
+    from dusty_cli.reading.files import cannot_write, write_atomic
 
     try:
         write_atomic(plot, svg)
     except OSError as error:
-        raise DustyError(
-            f"{plot}: cannot write the chart ({error.strerror}); choose another place with --plot"
-        ) from None
+        raise DustyError(cannot_write(plot, "the chart", error, "choose another place with --plot")) from None
 
 
 def missing_policy_hint(path: Path) -> str:
     """The message for a policy file that is not there: which command makes one."""
+    from dusty_cli.text.messages import missing_policy_text
+
     examples = sorted(Path("apartments").glob("*.yaml")) or sorted(Path(".").glob("*.yaml"))
-    apartment = str(examples[0]) if examples else "APARTMENT.yaml"
-    out = "" if path == DEFAULT_POLICY else f" --out {path}"
-    return f"{path}: no saved policy here; train one first with 'dusty train {apartment}{out}'"
+    return missing_policy_text(str(path), str(examples[0]) if examples else None, path == DEFAULT_POLICY)

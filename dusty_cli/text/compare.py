@@ -13,7 +13,8 @@ from rich.console import Console
 from rich.table import Table
 
 from dusty_cli.text.lines import Line, plural
-from dusty_cli.text.render import min_median_max, settings_text
+from dusty_cli.text.render import min_median_max
+from dusty_cli.text.summary import settings_text
 from dusty_cli.text.tables import column_blocks, print_matrix
 
 if TYPE_CHECKING:
@@ -144,7 +145,7 @@ def compare_json(report: CompareReport) -> dict[str, Any]:
                 "max_error_q_star": spread(runs.max_error_q_star),
                 "episodes_run": spread(runs.episodes_run),
                 "mean_return": spread(runs.mean_return),
-                "per_run": [runs.run(index) for index in range(report.count)],
+                "per_run": [runs.numbers(index) for index in range(report.count)],
             }
             for runs in report.learners
         ],
