@@ -108,3 +108,150 @@ def test_warnings_name_eight_rooms_and_count_the_rest():
         "no dusty room can be reached from 's0', 's1', 's2', 's3', 's4', 's5', 's6', 's7' and 2 more; "
         "their routes say 'no path'",
     )
+
+
+# ----------------------------------------------------------------------------
+# Grid plans as a text map
+
+
+def test_a_text_map_names_its_cells_joins_neighbours_and_places_them():
+    apartment = parse_apartment("grid: |\n  ..#D\n  #...\n", source="map.yaml")
+    assert apartment.rooms == ("r1c1", "r1c2", "r1c4", "r2c2", "r2c3", "r2c4")
+    named = apartment.by_name
+    assert named.doors == (
+        ("r1c1", "r1c2"),
+        ("r1c2", "r2c2"),
+        ("r1c4", "r2c4"),
+        ("r2c2", "r2c3"),
+        ("r2c3", "r2c4"),
+    )
+    assert named.dusty == ("r1c4",)
+    assert named.positions["r1c4"] == (3.0, 0.0) and named.positions["r2c2"] == (1.0, 1.0)
+    assert apartment.warnings == ()
+
+
+def test_a_text_map_takes_dusty_rooms_by_name_and_other_keys_as_usual():
+    apartment = parse_apartment(
+        "name: hall\ngrid: |\n  ...\ndusty: [R1C3]\nstay: true\nslip: {r1c2: 0.5}\n", source="map.yaml"
+    )
+    assert apartment.name == "hall" and apartment.stay
+    assert apartment.by_name.dusty == ("r1c3",)
+    assert apartment.slip == (0.0, 0.5, 0.0)
+
+
+def test_a_walled_in_cell_is_a_room_without_doors():
+    apartment = parse_apartment("grid: |\n  .#D\n  ###\n  ..#\n", source="map.yaml")
+    assert apartment.rooms == ("r1c1", "r1c3", "r3c1", "r3c2")
+    assert apartment.warnings == (
+        "'r1c1', 'r1c3' have no door; add doors or remove the room",
+        "no dusty room can be reached from 'r3c1', 'r3c2'; their routes say 'no path'",
+    )
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (
+            "grid: |\n  ..#D\n  ..x.\n",
+            "map.yaml:3:5: the character 'x' is not a cell of 'grid'; use '.' for floor, '#' for a wall, "
+            "'D' for a dusty room",
+        ),
+        (
+            "grid: |\n    ..D\n    . .\n",
+            "map.yaml:3:6: the character ' ' is not a cell of 'grid'; use '.' for floor, '#' for a wall, "
+            "'D' for a dusty room",
+        ),
+        (
+            "grid: |\n  ..#D\n  ...\n",
+            "map.yaml:3:6: row 2 of 'grid' has 3 cells and row 1 has 4; give every row the same number of "
+            "characters ('#' for a wall)",
+        ),
+        (
+            "grid: |\n  ..D\n  .....\n",
+            "map.yaml:3:6: row 2 of 'grid' has 5 cells and row 1 has 3; give every row the same number of "
+            "characters ('#' for a wall)",
+        ),
+        (
+            "grid: |\n  ..D\n\n  ...\n",
+            "map.yaml:3:1: row 2 of 'grid' is empty; write one row of cells per line, every row as wide "
+            "('.' for floor, '#' for a wall, 'D' for a dusty room)",
+        ),
+        (
+            "rooms: [a]\ngrid: |\n  ..D\n",
+            "map.yaml:2:1: 'grid' and 'rooms' cannot both be given; a grid's cells are its rooms, so remove one of them",
+        ),
+        (
+            "grid: |\n  ..D\ndoors: []\n",
+            "map.yaml:3:1: 'grid' and 'doors' cannot both be given; a grid's doors join the cells side by side, "
+            "so remove one of them",
+        ),
+        (
+            "grid: |\n  ..D\npositions: {}\n",
+            "map.yaml:3:1: 'grid' and 'positions' cannot both be given; a grid places each room at its row and "
+            "column, so remove 'positions'",
+        ),
+        (
+            "grid: |\n  ..#.\n",
+            "map.yaml:1:7: 'grid' marks no dusty room; mark at least one cell 'D' (or list rooms under 'dusty')",
+        ),
+        ("grid: |\n  ###\n", "map.yaml:2:3: every cell of 'grid' is a wall; mark the rooms with '.' (or 'D' for dust)"),
+        (
+            "grid: ..D\n",
+            "map.yaml:1:7: 'grid' must be a block of rows after 'grid: |', one character per cell ('.' for floor, "
+            "'#' for a wall, 'D' for a dusty room), not '..D'",
+        ),
+        (
+            "grid: |\n  ..D\ndusty: [r1c3]\n",
+            "map.yaml:3:9: 'r1c3' is marked 'D' in 'grid' and listed under 'dusty'; give it once",
+        ),
+        ("grid: |\n  ..D\ndusty: [r2c1]\n", "map.yaml:3:9: unknown room 'r2c1' in 'dusty'; "),
+    ],
+)
+def test_a_bad_text_map_is_refused_at_its_place(text, message):
+    with pytest.raises(ApartmentError) as caught:
+        parse_apartment(text, source="map.yaml")
+    assert str(caught.value).startswith(message)
+    if message.endswith("; "):
+        return
+    assert str(caught.value) == message
+
+
+def test_a_text_map_of_many_rooms_is_read_without_one_event_per_room(monkeypatch):
+    from dusty_cli.reading.yamlread import EventReader
+
+    events = 0
+    original = EventReader.next
+
+    def counting(self):
+        nonlocal events
+        events += 1
+        return original(self)
+
+    monkeypatch.setattr(EventReader, "next", counting)
+    rows = "\n".join("  " + "." * 300 for _ in range(200))
+    apartment = parse_apartment(f"grid: |\n{rows}\ndusty: [r200c300]\n", source="big.yaml")
+    assert len(apartment.rooms) == 60_000 and len(apartment.doors) == 200 * 299 + 300 * 199
+    assert events < 20
+
+
+def test_the_init_template_loads_and_so_do_its_commented_options():
+    from dusty_cli.model.template import template
+
+    text = template("apartment.yaml")
+    plain = parse_apartment(text, source="apartment.yaml")
+    assert plain.positions is None and plain.slip == 0.0
+    lines = text.splitlines()
+    block = [i for i, line in enumerate(lines) if line.startswith(("# slip:", "# positions:", "#   "))]
+    assert len(block) == 1 + 6 + 2  # slip, positions with its five rooms, the grid's two rows
+    rows = ("#   ...#", "#   .#.D")  # the grid's, left out here: a grid replaces rooms, doors and positions
+    uncommented = [
+        line[2:] if line.startswith(("# slip:", "# positions:", "#   ")) else line for line in lines if line not in rows
+    ]
+    options = "\n".join(uncommented) + "\n"
+    full = parse_apartment(options, source="apartment.yaml")
+    assert full.slip == 0.1 and full.by_name.positions["living room"] == (1.0, 1.0)
+    body = [line for line in lines if not line.startswith("#") and line.strip()]
+    keep = [line for line in body if line.startswith(("name:", "stay:", "training:", "  "))]
+    as_grid = parse_apartment("\n".join(keep) + "\ngrid: |\n  ...#\n  .#.D\n", source="apartment.yaml")
+    assert len(as_grid.rooms) == 6 and as_grid.by_name.dusty == ("r2c4",)
+    assert "# grid: |\n#   ...#\n#   .#.D\n" in text

@@ -210,11 +210,37 @@ def test_library_messages_name_the_python_arguments():
 # The commands
 
 
-def test_generate_grid_prints_the_apartment(runner, snapshot):
+def test_generate_grid_prints_the_apartment_as_a_text_map(runner, snapshot):
     result = runner.invoke(app, ["generate", "grid", "3", "2", "--seed", "1"])
     assert result.exit_code == 0, result.output
     assert result.stdout == snapshot
+    assert result.stdout == grid_plan(3, 2, seed=1).to_grid_yaml()
+    assert result.stdout.endswith('name: "3 x 2 grid"\ngrid: |\n  ...\n  D..\n')
+
+
+def test_generate_grid_with_rooms_and_doors_keeps_the_lists(runner):
+    result = runner.invoke(app, ["generate", "grid", "3", "2", "--seed", "1", "--rooms-and-doors"])
+    assert result.exit_code == 0, result.output
     assert result.stdout == grid(3, 2, seed=1)
+    assert "\nrooms:\n  - r1c1\n" in result.stdout and "\ndoors:\n  - [r1c1, r1c2]\n" in result.stdout
+
+
+@pytest.mark.parametrize(("width", "height", "dusty"), [(1, 1, 1), (3, 2, 1), (7, 5, 4), (40, 25, 9)])
+def test_the_text_map_is_the_same_apartment_as_the_lists(width, height, dusty):
+    plan = grid_plan(width, height, seed=3, dusty=dusty)
+    mapped = parse_apartment(plan.to_grid_yaml(), source="map.yaml")
+    listed = parse_apartment(plan.to_yaml(), source="map.yaml")
+    assert mapped.rooms == listed.rooms == plan.rooms
+    assert mapped.doors == listed.doors == plan.doors
+    assert mapped.positions == listed.positions == plan.positions
+    assert sorted(mapped.dusty) == sorted(listed.dusty) and mapped.dusty == tuple(sorted(plan.dusty))
+    assert mapped.warnings == listed.warnings
+    assert mapped.rewards.indptr.tolist() == listed.rewards.indptr.tolist()
+
+
+def test_only_grids_have_a_text_map():
+    plan = building_plan(2, 2)
+    assert plan.grid_size is None and plan.to_grid_yaml() == plan.to_yaml()
 
 
 def test_generate_building_and_random_print_the_apartment(runner, snapshot):
@@ -290,7 +316,7 @@ def test_bad_command_lines_exit_2_with_one_line(runner, workdir, args, message):
 
 def test_a_file_too_large_to_load_is_refused(runner, workdir, monkeypatch):
     monkeypatch.setattr("dusty_cli.model.apartment.MAX_FILE_BYTES", 2**20)
-    result = runner.invoke(app, ["generate", "grid", "150", "150", "--out", "big.yaml"])
+    result = runner.invoke(app, ["generate", "grid", "150", "150", "--rooms-and-doors", "--out", "big.yaml"])
     assert result.exit_code == 2
     assert result.stderr == (
         "dusty: error: the apartment file would be 1.6 MiB, more than the 1 MiB dusty loads; "

@@ -59,12 +59,12 @@ def plan_flags() -> Iterator[None]:
         raise UsageError(error.worded(PLAN_FLAGS)) from None
 
 
-def write_generated(plan: "Floorplan", out: Path | None) -> None:
-    """Print the plan's YAML, or write it to ``out`` and say so."""
+def write_generated(plan: "Floorplan", out: Path | None, text_map: bool = False) -> None:
+    """Print the plan's YAML (a grid's as a text map with ``text_map``), or write it to ``out`` and say so."""
     from dusty_cli.model.apartment import MAX_FILE_BYTES
     from dusty_cli.names import listing, printable
 
-    text = plan.to_yaml()
+    text = plan.to_grid_yaml() if text_map else plan.to_yaml()
     size = len(text.encode("utf-8"))
     if size > MAX_FILE_BYTES:
         raise UsageError(
@@ -92,13 +92,17 @@ def generate_grid_command(
     dusty_room: GenDustyRoom = None,
     name: GenName = None,
     out: GenOut = None,
+    rooms_and_doors: Annotated[
+        bool,
+        typer.Option("--rooms-and-doors", help="Write the rooms and doors as lists instead of a grid: text map."),
+    ] = False,
 ) -> None:
-    """A W x H grid of rooms r1c1 … rHcW, each with a door to its neighbours."""
+    """A W x H grid of rooms r1c1 … rHcW, each with a door to its neighbours, written as a text map."""
     from dusty_cli.run.generate import grid_plan
 
     with plan_flags():
         plan = grid_plan(width, height, seed=seed, dusty=dusty, dusty_rooms=dusty_room or (), name=name)
-    write_generated(plan, out)
+    write_generated(plan, out, text_map=not rooms_and_doors)
 
 
 def generate_building_command(

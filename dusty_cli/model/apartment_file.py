@@ -12,12 +12,14 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+import numpy as np
 import yaml
 
 from dusty_cli.errors import SettingsError
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.apartment_rooms import quoted_names
 from dusty_cli.model.graph import adjacency, reached
+from dusty_cli.model.grid import CELLS_SAID, GridRooms, grid_rooms
 from dusty_cli.model.positions import PositionsReader
 from dusty_cli.model.settings import SETTING_NAMES, check_setting, describe, maximum, upper_bound
 from dusty_cli.reading.yamlread import (
@@ -29,15 +31,21 @@ from dusty_cli.reading.yamlread import (
     is_numeric,
     kind,
     line,
+    lines,
     number,
     place,
     shown,
 )
 
-TOP_KEYS = ("name", "rooms", "doors", "dusty", "stay", "slip", "training", "positions")
+TOP_KEYS = ("name", "rooms", "doors", "dusty", "stay", "slip", "training", "positions", "grid")
 """The keys of an apartment file."""
 REQUIRED_KEYS = ("rooms", "doors", "dusty")
-"""The keys every apartment file has."""
+"""The keys every apartment file has, unless it has a ``grid`` (which stands for all three)."""
+_NOT_WITH_GRID = {
+    "rooms": "a grid's cells are its rooms, so remove one of them",
+    "doors": "a grid's doors join the cells side by side, so remove one of them",
+    "positions": "a grid places each room at its row and column, so remove 'positions'",
+}
 
 _HOW_TO = {
     "rooms": "add the list of rooms, like rooms: [hallway, kitchen]",
@@ -65,24 +73,39 @@ class ApartmentReader(PositionsReader[Apartment]):
         super().__init__(source)
         self.digest = digest
         self.path = path
+        self.keys_seen: set[str] = set()
+        self.grid: GridRooms | None = None
 
     def section(self, key: yaml.ScalarNode, event: yaml.Event) -> yaml.Node:
-        read = getattr(self, f"read_{key.value}", None)
+        name = key.value
+        other = next((k for k in _NOT_WITH_GRID if k in self.keys_seen), None) if name == "grid" else "grid"
+        if (name == "grid" and other is not None) or (name in _NOT_WITH_GRID and "grid" in self.keys_seen):
+            clash = other if name == "grid" else name
+            raise self.fail(key, f"'grid' and '{clash}' cannot both be given; {_NOT_WITH_GRID[str(clash)]}")
+        self.keys_seen.add(name)
+        read = getattr(self, f"read_{name}", None)
         return read(event) if read else self.node(event, 3)
 
     def build(self, top: dict[str, Pair]) -> Apartment:
-        for key in REQUIRED_KEYS:
+        for key in REQUIRED_KEYS if "grid" not in top else ():
             if key not in top:
                 raise self.error(f"{self.where}: missing key '{key}'; {_HOW_TO[key]}")
-        self.add_pending_doors()
-        dusty = self.dusty()
+        if self.grid is not None:
+            dusty = self.grid_dust(self.grid, top["grid"][1])
+            door_a, door_b = self.grid.door_a, self.grid.door_b
+        else:
+            self.add_pending_doors()
+            dusty = self.dusty()
+            door_a, door_b = np.asarray(self.door_a, dtype=np.int64), np.asarray(self.door_b, dtype=np.int64)
         name = self.text(top["name"][1], "'name'") if "name" in top else Path(self.source).stem
         stay = self.flag(top["stay"][1], "stay") if "stay" in top else False
         slip = self.slip(top["slip"][1]) if "slip" in top else 0.0
         training, training_places = self.training(top["training"][1]) if "training" in top else ({}, {})
         positions = self.positions(*top["positions"]) if "positions" in top else None
+        if self.grid is not None:
+            positions = self.grid.positions
         rooms = self.rooms
-        doors = list(zip(self.door_a, self.door_b))
+        doors = list(zip(door_a.tolist(), door_b.tolist()))
         return Apartment(
             name=name,
             rooms=tuple(rooms),
@@ -96,8 +119,51 @@ class ApartmentReader(PositionsReader[Apartment]):
             source=self.source,
             digest=self.digest,
             path=self.path,
-            warnings=tuple(reachability_warnings(rooms, doors, dusty)),
+            warnings=tuple(reachability_warnings(rooms, np.stack([door_a, door_b], axis=1), dusty)),
         )
+
+    # --- grid
+
+    def read_grid(self, event: yaml.Event) -> yaml.Node:
+        """The text map: a literal block of rows, read at once (see ``grid``)."""
+        node = self.value(event)
+        if not isinstance(node, yaml.ScalarNode) or node.style != "|":
+            raise self.fail(
+                node,
+                f"'grid' must be a block of rows after 'grid: |', one character per cell ({CELLS_SAID}), "
+                f"not {kind(node)}",
+            )
+        text: str = node.value
+        start = node.start_mark.line + 1  # the rows start on the line after the '|'
+
+        def place_of(row: int, column: int) -> str:
+            all_lines = lines(self.yaml_text)
+            at = start + row
+            written = all_lines[at] if at < len(all_lines) else ""
+            cells = text.split("\n")[row] if row < text.count("\n") + 1 else ""
+            indent = len(written) - len(cells) if written.endswith(cells) else len(written) - len(written.lstrip(" "))
+            return f"{self.where}:{at + 1}:{indent + column + 1}"
+
+        self.grid = grid_rooms(text, place_of)
+        self.set_rooms(self.grid.rooms)
+        return node
+
+    def grid_dust(self, grid: GridRooms, node: yaml.Node) -> list[int]:
+        """The rooms marked 'D', then those listed under 'dusty' (each once)."""
+        dust: list[int] = grid.dust.tolist()
+        listed = self.dusty() if self.dusty_nodes else []
+        marked = set(dust)
+        for item, room in zip(self.dusty_nodes, listed):
+            if room in marked:
+                raise self.fail(
+                    item,
+                    f"'{shown(self.rooms[room])}' is marked 'D' in 'grid' and listed under 'dusty'; give it once",
+                )
+        if not dust and not listed:
+            raise self.fail(
+                node, "'grid' marks no dusty room; mark at least one cell 'D' (or list rooms under 'dusty')"
+            )
+        return dust + listed
 
     # --- name and stay
 
@@ -201,14 +267,14 @@ def _too_large(written: int | Digits, name: str) -> bool:
     return bound is not None and written >= bound
 
 
-def reachability_warnings(rooms: list[str], doors: list[tuple[int, int]], dusty: list[int]) -> Iterator[str]:
-    """Warn about rooms without doors and rooms from which no dusty room can be reached."""
-    n = len(rooms)
-    indptr, targets = adjacency(n, doors)
-    lonely = [rooms[i] for i in range(n) if indptr[i] == indptr[i + 1]]
+def reachability_warnings(rooms: list[str], doors: np.ndarray, dusty: list[int]) -> Iterator[str]:
+    """Warn about rooms without doors and rooms from which no dusty room can be reached (``doors``: pairs)."""
+    indptr, targets = adjacency(len(rooms), doors)
+    has_door = np.diff(indptr) > 0
+    lonely = [rooms[i] for i in np.flatnonzero(~has_door).tolist()]
     if lonely:
         yield f"{quoted_names(lonely)} {'has' if len(lonely) == 1 else 'have'} no door; add doors or remove the room"
     found = reached(indptr, targets, dusty)
-    stranded = [rooms[i] for i in range(n) if not found[i] and indptr[i] != indptr[i + 1]]
+    stranded = [rooms[i] for i in np.flatnonzero(~found & has_door).tolist()]
     if stranded:
         yield f"no dusty room can be reached from {quoted_names(stranded)}; their routes say 'no path'"

@@ -50,6 +50,14 @@ class RoomsReader(EventReader[T]):
         self.rooms_read = False
         self.dusty_nodes: list[yaml.Node] = []
         self.dusty_node: yaml.Node | None = None
+        self.index_pending = False
+        """True while ``index`` is still to be made from ``rooms`` (rooms given all at once, as a grid)."""
+
+    def set_rooms(self, rooms: list[str]) -> None:
+        """All the rooms at once (checked names, each its own normalized name): ``index`` is made when needed."""
+        self.rooms = rooms
+        self.rooms_read = True
+        self.index_pending = True
 
     def count_key(self, key: yaml.Node, count: int) -> None:
         """A mapping of the file has at most ``MAX_ROOMS`` keys, and once the rooms are read, at most one
@@ -148,6 +156,9 @@ class RoomsReader(EventReader[T]):
     def room(self, node: yaml.Node, what: str) -> int:
         """The index of the room ``node`` names (matched loosely); an unknown room is refused with a suggestion."""
         name = self.text(node, "a room name", room=True)
+        if self.index_pending:
+            self.index = {room: i for i, room in enumerate(self.rooms)}
+            self.index_pending = False
         found = self.index.get(name)
         if found is None:
             found = self.index.get(normalize_name(name))

@@ -15,6 +15,15 @@ T = TypeVar("T")
 
 Point = tuple[float, float]
 
+MAX_COORDINATE = 1e12
+"""The largest size of a coordinate of ``positions`` (any unit: a plan this large is in the wrong one)."""
+
+MIN_SPREAD = 1e-12
+"""The smallest spread (width or height) of a plan with positions of more than one point."""
+
+CLOSEST = 1e-6
+"""Two rooms must be at least this fraction of the plan's spread apart along x or along y."""
+
 
 class PositionsReader(DoorsReader[T]):
     """Reads ``positions`` as nodes (with a short way for plain numbers) and checks them once the rooms are known."""
@@ -103,6 +112,24 @@ class PositionsReader(DoorsReader[T]):
                 key,
                 f"'positions' gives no position for {quoted_names(missing, 3)}; list every room or remove 'positions'",
             )
+        spread = _spread(list(places.values()))
+        if 0 < spread < MIN_SPREAD:
+            raise self.fail(
+                node,
+                f"the positions span only {spread:.3g}, less than 1e-12; write them in a smaller unit "
+                "(any unit will do)",
+            )
+        close = too_close(list(places.values()))
+        if close is not None:
+            order = list(places)
+            first, second, spread = order[close[0]], order[close[1]], close[2]
+            value = node.value[close[1]][1]
+            gap = max(abs(places[first][0] - places[second][0]), abs(places[first][1] - places[second][1]))
+            raise self.fail(
+                value,
+                f"'{shown(rooms[second])}' is {gap:.3g} from '{shown(rooms[first])}' (line {lines[first]}), closer "
+                f"than a millionth of the plan's size ({spread:.3g}); move them apart or remove 'positions'",
+            )
         return tuple(places[i] for i in range(len(rooms)))
 
     def point(self, name: str, value: yaml.Node) -> Point:
@@ -127,5 +154,52 @@ class PositionsReader(DoorsReader[T]):
                 raise self.fail(
                     item, f"the position of '{shown(name)}' must be two finite numbers [x, y]; {kind(item)} is not one"
                 )
+            if abs(written) > MAX_COORDINATE:
+                raise self.fail(
+                    item,
+                    f"the position of '{shown(name)}' holds {shown(item.value)}, more than 1e12 from 0; "
+                    "write the positions in a larger unit (any unit will do)",
+                )
             point.append(written + 0.0)  # -0.0 is the point 0.0
         return (point[0], point[1])
+
+
+def _spread(points: list[Point]) -> float:
+    xs, ys = [x for x, _ in points], [y for _, y in points]
+    return max(max(xs) - min(xs), max(ys) - min(ys))
+
+
+def too_close(points: list[Point]) -> tuple[int, int, float] | None:
+    """Two points (by index, the second listed later) closer than ``CLOSEST`` times the spread along both x
+    and y, with the spread (the larger of the width and the height), or None. Linear memory, n log n time:
+    the points are put in square cells of that size; two in one cell are too close, else each cell's
+    neighbours are looked up in the sorted cells."""
+    import numpy as np
+
+    if len(points) < 2:
+        return None
+    xy = np.asarray(points, dtype=np.float64)
+    low = xy.min(axis=0)
+    spread = float((xy.max(axis=0) - low).max())
+    side = CLOSEST * spread
+    cells = np.floor((xy - low) / side).astype(np.int64)  # at most 1e6 + 1 along each axis
+    keys = (cells[:, 0] << 21) | cells[:, 1]
+    order = np.argsort(keys, kind="stable")
+    ranked = keys[order]
+    pairs: list[tuple[int, int]] = []
+    same = np.flatnonzero(ranked[1:] == ranked[:-1])
+    if same.size:
+        pairs.append((int(order[same[0]]), int(order[same[0] + 1])))
+    for dx, dy in ((0, 1), (1, -1), (1, 0), (1, 1)):
+        wanted = ((cells[:, 0] + dx) << 21) | (cells[:, 1] + dy)
+        at = np.minimum(np.searchsorted(ranked, wanted), len(ranked) - 1)
+        found = np.flatnonzero(ranked[at] == wanted)
+        other = order[at[found]]
+        gap = np.abs(xy[found] - xy[other]).max(axis=1)
+        near = np.flatnonzero(gap < side)
+        if near.size:
+            pairs.append((int(found[near[0]]), int(other[near[0]])))
+    if not pairs:
+        return None
+    first, second = min((min(a, b), max(a, b)) for a, b in pairs)
+    return first, second, spread

@@ -28,6 +28,23 @@ dusty: [bedroom]
 # With stay: true the robot may also stay in a dusty room (reward 1).
 stay: false
 
+# Optional: a slippery floor, the chance in [0, 1) that a move goes through a random door instead.
+# slip: 0.1
+
+# Optional: where 'dusty draw' puts each room, x to the right and y downward; every room or none.
+# positions:
+#   bathroom: [0, 0]
+#   hallway: [1, 0]
+#   kitchen: [2, 0]
+#   bedroom: [0, 1]
+#   living room: [1, 1]
+
+# A grid world can be a text map instead of rooms, doors and positions: one character per cell,
+# '.' floor, '#' wall, 'D' dust. Its rooms are r1c1, r1c2, ... (row, column), doors join neighbours.
+# grid: |
+#   ...#
+#   .#.D
+
 # Optional training settings; a flag on the command line overrides each of them.
 training:
   alpha: 0.8        # learning rate, in (0, 1]
