@@ -661,12 +661,20 @@ def child(path: str, episodes: int) -> None:
         train(rewards, settings, kernel="compiled")  # loads (or compiles) the kernel; not timed
         compiled_ns = warm("compiled")
         compiled_marginal = marginal("compiled")
+    text_map = Path(path).with_suffix(".map.yaml")
+    map_load_s = None
+    if text_map.exists():
+        before_map = time.perf_counter_ns()
+        same = load_apartment(text_map)
+        map_load_s = (time.perf_counter_ns() - before_map) / 1e9
+        assert same.rooms == apartment.rooms and same.doors == apartment.doors, "the text map is the same plan"
     print(
         json.dumps(
             {
                 "rooms": len(apartment.rooms),
                 "doors": len(apartment.doors),
                 "load_s": (loaded - start) / 1e9,
+                "map_load_s": map_load_s,
                 "compile_s": (compiled - loaded) / 1e9,
                 "train_s": (trained - compiled) / 1e9,
                 "total_s": (trained - start) / 1e9,
@@ -727,7 +735,9 @@ def sweep(sizes: list[int], repeats: int, article_max: int, article_repeats: int
         for size in sizes:
             width, height = grid_shape(size)
             path = Path(folder) / f"grid_{width}x{height}.yaml"
-            write_atomic(path, grid_plan(width, height, seed=0).to_yaml())
+            plan = grid_plan(width, height, seed=0)
+            write_atomic(path, plan.to_yaml())
+            write_atomic(path.with_suffix(".map.yaml"), plan.to_grid_yaml())  # the same plan as a text map
             runs = []
             for _ in range(repeats):
                 out = subprocess.run(
@@ -762,10 +772,10 @@ def sweep(sizes: list[int], repeats: int, article_max: int, article_repeats: int
     lines = [
         f"### Size sweep: generated grids, one dusty room, {SWEEP_EPISODES:,} episodes, max_steps 100",
         "",
-        "| rooms | grid | doors | file MiB | load s | train s | ns/move | vs fastest | compiled ns/move | vs fastest "
+        "| rooms | grid | doors | file MiB | load s | text map load s | train s | ns/move | vs fastest | compiled ns/move | vs fastest "
         "| marginal ns/move | vs cheapest | compiled marginal | vs cheapest "
         "| load + train s | peak RSS MiB | article ns/move | speed-up |",
-        "| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: "
+        "| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: "
         "| ---: | ---: |",
     ]
     for row in rows:
@@ -784,6 +794,7 @@ def sweep(sizes: list[int], repeats: int, article_max: int, article_repeats: int
         )
         lines.append(
             f"| {row['rooms']:,.0f} | {row['shape']} | {row['doors']:,.0f} | {row['mib']:.2f} | {row['load_s']:.3f} "
+            f"| {row['map_load_s']:.3f} "
             f"| {row['train_s']:.3f} | {row['ns_per_move']:,.0f} | {row['ns_per_move'] / fastest:.2f}x | {fast_text} "
             f"| {extra_text} | {row['total_s']:.2f} | {row['peak_rss_mib']:,.0f} | {versus} |"
         )
@@ -1158,7 +1169,7 @@ def main() -> None:
         "--skip",
         action="append",
         default=[],
-        choices=["side", "long", "sweep", "startup", "draw", "engines", "commands", "exact", "converge"],
+        choices=["side", "long", "sweep", "startup", "draw", "engines", "commands", "exact", "seeds", "converge"],
         help="leave a part out (repeatable)",
     )
     parser.add_argument("--child", nargs=2, metavar=("PATH", "EPISODES"), help=argparse.SUPPRESS)
@@ -1186,7 +1197,7 @@ def main() -> None:
     else:
         sizes = [s for s in SIZES if not args.quick or s <= 10_000]
     if args.smoke:
-        repeats, args.skip = 1, ["long", "sweep", "startup", "engines", "commands", "exact", "converge"]
+        repeats, args.skip = 1, ["long", "sweep", "startup", "engines", "commands", "exact", "seeds", "converge"]
     lines = ["## dusty benchmarks", "", *machine()]
     if "side" not in args.skip:
         with tempfile.TemporaryDirectory(prefix="dusty-bench-c-") as folder:
@@ -1199,7 +1210,7 @@ def main() -> None:
             print("\n".join(long_run(max(1, min(repeats, 3)), Path(folder))), flush=True)
     if "exact" not in args.skip:
         side = 300 if args.quick else 1000
-        print("\n".join(scale.exact_at_scale(side, side)), flush=True)
+        print("\n".join(scale.exact_at_scale(run_measured, dusty_command(), side, side)), flush=True)
         print("\n".join(scale.versus_mdptoolbox((2_500, 10_000) if args.quick else (10_000, 40_000))), flush=True)
     if "sweep" not in args.skip:
         lines += sweep(sizes, max(1, min(repeats, 3)), args.article_max, max(1, min(repeats, 3)))
@@ -1212,6 +1223,8 @@ def main() -> None:
     if "commands" not in args.skip:
         sizes = (100, 1_000, 10_000) if args.quick else scale.COMMAND_SIZES
         print("\n".join(scale.every_command(sizes, max(1, min(repeats, 3)), run_measured, dusty_command())), flush=True)
+    if "seeds" not in args.skip:
+        print("\n".join(scale.seeds_on_two_cores(run_measured, dusty_command(), 30 if args.quick else 100)), flush=True)
     if "converge" not in args.skip:
         print("\n".join(scale.until_converged(run_measured, dusty_command(), 30 if args.quick else 316)), flush=True)
     if "engines" not in args.skip:

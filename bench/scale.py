@@ -183,32 +183,39 @@ def solve_child(width: int, height: int) -> None:
     )
 
 
-def exact_at_scale(width: int = 1000, height: int = 1000, repeats: int = 1) -> list[str]:
-    """``solve`` on a width x height grid, in fresh processes (the plan built in memory)."""
-    runs = []
-    for _ in range(repeats):
-        out = subprocess.run(
-            [sys.executable, str(Path(__file__).with_name("bench.py")), "--solve-child", str(width), str(height)],
-            capture_output=True,
-            text=True,
-            check=True,
+def exact_at_scale(
+    measured: Callable[..., tuple[float, float]], dusty: list[str], width: int = 1000, height: int = 1000
+) -> list[str]:
+    """``dusty solve`` end to end on a width x height text-map grid, and ``solver.solve`` alone in a fresh process."""
+    with tempfile.TemporaryDirectory(prefix="dusty-bench-solve-") as name:
+        folder = Path(name)
+        path = folder / "grid.yaml"
+        subprocess.run(
+            [*dusty, "generate", "grid", str(width), str(height), "--out", str(path)], check=True, capture_output=True
         )
-        runs.append(json.loads(out.stdout))
-    row = runs[-1]
-    seconds = statistics.median(r["s"] for r in runs)
-    how = "compiled sweeps (numba)" if row["compiled"] else "numpy sweeps (numba not installed)"
+        measured([*dusty, "show", str(path)], str(folder))  # fills the bytecode cache, not timed
+        end_to_end = measured([*dusty, "solve", str(path)], str(folder))
+        size = path.stat().st_size / 2**20
+    out = subprocess.run(
+        [sys.executable, str(Path(__file__).with_name("bench.py")), "--solve-child", str(width), str(height)],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    row = json.loads(out.stdout)
+    how = "compiled sweeps (numba)" if row["compiled"] else "numpy sweeps"
     return [
         f"### The exact solution at {row['rooms']:,} rooms",
         "",
-        f"`solver.solve` on a {width} x {height} grid ({row['rooms']:,} rooms, {row['moves']:,} moves, the dusty "
-        "room `dusty generate grid` picks with seed 0), built in memory with numpy in a fresh process: the "
-        "text-map loader that reads such a file in moments is not in this tree yet, and the rooms/doors file "
-        "of this size is 80 MB of YAML.",
+        f"`dusty solve grid.yaml` end to end on `dusty generate grid {width} {height}` (a text map, {size:.1f} MiB; "
+        f"{row['rooms']:,} rooms, {row['moves']:,} moves): load, value iteration, printing. Then `solver.solve` "
+        "alone, on the same plan built in memory in a fresh process.",
         "",
-        "| rooms | sweeps | how | solve s | peak RSS MiB (with the plan) | plan alone MiB |",
-        "| ---: | ---: | --- | ---: | ---: | ---: |",
-        f"| {row['rooms']:,} | {row['iterations']:,} | {how} | {seconds:.2f} | {row['peak_mib']:,.0f} "
-        f"| {row['built_mib']:,.0f} |",
+        "| what | sweeps | how | s | peak RSS MiB |",
+        "| --- | ---: | --- | ---: | ---: |",
+        f"| `dusty solve`, end to end | | | {end_to_end[0]:.2f} | {end_to_end[1]:,.0f} |",
+        f"| `solver.solve` alone | {row['iterations']:,} | {how} | {row['s']:.2f} | {row['peak_mib']:,.0f} "
+        f"(the plan alone {row['built_mib']:,.0f}) |",
         "",
     ]
 
@@ -350,3 +357,39 @@ def check_cost(side: int, episodes: int) -> tuple[int, float]:
         bool(np.all(values[must_learn] > 0))
         times.append(time.perf_counter() - start)
     return max(1, episodes // window), statistics.median(times)
+
+
+def seeds_on_two_cores(measured: Callable[..., tuple[float, float]], dusty: list[str], side: int = 100) -> list[str]:
+    """``train --seeds 8`` and ``compare`` on a side x side grid: on one core (``taskset -c 0``) and on all."""
+    import shutil
+
+    if shutil.which("taskset") is None:
+        return ["The seeds on two cores were not measured: `taskset` is not installed.", ""]
+    out = [
+        f"### Several seeds on two cores: a {side} x {side} grid",
+        "",
+        "Each command end to end, pinned to one core with `taskset -c 0` (so dusty runs its seeds one by one) and "
+        "free to use both (it runs them in two forked processes); the output is compared byte for byte.",
+        "",
+        "| command | one core s | two cores s | speed-up | same output | peak RSS MiB (two cores) |",
+        "| --- | ---: | ---: | ---: | --- | ---: |",
+    ]
+    with tempfile.TemporaryDirectory(prefix="dusty-bench-seeds-") as name:
+        folder = Path(name)
+        path = folder / "grid.yaml"
+        subprocess.run(
+            [*dusty, "generate", "grid", str(side), str(side), "--out", str(path)], check=True, capture_output=True
+        )
+        for label, argv in (
+            ("`train --seeds 8`", ["train", str(path), "--seeds", "8"]),
+            ("`compare --seeds 8` (q, sarsa)", ["compare", str(path), "--seeds", "8", "--learners", "q,sarsa"]),
+        ):
+            pinned, free = ["taskset", "-c", "0", *dusty, *argv], [*dusty, *argv]
+            texts = [subprocess.run(c, capture_output=True, check=True, cwd=folder).stdout for c in (pinned, free)]
+            one, two = measured(pinned, str(folder)), measured(free, str(folder))
+            out.append(
+                f"| {label} | {one[0]:.2f} | {two[0]:.2f} | {one[0] / two[0]:.2f}x | "
+                f"{'yes' if texts[0] == texts[1] else '**no**'} | {two[1]:,.0f} |"
+            )
+    out.append("")
+    return out
