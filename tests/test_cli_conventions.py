@@ -44,6 +44,21 @@ def test_completion_offers_commands_options_apartment_files_and_rooms_of_the_sav
     assert complete(runner, "dusty route --from b") == ["bathroom", "bedroom"]
 
 
+def test_every_command_of_an_apartment_completes_its_file_show_included(runner, workdir):
+    copy_apartment(workdir, "seven_rooms")
+    for command in ("train", "solve", "show", "compare", "draw", "trace", "report"):
+        assert complete(runner, f"dusty {command} apartments/sev") == ["apartments/seven_rooms.yaml"], command
+
+
+def test_room_completion_reads_the_policy_given_with_policy(runner, workdir):
+    path = copy_apartment(workdir, "five_rooms")
+    assert runner.invoke(app, ["train", path, "--out", "elsewhere.json"]).exit_code == 0
+    assert complete(runner, "dusty route --policy elsewhere.json --from ba") == ["bathroom"]
+    assert complete(runner, "dusty route --from ba") == []  # the default policy is not there
+    (workdir / "broken.json").write_text('{"rooms": ["bath', encoding="utf-8")
+    assert complete(runner, "dusty route --policy broken.json --from ba") == []
+
+
 def test_room_completion_without_a_policy_offers_nothing(runner, workdir):
     assert complete(runner, "dusty route --from ki") == []
     assert not os.path.exists(workdir / ".dusty")
