@@ -1859,3 +1859,40 @@ def test_millions_of_tiny_nodes_at_the_size_limit_cost_little_memory(tmp_path):
     ]
     assert int(peak) < 400, f"peak {peak} MiB"  # the text itself is 32 MiB, decoded 32 MiB more
     assert all(float(seconds) < 15 for seconds in done.stderr.split()), done.stderr
+
+
+# ----------------------------------------------------------------------------
+# A write that fails is worded one way, whatever is written (files.cannot_write)
+
+
+@pytest.mark.parametrize(
+    "args, what, then",
+    [
+        (["generate", "grid", "2", "2", "--out", "out.yaml"], "the apartment file", "check the path"),
+        (["init", "out.yaml"], "the file", "check the path"),
+        (["draw", "flat.yaml", "--out", "out.svg"], "the drawing", "choose another place"),
+        (["train", "flat.yaml", "--no-save", "--plot", "out.svg"], "the chart", "choose another place with --plot"),
+        (["train", "flat.yaml", "--out", "out.json"], "the policy", "choose another place with --out"),
+    ],
+)
+def test_every_failed_write_says_why_in_the_same_words(runner, workdir, monkeypatch, args, what, then):
+    import dusty_cli.reading.files as files
+
+    (workdir / "flat.yaml").write_text("rooms: [a, b]\ndoors: [[a, b]]\ndusty: [b]\n", encoding="utf-8")
+
+    def refused(path, *rest, **options):
+        raise PermissionError(errno.EACCES, "Permission denied", str(path))
+
+    monkeypatch.setattr(files, "write_atomic", refused)
+    monkeypatch.setattr(files, "write_new", refused)
+    if args[0] == "train" and "--plot" not in args:
+        import dusty_cli.learning.policy_file as policy_file
+
+        monkeypatch.setattr(policy_file, "write_atomic", refused)  # imported there when the module loads
+    result = runner.invoke(app, args)
+    out = args[args.index("--out") + 1] if "--out" in args else args[-1]
+    assert (result.exit_code, result.stderr) == (
+        1,
+        f"dusty: error: {out}: cannot write {what} (permission denied); {then}\n",
+    )
+    assert not (workdir / out).exists()
