@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 from conftest import APARTMENTS, neighbours
+from plans import building, grid, random_floorplan
 
 from dusty_cli.errors import ApartmentError
 from dusty_cli.model.apartment import load_apartment, parse_apartment
@@ -255,3 +256,86 @@ def test_the_init_template_loads_and_so_do_its_commented_options():
     as_grid = parse_apartment("\n".join(keep) + "\ngrid: |\n  ...#\n  .#.D\n", source="apartment.yaml")
     assert len(as_grid.rooms) == 6 and as_grid.by_name.dusty == ("r2c4",)
     assert "# grid: |\n#   ...#\n#   .#.D\n" in text
+
+
+# ----------------------------------------------------------------------------
+# Long lists of one item per line, read by patterns (model/line_lists.py): the same apartment, the same errors
+
+
+def both_ways(text: str, monkeypatch):
+    """(the result or message with the short way, the same without it)."""
+    from dusty_cli.model import line_lists
+
+    def outcome():
+        try:
+            apartment = parse_apartment(text, source="lists.yaml")
+        except ApartmentError as error:
+            return str(error)
+        fields = ("rooms", "doors", "dusty", "positions", "warnings", "name", "stay", "slip", "training")
+        return {name: getattr(apartment, name) for name in fields}
+
+    short = outcome()
+    with monkeypatch.context() as patched:
+        patched.setattr(line_lists, "prescan", lambda text: (text, {}))
+        usual = outcome()
+    return short, usual
+
+
+LISTS = "rooms:\n  - a\n  - b b\n  - C\ndoors:\n  - [a, b b]\n  - [c, a]\npositions:\n  a: [0, 0]\n  b b: [1, 0]\n  C: [0, 1.5]\ndusty: [a]\n"
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        LISTS,
+        LISTS.replace("dusty: [a]\n", "dusty: [a]\nstay: true\n# the end\n"),
+        "doors:\n  - [a, b]\nrooms:\n  - a\n  - b\ndusty: [b]\n",  # doors before rooms
+        LISTS.replace("  - [c, a]\n", "  - [c, a]\n# a comment\n  - [b b, c]\n"),  # a comment in the list
+        LISTS.replace("  - [c, a]\n", "  - [c, a]\n- [b b, c]\n"),  # an item at column 0
+        LISTS.replace("  - C\n", "  - C\n  - a\n"),  # a room twice
+        LISTS.replace("  - [c, a]\n", "  - [c, a]\n  - [a, b b]\n"),  # a door twice
+        LISTS.replace("  - [c, a]\n", "  - [c, x]\n"),  # an unknown room
+        LISTS.replace("  - [c, a]\n", "  - [c, c]\n"),  # a door to itself
+        LISTS.replace("C: [0, 1.5]", "C: [0, 9999999999999999]"),  # beyond 1e12
+        LISTS.replace("C: [0, 1.5]", "C: [1, 0]"),  # on the same point
+        LISTS.replace("C: [0, 1.5]", "C: [0, 0.0000000001]"),  # too close
+        LISTS.replace("  C: [0, 1.5]\n", ""),  # a room without a position
+        LISTS.replace("dusty: [a]\n", "dusty: [a]\nrooms:\n  - z\n"),  # a key twice
+        'name: "two\nrooms:\n  - x\n"\nrooms:\n  - a\ndoors: []\ndusty: [a]\n',  # 'rooms:' inside a quoted name
+        "dusty: [a,\nrooms:\n  - b\n]\nrooms:\n  - a\ndoors: []\n",  # 'rooms:' inside a flow list
+        LISTS.replace("rooms:\n", "rooms: \n"),
+        LISTS.replace("  - [c, a]\n", "  - [c, a]\n   - [b b, c]\n"),  # another indentation
+        LISTS.replace("dusty: [a]\n", "dusty: [a]\n---\nrooms: []\n"),  # a second document
+        LISTS.replace("  - b b\n", "  - b b\n  - yes\n  - 12\n  - null\n"),  # YAML words stay names
+        LISTS + "positions:\n  a: [0, 0]\n",
+    ],
+)
+def test_the_short_way_reads_the_same_apartment_and_says_the_same_errors(text, monkeypatch):
+    short, usual = both_ways(text, monkeypatch)
+    assert short == usual
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        grid(7, 5, seed=1, dusty=3),
+        building(3, 4, dusty=2),
+        random_floorplan(60, 20, seed=4),
+    ],
+)
+def test_generated_files_take_the_short_way_with_the_same_result(text, monkeypatch):
+    from dusty_cli.reading.yamlread import EventReader
+
+    short, usual = both_ways(text, monkeypatch)
+    assert short == usual and isinstance(short, dict) and short["positions"] is not None
+    events = 0
+    original = EventReader.next
+
+    def counting(self):
+        nonlocal events
+        events += 1
+        return original(self)
+
+    monkeypatch.setattr(EventReader, "next", counting)
+    parse_apartment(text, source="lists.yaml")
+    assert events < 40  # rooms, doors and positions took no event per item

@@ -217,11 +217,19 @@ def parse_apartment(data: bytes | str, source: str = "<apartment>", path: str | 
     check_characters(text, where)
     check_tabs(text, where)
     from dusty_cli.model.apartment_file import ApartmentReader
+    from dusty_cli.model.line_lists import Retry, prescan
 
+    digest = hashlib.sha256(raw).hexdigest()
     collecting = gc.isenabled()
     gc.disable()  # reading builds many small objects the cyclic collector would scan in vain
     try:
-        return ApartmentReader(source, hashlib.sha256(raw).hexdigest(), path).read(text)
+        blanked, listed = prescan(text)
+        if listed:  # long lists of one item per line, read by patterns: any doubt reads the file the usual way
+            try:
+                return ApartmentReader(source, digest, path, listed).read(blanked)
+            except (ApartmentError, Retry):
+                pass
+        return ApartmentReader(source, digest, path).read(text)
     finally:
         if collecting:
             gc.enable()

@@ -20,6 +20,7 @@ from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.apartment_rooms import quoted_names
 from dusty_cli.model.graph import adjacency, reached
 from dusty_cli.model.grid import CELLS_SAID, GridRooms, grid_rooms
+from dusty_cli.model.line_lists import Listed, Retry, door_arrays, positions_of, take_rooms
 from dusty_cli.model.positions import PositionsReader
 from dusty_cli.model.settings import SETTING_NAMES, check_setting, describe, maximum, upper_bound
 from dusty_cli.reading.yamlread import (
@@ -69,12 +70,17 @@ class ApartmentReader(PositionsReader[Apartment]):
     )
     top_keys = TOP_KEYS
 
-    def __init__(self, source: str, digest: str, path: str | None = None) -> None:
+    def __init__(
+        self, source: str, digest: str, path: str | None = None, listed: dict[str, Listed] | None = None
+    ) -> None:
         super().__init__(source)
         self.digest = digest
         self.path = path
         self.keys_seen: set[str] = set()
         self.grid: GridRooms | None = None
+        self.listed = dict(listed or {})
+        """Sections read by ``line_lists.prescan``, by key, until the parser confirms them."""
+        self.taken: dict[str, Listed] = {}
 
     def section(self, key: yaml.ScalarNode, event: yaml.Event) -> yaml.Node:
         name = key.value
@@ -83,16 +89,39 @@ class ApartmentReader(PositionsReader[Apartment]):
             clash = other if name == "grid" else name
             raise self.fail(key, f"'grid' and '{clash}' cannot both be given; {_NOT_WITH_GRID[str(clash)]}")
         self.keys_seen.add(name)
+        if name in self.listed:
+            return self.take(key, event, self.listed.pop(name))
         read = getattr(self, f"read_{name}", None)
         return read(event) if read else self.node(event, 3)
 
+    def take(self, key: yaml.ScalarNode, event: yaml.Event, listed: Listed) -> yaml.Node:
+        """A section ``prescan`` read, where the parser confirms its key alone on its line at the top."""
+        if not (
+            key.start_mark.line == listed.line
+            and key.start_mark.column == 0
+            and isinstance(event, yaml.ScalarEvent)
+            and event.value == ""
+            and not event.style
+            and event.implicit[0]
+        ):
+            raise Retry
+        if key.value == "rooms":
+            take_rooms(self, listed)
+        self.taken[key.value] = listed
+        return self.stub(yaml.SequenceStartEvent(None, None, True, key.start_mark, key.end_mark))
+
     def build(self, top: dict[str, Pair]) -> Apartment:
+        if self.listed:
+            raise Retry  # a section the parser did not confirm
         for key in REQUIRED_KEYS if "grid" not in top else ():
             if key not in top:
                 raise self.error(f"{self.where}: missing key '{key}'; {_HOW_TO[key]}")
         if self.grid is not None:
             dusty = self.grid_dust(self.grid, top["grid"][1])
             door_a, door_b = self.grid.door_a, self.grid.door_b
+        elif "doors" in self.taken:
+            door_a, door_b = door_arrays(self, self.taken["doors"])
+            dusty = self.dusty()
         else:
             self.add_pending_doors()
             dusty = self.dusty()
@@ -101,7 +130,11 @@ class ApartmentReader(PositionsReader[Apartment]):
         stay = self.flag(top["stay"][1], "stay") if "stay" in top else False
         slip = self.slip(top["slip"][1]) if "slip" in top else 0.0
         training, training_places = self.training(top["training"][1]) if "training" in top else ({}, {})
-        positions = self.positions(*top["positions"]) if "positions" in top else None
+        positions: tuple[tuple[float, float], ...] | None
+        if "positions" in self.taken:
+            positions = positions_of(self, self.taken["positions"])
+        else:
+            positions = self.positions(*top["positions"]) if "positions" in top else None
         if self.grid is not None:
             positions = self.grid.positions
         rooms = self.rooms
