@@ -69,7 +69,9 @@ def test_the_episode_player_holds_the_traces_steps():
 def test_seeds_draws_every_run_and_the_median():
     result, html = made(SEVEN, {"episodes": 300}, seeds=4)
     assert result.seeds is not None and len(result.curves) == 4
-    assert html.count('class="run"') >= 4 or "median" in html
+    assert [f'data-name="run {i}"' in html for i in range(1, 6)] == [True] * 4 + [False]
+    assert 'data-name="median"' in html and "each of 4 runs" in html
+    assert "--seeds 4" in html and "of 4 runs optimal from every room" in html
 
 
 def test_the_command_line_reproduces_the_settings():

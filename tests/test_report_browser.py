@@ -127,6 +127,12 @@ def test_stepping_the_episode_player_shows_the_traces_value_at_each_step(opened)
         hit = opened.locator("#episode-table td.hit")
         assert hit.count() == 1 and float(hit.get_attribute("data-value")) == step["value"]
         assert opened.locator("#robot").get_attribute("data-room") == step["moved_to"]
+        lit = opened.eval_on_selector_all(
+            "#drawing .door.on-step",
+            "nodes => nodes.map(n => [n.getAttribute('data-from'), n.getAttribute('data-to')])",
+        )
+        went = sorted([step["room"], step["moved_to"]])
+        assert [sorted(pair) for pair in lit] == ([went] if went[0] != went[1] else [])
 
 
 def test_the_rollout_player_reaches_the_dusty_room(opened, made):

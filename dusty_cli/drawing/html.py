@@ -175,7 +175,8 @@ def episodes_section(report: PageReport) -> str:
     return (
         '<section class="player" id="episodes" tabindex="0"><h2>The first episodes, move by move</h2>'
         f'<p class="note">Training itself, shown: the first {len(trace.starts)} episodes of this run ({shown}), '
-        "as <code>dusty trace</code> prints them. The updated cell is highlighted.</p>"
+        "as <code>dusty trace</code> prints them: the door it went through lights up, and the table (raw Q values) "
+        "highlights the updated cell.</p>"
         f'{controls("episodes")}<p class="status" id="episodes-status"></p>'
         '<pre class="update" id="episodes-update"></pre>'
         f'<div class="scroll" id="episode-table">{player_table(report)}</div>'

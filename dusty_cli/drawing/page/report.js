@@ -196,6 +196,7 @@
         td.classList.remove("hit");
       });
       var status = $("episodes-status"), pre = $("episodes-update");
+      markDoor(null, null);
       if (at === 0) {
         status.textContent = "before the first move: Q is 0 everywhere; episode 1 starts in " + rooms[data.trace.starts[0]];
         pre.textContent = "";
@@ -208,9 +209,16 @@
       pre.setAttribute("data-value", String(step.value));
       var hit = cells[String(step.move)];
       if (hit) { hit.classList.add("hit"); }
+      markDoor(rooms[data.source[step.taken]], rooms[data.target[step.taken]]);
       place(data.target[step.taken]);
       showRows(step);
     });
+    function markDoor(a, b) {
+      doorEls.forEach(function (node) {
+        var f = node.getAttribute("data-from"), t = node.getAttribute("data-to");
+        node.classList.toggle("on-step", a !== null && ((f === a && t === b) || (f === b && t === a)));
+      });
+    }
     function showRows(step) {
       var shown = {};
       shown[data.source[step.move]] = true;
