@@ -1,5 +1,5 @@
 """The package keeps its shape: the stages import one way, no module reaches into another's private
-names, and no module grows past about 500 lines (docs/development.md, "Code layout")."""
+names, and no module grows past about 500 lines, no class past about 250 (docs/development.md)."""
 
 import ast
 import os
@@ -13,12 +13,18 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "dusty_cli"
 MAX_LINES = 500
+MAX_CLASS_LINES = 250
 
 # Modules still over the limit, each being split by the engineer who owns it (issue 16). Remove an
 # entry when its module is split; nothing else belongs here.
 TOO_LONG = {
     "dusty_cli/sweeps/__init__.py": "the sweep file, plan, results and engines are being split (sweeps)",
     "dusty_cli/run/scene.py": "the grid and plan scenes are being split (drawing)",
+}
+
+# Classes still over the limit, being split by the engineer who owns them (issue 16).
+LONG_CLASSES = {
+    "dusty_cli/sweeps/__init__.py:_SweepReader": "moves onto the public YAML reader (sweeps)",
 }
 
 # Modules that still reach into another module's private names, with the names; each is being
@@ -128,6 +134,15 @@ def test_no_module_is_over_500_lines():
         relative(path): n for path in modules() if (n := len(path.read_text(encoding="utf-8").splitlines())) > MAX_LINES
     }
     assert {path: n for path, n in long.items() if path not in TOO_LONG} == {}
+
+
+def test_no_class_is_over_250_lines():
+    long = {}
+    for path in modules():
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ClassDef) and (n := node.end_lineno - node.lineno + 1) > MAX_CLASS_LINES:
+                long[f"{relative(path)}:{node.name}"] = n
+    assert {name: n for name, n in long.items() if name not in LONG_CLASSES} == {}
 
 
 # The checks themselves: each finds what it is for.
