@@ -10,8 +10,10 @@ drawn on the bottom edge, at the lowest decade shown.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from xml.sax.saxutils import escape
+
+from dusty_cli.drawing.numbers import number_text as _n
 
 WIDTH, HEIGHT = 720.0, 420.0
 LEFT, RIGHT, TOP, BOTTOM = 84.0, 24.0, 64.0, 56.0
@@ -23,6 +25,8 @@ GRID = "#e3e7ea"
 INK = "#1b1b1b"
 
 Curve = Sequence[tuple[int, float]]
+At = Callable[[float, float], tuple[float, float]]
+"""Where an (episode, error) point goes on the chart, in pixels."""
 
 
 LEARNER_COLOURS = ("#1f5fa6", "#c62828", "#2e7d32", "#6a1b9a", "#ef6c00", "#00838f")
@@ -73,7 +77,7 @@ def _cycle(colours: Sequence[str], count: int) -> list[str]:
     return [colours[i % len(colours)] for i in range(count)]
 
 
-def _frame(curves: Sequence[Curve], title: str, y_label: str, top: float = TOP):
+def _frame(curves: Sequence[Curve], title: str, y_label: str, top: float = TOP) -> tuple[list[str], At]:
     """The chart's opening, title and axes for ``curves`` (the plot starting ``top`` px down); returns the SVG
     lines so far and the point mapping."""
     points = [p for c in curves for p in c]
@@ -101,15 +105,15 @@ def _frame(curves: Sequence[Curve], title: str, y_label: str, top: float = TOP):
         f'<text x="{_n(LEFT)}" y="26" font-size="15" font-weight="bold" fill="{INK}">{escape(title)}</text>',
         '<g class="axes">',
     ]
-    for decade in range(low, high + 1):
-        _, y = at(1, 10.0**decade)
+    for power in range(low, high + 1):
+        _, y = at(1, 10.0**power)
         out.append(
             f'<line x1="{_n(LEFT)}" y1="{_n(y)}" x2="{_n(WIDTH - RIGHT)}" y2="{_n(y)}" stroke="{GRID}" '
             'stroke-width="1"/>'
         )
         out.append(
             f'<text x="{_n(LEFT - 8)}" y="{_n(y + 4)}" font-size="11" text-anchor="end" fill="{INK}">'
-            f"{_decade(decade)}</text>"
+            f"{decade(power)}</text>"
         )
     for tick in _ticks(last):
         x, _ = at(tick, 1.0)
@@ -170,7 +174,7 @@ def median_curve(curves: Sequence[Curve]) -> list[tuple[int, float]]:
     return out
 
 
-def _path(curve, at, colour: str, width: float, name: str) -> str:
+def _path(curve: Curve, at: At, colour: str, width: float, name: str) -> str:
     if not curve:
         return f"<!-- {name}: no checks -->"
     coords = [at(ep, err) for ep, err in curve]
@@ -193,10 +197,6 @@ def _ticks(last: int) -> list[int]:
     return list(range(0, last + 1, step))
 
 
-def _decade(power: int) -> str:
+def decade(power: int) -> str:
+    """The label of the log axis at 10**power: 0.01, 1, 1000, 1e-4."""
     return f"1e{power}" if power < -3 or power > 3 else f"{10.0**power:g}"
-
-
-def _n(value: float) -> str:
-    text = f"{value:.2f}".rstrip("0").rstrip(".")
-    return "0" if text in ("-0", "") else text

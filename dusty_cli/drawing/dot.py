@@ -8,6 +8,7 @@ edges with arrows.
 
 from __future__ import annotations
 
+from dusty_cli.drawing.numbers import number_text as _n
 from dusty_cli.run.scene import DOOR, DUST, MOVE, WALL, Scene, value_text
 
 
@@ -26,10 +27,9 @@ def scene_dot(scene: Scene, source_name: str = "drawing") -> str:
     for room in scene.rooms:
         cx, cy = room.x + room.width / 2, scene.height - (room.y + room.height / 2)
         note = room.note if scene.kind == "plan" else value_text(room.value)  # a tile's border says dusty
-        label = f"{room.name}\\n{note}"
         extra = f', color="{DUST}", penwidth=3' if room.dusty else ""
         out.append(
-            f'  {_q(room.name, label=False)} [label={_q(label, label=True)}, fillcolor="{room.fill}", '
+            f'  {_q(room.name)} [label={_label(room.name, note)}, fillcolor="{room.fill}", '
             f'pos="{_n(cx)},{_n(cy)}!", width={_n(room.width * shrink / 72, 3)}, height={_n(room.height * shrink / 72, 3)}{extra}];'
         )
     out.append(f'  edge [dir=none, color="{DOOR}", penwidth=1.5];')
@@ -42,12 +42,14 @@ def scene_dot(scene: Scene, source_name: str = "drawing") -> str:
     return "\n".join(out) + "\n"
 
 
-def _q(text: str, label: bool = False) -> str:
-    """A DOT quoted string. In a label, dusty's own ``\\n`` stays a line break; a name's backslash does not."""
-    if label:
-        name, sep, rest = text.partition("\\n")
-        return '"' + _escape(name) + sep + _escape(rest) + '"'
+def _q(text: str) -> str:
+    """A DOT quoted string, naming a node: backslashes and quotes escaped."""
     return '"' + _escape(text) + '"'
+
+
+def _label(*lines: str) -> str:
+    """A DOT label of these lines: each escaped (a name's backslash stays a backslash), joined by DOT's ``\\n``."""
+    return '"' + "\\n".join(_escape(line) for line in lines) + '"'
 
 
 def _escape(text: str) -> str:
@@ -56,8 +58,3 @@ def _escape(text: str) -> str:
 
 def _comment(text: str) -> str:
     return " ".join(text.split())
-
-
-def _n(value: float, decimals: int = 2) -> str:
-    text = f"{value:.{decimals}f}".rstrip("0").rstrip(".")
-    return "0" if text in ("-0", "") else text

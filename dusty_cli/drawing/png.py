@@ -4,7 +4,11 @@ matplotlib installs with pip alone on Linux, macOS and Windows and brings its ow
 DejaVu Sans font, so room names (accents, Greek, Cyrillic, …) render on a machine
 without any system font. The SVG that ``dusty draw`` writes is the one source: this
 module reads its rectangles, lines (with the arrowhead marker) and texts, which hold
-no transform, and paints exactly those. The same SVG gives the same PNG bytes.
+no transform, and paints exactly those, layer by layer (each top-level group of the SVG:
+its rectangles, then its lines, then its texts). The same SVG gives the same PNG bytes.
+
+Pictures are bounded: no side over ``MAX_SIDE`` pixels (a larger drawing is scaled down),
+and text that would come out smaller than ``SMALLEST_TEXT`` pixels is left out.
 """
 
 from __future__ import annotations
@@ -12,11 +16,20 @@ from __future__ import annotations
 import contextlib
 import io
 import itertools
+import math
 import warnings
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 from dusty_cli.errors import DustyError
+
+if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import NDArray
+
+    from dusty_cli.run.scene import Scene
 
 INSTALL_HINT = "pip install 'dusty[png]'"
 _NS = "{http://www.w3.org/2000/svg}"
@@ -24,6 +37,10 @@ _PX_TO_PT = 72 / 100  # at 100 dots per inch one pixel of the SVG is 0.72 points
 _FONT = "DejaVu Sans"
 SHARP_UP_TO = 1200
 """Drawings up to this many SVG pixels wide and high get two PNG pixels per SVG pixel."""
+MAX_SIDE = 8000
+"""No PNG or RGB picture is wider or higher than this many pixels: a larger drawing is scaled down to fit."""
+SMALLEST_TEXT = 4.0
+"""Text that a scaled-down picture would draw less than this many pixels high is left out: no one could read it."""
 
 
 class MissingExtra(DustyError):
@@ -31,39 +48,82 @@ class MissingExtra(DustyError):
 
 
 @dataclass(frozen=True)
+class _Rect:
+    x: float
+    y: float
+    width: float
+    height: float
+    fill: str
+    stroke: str
+    stroke_width: float
+
+
+@dataclass(frozen=True)
+class _Segment:
+    x1: float
+    y1: float
+    x2: float
+    y2: float
+    colour: str
+    width: float
+    arrow: bool
+
+
+@dataclass(frozen=True)
+class _Label:
+    x: float
+    y: float
+    text: str
+    size: float
+    anchor: str
+    bold: bool
+    colour: str
+
+
+@dataclass
+class _Layer:
+    """One top-level group of the SVG, painted rectangles first, then lines, then texts."""
+
+    rects: list[_Rect] = field(default_factory=list)
+    segments: list[_Segment] = field(default_factory=list)
+    labels: list[_Label] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
 class _Shapes:
     width: float
     height: float
-    rects: list
-    lines: list
-    texts: list
+    layers: list[_Layer]
 
 
-def render_rgb(scene_or_svg, scale: float = 1.0):
-    """The drawing as a ``numpy`` uint8 array of shape (height, width, 3), ``scale`` pixels per SVG pixel.
+def render_rgb(scene_or_svg: Scene | str, scale: float = 1.0) -> NDArray[np.uint8]:
+    """The drawing as a ``numpy`` uint8 array of shape (height, width, 3), ``scale`` pixels per SVG pixel
+    (less for a drawing that would exceed ``MAX_SIDE`` pixels).
 
     Takes a ``drawing.Scene`` or the SVG text dusty wrote (``svg.scene_svg``, ``chart.curve_svg``).
     """
     import numpy as np
 
-    figure, canvas = _paint(_read(_svg_of(scene_or_svg)), scale)
+    shapes = _read(_svg_of(scene_or_svg))
+    figure, canvas = _paint(shapes, fitted_scale(shapes.width, shapes.height, scale))
     with _quiet():
         canvas.draw()
-    pixels = np.asarray(canvas.buffer_rgba())[:, :, :3].copy()
+    pixels: NDArray[np.uint8] = np.asarray(canvas.buffer_rgba())[:, :, :3].copy()
     figure.clear()
     return pixels
 
 
-def render_png(scene_or_svg, scale: float | None = None) -> bytes:
+def render_png(scene_or_svg: Scene | str, scale: float | None = None) -> bytes:
     """The drawing as PNG bytes; same input, same bytes.
 
     ``scale`` pixels per SVG pixel; by default 2 for a drawing of normal size and 1 for a large
-    one (over ``SHARP_UP_TO`` pixels), which would otherwise be slow to paint and big to store.
+    one (over ``SHARP_UP_TO`` pixels), which would otherwise be slow to paint and big to store;
+    less for one that would exceed ``MAX_SIDE`` pixels.
     """
     shapes = _read(_svg_of(scene_or_svg))
     if scale is None:
         scale = 2.0 if max(shapes.width, shapes.height) <= SHARP_UP_TO else 1.0
-    figure, canvas = _paint(shapes, scale)
+    figure, canvas = _paint(shapes, fitted_scale(shapes.width, shapes.height, scale))
     out = io.BytesIO()
     with _quiet():
         canvas.print_png(out, metadata={"Software": None})
@@ -71,20 +131,10 @@ def render_png(scene_or_svg, scale: float | None = None) -> bytes:
     return out.getvalue()
 
 
-@contextlib.contextmanager
-def _quiet():
-    """Keep matplotlib's warnings (a glyph its font lacks, drawn as a box) off stderr."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        yield
-
-
-def _svg_of(scene_or_svg) -> str:
-    if isinstance(scene_or_svg, str):
-        return scene_or_svg
-    from dusty_cli.drawing.svg import scene_svg
-
-    return scene_svg(scene_or_svg)
+def fitted_scale(width: float, height: float, scale: float) -> float:
+    """``scale``, or less where a picture of ``width`` x ``height`` SVG pixels would exceed ``MAX_SIDE`` pixels."""
+    longest = max(width, height, 1.0)
+    return scale if longest * scale <= MAX_SIDE else MAX_SIDE / longest
 
 
 def require() -> None:
@@ -92,7 +142,23 @@ def require() -> None:
     _matplotlib()
 
 
-def _matplotlib():
+@contextlib.contextmanager
+def _quiet() -> Iterator[None]:
+    """Keep matplotlib's warnings (a glyph its font lacks, drawn as a box) off stderr."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        yield
+
+
+def _svg_of(scene_or_svg: Scene | str) -> str:
+    if isinstance(scene_or_svg, str):
+        return scene_or_svg
+    from dusty_cli.drawing.svg import scene_svg
+
+    return scene_svg(scene_or_svg)
+
+
+def _matplotlib() -> tuple[Any, Any, Any, Any]:
     try:
         # Figure and the Agg canvas directly: no pyplot, so the caller's matplotlib backend is left alone.
         from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -103,93 +169,89 @@ def _matplotlib():
     return Figure, FigureCanvasAgg, LineCollection, PolyCollection
 
 
-def _paint(shapes: _Shapes, scale: float):
-    Figure, FigureCanvasAgg, LineCollection, PolyCollection = _matplotlib()
-    figure = Figure(figsize=(shapes.width / 100, shapes.height / 100), dpi=100 * scale)
-    canvas = FigureCanvasAgg(figure)
+def _paint(shapes: _Shapes, scale: float) -> tuple[Any, Any]:
+    figure_class, canvas_class, line_collection, poly_collection = _matplotlib()
+    import numpy as np
+
+    figure = figure_class(figsize=(shapes.width / 100, shapes.height / 100), dpi=100 * scale)
+    canvas = canvas_class(figure)
     axes = figure.add_axes((0, 0, 1, 1))
     axes.set_xlim(0, shapes.width)
     axes.set_ylim(shapes.height, 0)
     axes.set_axis_off()
-    import numpy as np
-
     rgba = _Colours()
-    for depth, (kind, items) in enumerate(_layers(shapes), start=1):
-        if kind == "rects":
-            corners = np.array([[(x, y), (x + w, y), (x + w, y + h), (x, y + h)] for x, y, w, h, *_ in items])
+    depth = 0
+    for layer in shapes.layers:
+        if layer.rects:
+            depth += 1
+            corners = np.array(
+                [
+                    [(r.x, r.y), (r.x + r.width, r.y), (r.x + r.width, r.y + r.height), (r.x, r.y + r.height)]
+                    for r in layer.rects
+                ]
+            )
             axes.add_collection(
-                PolyCollection(
+                poly_collection(
                     corners,
                     closed=True,
-                    facecolors=rgba([r[4] for r in items]),
-                    edgecolors=rgba([r[5] for r in items]),
-                    linewidths=np.array([r[6] for r in items]) * _PX_TO_PT,
+                    facecolors=rgba([r.fill for r in layer.rects]),
+                    edgecolors=rgba([r.stroke for r in layer.rects]),
+                    linewidths=np.array([r.stroke_width for r in layer.rects]) * _PX_TO_PT,
                     zorder=depth,
                 )
             )
-        elif kind == "lines":
-            segments, heads, head_colours = [], [], []
-            for x1, y1, x2, y2, colour, width, arrow, _ in items:
-                if arrow:
-                    line_end, head = _arrowhead(x1, y1, x2, y2, width)
+        if layer.segments:
+            depth += 1
+            pieces, heads, head_colours = [], [], []
+            for s in layer.segments:
+                x2, y2 = s.x2, s.y2
+                if s.arrow:
+                    (x2, y2), head = _arrowhead(s.x1, s.y1, s.x2, s.y2, s.width)
                     heads.append(head)
-                    head_colours.append(colour)
-                    x2, y2 = line_end
-                segments.append(((x1, y1), (x2, y2)))
+                    head_colours.append(s.colour)
+                pieces.append(((s.x1, s.y1), (x2, y2)))
             axes.add_collection(
-                LineCollection(
-                    np.array(segments),
-                    colors=rgba([r[4] for r in items]),
-                    linewidths=np.array([r[5] for r in items]) * _PX_TO_PT,
+                line_collection(
+                    np.array(pieces),
+                    colors=rgba([s.colour for s in layer.segments]),
+                    linewidths=np.array([s.width for s in layer.segments]) * _PX_TO_PT,
                     capstyle="butt",
                     zorder=depth,
                 )
             )
             if heads:
                 axes.add_collection(
-                    PolyCollection(
+                    poly_collection(
                         np.array(heads), closed=True, facecolors=rgba(head_colours), edgecolors="none", zorder=depth
                     )
                 )
-        elif kind == "texts":
-            for x, y, text, size, anchor, bold, colour in items:
-                axes.text(
-                    x,
-                    y,
-                    text,
-                    fontsize=size * _PX_TO_PT,
-                    ha=anchor,
-                    va="baseline",
-                    color=colour,
-                    family=_FONT,
-                    fontweight="bold" if bold else "normal",
-                    zorder=depth,
-                )
+        readable = [label for label in layer.labels if label.size * scale >= SMALLEST_TEXT]
+        if readable:
+            depth += 1
+        for label in readable:
+            axes.text(
+                label.x,
+                label.y,
+                label.text,
+                fontsize=label.size * _PX_TO_PT,
+                ha=label.anchor,
+                va="baseline",
+                color=label.colour,
+                family=_FONT,
+                fontweight="bold" if label.bold else "normal",
+                zorder=depth,
+                parse_math=False,  # a name is drawn as written: '$5 and $10' is not mathtext
+                usetex=False,  # whatever the caller's matplotlibrc says
+            )
     return figure, canvas
 
 
-def _layers(shapes: _Shapes):
-    """Consecutive runs of one kind of shape, in document order (so what the SVG paints later is on top)."""
-    order = sorted(
-        [(i, "rects", r) for i, r in shapes.rects]
-        + [(i, "lines", r) for i, r in shapes.lines]
-        + [(i, "texts", r) for i, r in shapes.texts],
-        key=lambda e: e[0],
-    )
-    runs: list[tuple[str, list]] = []
-    for _, kind, item in order:
-        if runs and runs[-1][0] == kind:
-            runs[-1][1].append(item)
-        else:
-            runs.append((kind, [item]))
-    return runs
+Point = tuple[float, float]
 
 
-def _arrowhead(x1, y1, x2, y2, width):
+def _arrowhead(x1: float, y1: float, x2: float, y2: float, width: float) -> tuple[Point, list[Point]]:
     """The triangle of dusty's arrowhead marker (10 x 10 units, tip at 10, placed at 7, 4 stroke widths
     long) and where the line under it ends."""
-    import math
-
     length = math.hypot(x2 - x1, y2 - y1) or 1.0
     ux, uy = (x2 - x1) / length, (y2 - y1) / length
     size = 4 * width
@@ -201,77 +263,78 @@ def _arrowhead(x1, y1, x2, y2, width):
 
 
 def _read(svg: str) -> _Shapes:
-    """The rectangles, lines and texts of an SVG written by dusty, with their document order."""
+    """The rectangles, lines and texts of an SVG written by dusty, by top-level group in document order."""
     root = ET.fromstring(svg)
-    width, height = float(root.get("width")), float(root.get("height"))
-    rects, lines, texts = [], [], []
-    order = 0
     inherited_font = root.get("font-size")
-    for element in root.iter():
-        tag = element.tag.replace(_NS, "")
-        order += 1
-        if tag == "rect":
-            rects.append(
-                (
-                    order,
-                    (
-                        float(element.get("x", 0)),
-                        float(element.get("y", 0)),
-                        float(element.get("width")),
-                        float(element.get("height")),
-                        _colour(element.get("fill", "#000000")),
-                        _colour(element.get("stroke", "none")),
-                        float(element.get("stroke-width", 0)) if element.get("stroke", "none") != "none" else 0.0,
-                    ),
-                )
+    layers = []
+    for top in root:
+        layer = _Layer()
+        for element in top.iter():
+            _add(layer, element, inherited_font)
+        if layer.rects or layer.segments or layer.labels:
+            layers.append(layer)
+    return _Shapes(float(root.get("width", 0)), float(root.get("height", 0)), layers)
+
+
+def _add(layer: _Layer, element: ET.Element, inherited_font: str | None) -> None:
+    """The shape of one SVG element, if it is one dusty paints, added to ``layer``."""
+    tag = element.tag.replace(_NS, "")
+    get = element.get
+    if tag == "rect":
+        stroke = get("stroke", "none")
+        layer.rects.append(
+            _Rect(
+                float(get("x", 0)),
+                float(get("y", 0)),
+                float(get("width", 0)),
+                float(get("height", 0)),
+                get("fill", "#000000"),
+                stroke,
+                float(get("stroke-width", 0)) if stroke != "none" else 0.0,
             )
-        elif tag == "line":
-            lines.append(
-                (
-                    order,
-                    (
-                        float(element.get("x1")),
-                        float(element.get("y1")),
-                        float(element.get("x2")),
-                        float(element.get("y2")),
-                        _colour(element.get("stroke", "#000000")),
-                        float(element.get("stroke-width", 1)),
-                        element.get("marker-end") is not None,
-                        element.get("stroke-dasharray"),
-                    ),
-                )
+        )
+    elif tag == "line":
+        layer.segments.append(
+            _Segment(
+                float(get("x1", 0)),
+                float(get("y1", 0)),
+                float(get("x2", 0)),
+                float(get("y2", 0)),
+                get("stroke", "#000000"),
+                float(get("stroke-width", 1)),
+                get("marker-end") is not None,
             )
-        elif tag == "path" and element.get("fill") == "none":  # dusty's paths: M then L (a polyline) or one Q
-            d = element.get("d", "")
-            numbers = [float(v) for v in d.replace("M", " ").replace("L", " ").replace("Q", " ").split()]
-            corners = list(zip(numbers[0::2], numbers[1::2]))
-            if "Q" in d:  # a quadratic curve, as 24 straight pieces
-                p0, p1, p2 = corners
-                corners = [
-                    tuple((1 - t) ** 2 * p0[i] + 2 * (1 - t) * t * p1[i] + t * t * p2[i] for i in (0, 1))
-                    for t in (k / 24 for k in range(25))
-                ]
-            colour, stroke = _colour(element.get("stroke", "#000000")), float(element.get("stroke-width", 1))
-            arrow = element.get("marker-end") is not None
-            for k, ((x1, y1), (x2, y2)) in enumerate(itertools.pairwise(corners)):
-                lines.append((order, (x1, y1, x2, y2, colour, stroke, arrow and k == len(corners) - 2, None)))
-        elif tag == "text" and element.text:
-            anchor = {"middle": "center", "end": "right"}.get(element.get("text-anchor", "start"), "left")
-            texts.append(
+        )
+    elif tag == "path" and get("fill") == "none":  # dusty's paths: M then L (a polyline) or one Q
+        d = get("d", "")
+        numbers = [float(v) for v in d.replace("M", " ").replace("L", " ").replace("Q", " ").split()]
+        corners = list(zip(numbers[0::2], numbers[1::2]))
+        if "Q" in d:  # a quadratic curve, as 24 straight pieces
+            p0, p1, p2 = corners
+            corners = [
                 (
-                    order,
-                    (
-                        float(element.get("x")),
-                        float(element.get("y")),
-                        element.text,
-                        float(element.get("font-size", inherited_font or 12)),
-                        anchor,
-                        element.get("font-weight") == "bold",
-                        _colour(element.get("fill", "#000000")),
-                    ),
+                    (1 - t) ** 2 * p0[0] + 2 * (1 - t) * t * p1[0] + t * t * p2[0],
+                    (1 - t) ** 2 * p0[1] + 2 * (1 - t) * t * p1[1] + t * t * p2[1],
                 )
+                for t in (k / 24 for k in range(25))
+            ]
+        colour, width = get("stroke", "#000000"), float(get("stroke-width", 1))
+        arrow = get("marker-end") is not None
+        for k, ((x1, y1), (x2, y2)) in enumerate(itertools.pairwise(corners)):
+            layer.segments.append(_Segment(x1, y1, x2, y2, colour, width, arrow and k == len(corners) - 2))
+    elif tag == "text" and element.text:
+        anchor = {"middle": "center", "end": "right"}.get(get("text-anchor", "start"), "left")
+        layer.labels.append(
+            _Label(
+                float(get("x", 0)),
+                float(get("y", 0)),
+                element.text,
+                float(get("font-size", inherited_font or 12)),
+                anchor,
+                get("font-weight") == "bold",
+                get("fill", "#000000"),
             )
-    return _Shapes(width, height, rects, lines, texts)
+        )
 
 
 class _Colours:
@@ -280,16 +343,13 @@ class _Colours:
     def __init__(self) -> None:
         self.known: dict[str, tuple[float, float, float, float]] = {"none": (0.0, 0.0, 0.0, 0.0)}
 
-    def __call__(self, colours: list[str]):
+    def __call__(self, colours: list[str]) -> NDArray[np.float64]:
         import numpy as np
 
         out = []
         for colour in colours:
             if colour not in self.known:
-                self.known[colour] = (*tuple(int(colour[i : i + 2], 16) / 255 for i in (1, 3, 5)), 1.0)
+                red, green, blue = (int(colour[i : i + 2], 16) / 255 for i in (1, 3, 5))
+                self.known[colour] = (red, green, blue, 1.0)
             out.append(self.known[colour])
-        return np.array(out)
-
-
-def _colour(value: str):
-    return "none" if value == "none" else value
+        return np.array(out, dtype=np.float64)

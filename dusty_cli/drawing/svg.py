@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from xml.sax.saxutils import escape
 
+from dusty_cli.drawing.numbers import number_text as _n
 from dusty_cli.run.scene import DOOR, DUST, INK, MOVE, WALL, Scene, value_text
 
 FONT_FAMILY = "DejaVu Sans, Verdana, Arial, sans-serif"
@@ -133,12 +134,6 @@ def _moves(scene: Scene) -> list[str]:
             f"<title>{_t(names[move.a])} → {_t(names[move.b])}</title>{shape}</g>"
         )
     return lines
-
-
-def _n(value: float) -> str:
-    """A number as SVG text: at most 2 decimals, no trailing zeros, never '-0'."""
-    text = f"{value:.2f}".rstrip("0").rstrip(".")
-    return "0" if text in ("-0", "") else text
 
 
 def _t(text: str) -> str:

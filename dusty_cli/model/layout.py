@@ -18,6 +18,9 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import NDArray
+
+Floats = NDArray[np.float64]
 
 MAX_AUTO_ROOMS = 500
 """Above this many rooms the automatic layout is neither fast nor readable: positions are asked for."""
@@ -55,7 +58,7 @@ def grid_cells(
     return [(int(c), int(r)) for c, r in cells]
 
 
-def auto_layout(n_rooms: int, doors: Sequence[tuple[int, int]]) -> np.ndarray:
+def auto_layout(n_rooms: int, doors: Sequence[tuple[int, int]]) -> Floats:
     """An ``(n_rooms, 2)`` array of positions, a door being about one unit long.
 
     Deterministic: no random numbers, and the same input gives the same floats.
@@ -69,7 +72,7 @@ def auto_layout(n_rooms: int, doors: Sequence[tuple[int, int]]) -> np.ndarray:
     return _pack(parts, laid, n_rooms)
 
 
-def snap_to_cells(points: np.ndarray, cell_width: float, cell_height: float, spread: float = 1.15) -> np.ndarray:
+def snap_to_cells(points: Floats, cell_width: float, cell_height: float, spread: float = 1.15) -> NDArray[np.int64]:
     """One distinct integer cell ``(column, row)`` per point, near where the point is.
 
     ``points`` are in door lengths; a door becomes about ``spread`` cell widths long,
@@ -102,33 +105,101 @@ def snap_to_cells(points: np.ndarray, cell_width: float, cell_height: float, spr
     return cells
 
 
-def fit_scale(points: np.ndarray, cell_width: float, cell_height: float) -> float:
+FAITHFUL_UP_TO = 40_000.0
+"""Positions are drawn to scale while that keeps the drawing within this many pixels across and down;
+beyond (a few rooms far closer than the rest), rooms keep their order, one cell each (``place``)."""
+
+
+def place(points: Floats, cell_width: float, cell_height: float) -> Floats:
+    """Each room's centre in pixels from 0, for rooms at ``points`` in boxes of ``cell_width`` x ``cell_height``.
+
+    To scale (``fit_scale``) while the drawing stays within ``FAITHFUL_UP_TO`` pixels, else the rooms in
+    the order of their positions, snapped to cells. Any finite positions are fine, from 5e-324 to 1e308:
+    the positions are first brought into [0, 1] by one factor, so nothing overflows or divides by zero.
+    """
+    n = len(points)
+    raw = np.asarray(points, dtype=np.float64).reshape(n, 2)
+    unit = _unit_square(raw)
+    if n < 2:
+        return np.zeros((n, 2))
+    closest = closest_apart(unit, cell_width, cell_height)
+    if closest > 0 and closest * FAITHFUL_UP_TO >= 1:  # to scale: the larger side becomes 1 / closest pixels
+        with np.errstate(all="ignore"):
+            centres: Floats = (raw - raw.min(axis=0)) * fit_scale(raw, cell_width, cell_height)
+        if np.all(np.isfinite(centres)) and centres.max() <= FAITHFUL_UP_TO:
+            return centres
+        drawn: Floats = unit / closest
+        return drawn
+    cells = snap_to_cells(unit * (2 * math.sqrt(n) / 1.6), cell_width, cell_height)
+    snapped: Floats = cells.astype(np.float64) * np.array([cell_width, cell_height])
+    return snapped
+
+
+def _unit_square(points: Floats) -> Floats:
+    """The points moved and scaled by one factor (keeping their shape) so that they span [0, 1] on their longer side."""
+    if not np.all(np.isfinite(points)):
+        raise ValueError("positions must be finite numbers")
+    if not len(points):
+        return points.copy()
+    big = float(np.abs(points).max()) or 1.0
+    shifted = points / big  # within [-1, 1]: the difference of two never overflows
+    shifted = shifted - shifted.min(axis=0)
+    span = float(shifted.max())
+    unit: Floats = shifted / span if span > 0 else shifted
+    return unit
+
+
+def fit_scale(points: Floats, cell_width: float, cell_height: float) -> float:
     """The smallest factor that keeps boxes of ``cell_width`` x ``cell_height`` around the points apart.
 
     Two boxes are apart when their centres differ by a cell width across or a cell height down,
-    so the factor comes from the closest pair in that measure (the larger of the two differences,
-    in cells). Neighbours in x order give a first bound; then only points in the same or a
-    neighbouring square of that size can be closer, and those are compared.
+    so the factor comes from the closest pair in that measure (``closest_apart``); ``math.inf``
+    when two points are too close for floats to tell.
     """
-    n = len(points)
-    if n < 2:
+    if len(points) < 2:
         return 1.0
+    closest = closest_apart(points, cell_width, cell_height)
+    return 1.0 / closest if closest > 0 else math.inf
+
+
+def closest_apart(points: Floats, cell_width: float, cell_height: float) -> float:
+    """The closest two points' distance in cells: the larger of their distances across (in cell widths) and
+    down (in cell heights). Divide and conquer on the points sorted across: n log n time, linear memory."""
     scaled = np.asarray(points, dtype=np.float64) / np.array([cell_width, cell_height])
-    ordered = scaled[np.lexsort((scaled[:, 1], scaled[:, 0]))]
-    closest = float(np.abs(np.diff(ordered, axis=0)).max(axis=1).min())
-    squares: dict[tuple[int, int], list[int]] = {}
-    for i, key in enumerate(map(tuple, np.floor(scaled / closest).astype(np.int64).tolist())):
-        squares.setdefault(key, []).append(i)
-    for (sx, sy), members in squares.items():
-        near = [j for dx in (-1, 0, 1) for dy in (-1, 0, 1) for j in squares.get((sx + dx, sy + dy), ())]
-        if len(near) < 2:
-            continue
-        block = scaled[near]
-        own = scaled[members]
-        apart = np.abs(own[:, None, :] - block[None, :, :]).max(axis=2)
-        apart[apart == 0] = np.inf  # a point and itself
+    if len(scaled) < 2:
+        return math.inf
+    order = np.lexsort((scaled[:, 1], scaled[:, 0]))
+    closest, _, _ = _closest(scaled[order, 0], scaled[order, 1])
+    return closest
+
+
+_BRUTE_UP_TO = 32
+
+
+def _closest(x: Floats, y: Floats) -> tuple[float, Floats, Floats]:
+    """The closest distance (larger of across and down) among points sorted by ``x``, and the points sorted by y."""
+    n = len(x)
+    if n <= _BRUTE_UP_TO:
+        apart = np.maximum(np.abs(x[:, None] - x[None, :]), np.abs(y[:, None] - y[None, :]))
+        upper = apart[np.triu_indices(n, 1)]
+        order = np.argsort(y, kind="stable")
+        return (float(upper.min()) if len(upper) else math.inf), x[order], y[order]
+    middle = n // 2
+    split = float(x[middle])
+    left, left_x, left_y = _closest(x[:middle], y[:middle])
+    right, right_x, right_y = _closest(x[middle:], y[middle:])
+    closest = min(left, right)
+    both_y = np.concatenate((left_y, right_y))
+    order = np.argsort(both_y, kind="stable")  # two sorted runs: merged in linear time
+    by_y_x, by_y_y = np.concatenate((left_x, right_x))[order], both_y[order]
+    near = np.abs(by_y_x - split) < closest
+    strip_x, strip_y = by_y_x[near], by_y_y[near]
+    # Within the strip a closer pair is at most 7 places apart in y order: a 2 x 1 block of the current
+    # distance holds at most 4 points that are that far apart from each other on one side of the split.
+    for k in range(1, min(8, len(strip_x))):
+        apart = np.maximum(np.abs(strip_x[k:] - strip_x[:-k]), strip_y[k:] - strip_y[:-k])
         closest = min(closest, float(apart.min()))
-    return 1.0 / closest
+    return closest, by_y_x, by_y_y
 
 
 # ----------------------------------------------------------------------------
@@ -155,7 +226,7 @@ def _components(neighbours: list[list[int]]) -> list[list[int]]:
     return parts
 
 
-def _distances(part: list[int], neighbours: list[list[int]]) -> np.ndarray:
+def _distances(part: list[int], neighbours: list[list[int]]) -> Floats:
     """Doors on the shortest way between every two rooms of one connected part (BFS from each)."""
     local = {room: i for i, room in enumerate(part)}
     adjacency = [[local[o] for o in neighbours[room]] for room in part]
@@ -179,7 +250,7 @@ def _distances(part: list[int], neighbours: list[list[int]]) -> np.ndarray:
     return table
 
 
-def _layout_part(part: list[int], neighbours: list[list[int]]) -> np.ndarray:
+def _layout_part(part: list[int], neighbours: list[list[int]]) -> Floats:
     n = len(part)
     if n == 1:
         return np.zeros((1, 2))
@@ -225,7 +296,7 @@ def _layout_part(part: list[int], neighbours: list[list[int]]) -> np.ndarray:
     return np.round(_upright(x), 6)
 
 
-def _pivot_start(d: np.ndarray) -> np.ndarray:
+def _pivot_start(d: Floats) -> Floats:
     """A first layout from three far-apart rooms: x along the first two, y away from their line.
 
     A small fixed offset per room keeps rooms that the pivots cannot tell apart from starting
@@ -242,7 +313,7 @@ def _pivot_start(d: np.ndarray) -> np.ndarray:
     return np.stack([x + 0.05 * wobble, 0.6 * y + 0.3 * wobble[::-1]], axis=1)
 
 
-def _upright(x: np.ndarray) -> np.ndarray:
+def _upright(x: Floats) -> Floats:
     """Turn the layout so its long side is horizontal, and mirror it so the first room is top left."""
     centred = x - x.mean(axis=0)
     sxx, syy, sxy = (centred[:, 0] ** 2).sum(), (centred[:, 1] ** 2).sum(), (centred[:, 0] * centred[:, 1]).sum()
@@ -256,7 +327,7 @@ def _upright(x: np.ndarray) -> np.ndarray:
     return turned
 
 
-def _pack(parts: list[list[int]], laid: list[np.ndarray], n_rooms: int) -> np.ndarray:
+def _pack(parts: list[list[int]], laid: list[Floats], n_rooms: int) -> Floats:
     """Set the parts side by side in rows about as wide as the biggest part, or as their square root."""
     sizes = [p.max(axis=0) - p.min(axis=0) if len(p) else np.zeros(2) for p in laid]
     total_area = sum((w + 1.0) * (h + 1.0) for w, h in sizes)

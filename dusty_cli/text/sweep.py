@@ -189,7 +189,8 @@ def summary_svg(report: SweepReport) -> str:
     import math
     from xml.sax.saxutils import escape
 
-    from dusty_cli.drawing.chart import AXIS, GRID, INK, MEDIAN, RUN, _decade, _n
+    from dusty_cli.drawing.chart import AXIS, GRID, INK, MEDIAN, RUN, decade
+    from dusty_cli.drawing.numbers import number_text as _n
 
     plan = report.plan
     varying = [name for name in plan.swept if len(_distinct(plan, name)) > 1]
@@ -222,14 +223,14 @@ def summary_svg(report: SweepReport) -> str:
         '<g class="axes">',
     ]
     bottom_y = top + row_height * max(1, len(rows))
-    for decade in range(low, high + 1):
-        x = x_at(10.0**decade)
+    for power in range(low, high + 1):
+        x = x_at(10.0**power)
         out.append(
             f'<line x1="{_n(x)}" y1="{_n(top)}" x2="{_n(x)}" y2="{_n(bottom_y)}" stroke="{GRID}" stroke-width="1"/>'
         )
         out.append(
             f'<text x="{_n(x)}" y="{_n(bottom_y + 18)}" font-size="11" text-anchor="middle" fill="{INK}">'
-            f"{_decade(decade)}</text>"
+            f"{decade(power)}</text>"
         )
     out.append(
         f'<line x1="{_n(left)}" y1="{_n(bottom_y)}" x2="{_n(width - right)}" y2="{_n(bottom_y)}" '

@@ -8,14 +8,19 @@ plain lines; the command line prints them under the heading ``Map``.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from dusty_cli.model.layout import grid_cells
+
+if TYPE_CHECKING:
+    from dusty_cli.learning.policy import Policy
 
 ARROWS = {(-1, 0): "←", (0, -1): "↑", (1, 0): "→", (0, 1): "↓"}
 DUSTY = "D"
 NO_MOVE = "·"
 
 
-def map_lines(policy, width: int, height: int | None = None) -> list[str]:
+def map_lines(policy: Policy, width: int, height: int | None = None) -> list[str]:
     """The map of ``policy``'s apartment in at most ``width`` columns (and ``height`` lines).
 
     The policy carries the apartment's positions, doors and dusty rooms (a saved one too).
