@@ -21,8 +21,8 @@ Box = tuple[float, float, float, float]
 
 BEND_UP_TO = 4000
 """Lines that would cross another room's box are bent around it in plans of up to this many rooms ..."""
-BEND_LINES_UP_TO = 20_000
-"""... and up to this many lines (doors and best moves, each pair of rooms counted once)."""
+BEND_LINES_UP_TO = 10_000
+"""... and up to this many lines (doors, and best moves where they are not along a door; each pair once)."""
 MARGIN = 3.0
 """A line this close to a box (in pixels) counts as crossing it."""
 _OFFSETS = (0.2, -0.2, 0.35, -0.35, 0.5, -0.5, 0.7, -0.7, 0.9, -0.9)
@@ -34,30 +34,44 @@ def rounded(value: float) -> float:
 
 
 class BoxIndex:
-    """Boxes bucketed by their centre on a grid of cells a little larger than the largest box, so that a
-    point within ``MARGIN`` of a box lies in the box's bucket or one of its eight neighbours."""
+    """Boxes bucketed by their centre on a grid of cells a little larger than the largest box: a point within
+    ``MARGIN`` of a box lies in the box's bucket or a neighbouring one, so a line is tested only against the
+    boxes in the buckets along it (and two around)."""
 
     def __init__(self, boxes: Sequence[Box]) -> None:
         self.rects: NDArray[np.float64] = np.asarray(boxes, dtype=np.float64).reshape(len(boxes), 4)
-        self.size = (
-            max(float(self.rects[:, 2].max()) + 2 * MARGIN + 1, 1.0) if len(boxes) else 1.0,
-            max(float(self.rects[:, 3].max()) + 2 * MARGIN + 1, 1.0) if len(boxes) else 1.0,
-        )
-        keys = np.floor((self.rects[:, :2] + self.rects[:, 2:] / 2) / np.array(self.size)).astype(np.int64)
-        self.buckets: dict[tuple[int, int], list[int]] = {}
-        for i, (kx, ky) in enumerate(keys.tolist()):
-            self.buckets.setdefault((kx, ky), []).append(i)
+        if not len(boxes):
+            self.rects = np.zeros((1, 4))  # one box far away, so the arrays below are never empty
+            self.rects[0, :2] = -1e9
+        self.size = np.maximum(self.rects[:, 2:].max(axis=0) + 2 * MARGIN + 1, 1.0)
+        keys = np.floor((self.rects[:, :2] + self.rects[:, 2:] / 2) / self.size).astype(np.int64)
+        self.low = keys.min(axis=0) - 2
+        self.shape = keys.max(axis=0) + 3 - self.low  # columns, rows, with two empty around
+        flat = (keys[:, 1] - self.low[1]) * self.shape[0] + (keys[:, 0] - self.low[0])
+        self.members = np.argsort(flat, kind="stable")  # box numbers, bucket by bucket
+        self.starts = np.searchsorted(flat[self.members], np.arange(int(self.shape[0] * self.shape[1]) + 1))
 
     def near(self, line: Sequence[Point]) -> NDArray[np.intp]:
-        """The boxes that a segment of the polyline ``line`` may come within ``MARGIN`` of, in index order."""
-        points = np.asarray(line, dtype=np.float64)
-        cells = np.floor(points / np.array(self.size)).astype(np.int64)
-        found: set[int] = set()
-        for (ax, ay), (bx, by) in zip(cells[:-1].tolist(), cells[1:].tolist()):
-            for kx in range(min(ax, bx) - 1, max(ax, bx) + 2):
-                for ky in range(min(ay, by) - 1, max(ay, by) + 2):
-                    found.update(self.buckets.get((kx, ky), ()))
-        return np.array(sorted(found), dtype=np.intp)
+        """The boxes that the polyline ``line`` may come within ``MARGIN`` of, in index order (a few more)."""
+        points = np.asarray(line, dtype=np.float64) / self.size
+        steps = points[1:] - points[:-1]
+        counts = np.ceil(np.abs(steps).max(axis=1) * 2).astype(np.int64) + 1  # samples at most half a bucket apart
+        piece = np.repeat(np.arange(len(steps)), counts)
+        at = np.arange(len(piece)) - np.repeat(np.cumsum(counts) - counts, counts)
+        samples = points[:-1][piece] + steps[piece] * (at / np.maximum(counts - 1, 1)[piece])[:, None]
+        cells = np.unique(np.floor(samples).astype(np.int64) - self.low, axis=0)
+        around = (cells[:, None, :] + _AROUND[None, :, :]).reshape(-1, 2)
+        around = around[(around >= 0).all(axis=1) & (around < self.shape).all(axis=1)]
+        buckets = np.unique(around[:, 1] * self.shape[0] + around[:, 0])
+        first, last = self.starts[buckets], self.starts[buckets + 1]
+        sizes = last - first
+        offsets = np.arange(int(sizes.sum())) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+        found: NDArray[np.intp] = np.sort(self.members[np.repeat(first, sizes) + offsets])
+        return found
+
+
+_AROUND = np.array([(dx, dy) for dy in range(-2, 3) for dx in range(-2, 3)], dtype=np.int64)
+"""The buckets two around a sample: a point between two samples is within one bucket of one of them."""
 
 
 def bends(
