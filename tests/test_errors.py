@@ -145,13 +145,13 @@ APARTMENT_CASES = [
         "unknown-key",
         "rooms: [hallway, kitchen]\ndoor: []\ndusty: [kitchen]\n",
         "flat.yaml:2:1: unknown key 'door' in the apartment file; did you mean 'doors'? (the keys are 'name', "
-        "'rooms', 'doors', 'dusty', 'stay', 'slip', 'training', 'positions')",
+        "'rooms', 'doors', 'dusty', 'stay', 'slip', 'training', 'positions', 'grid')",
     ),
     (
         "unknown-key-unlike-any",
         "rooms: [hallway, kitchen]\ndoors: []\ndusty: [kitchen]\nwindows: 3\n",
         "flat.yaml:4:1: unknown key 'windows' in the apartment file; the keys are 'name', 'rooms', 'doors', 'dusty', "
-        "'stay', 'slip', 'training', 'positions'",
+        "'stay', 'slip', 'training', 'positions', 'grid'",
     ),
     (
         "unknown-training-key",
@@ -1257,7 +1257,7 @@ def test_ctrl_c_in_the_middle_of_training_exits_130_and_keeps_the_old_policy(run
 
 
 def test_ctrl_c_outside_training_exits_130_with_a_short_message(runner, workdir, monkeypatch):
-    import dusty_cli.run as run
+    import dusty_cli.run.common as run  # apartment_of loads the file there
 
     def interrupted(path):
         raise KeyboardInterrupt
@@ -1286,7 +1286,7 @@ INTERNAL = (
 
 
 def test_an_unexpected_exception_is_one_line_and_exit_1(runner, workdir, monkeypatch):
-    import dusty_cli.run as run
+    import dusty_cli.run.common as run  # apartment_of loads the file there
 
     def bug(path):
         raise RuntimeError("the loader\nbroke")
@@ -1399,17 +1399,23 @@ def as_nobody(function):
             os.setgroups([])
             os.setgid(65534)
             os.setuid(65534)
-            payload = json.dumps({"result": function()})
-        except BaseException as error:
-            payload = json.dumps({"error": repr(error)})
+        except BaseException as error:  # only the privilege drop may turn into a skip
+            payload = json.dumps({"cannot drop": repr(error)})
+        else:
+            try:
+                payload = json.dumps({"result": function()})
+            except BaseException as error:  # the function under test failed: the test fails
+                payload = json.dumps({"failed": repr(error)})
         os.write(writer, payload.encode())
         os._exit(0)
     os.close(writer)
     with os.fdopen(reader, "rb") as pipe:
-        answer = json.loads(pipe.read() or b'{"error": "no answer"}')
+        answer = json.loads(pipe.read() or b'{"failed": "the child gave no answer"}')
     os.waitpid(pid, 0)
-    if "error" in answer:
-        pytest.skip(f"cannot run as another user here: {answer['error']}")
+    if "cannot drop" in answer:
+        pytest.skip(f"cannot run as another user here: {answer['cannot drop']}")
+    if "failed" in answer:
+        pytest.fail(f"as the user nobody: {answer['failed']}")
     return answer["result"]
 
 

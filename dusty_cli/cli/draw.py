@@ -1,0 +1,139 @@
+"""``dusty draw``: an apartment drawn with one policy's values, as SVG, DOT or PNG."""
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated
+
+import typer
+
+from dusty_cli.cli.options import DEFAULT_POLICY, ApartmentArg, command, missing_policy_hint
+from dusty_cli.cli.output import console
+from dusty_cli.errors import DustyError, UsageError
+from dusty_cli.reading.files import same_file
+
+if TYPE_CHECKING:
+    from dusty_cli.run.scene import Scene
+
+
+def drawing_out(out: str | None, apartment: Path) -> tuple[Path | None, str]:
+    """Where the drawing goes (None: stdout) and its format, from --out's suffix."""
+    if out == "-":
+        return None, "svg"
+    if out is None:
+        stem = apartment.name[: -len(".yaml")] if apartment.name.endswith(".yaml") else apartment.stem
+        return Path(f"{stem or 'drawing'}.svg"), "svg"
+    if not out.strip():
+        raise UsageError("--out is empty; give a file name ending in .svg, .dot or .png, or - for SVG on stdout")
+    suffix = Path(out).suffix.lower()
+    if suffix not in (".svg", ".dot", ".png"):
+        shown = f"'{suffix}'" if suffix else "no suffix"
+        raise UsageError(
+            f"--out {out}: {shown} is not a drawing format dusty writes; end the name with .svg, .dot or .png "
+            "(or give - for SVG on stdout)"
+        )
+    return Path(out), suffix[1:]
+
+
+def draw_command(
+    apartment: ApartmentArg,
+    out: Annotated[
+        str | None,
+        typer.Option(
+            "--out",
+            metavar="FILE",
+            show_default="STEM.svg, STEM being APARTMENT's name without .yaml",
+            help="The drawing: .svg, .dot (Graphviz) or .png (needs the png extra); - writes SVG to stdout.",
+        ),
+    ] = None,
+    policy_path: Annotated[
+        Path | None,
+        typer.Option(
+            "--policy",
+            metavar="PATH",
+            show_default=False,
+            help=f"Draw this saved policy (it must be of APARTMENT). Default: {DEFAULT_POLICY} when it is.",
+        ),
+    ] = None,
+    exact: Annotated[
+        bool, typer.Option("--exact", help="Draw the exact solution's values (see 'dusty solve').")
+    ] = False,
+) -> None:
+    """Draw APARTMENT: rooms shaded by their best value, doors, and the best move from each room as an arrow.
+
+    The values come from the saved policy when it belongs to APARTMENT, else from the exact solution;
+    a line on stderr says which. A grid plan (positions on whole-number cells, doors between
+    neighbours) is drawn as a floor-plan heat map.
+    """
+    from dusty_cli.learning.policy_file import PolicyNotFound
+    from dusty_cli.run import picture
+    from dusty_cli.run.common import apartment_of
+    from dusty_cli.text import lines, messages
+
+    if exact and policy_path is not None:
+        raise UsageError("give either --policy PATH or --exact, not both")
+    target, fmt = drawing_out(out, apartment)
+    if fmt == "png":
+        from dusty_cli.drawing.png import require
+
+        require()
+    checked = apartment_of(apartment)
+    if target is not None and checked.source and same_file(target, checked.source):
+        raise DustyError(f"{target}: is the apartment file itself; choose another name for the drawing")
+    try:
+        report = picture.draw(checked, policy_path=policy_path, default_policy=DEFAULT_POLICY, exact=exact)
+    except PolicyNotFound:
+        raise DustyError(missing_policy_hint(policy_path or DEFAULT_POLICY)) from None
+    except picture.PolicyOfAnotherApartment as error:
+        raise UsageError(messages.another_apartment_text(error, Path(error.path) == DEFAULT_POLICY)) from None
+    stem = target.stem if target is not None else Path(checked.source).stem
+    content = drawing(report.scene, fmt, stem)
+    if target is not None:
+        write_drawing(target, content)
+    err = console(stderr=True)
+    lines.print_warnings(err, report.apartment)
+    if report.stale:
+        lines.warn(err, messages.stale_text(report.policy))
+    err.print(messages.drew_text(report, "stdout" if target is None else str(target)), markup=False, soft_wrap=True)
+    if target is None:
+        assert isinstance(content, str)  # SVG
+        typer.echo(content, nl=False)
+
+
+def drawing(scene: "Scene", fmt: str, stem: str) -> str | bytes:
+    """The scene as ``fmt`` (svg, dot or png): the drawing package renders it."""
+    if fmt == "dot":
+        from dusty_cli.drawing.dot import scene_dot
+
+        return scene_dot(scene, stem)
+    from dusty_cli.drawing.svg import scene_svg
+
+    svg = scene_svg(scene)
+    if fmt == "svg":
+        return svg
+    from dusty_cli.drawing.png import render_png
+
+    return render_png(svg)
+
+
+def write_drawing(target: Path, content: str | bytes) -> None:
+    """Write the drawing to ``target`` atomically; a folder there, or a file as its folder, is refused."""
+    from dusty_cli.reading.files import cannot_write, write_atomic
+
+    if target.is_dir():
+        raise DustyError(f"{target}: is a directory; give the drawing a file name")
+    folder = target.parent
+    if folder.exists() and not folder.is_dir():
+        raise DustyError(f"{target}: cannot write the drawing ({folder} is a file, not a folder); choose another place")
+    try:
+        write_atomic(target, content)
+    except OSError as error:
+        raise DustyError(cannot_write(target, "the drawing", error, "choose another place")) from None
+
+
+def register(app: typer.Typer) -> None:
+    command(
+        app,
+        "draw",
+        "dusty draw apartments/seven_rooms.yaml",
+        "dusty draw apartments/seven_rooms.yaml --exact --out seven.png",
+        "dusty draw grid.yaml --policy runs/grid.json --out grid.dot",
+    )(draw_command)
