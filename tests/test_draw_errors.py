@@ -243,7 +243,8 @@ def test_a_damaged_policy_is_the_policy_error_with_policy_and_a_note_without(run
 
 def test_png_without_the_extra_says_how_to_install_it(runner, workdir, monkeypatch):
     path = copy_apartment(workdir, "seven_rooms")
-    monkeypatch.setitem(sys.modules, "matplotlib", None)  # import matplotlib now raises ImportError
+    for name in ["matplotlib", *(name for name in sys.modules if name.startswith("matplotlib."))]:
+        monkeypatch.setitem(sys.modules, name, None)  # importing any of matplotlib now raises ImportError
     result = runner.invoke(app, ["draw", path, "--out", "plan.png"])
     assert result.exit_code == 1
     assert result.stderr == "dusty: error: PNG drawings need the png extra; install it with pip install 'dusty[png]'\n"

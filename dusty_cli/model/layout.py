@@ -20,6 +20,8 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from dusty_cli.model.graph import adjacency, components, distances
+
 Floats = NDArray[np.float64]
 
 MAX_AUTO_ROOMS = 500
@@ -63,12 +65,9 @@ def auto_layout(n_rooms: int, doors: Sequence[tuple[int, int]]) -> Floats:
 
     Deterministic: no random numbers, and the same input gives the same floats.
     """
-    neighbours: list[list[int]] = [[] for _ in range(n_rooms)]
-    for a, b in doors:
-        neighbours[a].append(b)
-        neighbours[b].append(a)
-    parts = _components(neighbours)
-    laid = [_layout_part(part, neighbours) for part in parts]
+    indptr, targets = adjacency(n_rooms, list(doors))
+    parts = components(indptr, targets)
+    laid = [_layout_part(part, indptr, targets) for part in parts]
     return _pack(parts, laid, n_rooms)
 
 
@@ -206,57 +205,21 @@ def _closest(x: Floats, y: Floats) -> tuple[float, Floats, Floats]:
 # The steps
 
 
-def _components(neighbours: list[list[int]]) -> list[list[int]]:
-    """The connected parts of the apartment, each in room order, ordered by their first room."""
-    seen = [False] * len(neighbours)
-    parts = []
-    for start in range(len(neighbours)):
-        if seen[start]:
-            continue
-        seen[start] = True
-        part, stack = [start], [start]
-        while stack:
-            room = stack.pop()
-            for other in neighbours[room]:
-                if not seen[other]:
-                    seen[other] = True
-                    part.append(other)
-                    stack.append(other)
-        parts.append(sorted(part))
-    return parts
-
-
-def _distances(part: list[int], neighbours: list[list[int]]) -> Floats:
-    """Doors on the shortest way between every two rooms of one connected part (BFS from each)."""
-    local = {room: i for i, room in enumerate(part)}
-    adjacency = [[local[o] for o in neighbours[room]] for room in part]
-    n = len(part)
-    table = np.zeros((n, n))
-    for source in range(n):
-        depth = [-1] * n
-        depth[source] = 0
-        frontier = [source]
-        level = 0
-        while frontier:
-            level += 1
-            following = []
-            for room in frontier:
-                for other in adjacency[room]:
-                    if depth[other] < 0:
-                        depth[other] = level
-                        following.append(other)
-            frontier = following
-        table[source] = depth
+def _distances(part: list[int], indptr: NDArray[np.int64], targets: NDArray[np.int64]) -> Floats:
+    """Doors on the shortest way between every two rooms of one connected part (a walk from each)."""
+    table = np.zeros((len(part), len(part)))
+    for i, source in enumerate(part):
+        table[i] = distances(indptr, targets, [source])[part]
     return table
 
 
-def _layout_part(part: list[int], neighbours: list[list[int]]) -> Floats:
+def _layout_part(part: list[int], indptr: NDArray[np.int64], targets: NDArray[np.int64]) -> Floats:
     n = len(part)
     if n == 1:
         return np.zeros((1, 2))
     if n == 2:
         return np.array([[0.0, 0.0], [1.0, 0.0]])
-    d = _distances(part, neighbours)
+    d = _distances(part, indptr, targets)
     x = _pivot_start(d)
     weights = np.where(d > 0, 1.0 / np.maximum(d, 1e-12) ** 2, 0.0)
     total = weights.sum(axis=1)
