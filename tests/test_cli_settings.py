@@ -118,3 +118,16 @@ def test_peek_never_waits_on_a_fifo(workdir):
 
     os.mkfifo(workdir / "pipe")
     assert peek_apartment(workdir / "pipe") is None
+
+
+def test_the_kernel_choices_are_the_learning_stages_names(runner, workdir):
+    from dusty_cli.learning.kernel_names import KERNEL_NAMES
+    from dusty_cli.learning.trainer import KERNELS
+
+    assert KERNELS == KERNEL_NAMES == ("auto", "python", "compiled")
+    (workdir / "flat.yaml").write_text("rooms: [a, b]\ndoors: [[a, b]]\ndusty: [b]\n", encoding="utf-8")
+    for kernel in ("auto", "python"):
+        result = runner.invoke(app, ["train", "flat.yaml", "--no-save", "--episodes", "3", "--kernel", kernel])
+        assert result.exit_code == 0, result.output
+    wrong = runner.invoke(app, ["train", "flat.yaml", "--kernel", "fast"])
+    assert wrong.exit_code == 2 and "'auto', 'python', 'compiled'" in wrong.stderr
