@@ -62,3 +62,17 @@ def test_room_completion_reads_the_policy_given_with_policy(runner, workdir):
 def test_room_completion_without_a_policy_offers_nothing(runner, workdir):
     assert complete(runner, "dusty route --from ki") == []
     assert not os.path.exists(workdir / ".dusty")
+
+
+def test_every_command_module_is_registered_in_the_order_of_the_help(runner):
+    from pathlib import Path
+
+    from dusty_cli import cli
+
+    plumbing = {"__init__", "process", "options", "output"}
+    modules = {p.stem for p in Path(cli.__file__).parent.glob("*.py")} - plumbing
+    assert sorted(cli.COMMANDS) == sorted(modules)
+    section = runner.invoke(app, ["--help"]).stdout.split("Commands:\n")[1]
+    listed = [line.split()[0] for line in section.splitlines() if line.startswith("  ")]
+    groups = ["generate"]  # click lists the groups of commands after the commands
+    assert listed == [name for name in cli.COMMANDS if name not in groups] + groups

@@ -6,16 +6,18 @@ gets back to a renderer of ``dusty_cli.text``. Commands import those modules
 when they run, so ``dusty --help`` stays quick. ``options`` holds what several
 commands share, ``output`` where their output goes, ``process`` the exit
 codes, signals and streams. Adding a command is one module with a
-``register(app)`` function and one line in ``COMMANDS`` below.
+``register(app)`` function and its name in ``COMMANDS`` below.
 """
+
+import importlib
 
 import typer
 
-from dusty_cli.cli import compare, draw, generate, init, report, route, show, solve, sweep, trace, train
 from dusty_cli.cli.process import DustyGroup, no_click_file_checks, root_options
 
-COMMANDS = (train, trace, solve, route, show, init, generate, compare, draw, report, sweep)
-"""The command modules, in the order ``dusty --help`` lists them."""
+COMMANDS = ("train", "trace", "solve", "route", "show", "init", "generate", "compare", "draw", "report", "sweep")
+"""The command modules of this package, each with ``register(app)``, in the order ``dusty --help`` lists them
+(click lists a group of commands, like ``generate``, after the commands)."""
 
 app = typer.Typer(
     cls=DustyGroup,
@@ -26,10 +28,17 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
     rich_markup_mode=None,
 )
-app.callback()(root_options)
-for command_module in COMMANDS:
-    command_module.register(app)
-no_click_file_checks(app)
+
+
+def register_commands(group: typer.Typer) -> None:
+    """Add every command of ``COMMANDS`` to ``group``, and leave the files they take to dusty's checks."""
+    group.callback()(root_options)
+    for command in COMMANDS:
+        importlib.import_module(f"{__name__}.{command}").register(group)
+    no_click_file_checks(group)
+
+
+register_commands(app)
 
 
 def main() -> None:
@@ -37,4 +46,4 @@ def main() -> None:
     app()
 
 
-__all__ = ["COMMANDS", "app", "main"]
+__all__ = ["COMMANDS", "app", "main", "register_commands"]
