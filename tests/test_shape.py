@@ -19,7 +19,6 @@ MAX_CLASS_LINES = 250
 # entry when its module is split; nothing else belongs here.
 TOO_LONG = {
     "dusty_cli/sweeps/__init__.py": "the sweep file, plan, results and engines are being split (sweeps)",
-    "dusty_cli/run/scene.py": "the grid and plan scenes are being split (drawing)",
 }
 
 # Classes still over the limit, being split by the engineer who owns them (issue 16).
@@ -31,7 +30,6 @@ LONG_CLASSES = {
 # rewritten on the public names by the engineer who owns it (issue 16).
 PRIVATE_USERS = {
     "dusty_cli/sweeps/__init__.py": "subclasses the apartment loader's private reader (sweeps, shape-model)",
-    "dusty_cli/text/sweep.py": "uses the chart's number formatter _n and _decade (sweeps, drawing)",
 }
 
 
