@@ -98,6 +98,7 @@ from dusty_cli.model.rewards import Rewards
 from dusty_cli.model.settings import LEARNERS, Settings
 
 SCHEDULE_CHUNK = 1 << 12
+KERNELS = KERNEL_NAMES  # the names choose_kernel accepts
 """Episodes whose alpha and epsilon are computed at a time, at most: memory never grows with ``episodes``."""
 
 DISCOUNTS = 128
@@ -161,8 +162,8 @@ def compiled_available() -> bool:
 
 def choose_kernel(kernel: str, settings: Settings) -> str:
     """Resolve ``auto`` to ``python`` or ``compiled``; refuse ``compiled`` without numba."""
-    if kernel not in KERNEL_NAMES:
-        raise DustyError(f"unknown kernel '{kernel}'; use one of {', '.join(KERNEL_NAMES)}")
+    if kernel not in KERNELS:
+        raise DustyError(f"unknown kernel '{kernel}'; use one of {', '.join(KERNELS)}")
     if kernel == "compiled" and not compiled_available():
         raise DustyError("the compiled kernel needs numba; install it with: pip install 'dusty[fast]'")
     if kernel == "auto":
