@@ -9,7 +9,7 @@ place that merges them, and it checks the combination as a whole once.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, fields, replace
 from enum import StrEnum
 from typing import Any
@@ -105,7 +105,7 @@ DOCS = {f.name: f.metadata["doc"] for f in fields(Settings)}
 DECAYS = tuple(d.value for d in Decay)
 LEARNERS = tuple(learner.value for learner in Learner)
 
-_RULES = {
+_RULES: dict[str, tuple[str, type, Callable[[Any], bool]]] = {
     "alpha": ("a number in (0, 1]", float, lambda v: 0 < v <= 1),
     "gamma": ("a number in [0, 1)", float, lambda v: 0 <= v < 1),
     "episodes": ("a whole number of at least 1", int, lambda v: v >= 1),
@@ -179,7 +179,7 @@ def check_setting(name: str, value: Any) -> Any:
     if kind is bool or kind is str:
         if not isinstance(value, kind) or not ok(value):
             raise bad
-        return CHOICES[name](value) if name in CHOICES else value
+        return CHOICES[name](str(value)) if name in CHOICES else value
     if isinstance(value, bool):
         raise bad
     if kind is float:

@@ -15,6 +15,7 @@ import stat
 import tempfile
 from collections.abc import Iterable
 from pathlib import Path
+from typing import Any
 
 _REASONS = {
     errno.ENOENT: "no such file",
@@ -30,8 +31,9 @@ _REASONS = {
 def reason(error: OSError) -> str:
     """The cause of ``error`` in plain words (never the path: the caller names it)."""
     if isinstance(error, (NotARegularFile, InTheWay)):
-        return error.strerror
-    return _REASONS.get(error.errno, error.strerror or type(error).__name__)
+        return str(error.strerror)
+    said = _REASONS.get(error.errno) if error.errno is not None else None
+    return said or error.strerror or type(error).__name__
 
 
 def cannot_write(path: str | Path, what: str, error: OSError, then: str) -> str:
@@ -248,9 +250,9 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def _catch_terminating_signals() -> dict[int, object]:
+def _catch_terminating_signals() -> dict[int, Any]:
     """Let SIGTERM, SIGHUP and SIGQUIT unwind like Ctrl-C while writing; return the old handlers."""
-    old: dict[int, object] = {}
+    old: dict[int, Any] = {}
     for signum in TERMINATING:
         try:
             current = signal.getsignal(signum)
