@@ -15,7 +15,7 @@ from dusty_cli.model.apartment import load_apartment, parse_apartment
 from dusty_cli.names import normalize_name
 from dusty_cli.run.generate import (
     MAX_ROOMS,
-    _pair,
+    _pair,  # private: the pair enumeration every random plan's doors rest on, tested on its own here
     building_plan,
     grid_plan,
     random_plan,
@@ -248,6 +248,10 @@ def test_generate_building_and_random_print_the_apartment(runner, snapshot):
     shuffled = runner.invoke(app, ["generate", "random", "--rooms", "6", "--extra-doors", "3", "--seed", "4"])
     assert (built.exit_code, shuffled.exit_code) == (0, 0), built.output + shuffled.output
     assert {"building": built.stdout, "random": shuffled.stdout} == snapshot
+    assert "\nrooms:\n  - floor 1 hallway\n  - floor 1 room 1\n" in built.stdout
+    assert "\n  - [floor 1 hallway, stairs 1]\n" in built.stdout
+    assert built.stdout.count("\n  - room ") == 0 and shuffled.stdout.count("\n  - room ") == 6
+    assert shuffled.stdout.count("\n  - [room ") == 5 + 3  # a tree of 5 doors and 3 more
 
 
 @pytest.mark.parametrize(
