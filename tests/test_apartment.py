@@ -339,3 +339,20 @@ def test_generated_files_take_the_short_way_with_the_same_result(text, monkeypat
     monkeypatch.setattr(EventReader, "next", counting)
     parse_apartment(text, source="lists.yaml")
     assert events < 40  # rooms, doors and positions took no event per item
+
+
+def test_the_connected_parts_are_those_a_breadth_first_walk_finds():
+    from dusty_cli.model.graph import adjacency, distances, labels
+
+    rng = np.random.default_rng(11)
+    for n, m in [(1, 0), (5, 0), (50, 30), (400, 380), (2000, 1500), (3000, 6000)]:
+        pairs = rng.integers(0, n, size=(m, 2))
+        pairs = pairs[pairs[:, 0] != pairs[:, 1]]
+        part = labels(n, pairs[:, 0], pairs[:, 1])
+        indptr, targets = adjacency(n, pairs)
+        for room in rng.integers(0, n, size=5).tolist():
+            walked = distances(indptr, targets, [room]) >= 0
+            assert np.array_equal(part == part[room], walked)
+            assert part[room] == np.flatnonzero(walked).min()  # the smallest room of the part
+    snake = np.arange(100_000)
+    assert not labels(100_000, snake[:-1], snake[1:]).any()

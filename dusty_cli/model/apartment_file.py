@@ -18,7 +18,7 @@ import yaml
 from dusty_cli.errors import SettingsError
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.apartment_rooms import quoted_names
-from dusty_cli.model.graph import adjacency, reached
+from dusty_cli.model.graph import labels
 from dusty_cli.model.grid import CELLS_SAID, GridRooms, grid_rooms
 from dusty_cli.model.line_lists import Listed, Retry, door_arrays, positions_of, take_rooms
 from dusty_cli.model.positions import PositionsReader
@@ -302,12 +302,12 @@ def _too_large(written: int | Digits, name: str) -> bool:
 
 def reachability_warnings(rooms: list[str], doors: np.ndarray, dusty: list[int]) -> Iterator[str]:
     """Warn about rooms without doors and rooms from which no dusty room can be reached (``doors``: pairs)."""
-    indptr, targets = adjacency(len(rooms), doors)
-    has_door = np.diff(indptr) > 0
+    has_door = np.bincount(doors.ravel(), minlength=len(rooms)) > 0
     lonely = [rooms[i] for i in np.flatnonzero(~has_door).tolist()]
     if lonely:
         yield f"{quoted_names(lonely)} {'has' if len(lonely) == 1 else 'have'} no door; add doors or remove the room"
-    found = reached(indptr, targets, dusty)
+    part = labels(len(rooms), doors[:, 0], doors[:, 1])
+    found = np.isin(part, part[np.asarray(dusty, dtype=np.int64)])
     stranded = [rooms[i] for i in np.flatnonzero(~found & has_door).tolist()]
     if stranded:
         yield f"no dusty room can be reached from {quoted_names(stranded)}; their routes say 'no path'"

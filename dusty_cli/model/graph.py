@@ -48,6 +48,29 @@ def reached(indptr: Array, targets: Array, starts: Iterable[int]) -> Array:
     return distances(indptr, targets, starts) >= 0
 
 
+def labels(n_rooms: int, a: Array, b: Array) -> Array:
+    """Per room, the smallest room of its connected part, for the undirected doors ``a[i]``-``b[i]``.
+
+    Vectorised (hooking each part's root under the smaller one across every door, then halving the
+    paths to the roots until each points at its root), in a few passes over the doors whatever the
+    graph's diameter: a 1000 x 1000 grid takes two.
+    """
+    root = np.arange(n_rooms, dtype=np.int64)
+    while a.size:
+        ra, rb = root[a], root[b]
+        low, high = np.minimum(ra, rb), np.maximum(ra, rb)
+        apart = low != high
+        if not apart.any():
+            break
+        np.minimum.at(root, high[apart], low[apart])  # roots only point at smaller roots: no cycle
+        while True:
+            jumped = root[root]
+            if np.array_equal(jumped, root):
+                break
+            root = jumped
+    return root
+
+
 def components(indptr: Array, targets: Array) -> list[list[int]]:
     """The connected parts of an undirected graph, each in room order, ordered by their first room."""
     begin, following = indptr.tolist(), targets.tolist()

@@ -73,7 +73,7 @@ def grid_rooms(text: str, place: Place) -> GridRooms:
             f"{place(0, 0)}: every cell of 'grid' is a wall; mark the rooms with '.' (or 'D' for dust)"
         )
     row, column = np.nonzero(floor)
-    rooms = [f"r{r}c{c}" for r, c in zip((row + 1).tolist(), (column + 1).tolist())]
+    rooms = _names(floor)
     index = np.arange(height * width, dtype=np.int64).reshape(height, width)
     right = index[:, :-1][floor[:, :-1] & floor[:, 1:]]
     down = index[:-1, :][floor[:-1, :] & floor[1:, :]]
@@ -83,6 +83,17 @@ def grid_rooms(text: str, place: Place) -> GridRooms:
     dust = np.flatnonzero(cells.ravel()[flat] == _DUST)
     positions = tuple(zip(column.astype(np.float64).tolist(), row.astype(np.float64).tolist()))
     return GridRooms(rooms, room_of[first], room_of[second], dust.astype(np.int64), positions, height * width)
+
+
+def _names(floor: np.ndarray) -> list[str]:
+    """``r{row}c{column}`` (from 1) of each floor cell, in row order (built row by row: a million in well
+    under a second)."""
+    columns = [str(c) for c in range(1, floor.shape[1] + 1)]
+    names: list[str] = []
+    for r, cells in enumerate(floor.tolist(), start=1):
+        prefix = f"r{r}c"
+        names.extend([prefix + c for c, here in zip(columns, cells) if here])
+    return names
 
 
 def _cells(body: str, place: Place) -> np.ndarray:
