@@ -42,7 +42,15 @@ def grid_cells(
     rectangle around it (a few rooms far apart are a plan, not a grid of empty cells).
     Positions are distinct (the loader sees to it), so each cell holds one room.
     """
-    if not positions:
+    cells = grid_cell_array(positions, doors)
+    return None if cells is None else [(c, r) for c, r in cells.tolist()]
+
+
+def grid_cell_array(
+    positions: Sequence[tuple[float, float]] | None, doors: Sequence[tuple[int, int]] | NDArray[np.int64] = ()
+) -> NDArray[np.int64] | None:
+    """``grid_cells`` as an ``(n_rooms, 2)`` array; ``doors`` may be a ``(k, 2)`` array of room pairs."""
+    if positions is None or len(positions) == 0:
         return None
     points = np.asarray(positions, dtype=np.float64)
     if not np.all(points == np.round(points)) or np.abs(points).max() > 1e9:
@@ -52,12 +60,12 @@ def grid_cells(
     columns, rows = (cells.max(axis=0) + 1).tolist()
     if columns * rows > max(4 * len(cells), 64):
         return None
-    if doors:
+    if len(doors):
         pairs = np.asarray(doors, dtype=np.int64)
         steps = np.abs(cells[pairs[:, 0]] - cells[pairs[:, 1]]).sum(axis=1)
         if np.any(steps != 1):
             return None
-    return [(int(c), int(r)) for c, r in cells]
+    return cells
 
 
 def auto_layout(n_rooms: int, doors: Sequence[tuple[int, int]]) -> Floats:

@@ -10,7 +10,9 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from dusty_cli.model.layout import grid_cells
+import numpy as np
+
+from dusty_cli.model.layout import grid_cell_array
 
 if TYPE_CHECKING:
     from dusty_cli.learning.policy import Policy
@@ -18,35 +20,37 @@ if TYPE_CHECKING:
 ARROWS = {(-1, 0): "←", (0, -1): "↑", (1, 0): "→", (0, 1): "↓"}
 DUSTY = "D"
 NO_MOVE = "·"
+_MARKS = np.array([[" ", ARROWS[(0, -1)], " "], [ARROWS[(-1, 0)], " ", ARROWS[(1, 0)]], [" ", ARROWS[(0, 1)], " "]])
+"""The mark of a move by its step: ``_MARKS[dy + 1, dx + 1]``."""
 
 
 def map_lines(policy: Policy, width: int, height: int | None = None) -> list[str]:
     """The map of ``policy``'s apartment in at most ``width`` columns (and ``height`` lines).
 
     The policy carries the apartment's positions, doors and dusty rooms (a saved one too).
-    Empty when the positions do not form a grid plan (``layout.grid_cells``). A map too wide or
+    Empty when the positions do not form a grid plan (``layout.grid_cell_array``). A map too wide or
     too tall is cut, and its last line says how many columns and rows were left out.
     """
-    cells = grid_cells(policy.positions, policy.doors) if policy.positions else None
+    if not policy.positions:
+        return []
+    source = np.repeat(np.arange(policy.n_rooms), np.diff(policy.indptr))
+    forward = source < policy.target
+    doors = np.stack([source[forward], policy.target[forward]], axis=1)
+    cells = grid_cell_array(policy.positions, doors)
     if cells is None:
         return []
-    columns = max(c for c, _ in cells) + 1
-    rows = max(r for _, r in cells) + 1
-    grid = [[" "] * columns for _ in range(rows)]
-    following = policy.greedy_next()
-    dusty = set(policy.dusty)
-    for room, (column, row) in enumerate(cells):
-        if room in dusty:
-            mark = DUSTY
-        elif following[room] < 0:
-            mark = NO_MOVE
-        else:
-            to_column, to_row = cells[following[room]]
-            mark = ARROWS[(to_column - column, to_row - row)]
-        grid[row][column] = mark
+    columns, rows = (cells.max(axis=0) + 1).tolist()
     shown_columns = min(columns, max(1, (width + 1) // 2))
     shown_rows = rows if height is None else min(rows, max(1, height - 1))
-    lines = [" ".join(line[:shown_columns]).rstrip() for line in grid[:shown_rows]]
+    following = np.asarray(policy.greedy_next(), dtype=np.int64)
+    step = np.clip(cells[np.maximum(following, 0)] - cells, -1, 1)  # a unit step wherever a move is shown
+    marks = _MARKS[step[:, 1] + 1, step[:, 0] + 1]
+    marks[following < 0] = NO_MOVE
+    marks[np.asarray(policy.dusty, dtype=np.int64)] = DUSTY
+    shown = (cells[:, 0] < shown_columns) & (cells[:, 1] < shown_rows)
+    grid = np.full((shown_rows, shown_columns), " ", dtype="<U1")
+    grid[cells[shown, 1], cells[shown, 0]] = marks[shown]
+    lines = [" ".join(line).rstrip() for line in grid.tolist()]
     left_out = []
     if shown_columns < columns:
         left_out.append(f"{columns - shown_columns} of {columns} columns")
