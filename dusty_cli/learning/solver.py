@@ -66,7 +66,7 @@ PADDED_MIN_MOVES = 256
 
 def slip_per_room(slip, n_rooms: int) -> tuple[float, ...]:
     """The slip probability of each room, from None, one number or one per room; () when no room slips."""
-    if slip is None:
+    if slip is None or (np.isscalar(slip) and float(slip) == 0.0):
         return ()
     rooms = (float(slip),) * n_rooms if np.isscalar(slip) else tuple(float(p) for p in slip)
     if len(rooms) != n_rooms or not all(0.0 <= p < 1.0 for p in rooms):
