@@ -30,6 +30,19 @@ It measures, on this machine, and prints markdown tables:
    the machine's own two-process ceiling; each engine's start-up and per-run costs; the peak RSS of
    ``dusty sweep`` at two numbers of runs.
 
+6. **A long run** (``long``): the compiled kernel on a seven_rooms run of more than 10^6 moves against the
+   C loop on pre-made draws.
+7. **The exact solver at scale** (``exact``, in bench/scale.py): ``dusty solve`` end to end on a 1000 x 1000
+   text-map grid, and ``solver.solve`` alone; then against mdptoolbox-hiive's ``ValueIteration`` on the
+   same sparse MDP at 10^4 and 4 x 10^4 rooms, when that package is installed (it is the bench's own, not
+   one of dusty's dependencies or extras: without it the part says so and goes on).
+8. **Every command** (``commands``): ``show``, ``show --json``, ``train``, ``train --json``, ``solve``,
+   ``route``, ``draw`` and a ``sweep`` of one run, end to end at 10^3, 10^4 and 10^5 rooms.
+9. **Seeds on two cores** (``seeds``): ``train --seeds 8`` and ``compare`` on a 100 x 100 grid pinned to
+   one core and free on both, the outputs compared byte for byte.
+10. **Until converged** (``converge``): ``dusty train --until-converged`` on a 316 x 316 grid, end to end,
+   with the share of its run that the checks take.
+
 ``--quick`` runs a small subset (fewer repeats, sizes up to 10,000). ``--smoke`` only checks that the
 benchmark runs: the side by side with one short round, no first-call or sweep or start-up parts (seconds;
 the test suite runs it and reads its "same Q" columns).
