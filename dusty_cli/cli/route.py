@@ -7,7 +7,7 @@ import typer
 
 from dusty_cli.cli.options import DEFAULT_POLICY, JsonOpt, Routes, RoutesOpt, command, missing_policy_hint
 from dusty_cli.cli.output import console, print_json
-from dusty_cli.errors import DustyError, UsageError
+from dusty_cli.errors import DustyError, UnknownRoom, UsageError
 
 COMPLETION_BYTES = 64 * 2**20
 """Completion reads room names from the first 64 MiB of the policy file at most."""
@@ -59,7 +59,7 @@ def route_command(
         )
     except PolicyNotFound:
         raise DustyError(missing_policy_hint(policy_path)) from None
-    except routing.UnknownRoom as error:
+    except UnknownRoom as error:
         raise UsageError(messages.unknown_start_text(error.name, error.hint)) from None
     if report.trained_now is not None:
         lines.print_warnings(err, report.trained_now)

@@ -28,7 +28,7 @@ if TYPE_CHECKING:
     from dusty_cli.run.limits import MAX_MATRIX_ROOMS, ROUTES_JSON_ROOMS, ROUTES_ROOMS
     from dusty_cli.run.new_file import InitReport, init
     from dusty_cli.run.picture import DRAWING_FORMATS, DrawReport, PolicyOfAnotherApartment, WhyExact, draw
-    from dusty_cli.run.routing import RouteReport, UnknownRoom, route
+    from dusty_cli.run.routing import RouteReport, route
     from dusty_cli.run.showing import ShowReport, show
     from dusty_cli.run.solving import SolveReport, solve
     from dusty_cli.run.sweeping import RunResult, references, sweep_run
@@ -40,7 +40,7 @@ _HOMES = {
     "dusty_cli.run.limits": ("MAX_MATRIX_ROOMS", "ROUTES_JSON_ROOMS", "ROUTES_ROOMS"),
     "dusty_cli.run.new_file": ("InitReport", "init"),
     "dusty_cli.run.picture": ("DRAWING_FORMATS", "DrawReport", "PolicyOfAnotherApartment", "WhyExact", "draw"),
-    "dusty_cli.run.routing": ("RouteReport", "UnknownRoom", "route"),
+    "dusty_cli.run.routing": ("RouteReport", "route"),
     "dusty_cli.run.showing": ("ShowReport", "show"),
     "dusty_cli.run.solving": ("SolveReport", "solve"),
     "dusty_cli.run.sweeping": ("RunResult", "references", "sweep_run"),
@@ -76,7 +76,6 @@ __all__ = [
     "ShowReport",
     "SolveReport",
     "TrainReport",
-    "UnknownRoom",
     "WhyExact",
     "advice",
     "apartment_of",

@@ -21,9 +21,6 @@ from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.settings import Learner, Settings
 from dusty_cli.run.common import apartment_of, settings_for, spawned
 
-# ----------------------------------------------------------------------------
-# compare
-
 
 @dataclass(frozen=True, eq=False)
 class LearnerRuns:

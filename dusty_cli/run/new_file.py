@@ -8,9 +8,6 @@ from pathlib import Path
 from dusty_cli.errors import DustyError
 from dusty_cli.model.apartment import Apartment, load_apartment
 
-# ----------------------------------------------------------------------------
-# init
-
 
 @dataclass(frozen=True)
 class InitReport:

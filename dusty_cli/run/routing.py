@@ -5,16 +5,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from dusty_cli.errors import UsageError
 from dusty_cli.learning.policy import Policy, Route, summary_rooms
 from dusty_cli.learning.policy_file import load_policy
 from dusty_cli.model.apartment import Apartment
-from dusty_cli.names import find_room, suggestion
+from dusty_cli.names import room_index
 from dusty_cli.run.limits import ROUTES_ROOMS
 from dusty_cli.run.training import train
-
-# ----------------------------------------------------------------------------
-# route
 
 
 @dataclass(frozen=True)
@@ -46,17 +42,6 @@ def route(
         policy = load_policy(policy_path)
         stale, trained_now = policy.is_stale(), None
     if start is not None:
-        index = find_room(policy.rooms, start)
-        if index is None:
-            raise UnknownRoom(start, suggestion(start, policy.rooms))
-        return RouteReport(policy, (policy.route(index),), True, stale, trained_now)
+        return RouteReport(policy, (policy.route(room_index(policy.rooms, start)),), True, stale, trained_now)
     starts = range(policy.n_rooms) if all_routes or policy.n_rooms <= ROUTES_ROOMS else summary_rooms(policy.n_rooms)
     return RouteReport(policy, tuple(policy.route(room) for room in starts), False, stale, trained_now)
-
-
-class UnknownRoom(UsageError):
-    """A room name matches no room of the policy; ``hint`` names the closest and the rooms."""
-
-    def __init__(self, name: str, hint: str) -> None:
-        super().__init__(f"unknown room '{name}'; {hint}")
-        self.name, self.hint = name, hint

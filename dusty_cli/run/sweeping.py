@@ -22,9 +22,6 @@ from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.settings import Settings
 from dusty_cli.run.common import apartment_of, settings_for, spawned_child
 
-# ----------------------------------------------------------------------------
-# sweep
-
 
 @dataclass(frozen=True)
 class RunResult:

@@ -25,14 +25,14 @@ from typing import Any
 
 import numpy as np
 
-from dusty_cli.errors import UsageError
+from dusty_cli.errors import UnknownRoom, UsageError
 from dusty_cli.learning import loop
 from dusty_cli.learning.draws import Draws
 from dusty_cli.learning.solver import slip_per_room
 from dusty_cli.learning.trainer import Kernel, schedule
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.settings import Settings
-from dusty_cli.names import find_room, listing, suggestion
+from dusty_cli.names import listing, room_index
 from dusty_cli.run.common import apartment_of, settings_for
 
 MAX_TRACE_EPISODES = 10_000
@@ -155,10 +155,10 @@ def walk_rooms(apartment: Apartment, walk: Sequence[str]) -> tuple[int, ...]:
         raise UsageError("--walk: give at least two rooms, separated by commas, e.g. --walk hallway,bedroom")
     rooms = []
     for name in names:
-        index = find_room(apartment.rooms, name)
-        if index is None:
-            raise UsageError(f"--walk: unknown room '{name}'; {suggestion(name, apartment.rooms)}")
-        rooms.append(index)
+        try:
+            rooms.append(room_index(apartment.rooms, name))
+        except UnknownRoom as error:
+            raise UsageError(f"--walk: {error}") from None
     rewards = apartment.rewards
     for a, b in itertools.pairwise(rooms):
         if b not in rewards.target[rewards.moves(a)].tolist():

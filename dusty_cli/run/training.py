@@ -26,9 +26,6 @@ from dusty_cli.model.settings import Settings
 from dusty_cli.run.common import ProgressFactory, apartment_of, settings_for, spawned
 from dusty_cli.run.sweeping import references
 
-# ----------------------------------------------------------------------------
-# train
-
 
 @dataclass(frozen=True)
 class Advice:
