@@ -4,7 +4,7 @@ A door or arrow whose straight centre line would cross a third room's box is ben
 quadratic curve that crosses fewer boxes, tried at growing offsets on either side. The boxes
 are kept in a uniform grid of buckets (``BoxIndex``), so a line is tested only against the boxes
 near it: bending costs about the lines' length, not lines times boxes. Plans with more than
-``BEND_UP_TO`` rooms or ``BEND_LINES_UP_TO`` lines are drawn with straight lines only.
+``BEND_UP_TO`` rooms or ``BEND_LINES_UP_TO`` doors are drawn with straight lines only.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ Box = tuple[float, float, float, float]
 BEND_UP_TO = 4000
 """Lines that would cross another room's box are bent around it in plans of up to this many rooms ..."""
 BEND_LINES_UP_TO = 10_000
-"""... and up to this many lines (doors, and best moves where they are not along a door; each pair once)."""
+"""... and up to this many lines (each pair of rooms once; the best moves run along doors, so: doors)."""
 MARGIN = 3.0
 """A line this close to a box (in pixels) counts as crossing it."""
 _OFFSETS = (0.2, -0.2, 0.35, -0.35, 0.5, -0.5, 0.7, -0.7, 0.9, -0.9)
