@@ -5,6 +5,7 @@ trainer's check and the API's argument all read them here. Importing this costs 
 from __future__ import annotations
 
 from enum import StrEnum
+from typing import Literal, get_args
 
 
 class KernelName(StrEnum):
@@ -19,3 +20,9 @@ class KernelName(StrEnum):
 
 KERNEL_NAMES = tuple(name.value for name in KernelName)
 """``('auto', 'python', 'compiled')``."""
+
+Kernel = Literal["auto", "python", "compiled"]
+"""The same names as a type, for the API's ``kernel`` argument (a name, never a loop: the loop is
+``loop.learn``, run as Python or compiled)."""
+
+assert get_args(Kernel) == KERNEL_NAMES, "the type and the enum list the same names"

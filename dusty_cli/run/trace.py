@@ -1,7 +1,7 @@
 """``dusty trace``: the first episodes of training, move by move (training, shown).
 
-The trace runs the one training loop (``dusty_cli.learning.loop.run``) itself, on the
-trainer's own graph and tables (``trainer.Kernel``) and the seed's own stream, one
+The trace runs the one training loop (``dusty_cli.learning.loop.learn``) itself, on the
+trainer's own graph and tables (``trainer.Learning``) and the seed's own stream, one
 move per call: each call gets a window of exactly ``loop.MOST_DRAWS`` draws, which
 is what the loop needs to start one move, so it stops after it. Between calls the
 trace keeps what the loop read and wrote: the draws it consumed, the move it chose
@@ -29,7 +29,7 @@ from dusty_cli.errors import UnknownRoom, UsageError
 from dusty_cli.learning import loop
 from dusty_cli.learning.draws import Draws
 from dusty_cli.learning.solver import slip_per_room
-from dusty_cli.learning.trainer import Kernel, schedule
+from dusty_cli.learning.trainer import Learning, schedule
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.settings import Settings
 from dusty_cli.names import listing, room_index
@@ -190,13 +190,13 @@ class Before:
 
 
 class Tracer:
-    """Runs the loop one move per call on a ``trainer.Kernel``'s lists, keeping each move as a ``TraceStep``."""
+    """Runs the loop one move per call on a ``trainer.Learning``'s lists, keeping each move as a ``TraceStep``."""
 
     def __init__(self, apartment: Apartment, settings: Settings, keep: int | None, episodes: int) -> None:
         self.apartment, self.settings, self.keep = apartment, settings, keep
         self.rewards = apartment.rewards
         self.slip = slip_per_room(apartment.slip, self.rewards.n_rooms)
-        self.kernel = Kernel(self.rewards, settings, self.slip, "python", False)
+        self.kernel = Learning(self.rewards, settings, self.slip, "python", False)
         self.draws = Draws(settings.seed)
         s = settings
         self.alphas = schedule(s.alpha, s.alpha_min, s.alpha_decay, s.episodes, 0, episodes)
@@ -281,7 +281,7 @@ class Tracer:
             list(self.state),
         )
         self.state[loop.POS] = 0
-        made = loop.run(self.kernel.graph, self.kernel.table, window, self.state, self.plan)
+        made = loop.learn(self.kernel.graph, self.kernel.table, window, self.state, self.plan)
         consumed = self.state[loop.POS]
         if made == 0:
             if self.state[loop.ROOM] >= 0 and before[3][loop.ROOM] < 0:
@@ -367,7 +367,7 @@ class Tracer:
             reward=r,
             old=old,
             new=new,
-            value=q[move] * 0.5 if learner == loop.DOUBLE_Q else q[move],  # as Kernel.values() reports it
+            value=q[move] * 0.5 if learner == loop.DOUBLE_Q else q[move],  # as Learning.values() reports it
             ahead_moves=ahead_moves,
             ahead_values=ahead_values,
             ahead=ahead,
