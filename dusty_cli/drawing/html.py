@@ -206,9 +206,9 @@ def player_table(report: PageReport) -> str:
 def matrix(names: Sequence[str], rewards: Any, cell: Any, best: Any = None) -> str:
     """A room x room table in column blocks of ``BLOCK_COLUMNS``; ``cell(move)`` gives (text, attributes)."""
     n = len(names)
-    slot = {}
-    for move, (a, b) in enumerate(zip(rewards.source().tolist(), rewards.target.tolist(), strict=True)):
-        slot[a, b] = move
+    slot: dict[tuple[int, int], int] = {}
+    for index, (a, b) in enumerate(zip(rewards.source().tolist(), rewards.target.tolist(), strict=True)):
+        slot[a, b] = index
     blocks = (
         [(0, n)] if n <= BLOCK_COLUMNS + 2 else [(s, min(n, s + BLOCK_COLUMNS)) for s in range(0, n, BLOCK_COLUMNS)]
     )

@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any
 from dusty_cli.learning.loop import UNIT, pick  # they live with the loop, so that numba's cache sees their changes
 
 if TYPE_CHECKING:
+    import numpy
     import numpy as np
     from numpy.typing import NDArray
 
@@ -99,7 +100,9 @@ class Draws:
         it fetches about ``wanted`` draws (at most ``ARRAY_CHUNK``); without a wish, the doubling chunks;
         after ``prefetch``, the chunk the thread made."""
         np = self._np
-        buffer = self.buffer if isinstance(self.buffer, np.ndarray) else np.asarray(self.buffer, dtype=np.int64)
+        buffer: NDArray[numpy.int64] = (
+            self.buffer if isinstance(self.buffer, np.ndarray) else np.asarray(self.buffer, dtype=np.int64)
+        )
         if len(buffer) - self.pos < needed and self._ahead is not None:
             maker, future = self._ahead
             fresh = future.result()

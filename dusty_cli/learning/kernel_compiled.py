@@ -29,13 +29,16 @@ def _inlined(helper: Callable[..., Any]) -> None:
     def implementation(*args: Any) -> Callable[..., Any]:
         return helper
 
-    overload(helper, inline="always", jit_options={"_nrt": False}, strict=False)(implementation)
+    # _nrt is numba's own switch for its reference counting, which its type hints leave out.
+    overload(helper, inline="always", jit_options={"_nrt": False}, strict=False)(  # type: ignore[typeddict-unknown-key]
+        implementation
+    )
 
 
 for _helper in (loop.pick, loop.choose, loop.room_max, loop.first_argmax):
     _inlined(_helper)
 
-learn = njit(cache=True, nogil=True, _nrt=False)(loop.learn)
+learn = njit(cache=True, nogil=True, _nrt=False)(loop.learn)  # type: ignore[call-overload]  # _nrt: as above
 """``loop.learn`` as machine code, for arrays: int32 rooms and moves, float64 values, int64 draws."""
 
 sweep_padded = njit(cache=True, nogil=True)(solver.sweep_padded)

@@ -36,7 +36,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # the loop runs on lists (the Python kernel) and on arrays (the compiled one)
-    from typing import TypeAlias
+    from typing import Protocol, TypeAlias
 
     import numpy as np
     from numpy.typing import NDArray
@@ -46,6 +46,12 @@ if TYPE_CHECKING:  # the loop runs on lists (the Python kernel) and on arrays (t
     Graph: TypeAlias = tuple[Ints, Ints, Floats, Floats]
     Table: TypeAlias = tuple[Floats, Floats, Floats, Ints, Floats]
     Plan: TypeAlias = tuple[Floats, Floats, float, int, int, Floats]
+
+    class Values(Protocol):
+        """Values the helpers only read: a list, an array, or ``dusty trace``'s view of a table before a move."""
+
+        def __getitem__(self, index: int, /) -> float: ...
+
 
 UNIT = 2.0**-53
 """A draw ``y`` as a uniform number in [0, 1) is ``y * UNIT`` (see ``dusty_cli.learning.draws``)."""
@@ -87,7 +93,7 @@ def new_state() -> list[int]:
     return [0, 0, -1, 0, -1, -1, -1]
 
 
-def choose(stream, pos, q, best, tied, room, lo, k, epsilon):  # type: (Ints, int, Floats, Floats, Ints, int, int, int, float) -> tuple[int, int]
+def choose(stream, pos, q, best, tied, room, lo, k, epsilon):  # type: (Ints, int, Values, Values, Ints, int, int, int, float) -> tuple[int, int]
     """An epsilon-greedy choice among the moves ``lo .. lo + k - 1`` of ``room``; returns (move, pos).
 
     While epsilon is 1, one pick among the moves. Otherwise one ``u`` (explore when
@@ -112,7 +118,7 @@ def choose(stream, pos, q, best, tied, room, lo, k, epsilon):  # type: (Ints, in
     return tied[pick(stream[pos + 1], count)], pos + 2
 
 
-def room_max(values: Floats, lo: int, k: int) -> float:
+def room_max(values: Values, lo: int, k: int) -> float:
     """The largest of ``values[lo : lo + k]`` (``k`` >= 1), scanning in room order."""
     top = values[lo]
     for i in range(lo + 1, lo + k):
@@ -121,7 +127,7 @@ def room_max(values: Floats, lo: int, k: int) -> float:
     return top
 
 
-def first_argmax(values: Floats, lo: int, k: int) -> int:
+def first_argmax(values: Values, lo: int, k: int) -> int:
     """The first slot of ``lo .. lo + k - 1`` holding their largest value (``k`` >= 1)."""
     found = lo
     for i in range(lo + 1, lo + k):

@@ -23,7 +23,7 @@ epsilon converge to the same equation with the epsilon-greedy policy's value
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -40,6 +40,11 @@ if TYPE_CHECKING:
     Floats: TypeAlias = NDArray[np.float64]
     Slots: TypeAlias = NDArray[np.int32] | NDArray[np.int64]
     Flags: TypeAlias = NDArray[np.bool_]
+
+    from dusty_cli.model.settings import Settings
+
+    Slip: TypeAlias = float | Sequence[float] | None
+    """The apartment's slip: none, one probability for every room, or one per room."""
 
 TOLERANCE = 1e-12
 """Value iteration stops once no value changes by more than this (times max(1, max |Q|))."""
@@ -64,11 +69,11 @@ PADDED_MIN_MOVES = 256
 """From this many moves on, ``solve`` sweeps the padded layout (``_solve_padded``) when it fits."""
 
 
-def slip_per_room(slip, n_rooms: int) -> tuple[float, ...]:
+def slip_per_room(slip: Slip, n_rooms: int) -> tuple[float, ...]:
     """The slip probability of each room, from None, one number or one per room; () when no room slips."""
     if slip is None:
         return ()
-    rooms = (float(slip),) * n_rooms if np.isscalar(slip) else tuple(float(p) for p in slip)
+    rooms = (float(slip),) * n_rooms if isinstance(slip, (int, float, np.number)) else tuple(float(p) for p in slip)
     if len(rooms) != n_rooms or not all(0.0 <= p < 1.0 for p in rooms):
         raise ValueError(f"slip must be one probability in [0, 1) or one per room ({n_rooms})")
     return rooms if any(rooms) else ()
@@ -80,7 +85,7 @@ def solve(
     tolerance: float = TOLERANCE,
     max_iterations: int = MAX_ITERATIONS,
     *,
-    slip=None,
+    slip: Slip = None,
     epsilon: float = 0.0,
 ) -> Solution:
     """Value iteration from Q = 0 until the largest change is below ``tolerance``.
@@ -163,7 +168,9 @@ def _solve_expected(
     return Solution(q=q, iterations=max_iterations, converged=False)
 
 
-def reference(rewards: Rewards, settings, slip=None, q_star: Solution | None = None) -> tuple[Solution, str]:
+def reference(
+    rewards: Rewards, settings: Settings, slip: Slip = None, q_star: Solution | None = None
+) -> tuple[Solution, str]:
     """The table a run of ``settings.learner`` converges to, and its name for reports.
 
     Q-learning and Double Q-learning converge to Q*; SARSA and Expected SARSA to the
@@ -245,7 +252,7 @@ COMPILED_MIN_MOVES = 200_000
 numba is installed: below it, loading the compiled sweep costs more than it saves."""
 
 
-def compiled_sweep(n_moves: int) -> Callable[..., tuple[float, float]] | None:
+def compiled_sweep(n_moves: int) -> Callable[..., tuple[float, float, int, int]] | None:
     """The compiled ``sweep_padded`` for a plan this big, or None (small plan, or no numba)."""
     if n_moves < COMPILED_MIN_MOVES:
         return None
@@ -255,7 +262,7 @@ def compiled_sweep(n_moves: int) -> Callable[..., tuple[float, float]] | None:
         return None
     from dusty_cli.learning.kernel_compiled import sweep_padded as compiled
 
-    return compiled  # type: ignore[no-any-return]
+    return compiled
 
 
 def sweep_padded(value, scaled, into, slots_by_room, is_target, reach_lo, reach_hi, start, stop, gamma):  # type: (Floats, Floats, Floats, Slots, Flags, Slots, Slots, int, int, float) -> tuple[float, float, int, int]

@@ -182,7 +182,7 @@ NEVER_SLIPS = (1 << 53) - 1
 class Before:
     """A table as it was before one move: the current list, with the entries the move wrote put back."""
 
-    def __init__(self, now: list[float], saved: dict[int, float]) -> None:
+    def __init__(self, now: loop.Floats, saved: dict[int, float]) -> None:
         self.now, self.saved = now, saved
 
     def __getitem__(self, index: int) -> float:
@@ -201,7 +201,7 @@ class Tracer:
         s = settings
         self.alphas = schedule(s.alpha, s.alpha_min, s.alpha_decay, s.episodes, 0, episodes)
         self.epsilons = schedule(s.epsilon, s.epsilon_min, s.epsilon_decay, s.episodes, 0, episodes)
-        self.plan = (self.alphas, self.epsilons, s.gamma, s.max_steps, self.kernel.learner, [])
+        self.plan: loop.Plan = (self.alphas, self.epsilons, s.gamma, s.max_steps, self.kernel.learner, [])
         self.state = loop.new_state()
         self.steps: list[TraceStep] = []
         self.starts: list[int] = []
@@ -210,9 +210,7 @@ class Tracer:
     def train(self) -> None:
         """Training's own episodes (the first ones of the plan), from the seed's stream."""
         while self.state[loop.EPISODE] < len(self.alphas):
-            self.draws.ensure(loop.MOST_DRAWS)
-            at = self.draws.pos
-            self.draws.pos += self.call(self.draws.buffer[at : at + loop.MOST_DRAWS])
+            self.draws.pos += self.call(self.stream(loop.MOST_DRAWS))
 
     def replay(self, rooms: tuple[int, ...]) -> None:
         """The walk, once per episode: its start room, then each of its moves, forced through the draws."""
@@ -246,7 +244,7 @@ class Tracer:
 
     def move_between(self, a: int, b: int) -> int:
         lo = int(self.rewards.indptr[a])
-        return lo + self.rewards.target[self.rewards.moves(a)].tolist().index(b)
+        return lo + int(self.rewards.target[self.rewards.moves(a)].tolist().index(b))
 
     def choice_draws(self, room: int, move: int, epsilon: float) -> list[int]:
         lo, k = int(self.rewards.indptr[room]), int(self.rewards.indptr[room + 1] - self.rewards.indptr[room])
@@ -255,14 +253,19 @@ class Tracer:
 
     def forced(self, prefix: list[int]) -> None:
         """One call with the forced draws first, then the seed's stream (Double Q's coin, SARSA's last choice)."""
-        self.draws.ensure(loop.MOST_DRAWS)
-        at = self.draws.pos
         # Exactly MOST_DRAWS in all: enough for one move (at most 5 forced, 2 from the stream), and
         # fewer than MOST_DRAWS left after it, so the loop stops after one move.
-        window = prefix + self.draws.buffer[at : at + loop.MOST_DRAWS - len(prefix)]
+        window = prefix + self.stream(loop.MOST_DRAWS - len(prefix))
         consumed = self.call(window, walk=True)
         assert consumed >= len(prefix), "the loop left some of the walk's draws unread"
         self.draws.pos += consumed - len(prefix)
+
+    def stream(self, count: int) -> list[int]:
+        """The next ``count`` draws of the seed's stream (at most ``MOST_DRAWS``), left unread."""
+        self.draws.ensure(loop.MOST_DRAWS)
+        buffer = self.draws.buffer
+        assert isinstance(buffer, list), "ensure keeps the draws of the Python kernel in a list"
+        return buffer[self.draws.pos : self.draws.pos + count]
 
     def call(self, window: list[int], walk: bool = False) -> int:
         """One call of the loop on ``window``; keeps the move it made; returns the draws it consumed.

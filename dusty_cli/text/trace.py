@@ -19,7 +19,8 @@ from dusty_cli.drawing.html import Words
 from dusty_cli.run.report import PageReport
 from dusty_cli.run.trace import TraceReport, TraceStep
 from dusty_cli.text.lines import Line, plural
-from dusty_cli.text.render import TABLE_ROOMS, settings_text, verdict_text
+from dusty_cli.text.render import TABLE_ROOMS
+from dusty_cli.text.summary import settings_text, verdict_text
 from dusty_cli.text.tables import matrix_tables, print_matrix
 
 MAX_LISTED = 4
