@@ -137,7 +137,7 @@ def with_settings(*names: str) -> Callable[[Callable[..., None]], Callable[..., 
             command(flags=flags, **kwargs)
 
         new_signature = signature.replace(parameters=[context, *kept, *added])
-        wrapper.__signature__ = new_signature  # type: ignore[attr-defined]
+        wrapper.__signature__ = new_signature  # type: ignore[attr-defined]  # inspect.signature reads it; typing declares no such attribute
         wrapper.__annotations__ = {p.name: p.annotation for p in new_signature.parameters.values()}
         return wrapper
 

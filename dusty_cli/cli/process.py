@@ -51,12 +51,13 @@ class DustyGroup(TyperGroup):
     """Runs a command and reports every failure as one line on stderr, with exit codes 0, 1, 2, 130
     (Ctrl-C) and 128 + N for the termination signal N (SIGTERM, SIGHUP, SIGQUIT)."""
 
-    def main(  # type: ignore[override]
+    def main(
         self,
         args: Sequence[str] | None = None,
         prog_name: str | None = None,
         complete_var: str | None = None,
         standalone_mode: bool = True,
+        windows_expand_args: bool = True,
         **extra: Any,
     ) -> NoReturn:
         from dusty_cli.reading.files import TERMINATING, Signalled, raise_on_signal
@@ -66,7 +67,7 @@ class DustyGroup(TyperGroup):
             with contextlib.suppress(ValueError, OSError):  # not the main thread
                 previous[signum] = signal.signal(signum, raise_on_signal)
         try:
-            self.run_command(args, prog_name, complete_var, **extra)
+            self.run_command(args, prog_name, complete_var, windows_expand_args=windows_expand_args, **extra)
         except KeyboardInterrupt:  # Ctrl-C before or after the command ran
             fail("dusty: interrupted", 130)
         except Signalled as caught:
