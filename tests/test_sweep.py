@@ -21,6 +21,9 @@ from conftest import ROOT
 from dusty_cli import run
 from dusty_cli import sweeps as sweeps
 from dusty_cli.cli import app
+from dusty_cli.model.apartment import parse_apartment
+from dusty_cli.sweeps import local
+from dusty_cli.sweeps import results as results_module
 
 TRIANGLE = "name: triangle\nrooms: [a, b, c]\ndoors: [[a, b], [b, c]]\ndusty: [c]\n"
 SQUARE = (
@@ -61,6 +64,14 @@ def sequential(tmp_path_factory) -> bytes:
     return Path(report.results).read_bytes()
 
 
+def run_key(digest: str, settings, seed_index: int) -> str:
+    """A run's key as docs/sweeps.md defines it: SHA-256 of the apartment's digest, the settings, the seed index."""
+    import hashlib
+
+    text = json.dumps({"apartment": digest, "settings": settings.as_dict()}, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(f"{text}|{seed_index}".encode()).hexdigest()[:32]
+
+
 def lines(data: bytes) -> list[dict]:
     return [json.loads(line) for line in data.decode("utf-8").splitlines()]
 
@@ -70,11 +81,12 @@ def test_the_plan_is_the_product_of_apartments_settings_and_seeds(sweep_file):
     assert [place.apartment.name for place in plan.apartments] == ["square", "triangle", "2 x 2 grid"]
     assert [place.path for place in plan.apartments] == ["flats/square.yaml", "flats/triangle.yaml", None]
     assert plan.apartments[2].generated == "dusty generate grid 2 2 --seed 1 --dusty 1"
-    assert plan.combinations == ({"alpha": 0.5, "episodes": 30}, {"alpha": 0.9, "episodes": 30})
+    assert list(plan.combinations) == [{"alpha": 0.5, "episodes": 30}, {"alpha": 0.9, "episodes": 30}]
     assert plan.runs == RUNS == len(list(plan.specs())) == len({spec.key for spec in plan.specs()})
     # the apartment file's training section applies under the sweep's settings
-    assert [s.gamma for s in plan.settings[0]] == [0.8, 0.8]
-    assert [(s.alpha, s.gamma, s.episodes) for s in plan.settings[1]] == [(0.5, 0.95, 30), (0.9, 0.95, 30)]
+    assert [plan.settings_of(0, c).gamma for c in range(2)] == [0.8, 0.8]
+    settings = [plan.settings_of(1, c) for c in range(2)]
+    assert [(s.alpha, s.gamma, s.episodes) for s in settings] == [(0.5, 0.95, 30), (0.9, 0.95, 30)]
 
 
 def test_each_run_is_the_run_of_train_seeds(sequential, sweep_file):
@@ -140,9 +152,9 @@ def test_the_results_file_holds_only_run_lines_sorted_by_key(sequential):
 def test_the_key_is_a_hash_of_apartment_settings_and_seed_index(sequential, sweep_file):
     plan = sweeps.load_sweep(sweep_file)
     for line in lines(sequential):
-        place = next(p for p in plan.apartments if p.apartment.digest == line["apartment"]["sha256"])
+        place = next(p for p in plan.apartments if p.digest == line["apartment"]["sha256"])
         settings = run.settings_for(place.apartment, {"alpha": line["settings"]["alpha"], "episodes": 30})
-        assert line["key"] == sweeps.run_key(place.apartment.digest, settings, line["seed_index"])
+        assert line["key"] == run_key(place.digest, settings, line["seed_index"])
 
 
 def test_timings_go_to_the_side_file(sweep_file):
@@ -178,7 +190,7 @@ def test_the_order_runs_finish_in_changes_nothing(sequential, tmp_path, monkeypa
     random.Random(3).shuffle(shuffled)
     results = tmp_path / "shuffled.jsonl"
     results.write_text("".join(shuffled + shuffled[:4]), encoding="utf-8")  # and a run written twice
-    monkeypatch.setattr(sweeps, "SORT_CHUNK_LINES", 5)  # the external sort: four chunks merged
+    monkeypatch.setattr(results_module, "SORT_CHUNK_LINES", 5)  # the external sort: four chunks merged
     sweeps.finish(results)
     assert results.read_bytes() == sequential
 
@@ -264,14 +276,14 @@ def test_memory_stays_flat_in_the_number_of_runs(tmp_path, monkeypatch):
     What is measured is the sweep's machinery (plan, batches, engine, results file, summary), so each
     run hands back one real run's outcome instead of training again: 2,000 runs take a moment.
     """
-    triangle = sweeps.parse_apartment(TRIANGLE)
+    triangle = parse_apartment(TRIANGLE)
     outcome = sweeps.outcome_of(run.sweep_run(triangle, {"episodes": 2}, 0, 1))
     # each run says it took 1 ms, so batches get BATCH_SECONDS / 1 ms runs in both sweeps: what is in
     # flight is one batch, whatever the number of runs
     monkeypatch.setattr(
-        sweeps, "run_batch", lambda payload, batch, seeds, kernel: [(key, outcome, 0.001, "here") for key, *_ in batch]
+        local, "run_batch", lambda payload, batch, seeds, kernel: [(key, outcome, 0.001, "here") for key, *_ in batch]
     )
-    monkeypatch.setattr(sweeps, "finish", lambda results: None)
+    monkeypatch.setattr(results_module, "finish", lambda results: None)
 
     def peaks(seeds: int, name: str = "measured") -> tuple[int, int]:
         folder = tmp_path / f"{name}-{seeds}"
@@ -293,7 +305,7 @@ def test_memory_stays_flat_in_the_number_of_runs(tmp_path, monkeypatch):
 
 
 def test_the_final_sort_holds_one_chunk_and_a_few_kb_per_chunk_file(tmp_path, monkeypatch):
-    monkeypatch.setattr(sweeps, "SORT_CHUNK_LINES", 100)
+    monkeypatch.setattr(results_module, "SORT_CHUNK_LINES", 100)
     results = tmp_path / "results.jsonl"
     rows = [json.dumps({"key": f"{(i * 7919) % 2000:032x}", "pad": "x" * 500}) + "\n" for i in range(2000)]
     results.write_text("".join(rows), encoding="utf-8")

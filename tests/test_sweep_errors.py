@@ -328,7 +328,7 @@ def test_a_results_file_with_a_line_that_is_not_a_result(folder):
     (folder / "sweep.yaml").write_text("apartments: [flats/a.yaml]\nsettings: {episodes: 5}\n", encoding="utf-8")
     results = folder / "sweep.results.jsonl"
     results.write_text('{"key": "x"}\n', encoding="utf-8")
-    message = "sweep.results.jsonl:1: this line is not a sweep result; give another results file, or move this one away"
+    message = "sweep.results.jsonl:1: line 1 is not a sweep result; give another results file with --out, or move this one away"
     with pytest.raises(DustyError) as raised:
         sweeps.sweep("sweep.yaml", jobs=1)
     assert str(raised.value) == message

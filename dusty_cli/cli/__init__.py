@@ -1124,8 +1124,7 @@ def sweep_command(
 
     if scheduler is not None and not scheduler.strip():
         scheduler = None
-    if jobs is not None and scheduler is not None:
-        raise UsageError(f"give --jobs for local runs or --scheduler (or {SCHEDULER_ENV}) for a Dask cluster, not both")
+    sweeps.check_engine(jobs, scheduler)
     if plot is not None:
         if check:
             raise UsageError("--plot draws the results of a sweep, and --check runs none; leave one of them out")
@@ -1139,7 +1138,8 @@ def sweep_command(
     if check:
         report = sweeps.sweep(sweep_file, out=out, check=True)
         for place in report.plan.apartments:
-            print_warnings(err, place.apartment)
+            if place.warned is not None:
+                print_warnings(err, place.warned)
         if as_json:
             _print_json(render_sweep.sweep_check_json(report))
         else:
@@ -1149,20 +1149,18 @@ def sweep_command(
 
     try:
         with progress_bar(err, wanted(as_json, err.is_terminal, os.environ), label="sweep") as progress:
-            report = sweeps.sweep(sweep_file, out=out, jobs=jobs, scheduler=scheduler, kernel=kernel, progress=progress)
+            report = sweeps.sweep(
+                sweep_file, out=out, jobs=jobs, scheduler=scheduler, kernel=kernel, progress=progress, plot=plot
+            )
     except KeyboardInterrupt:
-        raise Interrupted(
-            "sweep interrupted; the runs that finished are in the results file, run the same command again to resume"
-        ) from None
+        raise Interrupted(sweeps.resume_message("interrupted")) from None
     except _Signalled() as caught:  # SIGTERM and the like: the same, with exit code 128 + N
-        stopped = Interrupted(
-            f"sweep stopped by {caught.name}; the runs that finished are in the results file, "
-            "run the same command again to resume"
-        )
+        stopped = Interrupted(sweeps.resume_message(f"stopped by {caught.name}"))
         stopped.exit_code = 128 + caught.signum
         raise stopped from None
     for place in report.plan.apartments:
-        print_warnings(err, place.apartment)
+        if place.warned is not None:
+            print_warnings(err, place.warned)
     if plot is not None:
         from dusty_cli.reading.files import write_atomic
 

@@ -13,7 +13,7 @@ from rich.table import Table
 from rich.text import Text
 
 from dusty_cli.names import printable
-from dusty_cli.sweeps import SweepReport
+from dusty_cli.sweeps import SweepPlan, SweepReport
 
 
 def _value(value: Any) -> str:
@@ -50,23 +50,17 @@ def print_sweep_check(console: Console, report: SweepReport) -> None:
     for column in ("apartment", "from", "rooms", "doors", "sha256"):
         table.add_column(column, justify="right" if column in ("rooms", "doors") else "left")
     for place in plan.apartments:
-        apartment = place.apartment
         origin = place.path if place.path is not None else place.generated
         table.add_row(
-            printable(apartment.name),
-            printable(origin),
-            str(len(apartment.rooms)),
-            str(len(apartment.doors)),
-            apartment.digest[:12],
+            printable(place.name), printable(origin or ""), str(place.rooms), str(place.doors), place.digest[:12]
         )
     console.print(table)
     if plan.swept:
         console.print(
             _line("Settings swept (the rest come from each apartment file, then the defaults):"), soft_wrap=True
         )
-        for name in plan.swept:
-            values = ", ".join(_value(combo[name]) for combo in _distinct(plan, name))
-            console.print(_line(f"  {name}: {values}"), soft_wrap=True)
+        for name, values in zip(plan.swept, plan.values):
+            console.print(_line(f"  {name}: {', '.join(_value(value) for value in values)}"), soft_wrap=True)
     else:
         console.print(
             _line("No settings swept: each apartment file's training section, then the defaults."), soft_wrap=True
@@ -77,13 +71,9 @@ def print_sweep_check(console: Console, report: SweepReport) -> None:
     )
 
 
-def _distinct(plan, name: str) -> list[dict[str, Any]]:
-    seen, found = set(), []
-    for combo in plan.combinations:
-        if combo[name] not in seen:
-            seen.add(combo[name])
-            found.append(combo)
-    return found
+def _varying(plan: SweepPlan) -> list[str]:
+    """The swept settings with more than one value (the others are the same in every combination)."""
+    return [name for name, values in zip(plan.swept, plan.values) if len(values) > 1]
 
 
 def print_sweep(console: Console, report: SweepReport) -> None:
@@ -92,7 +82,7 @@ def print_sweep(console: Console, report: SweepReport) -> None:
     console.print(_line(plan_text(report)), soft_wrap=True)
     skipped = f"{report.skipped} {'was' if report.skipped == 1 else 'were'} in the results file already"
     console.print(_line(f"Ran {report.ran} run{'s' * (report.ran != 1)}; {skipped}."), soft_wrap=True)
-    varying = [name for name in plan.swept if len(_distinct(plan, name)) > 1]
+    varying = _varying(plan)
     fixed = [name for name in plan.swept if name not in varying]
     if fixed:
         console.print(
@@ -192,7 +182,7 @@ def summary_svg(report: SweepReport) -> str:
     from dusty_cli.drawing.chart import AXIS, GRID, INK, MEDIAN, RUN, _decade, _n
 
     plan = report.plan
-    varying = [name for name in plan.swept if len(_distinct(plan, name)) > 1]
+    varying = _varying(plan)
     rows = [summary for summary in report.summary]
     labels = [", ".join(f"{name}={_value(s.settings[name])}" for name in varying) or "every run" for s in rows]
     errors = [v for s in rows for v in (s.max_error_min, s.max_error_max) if v is not None and v > 0]
