@@ -517,3 +517,48 @@ def test_plot_refuses_what_it_cannot_draw(runner, sweep_file, extra, message):
     result = runner.invoke(app, ["sweep", str(sweep_file), "--jobs", "1", *extra])
     assert (result.exit_code, result.stderr) == (2, f"dusty: error: {message}\n")
     assert not sweep_file.with_name("sweep.results.jsonl").exists()  # refused before anything ran
+
+
+WIDE_SWEEP = """\
+apartments:
+  - flats/*.yaml
+  - {generate: building, floors: 2, rooms_per_floor: 3, seed: 1, name: a building of two floors}
+settings:
+  alpha: [0.5, 0.9]
+  epsilon_decay: [none, exponential]
+  epsilon_min: [0.01, 0.05]
+  episodes: 30
+seeds: 2
+"""
+
+
+@pytest.mark.parametrize("columns", [40, 50, 60, 100])
+def test_the_tables_never_cut_or_lose_a_value_at_any_width(runner, tmp_path, monkeypatch, columns):
+    monkeypatch.chdir(tmp_path)
+    make_sweep(tmp_path, WIDE_SWEEP)
+    env = {"COLUMNS": str(columns)}
+    ran = runner.invoke(app, ["sweep", "sweep.yaml", "--jobs", "1"], env=env)
+    checked = runner.invoke(app, ["sweep", "sweep.yaml", "--check"], env=env)
+    assert ran.exit_code == checked.exit_code == 0, ran.output + checked.output
+    report = sweeps.sweep("sweep.yaml", jobs=1)
+    assert all(len(line) <= columns for line in ran.stdout.splitlines() if line[:1] in "┏┃┡│└")
+    assert all(len(line) <= columns for line in checked.stdout.splitlines() if line[:1] in "┏┃┡│└")
+    shown = " ".join(ran.stdout.split())  # a value wrapped at a space reads whole again
+    assert "…" not in ran.stdout + checked.stdout
+    for summary in report.summary:
+        spread = f"{summary.max_error_min:.4f}-{summary.max_error_max:.4f}"
+        values = [f"{summary.optimal_runs}/{summary.runs}", f"{summary.max_error_median:.4f}", spread]
+        values += [str(value) for name, value in summary.settings.items() if name != "episodes"]
+        assert all(value in shown for value in values), values
+    for head in ("alpha", "epsilon_decay", "epsilon_min", "optimal", "max error", "min-max", "episodes"):
+        assert head in shown
+    listed = " ".join(checked.stdout.split())
+    for place in report.plan.apartments:
+        for value in (place.name, place.path or place.generated, str(place.rooms), place.digest[:12]):
+            assert value in listed, value
+
+
+def test_plot_says_where_the_chart_went(runner, sweep_file, tmp_path):
+    result = runner.invoke(app, ["sweep", str(sweep_file), "--jobs", "1", "--plot", str(tmp_path / "chart.svg")])
+    assert result.exit_code == 0
+    assert result.stderr == f"dusty sweep: drew the summary of {sweep_file} to {tmp_path / 'chart.svg'}\n"

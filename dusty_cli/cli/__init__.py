@@ -1170,6 +1170,7 @@ def sweep_command(
             raise DustyError(
                 f"{plot}: cannot write the chart ({error.strerror}); choose another place with --plot"
             ) from None
+        err.print(render_sweep.plot_line(report, str(plot)), soft_wrap=True)
     if as_json:
         _print_json(render_sweep.sweep_json(report))
     else:

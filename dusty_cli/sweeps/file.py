@@ -181,7 +181,7 @@ class _SweepReader(loader._Reader):
         combinations = math.prod(len(v) for v in values)
         if combinations > MAX_COMBINATIONS:
             raise self.fail(
-                top["settings"][1],
+                top["settings"][0],
                 f"'settings' makes {combinations:,} combinations, more than the {MAX_COMBINATIONS:,} a sweep "
                 "runs; list fewer values",
             )

@@ -90,7 +90,10 @@ def _feed(workers: list[_Worker], batches: Iterator[list[Task]], seeds: int, ker
             if batch is None:
                 more = False
                 return
-            worker.pipe.send((batch, seeds, kernel))
+            try:
+                worker.pipe.send((batch, seeds, kernel))
+            except OSError:  # its end of the pipe is gone: the process died
+                raise _died(worker) from None
             worker.busy += 1
 
     for worker in workers:
@@ -119,6 +122,7 @@ def _feed(workers: list[_Worker], batches: Iterator[list[Task]], seeds: int, ker
 def _died(worker: _Worker) -> SweepError:
     from dusty_cli.sweeps.engines import RESUME
 
+    worker.process.join(STOP_SECONDS)  # its pipe may close a moment before it has exited
     code = worker.process.exitcode
     how = f"killed by {signal.Signals(-code).name}" if code is not None and code < 0 else "killed, or out of memory"
     return SweepError(f"a process of the sweep stopped unexpectedly ({how}); {RESUME}")

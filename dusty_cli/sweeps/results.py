@@ -21,6 +21,7 @@ from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import IO, Any
 
+from dusty_cli.errors import UsageError
 from dusty_cli.names import printable
 from dusty_cli.reading.files import kind_of, reason
 from dusty_cli.sweeps.plan import KEY_LENGTH, RunSpec, SweepError, SweepPlan, key_prefix, run_key, times_path
@@ -260,7 +261,7 @@ def check_outputs(results: Path, inputs: Iterable[tuple[Path, str]], plot: Path 
             if _same(path, given):
                 raise SweepError(f"{shown}: is {name}, not a place for the {what}; choose another --out")
         if plot is not None and _same(path, plot):
-            raise SweepError(f"--plot {printable(str(plot))}: is the sweep's {what}; choose another name for the chart")
+            raise UsageError(f"--plot {printable(str(plot))}: is the sweep's {what}; choose another name for the chart")
 
 
 def _same(one: Path, other: Path) -> bool:

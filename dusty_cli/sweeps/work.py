@@ -32,7 +32,7 @@ def resume_message(stopped_by: str) -> str:
 def inputs_of(plan: SweepPlan) -> list[tuple[Path, str]]:
     """The files a sweep reads (the sweep file, its apartment files), each with what it is called."""
     found = [(Path(plan.source), "the sweep file itself")]
-    found.extend((Path(place.source), f"the apartment file {place.path}") for place in plan.apartments if place.path)
+    found.extend((Path(place.source), "an apartment file of the sweep") for place in plan.apartments if place.path)
     return found
 
 

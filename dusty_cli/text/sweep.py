@@ -6,6 +6,8 @@ Nothing here depends on timings, so the same sweep prints the same bytes whateve
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from typing import Any
 
 from rich.console import Console
@@ -14,6 +16,7 @@ from rich.text import Text
 
 from dusty_cli.names import printable
 from dusty_cli.sweeps import SweepPlan, SweepReport
+from dusty_cli.text.render import column_blocks, print_matrix
 
 
 def _value(value: Any) -> str:
@@ -46,15 +49,20 @@ def print_sweep_check(console: Console, report: SweepReport) -> None:
     """``dusty sweep --check``: what the file was understood to ask for; nothing ran."""
     plan = report.plan
     console.print(_line(plan_text(report)), soft_wrap=True)
-    table = Table(title="Apartments", title_justify="left")
-    for column in ("apartment", "from", "rooms", "doors", "sha256"):
-        table.add_column(column, justify="right" if column in ("rooms", "doors") else "left")
-    for place in plan.apartments:
-        origin = place.path if place.path is not None else place.generated
-        table.add_row(
-            printable(place.name), printable(origin or ""), str(place.rooms), str(place.doors), place.digest[:12]
+    columns = ("from", "rooms", "doors", "sha256")
+    rows = [
+        (
+            printable(place.name),
+            [
+                printable((place.path if place.path is not None else place.generated) or ""),
+                str(place.rooms),
+                str(place.doors),
+                place.digest[:12],
+            ],
         )
-    console.print(table)
+        for place in plan.apartments
+    ]
+    _print_table(console, "Apartments", "apartment", columns, rows, right=("rooms", "doors"))
     if plan.swept:
         console.print(
             _line("Settings swept (the rest come from each apartment file, then the defaults):"), soft_wrap=True
@@ -93,21 +101,19 @@ def print_sweep(console: Console, report: SweepReport) -> None:
             ),
             soft_wrap=True,
         )
-    table = Table(title="Per settings combination, over every apartment and seed", title_justify="left")
-    for name in varying:
-        table.add_column(name, justify="right", overflow="fold")
-    for column in ("optimal", "max error", "min-max", "episodes"):
-        table.add_column(column, justify="right", no_wrap=True)
-    for summary in report.summary:
+    columns = (*varying, "optimal", "max error", "min-max", "episodes")
+    rows = []
+    for number, summary in enumerate(report.summary or (), start=1):
         spread = "-" if summary.runs == 0 else f"{_number(summary.max_error_min)}-{_number(summary.max_error_max)}"
-        table.add_row(
+        cells = [
             *(_value(summary.settings[name]) for name in varying),
             f"{summary.optimal_runs}/{summary.runs}",
             _number(summary.max_error_median),
             spread,
             _count(summary.episodes_median),
-        )
-    console.print(table)
+        ]
+        rows.append((str(number), cells))
+    _print_table(console, "Per settings combination, over every apartment and seed", "#", columns, rows, right=columns)
     console.print(
         _line(
             "optimal: runs optimal from every room that can reach dust; max error: the median of the runs' largest "
@@ -117,6 +123,68 @@ def print_sweep(console: Console, report: SweepReport) -> None:
         soft_wrap=True,
     )
     console.print(_line(f"Results: {report.results} (timings: {report.times})."), soft_wrap=True)
+
+
+def _print_table(
+    console: Console,
+    title: str,
+    label: str,
+    columns: Sequence[str],
+    rows: Sequence[tuple[str, Sequence[str]]],
+    right: Sequence[str] = (),
+) -> None:
+    """A table whole when it fits the console (the label column left out when it is only a number), else in
+    blocks of columns, each repeating the label column, like ``train``'s table: no value is ever cut."""
+    numbered = label == "#"
+    whole = _table(title, label, columns, rows, right, 0, len(columns), with_label=not numbered)
+    if _fits(console, whole):
+        console.print(whole)
+        return
+    tables, left_out = column_blocks(
+        console, title, len(columns), lambda name, a, b: _table(name, label, columns, rows, right, a, b)
+    )
+    if left_out is None:
+        print_matrix(console, tables, None)
+        return
+    # a value wider than the console: each row as lines of 'column: value', wrapped at spaces
+    console.print(Text(title, style="bold"))
+    for name, cells in rows:
+        console.print(_line(f"{label} {name}" if numbered else name, style="bold"))
+        for column, cell in zip(columns, cells):
+            console.print(_line(f"  {column}: {cell}"))
+
+
+def _table(
+    title: str,
+    label: str,
+    columns: Sequence[str],
+    rows: Sequence[tuple[str, Sequence[str]]],
+    right: Sequence[str],
+    start: int,
+    stop: int,
+    *,
+    with_label: bool = True,
+) -> Table:
+    table = Table(title=title, title_justify="left")
+    if with_label:
+        table.add_column(label, justify="right" if label == "#" else "left", no_wrap=True)
+    for column in columns[start:stop]:
+        table.add_column(column, justify="right" if column in right else "left", no_wrap=True)
+    for name, cells in rows:
+        table.add_row(*((name,) if with_label else ()), *cells[start:stop])
+    return table
+
+
+def _fits(console: Console, table: Table) -> bool:
+    from rich.measure import Measurement
+
+    unbounded = console.options.update_width(10**6)  # the table's own width, not the console's
+    return Measurement.get(console, unbounded, table).maximum <= console.width
+
+
+def plot_line(report: SweepReport, plot: str) -> Text:
+    """What ``sweep --plot`` says on stderr once the chart is written, as ``draw`` does."""
+    return _line(f"dusty sweep: drew the summary of {report.plan.source} to {plot}")
 
 
 def _plan_json(report: SweepReport) -> dict[str, Any]:
@@ -149,15 +217,20 @@ def sweep_json(report: SweepReport) -> dict[str, Any]:
                 "runs": summary.runs,
                 "optimal_runs": summary.optimal_runs,
                 "max_error": {
-                    "median": summary.max_error_median,
-                    "min": summary.max_error_min,
-                    "max": summary.max_error_max,
+                    "median": _finite(summary.max_error_median),
+                    "min": _finite(summary.max_error_min),
+                    "max": _finite(summary.max_error_max),
                 },
-                "episodes_median": summary.episodes_median,
+                "episodes_median": _finite(summary.episodes_median),
             }
             for summary in report.summary
         ],
     }
+
+
+def _finite(value: float | None) -> float | None:
+    """A number for strict JSON: never NaN or an infinity (null instead)."""
+    return value if value is not None and math.isfinite(value) else None
 
 
 def _plain(value: Any) -> Any:
@@ -176,7 +249,6 @@ def _line(text: str, style: str = "") -> Text:
 def summary_svg(report: SweepReport) -> str:
     """The summary as a chart: per combination, the runs' largest error on a log axis (a dot at the median,
     a whisker from min to max) and how many runs are optimal. The same summary gives the same bytes."""
-    import math
     from xml.sax.saxutils import escape
 
     from dusty_cli.drawing.chart import AXIS, GRID, INK, MEDIAN, RUN, _decade, _n
