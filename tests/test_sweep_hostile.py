@@ -507,3 +507,9 @@ def test_an_apartment_that_is_not_a_file_gets_its_own_message(small, kind, said)
     assert str(raised.value) == (
         f"sweep.yaml:1:14: '{kind}': {said}; give an apartment file (relative to the sweep file)"
     )
+
+
+def test_the_command_line_names_the_scheduler_variable_the_engines_read():
+    from dusty_cli.cli import sweep as command
+
+    assert command.SCHEDULER_ENV == sweeps.SCHEDULER_ENV

@@ -17,12 +17,13 @@ from typing import Any
 
 import yaml
 
-from dusty_cli.errors import ApartmentError, SettingsError, UsageError
-from dusty_cli.model import apartment as loader
+from dusty_cli.errors import SettingsError, UsageError
 from dusty_cli.model.apartment import MAX_FILE_BYTES, parse_apartment
 from dusty_cli.model.settings import SETTING_NAMES, check_setting, describe
 from dusty_cli.names import printable, suggestion
+from dusty_cli.reading import yamlread
 from dusty_cli.reading.files import TooBig, kind_of, read_bounded, reason
+from dusty_cli.reading.yamlread import Pair
 from dusty_cli.sweeps.globs import GlobError, matches
 from dusty_cli.sweeps.plan import (
     MAX_COMBINATIONS,
@@ -83,45 +84,30 @@ def parse_sweep(
         raise SweepError(f"{source}:{line}: the file is not UTF-8 text; save it as UTF-8") from None
     if not text.strip():
         raise SweepError(f"{source}: the file is empty; a sweep needs apartments (and settings and seeds)")
-    try:
-        loader._check_characters(text, source)
-        loader._check_tabs(text, source)
-        return _SweepReader(source, Path(folder), outputs).read(text)
-    except ApartmentError as error:  # the loader's YAML checks: the same messages, for a sweep file
-        raise SweepError(str(error)) from None
+    yamlread.check_characters(text, source, SweepError)
+    yamlread.check_tabs(text, source, SweepError)
+    return _SweepReader(source, Path(folder), outputs).read(text)
 
 
-class _SweepReader(loader._Reader):
-    """The apartment loader's event reader (anchors, tags, special words and syntax errors refused at the
-    place they appear; keys checked as they arrive), for the few small sections of a sweep file."""
+class _SweepReader(yamlread.EventReader[SweepPlan]):
+    """The sweep file on the public YAML event reader (anchors, tags, special words and syntax errors refused
+    at the place they appear; keys checked as they arrive); its few small sections are read whole."""
+
+    error = SweepError
+    file_kind = "the sweep file"
+    needs = "a sweep needs apartments (and settings and seeds)"
+    one_document = "a sweep file holds one, so remove the '---' line and what follows"
+    top_keys = TOP_KEYS
 
     def __init__(self, source: str, folder: Path, outputs: tuple[Path, ...] = ()) -> None:
-        super().__init__(source, "")
+        super().__init__(source)
         self.folder = folder
         self.skipped = (Path(source), *outputs)  # a glob like * beside the sweep file must not take these in
 
-    def document(self) -> SweepPlan:  # called by ``read``, which turns YAML errors into one line
-        self.next()  # the stream starts
-        if isinstance(self.next(), yaml.StreamEndEvent):
-            raise SweepError(
-                f"{self.where}: the file holds only comments; a sweep needs apartments (and settings and seeds)"
-            )
-        event = self.next()
-        if not isinstance(event, yaml.MappingStartEvent):
-            node = self.scalar(event) if isinstance(event, yaml.ScalarEvent) else self.stub(event)
-            raise self.fail(node, f"the sweep file must be a mapping of keys to values, not {loader._kind(node)}")
-        top: dict[str, tuple[yaml.Node, yaml.Node]] = {}
-        while not isinstance(event := self.next(), yaml.MappingEndEvent):
-            key = self.key(event, "the sweep file", TOP_KEYS, top)
-            top[key.value] = (key, self.whole_node(self.next(), f"'{key.value}'"))
-        self.next()  # the document ends
-        event = self.next()
-        self.streaming = False
-        if isinstance(event, yaml.DocumentStartEvent):
-            raise SweepError(
-                f"{loader._mark(self.where, event.start_mark)}: a second YAML document starts here; a sweep "
-                "file holds one, so remove the '---' line and what follows"
-            )
+    def section(self, key: yaml.ScalarNode, event: yaml.Event) -> yaml.Node:
+        return self.whole_node(event, f"'{key.value}'")
+
+    def build(self, top: dict[str, Pair]) -> SweepPlan:
         return self.plan(top)
 
     def whole_node(self, event: yaml.Event, what: str, depth: int = 3) -> yaml.Node:
@@ -137,40 +123,40 @@ class _SweepReader(loader._Reader):
             while not isinstance(item := self.next(), yaml.SequenceEndEvent):
                 node.value.append(self.whole_node(item, what, depth - 1))
             return node
-        seen: dict[str, tuple[yaml.Node, yaml.Node]] = {}
+        seen: dict[str, Pair] = {}
         while not isinstance(item := self.next(), yaml.MappingEndEvent):
             if not isinstance(item, yaml.ScalarEvent):
                 stub = self.stub(item)
-                raise self.fail(stub, f"keys of {what} must be plain words, not {loader._kind(stub)}")
+                raise self.fail(stub, f"keys of {what} must be plain words, not {yamlread.kind(stub)}")
             key = self.scalar(item)
             if key.value in seen:
                 raise self.fail(
                     key,
-                    f"duplicate key '{loader._shown(key.value)}' (first on line "
-                    f"{loader._line(seen[key.value][0])}); keep only one of them",
+                    f"duplicate key '{yamlread.shown(key.value)}' (first on line "
+                    f"{yamlread.line(seen[key.value][0])}); keep only one of them",
                 )
             seen[key.value] = (key, self.whole_node(self.next(), what, depth - 1))
             node.value.append(seen[key.value])
         return node
 
-    def mapping(self, node: yaml.Node, what: str, allowed: tuple[str, ...]) -> dict[str, tuple[yaml.Node, yaml.Node]]:
+    def mapping(self, node: yaml.Node, what: str, allowed: tuple[str, ...]) -> dict[str, Pair]:
         """The entries of a mapping read by ``whole_node``, each key one of ``allowed``."""
         if not isinstance(node, yaml.MappingNode):
-            raise self.fail(node, f"{what} must be a mapping of keys to values, not {loader._kind(node)}")
+            raise self.fail(node, f"{what} must be a mapping of keys to values, not {yamlread.kind(node)}")
         entries = {}
         for key, value in node.value:
             if key.value not in allowed:
                 hint = suggestion(key.value, allowed, noun="keys", limit=len(allowed))
-                raise self.fail(key, f"unknown key '{loader._shown(key.value)}' in {what}; {hint}")
+                raise self.fail(key, f"unknown key '{yamlread.shown(key.value)}' in {what}; {hint}")
             entries[key.value] = (key, value)
         return entries
 
     def sequence(self, node: yaml.Node, what: str, example: str) -> list[yaml.Node]:
         if not isinstance(node, yaml.SequenceNode):
-            raise self.fail(node, f"'{what}' must be a list, like {what}: {example}, not {loader._kind(node)}")
+            raise self.fail(node, f"'{what}' must be a list, like {what}: {example}, not {yamlread.kind(node)}")
         return node.value
 
-    def plan(self, top: dict[str, tuple[yaml.Node, yaml.Node]]) -> SweepPlan:
+    def plan(self, top: dict[str, Pair]) -> SweepPlan:
         if "apartments" not in top:
             raise SweepError(
                 f"{self.where}: missing key 'apartments'; add a list of apartment files, "
@@ -205,9 +191,7 @@ class _SweepReader(loader._Reader):
         self.check_combinations(plan, nodes, top)
         return plan
 
-    def check_combinations(
-        self, plan: SweepPlan, nodes: Mapping[str, yaml.Node], top: dict[str, tuple[yaml.Node, yaml.Node]]
-    ) -> None:
+    def check_combinations(self, plan: SweepPlan, nodes: Mapping[str, yaml.Node], top: dict[str, Pair]) -> None:
         """Every combination on every apartment, once per distinct training section (which alone can change it)."""
         checked = set()
         for place in plan.apartments:
@@ -239,13 +223,13 @@ class _SweepReader(loader._Reader):
         for item in items:
             if isinstance(item, yaml.MappingNode):
                 yield self.generated(item)
-            elif isinstance(item, yaml.ScalarNode) and item.tag == loader._YAML + "str" and item.value.strip():
+            elif isinstance(item, yaml.ScalarNode) and item.tag == yamlread.TAG + "str" and item.value.strip():
                 yield from self.files(item)
             else:
                 raise self.fail(
                     item,
                     f"an apartment must be a path, a glob or a generator like "
-                    f"{{generate: grid, width: 5, height: 5}}, not {loader._kind(item)}",
+                    f"{{generate: grid, width: 5, height: 5}}, not {yamlread.kind(item)}",
                 )
 
     def files(self, node: yaml.ScalarNode) -> Iterator[SweepApartment]:
@@ -255,7 +239,7 @@ class _SweepReader(loader._Reader):
             try:
                 found = [path for path in matches(pattern) if not any(_same(path, other) for other in self.skipped)]
             except GlobError as error:
-                raise self.fail(node, f"'{loader._shown(written)}' {error}; narrow the pattern") from None
+                raise self.fail(node, f"'{yamlread.shown(written)}' {error}; narrow the pattern") from None
             if not found:
                 raise self.fail(
                     node, f"'{written}' matches no file; check the pattern (it is relative to the sweep file)"
@@ -301,7 +285,7 @@ class _SweepReader(loader._Reader):
         kind = kind_node.value if isinstance(kind_node, yaml.ScalarNode) else None
         if kind not in GENERATORS:
             raise self.fail(
-                kind_node, f"'generate' must be one of {', '.join(GENERATORS)}, not {loader._kind(kind_node)}"
+                kind_node, f"'generate' must be one of {', '.join(GENERATORS)}, not {yamlread.kind(kind_node)}"
             )
         own = GENERATORS[kind]
         entries = self.mapping(node, f"the {kind} generator", GENERATOR_COMMON + own)
@@ -332,17 +316,17 @@ class _SweepReader(loader._Reader):
             digest=digest,
             rooms=len(plan.rooms),
             doors=len(plan.doors),
-            source=f"{loader._place(self.source, node)} ({plan.command})",
+            source=f"{yamlread.place(self.source, node)} ({plan.command})",
             recipe=recipe,
         )
 
     def whole(self, node: yaml.Node, what: str, least: int) -> int:
-        value = loader._number(node) if node.tag == loader._YAML + "int" else None
+        value = yamlread.number(node) if node.tag == yamlread.TAG + "int" else None
         if not isinstance(value, int) or isinstance(value, bool) or value < least:
             shown = (
                 node.value
-                if isinstance(node, yaml.ScalarNode) and node.tag != loader._YAML + "null"
-                else loader._kind(node)
+                if isinstance(node, yaml.ScalarNode) and node.tag != yamlread.TAG + "null"
+                else yamlread.kind(node)
             )
             raise self.fail(node, f"{what} must be a whole number of at least {least}, not {shown}")
         return value
@@ -365,27 +349,27 @@ class _SweepReader(loader._Reader):
                         item,
                         f"in 'settings': {name} lists {item.value} twice (first on line {first}); list each value once",
                     )
-                checked[(type(one), one)] = (one, loader._line(item))
+                checked[(type(one), one)] = (one, yamlread.line(item))
             values.append(tuple(one for one, _ in checked.values()))
         return tuple(entries), tuple(values), {name: entries[name][1] for name in entries}
 
     def setting(self, name: str, node: yaml.Node) -> Any:
-        if node.tag == loader._YAML + "null" and name != "check_every":
+        if node.tag == yamlread.TAG + "null" and name != "check_every":
             raise self.fail(node, f"in 'settings': {name} has no value; give {describe(name)}, or a list of them")
         if not isinstance(node, yaml.ScalarNode):
             raise self.fail(
-                node, f"in 'settings': a value of {name} must be {describe(name)}, not {loader._kind(node)}"
+                node, f"in 'settings': a value of {name} must be {describe(name)}, not {yamlread.kind(node)}"
             )
-        if node.tag == loader._YAML + "null":
+        if node.tag == yamlread.TAG + "null":
             return None  # check_every: the automatic window
-        number = loader._number(node)  # a number as written: 017, 1:30 or 1_000 are refused with advice
-        if isinstance(number, loader._Surprise):
-            raise self.fail(node, f"in 'settings': {name} is written {loader._shown(node.value)}, {number.advice}")
+        number = yamlread.number(node)  # a number as written: 017, 1:30 or 1_000 are refused with advice
+        if isinstance(number, yamlread.Surprise):
+            raise self.fail(node, f"in 'settings': {name} is written {yamlread.shown(node.value)}, {number.advice}")
         try:
             return check_setting(name, number)
         except SettingsError:
-            numeric = isinstance(number, (int, float, loader._Digits)) and not isinstance(number, bool)
-            shown = loader._digits_shown(node.value) if numeric else loader._kind(node)
+            numeric = isinstance(number, (int, float, yamlread.Digits)) and not isinstance(number, bool)
+            shown = yamlread.digits_shown(node.value) if numeric else yamlread.kind(node)
             raise self.fail(node, f"in 'settings': {name} must be {describe(name)}, not {shown}") from None
 
     def seeds(self, node: yaml.Node) -> int:

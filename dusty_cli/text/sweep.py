@@ -16,7 +16,7 @@ from rich.text import Text
 
 from dusty_cli.names import printable
 from dusty_cli.sweeps import SweepPlan, SweepReport
-from dusty_cli.text.render import column_blocks, print_matrix
+from dusty_cli.text.tables import column_blocks, print_matrix
 
 
 def _value(value: Any) -> str:
