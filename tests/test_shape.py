@@ -17,14 +17,12 @@ MAX_LINES = 500
 # Modules still over the limit, each being split by the engineer who owns it (issue 16). Remove an
 # entry when its module is split; nothing else belongs here.
 TOO_LONG = {
-    "dusty_cli/sweeps/__init__.py": "the sweep file, plan, results and engines are being split (sweeps)",
     "dusty_cli/run/scene.py": "the grid and plan scenes are being split (drawing)",
 }
 
 # Modules that still reach into another module's private names, with the names; each is being
 # rewritten on the public names by the engineer who owns it (issue 16).
 PRIVATE_USERS = {
-    "dusty_cli/sweeps/__init__.py": "subclasses the apartment loader's private reader (sweeps, shape-model)",
     "dusty_cli/text/sweep.py": "uses the chart's number formatter _n and _decade (sweeps, drawing)",
 }
 
