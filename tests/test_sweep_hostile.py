@@ -143,11 +143,12 @@ def test_outputs_that_are_not_files_are_refused_up_front(small, kind):
     what = {"directory": "a directory", "device": "a character device"}.get(kind, "a FIFO (a named pipe)")
     which = "timings file" if kind == "times-fifo" else "results file"
     shown = "r.times.jsonl" if kind == "times-fifo" else out
+    there = Path("/dev/null.times.jsonl").exists()  # an old dusty made it; this one never does
     for check in (False, True):
         with pytest.raises(DustyError) as raised:
             sweeps.sweep(small, out=out, jobs=1, check=check)
         assert str(raised.value) == f"{shown}: is {what}, not a place for the {which}; choose another --out"
-    assert not Path("/dev/null.times.jsonl").exists()
+    assert Path("/dev/null.times.jsonl").exists() == there
     assert not small.with_name("r.jsonl").exists()
 
 
@@ -246,10 +247,17 @@ def test_a_line_duplicated_under_another_key_does_not_count_as_a_run(small):
         sweeps.sweep("sweep.yaml", jobs=1)
 
 
-def test_sweep_json_is_strict_json(small, runner):
-    result = runner.invoke(app, ["sweep", "sweep.yaml", "--json", "--jobs", "1"])
-    assert result.exit_code == 0
-    json.loads(result.stdout, parse_constant=lambda word: pytest.fail(f"{word} in sweep --json"))
+def test_sweep_json_is_strict_json(small):
+    from dataclasses import replace
+
+    from dusty_cli.text.render import dumps
+    from dusty_cli.text.sweep import sweep_json
+
+    report = sweeps.sweep("sweep.yaml", jobs=1)
+    odd = replace(report.summary[0], max_error_median=float("nan"), max_error_max=float("inf"))
+    text = dumps(sweep_json(replace(report, summary=(odd, *report.summary[1:]))))
+    data = json.loads(text, parse_constant=lambda word: pytest.fail(f"{word} in sweep --json"))
+    assert data["summary"][0]["max_error"]["median"] is None and data["summary"][0]["max_error"]["max"] is None
 
 
 # ----------------------------------------------------------------------------
@@ -346,9 +354,9 @@ def test_a_signal_stops_a_sweep_of_many_jobs_at_once_with_one_line(tmp_path, sig
     process = dusty("sweep", "sweep.yaml", "--jobs", "64", cwd=tmp_path)
     _wait_for(lambda: len(_children(process.pid)) >= 2)
     workers = _children(process.pid)
-    assert len(workers) <= sweeps.JOBS_PER_CORE * sweeps.default_jobs()
     process.send_signal(signum)
     code, _, err = finished(process, timeout=10)
+    assert len(workers) <= sweeps.JOBS_PER_CORE * sweeps.default_jobs()
     name = "interrupted" if signum == signal.SIGINT else "stopped by SIGTERM"
     assert err == (
         f"dusty: error: sweep {name}; the runs that finished are in the results file, run the same command "
