@@ -15,7 +15,9 @@ from dusty_cli.learning.kernel_names import KernelName
 SCHEDULER_ENV = "DUSTY_SCHEDULER"
 """``sweeps.engines.SCHEDULER_ENV`` (a test keeps them equal): the help needs it before any sweep module is imported."""
 
-PlotOpt = plot_option("Also draw the summary as an SVG chart: per combination, the runs' largest error.")
+PlotOpt = Annotated[
+    Path | None, plot_option("Also draw the summary as an SVG chart: per combination, the runs' largest error.")
+]
 
 
 def sweep_command(
