@@ -23,7 +23,6 @@ TOO_LONG = {
 
 # Classes still over the limit, being split by the engineer who owns them (issue 16).
 LONG_CLASSES = {
-    "dusty_cli/sweeps/__init__.py:_SweepReader": "moves onto the public YAML reader (sweeps)",
 }
 
 # Modules that still reach into another module's private names, with the names; each is being
