@@ -18,18 +18,15 @@ MAX_CLASS_LINES = 250
 # Modules still over the limit, each being split by the engineer who owns it (issue 16). Remove an
 # entry when its module is split; nothing else belongs here.
 TOO_LONG = {
-    "dusty_cli/sweeps/__init__.py": "the sweep file, plan, results and engines are being split (sweeps)",
 }
 
 # Classes still over the limit, being split by the engineer who owns them (issue 16).
 LONG_CLASSES = {
-    "dusty_cli/sweeps/__init__.py:_SweepReader": "moves onto the public YAML reader (sweeps)",
 }
 
 # Modules that still reach into another module's private names, with the names; each is being
 # rewritten on the public names by the engineer who owns it (issue 16).
 PRIVATE_USERS = {
-    "dusty_cli/sweeps/__init__.py": "subclasses the apartment loader's private reader (sweeps, shape-model)",
 }
 
 

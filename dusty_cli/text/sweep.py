@@ -6,6 +6,8 @@ Nothing here depends on timings, so the same sweep prints the same bytes whateve
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from typing import Any
 
 from rich.console import Console
@@ -13,7 +15,8 @@ from rich.table import Table
 from rich.text import Text
 
 from dusty_cli.names import printable
-from dusty_cli.sweeps import SweepReport
+from dusty_cli.sweeps import SweepPlan, SweepReport
+from dusty_cli.text.tables import column_blocks, print_matrix
 
 
 def _value(value: Any) -> str:
@@ -46,27 +49,26 @@ def print_sweep_check(console: Console, report: SweepReport) -> None:
     """``dusty sweep --check``: what the file was understood to ask for; nothing ran."""
     plan = report.plan
     console.print(_line(plan_text(report)), soft_wrap=True)
-    table = Table(title="Apartments", title_justify="left")
-    for column in ("apartment", "from", "rooms", "doors", "sha256"):
-        table.add_column(column, justify="right" if column in ("rooms", "doors") else "left")
-    for place in plan.apartments:
-        apartment = place.apartment
-        origin = place.path if place.path is not None else place.generated
-        table.add_row(
-            printable(apartment.name),
-            printable(origin),
-            str(len(apartment.rooms)),
-            str(len(apartment.doors)),
-            apartment.digest[:12],
+    columns = ("from", "rooms", "doors", "sha256")
+    rows = [
+        (
+            printable(place.name),
+            [
+                printable((place.path if place.path is not None else place.generated) or ""),
+                str(place.rooms),
+                str(place.doors),
+                place.digest[:12],
+            ],
         )
-    console.print(table)
+        for place in plan.apartments
+    ]
+    _print_table(console, "Apartments", "apartment", columns, rows, right=("rooms", "doors"))
     if plan.swept:
         console.print(
             _line("Settings swept (the rest come from each apartment file, then the defaults):"), soft_wrap=True
         )
-        for name in plan.swept:
-            values = ", ".join(_value(combo[name]) for combo in _distinct(plan, name))
-            console.print(_line(f"  {name}: {values}"), soft_wrap=True)
+        for name, values in zip(plan.swept, plan.values):
+            console.print(_line(f"  {name}: {', '.join(_value(value) for value in values)}"), soft_wrap=True)
     else:
         console.print(
             _line("No settings swept: each apartment file's training section, then the defaults."), soft_wrap=True
@@ -77,13 +79,9 @@ def print_sweep_check(console: Console, report: SweepReport) -> None:
     )
 
 
-def _distinct(plan, name: str) -> list[dict[str, Any]]:
-    seen, found = set(), []
-    for combo in plan.combinations:
-        if combo[name] not in seen:
-            seen.add(combo[name])
-            found.append(combo)
-    return found
+def _varying(plan: SweepPlan) -> list[str]:
+    """The swept settings with more than one value (the others are the same in every combination)."""
+    return [name for name, values in zip(plan.swept, plan.values) if len(values) > 1]
 
 
 def print_sweep(console: Console, report: SweepReport) -> None:
@@ -92,7 +90,7 @@ def print_sweep(console: Console, report: SweepReport) -> None:
     console.print(_line(plan_text(report)), soft_wrap=True)
     skipped = f"{report.skipped} {'was' if report.skipped == 1 else 'were'} in the results file already"
     console.print(_line(f"Ran {report.ran} run{'s' * (report.ran != 1)}; {skipped}."), soft_wrap=True)
-    varying = [name for name in plan.swept if len(_distinct(plan, name)) > 1]
+    varying = _varying(plan)
     fixed = [name for name in plan.swept if name not in varying]
     if fixed:
         console.print(
@@ -103,21 +101,19 @@ def print_sweep(console: Console, report: SweepReport) -> None:
             ),
             soft_wrap=True,
         )
-    table = Table(title="Per settings combination, over every apartment and seed", title_justify="left")
-    for name in varying:
-        table.add_column(name, justify="right", overflow="fold")
-    for column in ("optimal", "max error", "min-max", "episodes"):
-        table.add_column(column, justify="right", no_wrap=True)
-    for summary in report.summary:
+    columns = (*varying, "optimal", "max error", "min-max", "episodes")
+    rows = []
+    for number, summary in enumerate(report.summary or (), start=1):
         spread = "-" if summary.runs == 0 else f"{_number(summary.max_error_min)}-{_number(summary.max_error_max)}"
-        table.add_row(
+        cells = [
             *(_value(summary.settings[name]) for name in varying),
             f"{summary.optimal_runs}/{summary.runs}",
             _number(summary.max_error_median),
             spread,
             _count(summary.episodes_median),
-        )
-    console.print(table)
+        ]
+        rows.append((str(number), cells))
+    _print_table(console, "Per settings combination, over every apartment and seed", "#", columns, rows, right=columns)
     console.print(
         _line(
             "optimal: runs optimal from every room that can reach dust; max error: the median of the runs' largest "
@@ -127,6 +123,68 @@ def print_sweep(console: Console, report: SweepReport) -> None:
         soft_wrap=True,
     )
     console.print(_line(f"Results: {report.results} (timings: {report.times})."), soft_wrap=True)
+
+
+def _print_table(
+    console: Console,
+    title: str,
+    label: str,
+    columns: Sequence[str],
+    rows: Sequence[tuple[str, Sequence[str]]],
+    right: Sequence[str] = (),
+) -> None:
+    """A table whole when it fits the console (the label column left out when it is only a number), else in
+    blocks of columns, each repeating the label column, like ``train``'s table: no value is ever cut."""
+    numbered = label == "#"
+    whole = _table(title, label, columns, rows, right, 0, len(columns), with_label=not numbered)
+    if _fits(console, whole):
+        console.print(whole)
+        return
+    tables, left_out = column_blocks(
+        console, title, len(columns), lambda name, a, b: _table(name, label, columns, rows, right, a, b)
+    )
+    if left_out is None:
+        print_matrix(console, tables, None)
+        return
+    # a value wider than the console: each row as lines of 'column: value', wrapped at spaces
+    console.print(Text(title, style="bold"))
+    for name, cells in rows:
+        console.print(_line(f"{label} {name}" if numbered else name, style="bold"))
+        for column, cell in zip(columns, cells):
+            console.print(_line(f"  {column}: {cell}"))
+
+
+def _table(
+    title: str,
+    label: str,
+    columns: Sequence[str],
+    rows: Sequence[tuple[str, Sequence[str]]],
+    right: Sequence[str],
+    start: int,
+    stop: int,
+    *,
+    with_label: bool = True,
+) -> Table:
+    table = Table(title=title, title_justify="left")
+    if with_label:
+        table.add_column(label, justify="right" if label == "#" else "left", no_wrap=True)
+    for column in columns[start:stop]:
+        table.add_column(column, justify="right" if column in right else "left", no_wrap=True)
+    for name, cells in rows:
+        table.add_row(*((name,) if with_label else ()), *cells[start:stop])
+    return table
+
+
+def _fits(console: Console, table: Table) -> bool:
+    from rich.measure import Measurement
+
+    unbounded = console.options.update_width(10**6)  # the table's own width, not the console's
+    return Measurement.get(console, unbounded, table).maximum <= console.width
+
+
+def plot_line(report: SweepReport, plot: str) -> Text:
+    """What ``sweep --plot`` says on stderr once the chart is written, as ``draw`` does."""
+    return _line(f"dusty sweep: drew the summary of {report.plan.source} to {plot}")
 
 
 def _plan_json(report: SweepReport) -> dict[str, Any]:
@@ -159,15 +217,20 @@ def sweep_json(report: SweepReport) -> dict[str, Any]:
                 "runs": summary.runs,
                 "optimal_runs": summary.optimal_runs,
                 "max_error": {
-                    "median": summary.max_error_median,
-                    "min": summary.max_error_min,
-                    "max": summary.max_error_max,
+                    "median": _finite(summary.max_error_median),
+                    "min": _finite(summary.max_error_min),
+                    "max": _finite(summary.max_error_max),
                 },
-                "episodes_median": summary.episodes_median,
+                "episodes_median": _finite(summary.episodes_median),
             }
             for summary in report.summary
         ],
     }
+
+
+def _finite(value: float | None) -> float | None:
+    """A number for strict JSON: never NaN or an infinity (null instead)."""
+    return value if value is not None and math.isfinite(value) else None
 
 
 def _plain(value: Any) -> Any:
@@ -186,14 +249,13 @@ def _line(text: str, style: str = "") -> Text:
 def summary_svg(report: SweepReport) -> str:
     """The summary as a chart: per combination, the runs' largest error on a log axis (a dot at the median,
     a whisker from min to max) and how many runs are optimal. The same summary gives the same bytes."""
-    import math
     from xml.sax.saxutils import escape
 
     from dusty_cli.drawing.chart import AXIS, GRID, INK, MEDIAN, RUN, decade
     from dusty_cli.drawing.numbers import number_text as _n
 
     plan = report.plan
-    varying = [name for name in plan.swept if len(_distinct(plan, name)) > 1]
+    varying = _varying(plan)
     rows = [summary for summary in report.summary]
     labels = [", ".join(f"{name}={_value(s.settings[name])}" for name in varying) or "every run" for s in rows]
     errors = [v for s in rows for v in (s.max_error_min, s.max_error_max) if v is not None and v > 0]
