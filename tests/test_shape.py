@@ -15,19 +15,11 @@ PACKAGE = ROOT / "dusty_cli"
 MAX_LINES = 500
 MAX_CLASS_LINES = 250
 
-# Modules still over the limit, each being split by the engineer who owns it (issue 16). Remove an
-# entry when its module is split; nothing else belongs here.
-TOO_LONG = {
-}
-
-# Classes still over the limit, being split by the engineer who owns them (issue 16).
-LONG_CLASSES = {
-}
-
-# Modules that still reach into another module's private names, with the names; each is being
-# rewritten on the public names by the engineer who owns it (issue 16).
-PRIVATE_USERS = {
-}
+# Modules over the limit, classes over the limit and modules using another's private names, each
+# with the reason it must be so. Empty: every module and class fits and uses public names only.
+TOO_LONG: dict[str, str] = {}
+LONG_CLASSES: dict[str, str] = {}
+PRIVATE_USERS: dict[str, str] = {}
 
 
 def modules() -> list[Path]:

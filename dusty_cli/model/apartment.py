@@ -233,30 +233,3 @@ def parse_apartment(data: bytes | str, source: str = "<apartment>", path: str | 
     finally:
         if collecting:
             gc.enable()
-
-
-# TEMPORARY for sweeps: the old private names, until dusty_cli/sweeps moves onto reading.yamlread.
-_OLD_NAMES = {
-    "_Reader": ("dusty_cli.model.apartment_file", "ApartmentReader"),
-    "_YAML": ("dusty_cli.reading.yamlread", "TAG"),
-    "_Digits": ("dusty_cli.reading.yamlread", "Digits"),
-    "_Surprise": ("dusty_cli.reading.yamlread", "Surprise"),
-    "_check_characters": ("dusty_cli.reading.yamlread", "check_characters"),
-    "_check_tabs": ("dusty_cli.reading.yamlread", "check_tabs"),
-    "_digits_shown": ("dusty_cli.reading.yamlread", "digits_shown"),
-    "_kind": ("dusty_cli.reading.yamlread", "kind"),
-    "_line": ("dusty_cli.reading.yamlread", "line"),
-    "_mark": ("dusty_cli.reading.yamlread", "mark"),
-    "_number": ("dusty_cli.reading.yamlread", "number"),
-    "_place": ("dusty_cli.reading.yamlread", "place"),
-    "_shown": ("dusty_cli.reading.yamlread", "shown"),
-}
-
-
-def __getattr__(name: str) -> Any:  # TEMPORARY for sweeps (lazy: apartment_file imports this module)
-    if name in _OLD_NAMES:
-        import importlib
-
-        module, attribute = _OLD_NAMES[name]
-        return getattr(importlib.import_module(module), attribute)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
