@@ -1,5 +1,6 @@
 """The package keeps its shape: the stages import one way, no module reaches into another's private
-names, and no module grows past about 500 lines, no class past about 250 (docs/development.md)."""
+names, no module grows past about 500 lines, no class past about 250, and ruff finds nothing to lint
+or format (docs/development.md)."""
 
 import ast
 import os
@@ -102,13 +103,24 @@ def dotted_name(node: ast.expr) -> str | None:
 
 def test_the_stages_import_one_way():
     pytest.importorskip("importlinter")
-    linter = shutil.which("lint-imports", path=os.pathsep.join([str(Path(sys.executable).parent), os.environ["PATH"]]))
-    if linter is None:
-        pytest.skip("lint-imports is not installed (pip install 'dusty[test]')")
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
-    result = subprocess.run([linter], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+    result = subprocess.run([tool("lint-imports")], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stdout + result.stderr
     assert "0 broken" in result.stdout
+
+
+def tool(name: str) -> str:
+    """The command ``name`` of this environment (or of PATH), or a skip naming the extra that installs it."""
+    found = shutil.which(name, path=os.pathsep.join([str(Path(sys.executable).parent), os.environ["PATH"]]))
+    if found is None:
+        pytest.skip(f"{name} is not installed (pip install 'dusty[test]')")
+    return found
+
+
+@pytest.mark.parametrize("check", [["check", "."], ["format", "--check", "."]], ids=["lint", "format"])
+def test_ruff_finds_nothing_to_change(check):
+    result = subprocess.run([tool("ruff"), *check, "--no-cache"], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stdout + result.stderr
 
 
 def test_no_module_uses_another_modules_private_names():

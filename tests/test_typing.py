@@ -1,6 +1,6 @@
-"""The public API is typed: ``mypy --strict`` passes on it, catches a script's wrong use of it, and does so
-where users run it: on the README's own examples and, after the README's editable install, on a script
-outside the repository.
+"""The package is typed: ``mypy --strict`` passes on all of it, catches a script's wrong use of the API,
+and does so where users run it: on the README's own examples and, after the README's editable install,
+on a script outside the repository.
 
 mypy's cache goes inside the virtual environment or a temporary directory (never into the repository),
 so a second run takes a second instead of ten.
@@ -78,11 +78,21 @@ def assert_script_errors(errors: list[tuple[str, int, str]]) -> None:
         assert line == expected_line and message.startswith(start), found
 
 
-def test_the_public_api_is_strictly_typed_and_checks_its_callers(tmp_path):
+EXTRAS = {"numba": "fast", "matplotlib": "png", "gymnasium": "gym", "distributed": "dask"}
+"""The modules of the extras that parts of the package import, and the extra that brings each."""
+
+
+def test_the_whole_package_is_configured_strict_with_no_exceptions():
+    mypy_config = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["tool"]["mypy"]
+    assert mypy_config["strict"] is True and mypy_config["files"] == ["dusty_cli"]
+    assert "overrides" not in mypy_config and "ignore_errors" not in mypy_config
+
+
+def test_the_package_is_strictly_typed_and_the_api_checks_its_callers(tmp_path):
+    missing = sorted(extra for module, extra in EXTRAS.items() if importlib.util.find_spec(module) is None)
+    if missing:
+        pytest.skip(f"mypy checks the whole package with every extra installed; missing: {', '.join(missing)}")
     files = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["tool"]["mypy"]["files"]
-    assert "dusty_cli/gym.py" in files
-    if importlib.util.find_spec("gymnasium") is None:  # without the gym extra, the rest is still checked
-        files.remove("dusty_cli/gym.py")
     script = tmp_path / "script.py"
     script.write_text(SCRIPT, encoding="utf-8")
     errors = mypy(*files, str(script), cwd=ROOT, cache=Path(sys.prefix) / ".mypy_cache")

@@ -17,7 +17,7 @@ import re
 import signal
 import socket
 import time
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Generator, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -42,12 +42,14 @@ Task = tuple[str, str, Mapping[str, Any], int]
 """One run for a worker: its key, its apartment's digest, its combination (flags) and its seed index."""
 Outcome = tuple[str, dict[str, Any], float, str]
 """What a worker hands back per run: its key, its outcome, the seconds it took, and the worker (host:pid)."""
+Outcomes = Generator[list[Outcome], None, None]
+"""An engine's outcomes, batch by batch: a generator, so that closing it stops the engine's work."""
 
 
 class Engine(Protocol):
     workers: int
 
-    def map(self, payload: Payload, batches: Iterator[list[Task]], seeds: int, kernel: str) -> Iterator[list[Outcome]]:
+    def map(self, payload: Payload, batches: Iterator[list[Task]], seeds: int, kernel: str) -> Outcomes:
         """The outcomes of each batch, in the order batches finish."""
         ...
 
@@ -228,7 +230,9 @@ class DaskEngine:
             return scheduler, False
         check_address(scheduler)
         try:
-            return Client(scheduler, timeout=f"{CONNECT_SECONDS}s", set_as_default=False), True
+            # distributed gives no type hints for Client and as_completed (below)
+            client = Client(scheduler, timeout=f"{CONNECT_SECONDS}s", set_as_default=False)  # type: ignore[no-untyped-call]
+            return client, True
         except (OSError, TimeoutError, ValueError, TypeError) as error:
             reason = " ".join(str(error).split()) or type(error).__name__
             raise SweepError(
@@ -236,7 +240,7 @@ class DaskEngine:
                 "'dask scheduler' or check the address"
             ) from None
 
-    def map(self, payload: Payload, batches: Iterator[list[Task]], seeds: int, kernel: str) -> Iterator[list[Outcome]]:
+    def map(self, payload: Payload, batches: Iterator[list[Task]], seeds: int, kernel: str) -> Outcomes:
         from asyncio import CancelledError as Cancelled
         from concurrent.futures import CancelledError
 
@@ -261,12 +265,12 @@ class DaskEngine:
         pending: list[Any] = []
         try:
             shared = client.scatter(payload, broadcast=True, hash=False)
-            queue = as_completed(loop=client.loop)  # this client's loop: it need not be the default client
+            queue = as_completed(loop=client.loop)  # type: ignore[no-untyped-call]  # this client's loop, not the default client's
             for batch in batches:
                 future = client.submit(run_batch, shared, batch, seeds, kernel, pure=False)
                 pending.append(future)
-                queue.add(future)
-                if queue.count() >= 2 * threads:
+                queue.add(future)  # type: ignore[no-untyped-call]
+                if queue.count() >= 2 * threads:  # type: ignore[no-untyped-call]
                     finished = next(queue)
                     pending.remove(finished)
                     yield finished.result()

@@ -13,10 +13,10 @@ import os
 import signal
 import sys
 from collections.abc import Iterator, Sequence
-from typing import Any
+from typing import Any, Literal
 
 from dusty_cli.reading.files import TERMINATING
-from dusty_cli.sweeps.engines import Outcome, Payload, Task, run_batch, worker_signals
+from dusty_cli.sweeps.engines import Outcome, Outcomes, Payload, Task, run_batch, worker_signals
 from dusty_cli.sweeps.plan import SweepError
 
 IN_FLIGHT = 2
@@ -35,7 +35,7 @@ class LocalEngine:
     def close(self) -> None:
         pass
 
-    def map(self, payload: Payload, batches: Iterator[list[Task]], seeds: int, kernel: str) -> Iterator[list[Outcome]]:
+    def map(self, payload: Payload, batches: Iterator[list[Task]], seeds: int, kernel: str) -> Outcomes:
         """The outcomes of each batch, in the order batches finish."""
         if self.jobs == 1:
             for batch in batches:
@@ -55,9 +55,11 @@ class _Worker:
 
 def _start(jobs: int, payload: Payload) -> list[_Worker]:
     import multiprocessing
+    from multiprocessing.context import ForkContext, ForkServerContext, SpawnContext
 
     method = _start_method()
     context = multiprocessing.get_context(method)
+    assert isinstance(context, (ForkContext, ForkServerContext, SpawnContext))  # the ones that make a Process
     parent = os.getpid() if method == "fork" else None  # else the forkserver is the parent
     workers: list[_Worker] = []
     blocked = {signal.SIGINT, *TERMINATING}
@@ -182,7 +184,7 @@ def _die_with(parent: int | None) -> None:
         os._exit(1)
 
 
-def _start_method() -> str:
+def _start_method() -> Literal["fork", "forkserver", "spawn"]:
     """How processes start: fork (instant: they inherit the imports) when this process runs no other
     thread; else forkserver, since forking a process with threads (a Dask client, a progress bar) can deadlock."""
     import multiprocessing

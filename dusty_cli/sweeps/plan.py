@@ -135,10 +135,10 @@ class Combinations(Sequence[Mapping[str, Any]]):
 
     def __init__(self, swept: tuple[str, ...], values: tuple[tuple[Any, ...], ...]) -> None:
         self.swept, self.values = swept, values
-        self.count = math.prod(len(v) for v in values)
+        self.size = math.prod(len(v) for v in values)
 
     def __len__(self) -> int:
-        return self.count
+        return self.size
 
     @overload
     def __getitem__(self, index: int) -> Mapping[str, Any]: ...
@@ -146,10 +146,10 @@ class Combinations(Sequence[Mapping[str, Any]]):
     def __getitem__(self, index: slice) -> Sequence[Mapping[str, Any]]: ...
     def __getitem__(self, index: int | slice) -> Mapping[str, Any] | Sequence[Mapping[str, Any]]:
         if isinstance(index, slice):
-            return [self[i] for i in range(*index.indices(self.count))]
-        if not -self.count <= index < self.count:
+            return [self[i] for i in range(*index.indices(self.size))]
+        if not -self.size <= index < self.size:
             raise IndexError(index)
-        index %= self.count
+        index %= self.size
         combo: dict[str, Any] = {}
         for name, values in zip(reversed(self.swept), reversed(self.values)):
             index, at = divmod(index, len(values))

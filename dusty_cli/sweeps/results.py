@@ -17,7 +17,7 @@ import os
 import socket
 import stat
 import tempfile
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import IO, Any
 
@@ -70,7 +70,7 @@ def _text(value: Any) -> bool:
     return type(value) is str
 
 
-_OUTCOME = {
+_OUTCOME: dict[str, Callable[[Any], bool]] = {
     "steps": _count,
     "episodes_run": _count,
     "stopped_early": lambda v: type(v) is bool,

@@ -88,7 +88,8 @@ class SectionReader(yamlread.EventReader[SweepPlan]):
     def sequence(self, node: yaml.Node, what: str, example: str) -> list[yaml.Node]:
         if not isinstance(node, yaml.SequenceNode):
             raise self.fail(node, f"'{what}' must be a list, like {what}: {example}, not {yamlread.kind(node)}")
-        return node.value
+        items: list[yaml.Node] = node.value
+        return items
 
     # --- apartments
 
@@ -173,18 +174,18 @@ class SectionReader(yamlread.EventReader[SweepPlan]):
             if name in entries:
                 least = 0 if name in ("seed", "extra_doors") else 1
                 numbers[name] = self.whole(entries[name][1], f"'{name}' of the {kind} generator", least)
-        name = self.text(entries["name"][1], "'name' of the generator") if "name" in entries else None
+        named = self.text(entries["name"][1], "'name' of the generator") if "name" in entries else None
         from dusty_cli.run import generate
 
         make = {"grid": generate.grid_plan, "building": generate.building_plan, "random": generate.random_plan}[kind]
         arguments = tuple(numbers[k] for k in own if k in numbers)
         try:
-            plan = make(*arguments, seed=numbers.get("seed", 0), dusty=numbers.get("dusty"), name=name)
+            plan = make(*arguments, seed=numbers.get("seed", 0), dusty=numbers.get("dusty"), name=named)
         except UsageError as error:
             raise self.fail(node, f"cannot generate this {_PLANS[kind]}: {error}") from None
         # only the digest is kept: the apartment is made again where its runs run
         digest = hashlib.sha256(plan.to_yaml().encode("utf-8")).hexdigest()
-        recipe = Recipe(kind, arguments, numbers.get("seed", 0), numbers.get("dusty"), name)
+        recipe = Recipe(kind, arguments, numbers.get("seed", 0), numbers.get("dusty"), named)
         return SweepApartment(
             name=plan.name,
             path=None,

@@ -15,7 +15,7 @@ from rich.table import Table
 from rich.text import Text
 
 from dusty_cli.names import printable
-from dusty_cli.sweeps import SweepPlan, SweepReport
+from dusty_cli.sweeps import CombinationSummary, SweepPlan, SweepReport
 from dusty_cli.text.tables import column_blocks, print_matrix
 
 
@@ -207,6 +207,7 @@ def sweep_check_json(report: SweepReport) -> dict[str, Any]:
 
 def sweep_json(report: SweepReport) -> dict[str, Any]:
     """The object ``dusty sweep --json`` prints: the plan and the summary per combination."""
+    summaries = ran(report)
     return {
         **_plan_json(report),
         "ran": report.ran,
@@ -223,9 +224,15 @@ def sweep_json(report: SweepReport) -> dict[str, Any]:
                 },
                 "episodes_median": _finite(summary.episodes_median),
             }
-            for summary in report.summary
+            for summary in summaries
         ],
     }
+
+
+def ran(report: SweepReport) -> tuple[CombinationSummary, ...]:
+    """The summary of a sweep that ran (``--check`` makes none)."""
+    assert report.summary is not None, "only a sweep that ran has a summary"
+    return report.summary
 
 
 def _finite(value: float | None) -> float | None:
@@ -256,7 +263,7 @@ def summary_svg(report: SweepReport) -> str:
 
     plan = report.plan
     varying = _varying(plan)
-    rows = [summary for summary in report.summary]
+    rows = list(ran(report))
     labels = [", ".join(f"{name}={_value(s.settings[name])}" for name in varying) or "every run" for s in rows]
     errors = [v for s in rows for v in (s.max_error_min, s.max_error_max) if v is not None and v > 0]
     low = math.floor(math.log10(min(errors))) if errors else -4
@@ -307,8 +314,10 @@ def summary_svg(report: SweepReport) -> str:
             f'<text x="{_n(left - 10)}" y="{_n(y + 4)}" font-size="12" text-anchor="end" fill="{INK}">'
             f"{escape(label)}</text>"
         )
+        low_error, high_error, median = summary.max_error_min, summary.max_error_max, summary.max_error_median
         if summary.runs:
-            x1, x2, xm = x_at(summary.max_error_min), x_at(summary.max_error_max), x_at(summary.max_error_median)
+            assert low_error is not None and high_error is not None and median is not None, "a run has an error"
+            x1, x2, xm = x_at(low_error), x_at(high_error), x_at(median)
             out.append(f'<line x1="{_n(x1)}" y1="{_n(y)}" x2="{_n(x2)}" y2="{_n(y)}" stroke="{RUN}" stroke-width="3"/>')
             out.append(f'<circle cx="{_n(xm)}" cy="{_n(y)}" r="5" fill="{MEDIAN}"/>')
         out.append(
