@@ -171,10 +171,15 @@ def test_out_may_not_be_the_apartment_file_a_directory_or_unwritable(runner, wor
     before = (workdir / path).read_bytes()
     cases = [
         (["--out", path.replace(".yaml", ".svg")], None),
-        (["--out", "drawings.svg"], "dusty: error: drawings.svg: is a directory; give the drawing a file name"),
+        (
+            ["--out", "drawings.svg"],
+            "dusty: error: drawings.svg: cannot write the drawing (it is a directory, not a regular file); "
+            "choose another place with --out",
+        ),
         (
             ["--out", "taken/plan.svg"],
-            "dusty: error: taken/plan.svg: cannot write the drawing (taken is a file, not a folder); choose another place",
+            "dusty: error: taken/plan.svg: cannot write the drawing (taken is a file, not a folder); "
+            "choose another place with --out",
         ),
     ]
     for args, message in cases:
@@ -185,9 +190,10 @@ def test_out_may_not_be_the_apartment_file_a_directory_or_unwritable(runner, wor
         assert (result.exit_code, result.stderr) == (1, message + "\n")
     (workdir / "same.svg").write_bytes(before)
     result = runner.invoke(app, ["draw", "same.svg", "--out", "same.svg"])
-    assert result.exit_code == 1
+    assert result.exit_code == 2
     assert (
-        result.stderr == "dusty: error: same.svg: is the apartment file itself; choose another name for the drawing\n"
+        result.stderr
+        == "dusty: error: --out same.svg: is the apartment file itself; choose another name for the drawing\n"
     )
     assert (workdir / "same.svg").read_bytes() == before
 

@@ -1214,9 +1214,9 @@ def test_out_may_not_overwrite_the_apartment_file(runner, workdir):
     shutil.copy(APARTMENTS / "five_rooms.yaml", workdir / "flat.yaml")
     before = (workdir / "flat.yaml").read_bytes()
     result = runner.invoke(app, ["train", "flat.yaml", "--episodes", "5", "--out", "./flat.yaml"])
-    assert result.exit_code == 1
+    assert result.exit_code == 2
     assert result.stderr == (
-        "dusty: error: flat.yaml: is the apartment file itself, not a place for the policy; choose another --out\n"
+        "dusty: error: --out flat.yaml: is the apartment file itself; choose another name for the policy\n"
     )
     assert (workdir / "flat.yaml").read_bytes() == before
 

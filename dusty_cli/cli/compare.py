@@ -14,11 +14,11 @@ from dusty_cli.cli.options import (
     command,
     plot_option,
     with_settings,
-    write_chart,
 )
 from dusty_cli.cli.output import console, interruptible, print_json
 from dusty_cli.errors import UsageError
 from dusty_cli.learning.kernel_names import KernelName
+from dusty_cli.reading.outputs import Output, write_outputs
 
 PlotOpt = plot_option("Also draw each learner's median learning curve, side by side, as SVG.")
 
@@ -75,13 +75,10 @@ def compare_command(
     if plot is not None:
         from dusty_cli.drawing.chart import learners_svg
 
-        write_chart(
-            plot,
-            learners_svg(
-                [(r.learner, r.curves or ()) for r in report.learners],
-                f"{report.apartment.name}: {seeds} runs per learner",
-            ),
+        svg = learners_svg(
+            [(r.learner, r.curves or ()) for r in report.learners], f"{report.apartment.name}: {seeds} runs per learner"
         )
+        write_outputs([(Output(plot, "the chart", "--plot"), svg)])
     print_warnings(console(stderr=True), report.apartment)
     if as_json:
         print_json(compare_json(report))

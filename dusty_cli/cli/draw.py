@@ -8,7 +8,8 @@ import typer
 from dusty_cli.cli.options import DEFAULT_POLICY, ApartmentArg, command, missing_policy_hint
 from dusty_cli.cli.output import console
 from dusty_cli.errors import DustyError, UsageError
-from dusty_cli.reading.files import same_file
+from dusty_cli.names import printable
+from dusty_cli.reading.outputs import Output, check_name, check_outputs, write_outputs
 
 if TYPE_CHECKING:
     from dusty_cli.run.scene import Scene
@@ -23,6 +24,7 @@ def drawing_out(out: str | None, apartment: Path) -> tuple[Path | None, str]:
         return Path(f"{stem or 'drawing'}.svg"), "svg"
     if not out.strip():
         raise UsageError("--out is empty; give a file name ending in .svg, .dot or .png, or - for SVG on stdout")
+    check_name(out, "--out")
     suffix = Path(out).suffix.lower()
     if suffix not in (".svg", ".dot", ".png"):
         shown = f"'{suffix}'" if suffix else "no suffix"
@@ -75,9 +77,9 @@ def draw_command(
         from dusty_cli.drawing.png import require
 
         require()
+    output = Output(target, "the drawing", "--out") if target is not None else None
+    check_outputs([output], [(apartment, "apartment"), (policy_path or DEFAULT_POLICY, "policy")])
     checked = apartment_of(apartment)
-    if target is not None and checked.source and same_file(target, checked.source):
-        raise DustyError(f"{target}: is the apartment file itself; choose another name for the drawing")
     try:
         report = picture.draw(checked, policy_path=policy_path, default_policy=DEFAULT_POLICY, exact=exact)
     except PolicyNotFound:
@@ -86,13 +88,14 @@ def draw_command(
         raise UsageError(messages.another_apartment_text(error, Path(error.path) == DEFAULT_POLICY)) from None
     stem = target.stem if target is not None else Path(checked.source).stem
     content = drawing(report.scene, fmt, stem)
-    if target is not None:
-        write_drawing(target, content)
+    if output is not None:
+        write_outputs([(output, content)])
     err = console(stderr=True)
     lines.print_warnings(err, report.apartment)
     if report.stale:
         lines.warn(err, messages.stale_text(report.policy))
-    err.print(messages.drew_text(report, "stdout" if target is None else str(target)), markup=False, soft_wrap=True)
+    drew = messages.drew_text(report, "stdout" if target is None else str(target))
+    err.print(printable(drew), markup=False, soft_wrap=True)
     if target is None:
         assert isinstance(content, str)  # SVG
         typer.echo(content, nl=False)
@@ -112,21 +115,6 @@ def drawing(scene: "Scene", fmt: str, stem: str) -> str | bytes:
     from dusty_cli.drawing.png import render_png
 
     return render_png(svg)
-
-
-def write_drawing(target: Path, content: str | bytes) -> None:
-    """Write the drawing to ``target`` atomically; a folder there, or a file as its folder, is refused."""
-    from dusty_cli.reading.files import cannot_write, write_atomic
-
-    if target.is_dir():
-        raise DustyError(f"{target}: is a directory; give the drawing a file name")
-    folder = target.parent
-    if folder.exists() and not folder.is_dir():
-        raise DustyError(f"{target}: cannot write the drawing ({folder} is a file, not a folder); choose another place")
-    try:
-        write_atomic(target, content)
-    except OSError as error:
-        raise DustyError(cannot_write(target, "the drawing", error, "choose another place")) from None
 
 
 def register(app: typer.Typer) -> None:

@@ -5,12 +5,18 @@ from typing import Annotated
 
 import typer
 
-from dusty_cli.cli.options import command
+from dusty_cli.cli.options import command, output_name
 
 
 def init_command(
     path: Annotated[
-        Path, typer.Argument(help="Where to write the new apartment file.", metavar="[PATH]", show_default=False)
+        Path,
+        typer.Argument(
+            help="Where to write the new apartment file.",
+            metavar="[PATH]",
+            show_default=False,
+            parser=output_name("PATH"),
+        ),
     ] = Path("apartment.yaml"),
 ) -> None:
     """Write a commented apartment file to start from (apartment.yaml by default); never overwrites a file."""

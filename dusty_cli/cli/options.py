@@ -19,7 +19,7 @@ from typer.core import TyperCommand
 from dusty_cli.errors import DustyError, UsageError
 from dusty_cli.learning.kernel_names import KernelName
 from dusty_cli.model.settings import CHOICES, DEFAULTS, DOCS
-from dusty_cli.reading.files import same_file
+from dusty_cli.reading.outputs import Output, check_outputs
 from dusty_cli.run.limits import ROUTES_ROOMS
 
 DEFAULT_POLICY = Path(".dusty/policy.json")
@@ -211,25 +211,43 @@ KernelOpt = Annotated[
 ]
 
 
+def output_name(flag: str) -> Callable[[str | Path], Path]:
+    """A parser for an output flag that keeps what was typed: an empty name, or one ending in '/'
+    (which ``Path`` would quietly drop), is refused (``outputs.check_name``)."""
+
+    def parse(text: str | Path) -> Path:
+        from dusty_cli.reading.outputs import check_name
+
+        if isinstance(text, Path):  # a default, not typed
+            return text
+        check_name(text, flag)
+        return Path(text)
+
+    return parse
+
+
 def plot_option(help: str) -> Any:
     """The ``--plot FILE.svg`` option, with ``help`` saying what its chart shows; see ``check_plot``."""
-    return Annotated[Path | None, typer.Option("--plot", metavar="FILE.svg", show_default=False, help=help)]
+    return Annotated[
+        Path | None,
+        typer.Option("--plot", metavar="FILE.svg", show_default=False, help=help, parser=output_name("--plot")),
+    ]
+
+
+def plot_output(plot: Path | None) -> Output | None:
+    """The ``--plot`` chart as an output (None without ``--plot``)."""
+    return None if plot is None else Output(plot, "the chart", "--plot")
 
 
 def check_plot(plot: Path | None, source: Path, *, chart: str, source_kind: str) -> None:
-    """Refuse a --plot name that is not .svg, or that is the input file, or whose folder is a file,
-    before anything runs. ``chart`` names what is drawn ('the learning curve'), ``source_kind`` the
-    input ('apartment')."""
+    """Refuse a --plot name that is not .svg, or that is the input file, or that cannot be written,
+    before anything runs (``outputs.check_outputs``). ``chart`` names what is drawn ('the learning
+    curve'), ``source_kind`` the input ('apartment')."""
     if plot is None:
         return
     if plot.suffix.lower() != ".svg":
         raise UsageError(f"--plot {plot}: {chart} is written as SVG; end the name with .svg")
-    if same_file(plot, source):
-        raise UsageError(f"--plot {plot}: is the {source_kind} file itself; choose another name for the chart")
-    if plot.parent.exists() and not plot.parent.is_dir():
-        raise DustyError(
-            f"{plot}: cannot write the chart ({plot.parent} is a file, not a folder); choose another place with --plot"
-        )
+    check_outputs([plot_output(plot)], [(source, source_kind)])
 
 
 def write_chart(plot: Path, svg: str) -> None:

@@ -12,32 +12,30 @@ from dusty_cli.cli.options import (
     KernelOpt,
     checked,
     command,
+    output_name,
     with_settings,
 )
 from dusty_cli.cli.output import console, interruptible, progress
 from dusty_cli.errors import DustyError, UsageError
 from dusty_cli.learning.kernel_names import KernelName
+from dusty_cli.reading.outputs import Output, check_outputs
 
 
-def check_out(out: Path, apartment: Path) -> None:
-    """Refuse a page name that is the apartment itself, a folder, or in a folder that is a file, before training."""
+def check_out(out: Path, apartment: Path, policy: Output | None) -> None:
+    """Refuse a page name that is not .html, and every output that cannot or must not be written
+    (``outputs.check_outputs``: the apartment itself, a folder, the policy's own file), before training."""
     if out.suffix.lower() not in (".html", ".htm"):
         raise UsageError(f"--out {out}: the report is an HTML page; end the name with .html")
-    if out.resolve() == apartment.resolve():
-        raise UsageError(f"--out {out}: is the apartment file itself; choose another name for the page")
-    if out.is_dir():
-        raise DustyError(f"{out}: is a directory; give the page a file name with --out")
-    if out.parent.exists() and not out.parent.is_dir():
-        raise DustyError(f"{out}: cannot write the page ({out.parent} is a file, not a folder); choose another place")
+    check_outputs([Output(out, "the page", "--out"), policy], [(apartment, "apartment")])
 
 
 @with_settings(*TRAINING_SETTINGS)
 def report_command(
     apartment: ApartmentArg,
     flags: dict[str, Any],
-    out: Annotated[Path, typer.Option("--out", metavar="FILE.html", help="Where to write the page.")] = Path(
-        "run.html"
-    ),
+    out: Annotated[
+        Path, typer.Option("--out", metavar="FILE.html", help="Where to write the page.", parser=output_name("--out"))
+    ] = Path("run.html"),
     seeds: Annotated[
         int | None,
         typer.Option(
@@ -48,7 +46,16 @@ def report_command(
         ),
     ] = None,
     kernel: KernelOpt = KernelName.AUTO,
-    policy: Annotated[Path, typer.Option("--policy", help="Where to save the trained policy.")] = DEFAULT_POLICY,
+    policy: Annotated[
+        Path | None,
+        typer.Option(
+            "--policy",
+            metavar="<path>",
+            help="Where to save the trained policy.",
+            parser=output_name("--policy"),
+            show_default=str(DEFAULT_POLICY),
+        ),
+    ] = None,
     no_save: Annotated[bool, typer.Option("--no-save", help="Save no policy (the saved one stays as it is).")] = False,
 ) -> None:
     """Train on APARTMENT as 'dusty train' does and write the run as one offline HTML page.
@@ -64,10 +71,17 @@ def report_command(
     from dusty_cli.text import lines
     from dusty_cli.text.trace import page_words
 
-    check_out(out, apartment)
+    saving = None if no_save else Output(policy or DEFAULT_POLICY, "the policy", "--policy", default=policy is None)
+    check_out(out, apartment, saving)
     with progress(False) as bar, interruptible():
         made = reporting.report(
-            apartment, flags, out=out, seeds=seeds, kernel=kernel, save_to=None if no_save else policy, progress=bar
+            apartment,
+            flags,
+            out=out,
+            seeds=seeds,
+            kernel=kernel,
+            save_to=None if saving is None else saving.path,
+            progress=bar,
         )
     lines.print_warnings(console(stderr=True), made.run.apartment)
     try:

@@ -17,12 +17,14 @@ from dusty_cli.cli.options import (
     check_plot,
     checked,
     command,
+    output_name,
     plot_option,
+    plot_output,
     with_settings,
-    write_chart,
 )
 from dusty_cli.cli.output import console, interruptible, print_json, progress
 from dusty_cli.learning.kernel_names import KernelName
+from dusty_cli.reading.outputs import Output, check_outputs, write_outputs
 
 if TYPE_CHECKING:
     from dusty_cli.model.apartment import Apartment
@@ -46,7 +48,16 @@ def train_command(
     ] = None,
     kernel: KernelOpt = KernelName.AUTO,
     routes: RoutesOpt = Routes.AUTO,
-    out: Annotated[Path, typer.Option("--out", help="Where to save the trained policy.")] = DEFAULT_POLICY,
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            "--out",
+            metavar="<path>",
+            help="Where to save the trained policy.",
+            parser=output_name("--out"),
+            show_default=str(DEFAULT_POLICY),
+        ),
+    ] = None,
     no_save: Annotated[bool, typer.Option("--no-save", help="Save nothing (the saved policy stays as it is).")] = False,
     plot: PlotOpt = None,
     as_json: JsonOpt = False,
@@ -61,10 +72,14 @@ def train_command(
 
     err = console(stderr=True)
     check_plot(plot, apartment, chart="the learning curve", source_kind="apartment")
+    saving = None
+    if seeds is None and not no_save:
+        saving = Output(out or DEFAULT_POLICY, "the policy", "--out", default=out is None)
+    check_outputs([saving, plot_output(plot)], [(apartment, "apartment")])
     if seeds is not None:
         with interruptible():
             seeds_report = training.train_seeds(apartment, flags, seeds, kernel=kernel, keep_curves=plot is not None)
-        write_plot(plot, seeds_report.apartment, seeds_report.curves or ())
+        write_outputs(chart(plot, seeds_report.apartment, seeds_report.curves or ()))
         lines.print_warnings(err, seeds_report.apartment)
         if as_json:
             print_json(render.seeds_json(seeds_report))
@@ -72,8 +87,12 @@ def train_command(
             render.print_seeds(console(), seeds_report)
         return
     with progress(as_json) as bar, interruptible():
-        report = training.train(apartment, flags, kernel=kernel, progress=bar, save_to=None if no_save else out)
-    write_plot(plot, report.apartment, [report.training.curve])
+        report = training.train(apartment, flags, kernel=kernel, progress=bar)
+    charts = chart(plot, report.apartment, [report.training.curve])
+    if saving is not None:
+        report = training.save(report, saving, charts)
+    else:
+        write_outputs(charts)
     lines.print_warnings(err, report.apartment)
     if as_json:
         print_json(render.training_json(report, all_routes=routes == Routes.ALL))
@@ -81,14 +100,16 @@ def train_command(
         render.print_training(console(), report)
 
 
-def write_plot(plot: Path | None, apartment: "Apartment", curves: Sequence[Sequence[tuple[int, float]]]) -> None:
-    """Write the learning-curve chart of ``curves`` (one per run) to ``plot``, atomically."""
+def chart(
+    plot: Path | None, apartment: "Apartment", curves: Sequence[Sequence[tuple[int, float]]]
+) -> list[tuple[Output, str | bytes]]:
+    """The learning-curve chart of ``curves`` (one per run) as the ``--plot`` output; nothing without ``--plot``."""
     if plot is None:
-        return
+        return []
     from dusty_cli.drawing.chart import curve_svg
 
     runs = f"{len(curves)} runs" if len(curves) > 1 else "learning curve"
-    write_chart(plot, curve_svg(curves, f"{apartment.name}: {runs}"))
+    return [(Output(plot, "the chart", "--plot"), curve_svg(curves, f"{apartment.name}: {runs}"))]
 
 
 def register(app: typer.Typer) -> None:

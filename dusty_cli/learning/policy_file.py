@@ -55,15 +55,19 @@ def save_policy(policy: Policy, path: str | Path) -> None:
         raise PolicyError("the policy path is empty; give a file name")
     if policy.source and same_file(policy.source, path):
         raise PolicyError(f"{where}: is the apartment file itself, not a place for the policy; choose another --out")
-    text = policy_text(policy.to_json())
     try:
-        write_atomic(path, text + "\n")
+        write_atomic(path, policy_file_text(policy))
     except OSError as error:
         raise PolicyError(cannot_write(where, "the policy", error, "choose another place with --out")) from None
     except ValueError:
         raise PolicyError(
             f"{where}: cannot write the policy (the path holds a NUL character); choose another place with --out"
         ) from None
+
+
+def policy_file_text(policy: Policy) -> str:
+    """The whole policy file ``save_policy`` writes (for writing it together with other outputs)."""
+    return policy_text(policy.to_json()) + "\n"
 
 
 def policy_text(data: dict[str, Any]) -> str:

@@ -14,6 +14,7 @@ import signal
 import stat
 import tempfile
 from collections.abc import Iterable
+from dataclasses import dataclass
 from pathlib import Path
 
 _REASONS = {
@@ -151,6 +152,25 @@ def write_atomic(path: str | Path, text: str | bytes | Iterable[str | bytes]) ->
     points to is replaced and the link kept. Temp files left by a killed writer (its
     process is gone) are removed.
     """
+    old_handlers = catch_terminating_signals()
+    try:
+        commit(stage(path, text))
+    finally:
+        restore_signals(old_handlers)
+
+
+@dataclass(frozen=True)
+class Staged:
+    """A complete, fsynced temp file beside ``path``, to be renamed over it (``commit``) or removed (``discard``)."""
+
+    path: Path
+    """Where it goes: the file a symbolic link names, followed to its end."""
+    temp: str
+
+
+def stage(path: str | Path, text: str | bytes | Iterable[str | bytes]) -> Staged:
+    """The first half of ``write_atomic``: ``text`` written to a temp file beside ``path``, nothing replaced
+    yet. A ``path`` that exists and is not a regular file is refused (``NotARegularFile``)."""
     path = _through_links(Path(path))
     try:
         info = os.stat(path)
@@ -160,18 +180,28 @@ def write_atomic(path: str | Path, text: str | bytes | Iterable[str | bytes]) ->
         raise NotARegularFile(path, info.st_mode)
     _make_parents(path.parent)
     _remove_stale_temps(path)
-    old_handlers = _catch_terminating_signals()
+    return Staged(path, _temp_beside(path, text, _existing_mode(info)))
+
+
+def commit(staged: Staged) -> None:
+    """The second half of ``write_atomic``: the temp file renamed over its path (removed if that fails)."""
     try:
-        temp = _temp_beside(path, text, _existing_mode(info))
-        try:
-            os.replace(temp, path)
-        except BaseException:
-            _unlink(temp)
-            raise
-    finally:
-        for signum, handler in old_handlers.items():
-            if handler is not None:
-                signal.signal(signum, handler)
+        os.replace(staged.temp, staged.path)
+    except BaseException:
+        _unlink(staged.temp)
+        raise
+
+
+def discard(staged: Staged) -> None:
+    """Remove a staged temp file that will not be committed (nothing if it was)."""
+    _unlink(staged.temp)
+
+
+def restore_signals(old_handlers: dict[int, object]) -> None:
+    """Put back the handlers ``catch_terminating_signals`` replaced."""
+    for signum, handler in old_handlers.items():
+        if handler is not None:
+            signal.signal(signum, handler)  # type: ignore[arg-type]
 
 
 def _temp_beside(path: Path, text: str | bytes | Iterable[str | bytes], mode: int) -> str:
@@ -248,7 +278,7 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def _catch_terminating_signals() -> dict[int, object]:
+def catch_terminating_signals() -> dict[int, object]:
     """Let SIGTERM, SIGHUP and SIGQUIT unwind like Ctrl-C while writing; return the old handlers."""
     old: dict[int, object] = {}
     for signum in TERMINATING:

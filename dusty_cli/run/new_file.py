@@ -24,9 +24,11 @@ def init(path: str | Path) -> InitReport:
     """Write the commented template to ``path``, which must not exist yet."""
     from dusty_cli.model.template import template
     from dusty_cli.reading.files import cannot_write, write_new
+    from dusty_cli.reading.outputs import Output, check_outputs
 
     where = str(path)
     target = Path(path)
+    check_outputs([Output(where, "the file", "PATH", then="check the path")])
     if target.exists() or target.is_symlink():
         raise DustyError(f"{where}: already exists; dusty init never overwrites a file, so choose another path")
     try:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from dusty_cli.learning.policy import Policy, trained_on
-from dusty_cli.learning.policy_file import peek_apartment, save_policy
+from dusty_cli.learning.policy_file import peek_apartment, policy_file_text, save_policy
 from dusty_cli.learning.solver import (
     Convergence,
     Solution,
@@ -23,6 +23,7 @@ from dusty_cli.learning.trainer import train as train_q
 from dusty_cli.learning.values import max_error, normalize
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.settings import Settings
+from dusty_cli.reading.outputs import Output, write_outputs
 from dusty_cli.run.common import ProgressFactory, apartment_of, settings_for, spawned
 from dusty_cli.run.sweeping import references
 
@@ -116,6 +117,14 @@ def train(
         replaced=replaced,
         reference=name,
     )
+
+
+def save(report: TrainReport, to: Output, also: Sequence[tuple[Output, str | bytes]] = ()) -> TrainReport:
+    """Save ``report``'s policy to ``to`` together with the outputs ``also`` (a chart): every file is
+    written, or none is (``outputs.write_outputs``). Check them first with ``outputs.check_outputs``."""
+    replaced = _other_apartment(to.path, report.apartment)
+    write_outputs([(to, policy_file_text(report.policy)), *also])
+    return replace(report, saved_to=str(to.path), replaced=replaced)
 
 
 def _other_apartment(path: str | Path, apartment: Apartment) -> str | None:
