@@ -66,9 +66,10 @@ def report_command(
     rooms it keeps the drawing, the curve and the verdict. It asks no network for anything.
     """
     from dusty_cli.drawing.html import page
-    from dusty_cli.reading.files import write_atomic
+    from dusty_cli.reading.files import cannot_write, write_atomic
     from dusty_cli.run import report as reporting
     from dusty_cli.text import lines
+    from dusty_cli.text.messages import wrote_report_text
     from dusty_cli.text.trace import page_words
 
     saving = None if no_save else Output(policy or DEFAULT_POLICY, "the policy", "--policy", default=policy is None)
@@ -87,9 +88,8 @@ def report_command(
     try:
         write_atomic(out, page(made, page_words(made)))
     except OSError as error:
-        raise DustyError(f"{out}: cannot write the page ({error.strerror}); choose another place with --out") from None
-    saved = f"; policy saved to {made.run.saved_to}" if made.run.saved_to else ""
-    console().print(f"dusty report: wrote {out} ({made.run.apartment.name}){saved}", highlight=False, soft_wrap=True)
+        raise DustyError(cannot_write(out, "the page", error, "choose another place with --out")) from None
+    console().print(wrote_report_text(str(out), made.run), highlight=False, soft_wrap=True)
 
 
 def register(app: typer.Typer) -> None:

@@ -29,7 +29,9 @@ from dusty_cli.reading.outputs import Output, check_outputs, write_outputs
 if TYPE_CHECKING:
     from dusty_cli.model.apartment import Apartment
 
-PlotOpt = plot_option("Also write the learning curve as an SVG chart (with --seeds: every run and the median).")
+PlotOpt = Annotated[
+    Path | None, plot_option("Also write the learning curve as an SVG chart (with --seeds: every run and the median).")
+]
 
 
 @with_settings(*TRAINING_SETTINGS)
