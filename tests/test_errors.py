@@ -1870,7 +1870,7 @@ def test_millions_of_tiny_nodes_at_the_size_limit_cost_little_memory(tmp_path):
     [
         (["generate", "grid", "2", "2", "--out", "out.yaml"], "the apartment file", "check the path"),
         (["init", "out.yaml"], "the file", "check the path"),
-        (["draw", "flat.yaml", "--out", "out.svg"], "the drawing", "choose another place"),
+        (["draw", "flat.yaml", "--out", "out.svg"], "the drawing", "choose another place with --out"),
         (["train", "flat.yaml", "--no-save", "--plot", "out.svg"], "the chart", "choose another place with --plot"),
         (["train", "flat.yaml", "--out", "out.json"], "the policy", "choose another place with --out"),
     ],
@@ -1883,8 +1883,11 @@ def test_every_failed_write_says_why_in_the_same_words(runner, workdir, monkeypa
     def refused(path, *rest, **options):
         raise PermissionError(errno.EACCES, "Permission denied", str(path))
 
+    import dusty_cli.reading.outputs as outputs
+
     monkeypatch.setattr(files, "write_atomic", refused)
     monkeypatch.setattr(files, "write_new", refused)
+    monkeypatch.setattr(outputs, "stage", refused)  # a command's outputs written together (write_outputs)
     if args[0] == "train" and "--plot" not in args:
         import dusty_cli.learning.policy_file as policy_file
 
