@@ -16,6 +16,7 @@ import tempfile
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 _REASONS = {
     errno.ENOENT: "no such file",
@@ -31,8 +32,9 @@ _REASONS = {
 def reason(error: OSError) -> str:
     """The cause of ``error`` in plain words (never the path: the caller names it)."""
     if isinstance(error, (NotARegularFile, InTheWay)):
-        return error.strerror
-    return _REASONS.get(error.errno, error.strerror or type(error).__name__)
+        return str(error.strerror)
+    said = _REASONS.get(error.errno) if error.errno is not None else None
+    return said or error.strerror or type(error).__name__
 
 
 def cannot_write(path: str | Path, what: str, error: OSError, then: str) -> str:
@@ -197,11 +199,11 @@ def discard(staged: Staged) -> None:
     _unlink(staged.temp)
 
 
-def restore_signals(old_handlers: dict[int, object]) -> None:
+def restore_signals(old_handlers: dict[int, Any]) -> None:
     """Put back the handlers ``catch_terminating_signals`` replaced."""
     for signum, handler in old_handlers.items():
         if handler is not None:
-            signal.signal(signum, handler)  # type: ignore[arg-type]
+            signal.signal(signum, handler)
 
 
 def _temp_beside(path: Path, text: str | bytes | Iterable[str | bytes], mode: int) -> str:
@@ -278,9 +280,9 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def catch_terminating_signals() -> dict[int, object]:
+def catch_terminating_signals() -> dict[int, Any]:
     """Let SIGTERM, SIGHUP and SIGQUIT unwind like Ctrl-C while writing; return the old handlers."""
-    old: dict[int, object] = {}
+    old: dict[int, Any] = {}
     for signum in TERMINATING:
         try:
             current = signal.getsignal(signum)
