@@ -42,7 +42,12 @@ def template(path: str | Path) -> str:
     """The template for a file at ``path``, its schema line pointing at dusty's JSON Schema when it is at hand."""
     path = Path(path)
     body = BODY.format(name=str(path))
+    line = schema_line(path)
+    return body if line is None else f"{line}\n{body}"
+
+
+def schema_line(path: str | Path) -> str | None:
+    """The line that points editors at dusty's JSON Schema from a file at ``path``; None when it is not at hand."""
     if not SCHEMA.is_file():
-        return body
-    schema = os.path.relpath(SCHEMA, path.resolve().parent)
-    return f"# yaml-language-server: $schema={schema}\n{body}"
+        return None
+    return f"# yaml-language-server: $schema={os.path.relpath(SCHEMA, Path(path).resolve().parent)}"
