@@ -8,6 +8,11 @@ element holds exactly one ``<line>`` or ``<path>`` whose first point is in or on
 ``data-from`` and whose last point is in or on the box of ``data-to``, ending in an arrowhead
 marker defined in the document; no ``transform`` anywhere; no two room boxes overlap, and no
 room's texts stick out of its box. It returns what it read.
+
+A map drawing (root class ``dusty-map``) draws each room as its real shape: one ``<path>`` of
+closed rings (``M … L … Z``) instead of the ``<rect>``; its box is the shape's bounding box (boxes
+of neighbouring shapes may overlap), and a move's first and last points lie inside the shapes of
+``data-from`` and ``data-to`` themselves (even-odd rule), not only in their boxes.
 """
 
 from __future__ import annotations
@@ -24,6 +29,7 @@ CHAR = 0.62  # a generous average character width, in font sizes
 @dataclass
 class Drawing:
     boxes: dict[str, tuple[float, float, float, float]]
+    shapes: dict[str, list[list[tuple[float, float]]]]
     dusty: set[str]
     doors: set[frozenset[str]]
     moves: list[tuple[str, str, tuple[float, float], tuple[float, float]]]
@@ -58,15 +64,24 @@ def read_drawing(svg: str, apartment) -> Drawing:
     for element in root.iter():
         assert "transform" not in element.attrib, f"transform on {element.tag}"
     markers = {m.get("id") for m in root.iter(NS + "marker")}
-    boxes, dusty, doors, moves = {}, set(), set(), []
+    is_map = "dusty-map" in classes(root)
+    boxes, shapes, dusty, doors, moves = {}, {}, set(), set(), []
     for element in root.iter():
         kinds = classes(element)
         if "room" in kinds:
             name = element.get("data-room")
             assert name is not None and name not in boxes
-            rects = element.findall(NS + "rect")
-            assert len(rects) == 1, name
-            box = tuple(float(rects[0].get(k)) for k in ("x", "y", "width", "height"))
+            if is_map:
+                paths = element.findall(NS + "path")
+                assert len(paths) == 1 and not element.findall(NS + "rect"), name
+                shapes[name] = rings(paths[0].get("d"))
+                xs = [x for ring in shapes[name] for x, _ in ring]
+                ys = [y for ring in shapes[name] for _, y in ring]
+                box = (min(xs), min(ys), max(xs) - min(xs), max(ys) - min(ys))
+            else:
+                rects = element.findall(NS + "rect")
+                assert len(rects) == 1, name
+                box = tuple(float(rects[0].get(k)) for k in ("x", "y", "width", "height"))
             boxes[name] = box
             if "dusty" in kinds:
                 dusty.add(name)
@@ -101,8 +116,44 @@ def read_drawing(svg: str, apartment) -> Drawing:
     for source, target, first, last in moves:
         assert inside(first, boxes[source]), (source, target, first)
         assert inside(last, boxes[target]), (source, target, last)
-    _no_overlaps(boxes)
-    return Drawing(boxes, dusty, doors, moves, root)
+        if is_map:
+            assert in_shape(first, shapes[source]), (source, target, first)
+            assert in_shape(last, shapes[target]), (source, target, last)
+    if not is_map:
+        _no_overlaps(boxes)
+    return Drawing(boxes, shapes, dusty, doors, moves, root)
+
+
+def rings(d: str) -> list[list[tuple[float, float]]]:
+    """The closed rings of a shape's path: absolute M, L and Z only."""
+    assert re.fullmatch(r"[MLZ0-9.\s-]+", d), f"a shape is M, L and Z only: {d[:80]!r}"
+    out = []
+    for part in d.split("Z"):
+        if part.strip():
+            assert part.strip().startswith("M"), part[:40]
+            numbers = [float(n) for n in re.findall(r"-?\d+(?:\.\d+)?", part)]
+            out.append(list(zip(numbers[0::2], numbers[1::2])))
+    return out
+
+
+def in_shape(point: tuple[float, float], shape: list[list[tuple[float, float]]]) -> bool:
+    """Is ``point`` inside the rings (even-odd rule), or within EPS of one of their edges?"""
+    x, y = point
+    crossings = 0
+    for ring in shape:
+        for (x1, y1), (x2, y2) in zip(ring, ring[1:] + ring[:1]):
+            if _near_segment(x, y, x1, y1, x2, y2):
+                return True
+            if (y1 > y) != (y2 > y) and x < x1 + (y - y1) * (x2 - x1) / (y2 - y1):
+                crossings += 1
+    return crossings % 2 == 1
+
+
+def _near_segment(x, y, x1, y1, x2, y2) -> bool:
+    dx, dy = x2 - x1, y2 - y1
+    length = dx * dx + dy * dy
+    t = 0.0 if length == 0 else max(0.0, min(1.0, ((x - x1) * dx + (y - y1) * dy) / length))
+    return (x - x1 - t * dx) ** 2 + (y - y1 - t * dy) ** 2 <= EPS * EPS
 
 
 def _no_overlaps(boxes: dict) -> None:

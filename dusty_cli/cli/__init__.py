@@ -11,10 +11,10 @@ codes, signals and streams. Adding a command is one module with a
 
 import typer
 
-from dusty_cli.cli import compare, draw, generate, init, route, show, solve, sweep, train
+from dusty_cli.cli import compare, draw, generate, importmap, init, route, show, solve, sweep, train
 from dusty_cli.cli.process import DustyGroup, no_click_file_checks, root_options
 
-COMMANDS = (train, solve, route, show, init, generate, compare, draw, sweep)
+COMMANDS = (train, solve, route, show, init, generate, importmap, compare, draw, sweep)
 """The command modules, in the order ``dusty --help`` lists them."""
 
 app = typer.Typer(

@@ -10,6 +10,7 @@ no transform, and paints exactly those. The same SVG gives the same PNG bytes.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import io
 import itertools
 import warnings
@@ -37,6 +38,8 @@ class _Shapes:
     rects: list
     lines: list
     texts: list
+    shapes: list = dataclasses.field(default_factory=list)
+    """Filled paths of closed rings (a map drawing's rooms and walls), see ``mapsvg``."""
 
 
 def render_rgb(scene_or_svg, scale: float = 1.0):
@@ -151,6 +154,8 @@ def _paint(shapes: _Shapes, scale: float):
                         np.array(heads), closed=True, facecolors=rgba(head_colours), edgecolors="none", zorder=depth
                     )
                 )
+        elif kind == "shapes":
+            _paint_shapes(axes, items, rgba, depth)
         elif kind == "texts":
             for x, y, text, size, anchor, bold, colour in items:
                 axes.text(
@@ -173,7 +178,8 @@ def _layers(shapes: _Shapes):
     order = sorted(
         [(i, "rects", r) for i, r in shapes.rects]
         + [(i, "lines", r) for i, r in shapes.lines]
-        + [(i, "texts", r) for i, r in shapes.texts],
+        + [(i, "texts", r) for i, r in shapes.texts]
+        + [(i, "shapes", r) for i, r in shapes.shapes],
         key=lambda e: e[0],
     )
     runs: list[tuple[str, list]] = []
@@ -204,7 +210,7 @@ def _read(svg: str) -> _Shapes:
     """The rectangles, lines and texts of an SVG written by dusty, with their document order."""
     root = ET.fromstring(svg)
     width, height = float(root.get("width")), float(root.get("height"))
-    rects, lines, texts = [], [], []
+    rects, lines, texts, shapes = [], [], [], []
     order = 0
     inherited_font = root.get("font-size")
     for element in root.iter():
@@ -255,6 +261,8 @@ def _read(svg: str) -> _Shapes:
             arrow = element.get("marker-end") is not None
             for k, ((x1, y1), (x2, y2)) in enumerate(itertools.pairwise(corners)):
                 lines.append((order, (x1, y1, x2, y2, colour, stroke, arrow and k == len(corners) - 2, None)))
+        elif tag == "path" and element.get("fill-rule") == "evenodd":  # closed rings: a map drawing's shapes
+            shapes.append((order, _rings(element)))
         elif tag == "text" and element.text:
             anchor = {"middle": "center", "end": "right"}.get(element.get("text-anchor", "start"), "left")
             texts.append(
@@ -271,7 +279,39 @@ def _read(svg: str) -> _Shapes:
                     ),
                 )
             )
-    return _Shapes(width, height, rects, lines, texts)
+    return _Shapes(width, height, rects, lines, texts, shapes)
+
+
+def _rings(element: ET.Element) -> tuple:
+    """A ``M x y L x y … Z`` path's rings, fill, stroke and stroke width."""
+    rings = []
+    for part in element.get("d", "").split("Z"):
+        numbers = [float(v) for v in part.replace("M", " ").replace("L", " ").split()]
+        if len(numbers) >= 6:
+            rings.append(list(zip(numbers[0::2], numbers[1::2])))
+    stroke = _colour(element.get("stroke", "none"))
+    width = float(element.get("stroke-width", 0)) if stroke != "none" else 0.0
+    return (rings, _colour(element.get("fill", "#000000")), stroke, width)
+
+
+def _paint_shapes(axes, items, rgba, depth: int) -> None:
+    """Filled rings as matplotlib paths (holes run the other way round, so they stay empty)."""
+    from matplotlib.patches import PathPatch
+    from matplotlib.path import Path as MplPath
+
+    for rings, fill, stroke, width in items:
+        vertices, codes = [], []
+        for ring in rings:
+            vertices.extend([*ring, ring[0]])
+            codes.extend([MplPath.MOVETO] + [MplPath.LINETO] * (len(ring) - 1) + [MplPath.CLOSEPOLY])
+        if not vertices:
+            continue
+        face, edge = rgba([fill, stroke])
+        axes.add_patch(
+            PathPatch(
+                MplPath(vertices, codes), facecolor=face, edgecolor=edge, linewidth=width * _PX_TO_PT, zorder=depth
+            )
+        )
 
 
 class _Colours:

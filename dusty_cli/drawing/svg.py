@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from xml.sax.saxutils import escape
 
+from dusty_cli.drawing.mapsvg import map_rooms, map_walls
 from dusty_cli.run.scene import DOOR, DUST, INK, MOVE, WALL, Scene, value_text
 
 FONT_FAMILY = "DejaVu Sans, Verdana, Arial, sans-serif"
@@ -54,6 +55,9 @@ def scene_svg(scene: Scene) -> str:
     out.append("</g>")
     layers = {"doors": _doors(scene), "moves": _moves(scene), "rooms": _rooms(scene)}
     order = ("doors", "moves", "rooms") if scene.kind == "plan" else ("rooms", "doors", "moves")
+    if scene.kind == "map":  # real shapes: the walls over the rooms, then doors and moves (see mapsvg)
+        layers = {**layers, "rooms": map_rooms(scene, _n, _t, _a), "walls": map_walls(scene, _n)}
+        order = ("rooms", "walls", "doors", "moves")
     for name in order:
         out.append(f'<g class="{name}">')
         out.extend(layers[name])
@@ -104,7 +108,7 @@ def _doors(scene: Scene) -> list[str]:
     lines = []
     for d in scene.doors:
         ends = f"data-from={_a(names[d.a])} data-to={_a(names[d.b])}"
-        paint = f'stroke="{d.colour if scene.kind == "grid" else DOOR}" stroke-width="{_n(d.width)}"'
+        paint = f'stroke="{d.colour if scene.kind != "plan" else DOOR}" stroke-width="{_n(d.width)}"'
         if d.bend is None:
             lines.append(
                 f'<line class="door" {ends} x1="{_n(d.x1)}" y1="{_n(d.y1)}" x2="{_n(d.x2)}" y2="{_n(d.y2)}" {paint}/>'

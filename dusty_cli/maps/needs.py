@@ -19,19 +19,20 @@ class MapError(DustyError):
 
 def ndimage() -> ModuleType:
     """``scipy.ndimage``, or the one-line install hint."""
-    try:
-        from scipy import ndimage as module
-    except ImportError:
-        raise MissingMapsExtra(f"importing a map needs the maps extra; install it with {INSTALL_HINT}") from None
-    return module
+    return skimage_or_scipy("scipy.ndimage")
 
 
 def skimage(name: str) -> ModuleType:
     """``skimage.NAME`` (``segmentation``, ``measure``), or the one-line install hint."""
+    return skimage_or_scipy(f"skimage.{name}")
+
+
+def skimage_or_scipy(module: str) -> ModuleType:
+    """The module ``module`` of the maps extra, or the one-line install hint."""
     import importlib
 
     try:
-        return importlib.import_module(f"skimage.{name}")
+        return importlib.import_module(module)
     except ImportError:
         raise MissingMapsExtra(f"importing a map needs the maps extra; install it with {INSTALL_HINT}") from None
 

@@ -14,15 +14,18 @@ Only the free area reachable from the largest one is used: the pixels of the oth
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from dusty_cli.maps.contacts import contacts
 from dusty_cli.maps.needs import MapError, ndimage
+from dusty_cli.maps.reference import MapReference
 from dusty_cli.maps.segment import find_rooms
-from dusty_cli.maps.source import MapGrid, clean_name
-from dusty_cli.names import normalize_name
+from dusty_cli.maps.source import MapGrid, clean_name, read_map
+from dusty_cli.names import listing, normalize_name
 
 DOOR_WIDTH = 0.6
 """Metres: two rooms share a door where they touch along at least this length."""
@@ -98,7 +101,7 @@ def build_plan(grid: MapGrid, *, door_width: float = DOOR_WIDTH, cells: float | 
         dropped = int((grid.free & ~reachable & (labels == 0)).sum())
         renumber = np.zeros(len(grid.segment_names) + 1, dtype=np.int32)
         renumber[present] = np.arange(1, len(present) + 1, dtype=np.int32)
-        labels = renumber[labels]
+        labels = np.asarray(renumber[labels])
         names = room_names([grid.segment_names[i - 1] for i in present], [grid.segment_ids[i - 1] for i in present])
         mode = "segments"
     else:
@@ -131,7 +134,8 @@ def largest_area(free: np.ndarray, ndi: object) -> np.ndarray:
         return free.copy()
     sizes = np.bincount(parts.ravel(), minlength=count + 1)
     sizes[0] = 0
-    return parts == int(np.argmax(sizes))
+    largest: np.ndarray = parts == int(np.argmax(sizes))
+    return largest
 
 
 def room_names(raw: list[str | None], ids: list[str]) -> tuple[str, ...]:
@@ -139,7 +143,7 @@ def room_names(raw: list[str | None], ids: list[str]) -> tuple[str, ...]:
     segment's id); a name already taken (compared loosely, as dusty compares room names) gets the
     first free suffix `` 2``, `` 3``, … in segment order."""
     taken: set[str] = set()
-    out = []
+    out: list[str] = []
     for name, segment in zip(raw, ids):
         base = clean_name(name) or f"room {clean_name(segment) or len(out) + 1}"
         candidate, suffix = base, 1
@@ -184,8 +188,7 @@ def _cells_plan(grid: MapGrid, reachable: np.ndarray, dropped: int, size: float,
     rows, columns = int(row_of[-1]) + 1, int(column_of[-1]) + 1
     if rows * columns > 4 * MAX_CELL_ROOMS:
         raise MapError(f"{grid.path}: --cells {size:g} makes {rows:,} x {columns:,} squares; give larger cells")
-    per_row = np.bincount(row_of[row_of >= 0], minlength=rows)
-    per_column = np.bincount(column_of[column_of >= 0], minlength=columns)
+    per_row, per_column = _pixels_per_square(rows, step), _pixels_per_square(columns, step)
     cell = row_of[ys] * columns + column_of[xs]
     floor = np.bincount(cell, minlength=rows * columns)
     nominal = np.outer(per_row, per_column).ravel()
@@ -193,7 +196,7 @@ def _cells_plan(grid: MapGrid, reachable: np.ndarray, dropped: int, size: float,
     kept &= floor > 0
     index = np.full(rows * columns, -1, dtype=np.int64)
     index[kept] = np.arange(int(kept.sum()))
-    labels = np.zeros(reachable.shape, dtype=np.int64)
+    labels: np.ndarray = np.zeros(reachable.shape, dtype=np.int64)
     labels[ys, xs] = index[cell] + 1
     touching = contacts(labels)
     # the largest part of the squares' door graph
@@ -245,11 +248,17 @@ def _cells_plan(grid: MapGrid, reachable: np.ndarray, dropped: int, size: float,
     )
 
 
+def _pixels_per_square(count: int, step: float) -> np.ndarray:
+    """How many pixels (by their centres) each of ``count`` squares of ``step`` pixels spans along one axis."""
+    edges = np.ceil(np.arange(count + 1) * step - 0.5)
+    counts: np.ndarray = np.diff(edges).astype(np.int64)
+    return counts
+
 
 def pixel_runs(plan: Plan) -> list[np.ndarray]:
     """Each room's pixels as runs (x, y, count) in the source map's pixels, going in +x (Valetudo's form)."""
     labels = plan.labels
-    height, width = labels.shape
+    width = labels.shape[1]
     flat = labels.ravel()
     change = np.ones(flat.shape, dtype=bool)
     change[1:] = flat[1:] != flat[:-1]
@@ -263,3 +272,43 @@ def pixel_runs(plan: Plan) -> list[np.ndarray]:
     order = np.argsort(owners, kind="stable")
     bounds = np.searchsorted(owners[order], np.arange(1, len(plan.names) + 2))
     return [runs[order[bounds[i] : bounds[i + 1]]] for i in range(len(plan.names))]
+
+
+def plan_of(reference: MapReference) -> Plan:
+    """The plan an apartment's ``map:`` key names, made again from the map as the import made it."""
+    grid = read_map(reference.path, reference.resolution)
+    return build_plan(
+        grid, door_width=reference.door_width, cells=reference.cells if reference.mode == "cells" else None
+    )
+
+
+def matching(
+    plan: Plan, rooms: Sequence[str], positions: Sequence[tuple[float, float]] | None, where: str
+) -> list[int]:
+    """For each of an apartment's ``rooms``, its room in ``plan``: by name (loosely), else by the room
+    holding its position. Refused when the rooms are not the plan's, one for one."""
+    keys = {normalize_name(name): index for index, name in enumerate(plan.names)}
+    found = [keys.get(normalize_name(room)) for room in rooms]
+    if None in found and positions is not None:
+        found = [_at_position(plan, point) for point in positions]
+    if len(rooms) == len(plan.names) and None not in found and len(set(found)) == len(found):
+        return [int(index) for index in found if index is not None]
+    missing = [room for room, index in zip(rooms, found) if index is None]
+    why = (
+        f"no room of the map is {listing([repr(m) for m in missing])}"
+        if missing
+        else "they are not the map's rooms one for one"
+    )
+    raise MapError(
+        f"{where}: its rooms do not match its map {plan.grid.path} ({why}; the map has {len(plan.names)} rooms); "
+        "import the map again"
+    )
+
+
+def _at_position(plan: Plan, point: tuple[float, float]) -> int | None:
+    if plan.cells is not None:
+        hits = np.flatnonzero((plan.cells[:, 0] == point[0]) & (plan.cells[:, 1] == point[1]))
+        return int(hits[0]) if len(hits) else None
+    column = math.floor(point[0] / plan.grid.resolution) - plan.grid.x0
+    row = math.floor(point[1] / plan.grid.resolution) - plan.grid.y0
+    return plan.room_at(column, row)

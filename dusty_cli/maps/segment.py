@@ -56,7 +56,8 @@ def fill_holes(free: np.ndarray, largest: float, ndi: object) -> np.ndarray:
     small = sizes <= largest
     small[0] = False
     small[border] = False
-    return free | small[holes]
+    filled: np.ndarray = free | small[holes]
+    return filled
 
 
 def _seeds(distance: np.ndarray, core: float, ndi: object) -> np.ndarray:
@@ -131,7 +132,8 @@ def _merge(labels: np.ndarray, min_area: float, door_edges: float) -> np.ndarray
             if other != target:
                 touch[target][other] = touch[target].get(other, 0) + edges
                 touch[other][target] = touch[other].get(target, 0) + edges
-    return into[labels]
+    merged: np.ndarray = into[labels]
+    return merged
 
 
 def in_reading_order(labels: np.ndarray) -> np.ndarray:
@@ -143,4 +145,5 @@ def in_reading_order(labels: np.ndarray) -> np.ndarray:
     order = unique[np.argsort(first, kind="stable")]
     renumber = np.zeros(int(labels.max(initial=0)) + 1, dtype=np.int32)
     renumber[order] = np.arange(1, len(order) + 1, dtype=np.int32)
-    return renumber[labels]
+    ordered: np.ndarray = renumber[labels]
+    return ordered

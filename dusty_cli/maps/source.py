@@ -156,7 +156,7 @@ def grey_pixels(data: bytes, where: str) -> np.ndarray:
 
     try:
         image = Image.open(io.BytesIO(data))
-        _check_size(*image.size, where)
+        _check_size(int(image.size[0]), int(image.size[1]), where)
         image.load()
     except MapError:
         raise
@@ -171,10 +171,11 @@ def grey_pixels(data: bytes, where: str) -> np.ndarray:
         image = image.convert("RGBA")
         alpha = np.asarray(image)[:, :, 3]
     grey = np.asarray(image.convert("RGB"), dtype=np.uint16).sum(axis=2) // 3  # map_server averages the channels
-    grey = grey.astype(np.uint8)
+    grey = np.asarray(grey, dtype=np.uint8)
     if alpha is not None:
         grey[alpha < 128] = 0
-    return grey
+    out: np.ndarray = grey
+    return out
 
 
 def _pgm(data: bytes, where: str) -> np.ndarray:
@@ -209,7 +210,8 @@ def _pgm(data: bytes, where: str) -> np.ndarray:
         except ValueError:
             raise MapError(f"{where}: not a readable image (a PGM value that is not a number)") from None
     values = values.reshape(height, width).astype(np.float64)
-    return np.clip(values / top * 255.0 + 0.5, 0, 255).astype(np.uint8)
+    grey: np.ndarray = np.clip(values / top * 255.0 + 0.5, 0, 255).astype(np.uint8)
+    return grey
 
 
 def _image_map(data: bytes, where: str, path: str, resolution: float) -> MapGrid:
@@ -295,7 +297,9 @@ def _ros(data: bytes, where: str, path: Path) -> MapGrid:
     except TooBig:
         raise MapError(f"{where}: its image '{shown}' is more than the {MAX_IMAGE_BYTES:,} bytes dusty reads") from None
     except OSError as error:
-        raise MapError(f"{where}: its image '{shown}' cannot be read ({reason(error)}); it is found beside the YAML file") from None
+        raise MapError(
+            f"{where}: its image '{shown}' cannot be read ({reason(error)}); it is found beside the YAML file"
+        ) from None
     grey = grey_pixels(image_data, f"{where}: its image '{shown}'").astype(np.float64)
     if mode == "raw":
         occupancy = np.where(grey > 100, np.nan, grey / 100.0)
@@ -304,7 +308,9 @@ def _ros(data: bytes, where: str, path: Path) -> MapGrid:
     with np.errstate(invalid="ignore"):
         free = occupancy < free_level
         walls = occupancy > occupied
-    return _cropped("ros", str(path), where, free, walls, resolution, (float(origin[0]), float(origin[1]), float(origin[2])))
+    return _cropped(
+        "ros", str(path), where, free, walls, resolution, (float(origin[0]), float(origin[1]), float(origin[2]))
+    )
 
 
 def _number(meta: dict[str, Any], key: str, where: str, default: float | None) -> float:
@@ -335,7 +341,9 @@ def _valetudo(data: bytes, where: str, path: str) -> MapGrid:
         raise MapError(f"{where}: JSON, but not a Valetudo map: it needs 'layers' and 'pixelSize'")
     size = document.get("pixelSize")
     if isinstance(size, bool) or not isinstance(size, (int, float)) or not math.isfinite(size) or size <= 0:
-        raise MapError(f"{where}: 'pixelSize' must be a positive number of centimetres, not {printable(repr(size))[:40]}")
+        raise MapError(
+            f"{where}: 'pixelSize' must be a positive number of centimetres, not {printable(repr(size))[:40]}"
+        )
     resolution = check_resolution(size / 100.0, where)
     layers = [_layer(layer, i, where) for i, layer in enumerate(document["layers"])]
     known = [runs for _, _, runs in layers if len(runs)]
@@ -371,7 +379,8 @@ def _valetudo(data: bytes, where: str, path: str) -> MapGrid:
         ids.append(str(meta.get("segmentId", label)))
     free |= segments > 0
     walls &= ~free
-    size_doc = document.get("size") if isinstance(document.get("size"), dict) else {}
+    sized = document.get("size")
+    size_doc: dict[str, Any] = sized if isinstance(sized, dict) else {}
     width = _whole(size_doc.get("x"), x1 * size) // size
     height = _whole(size_doc.get("y"), y1 * size) // size
     return MapGrid(
@@ -408,7 +417,8 @@ def _layer(layer: Any, index: int, where: str) -> tuple[str, dict[str, Any], np.
     kind = layer.get("type")
     if kind not in ("floor", "wall", "segment"):
         return ("other", {}, np.zeros((0, 3), dtype=np.int64))
-    meta = layer.get("metaData") if isinstance(layer.get("metaData"), dict) else {}
+    found = layer.get("metaData")
+    meta: dict[str, Any] = found if isinstance(found, dict) else {}
     compressed = layer.get("compressedPixels")
     if isinstance(compressed, list) and compressed:
         runs = _integers(compressed, place, "compressedPixels", 3)
@@ -445,5 +455,8 @@ def clean_name(name: str | None) -> str:
         return ""
     import unicodedata
 
-    kept = "".join(" " if unicodedata.category(c) in ("Cc", "Zl", "Zp") else "" if unicodedata.category(c) == "Cf" else c for c in nfc(name))
+    kept = "".join(
+        " " if unicodedata.category(c) in ("Cc", "Zl", "Zp") else "" if unicodedata.category(c) == "Cf" else c
+        for c in nfc(name)
+    )
     return " ".join(kept.split())

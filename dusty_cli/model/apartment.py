@@ -29,6 +29,8 @@ from typing import Any
 import yaml
 
 from dusty_cli.errors import ApartmentError, SettingsError
+from dusty_cli.maps.reference import MapReference
+from dusty_cli.model.mapkey import MapSection, map_reference
 from dusty_cli.model.rewards import Rewards
 from dusty_cli.model.settings import SETTING_NAMES, check_setting, describe, maximum, upper_bound
 from dusty_cli.names import describe_character, invisible, listing, nfc, normalize_name, printable, suggestion
@@ -43,7 +45,7 @@ MAX_ROOMS = 1_000_000
 MAX_DOORS = 2_000_000
 """The most doors an apartment file may list."""
 
-TOP_KEYS = ("name", "rooms", "doors", "dusty", "stay", "slip", "training", "positions")
+TOP_KEYS = ("name", "rooms", "doors", "dusty", "stay", "slip", "training", "positions", "map")
 REQUIRED_KEYS = ("rooms", "doors", "dusty")
 
 _YAML = "tag:yaml.org,2002:"
@@ -85,6 +87,8 @@ class Apartment:
     path: str | None = None
     """The file's absolute path when it was read from a regular file (None from a pipe or a device)."""
     warnings: tuple[str, ...] = ()
+    map: MapReference | None = None
+    """The map the apartment was imported from (``dusty import``), or None."""
 
     @cached_property
     def rewards(self) -> Rewards:
@@ -417,7 +421,7 @@ _SCALARS_IN_A_SHORT_LIST = 3
 as nodes; the rest are only counted. No key of the format needs more."""
 
 
-class _Reader:
+class _Reader(MapSection):
     """Turns the parser's event stream into an Apartment, checking each value as it arrives.
 
     Nothing is built for what the format cannot hold: a list where a name belongs, a
@@ -638,6 +642,7 @@ class _Reader:
             digest=self.digest,
             path=self.path,
             warnings=tuple(_reachability_warnings(rooms, doors, dusty)),
+            map=map_reference(top["map"][1], self.source, self.fail) if "map" in top else None,
         )
 
     # --- values

@@ -74,7 +74,9 @@ def import_map(
     except NotARegularFile as error:
         raise DustyError(f"{printable(str(out))}: {error.strerror}; choose another name for the apartment") from None
     except OSError as error:
-        raise DustyError(f"{printable(str(out))}: cannot write the apartment file ({reason(error)}); check the path") from None
+        raise DustyError(
+            f"{printable(str(out))}: cannot write the apartment file ({reason(error)}); check the path"
+        ) from None
     return ImportReport(plan, str(map_path), name, dusty, str(out), None)
 
 

@@ -126,6 +126,12 @@ class Scene:
     swatches: tuple[Swatch, ...]
     legend_arrow: tuple[tuple[float, float], tuple[float, float]]
     arrow_width: float
+    outlines: tuple[tuple[tuple[tuple[float, float], ...], ...], ...] = ()
+    """A map drawing's rooms as their real shapes: per room, its rings of points (``run.mapscene``)."""
+    anchors: tuple[tuple[float, float], ...] = ()
+    """A map drawing's label point of each room, well inside its shape."""
+    walls: tuple[tuple[tuple[float, float], ...], ...] = ()
+    """A map drawing's walls: rings of points around the map's wall pixels."""
 
 
 def build_scene(apartment, policy, values_from: str) -> Scene:
@@ -140,6 +146,11 @@ def build_scene(apartment, policy, values_from: str) -> Scene:
     best = [() if room in dusty else policy.best_moves(room) for room in range(n)]
     cells = grid_cells(apartment.positions, apartment.doors) if apartment.positions else None
     title = f"{apartment.name}: values from {values_from}"
+    if cells is None and getattr(apartment, "map", None) is not None and apartment.map.mode == "rooms":
+        from dusty_cli.run.mapscene import map_scene  # the real shapes, from the map the apartment was imported from
+
+        legend = _legend(title, span, dusty_width=3.0)
+        return map_scene(apartment, values, span, dusty, best, title, legend, _header_width(title))
     if cells is not None:
         return _grid_scene(apartment, cells, values, span, dusty, best, title)
     return _plan_scene(apartment, values, span, dusty, best, title)

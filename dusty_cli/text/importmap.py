@@ -75,4 +75,6 @@ def import_json(report: ImportReport) -> dict[str, Any]:
 
 def import_json_text(report: ImportReport) -> str:
     """``import_json`` as JSON text, each run and each centre on one line."""
-    return json_text(import_json(report), one_line=lambda value: bool(value) and all(type(v) in (int, float) for v in value))
+    return json_text(
+        import_json(report), one_line=lambda value: bool(value) and all(type(v) in (int, float) for v in value)
+    )
