@@ -16,13 +16,13 @@ from typing import Any
 
 import yaml
 
-from dusty_cli.errors import ApartmentError
+from dusty_cli.errors import DustyError
 from dusty_cli.maps.reference import MAP_KEYS, MAP_MODES, MapReference
 from dusty_cli.names import suggestion
 
 _DECIMAL = re.compile(r"[0-9]+(?:\.[0-9]*)?(?:[eE][-+]?[0-9]+)?|\.[0-9]+(?:[eE][-+]?[0-9]+)?")
 
-Fail = Callable[[yaml.Node, str], ApartmentError]
+Fail = Callable[[yaml.Node, str], DustyError]
 
 
 def map_reference(node: yaml.Node, source: str, fail: Fail) -> MapReference:
