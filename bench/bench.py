@@ -1108,7 +1108,7 @@ def main() -> None:
         "--skip",
         action="append",
         default=[],
-        choices=["side", "sweep", "startup", "draw", "engines"],
+        choices=["side", "sweep", "startup", "draw", "engines", "maps"],
         help="leave a part out (repeatable)",
     )
     parser.add_argument("--child", nargs=2, metavar=("PATH", "EPISODES"), help=argparse.SUPPRESS)
@@ -1148,6 +1148,10 @@ def main() -> None:
         print("\n".join(startup(runs)), flush=True)
     if "draw" not in args.skip:
         print("\n".join(drawings(max(1, min(repeats, 3)), args.quick, smoke=args.smoke)), flush=True)
+    if "maps" not in args.skip:  # bench_maps.py: finding rooms in real maps, import speed
+        from bench_maps import maps_section
+
+        print("\n".join(maps_section(max(1, min(repeats, 3)), args.quick, smoke=args.smoke)), flush=True)
     if "engines" not in args.skip:
         with tempfile.TemporaryDirectory(prefix="dusty-bench-sweep-") as folder:
             smaller = {"tiny_runs": 256, "memory_runs": (500, 4_000)} if args.quick else {}

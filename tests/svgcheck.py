@@ -65,7 +65,7 @@ def read_drawing(svg: str, apartment) -> Drawing:
         assert "transform" not in element.attrib, f"transform on {element.tag}"
     markers = {m.get("id") for m in root.iter(NS + "marker")}
     is_map = "dusty-map" in classes(root)
-    boxes, shapes, dusty, doors, moves = {}, {}, set(), set(), []
+    boxes, outlines, dusty, doors, moves = {}, {}, set(), set(), []
     for element in root.iter():
         kinds = classes(element)
         if "room" in kinds:
@@ -74,9 +74,9 @@ def read_drawing(svg: str, apartment) -> Drawing:
             if is_map:
                 paths = element.findall(NS + "path")
                 assert len(paths) == 1 and not element.findall(NS + "rect"), name
-                shapes[name] = rings(paths[0].get("d"))
-                xs = [x for ring in shapes[name] for x, _ in ring]
-                ys = [y for ring in shapes[name] for _, y in ring]
+                outlines[name] = rings(paths[0].get("d"))
+                xs = [x for ring in outlines[name] for x, _ in ring]
+                ys = [y for ring in outlines[name] for _, y in ring]
                 box = (min(xs), min(ys), max(xs) - min(xs), max(ys) - min(ys))
             else:
                 rects = element.findall(NS + "rect")
@@ -117,11 +117,11 @@ def read_drawing(svg: str, apartment) -> Drawing:
         assert inside(first, boxes[source]), (source, target, first)
         assert inside(last, boxes[target]), (source, target, last)
         if is_map:
-            assert in_shape(first, shapes[source]), (source, target, first)
-            assert in_shape(last, shapes[target]), (source, target, last)
+            assert in_shape(first, outlines[source]), (source, target, first)
+            assert in_shape(last, outlines[target]), (source, target, last)
     if not is_map:
         _no_overlaps(boxes)
-    return Drawing(boxes, shapes, dusty, doors, moves, root)
+    return Drawing(boxes, outlines, dusty, doors, moves, root)
 
 
 def rings(d: str) -> list[list[tuple[float, float]]]:

@@ -1,11 +1,12 @@
 """Finding rooms in free space that has none: a distance transform and a watershed on it.
 
-1. Obstacles inside the floor smaller than ``HOLE_AREA`` (furniture legs, a bin) are filled, so
+1. Obstacles inside the floor up to ``HOLE_AREA`` (furniture, a bin) are filled, so
    they do not split a room; the distance of every free pixel to the nearest wall is computed
    (``scipy.ndimage.distance_transform_edt``).
 2. Seeds: the floor is flooded from its widest places down, half a pixel of distance at a time.
    Where two parts that are each at least ``CORE_AREA`` large meet at a narrowing (a door, an
-   opening), both become seeds of their own rooms; smaller parts join the part they meet.
+   opening) at most ``NARROWING`` times as wide as each part's widest place, both become seeds of
+   their own rooms; other parts join the part they meet.
 3. A compact watershed (``skimage.segmentation.watershed``) on the negated distance grows the
    seeds over all the free pixels.
 4. A room smaller than the minimum room area (``MIN_ROOM_AREA``), or one that touches no other
@@ -20,8 +21,9 @@ import numpy as np
 from dusty_cli.maps.contacts import contacts
 from dusty_cli.maps.needs import ndimage, skimage
 
-HOLE_AREA = 0.5
-"""m²: obstacles inside the floor up to this size are ignored when finding rooms (their pixels stay walls)."""
+HOLE_AREA = 1.0
+"""m²: obstacles inside the floor up to this size (a table, a bin) are ignored when finding rooms (their pixels
+stay walls)."""
 CORE_AREA = 0.05
 """m²: a part of the floor this large, wider than the narrowing where it meets another, is a room's seed."""
 MIN_ROOM_AREA = 1.0
@@ -29,6 +31,9 @@ MIN_ROOM_AREA = 1.0
 COMPACTNESS = 0.01
 """The watershed's compactness: a little, so that rooms in open spaces are split by straight lines."""
 STEP = 0.5
+NARROWING = 0.9
+"""A narrowing splits two parts when it is at most this fraction of each part's widest place (its distance
+to the walls), so a corridor's bulges at its doors do not split it."""
 """Pixels of distance per flooding level."""
 
 
@@ -61,46 +66,57 @@ def fill_holes(free: np.ndarray, largest: float, ndi: object) -> np.ndarray:
 
 
 def _seeds(distance: np.ndarray, core: float, ndi: object) -> np.ndarray:
-    """Seed labels: the parts of the floor that stay apart while it is flooded from its widest places down."""
+    """Seed labels: the parts of the floor that stay apart while it is flooded from its widest places down.
+
+    A seed is known by one pixel of it (its widest point), so which part of a level holds it is one
+    lookup; a seed that stops growing is painted as the part it was one level up."""
     seeds = np.zeros(distance.shape, dtype=np.int32)
-    active: dict[int, bool] = {}
-    following = 1
+    where: list[int] = []  # each seed's pixel (a flat index), -1 once it is dropped
+    growing: list[bool] = []
+    area: list[int] = []
+    previous = np.zeros(distance.shape, dtype=np.int32)
     level = float(distance.max()) - STEP
     while level > 0:
         parts, count = ndi.label(distance > level)  # type: ignore[attr-defined]
-        if count:
-            seeded = seeds > 0
-            inside: dict[int, list[int]] = {}
-            if seeded.any():
-                pairs = np.unique(np.stack([parts[seeded], seeds[seeded]], axis=1), axis=0)
-                for part, seed in pairs.tolist():
-                    inside.setdefault(part, []).append(seed)
-            areas = np.bincount(seeds.ravel(), minlength=following)
-            for part in range(1, count + 1):
-                found = inside.get(part, [])
-                if not found:
-                    seeds[parts == part] = following
-                    active[following] = True
-                    following += 1
-                    continue
-                growing = [s for s in found if active[s]]
-                frozen = [s for s in found if not active[s]]
-                large = [s for s in growing if areas[s] >= core]
-                small = [s for s in growing if areas[s] < core]
-                if len(large) + len(frozen) >= 2 or (frozen and not large):
-                    for s in large:
-                        active[s] = False
-                    for s in small:
-                        seeds[seeds == s] = 0
-                        del active[s]
-                else:
-                    keep = large[0] if large else small[0]
-                    for s in small:
-                        if s != keep:
-                            seeds[seeds == s] = 0
-                            del active[s]
-                    seeds[parts == part] = keep
+        sizes = np.bincount(parts.ravel(), minlength=count + 1)
+        holding: dict[int, list[int]] = {}
+        for seed, pixel in enumerate(where):
+            if pixel >= 0 and growing[seed]:
+                holding.setdefault(int(parts.flat[pixel]), []).append(seed)
+            elif pixel >= 0:
+                holding.setdefault(int(parts.flat[pixel]), [])
+                holding[int(parts.flat[pixel])].append(seed)
+        new = [part for part in range(1, count + 1) if part not in holding]
+        if new:
+            for part, (row, column) in zip(new, ndi.maximum_position(distance, parts, new)):  # type: ignore[attr-defined]
+                holding[part] = [len(where)]
+                where.append(int(row) * distance.shape[1] + int(column))
+                growing.append(True)
+                area.append(0)
+        for part, found in holding.items():
+            active = [s for s in found if growing[s]]
+            if not active:
+                continue
+            frozen = len(found) - len(active)
+            large = [s for s in active if area[s] >= core and level <= NARROWING * distance.flat[where[s]]]
+            if len(large) + frozen >= 2 or (frozen and not large):
+                for s in large:  # a narrowing: the large parts become rooms' seeds, as they were one level up
+                    growing[s] = False
+                    seeds[previous == previous.flat[where[s]]] = s + 1
+                for s in active:
+                    if s not in large:
+                        where[s] = -1
+            else:
+                keep = large[0] if large else max(active, key=lambda s: (area[s], -s))
+                for s in active:
+                    if s != keep:
+                        where[s] = -1
+                area[keep] = int(sizes[part])
+        previous = parts
         level -= STEP
+    for seed, pixel in enumerate(where):
+        if pixel >= 0 and growing[seed]:
+            seeds[previous == previous.flat[pixel]] = seed + 1
     return seeds
 
 

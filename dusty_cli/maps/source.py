@@ -151,17 +151,24 @@ def grey_pixels(data: bytes, where: str) -> np.ndarray:
     """The image in ``data`` as uint8 grey values (rows from the top), transparent pixels as 0 (wall)."""
     if re.match(rb"P[25]\s", data[:3]):
         return _pgm(data, where)
+    if data.startswith(b"\x89PNG\r\n\x1a\n") and len(data) >= 24 and data[12:16] == b"IHDR":
+        _check_size(int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big"), where)  # before Pillow
     Image = pillow()
     import io
+    import warnings
 
     try:
-        image = Image.open(io.BytesIO(data))
-        _check_size(int(image.size[0]), int(image.size[1]), where)
-        image.load()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # Pillow's decompression-bomb warning: the size is checked here
+            image = Image.open(io.BytesIO(data))
+            _check_size(int(image.size[0]), int(image.size[1]), where)
+            image.load()
     except MapError:
         raise
-    except Exception as error:  # Pillow raises many kinds for a damaged file
-        raise MapError(f"{where}: not a readable image ({printable(str(error)) or type(error).__name__})") from None
+    except Image.UnidentifiedImageError:
+        raise MapError(f"{where}: not a readable image (no image format dusty reads); give a PNG or PGM") from None
+    except Exception:  # Pillow raises many kinds for a damaged file
+        raise MapError(f"{where}: not a readable image (it is damaged or cut short); save it again") from None
     if image.mode in ("I;16", "I;16B", "I", "F"):
         values = np.asarray(image, dtype=np.float64)
         top = 65535.0 if image.mode.startswith("I;16") or values.max(initial=0) > 255 else 255.0

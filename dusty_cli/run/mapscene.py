@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from dusty_cli.maps.needs import ndimage
+from dusty_cli.maps.needs import MapError, ndimage
 from dusty_cli.maps.outline import outline
 from dusty_cli.maps.plan import Plan, matching, plan_of
 from dusty_cli.run.scene import CHAR_WIDTH, HEADER, MARGIN, Door, Move, Room, Scene, Swatch, Text, shade, value_text
@@ -28,6 +28,8 @@ PAGE = 960.0
 FONT = 11.0
 DOOR_COLOUR = "#fff8e1"
 ENTRY = 0.4
+HOLE = 6.0
+"""Pixels: holes in a room smaller than this are not cut out of its shape (the walls drawn over it show them)."""
 """Metres past a door's middle where a move's arrow ends, inside the next room."""
 
 
@@ -47,7 +49,10 @@ def map_scene(
 ) -> Scene:
     """The scene of ``apartment`` (with a rooms-mode ``map``), its rooms shaded by ``values``."""
     assert apartment.map is not None, "a map scene is drawn for an apartment with a map"
-    plan = plan_of(apartment.map)
+    try:
+        plan = plan_of(apartment.map)
+    except MapError as error:
+        raise MapError(f"{apartment.source}: cannot draw the rooms' real shapes: {error}") from None
     match = matching(plan, apartment.rooms, apartment.positions, apartment.source)
     height, width = plan.labels.shape
     scale = _r(min(8.0, max(0.25, PAGE / max(width, height))))
@@ -59,7 +64,7 @@ def map_scene(
     rooms, outlines, anchors = [], [], []
     for index, name in enumerate(apartment.rooms):
         label = match[index] + 1
-        rings = tuple(tuple(page(x, y) for x, y in ring) for ring in outline(plan.labels == label))
+        rings = tuple(tuple(page(x, y) for x, y in ring) for ring in outline(plan.labels == label, smallest=HOLE))
         xs = [x for ring in rings for x, _ in ring]
         ys = [y for ring in rings for _, y in ring]
         box = (min(xs), min(ys), _r(max(xs) - min(xs)), _r(max(ys) - min(ys)))

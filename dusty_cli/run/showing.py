@@ -19,9 +19,18 @@ class ShowReport:
 
     apartment: Apartment
     settings: Settings
+    areas: tuple[float, ...] | None = None
+    """Each room's floor area in m², for an apartment imported from a map (its ``map:`` key)."""
+    map_problem: str | None = None
+    """Why the areas are missing when the map cannot be read."""
 
 
 def show(apartment: Apartment | str | Path) -> ShowReport:
     """Check an apartment file as ``train`` would, the training section's combination included."""
     checked = apartment_of(apartment)
-    return ShowReport(checked, settings_for(checked))
+    if checked.map is None:
+        return ShowReport(checked, settings_for(checked))
+    from dusty_cli.run.mapareas import room_areas
+
+    areas, problem = room_areas(checked)
+    return ShowReport(checked, settings_for(checked), areas, problem)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 from rich import box
@@ -42,14 +43,17 @@ def apartment_text(apartment: Apartment) -> str:
     ) + (f", {slip_text(apartment.slip, ': ')}" if apartment.slip else "")
 
 
-def rooms_table(apartment: Apartment) -> Table:
-    """A row per room, in file order: its number, its name, whether it is dusty, and its doors."""
+def rooms_table(apartment: Apartment, areas: Sequence[float] | None = None) -> Table:
+    """A row per room, in file order: its number, its name, whether it is dusty, its floor area (of a map's
+    apartment), its position and its doors."""
     table = Table(
         title="Rooms and doors", title_justify="left", header_style="bold", box=box.SIMPLE_HEAD, pad_edge=False
     )
     table.add_column("#", justify="right", no_wrap=True)
     table.add_column("room", overflow="fold")  # fold, never cut: every name is shown whole
     table.add_column("dust")
+    if areas is not None:
+        table.add_column("m²", justify="right", no_wrap=True)
     if apartment.positions is not None:
         table.add_column("x, y", justify="right", no_wrap=True)
     table.add_column("doors to", overflow="fold")
@@ -58,7 +62,10 @@ def rooms_table(apartment: Apartment) -> Table:
         mark = ("dusty, may stay" if apartment.stay else "dusty") if room in dusty else ""
         doors = Text(", ".join(apartment.rooms[i] for i in others)) if others else Text("no door", style="dim")
         where = [_point(apartment.positions[room])] if apartment.positions is not None else []
-        table.add_row(str(room), Text(apartment.rooms[room]), mark, *where, doors)  # Text: a name is never markup
+        area = [f"{areas[room]:.2f}"] if areas is not None else []
+        table.add_row(
+            str(room), Text(apartment.rooms[room]), mark, *area, *where, doors
+        )  # Text: a name is never markup
     return table
 
 
@@ -99,7 +106,9 @@ def print_apartment(console: Console, report: ShowReport) -> None:
     console.print()
     n = len(apartment.rooms)
     if n <= MAX_MATRIX_ROOMS:
-        console.print(rooms_table(apartment))
+        console.print(rooms_table(apartment, report.areas))
+        if report.map_problem is not None:
+            console.print(Line(f"No areas: {report.map_problem}", style="yellow"), soft_wrap=True)
     else:  # one plain line per room: a table of this size would take rich seconds to lay out
         console.print(Line("Rooms and doors (# room [dusty]: doors to)", style="bold"))
         console.print(Text("\n".join(printable(line) for line in _room_lines(apartment))), soft_wrap=True)
