@@ -10,6 +10,7 @@ from __future__ import annotations
 import codecs
 import contextlib
 import errno
+import inspect
 import os
 import signal
 import sys
@@ -86,8 +87,9 @@ class DustyGroup(TyperGroup):
             )
             flush_stdout()
         except SystemExit as leaving:
-            # typer and rich meet a broken pipe with a silent exit 1; say what happened
-            if type(sys.stdout).__name__ == "PacifyFlushWrapper" or isinstance(leaving.__context__, BrokenPipeError):
+            # typer (click) and rich meet a broken pipe with a silent exit 1, raised while handling it; say what
+            # happened (an OSError of errno EPIPE is a BrokenPipeError)
+            if isinstance(leaving.__context__, BrokenPipeError):
                 output_failed(BrokenPipeError(errno.EPIPE, "Broken pipe"))
                 fail("dusty: error: cannot write the output (the reader closed the pipe); nothing more was printed", 1)
             raise
@@ -231,8 +233,6 @@ def no_click_file_checks(typer_app: typer.Typer) -> None:
     "File '...' is not readable." with exit 2 for what is a file problem (exit 1, dusty's message).
     The check reads each parameter's ParameterInfo when it converts a value, so turning it off
     once, when the commands are registered, is enough."""
-    import inspect
-
     from typer.models import ParameterInfo
 
     apps = [typer_app]
