@@ -234,7 +234,7 @@ def cells_speed(repeats: int, quick: bool) -> list[str]:
             from dusty_cli.model.apartment import load_apartment
 
             apartment = load_apartment(out)
-            show, _ = measured([*dusty(), "show", str(out), "--json"], folder)
+            show, _ = measured([*dusty(), "show", str(out)], folder)
             train, train_rss = measured(
                 [*dusty(), "train", str(out), "--episodes", "100", "--no-save", "--json"], folder
             )

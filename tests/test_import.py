@@ -19,6 +19,7 @@ from conftest import ROOT
 from svgcheck import in_shape, read_drawing
 
 from dusty_cli.cli import app
+from dusty_cli.drawing.svg import scene_svg
 from dusty_cli.model.apartment import load_apartment
 from dusty_cli.run.importmap import import_map
 from dusty_cli.text.importmap import import_json
@@ -243,7 +244,7 @@ def test_the_png_of_a_real_flat_has_its_walls_rooms_and_arrows(workdir):
     from dusty_cli.run import picture
 
     import_map(Z10, dust=["Küche"], out=workdir / "flat.yaml")
-    svg = picture.draw(workdir / "flat.yaml", out=None, exact=True).text
+    svg = scene_svg(picture.draw(workdir / "flat.yaml", exact=True).scene)
     pixels = render_rgb(svg)
     colours = {tuple(c) for c in pixels.reshape(-1, 3)[::97].tolist()}
     assert (0x37, 0x47, 0x4F) in colours  # walls
@@ -257,7 +258,7 @@ def test_the_readme_s_real_flat_is_what_dusty_draws_today(workdir):
     import_map(Z10, dust=["Küche"], out=workdir / "flat.yaml")
     from dusty_cli.run import picture
 
-    svg = picture.draw(workdir / "flat.yaml", out=None, exact=True).text
+    svg = scene_svg(picture.draw(workdir / "flat.yaml", exact=True).scene)
     assert svg == (ROOT / "docs" / "z10_flat.svg").read_text(encoding="utf-8")
 
 
@@ -268,5 +269,5 @@ def test_a_renamed_room_is_still_drawn_from_its_position(workdir):
     (workdir / "flat.yaml").write_text(text, encoding="utf-8")
     from dusty_cli.run import picture
 
-    svg = picture.draw(workdir / "flat.yaml", out=None, exact=True).text
+    svg = scene_svg(picture.draw(workdir / "flat.yaml", exact=True).scene)
     assert 'data-room="bedroom"' in svg

@@ -212,12 +212,12 @@ def test_a_huge_png_is_refused_from_its_header_with_bounded_memory(tmp_path):
     out = io.BytesIO()
     Image.new("L", (10_000, 10_000), 255).save(out, "PNG")  # 10⁸ pixels in about 100 kB
     (tmp_path / "huge.png").write_bytes(out.getvalue())
-    script = (
-        "import resource, sys\n"
+    script = (  # VmHWM: the peak of this process alone (ru_maxrss would keep the parent's across exec)
+        "import sys\n"
         "from dusty_cli.maps.source import read_map\n"
         "from dusty_cli.maps.needs import MapError\n"
         "try:\n    read_map(sys.argv[1])\nexcept MapError as error:\n    print(error)\n"
-        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024)\n"
+        "print(next(int(l.split()[1]) for l in open('/proc/self/status') if l.startswith('VmHWM')) // 1024)\n"
     )
     done = subprocess.run(
         [sys.executable, "-c", script, str(tmp_path / "huge.png")], capture_output=True, text=True, check=True, cwd=ROOT
