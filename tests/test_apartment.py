@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 from conftest import APARTMENTS, neighbours
+from plans import building, grid, random_floorplan
 
 from dusty_cli.errors import ApartmentError
 from dusty_cli.model.apartment import load_apartment, parse_apartment
@@ -108,3 +109,233 @@ def test_warnings_name_eight_rooms_and_count_the_rest():
         "no dusty room can be reached from 's0', 's1', 's2', 's3', 's4', 's5', 's6', 's7' and 2 more; "
         "their routes say 'no path'",
     )
+
+
+# ----------------------------------------------------------------------------
+# Grid plans as a text map
+
+
+def test_a_text_map_names_its_cells_joins_neighbours_and_places_them():
+    apartment = parse_apartment("grid: |\n  ..#D\n  #...\n", source="map.yaml")
+    assert apartment.rooms == ("r1c1", "r1c2", "r1c4", "r2c2", "r2c3", "r2c4")
+    named = apartment.by_name
+    assert named.doors == (
+        ("r1c1", "r1c2"),
+        ("r1c2", "r2c2"),
+        ("r1c4", "r2c4"),
+        ("r2c2", "r2c3"),
+        ("r2c3", "r2c4"),
+    )
+    assert named.dusty == ("r1c4",)
+    assert named.positions["r1c4"] == (3.0, 0.0) and named.positions["r2c2"] == (1.0, 1.0)
+    assert apartment.warnings == ()
+
+
+def test_a_text_map_takes_dusty_rooms_by_name_and_other_keys_as_usual():
+    apartment = parse_apartment(
+        "name: hall\ngrid: |\n  ...\ndusty: [R1C3]\nstay: true\nslip: {r1c2: 0.5}\n", source="map.yaml"
+    )
+    assert apartment.name == "hall" and apartment.stay
+    assert apartment.by_name.dusty == ("r1c3",)
+    assert apartment.slip == (0.0, 0.5, 0.0)
+
+
+def test_a_walled_in_cell_is_a_room_without_doors():
+    apartment = parse_apartment("grid: |\n  .#D\n  ###\n  ..#\n", source="map.yaml")
+    assert apartment.rooms == ("r1c1", "r1c3", "r3c1", "r3c2")
+    assert apartment.warnings == (
+        "'r1c1', 'r1c3' have no door; add doors or remove the room",
+        "no dusty room can be reached from 'r3c1', 'r3c2'; their routes say 'no path'",
+    )
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (
+            "grid: |\n  ..#D\n  ..x.\n",
+            "map.yaml:3:5: the character 'x' is not a cell of 'grid'; use '.' for floor, '#' for a wall, "
+            "'D' for a dusty room",
+        ),
+        (
+            "grid: |\n    ..D\n    . .\n",
+            "map.yaml:3:6: the character ' ' is not a cell of 'grid'; use '.' for floor, '#' for a wall, "
+            "'D' for a dusty room",
+        ),
+        (
+            "grid: |\n  ..#D\n  ...\n",
+            "map.yaml:3:6: row 2 of 'grid' has 3 cells and row 1 has 4; give every row the same number of "
+            "characters ('#' for a wall)",
+        ),
+        (
+            "grid: |\n  ..D\n  .....\n",
+            "map.yaml:3:6: row 2 of 'grid' has 5 cells and row 1 has 3; give every row the same number of "
+            "characters ('#' for a wall)",
+        ),
+        (
+            "grid: |\n  ..D\n\n  ...\n",
+            "map.yaml:3:1: row 2 of 'grid' is empty; write one row of cells per line, every row as wide "
+            "('.' for floor, '#' for a wall, 'D' for a dusty room)",
+        ),
+        (
+            "rooms: [a]\ngrid: |\n  ..D\n",
+            "map.yaml:2:1: 'grid' and 'rooms' cannot both be given; a grid's cells are its rooms, so remove one of them",
+        ),
+        (
+            "grid: |\n  ..D\ndoors: []\n",
+            "map.yaml:3:1: 'grid' and 'doors' cannot both be given; a grid's doors join the cells side by side, "
+            "so remove one of them",
+        ),
+        (
+            "grid: |\n  ..D\npositions: {}\n",
+            "map.yaml:3:1: 'grid' and 'positions' cannot both be given; a grid places each room at its row and "
+            "column, so remove 'positions'",
+        ),
+        (
+            "grid: |\n  ..#.\n",
+            "map.yaml:1:7: 'grid' marks no dusty room; mark at least one cell 'D' (or list rooms under 'dusty')",
+        ),
+        ("grid: |\n  ###\n", "map.yaml:2:3: every cell of 'grid' is a wall; mark the rooms with '.' (or 'D' for dust)"),
+        (
+            "grid: ..D\n",
+            "map.yaml:1:7: 'grid' must be a block of rows after 'grid: |', one character per cell ('.' for floor, "
+            "'#' for a wall, 'D' for a dusty room), not '..D'",
+        ),
+        (
+            "grid: |\n  ..D\ndusty: [r1c3]\n",
+            "map.yaml:3:9: 'r1c3' is marked 'D' in 'grid' and listed under 'dusty'; give it once",
+        ),
+        ("grid: |\n  ..D\ndusty: [r2c1]\n", "map.yaml:3:9: unknown room 'r2c1' in 'dusty'; "),
+    ],
+)
+def test_a_bad_text_map_is_refused_at_its_place(text, message):
+    with pytest.raises(ApartmentError) as caught:
+        parse_apartment(text, source="map.yaml")
+    assert str(caught.value).startswith(message)
+    if message.endswith("; "):
+        return
+    assert str(caught.value) == message
+
+
+def test_a_text_map_of_many_rooms_is_read_without_one_event_per_room(monkeypatch):
+    from dusty_cli.reading.yamlread import EventReader
+
+    events = 0
+    original = EventReader.next
+
+    def counting(self):
+        nonlocal events
+        events += 1
+        return original(self)
+
+    monkeypatch.setattr(EventReader, "next", counting)
+    rows = "\n".join("  " + "." * 300 for _ in range(200))
+    apartment = parse_apartment(f"grid: |\n{rows}\ndusty: [r200c300]\n", source="big.yaml")
+    assert len(apartment.rooms) == 60_000 and len(apartment.doors) == 200 * 299 + 300 * 199
+    assert events < 20
+
+
+def test_the_init_template_loads_and_so_do_its_commented_options():
+    from dusty_cli.model.template import template
+
+    text = template("apartment.yaml")
+    plain = parse_apartment(text, source="apartment.yaml")
+    assert plain.positions is None and plain.slip == 0.0
+    lines = text.splitlines()
+    block = [i for i, line in enumerate(lines) if line.startswith(("# slip:", "# positions:", "#   "))]
+    assert len(block) == 1 + 6 + 2  # slip, positions with its five rooms, the grid's two rows
+    rows = ("#   ...#", "#   .#.D")  # the grid's, left out here: a grid replaces rooms, doors and positions
+    uncommented = [
+        line[2:] if line.startswith(("# slip:", "# positions:", "#   ")) else line for line in lines if line not in rows
+    ]
+    options = "\n".join(uncommented) + "\n"
+    full = parse_apartment(options, source="apartment.yaml")
+    assert full.slip == 0.1 and full.by_name.positions["living room"] == (1.0, 1.0)
+    body = [line for line in lines if not line.startswith("#") and line.strip()]
+    keep = [line for line in body if line.startswith(("name:", "stay:", "training:", "  "))]
+    as_grid = parse_apartment("\n".join(keep) + "\ngrid: |\n  ...#\n  .#.D\n", source="apartment.yaml")
+    assert len(as_grid.rooms) == 6 and as_grid.by_name.dusty == ("r2c4",)
+    assert "# grid: |\n#   ...#\n#   .#.D\n" in text
+
+
+# ----------------------------------------------------------------------------
+# Long lists of one item per line, read by patterns (model/line_lists.py): the same apartment, the same errors
+
+
+def both_ways(text: str, monkeypatch):
+    """(the result or message with the short way, the same without it)."""
+    from dusty_cli.model import line_lists
+
+    def outcome():
+        try:
+            apartment = parse_apartment(text, source="lists.yaml")
+        except ApartmentError as error:
+            return str(error)
+        fields = ("rooms", "doors", "dusty", "positions", "warnings", "name", "stay", "slip", "training")
+        return {name: getattr(apartment, name) for name in fields}
+
+    short = outcome()
+    with monkeypatch.context() as patched:
+        patched.setattr(line_lists, "prescan", lambda text: (text, {}))
+        usual = outcome()
+    return short, usual
+
+
+LISTS = "rooms:\n  - a\n  - b b\n  - C\ndoors:\n  - [a, b b]\n  - [c, a]\npositions:\n  a: [0, 0]\n  b b: [1, 0]\n  C: [0, 1.5]\ndusty: [a]\n"
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        LISTS,
+        LISTS.replace("dusty: [a]\n", "dusty: [a]\nstay: true\n# the end\n"),
+        "doors:\n  - [a, b]\nrooms:\n  - a\n  - b\ndusty: [b]\n",  # doors before rooms
+        LISTS.replace("  - [c, a]\n", "  - [c, a]\n# a comment\n  - [b b, c]\n"),  # a comment in the list
+        LISTS.replace("  - [c, a]\n", "  - [c, a]\n- [b b, c]\n"),  # an item at column 0
+        LISTS.replace("  - C\n", "  - C\n  - a\n"),  # a room twice
+        LISTS.replace("  - [c, a]\n", "  - [c, a]\n  - [a, b b]\n"),  # a door twice
+        LISTS.replace("  - [c, a]\n", "  - [c, x]\n"),  # an unknown room
+        LISTS.replace("  - [c, a]\n", "  - [c, c]\n"),  # a door to itself
+        LISTS.replace("C: [0, 1.5]", "C: [0, 9999999999999999]"),  # beyond 1e12
+        LISTS.replace("C: [0, 1.5]", "C: [1, 0]"),  # on the same point
+        LISTS.replace("C: [0, 1.5]", "C: [0, 0.0000000001]"),  # too close
+        LISTS.replace("  C: [0, 1.5]\n", ""),  # a room without a position
+        LISTS.replace("dusty: [a]\n", "dusty: [a]\nrooms:\n  - z\n"),  # a key twice
+        'name: "two\nrooms:\n  - x\n"\nrooms:\n  - a\ndoors: []\ndusty: [a]\n',  # 'rooms:' inside a quoted name
+        "dusty: [a,\nrooms:\n  - b\n]\nrooms:\n  - a\ndoors: []\n",  # 'rooms:' inside a flow list
+        LISTS.replace("rooms:\n", "rooms: \n"),
+        LISTS.replace("  - [c, a]\n", "  - [c, a]\n   - [b b, c]\n"),  # another indentation
+        LISTS.replace("dusty: [a]\n", "dusty: [a]\n---\nrooms: []\n"),  # a second document
+        LISTS.replace("  - b b\n", "  - b b\n  - yes\n  - 12\n  - null\n"),  # YAML words stay names
+        LISTS + "positions:\n  a: [0, 0]\n",
+    ],
+)
+def test_the_short_way_reads_the_same_apartment_and_says_the_same_errors(text, monkeypatch):
+    short, usual = both_ways(text, monkeypatch)
+    assert short == usual
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        grid(7, 5, seed=1, dusty=3),
+        building(3, 4, dusty=2),
+        random_floorplan(60, 20, seed=4),
+    ],
+)
+def test_generated_files_take_the_short_way_with_the_same_result(text, monkeypatch):
+    from dusty_cli.reading.yamlread import EventReader
+
+    short, usual = both_ways(text, monkeypatch)
+    assert short == usual and isinstance(short, dict) and short["positions"] is not None
+    events = 0
+    original = EventReader.next
+
+    def counting(self):
+        nonlocal events
+        events += 1
+        return original(self)
+
+    monkeypatch.setattr(EventReader, "next", counting)
+    parse_apartment(text, source="lists.yaml")
+    assert events < 40  # rooms, doors and positions took no event per item

@@ -69,7 +69,9 @@ def test_the_episode_player_holds_the_traces_steps():
 def test_seeds_draws_every_run_and_the_median():
     result, html = made(SEVEN, {"episodes": 300}, seeds=4)
     assert result.seeds is not None and len(result.curves) == 4
-    assert html.count('class="run"') >= 4 or "median" in html
+    assert [f'data-name="run {i}"' in html for i in range(1, 6)] == [True] * 4 + [False]
+    assert 'data-name="median"' in html and "each of 4 runs" in html
+    assert "--seeds 4" in html and "of 4 runs optimal from every room" in html
 
 
 def test_the_command_line_reproduces_the_settings():
@@ -107,3 +109,16 @@ def test_above_the_room_limit_the_page_keeps_drawing_curve_and_verdict():
     bigger = made(grid(60, 50), {"episodes": 200})[1]
     per_room = (len(bigger.encode()) - len(html.encode())) / (60 * 50 - len(apartment.rooms))
     assert per_room < 40 and len(html.encode()) - len(apartment.rooms) * per_room < 100_000
+
+
+def chain(n):
+    rooms = [f"r{i}" for i in range(n)]
+    doors = ", ".join(f"[r{i}, r{i + 1}]" for i in range(n - 1))
+    return parse_apartment(f"rooms: [{', '.join(rooms)}]\ndoors: [{doors}]\ndusty: [r{n - 1}]\n", source="chain.yaml")
+
+
+def test_an_apartment_that_cannot_be_drawn_still_gets_its_page():
+    result, html = made(chain(600), {"episodes": 50})
+    assert result.scene is None and "give every room a position" in (result.no_drawing or "")
+    assert 'id="no-drawing"' in html and 'id="episodes"' in html and 'id="q-table"' in html
+    assert embedded(html)["centers"] is None

@@ -75,7 +75,7 @@ def import_command(
         float,
         typer.Option("--door-width", metavar="M", help="Rooms share a door where they touch along this many metres."),
     ] = 0.6,
-    as_json: json_option("Print what the import found as JSON (rooms, areas, doors, pixels).") = False,  # type: ignore[valid-type]
+    as_json: Annotated[bool, json_option("Print what the import found as JSON (rooms, areas, doors, pixels).")] = False,
 ) -> None:
     """Import MAP as an apartment: rooms, doors, positions, the dust, and the map to draw the real shapes.
 
