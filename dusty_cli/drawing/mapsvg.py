@@ -7,14 +7,16 @@ at a point well inside it; the walls are one dark ``<path>`` over the rooms.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
+from xml.sax.saxutils import escape
 
+from dusty_cli.drawing.numbers import number_text as number
 from dusty_cli.run.scene import DUST, INK, WALL, Scene, value_text
 
 ROOM_EDGE = "#ffffff"
 
 
-def rings_path(rings: Sequence[Sequence[tuple[float, float]]], number: Callable[[float], str]) -> str:
+def rings_path(rings: Sequence[Sequence[tuple[float, float]]]) -> str:
     """The ``d`` of a path of closed rings: ``M x y L x y … Z`` for each."""
     parts = []
     for ring in rings:
@@ -23,9 +25,18 @@ def rings_path(rings: Sequence[Sequence[tuple[float, float]]], number: Callable[
     return " ".join(parts)
 
 
-def map_rooms(
-    scene: Scene, number: Callable[[float], str], text: Callable[[str], str], attribute: Callable[[str], str]
-) -> list[str]:
+def text(value: str) -> str:
+    """``value`` as SVG character data."""
+    return escape(value)
+
+
+def attribute(value: str) -> str:
+    """``value`` as a quoted SVG attribute."""
+    return '"' + escape(value, {'"': "&quot;"}) + '"'
+
+
+def map_rooms(scene: Scene) -> list[str]:
+    """One ``<g class="room">`` per room: its title, its real shape as one path, its name and value."""
     lines = []
     for room, rings, (ax, ay) in zip(scene.rooms, scene.outlines, scene.anchors):
         kind = "room dusty" if room.dusty else "room"
@@ -34,7 +45,7 @@ def map_rooms(
         about = value_text(room.value) + (", dusty" if room.dusty else "")
         lines.append(f"<title>{text(room.name)}: {text(about)}</title>")
         lines.append(
-            f'<path d="{rings_path(rings, number)}" fill="{room.fill}" fill-rule="evenodd" stroke="{stroke}" '
+            f'<path d="{rings_path(rings)}" fill="{room.fill}" fill-rule="evenodd" stroke="{stroke}" '
             f'stroke-width="{number(room.stroke_width)}" stroke-linejoin="round"/>'
         )
         if room.label:
@@ -50,7 +61,8 @@ def map_rooms(
     return lines
 
 
-def map_walls(scene: Scene, number: Callable[[float], str]) -> list[str]:
+def map_walls(scene: Scene) -> list[str]:
+    """The walls of the map as one dark path of rings (none for a map without walls)."""
     if not scene.walls:
         return []
-    return [f'<path d="{rings_path(scene.walls, number)}" fill="{WALL}" fill-rule="evenodd" stroke="none"/>']
+    return [f'<path d="{rings_path(scene.walls)}" fill="{WALL}" fill-rule="evenodd" stroke="none"/>']

@@ -17,6 +17,7 @@ from __future__ import annotations
 from xml.sax.saxutils import escape
 
 from dusty_cli.drawing.mapsvg import map_rooms, map_walls
+from dusty_cli.drawing.numbers import number_text as _n
 from dusty_cli.run.scene import DOOR, DUST, INK, MOVE, WALL, Scene, value_text
 
 FONT_FAMILY = "DejaVu Sans, Verdana, Arial, sans-serif"
@@ -56,7 +57,7 @@ def scene_svg(scene: Scene) -> str:
     layers = {"doors": _doors(scene), "moves": _moves(scene), "rooms": _rooms(scene)}
     order = ("doors", "moves", "rooms") if scene.kind == "plan" else ("rooms", "doors", "moves")
     if scene.kind == "map":  # real shapes: the walls over the rooms, then doors and moves (see mapsvg)
-        layers = {**layers, "rooms": map_rooms(scene, _n, _t, _a), "walls": map_walls(scene, _n)}
+        layers = {**layers, "rooms": map_rooms(scene), "walls": map_walls(scene)}
         order = ("rooms", "walls", "doors", "moves")
     for name in order:
         out.append(f'<g class="{name}">')
@@ -137,12 +138,6 @@ def _moves(scene: Scene) -> list[str]:
             f"<title>{_t(names[move.a])} → {_t(names[move.b])}</title>{shape}</g>"
         )
     return lines
-
-
-def _n(value: float) -> str:
-    """A number as SVG text: at most 2 decimals, no trailing zeros, never '-0'."""
-    text = f"{value:.2f}".rstrip("0").rstrip(".")
-    return "0" if text in ("-0", "") else text
 
 
 def _t(text: str) -> str:
