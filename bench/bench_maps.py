@@ -1,13 +1,13 @@
 """The maps section of bench/bench.py: how well rooms are found in a robot's map, and how fast imports are.
 
 Run by ``bench.py`` (``--skip maps`` leaves it out), or alone: ``python bench/bench_maps.py [--quick]``.
-The shared maps are ``../shared/maps`` beside the repository (or ``DUSTY_MAPS``).
+The maps are the real ones in ``tests/maps`` (or those in ``DUSTY_MAPS``).
 
 - **Finding rooms**: for every segmented map, its segments are joined into one floor, rooms are
   found in it, and each original room is matched to the found room overlapping it most: the
   area-weighted mean intersection-over-union, per map and over all of them.
-- **Import speed**: rooms mode on every shared map and on a synthetic 100 m² flat at 5 cm (about
-  40,000 free pixels); cells mode at 0.05 m on the largest shared map and on a synthetic
+- **Import speed**: rooms mode on every real map and on a synthetic 100 m² flat at 5 cm (about
+  40,000 free pixels); cells mode at 0.05 m on the largest real map and on a synthetic
   2000 x 2000-pixel floor (1 cm pixels, about 10^5 squares), with the file's size, loading it and
   training on it.
 """
@@ -24,7 +24,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-MAPS = Path(os.environ.get("DUSTY_MAPS") or ROOT.parent / "shared" / "maps")
+MAPS = Path(os.environ.get("DUSTY_MAPS") or ROOT / "tests" / "maps")
 
 
 def maps_section(repeats: int, quick: bool, smoke: bool = False) -> list[str]:
@@ -35,7 +35,7 @@ def maps_section(repeats: int, quick: bool, smoke: bool = False) -> list[str]:
     except ImportError:
         return [*lines, "skipped: the maps extra is not installed (pip install 'dusty[maps]')"]
     if not MAPS.is_dir():
-        return [*lines, f"skipped: no shared maps at {MAPS}"]
+        return [*lines, f"skipped: no maps at {MAPS}"]
     lines += segmentation_quality()
     if smoke:
         return lines

@@ -1,7 +1,7 @@
 """dusty import end to end: the command, --dust-at in each format's coordinates, names, cells, show, draw.
 
-Small maps are made here (a Valetudo JSON, a ROS YAML with its PGM, plain images); the real shared
-maps are used where the test says so and skipped without them.
+Small maps are made here (a Valetudo JSON, a ROS YAML with its PGM, plain images); the real maps of
+``tests/maps`` (or ``DUSTY_MAPS``) are used where the test says so.
 """
 
 from __future__ import annotations
@@ -24,9 +24,9 @@ from dusty_cli.model.apartment import load_apartment
 from dusty_cli.run.importmap import import_map
 from dusty_cli.text.importmap import import_json
 
-MAPS = Path(os.environ.get("DUSTY_MAPS") or ROOT.parent / "shared" / "maps")
+MAPS = Path(os.environ.get("DUSTY_MAPS") or ROOT / "tests" / "maps")
 Z10 = MAPS / "valetudo" / "z10_1056_paths.json"
-needs_maps = pytest.mark.skipif(not Z10.is_file(), reason=f"the shared maps are not at {MAPS}")
+needs_maps = pytest.mark.skipif(not Z10.is_file(), reason=f"no maps at {MAPS}")
 
 
 def two_rooms(width: int = 80, height: int = 40, door: int = 16) -> list[list[bool]]:

@@ -1,9 +1,9 @@
-"""dusty import on real maps: every map of ../shared/maps in both modes, checked against the map's own pixels.
+"""dusty import on real maps: every map of tests/maps in both modes, checked against the map's own pixels.
 
 The expectations are computed here from the map files themselves (plain JSON and PGM reading, a
-flood fill, counting touching pixel edges), not with dusty's maps package. The maps are found
-beside the repository (``../shared/maps``, as in CI) or where ``DUSTY_MAPS`` points; without them,
-or without the maps extra, these tests skip.
+flood fill, counting touching pixel edges), not with dusty's maps package. The maps are the copies
+in ``tests/maps`` (see its README for their sources and licence), or those where ``DUSTY_MAPS``
+points; without the maps extra these tests skip.
 """
 
 from __future__ import annotations
@@ -23,9 +23,9 @@ from dusty_cli.model.apartment import load_apartment
 from dusty_cli.run.importmap import import_map
 from dusty_cli.text.importmap import import_json
 
-MAPS = Path(os.environ.get("DUSTY_MAPS") or Path(__file__).resolve().parents[2] / "shared" / "maps")
+MAPS = Path(os.environ.get("DUSTY_MAPS") or Path(__file__).resolve().parent / "maps")
 if not MAPS.is_dir():
-    pytest.skip(f"the shared maps are not at {MAPS}", allow_module_level=True)
+    pytest.skip(f"no maps at {MAPS}", allow_module_level=True)
 
 VALETUDO = sorted((MAPS / "valetudo").glob("*.json"))
 ROS = sorted(MAPS.glob("ros/*/*.yaml"))
