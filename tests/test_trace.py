@@ -151,9 +151,9 @@ def test_the_loop_says_which_move_it_chose_and_made():
     state = loop.new_state()
     stream = [forced_pick(0, 2)] + [0] * 5
     plan = ([1.0], [1.0], 0.5, 10, loop.Q_LEARNING, [])
-    assert loop.run(graph, table, stream, state, plan) == 0 and state[loop.MOVE] == -1
+    assert loop.learn(graph, table, stream, state, plan) == 0 and state[loop.MOVE] == -1
     state[loop.POS] = 0
-    assert loop.run(graph, table, [0] * 6, state, plan) == 1
+    assert loop.learn(graph, table, [0] * 6, state, plan) == 1
     assert (state[loop.MOVE], state[loop.TAKEN]) == (0, 0)
 
 
