@@ -24,6 +24,7 @@ from types import MappingProxyType
 from typing import Any
 
 from dusty_cli.errors import ApartmentError
+from dusty_cli.maps.reference import MapReference
 from dusty_cli.model.limits import MAX_DOORS, MAX_ROOMS
 from dusty_cli.model.rewards import Rewards
 from dusty_cli.names import printable
@@ -71,6 +72,8 @@ class Apartment:
     path: str | None = None
     """The file's absolute path when it was read from a regular file (None from a pipe or a device)."""
     warnings: tuple[str, ...] = ()
+    map: MapReference | None = None
+    """The map the apartment was imported from (``dusty import``), or None."""
 
     @cached_property
     def rewards(self) -> Rewards:

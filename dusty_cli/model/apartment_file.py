@@ -21,6 +21,7 @@ from dusty_cli.model.apartment_rooms import quoted_names
 from dusty_cli.model.graph import labels
 from dusty_cli.model.grid import CELLS_SAID, GridRooms, grid_rooms
 from dusty_cli.model.line_lists import Listed, Retry, door_arrays, positions_of, take_rooms
+from dusty_cli.model.mapkey import MapSection, map_reference
 from dusty_cli.model.positions import PositionsReader
 from dusty_cli.model.settings import SETTING_NAMES, check_setting, describe, maximum, upper_bound
 from dusty_cli.reading.yamlread import (
@@ -38,7 +39,7 @@ from dusty_cli.reading.yamlread import (
     shown,
 )
 
-TOP_KEYS = ("name", "rooms", "doors", "dusty", "stay", "slip", "training", "positions", "grid")
+TOP_KEYS = ("name", "rooms", "doors", "dusty", "stay", "slip", "training", "positions", "grid", "map")
 """The keys of an apartment file."""
 REQUIRED_KEYS = ("rooms", "doors", "dusty")
 """The keys every apartment file has, unless it has a ``grid`` (which stands for all three)."""
@@ -55,7 +56,7 @@ _HOW_TO = {
 }
 
 
-class ApartmentReader(PositionsReader[Apartment]):
+class ApartmentReader(MapSection, PositionsReader[Apartment]):
     """Turns the parser's event stream into an Apartment, checking each value as it arrives.
 
     Nothing is built for what the format cannot hold: a list where a name belongs, a
@@ -153,6 +154,7 @@ class ApartmentReader(PositionsReader[Apartment]):
             digest=self.digest,
             path=self.path,
             warnings=tuple(reachability_warnings(rooms, np.stack([door_a, door_b], axis=1), dusty)),
+            map=map_reference(top["map"][1], self.source, self.fail) if "map" in top else None,
         )
 
     # --- grid

@@ -28,9 +28,6 @@ from dusty_cli.reading.outputs import Output, write_outputs
 from dusty_cli.run.common import ProgressFactory, apartment_of, settings_for, spawned
 from dusty_cli.run.sweeping import references
 
-# ----------------------------------------------------------------------------
-# train
-
 
 @dataclass(frozen=True)
 class Advice:
