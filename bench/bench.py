@@ -1169,7 +1169,7 @@ def main() -> None:
         "--skip",
         action="append",
         default=[],
-        choices=["side", "long", "sweep", "startup", "draw", "engines", "commands", "exact", "seeds", "converge"],
+        choices=["side", "long", "sweep", "startup", "draw", "engines", "commands", "exact", "seeds", "converge", "maps"],
         help="leave a part out (repeatable)",
     )
     parser.add_argument("--child", nargs=2, metavar=("PATH", "EPISODES"), help=argparse.SUPPRESS)
@@ -1227,6 +1227,10 @@ def main() -> None:
         print("\n".join(scale.seeds_on_two_cores(run_measured, dusty_command(), 30 if args.quick else 100)), flush=True)
     if "converge" not in args.skip:
         print("\n".join(scale.until_converged(run_measured, dusty_command(), 30 if args.quick else 316)), flush=True)
+    if "maps" not in args.skip:  # bench_maps.py: finding rooms in real maps, import speed
+        from bench_maps import maps_section
+
+        print("\n".join(maps_section(max(1, min(repeats, 3)), args.quick, smoke=args.smoke)), flush=True)
     if "engines" not in args.skip:
         with tempfile.TemporaryDirectory(prefix="dusty-bench-sweep-") as folder:
             smaller = {"tiny_runs": 256, "memory_runs": (500, 4_000)} if args.quick else {}

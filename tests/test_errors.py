@@ -145,13 +145,13 @@ APARTMENT_CASES = [
         "unknown-key",
         "rooms: [hallway, kitchen]\ndoor: []\ndusty: [kitchen]\n",
         "flat.yaml:2:1: unknown key 'door' in the apartment file; did you mean 'doors'? (the keys are 'name', "
-        "'rooms', 'doors', 'dusty', 'stay', 'slip', 'training', 'positions', 'grid')",
+        "'rooms', 'doors', 'dusty', 'stay', 'slip', 'training', 'positions', 'grid', 'map')",
     ),
     (
         "unknown-key-unlike-any",
         "rooms: [hallway, kitchen]\ndoors: []\ndusty: [kitchen]\nwindows: 3\n",
         "flat.yaml:4:1: unknown key 'windows' in the apartment file; the keys are 'name', 'rooms', 'doors', 'dusty', "
-        "'stay', 'slip', 'training', 'positions', 'grid'",
+        "'stay', 'slip', 'training', 'positions', 'grid', 'map'",
     ),
     (
         "unknown-training-key",
@@ -1214,9 +1214,9 @@ def test_out_may_not_overwrite_the_apartment_file(runner, workdir):
     shutil.copy(APARTMENTS / "five_rooms.yaml", workdir / "flat.yaml")
     before = (workdir / "flat.yaml").read_bytes()
     result = runner.invoke(app, ["train", "flat.yaml", "--episodes", "5", "--out", "./flat.yaml"])
-    assert result.exit_code == 1
+    assert result.exit_code == 2
     assert result.stderr == (
-        "dusty: error: flat.yaml: is the apartment file itself, not a place for the policy; choose another --out\n"
+        "dusty: error: --out flat.yaml: is the apartment file itself; choose another name for the policy\n"
     )
     assert (workdir / "flat.yaml").read_bytes() == before
 
@@ -1870,7 +1870,7 @@ def test_millions_of_tiny_nodes_at_the_size_limit_cost_little_memory(tmp_path):
     [
         (["generate", "grid", "2", "2", "--out", "out.yaml"], "the apartment file", "check the path"),
         (["init", "out.yaml"], "the file", "check the path"),
-        (["draw", "flat.yaml", "--out", "out.svg"], "the drawing", "choose another place"),
+        (["draw", "flat.yaml", "--out", "out.svg"], "the drawing", "choose another place with --out"),
         (["train", "flat.yaml", "--no-save", "--plot", "out.svg"], "the chart", "choose another place with --plot"),
         (["train", "flat.yaml", "--out", "out.json"], "the policy", "choose another place with --out"),
     ],
@@ -1883,8 +1883,11 @@ def test_every_failed_write_says_why_in_the_same_words(runner, workdir, monkeypa
     def refused(path, *rest, **options):
         raise PermissionError(errno.EACCES, "Permission denied", str(path))
 
+    import dusty_cli.reading.outputs as outputs
+
     monkeypatch.setattr(files, "write_atomic", refused)
     monkeypatch.setattr(files, "write_new", refused)
+    monkeypatch.setattr(outputs, "stage", refused)  # a command's outputs written together (write_outputs)
     if args[0] == "train" and "--plot" not in args:
         import dusty_cli.learning.policy_file as policy_file
 

@@ -15,7 +15,20 @@ import typer
 
 from dusty_cli.cli.process import DustyGroup, no_click_file_checks, root_options
 
-COMMANDS = ("train", "trace", "solve", "route", "show", "init", "generate", "compare", "draw", "report", "sweep")
+COMMANDS = (
+    "train",
+    "trace",
+    "solve",
+    "route",
+    "show",
+    "init",
+    "generate",
+    "importmap",
+    "compare",
+    "draw",
+    "report",
+    "sweep",
+)
 """The command modules of this package, each with ``register(app)``, in the order ``dusty --help`` lists them
 (click lists a group of commands, like ``generate``, after the commands)."""
 
