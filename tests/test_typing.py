@@ -78,7 +78,15 @@ def assert_script_errors(errors: list[tuple[str, int, str]]) -> None:
         assert line == expected_line and message.startswith(start), found
 
 
-EXTRAS = {"numba": "fast", "matplotlib": "png", "gymnasium": "gym", "distributed": "dask"}
+EXTRAS = {
+    "numba": "fast",
+    "matplotlib": "png",
+    "gymnasium": "gym",
+    "distributed": "dask",
+    "scipy": "maps",
+    "skimage": "maps",
+    "PIL": "maps",
+}
 """The modules of the extras that parts of the package import, and the extra that brings each."""
 
 

@@ -281,7 +281,7 @@ def _paint_fills(axes: Any, fills: list[_Fill], rgba: _Colours, depth: int) -> N
 
     for shape in fills:
         vertices: list[Point] = []
-        codes: list[int] = []
+        codes: list[np.uint8] = []
         for ring in shape.rings:
             vertices.extend([*ring, ring[0]])
             codes.extend([MplPath.MOVETO] + [MplPath.LINETO] * (len(ring) - 1) + [MplPath.CLOSEPOLY])

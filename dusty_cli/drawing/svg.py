@@ -55,7 +55,7 @@ def scene_svg(scene: Scene) -> str:
     )
     out.append("</g>")
     layers = {"doors": _doors(scene), "moves": _moves(scene), "rooms": _rooms(scene)}
-    order = ("doors", "moves", "rooms") if scene.kind == "plan" else ("rooms", "doors", "moves")
+    order: tuple[str, ...] = ("doors", "moves", "rooms") if scene.kind == "plan" else ("rooms", "doors", "moves")
     if scene.kind == "map":  # real shapes: the walls over the rooms, then doors and moves (see mapsvg)
         layers = {**layers, "rooms": map_rooms(scene), "walls": map_walls(scene)}
         order = ("rooms", "walls", "doors", "moves")

@@ -19,6 +19,7 @@ import yaml
 from dusty_cli.errors import DustyError
 from dusty_cli.maps.reference import MAP_KEYS, MAP_MODES, MapReference
 from dusty_cli.names import suggestion
+from dusty_cli.reading.yamlread import EventReader
 
 _DECIMAL = re.compile(r"[0-9]+(?:\.[0-9]*)?(?:[eE][-+]?[0-9]+)?|\.[0-9]+(?:[eE][-+]?[0-9]+)?")
 
@@ -86,10 +87,11 @@ class MapSection:
     """Mixed into the apartment reader: ``read_map`` reads the ``map:`` section as it streams by."""
 
     def read_map(self, event: yaml.Event) -> yaml.Node:
+        assert isinstance(self, EventReader)
         return read_map_section(self, event)
 
 
-def read_map_section(reader: Any, event: yaml.Event) -> yaml.Node:
+def read_map_section(reader: EventReader[Any], event: yaml.Event) -> yaml.Node:
     """A scalar, or a mapping of at most ``len(MAP_KEYS)`` scalar keys and values; anything else is refused at
     its first event. ``reader`` is the apartment reader (its ``next``, ``scalar``, ``stub``, ``skip``, ``fail``)."""
     if isinstance(event, yaml.ScalarEvent):

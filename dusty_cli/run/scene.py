@@ -162,7 +162,7 @@ def build_scene(apartment: Apartment, policy: Policy, values_from: str) -> Scene
     best = [() if room in dusty else through_doors(doors, room, policy.best_moves(room)) for room in range(n)]
     cells = grid_cells(apartment.positions, apartment.doors) if apartment.positions else None
     title = f"{apartment.name}: values from {values_from}"
-    if cells is None and getattr(apartment, "map", None) is not None and apartment.map.mode == "rooms":
+    if cells is None and apartment.map is not None and apartment.map.mode == "rooms":
         from dusty_cli.run.mapscene import map_scene  # the real shapes, from the map the apartment was imported from
 
         legend = _legend(title, span, dusty_width=3.0)
