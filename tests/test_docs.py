@@ -160,10 +160,36 @@ def test_every_flag_is_in_its_commands_section():
     assert missing == []
 
 
-def test_every_module_is_in_the_code_layout():
+def layout_tree(layout: str) -> set[str]:
+    """The paths the code layout's tree lists, relative to dusty_cli/ (folders end in '/')."""
+    block = re.search(r"^```text\ndusty_cli/\n(.*?)^```", layout, re.S | re.M)
+    assert block is not None, "the code layout has no tree of dusty_cli/"
+    listed, folder = set(), ""
+    for line in block.group(1).splitlines():
+        entry = re.match(r"^((?:[│ ]   )*)[├└]── (\S+)", line)
+        assert entry is not None, f"not a line of the tree: {line!r}"
+        depth, name = len(entry.group(1)) // 4, entry.group(2)
+        if depth == 0:
+            folder = name if name.endswith("/") else ""
+            listed.add(name)
+        else:
+            assert depth == 1 and folder, f"nested too deep or outside a folder: {line!r}"
+            listed.add(folder + name)
+    return listed
+
+
+def test_the_code_layout_lists_every_module_and_nothing_else():
     layout = section((ROOT / "docs" / "development.md").read_text(encoding="utf-8"), "Code layout")
-    modules = sorted(p.name for p in (ROOT / "dusty_cli").glob("*.py") if p.name != "__init__.py")
-    assert [name for name in modules if f"`{name}`" not in layout] == []
+    package = ROOT / "dusty_cli"
+    modules = {p.relative_to(package).as_posix() for p in package.rglob("*.py") if "__pycache__" not in p.parts}
+    folders = {
+        f"{p.relative_to(package).as_posix()}/" for p in package.rglob("*") if p.is_dir() and p.name != "__pycache__"
+    }
+    # Every module and top-level folder is listed; a folder's __init__.py may be left to the folder's line.
+    wanted = {m for m in modules if "/" not in m or not m.endswith("/__init__.py")}
+    wanted |= {f for f in folders if f.count("/") == 1}
+    listed = layout_tree(layout)
+    assert sorted(wanted - listed) == [] and sorted(listed - modules - folders) == []
 
 
 def yaml_blocks(path: Path) -> list[str]:
