@@ -30,7 +30,7 @@ from dusty_cli.errors import UsageError
 from dusty_cli.learning.solver import slip_per_room
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.settings import DEFAULTS
-from dusty_cli.names import listing, room_index
+from dusty_cli.names import listing, plural, room_index
 
 ENV_ID = "dusty/Apartment-v0"
 
@@ -266,7 +266,7 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
         assert self._room is not None
         rooms, room = self.rooms, self._room
         where = f"{rooms[room]} (dusty)" if self._dusty[room] else rooms[room]
-        moves = f"{self._steps} move{'s' * (self._steps != 1)}"
+        moves = plural(self._steps, "move")
         lines = [f"{self.apartment.name}: the robot is in the {where}, after {moves}"]
         if self._last is not None:
             before, reward = self._last

@@ -109,6 +109,12 @@ def suggestion(
     return " ".join(parts) if near is None else f"{parts[0]} ({'; '.join(parts[1:])})" if len(parts) > 1 else parts[0]
 
 
+def plural(count: int, noun: str, *, thousands: bool = False) -> str:
+    """'1 door', '2 doors' (with ``thousands``, '1,000 doors'): the one plural rule of every message."""
+    shown = f"{count:,}" if thousands else str(count)
+    return f"{shown} {noun}{'' if count == 1 else 's'}"
+
+
 def find_room(rooms: Sequence[str], query: str) -> int | None:
     """The index of the room called ``query`` (loosely), or None."""
     key = normalize_name(query)

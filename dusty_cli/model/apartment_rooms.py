@@ -14,7 +14,7 @@ import yaml
 
 from dusty_cli.errors import ApartmentError
 from dusty_cli.model.limits import MAX_DOORS, MAX_ROOMS
-from dusty_cli.names import describe_character, invisible, listing, nfc, normalize_name, suggestion
+from dusty_cli.names import describe_character, invisible, listing, nfc, normalize_name, plural, suggestion
 from dusty_cli.reading.yamlread import SPECIAL_WORDS, TAG, EventReader, kind, line, lines, shown
 
 T = TypeVar("T")
@@ -68,7 +68,7 @@ class RoomsReader(EventReader[T]):
             rooms = len(self.rooms)
             raise self.fail(
                 key,
-                f"this mapping has more keys than the {rooms:,} room{'s' * (rooms != 1)} listed above; "
+                f"this mapping has more keys than the {plural(rooms, 'room', thousands=True)} listed above; "
                 "give each room at most one",
             )
 
@@ -313,7 +313,7 @@ class DoorsReader(RoomsReader[T]):
             raise self.fail(
                 self.stub(door),
                 f"a door must be a pair of two room names, like [hallway, kitchen]; "
-                f"this one has {size} item{'s' * (size != 1)}",
+                f"this one has {plural(size, 'item')}",
             )
         if count > MAX_DOORS:
             raise self.fail(

@@ -23,6 +23,7 @@ import numpy as np
 
 from dusty_cli.errors import ApartmentError
 from dusty_cli.model.limits import MAX_ROOMS
+from dusty_cli.names import plural
 from dusty_cli.reading.yamlread import shown
 
 CELLS = {".": "floor", "#": "wall", "D": "dust"}
@@ -123,7 +124,7 @@ def _cells(body: str, place: Place) -> np.ndarray:
                 f"every row as wide ({CELLS_SAID})"
             )
         raise ApartmentError(
-            f"{place(row, min(length, width))}: row {row + 1} of 'grid' has {length:,} cell{'s' * (length != 1)}"
+            f"{place(row, min(length, width))}: row {row + 1} of 'grid' has {plural(length, 'cell', thousands=True)}"
             f" and row 1 has {width:,}; give every row the same number of characters ('#' for a wall)"
         )
     return np.append(data, np.uint8(ord("\n"))).reshape(len(starts), width + 1)[:, :width]

@@ -9,6 +9,7 @@ import yaml
 
 from dusty_cli.model.apartment_rooms import DoorsReader, quoted_names
 from dusty_cli.model.limits import MAX_ROOMS
+from dusty_cli.names import plural
 from dusty_cli.reading.yamlread import PLAIN_DECIMAL, SHORT_LIST, TAG, Surprise, kind, line, number, shown
 
 T = TypeVar("T")
@@ -136,7 +137,7 @@ class PositionsReader(DoorsReader[T]):
         """One room's ``[x, y]``: two finite numbers."""
         pair = value.value if isinstance(value, yaml.SequenceNode) else None
         if pair is None or len(pair) != 2:
-            said = f"a list of {len(pair)} item{'s' * (len(pair) != 1)}" if pair is not None else kind(value)
+            said = f"a list of {plural(len(pair), 'item')}" if pair is not None else kind(value)
             raise self.fail(value, f"the position of '{shown(name)}' must be [x, y], two numbers, not {said}")
         point = []
         for item in pair:

@@ -32,7 +32,7 @@ from dusty_cli.learning.solver import slip_per_room
 from dusty_cli.learning.trainer import Learning, schedule
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.settings import Settings
-from dusty_cli.names import listing, room_index
+from dusty_cli.names import listing, plural, room_index
 from dusty_cli.run.common import apartment_of, settings_for
 
 MAX_TRACE_EPISODES = 10_000
@@ -228,7 +228,7 @@ class Tracer:
                 if self.state[loop.ROOM] < 0:
                     where = self.apartment.rooms[rooms[index]]
                     why = f"--max-steps is {index}" if index == self.settings.max_steps else "it found dust"
-                    moves_made = f"{index} move{'' if index == 1 else 's'}"
+                    moves_made = plural(index, "move")
                     raise UsageError(
                         f"--walk: the episode ends in {where} after {moves_made} ({why}); end the walk there"
                     )

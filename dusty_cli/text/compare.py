@@ -14,7 +14,8 @@ from rich.console import Console
 from rich.table import Table
 
 from dusty_cli.model.settings import Learner
-from dusty_cli.text.lines import Line, plural
+from dusty_cli.names import plural
+from dusty_cli.text.lines import Line
 from dusty_cli.text.render import min_median_max
 from dusty_cli.text.summary import settings_text
 from dusty_cli.text.tables import column_blocks, print_matrix

@@ -1,4 +1,4 @@
-"""The small pieces of every text output: a safe line, plurals, numbers, warnings, table marks."""
+"""The small pieces of every text output: a safe line, numbers, warnings, table marks (plurals: ``names.plural``)."""
 
 from __future__ import annotations
 
@@ -21,11 +21,6 @@ def Line(text: str, style: str = "") -> Text:
 NO_DOOR = "·"
 BEST = "*"
 ARROW = " → "
-
-
-def plural(count: int, noun: str) -> str:
-    """'1 door', '2 doors'."""
-    return f"{count} {noun}{'' if count == 1 else 's'}"
 
 
 def number(value: float) -> str:

@@ -9,7 +9,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from dusty_cli.text.lines import plural
+from dusty_cli.names import plural
 
 if TYPE_CHECKING:
     from dusty_cli.learning.policy import Policy

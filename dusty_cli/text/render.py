@@ -20,9 +20,10 @@ from rich.text import Text
 from dusty_cli.learning.by_name import next_by_name, q_by_name, route_names
 from dusty_cli.learning.policy import DECIMALS, Policy, Route, summary_rooms
 from dusty_cli.learning.solver import Convergence
+from dusty_cli.names import plural
 from dusty_cli.reading.jsontext import json_text
 from dusty_cli.run.limits import ROUTES_JSON_ROOMS
-from dusty_cli.text.lines import ARROW, BEST, NO_DOOR, Line, number, plural
+from dusty_cli.text.lines import ARROW, BEST, NO_DOOR, Line, number
 from dusty_cli.text.summary import (
     advice_text,
     apartment_facts,

@@ -15,8 +15,9 @@ from dusty_cli.reading.jsontext import json_text
 if TYPE_CHECKING:
     from dusty_cli.model.apartment import Apartment
     from dusty_cli.run import ShowReport
+from dusty_cli.names import plural
 from dusty_cli.run.limits import MAX_MATRIX_ROOMS
-from dusty_cli.text.lines import Line, number, plural
+from dusty_cli.text.lines import Line, number
 from dusty_cli.text.render import TABLE_ROOMS
 from dusty_cli.text.summary import slip_text
 from dusty_cli.text.tables import matrix_tables, print_matrix

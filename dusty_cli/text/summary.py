@@ -6,8 +6,8 @@ import math
 from typing import TYPE_CHECKING
 
 from dusty_cli.learning.solver import Convergence
-from dusty_cli.names import listing
-from dusty_cli.text.lines import number, plural
+from dusty_cli.names import listing, plural
+from dusty_cli.text.lines import number
 
 if TYPE_CHECKING:
     from dusty_cli.model.apartment import Apartment

@@ -14,7 +14,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from dusty_cli.names import printable
+from dusty_cli.names import plural, printable
 from dusty_cli.sweeps import CombinationSummary, SweepPlan, SweepReport
 from dusty_cli.text.tables import column_blocks, print_matrix
 
@@ -36,12 +36,11 @@ def plan_text(report: SweepReport) -> str:
     plan = report.plan
     apartments, combinations = len(plan.apartments), len(plan.combinations)
     text = (
-        f"Sweep {plan.source}: {apartments} apartment{'s' * (apartments != 1)} x {combinations} "
-        f"combination{'s' * (combinations != 1)} x {plan.seeds} seed{'s' * (plan.seeds != 1)} = {plan.runs} "
-        f"run{'s' * (plan.runs != 1)}"
+        f"Sweep {plan.source}: {plural(apartments, 'apartment')} x {plural(combinations, 'combination')} "
+        f"x {plural(plan.seeds, 'seed')} = {plural(plan.runs, 'run')}"
     )
     if plan.duplicates:
-        text += f" ({plan.duplicates} apartment{'s' * (plan.duplicates != 1)} listed twice, run once)"
+        text += f" ({plural(plan.duplicates, 'apartment')} listed twice, run once)"
     return text + "."
 
 
@@ -89,7 +88,7 @@ def print_sweep(console: Console, report: SweepReport) -> None:
     plan = report.plan
     console.print(_line(plan_text(report)), soft_wrap=True)
     skipped = f"{report.skipped} {'was' if report.skipped == 1 else 'were'} in the results file already"
-    console.print(_line(f"Ran {report.ran} run{'s' * (report.ran != 1)}; {skipped}."), soft_wrap=True)
+    console.print(_line(f"Ran {plural(report.ran, 'run')}; {skipped}."), soft_wrap=True)
     varying = _varying(plan)
     fixed = [name for name in plan.swept if name not in varying]
     if fixed:

@@ -16,9 +16,10 @@ from rich.console import Console
 from rich.text import Text
 
 from dusty_cli.drawing.html import Words
+from dusty_cli.names import plural
 from dusty_cli.run.report import PageReport
 from dusty_cli.run.trace import TraceReport, TraceStep
-from dusty_cli.text.lines import Line, plural
+from dusty_cli.text.lines import Line
 from dusty_cli.text.render import TABLE_ROOMS
 from dusty_cli.text.summary import settings_text, verdict_text
 from dusty_cli.text.tables import matrix_tables, print_matrix
