@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import re
 import shutil
 from pathlib import Path
 
@@ -134,8 +135,20 @@ def test_names_are_escaped_and_read_back_as_written():
 
 def test_the_seven_room_svg_and_dot(snapshot):
     apartment = load_apartment(APARTMENTS / "seven_rooms.yaml")
-    scene = build_scene(apartment, solve(apartment).policy, "the exact solution")
-    assert {"svg": scene_svg(scene), "dot": scene_dot(scene, "seven_rooms")} == snapshot
+    policy = solve(apartment).policy
+    scene = build_scene(apartment, policy, "the exact solution")
+    svg, dot = scene_svg(scene), scene_dot(scene, "seven_rooms")
+    # What the snapshot must hold, whatever it is: every room once, the dusty one marked, every door,
+    # and the best moves of the exact solution as arrows, in both formats.
+    rooms = apartment.rooms
+    drawing = read_drawing(svg, apartment)
+    assert set(drawing.boxes) == set(rooms) and drawing.dusty == {rooms[i] for i in apartment.dusty}
+    assert drawing.doors == {frozenset((rooms[a], rooms[b])) for a, b in apartment.doors}
+    best = {(rooms[a], rooms[b]) for a in range(len(rooms)) if a not in apartment.dusty for b in policy.best_moves(a)}
+    assert {(start, end) for start, end, _, _ in drawing.moves} == best
+    assert re.findall(r'^  "(.*)" \[label="', dot, re.M) == list(rooms)
+    assert set(re.findall(r'^  "(.*)" -> "(.*)" \[class=move\];$', dot, re.M)) == best
+    assert {"svg": svg, "dot": dot} == snapshot
 
 
 def test_the_same_command_writes_the_same_bytes(runner, workdir):

@@ -49,3 +49,23 @@ def test_the_report_sees_heavy_modules_when_a_command_needs_them():
     result = subprocess.run(command, capture_output=True, text=True, timeout=60)
     assert result.returncode == 0, result.stderr
     assert result.stdout.splitlines()[-1] == "heavy:numpy,yaml,dusty_cli.model.apartment,dusty_cli.run.generate"
+
+
+def test_the_python_api_never_imports_rich(tmp_path):
+    # Rendering stays in the renderers: a script's q, next, routes and saved policy come from the
+    # learning stage, with no terminal text (rich, dusty_cli.text) imported on the way.
+    from conftest import APARTMENTS
+
+    check = f"""
+import sys
+import dusty_cli
+result = dusty_cli.train({str(APARTMENTS / "seven_rooms.yaml")!r}, episodes=200)
+result.q["kitchen"], result.next["kitchen"], result.route("kitchen"), result.convergence
+result.save({str(tmp_path / "policy.json")!r})
+dusty_cli.load_policy({str(tmp_path / "policy.json")!r}).next
+dusty_cli.solve({str(APARTMENTS / "seven_rooms.yaml")!r}).route("kitchen")
+print(",".join(sorted(m for m in sys.modules if m == "rich" or m.startswith(("rich.", "dusty_cli.text", "typer")))))
+"""
+    result = subprocess.run([sys.executable, "-c", check], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout == "\n"
