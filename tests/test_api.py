@@ -319,8 +319,11 @@ def test_save_and_load_policy_name_the_apis_arguments_not_flags(tmp_path):
 def test_the_command_lines_wording_stays_the_command_lines(runner, workdir):
     path = copy_apartment(workdir, "seven_rooms")
     result = runner.invoke(app, ["train", path, "--out", path])
-    assert result.exit_code == 1
-    assert result.stderr.strip().endswith("not a place for the policy; choose another --out")
+    assert result.exit_code == 2
+    assert (
+        result.stderr.strip()
+        == f"dusty: error: --out {path}: is the apartment file itself; choose another name for the policy"
+    )
 
 
 def test_the_decay_and_learner_literals_are_the_settings_values():

@@ -43,6 +43,8 @@ def test_compiled_results_do_not_depend_on_the_chunk_size(monkeypatch, chunk):
     rewards = grid_rewards(6, 6, dusty=35)
     reference = train(rewards, Settings(episodes=300, epsilon=0.5), kernel="python")
     monkeypatch.setattr(draws, "CHUNK", chunk)
+    monkeypatch.setattr(draws, "ARRAY_CHUNK", chunk)
+    monkeypatch.setattr(draws, "FIRST_CHUNK", min(chunk, draws.FIRST_CHUNK))
     result = train(rewards, Settings(episodes=300, epsilon=0.5), kernel="compiled")
     assert np.array_equal(result.q, reference.q) and result.steps == reference.steps
 
@@ -58,7 +60,7 @@ def test_auto_picks_the_compiled_kernel_only_for_big_jobs():
 def test_the_compiled_kernel_is_the_loop_itself_compiled():
     from dusty_cli.learning import kernel_compiled, loop
 
-    assert kernel_compiled.run.py_func is loop.run
+    assert kernel_compiled.learn.py_func is loop.learn
 
 
 LEARNER_SETTINGS = [
@@ -93,3 +95,28 @@ def test_several_seeds_are_bit_identical_between_kernels_for_every_learner():
             python = train(rewards, settings, seed=child, slip=0.1, kernel="python")
             compiled = train(rewards, settings, seed=child, slip=0.1, kernel="compiled")
             assert np.array_equal(python.q, compiled.q) and python.steps == compiled.steps
+
+
+@pytest.mark.parametrize("chunk", [7, 4096])
+def test_draws_made_ahead_on_a_thread_change_nothing(monkeypatch, chunk):
+    import threading
+
+    from dusty_cli.learning import trainer
+
+    rewards = grid_rewards(6, 6, dusty=20)
+    settings = Settings(episodes=3000, epsilon=0.3, seed=4)
+    reference = train(rewards, settings, kernel="python")
+    monkeypatch.setattr(trainer, "PREFETCH_DRAWS", 0)
+    monkeypatch.setattr(trainer, "prefetch_pays", lambda: True)
+    monkeypatch.setattr(draws, "ARRAY_CHUNK", chunk)
+    made = []
+    real = draws.Draws.prefetch
+
+    def counted(self):
+        made.append(True)
+        return real(self)
+
+    monkeypatch.setattr(draws.Draws, "prefetch", counted)
+    result = train(rewards, settings, kernel="compiled")
+    assert made and np.array_equal(result.q, reference.q) and result.steps == reference.steps
+    assert not any(thread.name.startswith("dusty-draws") for thread in threading.enumerate())  # closed

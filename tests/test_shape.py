@@ -17,19 +17,14 @@ MAX_CLASS_LINES = 250
 
 # Modules still over the limit, each being split by the engineer who owns it (issue 16). Remove an
 # entry when its module is split; nothing else belongs here.
-TOO_LONG = {
-    "dusty_cli/run/scene.py": "the grid and plan scenes are being split (drawing)",
-}
+TOO_LONG = {}
 
 # Classes still over the limit, being split by the engineer who owns them (issue 16).
-LONG_CLASSES = {
-}
+LONG_CLASSES = {}
 
 # Modules that still reach into another module's private names, with the names; each is being
 # rewritten on the public names by the engineer who owns it (issue 16).
-PRIVATE_USERS = {
-    "dusty_cli/text/sweep.py": "uses the chart's number formatter _n and _decade (sweeps, drawing)",
-}
+PRIVATE_USERS = {}
 
 
 def modules() -> list[Path]:

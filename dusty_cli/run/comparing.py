@@ -9,20 +9,17 @@ from typing import Any
 
 import numpy as np
 
+from dusty_cli.learning.seeds import train_each
 from dusty_cli.learning.solver import (
     compare,
     reference,
 )
 from dusty_cli.learning.solver import solve as exact_solution
 from dusty_cli.learning.trainer import check_window
-from dusty_cli.learning.trainer import train as train_q
 from dusty_cli.learning.values import max_error, normalize
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.settings import Learner, Settings
 from dusty_cli.run.common import apartment_of, settings_for, spawned
-
-# ----------------------------------------------------------------------------
-# compare
 
 
 @dataclass(frozen=True, eq=False)
@@ -101,16 +98,17 @@ def compare_learners(
         own_errors, q_star_errors, returns = np.zeros(count), np.zeros(count), np.zeros(count)
         optimal, episodes = np.zeros(count, dtype=np.int64), np.zeros(count, dtype=np.int64)
         curves = []
-        for index, child in enumerate(spawned(settings.seed, count)):
-            training = train_q(
-                rewards,
-                settings,
-                slip=slip,
-                seed=child,
-                kernel=kernel,
-                returns=True,
-                reference=own_normalized if keep_curves else None,
-            )
+        runs = train_each(
+            rewards,
+            settings,
+            spawned(settings.seed, count),
+            count,
+            slip=slip,
+            kernel=kernel,
+            returns=True,
+            reference=own_normalized if keep_curves else None,
+        )
+        for index, training in enumerate(runs):
             if keep_curves:
                 curves.append(training.curve)
             judged = compare(rewards, training.q, q_star.q, training.episodes, apartment.dusty)
