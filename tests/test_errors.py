@@ -12,6 +12,7 @@ import errno
 import json
 import os
 import shutil
+import shlex
 import subprocess
 import sys
 import tracemalloc
@@ -1645,7 +1646,7 @@ OUTPUT_COMMANDS = [
     "code, why",
     [
         (errno.ENOSPC, "No space left on device"),
-        (errno.EPIPE, "the reader closed the pipe"),
+        (errno.EPIPE, None),  # the reader left: dusty stops quietly, exit 0
         (errno.EIO, "Input/output error"),
     ],
     ids=["full", "broken-pipe", "io-error"],
@@ -1665,6 +1666,9 @@ def test_every_command_says_when_its_output_cannot_be_written(trained, monkeypat
             monkeypatch.setenv(key, value)
     with pytest.raises(SystemExit) as leaving:
         app(args, prog_name="dusty")
+    if why is None:
+        assert (leaving.value.code, errors.getvalue()) == (0, "")
+        return
     assert (leaving.value.code, errors.getvalue()) == (
         1,
         f"dusty: error: cannot write the output ({why}); nothing more was printed\n",
@@ -1728,10 +1732,20 @@ def test_a_full_disk_a_closed_stdout_and_a_broken_pipe_for_real(trained):
         check=False,
     )
     os.close(writer)
-    assert (done.returncode, done.stderr) == (
-        1,
-        "dusty: error: cannot write the output (the reader closed the pipe); nothing more was printed\n",
-    )
+    assert (done.returncode, done.stderr) == (0, "")  # the reader closed the pipe: a quiet stop
+
+
+@pytest.mark.parametrize("args", [["show", "big.yaml"], ["show", "--json", "big.yaml"]])
+def test_a_pipe_into_head_stops_dusty_quietly_with_exit_0_under_pipefail(trained, args):
+    work = trained.parent.parent
+    made = run_dusty("generate", "grid", "60", "60", "--out", "big.yaml", cwd=work)
+    assert made.returncode == 0, made.stderr
+    # show's output of 3600 rooms is far more than a pipe holds: head leaves while dusty still writes
+    command = " ".join(shlex.quote(part) for part in [sys.executable, "-m", "dusty_cli", *args])
+    script = f"set -o pipefail; {command} | head -1; echo status=$?"
+    done = subprocess.run(["bash", "-c", script], capture_output=True, text=True, cwd=work, timeout=120, check=False)
+    assert done.stderr == ""
+    assert done.stdout.splitlines()[-1] == "status=0" and len(done.stdout.splitlines()) == 2
 
 
 def test_a_terminal_that_cannot_encode_gets_ascii_stand_ins(trained):

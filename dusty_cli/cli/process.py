@@ -91,8 +91,11 @@ class DustyGroup(TyperGroup):
             # happened (an OSError of errno EPIPE is a BrokenPipeError)
             if isinstance(leaving.__context__, BrokenPipeError):
                 output_failed(BrokenPipeError(errno.EPIPE, "Broken pipe"))
-                fail("dusty: error: cannot write the output (the reader closed the pipe); nothing more was printed", 1)
+                reader_left()
             raise
+        except BrokenPipeError as error:
+            output_failed(error)
+            reader_left()
         except OSError as error:
             if not output_failed(error):
                 if Debug.on:
@@ -119,6 +122,13 @@ class DustyGroup(TyperGroup):
         if code == 130:  # typer turns Ctrl-C outside training into a silent exit 130
             fail("dusty: interrupted", 130)
         sys.exit(code if isinstance(code, int) else 0)
+
+
+def reader_left() -> NoReturn:
+    """The reader of stdout closed the pipe (``dusty train ... | head -1``): it has what it wanted, so stop
+    quietly with exit 0, as ``head`` expects, rather than fail a ``set -o pipefail`` script. Files were
+    written before any output, so nothing is lost."""
+    sys.exit(0)
 
 
 def internal(error: BaseException) -> NoReturn:
