@@ -690,6 +690,35 @@ def test_missing_file(tmp_path):
     assert file_error(path) == f"{path}: no such file; check the path (bundled examples are in apartments/)"
 
 
+def test_a_missing_file_suggests_the_file_beside_it_with_the_other_suffix_or_a_close_name(tmp_path):
+    (tmp_path / "myflat.yaml").write_text(BASE, encoding="utf-8")
+    (tmp_path / "house.yml").write_text(BASE, encoding="utf-8")
+    (tmp_path / "notes.txt").write_text("", encoding="utf-8")
+    expected = {
+        "myflat.yml": "myflat.yaml",
+        "myflat": "myflat.yaml",
+        "myflt.yaml": "myflat.yaml",
+        "house.yaml": "house.yml",
+        "notes.yaml": None,  # not an apartment file
+        "elsewhere.yaml": None,
+    }
+    for typed, meant in expected.items():
+        path = tmp_path / typed
+        remedy = (
+            f"did you mean {tmp_path / meant}?" if meant else "check the path (bundled examples are in apartments/)"
+        )
+        assert file_error(path) == f"{path}: no such file; {remedy}"
+
+
+def test_train_suggests_the_yaml_file_when_given_the_yml_name(runner, workdir):
+    (workdir / "myflat.yaml").write_text(BASE, encoding="utf-8")
+    result = runner.invoke(app, ["train", "myflat.yml"])
+    assert (result.exit_code, result.stderr) == (
+        1,
+        "dusty: error: myflat.yml: no such file; did you mean myflat.yaml?\n",
+    )
+
+
 def test_a_directory(tmp_path):
     assert file_error(tmp_path) == f"{tmp_path}: is a directory, not an apartment file; give the path of a .yaml file"
 

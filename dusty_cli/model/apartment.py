@@ -170,6 +170,9 @@ def load_apartment(path: str | Path) -> Apartment:
 def _cannot_read(where: str, path: str | Path, error: OSError) -> str:
     code = error.errno
     if code == errno.ENOENT:
+        nearby = _nearby_apartment(str(path))
+        if nearby is not None:
+            return f"{where}: no such file; did you mean {printable(nearby)}?"
         return f"{where}: no such file; check the path (bundled examples are in apartments/)"
     if code in (errno.EACCES, errno.EPERM):
         if _folder_blocks(path):
@@ -180,6 +183,35 @@ def _cannot_read(where: str, path: str | Path, error: OSError) -> str:
     if code == errno.ENOTDIR:
         return f"{where}: a part of the path is a file, not a folder; check the path"
     return f"{where}: cannot read the file ({reason(error)}); check the path"
+
+
+_NEARBY_SCAN = 2000
+"""At most this many entries of a folder are looked at for a file a missing path may have meant."""
+
+
+def _nearby_apartment(path: str) -> str | None:
+    """The apartment file a missing ``path`` probably meant, spelled as the path was: the same name with
+    the other suffix (``flat.yml`` for ``flat.yaml`` and back), else a close name among the folder's
+    ``.yaml``/``.yml`` files; None when there is none."""
+    import difflib
+    import itertools
+
+    folder, name = os.path.split(path)
+    stem, suffix = os.path.splitext(name)
+    if not stem or suffix.lower() not in (".yaml", ".yml", ""):
+        return None
+    try:
+        with os.scandir(folder or ".") as entries:
+            names = [
+                entry.name
+                for entry in itertools.islice(entries, _NEARBY_SCAN)
+                if entry.name.lower().endswith((".yaml", ".yml")) and entry.is_file()
+            ]
+    except OSError:
+        return None
+    same_stem = sorted(other for other in names if os.path.splitext(other)[0] == stem)
+    close = same_stem or difflib.get_close_matches(name, sorted(names), n=1, cutoff=0.8)
+    return os.path.join(folder, close[0]) if close else None
 
 
 def _folder_blocks(path: str | Path) -> bool:
