@@ -11,8 +11,8 @@ from __future__ import annotations
 import errno
 import json
 import os
-import shutil
 import shlex
+import shutil
 import subprocess
 import sys
 import tracemalloc
