@@ -64,7 +64,11 @@ def write_generated(plan: "Floorplan", out: Path | None, text_map: bool = False)
     from dusty_cli.model.apartment import MAX_FILE_BYTES
     from dusty_cli.names import printable
 
-    text = plan.to_grid_yaml() if text_map else plan.to_yaml()
+    from dusty_cli.model.template import schema_line
+
+    # the schema line is relative to the file's folder (printed: to the current one, where '>' writes)
+    modeline = schema_line(out.absolute().parent if out is not None else Path.cwd())
+    text = plan.to_grid_yaml(modeline) if text_map else plan.to_yaml(modeline)
     size = len(text.encode("utf-8"))
     if size > MAX_FILE_BYTES:
         raise UsageError(

@@ -59,7 +59,18 @@ def template(path: str | Path) -> str:
     """The template for a file at ``path``, its schema line pointing at dusty's JSON Schema when it is at hand."""
     path = Path(path)
     body = BODY.format(name=str(path))
+    line = schema_line(path.resolve().parent)
+    return body if line is None else f"{line}\n{body}"
+
+
+def schema_line(folder: Path) -> str | None:
+    """The editor's modeline for an apartment file in ``folder``, pointing at dusty's JSON Schema by a path
+    relative to that folder; None when the schema is not at hand (an install without the repository's
+    ``schema/`` folder) or has no relative path from there (another drive)."""
     if not SCHEMA.is_file():
-        return body
-    schema = os.path.relpath(SCHEMA, path.resolve().parent)
-    return f"# yaml-language-server: $schema={schema}\n{body}"
+        return None
+    try:
+        schema = os.path.relpath(SCHEMA, folder)
+    except ValueError:
+        return None
+    return f"# yaml-language-server: $schema={Path(schema).as_posix()}"
