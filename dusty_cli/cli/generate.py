@@ -62,9 +62,8 @@ def plan_flags() -> Iterator[None]:
 def write_generated(plan: "Floorplan", out: Path | None, text_map: bool = False) -> None:
     """Print the plan's YAML (a grid's as a text map with ``text_map``), or write it to ``out`` and say so."""
     from dusty_cli.model.apartment import MAX_FILE_BYTES
-    from dusty_cli.names import printable
-
     from dusty_cli.model.template import schema_line
+    from dusty_cli.names import printable
 
     # the schema line is relative to the file's folder (printed: to the current one, where '>' writes)
     modeline = schema_line(out.absolute().parent if out is not None else Path.cwd())
