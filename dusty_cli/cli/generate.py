@@ -66,7 +66,7 @@ def write_generated(plan: "Floorplan", out: Path | None, text_map: bool = False)
     from dusty_cli.names import printable
 
     # the schema line is relative to the file's folder (printed: to the current one, where '>' writes)
-    modeline = schema_line(out.absolute().parent if out is not None else Path.cwd())
+    modeline = schema_line(out if out is not None else Path("generated.yaml"))
     text = plan.to_grid_yaml(modeline) if text_map else plan.to_yaml(modeline)
     size = len(text.encode("utf-8"))
     if size > MAX_FILE_BYTES:

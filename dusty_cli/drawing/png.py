@@ -80,10 +80,21 @@ class _Label:
     colour: str
 
 
+@dataclass(frozen=True)
+class _Fill:
+    """A filled path of closed rings (``M x y L … Z``, holes as further rings): a map drawing's room or walls."""
+
+    rings: list[list[tuple[float, float]]]
+    fill: str
+    stroke: str
+    stroke_width: float
+
+
 @dataclass
 class _Layer:
-    """One top-level group of the SVG, painted rectangles first, then lines, then texts."""
+    """One top-level group of the SVG, painted filled rings and rectangles first, then lines, then texts."""
 
+    fills: list[_Fill] = field(default_factory=list)
     rects: list[_Rect] = field(default_factory=list)
     segments: list[_Segment] = field(default_factory=list)
     labels: list[_Label] = field(default_factory=list)
@@ -182,6 +193,9 @@ def _paint(shapes: _Shapes, scale: float) -> tuple[Any, Any]:
     rgba = _Colours()
     depth = 0
     for layer in shapes.layers:
+        if layer.fills:
+            depth += 1
+            _paint_fills(axes, layer.fills, rgba, depth)
         if layer.rects:
             depth += 1
             corners = np.array(
@@ -249,6 +263,41 @@ def _paint(shapes: _Shapes, scale: float) -> tuple[Any, Any]:
 Point = tuple[float, float]
 
 
+def _fill(get: Any) -> _Fill:
+    """The rings, fill and stroke of a ``M x y L x y … Z`` path."""
+    rings = []
+    for part in get("d", "").split("Z"):
+        numbers = [float(v) for v in part.replace("M", " ").replace("L", " ").split()]
+        if len(numbers) >= 6:
+            rings.append(list(zip(numbers[0::2], numbers[1::2])))
+    stroke = get("stroke", "none")
+    return _Fill(rings, get("fill", "#000000"), stroke, float(get("stroke-width", 0)) if stroke != "none" else 0.0)
+
+
+def _paint_fills(axes: Any, fills: list[_Fill], rgba: _Colours, depth: int) -> None:
+    """Filled rings as matplotlib paths (holes run the other way round, so they stay empty)."""
+    from matplotlib.patches import PathPatch
+    from matplotlib.path import Path as MplPath
+
+    for shape in fills:
+        vertices: list[Point] = []
+        codes: list[int] = []
+        for ring in shape.rings:
+            vertices.extend([*ring, ring[0]])
+            codes.extend([MplPath.MOVETO] + [MplPath.LINETO] * (len(ring) - 1) + [MplPath.CLOSEPOLY])
+        if vertices:
+            face, edge = rgba([shape.fill, shape.stroke])
+            axes.add_patch(
+                PathPatch(
+                    MplPath(vertices, codes),
+                    facecolor=face,
+                    edgecolor=edge,
+                    linewidth=shape.stroke_width * _PX_TO_PT,
+                    zorder=depth,
+                )
+            )
+
+
 def _arrowhead(x1: float, y1: float, x2: float, y2: float, width: float) -> tuple[Point, list[Point]]:
     """The triangle of dusty's arrowhead marker (10 x 10 units, tip at 10, placed at 7, 4 stroke widths
     long) and where the line under it ends."""
@@ -271,7 +320,7 @@ def _read(svg: str) -> _Shapes:
         layer = _Layer()
         for element in top.iter():
             _add(layer, element, inherited_font)
-        if layer.rects or layer.segments or layer.labels:
+        if layer.fills or layer.rects or layer.segments or layer.labels:
             layers.append(layer)
     return _Shapes(float(root.get("width", 0)), float(root.get("height", 0)), layers)
 
@@ -322,6 +371,8 @@ def _add(layer: _Layer, element: ET.Element, inherited_font: str | None) -> None
         arrow = get("marker-end") is not None
         for k, ((x1, y1), (x2, y2)) in enumerate(itertools.pairwise(corners)):
             layer.segments.append(_Segment(x1, y1, x2, y2, colour, width, arrow and k == len(corners) - 2))
+    elif tag == "path" and get("fill-rule") == "evenodd":  # closed rings: a map drawing's shapes (mapsvg)
+        layer.fills.append(_fill(get))
     elif tag == "text" and element.text:
         anchor = {"middle": "center", "end": "right"}.get(get("text-anchor", "start"), "left")
         layer.labels.append(

@@ -59,18 +59,18 @@ def template(path: str | Path) -> str:
     """The template for a file at ``path``, its schema line pointing at dusty's JSON Schema when it is at hand."""
     path = Path(path)
     body = BODY.format(name=str(path))
-    line = schema_line(path.resolve().parent)
+    line = schema_line(path)
     return body if line is None else f"{line}\n{body}"
 
 
-def schema_line(folder: Path) -> str | None:
-    """The editor's modeline for an apartment file in ``folder``, pointing at dusty's JSON Schema by a path
-    relative to that folder; None when the schema is not at hand (an install without the repository's
-    ``schema/`` folder) or has no relative path from there (another drive)."""
+def schema_line(path: str | Path) -> str | None:
+    """The line that points editors at dusty's JSON Schema from a file at ``path`` (by a path relative to the
+    file's folder); None when the schema is not at hand (an install without the repository's ``schema/``
+    folder) or has no relative path from there (another drive)."""
     if not SCHEMA.is_file():
         return None
     try:
-        schema = os.path.relpath(SCHEMA, folder)
+        schema = os.path.relpath(SCHEMA, Path(path).resolve().parent)
     except ValueError:
         return None
     return f"# yaml-language-server: $schema={Path(schema).as_posix()}"
