@@ -62,9 +62,12 @@ def plan_flags() -> Iterator[None]:
 def write_generated(plan: "Floorplan", out: Path | None, text_map: bool = False) -> None:
     """Print the plan's YAML (a grid's as a text map with ``text_map``), or write it to ``out`` and say so."""
     from dusty_cli.model.apartment import MAX_FILE_BYTES
+    from dusty_cli.model.template import schema_line
     from dusty_cli.names import printable
 
-    text = plan.to_grid_yaml() if text_map else plan.to_yaml()
+    # the schema line is relative to the file's folder (printed: to the current one, where '>' writes)
+    modeline = schema_line(out if out is not None else Path("generated.yaml"))
+    text = plan.to_grid_yaml(modeline) if text_map else plan.to_yaml(modeline)
     size = len(text.encode("utf-8"))
     if size > MAX_FILE_BYTES:
         raise UsageError(

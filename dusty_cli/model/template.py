@@ -64,7 +64,13 @@ def template(path: str | Path) -> str:
 
 
 def schema_line(path: str | Path) -> str | None:
-    """The line that points editors at dusty's JSON Schema from a file at ``path``; None when it is not at hand."""
+    """The line that points editors at dusty's JSON Schema from a file at ``path`` (by a path relative to the
+    file's folder); None when the schema is not at hand (an install without the repository's ``schema/``
+    folder) or has no relative path from there (another drive)."""
     if not SCHEMA.is_file():
         return None
-    return f"# yaml-language-server: $schema={os.path.relpath(SCHEMA, Path(path).resolve().parent)}"
+    try:
+        schema = os.path.relpath(SCHEMA, Path(path).resolve().parent)
+    except ValueError:
+        return None
+    return f"# yaml-language-server: $schema={Path(schema).as_posix()}"
