@@ -20,6 +20,7 @@ from typing import Literal, TypedDict, TypeVar, Unpack
 from dusty_cli import run
 from dusty_cli.errors import ArgumentTypeError, NoBestMove, NoDoor, PolicyError, SettingsError, UnknownRoom
 from dusty_cli.learning import policy as policies
+from dusty_cli.learning import policy_file
 from dusty_cli.learning.by_name import next_by_name, q_by_name, route_names
 from dusty_cli.learning.kernel_names import Kernel
 from dusty_cli.learning.solver import Convergence
@@ -195,7 +196,7 @@ class Result:
     def save(self, path: str | Path) -> None:
         """Write the policy file ``dusty route`` reads (atomically)."""
         try:
-            policies.save_policy(self.policy, _path(path, "Result.save", "path"))
+            policy_file.save_policy(self.policy, _path(path, "Result.save", "path"))
         except PolicyError as error:
             raise reworded(error, SAVE_REMEDIES) from None
 
@@ -249,7 +250,7 @@ def load_policy(path: str | Path) -> Result:
     """Read a policy file written by ``dusty train`` or ``Result.save``; raises ``PolicyError``."""
     checked = _path(path, "load_policy", "path")
     try:
-        return Result(policies.load_policy(checked))
+        return Result(policy_file.load_policy(checked))
     except PolicyError as error:
         apartment_like = Path(checked).suffix.lower() in (".yaml", ".yml")
         raise reworded(error, LOAD_REMEDIES, " (dusty_cli.load reads apartment files)" * apartment_like) from None

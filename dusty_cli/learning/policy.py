@@ -22,12 +22,6 @@ from dusty_cli.model.settings import Settings
 from dusty_cli.reading.files import NotARegularFile, TooBig, read_bounded
 
 if TYPE_CHECKING:
-    # The names ``__getattr__`` below still gives, for type checkers (``policy_file`` is their home).
-    from dusty_cli.learning.policy_file import PolicyNotFound as PolicyNotFound
-    from dusty_cli.learning.policy_file import load_policy as load_policy
-    from dusty_cli.learning.policy_file import peek_apartment as peek_apartment
-    from dusty_cli.learning.policy_file import policy_text as policy_text
-    from dusty_cli.learning.policy_file import save_policy as save_policy
     from dusty_cli.learning.solver import Convergence
     from dusty_cli.learning.trainer import Training
     from dusty_cli.model.apartment import Apartment
@@ -303,15 +297,3 @@ def summary_rooms(n_rooms: int, count: int = SUMMARY_ROUTES) -> list[int]:
     if n_rooms <= count:
         return list(range(n_rooms))
     return sorted({round(i * (n_rooms - 1) / (count - 1)) for i in range(count)})
-
-
-_MOVED = frozenset({"PolicyNotFound", "load_policy", "save_policy", "peek_apartment", "policy_text"})
-"""Names that moved to ``policy_file``; ``dusty_cli.api`` still reaches them here (its engineer moves it)."""
-
-
-def __getattr__(name: str) -> Any:
-    if name in _MOVED:
-        from dusty_cli.learning import policy_file
-
-        return getattr(policy_file, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
