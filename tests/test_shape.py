@@ -144,6 +144,34 @@ def test_no_class_is_over_250_lines():
     assert {name: n for name, n in long.items() if name not in LONG_CLASSES} == {}
 
 
+def csr_reads(path: Path) -> list[str]:
+    """Each read of the reward graph's arrays: ``.indptr`` anywhere, ``rewards.target``/``.reward``, ``.source()``."""
+    found: list[tuple[int, str]] = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if not isinstance(node, ast.Attribute):
+            continue
+        owner = dotted_name(node.value) or ""
+        if node.attr == "indptr" or (node.attr in ("target", "reward", "source") and owner.split(".")[-1] == "rewards"):
+            found.append((node.lineno, f"line {node.lineno}: {owner}.{node.attr}"))
+    return [text for _, text in sorted(found)]
+
+
+def test_renderers_read_no_arrays_of_the_reward_graph():
+    # Renderers read reports and the reward graph's named views (Rewards.exits, Rewards.pairs).
+    renderers = [p for stage in ("drawing", "text") for p in sorted((PACKAGE / stage).rglob("*.py"))]
+    assert {relative(p): reads for p in renderers if (reads := csr_reads(p))} == {}
+
+
+def test_no_module_but_a_package_gives_names_through_getattr():
+    # A module-level __getattr__ is how a package exports lazily; anywhere else it hides an old name.
+    found = []
+    for path in modules():
+        for node in ast.parse(path.read_text(encoding="utf-8")).body:
+            if isinstance(node, ast.FunctionDef) and node.name == "__getattr__" and path.name != "__init__.py":
+                found.append(relative(path))
+    assert found == []
+
+
 # The checks themselves: each finds what it is for.
 
 
@@ -166,4 +194,17 @@ def test_the_private_name_check_finds_imports_and_attributes(tmp_path, monkeypat
         "line 5: apartment._mark",
         "line 5: ap._n",
         "line 5: rel._shown",
+    ]
+
+
+def test_the_reward_graph_check_finds_array_reads(tmp_path):
+    module = tmp_path / "renderer.py"
+    module.write_text(
+        "a = apartment.rewards.indptr[0]\nb = rewards.target\nc = self.rewards.source()\nd = step.target, rewards.exits(0)\n",
+        encoding="utf-8",
+    )
+    assert csr_reads(module) == [
+        "line 1: apartment.rewards.indptr",
+        "line 2: rewards.target",
+        "line 3: self.rewards.source",
     ]

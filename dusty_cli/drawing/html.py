@@ -22,6 +22,7 @@ import numpy as np
 from dusty_cli.drawing.chart import curve_svg
 from dusty_cli.drawing.svg import scene_svg
 from dusty_cli.learning.values import normalize
+from dusty_cli.model.rewards import Rewards
 from dusty_cli.run.report import FULL_ROOMS, PageReport
 from dusty_cli.run.scene import Scene
 
@@ -194,8 +195,8 @@ def player_table(report: PageReport) -> str:
     rows = []
     for room, name in enumerate(names):
         cells = "".join(
-            f'<td class="row">→ {escape(names[int(rewards.target[m])])}</td><td data-move="{m}">0.0000</td>'
-            for m in range(int(rewards.indptr[room]), int(rewards.indptr[room + 1]))
+            f'<td class="row">→ {escape(names[other])}</td><td data-move="{m}">0.0000</td>'
+            for m, other in rewards.exits(room)
         )
         rows.append(
             f'<tr data-room="{escape(name)}" data-sparse="1" hidden><th class="row">{escape(name)}</th>{cells}</tr>'
@@ -203,12 +204,12 @@ def player_table(report: PageReport) -> str:
     return "<table>" + "".join(rows) + "</table>"
 
 
-def matrix(names: Sequence[str], rewards: Any, cell: Any, best: Any = None) -> str:
+def matrix(names: Sequence[str], rewards: Rewards, cell: Any, best: Any = None) -> str:
     """A room x room table in column blocks of ``BLOCK_COLUMNS``; ``cell(move)`` gives (text, attributes)."""
     n = len(names)
     slot: dict[tuple[int, int], int] = {}
-    for index, (a, b) in enumerate(zip(rewards.source().tolist(), rewards.target.tolist(), strict=True)):
-        slot[a, b] = index
+    for index, pair in enumerate(rewards.pairs()):
+        slot[pair] = index
     blocks = (
         [(0, n)] if n <= BLOCK_COLUMNS + 2 else [(s, min(n, s + BLOCK_COLUMNS)) for s in range(0, n, BLOCK_COLUMNS)]
     )
@@ -282,19 +283,17 @@ def table_section(report: PageReport) -> str:
     rewards = apartment.rewards
     norm = normalize(report.run.policy.q)
     names = apartment.rooms
-    starred = set()
+    starred: set[int] = set()
     for room in range(len(names)):
-        lo = int(rewards.indptr[room])
-        for other in report.run.policy.best_moves(room):
-            starred.add(lo + rewards.target[rewards.moves(room)].tolist().index(other))
+        slot_into = {other: m for m, other in reversed(rewards.exits(room))}  # the first move into each room
+        starred.update(slot_into[other] for other in report.run.policy.best_moves(room))
     if len(names) <= MATRIX_ROOMS:
         body = matrix(names, rewards, lambda move: (f"{norm[move]:.4f}", ""), lambda move: move in starred)
     else:
         rows = []
         for room, name in enumerate(names):
             cells = ", ".join(
-                f"{escape(names[int(rewards.target[m])])} {norm[m]:.4f}{'*' if m in starred else ''}"
-                for m in range(int(rewards.indptr[room]), int(rewards.indptr[room + 1]))
+                f"{escape(names[other])} {norm[m]:.4f}{'*' if m in starred else ''}" for m, other in rewards.exits(room)
             )
             rows.append(f'<tr><th class="row">{escape(name)}</th><td class="row">{cells}</td></tr>')
         body = f"<table>{''.join(rows)}</table>"
@@ -322,9 +321,10 @@ def page_data(report: PageReport, words: Words) -> dict[str, Any]:
     reaching = [r for r in range(rewards.n_rooms) if routes[r].outcome == "dust"]
     start = max(reaching, key=lambda r: (routes[r].moves, -r)) if reaching else 0
     trace = report.trace
+    pairs = rewards.pairs()
     data.update(
-        source=rewards.source().tolist(),
-        target=rewards.target.tolist(),
+        source=[a for a, _ in pairs],
+        target=[b for _, b in pairs],
         norm=_rounded(normalize(report.run.policy.q)),
         exact=_rounded(normalize(report.exact.q)),
         centers=[robot_spot(r, report.scene.kind) for r in report.scene.rooms] if report.scene else None,

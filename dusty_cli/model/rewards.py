@@ -44,6 +44,15 @@ class Rewards:
         """The slots of the moves out of ``room``."""
         return slice(int(self.indptr[room]), int(self.indptr[room + 1]))
 
+    def exits(self, room: int) -> list[tuple[int, int]]:
+        """The moves out of ``room`` in room order, each as (its slot, the room it leads into)."""
+        lo, hi = int(self.indptr[room]), int(self.indptr[room + 1])
+        return list(zip(range(lo, hi), self.target[lo:hi].tolist()))
+
+    def pairs(self) -> list[tuple[int, int]]:
+        """Every move as (the room it leaves, the room it leads into), in slot order."""
+        return list(zip(self.source().tolist(), self.target.tolist()))
+
     def source(self) -> np.ndarray:
         """The room each move starts from (one int per move)."""
         return np.repeat(np.arange(self.n_rooms), np.diff(self.indptr))

@@ -44,9 +44,8 @@ class Writer:
     def __init__(self, report: TraceReport) -> None:
         self.report = report
         self.rooms = report.apartment.rooms
-        rewards = report.apartment.rewards
-        self.target = rewards.target.tolist()
-        self.source = rewards.source().tolist()
+        pairs = report.apartment.rewards.pairs()
+        self.source, self.target = [a for a, _ in pairs], [b for _, b in pairs]
         self.learner = report.settings.learner
 
     def q(self, move: int, table: str = "") -> str:
@@ -188,9 +187,8 @@ def print_raw_table(console: Console, report: TraceReport) -> None:
     if len(rooms) > TABLE_ROOMS:
         console.print(Line(f"{title}: {len(rooms)} rooms, too many to print; use --json"), soft_wrap=True)
         return
-    rewards = report.apartment.rewards
     rows: list[dict[int, float]] = [{} for _ in rooms]
-    for move, (a, b) in enumerate(zip(rewards.source().tolist(), rewards.target.tolist())):
+    for move, (a, b) in enumerate(report.apartment.rewards.pairs()):
         rows[a][b] = float(report.q[move])
 
     def cell(row: int, column: int) -> Text:
