@@ -46,12 +46,12 @@ def test_the_page_shows_trains_run_and_drawing(tmp_path):
     policy = tmp_path / "policy.json"
     result, html = made(SEVEN, {"episodes": 300}, save_to=policy)
     trained = run.train(SEVEN, {"episodes": 300}, compare_exact=True, save_to=None)
-    assert np.array_equal(result.run.training.q, trained.training.q)
+    assert np.array_equal(result.trained.training.q, trained.training.q)
     assert json.loads(policy.read_text())["q"] == trained.policy.q.tolist()
-    for room in result.run.apartment.rooms:
+    for room in result.trained.apartment.rooms:
         assert f'data-room="{room}"'.replace("'", "&#x27;") in html or f'data-room="{room}"' in html
     data = embedded(html)
-    assert data["routes"] == [list(result.run.policy.route(r).rooms) for r in range(7)]
+    assert data["routes"] == [list(result.trained.policy.route(r).rooms) for r in range(7)]
     assert 'id="verdict"' in html and "greedy route optimal from" in html
     assert "dusty report" in html and "--episodes 300" in html
 
@@ -76,7 +76,7 @@ def test_seeds_draws_every_run_and_the_median():
 
 def test_the_command_line_reproduces_the_settings():
     result, _ = made(SEVEN, {"epsilon": 0.25, "epsilon_decay": "linear", "seed": 3})
-    line = command_line("apartments/seven_rooms.yaml", result.run.settings, "run.html", 5, True)
+    line = command_line("apartments/seven_rooms.yaml", result.trained.settings, "run.html", 5, True)
     assert line == (
         "dusty report apartments/seven_rooms.yaml --seed 3 --epsilon 0.25 --epsilon-decay linear --seeds 5 "
         "--out run.html --no-save"

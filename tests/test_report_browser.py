@@ -87,7 +87,7 @@ def test_it_loads_without_a_console_error_or_a_request(opened):
 
 def test_every_room_is_in_the_drawing(opened, made):
     drawn = opened.eval_on_selector_all("#drawing g.room", "nodes => nodes.map(n => n.getAttribute('data-room'))")
-    assert sorted(drawn) == sorted(made[2].run.apartment.rooms)
+    assert sorted(drawn) == sorted(made[2].trained.apartment.rooms)
     for name in drawn:
         assert opened.locator(f'#drawing g.room[data-room="{name}"] rect').is_visible()
 
@@ -95,7 +95,7 @@ def test_every_room_is_in_the_drawing(opened, made):
 def test_hovering_a_room_shows_its_values_per_door(opened, made):
     opened.hover('#drawing g.room[data-room="hallway"]')
     text = opened.locator("#room-info").inner_text()
-    policy = made[2].run.policy
+    policy = made[2].trained.policy
     for other, value in policy.row(0).items():
         assert f"→ {policy.rooms[other]}: {value:.4f}" in text
 
@@ -136,7 +136,7 @@ def test_stepping_the_episode_player_shows_the_traces_value_at_each_step(opened)
 
 
 def test_the_rollout_player_reaches_the_dusty_room(opened, made):
-    apartment = made[2].run.apartment
+    apartment = made[2].trained.apartment
     opened.select_option("#rollout-start", label="kitchen")
     opened.click("#rollout-last")
     status = opened.locator("#rollout-status")
@@ -167,7 +167,7 @@ def test_it_prints_to_a_clean_pdf(opened, tmp_path):
 
 def test_the_json_in_the_page_is_the_runs(opened, made):
     data = opened.evaluate("JSON.parse(document.getElementById('dusty-data').textContent)")
-    assert data["rooms"] == list(made[2].run.apartment.rooms)
+    assert data["rooms"] == list(made[2].trained.apartment.rooms)
     assert json.dumps(data["routes"]) == json.dumps([list(r.rooms) for r in made[2].routes])
 
 

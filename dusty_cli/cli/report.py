@@ -84,12 +84,12 @@ def report_command(
             save_to=None if saving is None else saving.path,
             progress=bar,
         )
-    lines.print_warnings(console(stderr=True), made.run.apartment)
+    lines.print_warnings(console(stderr=True), made.trained.apartment)
     try:
         write_atomic(out, page(made, page_words(made)))
     except OSError as error:
         raise DustyError(cannot_write(out, "the page", error, "choose another place with --out")) from None
-    console().print(wrote_report_text(str(out), made.run), highlight=False, soft_wrap=True)
+    console().print(wrote_report_text(str(out), made.trained), highlight=False, soft_wrap=True)
 
 
 def register(app: typer.Typer) -> None:

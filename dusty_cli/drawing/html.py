@@ -53,7 +53,7 @@ def asset(name: str) -> str:
 
 def page(report: PageReport, words: Words) -> str:
     """The whole page as text."""
-    apartment = report.run.apartment
+    apartment = report.trained.apartment
     title = f"dusty report: {apartment.name}"
     parts = [
         "<!DOCTYPE html>",
@@ -101,7 +101,7 @@ def page(report: PageReport, words: Words) -> str:
 
 
 def header(report: PageReport, words: Words) -> str:
-    run = report.run
+    run = report.trained
     apartment = run.apartment
     saved = f"saved to <code>{escape(run.saved_to)}</code>" if run.saved_to else "not saved (--no-save)"
     verdict = "good" if words.good else "bad"
@@ -187,7 +187,7 @@ def episodes_section(report: PageReport) -> str:
 
 def player_table(report: PageReport) -> str:
     """The raw table the episode player fills in: every cell has its move's number in ``data-move``."""
-    apartment = report.run.apartment
+    apartment = report.trained.apartment
     rewards = apartment.rewards
     names = apartment.rooms
     if len(names) <= PLAYER_MATRIX_ROOMS:
@@ -248,11 +248,11 @@ def curve_section(report: PageReport, words: Words) -> str:
 
 
 def exact_section(report: PageReport) -> str:
-    run = report.run
+    run = report.trained
     convergence = run.convergence
     assert convergence is not None
     names = run.apartment.rooms
-    learned, exact = report.run.policy, report.exact
+    learned, exact = report.trained.policy, report.exact
     rows = []
     for room, name in enumerate(names):
         if room in set(run.apartment.dusty):
@@ -279,14 +279,14 @@ def exact_section(report: PageReport) -> str:
 
 
 def table_section(report: PageReport) -> str:
-    apartment = report.run.apartment
+    apartment = report.trained.apartment
     rewards = apartment.rewards
-    norm = normalize(report.run.policy.q)
+    norm = normalize(report.trained.policy.q)
     names = apartment.rooms
     starred: set[int] = set()
     for room in range(len(names)):
         slot_into = {other: m for m, other in reversed(rewards.exits(room))}  # the first move into each room
-        starred.update(slot_into[other] for other in report.run.policy.best_moves(room))
+        starred.update(slot_into[other] for other in report.trained.policy.best_moves(room))
     if len(names) <= MATRIX_ROOMS:
         body = matrix(names, rewards, lambda move: (f"{norm[move]:.4f}", ""), lambda move: move in starred)
     else:
@@ -310,7 +310,7 @@ def page_json(report: PageReport, words: Words) -> str:
 
 
 def page_data(report: PageReport, words: Words) -> dict[str, Any]:
-    apartment = report.run.apartment
+    apartment = report.trained.apartment
     rewards = apartment.rewards
     dusty = set(apartment.dusty)
     if not report.full:
@@ -325,7 +325,7 @@ def page_data(report: PageReport, words: Words) -> dict[str, Any]:
     data.update(
         source=[a for a, _ in pairs],
         target=[b for _, b in pairs],
-        norm=_rounded(normalize(report.run.policy.q)),
+        norm=_rounded(normalize(report.trained.policy.q)),
         exact=_rounded(normalize(report.exact.q)),
         centers=[robot_spot(r, report.scene.kind) for r in report.scene.rooms] if report.scene else None,
         routes=[list(route.rooms) for route in routes],

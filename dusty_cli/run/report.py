@@ -38,7 +38,8 @@ PLAYER_MOVES = 400
 class PageReport:
     """Everything ``dusty report``'s page shows, computed; nothing here is HTML."""
 
-    run: TrainReport
+    trained: TrainReport
+    """The training run the page shows (``dusty train``'s report of it)."""
     scene: Scene | None
     """The drawing's scene, or None when the apartment cannot be drawn (``no_drawing`` says why)."""
     exact: Policy
@@ -56,13 +57,13 @@ class PageReport:
 
     @property
     def full(self) -> bool:
-        return self.run.apartment.rewards.n_rooms <= FULL_ROOMS
+        return self.trained.apartment.rewards.n_rooms <= FULL_ROOMS
 
     @property
     def curves(self) -> tuple[tuple[tuple[int, float], ...], ...]:
         if self.seeds is not None and self.seeds.curves is not None:
             return self.seeds.curves
-        return (self.run.training.curve,)
+        return (self.trained.training.curve,)
 
 
 def report(
@@ -89,7 +90,7 @@ def report(
     traced = trace(apartment, flags, first=PLAYER_EPISODES, moves=PLAYER_MOVES) if full else None
     spawned = train_seeds(apartment, flags, seeds, kernel=kernel, keep_curves=True) if seeds is not None else None
     return PageReport(
-        run=ran,
+        trained=ran,
         scene=scene,
         exact=exact,
         routes=routes,

@@ -239,7 +239,7 @@ def trace_json(report: TraceReport) -> list[dict[str, Any]]:
 
 def page_words(report: PageReport) -> Words:
     """What ``dusty report``'s page says in words: the same as the terminal's train and trace."""
-    run = report.run
+    run = report.trained
     convergence = run.convergence
     assert convergence is not None
     verdict = verdict_text(convergence)
