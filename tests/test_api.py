@@ -359,7 +359,7 @@ def test_training_from_python_never_imports_rich():
 
 
 def test_every_export_resolves_and_an_unknown_name_is_an_attribute_error():
-    assert set(dusty_cli.__all__) == {"__version__", *dusty_cli._EXPORTS}
+    assert set(dusty_cli.__all__) == {"__version__", *dusty_cli._EXPORTS}  # private: the lazy table __all__ must match
     for name in dusty_cli.__all__:
         assert getattr(dusty_cli, name) is not None
     assert set(dusty_cli.__all__) <= set(dir(dusty_cli))

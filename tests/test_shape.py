@@ -65,7 +65,7 @@ def private_uses(path: Path) -> list[str]:
                 continue
             for alias in node.names:
                 if private(alias.name) and source != here:
-                    found.append(f"line {node.lineno}: from {source} import {alias.name}")
+                    found.append(f"line {getattr(alias, 'lineno', node.lineno)}: from {source} import {alias.name}")
                 if is_module(f"{source}.{alias.name}"):
                     modules_named[alias.asname or alias.name] = f"{source}.{alias.name}"
         elif isinstance(node, ast.Import):
@@ -126,6 +126,17 @@ def test_ruff_finds_nothing_to_change(check):
 def test_no_module_uses_another_modules_private_names():
     found = {relative(path): uses for path in modules() if (uses := private_uses(path))}
     assert {path: uses for path, uses in found.items() if path not in PRIVATE_USERS} == {}
+
+
+def test_a_test_says_why_it_uses_a_private_name():
+    # Tests use the public names too; where one cannot, the line says why ('# private: ...').
+    unexplained = {}
+    for path in sorted((ROOT / "tests").glob("*.py")):
+        lines = path.read_text(encoding="utf-8").splitlines()
+        uses = [use for use in private_uses(path) if "# private:" not in lines[int(use.split(":")[0][5:]) - 1]]
+        if uses:
+            unexplained[relative(path)] = uses
+    assert unexplained == {}
 
 
 def test_no_module_is_over_500_lines():

@@ -8,7 +8,13 @@ from conftest import APARTMENTS, grid_rewards
 from plans import building, grid, random_floorplan, rewards_from_matrix
 
 from dusty_cli.learning import solver
-from dusty_cli.learning.solver import MAX_ITERATIONS, TOLERANCE, _solve_csr, _solve_padded, solve
+from dusty_cli.learning.solver import (  # private: the two layouts solve picks between, compared bit for bit
+    MAX_ITERATIONS,
+    TOLERANCE,
+    _solve_csr,  # private: the per-move sweeps, the reference layout
+    _solve_padded,  # private: the per-room sweeps solve uses from PADDED_MIN_MOVES on
+    solve,
+)
 from dusty_cli.model.apartment import load_apartment, parse_apartment
 from dusty_cli.model.rewards import Rewards
 
