@@ -171,7 +171,13 @@ class Contenders:
         from dusty_cli.learning.trainer import discount_table
 
         s = self.settings
-        graph = (self.indptr.astype(np.int32), self.target.astype(np.int32), self.reward, np.zeros(0))
+        graph = (
+            self.indptr.astype(np.int32),
+            self.target.astype(np.int32),
+            self.reward,
+            np.zeros(0),
+            len(self.indptr) - 1,
+        )
         stream = (self.draws >> np.uint64(11)).astype(np.int64)
         plan = (
             self.alphas,
@@ -456,6 +462,7 @@ def draws_per_move(rewards, settings, slip: float) -> float:
         rewards.target.tolist(),
         rewards.reward.tolist(),
         [slip] * n_rooms if slip else [],
+        n_rooms,
     )
     table = ([0.0] * n_moves, [0.0] * n_rooms, [0.0] * twin, [0] * n_moves, [0.0])
     plan = (

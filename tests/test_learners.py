@@ -153,7 +153,7 @@ def test_slip_takes_one_draw_per_move_and_one_more_when_it_slips(learner):
     for _ in range(episodes):
         slips = stream[expected + 2] * 2.0**-53 < p
         expected += 3 + slips + extra
-    graph = ([0, 1, 2], [1, 0], [1.0, 1.0], [p, p])
+    graph = ([0, 1, 2], [1, 0], [1.0, 1.0], [p, p], 2)
     table = ([0.0, 0.0], [0.0, 0.0], [0.0] * 4 if learner == "double-q" else [], [0], [0.0])
     state = loop.new_state()
     plan = ([0.8] * episodes, [1.0] * episodes, 0.95, 100, LEARNER_CODES[learner], [1.0])

@@ -146,7 +146,7 @@ def test_forced_picks_land_on_their_index(k):
 
 
 def test_the_loop_says_which_move_it_chose_and_made():
-    graph = ([0, 1, 2], [1, 0], [0.0, 1.0], [])
+    graph = ([0, 1, 2], [1, 0], [0.0, 1.0], [], 2)
     table = ([0.0, 0.0], [0.0, 0.0], [], [0], [0.0])
     state = loop.new_state()
     stream = [forced_pick(0, 2)] + [0] * 5

@@ -9,8 +9,10 @@ documented in ``dusty_cli.learning.trainer``.
 
 The loop reads four small groups, so that it stays one readable function:
 
-- ``graph`` = (indptr, target, reward, slip): the reward graph (``Rewards``) and
-  the slip probability of each room (empty when no room slips);
+- ``graph`` = (indptr, target, reward, slip, starts): the reward graph (``Rewards``),
+  the slip probability of each room (empty when no room slips) and the number of
+  start rooms: an episode starts in one of the rooms ``0 .. starts - 1`` (every room
+  with ``clean: first``; the start states of the augmented graph with ``clean: all``);
 - ``table`` = (q, best, twin, tied, earned): the learned value of each move, each
   room's largest value (a cache), Double Q-learning's two tables one after the
   other (empty for the other learners), scratch room for the moves tied for a
@@ -120,10 +122,9 @@ def run(graph, table, stream, state, plan):
     On return ``state`` says where to go on: ``state[EPISODE] == len(alphas)`` when every
     episode ran, else the caller makes ``MOST_DRAWS`` more draws available and calls again.
     """
-    indptr, target, reward, slip = graph
+    indptr, target, reward, slip, starts = graph
     q, best, twin, tied, earned = table
     alphas, epsilons, gamma, max_steps, learner, discounts = plan
-    n_rooms = len(indptr) - 1
     n_moves = len(target)
     slippery = len(slip) > 0
     plain = learner == Q_LEARNING
@@ -134,7 +135,7 @@ def run(graph, table, stream, state, plan):
         if room < 0:  # a new episode: its start room
             if len(stream) - pos < MOST_DRAWS:
                 break
-            room = pick(stream[pos], n_rooms)
+            room = pick(stream[pos], starts)
             pos += 1
             step = 0
             chosen = -1

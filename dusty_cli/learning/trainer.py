@@ -186,6 +186,7 @@ def train(
     progress: Callable[[int], None] | None = None,
     kernel: str = "auto",
     returns: bool = False,
+    starts: int | None = None,
 ) -> Training:
     """Run the settings' learner on ``rewards``; pure and deterministic in the seed.
 
@@ -195,8 +196,11 @@ def train(
     ``progress`` is told the number of episodes run after each check window.
     ``kernel`` is ``python``, ``compiled`` (numba) or ``auto``; all give identical results.
     ``returns`` makes the run add up the episodes' returns (``Training.earned``).
+    ``starts``: episodes start in rooms ``0 .. starts - 1`` only (``clean: all``'s start states); None: any room.
     """
-    kernel = Kernel(rewards, settings, slip_per_room(slip, rewards.n_rooms), choose_kernel(kernel, settings), returns)
+    kernel = Kernel(
+        rewards, settings, slip_per_room(slip, rewards.n_rooms), choose_kernel(kernel, settings), returns, starts
+    )
     draws = Draws(settings.seed if seed is None else seed)
     checking = settings.until_converged or reference is not None or progress is not None
     window = check_window(settings, rewards.n_rooms) if checking else settings.episodes
@@ -278,7 +282,13 @@ class Kernel:
     with the compiled one (``loop.run`` compiled by numba). Both give bit-identical results."""
 
     def __init__(
-        self, rewards: Rewards, settings: Settings, slip: tuple[float, ...], kernel: str, returns: bool
+        self,
+        rewards: Rewards,
+        settings: Settings,
+        slip: tuple[float, ...],
+        kernel: str,
+        returns: bool,
+        starts: int | None = None,
     ) -> None:
         if settings.learner not in LEARNER_CODES:
             raise DustyError(f"unknown learner '{settings.learner}'; use one of {', '.join(LEARNERS)}")
@@ -298,6 +308,7 @@ class Kernel:
                 np.ascontiguousarray(rewards.target, dtype=np.int32),
                 np.ascontiguousarray(rewards.reward, dtype=np.float64),
                 np.array(slip, dtype=np.float64),
+                n_rooms if starts is None else starts,
             )
             self.table = (
                 np.zeros(n_moves),
@@ -309,7 +320,13 @@ class Kernel:
             self._run = run
             self.discounts = np.array(discounts, dtype=np.float64)
         else:
-            self.graph = (rewards.indptr.tolist(), rewards.target.tolist(), rewards.reward.tolist(), list(slip))
+            self.graph = (
+                rewards.indptr.tolist(),
+                rewards.target.tolist(),
+                rewards.reward.tolist(),
+                list(slip),
+                n_rooms if starts is None else starts,
+            )
             self.table = ([0.0] * n_moves, [0.0] * n_rooms, [0.0] * twin, [0] * tied, [0.0])
             self._run = loop.run
             self.discounts = discounts

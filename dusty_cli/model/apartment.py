@@ -21,7 +21,7 @@ from dataclasses import dataclass, field, fields
 from functools import cached_property
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from dusty_cli.errors import ApartmentError
 from dusty_cli.model.limits import MAX_DOORS, MAX_ROOMS
@@ -29,6 +29,9 @@ from dusty_cli.model.rewards import Rewards
 from dusty_cli.names import printable
 from dusty_cli.reading.files import NotARegularFile, TooBig, read_bounded, reason
 from dusty_cli.reading.yamlread import check_characters, check_tabs, position
+
+if TYPE_CHECKING:
+    from dusty_cli.model.tour import Tour
 
 __all__ = ["MAX_DOORS", "MAX_FILE_BYTES", "MAX_ROOMS", "Apartment", "ByName", "load_apartment", "parse_apartment"]
 
@@ -44,6 +47,8 @@ class Apartment:
     Doors:    ``doors`` as pairs of room indices; each door goes both ways.
     Dust:     ``dusty`` room indices; entering one earns reward 1.
     Stay:     with ``stay``, the robot may also stay in a dusty room (reward 1).
+    Clean:    ``clean`` is ``first`` (an episode ends at the first dust) or ``all``
+              (it ends once every dusty room is clean: ``tour`` is its augmented graph).
     Slip:     ``slip`` is the chance in [0, 1) that a move goes through a random
               door of its room instead of the chosen one: one number for every
               room, or a tuple with one per room (in room order).
@@ -71,6 +76,14 @@ class Apartment:
     path: str | None = None
     """The file's absolute path when it was read from a regular file (None from a pipe or a device)."""
     warnings: tuple[str, ...] = ()
+    clean: str = "first"
+
+    @cached_property
+    def tour(self) -> Tour:
+        """The ``clean: all`` task compiled (``model.tour``); callers check ``tour.too_big`` first."""
+        from dusty_cli.model.tour import compile_tour
+
+        return compile_tour(self)
 
     @cached_property
     def rewards(self) -> Rewards:

@@ -1,7 +1,7 @@
 """The apartment file's sections, read on ``yamlread.EventReader``: YAML events -> a checked ``Apartment``.
 
 Rooms, doors and dusty are read in ``apartment_rooms``, positions in ``positions``; this
-module reads the rest (name, stay, slip, training), checks what needs every section
+module reads the rest (name, stay, clean, slip, training), checks what needs every section
 (``build``) and warns about rooms without doors or without a way to dust.
 """
 
@@ -22,6 +22,7 @@ from dusty_cli.model.graph import adjacency, reached
 from dusty_cli.model.grid import CELLS_SAID, GridRooms, grid_rooms
 from dusty_cli.model.positions import PositionsReader
 from dusty_cli.model.settings import SETTING_NAMES, check_setting, describe, maximum, upper_bound
+from dusty_cli.model.tour import CLEAN_RULES, too_big
 from dusty_cli.reading.yamlread import (
     TAG,
     Digits,
@@ -37,7 +38,7 @@ from dusty_cli.reading.yamlread import (
     shown,
 )
 
-TOP_KEYS = ("name", "rooms", "doors", "dusty", "stay", "slip", "training", "positions", "grid")
+TOP_KEYS = ("name", "rooms", "doors", "dusty", "stay", "clean", "slip", "training", "positions", "grid")
 """The keys of an apartment file."""
 REQUIRED_KEYS = ("rooms", "doors", "dusty")
 """The keys every apartment file has, unless it has a ``grid`` (which stands for all three)."""
@@ -99,6 +100,9 @@ class ApartmentReader(PositionsReader[Apartment]):
             door_a, door_b = np.asarray(self.door_a, dtype=np.int64), np.asarray(self.door_b, dtype=np.int64)
         name = self.text(top["name"][1], "'name'") if "name" in top else Path(self.source).stem
         stay = self.flag(top["stay"][1], "stay") if "stay" in top else False
+        clean = (
+            self.clean(top["clean"][1], stay, len(self.rooms), door_a.size, len(dusty)) if "clean" in top else "first"
+        )
         slip = self.slip(top["slip"][1]) if "slip" in top else 0.0
         training, training_places = self.training(top["training"][1]) if "training" in top else ({}, {})
         positions = self.positions(*top["positions"]) if "positions" in top else None
@@ -112,6 +116,7 @@ class ApartmentReader(PositionsReader[Apartment]):
             doors=tuple(doors),
             dusty=tuple(dusty),
             stay=stay,
+            clean=clean,
             slip=slip,
             training=MappingProxyType(training),
             training_places=MappingProxyType(training_places),
@@ -176,6 +181,29 @@ class ApartmentReader(PositionsReader[Apartment]):
         node = self.value(event)
         self.flag(node, "stay")
         return node
+
+    def read_clean(self, event: yaml.Event) -> yaml.Node:
+        node = self.value(event)
+        self.clean_rule(node)
+        return node
+
+    def clean_rule(self, node: yaml.Node) -> str:
+        if not isinstance(node, yaml.ScalarNode) or node.value not in CLEAN_RULES:
+            shown_value = f"'{shown(node.value)}'" if isinstance(node, yaml.ScalarNode) else kind(node)
+            raise self.fail(node, f"'clean' must be first or all, not {shown_value}")
+        return str(node.value)
+
+    def clean(self, node: yaml.Node, stay: bool, n_rooms: int, n_doors: int, k: int) -> str:
+        """``clean: first`` or ``clean: all``, checked against the rest of the file (see ``model.tour``)."""
+        rule = self.clean_rule(node)
+        if rule == "all" and stay:
+            raise self.fail(
+                node, "'clean: all' and 'stay: true' do not go together (a tour ends once all is clean); remove one"
+            )
+        why = too_big(n_rooms, 2 * n_doors, k) if rule == "all" else None
+        if why is not None:
+            raise self.fail(node, why)
+        return rule
 
     # --- slip
 
