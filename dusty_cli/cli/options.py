@@ -246,3 +246,26 @@ def missing_policy_hint(path: Path) -> str:
 
     examples = sorted(Path("apartments").glob("*.yaml")) or sorted(Path(".").glob("*.yaml"))
     return missing_policy_text(str(path), str(examples[0]) if examples else None, path == DEFAULT_POLICY)
+
+
+class Clean(StrEnum):
+    """When an episode ends: at the first dust (the file's rule unless it says ``clean: all``) or once all is clean."""
+
+    FIRST = "first"
+    ALL = "all"
+
+
+CleanOpt = Annotated[
+    Clean | None,
+    typer.Option(
+        "--clean",
+        help="first: an episode ends at the first dust found; all: once every dusty room is clean (a tour). "
+        "Default: the file's 'clean', else first.",
+        show_default=False,
+    ),
+]
+
+
+def clean_rule(clean: Clean | None) -> str | None:
+    """The rule ``--clean`` asks for, as the run layer takes it (None: the file's)."""
+    return clean.value if clean is not None else None

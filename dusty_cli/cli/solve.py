@@ -4,13 +4,26 @@ from typing import Any
 
 import typer
 
-from dusty_cli.cli.options import ApartmentArg, JsonOpt, Routes, RoutesOpt, command, with_settings
+from dusty_cli.cli.options import (
+    ApartmentArg,
+    CleanOpt,
+    JsonOpt,
+    Routes,
+    RoutesOpt,
+    clean_rule,
+    command,
+    with_settings,
+)
 from dusty_cli.cli.output import console, print_json
 
 
 @with_settings("gamma")
 def solve_command(
-    apartment: ApartmentArg, flags: dict[str, Any], routes: RoutesOpt = Routes.AUTO, as_json: JsonOpt = False
+    apartment: ApartmentArg,
+    flags: dict[str, Any],
+    routes: RoutesOpt = Routes.AUTO,
+    clean: CleanOpt = None,
+    as_json: JsonOpt = False,
 ) -> None:
     """Compute the exact Q-table the trainer converges to, and every optimal route.
 
@@ -19,7 +32,7 @@ def solve_command(
     from dusty_cli.run import solving
     from dusty_cli.text import lines, render
 
-    report = solving.solve(apartment, flags)
+    report = solving.solve(apartment, flags, clean=clean_rule(clean))
     lines.print_warnings(console(stderr=True), report.apartment)
     if as_json:
         print_json(render.solution_json(report, all_routes=routes == Routes.ALL))

@@ -10,12 +10,14 @@ from dusty_cli.cli.options import (
     DEFAULT_POLICY,
     TRAINING_SETTINGS,
     ApartmentArg,
+    CleanOpt,
     JsonOpt,
     KernelOpt,
     Routes,
     RoutesOpt,
     check_plot,
     checked,
+    clean_rule,
     command,
     plot_option,
     with_settings,
@@ -51,6 +53,7 @@ def train_command(
     out: Annotated[Path, typer.Option("--out", help="Where to save the trained policy.")] = DEFAULT_POLICY,
     no_save: Annotated[bool, typer.Option("--no-save", help="Save nothing (the saved policy stays as it is).")] = False,
     plot: PlotOpt = None,
+    clean: CleanOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
     """Train Q-learning on APARTMENT, print the normalized Q-table and routes, and save the policy.
@@ -65,7 +68,9 @@ def train_command(
     check_plot(plot, apartment, chart="the learning curve", source_kind="apartment")
     if seeds is not None:
         with interruptible():
-            seeds_report = training.train_seeds(apartment, flags, seeds, kernel=kernel, keep_curves=plot is not None)
+            seeds_report = training.train_seeds(
+                apartment, flags, seeds, kernel=kernel, keep_curves=plot is not None, clean=clean_rule(clean)
+            )
         write_plot(plot, seeds_report.apartment, seeds_report.curves or ())
         lines.print_warnings(err, seeds_report.apartment)
         if as_json:
@@ -74,7 +79,9 @@ def train_command(
             render.print_seeds(console(), seeds_report)
         return
     with progress(as_json) as bar, interruptible():
-        report = training.train(apartment, flags, kernel=kernel, progress=bar, save_to=None if no_save else out)
+        report = training.train(
+            apartment, flags, kernel=kernel, progress=bar, save_to=None if no_save else out, clean=clean_rule(clean)
+        )
     write_plot(plot, report.apartment, [report.training.curve])
     lines.print_warnings(err, report.apartment)
     if as_json:

@@ -29,6 +29,7 @@ if TYPE_CHECKING:
     from dusty_cli.learning.policy_file import policy_text as policy_text
     from dusty_cli.learning.policy_file import save_policy as save_policy
     from dusty_cli.learning.solver import Convergence
+    from dusty_cli.learning.tours import TourRoute, TourValues
     from dusty_cli.learning.trainer import Training
     from dusty_cli.model.apartment import Apartment
 
@@ -85,6 +86,8 @@ class Policy:
     """Each room's ``(x, y)`` from the apartment file, if it gave them (for the map of a grid plan)."""
     quality: Mapping[str, Any] | None = None
     """How the table compared with the exact one when it was trained (``Convergence.as_dict``), if it was."""
+    tour: TourValues | None = None
+    """With ``clean: all``: every state's values; ``q`` then holds the start states' (``model.tour``)."""
     _norm: dict[str, Any] = field(default_factory=dict, repr=False)
 
     @classmethod
@@ -112,9 +115,17 @@ class Policy:
         episodes: int = 0,
         tie_tolerance: float | None = None,
         quality: Mapping[str, Any] | None = None,
+        shortest: tuple[int, ...] | None = None,
     ) -> Policy:
-        """A policy of the given per-move values (learned, exact, or zeros) on ``apartment``."""
+        """A policy of the given per-move values (learned, exact, or zeros) on ``apartment``; with
+        ``clean: all``, ``q`` holds every state's values and ``shortest`` the exact tour lengths."""
         rewards = apartment.rewards
+        tour = None
+        if apartment.clean == "all":
+            from dusty_cli.learning.tours import TourValues
+
+            tour = TourValues(apartment.tour, q, shortest)
+            q = apartment.tour.start_values(q, rewards.indptr)
         return cls(
             apartment=apartment.name,
             rooms=apartment.rooms,
@@ -131,6 +142,7 @@ class Policy:
             tie_tolerance=tie_tolerance,
             positions=apartment.positions,
             quality=quality,
+            tour=tour,
         )
 
     @property
@@ -147,7 +159,7 @@ class Policy:
     def normalized(self) -> np.ndarray:
         """Q / max Q per move; all zeros while nothing has been learned."""
         if "q" not in self._norm:
-            self._norm["q"] = normalize(self.q)
+            self._norm["q"] = normalize(self.q) if self.tour is None else self.tour.start_normalized(self.indptr)
         values: np.ndarray = self._norm["q"]
         return values
 
@@ -191,6 +203,9 @@ class Policy:
 
     def path(self, start: int) -> tuple[tuple[int, ...], str]:
         """The rooms of the greedy walk from ``start`` and its outcome (see ``Route``); O(its length)."""
+        if self.tour is not None:
+            walked = self.tour.route(start)
+            return walked.rooms, walked.outcome
         dusty = self._dusty_set()
         if start in dusty:
             return (start,), "already there"
@@ -207,8 +222,11 @@ class Policy:
                 return tuple(path), "loop"
             seen.add(room)
 
-    def route(self, start: int) -> Route:
-        """Follow the best move from ``start`` until dust, a loop or a dead end, noting ties."""
+    def route(self, start: int) -> Route | TourRoute:
+        """Follow the best move from ``start`` until dust, a loop or a dead end, noting ties
+        (with ``clean: all``, the tour until everything is clean: a ``TourRoute``)."""
+        if self.tour is not None:
+            return self.tour.route(start)
         rooms, outcome = self.path(start)
         ties = []
         for room in rooms[:-1]:  # the last room is dust, a repeat, or has no move
@@ -223,7 +241,7 @@ class Policy:
         dusty: set[int] = self._norm["dusty"]
         return dusty
 
-    def routes(self) -> list[Route]:
+    def routes(self) -> list[Route | TourRoute]:
         return [self.route(room) for room in range(self.n_rooms)]
 
     # ------------------------------------------------------------------
@@ -249,6 +267,17 @@ class Policy:
             "q": self.q.tolist(),
             **({"quality": dict(self.quality)} if self.quality is not None else {}),
             **({"positions": [list(point) for point in self.positions]} if self.positions is not None else {}),
+            **({"tour": self.tour_json()} if self.tour is not None else {}),
+        }
+
+    def tour_json(self) -> dict[str, Any]:
+        """The policy file's ``tour`` (``clean: all``): every state's raw values and the exact tour lengths."""
+        assert self.tour is not None
+        shortest = self.tour.shortest
+        return {
+            "clean": "all",
+            "q": self.tour.q.tolist(),
+            **({"shortest": list(shortest)} if shortest is not None else {}),
         }
 
     def belongs_to(self, apartment: Apartment) -> bool:

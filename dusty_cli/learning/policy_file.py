@@ -187,6 +187,7 @@ def _parse_policy(data: Any, where: str) -> Policy:
         ):
             raise bad("'quality' must be a mapping of numbers")
         positions = _positions(data.get("positions"), len(rooms), bad)
+        tour = _tour(data.get("tour"), indptr, target, sorted(index[d] for d in dusty), bad)
         if any(not isinstance(v, int) or isinstance(v, bool) or not 0 <= v < 2**63 for v in (steps, episodes)):
             raise bad("'steps' and 'episodes' must be whole numbers from 0 to below 2**63")
         for array in (indptr, target, q):
@@ -207,6 +208,7 @@ def _parse_policy(data: Any, where: str) -> Policy:
             version=str(data.get("dusty_version", "?")),
             positions=positions,
             quality=MappingProxyType(quality) if quality is not None else None,
+            tour=tour,
         )
     except KeyError as error:
         raise bad(f"the key {error} is missing") from None
@@ -227,6 +229,38 @@ def _int_array(value: Any, bad: Callable[[str], PolicyError], what: str) -> np.n
     if not isinstance(value, list) or not all(isinstance(v, int) and not isinstance(v, bool) for v in value):
         raise bad(f"{what} must be a list of whole numbers")
     return np.asarray(value, dtype=np.int64)
+
+
+def _tour(
+    value: Any, indptr: np.ndarray, target: np.ndarray, dusty: list[int], bad: Callable[[str], PolicyError]
+) -> Any:
+    """A policy's optional 'tour' (``clean: all``): every state's values, rebuilt on the augmented graph of its moves."""
+    if value is None:
+        return None
+    from dusty_cli.learning.tours import NO_TOUR, TourValues
+    from dusty_cli.model.rewards import Rewards
+    from dusty_cli.model.tour import too_big, tour_of
+
+    if not isinstance(value, dict) or value.get("clean") != "all":
+        raise bad('\'tour\' must be a mapping with "clean": "all"')
+    n = len(indptr) - 1
+    if too_big(n, len(target), len(dusty)) is not None or np.any(target == np.repeat(np.arange(n), np.diff(indptr))):
+        raise bad("'tour' does not fit the policy's rooms and dusty rooms")
+    tour = tour_of(Rewards(indptr=indptr, target=target, reward=np.zeros(len(target))), dusty)
+    q = value["q"]
+    if not isinstance(q, list) or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in q):
+        raise bad("'tour.q' must be a list of numbers")
+    values = np.asarray(q, dtype=np.float64)
+    if len(values) != tour.rewards.n_moves or not np.all(np.isfinite(values)):
+        raise bad(f"'tour.q' must hold {tour.rewards.n_moves:,} finite numbers, one per move of the tour's states")
+    shortest = value.get("shortest")
+    if shortest is not None:
+        shortest = _int_array(shortest, bad, "'tour.shortest'")
+        if len(shortest) != n or np.any(shortest < NO_TOUR):
+            raise bad(f"'tour.shortest' must give one length per room ({n})")
+        shortest = tuple(int(v) for v in shortest)
+    values.setflags(write=False)
+    return TourValues(tour, values, shortest)
 
 
 def _positions(value: Any, n_rooms: int, bad: Callable[[str], PolicyError]) -> tuple[tuple[float, float], ...] | None:

@@ -52,7 +52,7 @@ class Tour:
     """One state per (room, cleaned set); states ``0 .. n_rooms - 1`` are the starts."""
     n_rooms: int
     dusty: tuple[int, ...]
-    """The dusty rooms; bit ``i`` of a cleaned set is ``dusty[i]``."""
+    """The dusty rooms in room order; bit ``i`` of a cleaned set is ``dusty[i]``."""
 
     @property
     def k(self) -> int:
@@ -86,15 +86,16 @@ class Tour:
         cleaned = self.cleaned_of(state)
         return tuple(room for i, room in enumerate(self.dusty) if not cleaned >> i & 1)
 
-    def start_values(self, q: np.ndarray, plain: Rewards) -> np.ndarray:
-        """The values of the start states' moves, aligned with the apartment's own moves (``plain``):
-        what the table shows. A start state without moves (everything clean at once) shows zeros."""
-        shown = np.zeros(plain.n_moves)
+    def start_values(self, q: np.ndarray, plain_indptr: np.ndarray) -> np.ndarray:
+        """The values of the start states' moves, aligned with the apartment's own moves (their CSR
+        ``plain_indptr``): what the table shows. A start state without moves (everything clean at once)
+        shows zeros."""
+        shown = np.zeros(int(plain_indptr[-1]))
         indptr = self.rewards.indptr
         for room in range(self.n_rooms):
             lo, hi = int(indptr[room]), int(indptr[room + 1])
             if hi > lo:
-                shown[plain.moves(room)] = q[lo:hi]
+                shown[int(plain_indptr[room]) : int(plain_indptr[room + 1])] = q[lo:hi]
         return shown
 
     def walk(self, q: np.ndarray, start: int, limit: int | None = None) -> tuple[tuple[int, ...], str]:
@@ -138,11 +139,17 @@ def too_big(n_rooms: int, n_moves: int, k: int) -> str | None:
 
 def compile_tour(apartment: Apartment) -> Tour:
     """The augmented graph of ``apartment`` (checked by the caller: no ``stay``, ``too_big`` is None)."""
-    plain = apartment.rewards
-    n, k = len(apartment.rooms), len(apartment.dusty)
+    return tour_of(apartment.rewards, apartment.dusty)
+
+
+def tour_of(plain: Rewards, dusty: tuple[int, ...] | list[int]) -> Tour:
+    """The augmented graph of the moves ``plain`` (doors only) with ``dusty`` rooms; bit i is the
+    i-th dusty room in room order (so a saved policy's states mean the same after loading)."""
+    dusty = tuple(sorted(int(room) for room in dusty))
+    n, k = plain.n_rooms, len(dusty)
     masks = 1 << k
     bit = np.zeros(n, dtype=np.int64)
-    bit[list(apartment.dusty)] = 1 << np.arange(k, dtype=np.int64)
+    bit[list(dusty)] = 1 << np.arange(k, dtype=np.int64)
     full = masks - 1
     degree = np.diff(plain.indptr)
     source_room = plain.source()
@@ -164,7 +171,7 @@ def compile_tour(apartment: Apartment) -> Tour:
     reward = (new_target // n == full).astype(np.float64)
     for array in (new_indptr, new_target, reward):
         array.setflags(write=False)
-    return Tour(rewards=Rewards(indptr=new_indptr, target=new_target, reward=reward), n_rooms=n, dusty=apartment.dusty)
+    return Tour(rewards=Rewards(indptr=new_indptr, target=new_target, reward=reward), n_rooms=n, dusty=dusty)
 
 
 def _reached(indptr: np.ndarray, target: np.ndarray, live: np.ndarray, n: int) -> np.ndarray:
@@ -184,3 +191,46 @@ def _reached(indptr: np.ndarray, target: np.ndarray, live: np.ndarray, n: int) -
         frontier = following[~seen[following]]
         seen[frontier] = True
     return seen
+
+
+def with_clean(apartment: Apartment, clean: str | None) -> Apartment:
+    """``apartment`` under the rule ``clean`` (``--clean``; None keeps the file's), checked as the file's is."""
+    from dataclasses import replace
+
+    from dusty_cli.errors import UsageError
+
+    if clean is None or clean == apartment.clean:
+        return apartment
+    if clean not in CLEAN_RULES:
+        raise UsageError(f"--clean {clean}: unknown rule; use first or all")
+    if clean == "all":
+        if apartment.stay:
+            raise UsageError(
+                f"--clean all: {apartment.source} has 'stay: true', which a tour cannot use "
+                "(it ends once all is clean); remove 'stay' from the file or leave out --clean all"
+            )
+        why = too_big(len(apartment.rooms), 2 * len(apartment.doors), len(apartment.dusty))
+        if why is not None:
+            raise UsageError(f"--clean all: {apartment.source}: {why}")
+    return replace(apartment, clean=clean)
+
+
+@dataclass(frozen=True, eq=False)
+class Task:
+    """What training and the solver read for an apartment's rule: the graph, its slip, its start rooms."""
+
+    rewards: Rewards
+    slip: float | tuple[float, ...]
+    starts: int | None
+    """Episodes start in states ``0 .. starts - 1`` (None: in any room)."""
+
+
+def task_of(apartment: Apartment) -> Task:
+    """The plain graph for ``clean: first``, the augmented one for ``clean: all`` (each state slips as its room)."""
+    if apartment.clean != "all":
+        return Task(apartment.rewards, apartment.slip, None)
+    tour = apartment.tour
+    slip = apartment.slip
+    if isinstance(slip, tuple):
+        slip = slip * (1 << tour.k)
+    return Task(tour.rewards, slip, tour.n_rooms)

@@ -13,8 +13,10 @@ from dusty_cli.learning.solver import (
     Solution,
 )
 from dusty_cli.learning.solver import solve as exact_solution
+from dusty_cli.learning.tours import shortest_tours
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.settings import Settings
+from dusty_cli.model.tour import task_of, with_clean
 from dusty_cli.run.common import apartment_of, settings_for
 
 # ----------------------------------------------------------------------------
@@ -31,9 +33,14 @@ class SolveReport:
     solution: Solution
 
 
-def solve(apartment: Apartment | str | Path, flags: Mapping[str, Any] | None = None) -> SolveReport:
-    apartment = apartment_of(apartment)
+def solve(
+    apartment: Apartment | str | Path, flags: Mapping[str, Any] | None = None, *, clean: str | None = None
+) -> SolveReport:
+    """The exact solution; ``clean`` (``first`` or ``all``) replaces the file's rule."""
+    apartment = with_clean(apartment_of(apartment), clean)
     settings = settings_for(apartment, flags)
-    solution = exact_solution(apartment.rewards, settings.gamma, slip=apartment.slip)
-    policy = Policy.from_values(apartment, solution.q, settings, tie_tolerance=OPTIMAL_TOLERANCE)
+    task = task_of(apartment)
+    solution = exact_solution(task.rewards, settings.gamma, slip=task.slip)
+    shortest = shortest_tours(apartment.tour, solution.q) if apartment.clean == "all" else None
+    policy = Policy.from_values(apartment, solution.q, settings, tie_tolerance=OPTIMAL_TOLERANCE, shortest=shortest)
     return SolveReport(apartment, settings, policy, solution)

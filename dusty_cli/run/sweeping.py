@@ -12,14 +12,15 @@ import numpy as np
 from dusty_cli.errors import UsageError
 from dusty_cli.learning.solver import (
     Convergence,
-    compare,
     reference,
 )
 from dusty_cli.learning.solver import solve as exact_solution
+from dusty_cli.learning.tours import judge
 from dusty_cli.learning.trainer import train as train_q
 from dusty_cli.learning.values import max_error, normalize
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.settings import Settings
+from dusty_cli.model.tour import task_of, with_clean
 from dusty_cli.run.common import apartment_of, settings_for, spawned_child
 
 # ----------------------------------------------------------------------------
@@ -46,8 +47,9 @@ class RunResult:
 
 def references(apartment: Apartment, settings: Settings) -> tuple[np.ndarray, np.ndarray]:
     """What a run is judged against: Q* (raw) and its learner's own reference (normalized)."""
-    solved = exact_solution(apartment.rewards, settings.gamma, slip=apartment.slip)
-    own = normalize(reference(apartment.rewards, settings, apartment.slip, q_star=solved)[0].q)
+    task = task_of(apartment)
+    solved = exact_solution(task.rewards, settings.gamma, slip=task.slip)
+    own = normalize(reference(task.rewards, settings, task.slip, q_star=solved)[0].q)
     return solved.q, own
 
 
@@ -59,6 +61,7 @@ def sweep_run(
     *,
     kernel: str = "auto",
     judged_by: tuple[np.ndarray, np.ndarray] | None = None,
+    clean: str | None = None,
 ) -> RunResult:
     """Run ``seed_index`` of ``train --seeds count``: the same stream, so the same numbers, as that run.
 
@@ -67,12 +70,15 @@ def sweep_run(
     """
     if not 0 <= seed_index < count:
         raise UsageError(f"seed index {seed_index} is not one of the {count} runs (0 to {count - 1})")
-    apartment = apartment_of(apartment)
+    apartment = with_clean(apartment_of(apartment), clean)
     settings = settings_for(apartment, flags)
     exact, own = judged_by if judged_by is not None else references(apartment, settings)
     child = spawned_child(settings.seed, seed_index)
-    training = train_q(apartment.rewards, settings, slip=apartment.slip, reference=own, seed=child, kernel=kernel)
-    judged = compare(apartment.rewards, training.q, exact, training.episodes, apartment.dusty)
+    task = task_of(apartment)
+    training = train_q(
+        task.rewards, settings, slip=task.slip, reference=own, seed=child, kernel=kernel, starts=task.starts
+    )
+    judged = judge(apartment, training.q, exact, training.episodes)
     return RunResult(
         settings,
         seed_index,

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -14,15 +15,16 @@ from dusty_cli.learning.policy_file import peek_apartment, save_policy
 from dusty_cli.learning.solver import (
     Convergence,
     Solution,
-    compare,
     reference,
 )
 from dusty_cli.learning.solver import solve as exact_solution
+from dusty_cli.learning.tours import judge, shortest_tours
 from dusty_cli.learning.trainer import Training, check_window
 from dusty_cli.learning.trainer import train as train_q
 from dusty_cli.learning.values import max_error, normalize
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.settings import Settings
+from dusty_cli.model.tour import task_of, with_clean
 from dusty_cli.run.common import ProgressFactory, apartment_of, settings_for, spawned
 from dusty_cli.run.sweeping import references
 
@@ -75,30 +77,43 @@ def train(
     progress: ProgressFactory | None = None,
     save_to: str | Path | None = None,
     compare_exact: bool = True,
+    clean: str | None = None,
 ) -> TrainReport:
     """Train one run; compare it with the exact solution (``compare_exact``) and save it (``save_to``).
 
-    The policy is saved only once training has finished: Ctrl-C before that changes no file.
+    ``clean`` (``first`` or ``all``) replaces the file's rule. The policy is saved only once training
+    has finished: Ctrl-C before that changes no file.
     """
-    apartment = apartment_of(apartment)
+    apartment = with_clean(apartment_of(apartment), clean)
     settings = settings_for(apartment, flags)
-    rewards = apartment.rewards
-    exact = exact_solution(rewards, settings.gamma, slip=apartment.slip) if compare_exact else None
-    own, name = reference(rewards, settings, apartment.slip, q_star=exact) if exact is not None else (None, "Q*")
+    task = task_of(apartment)
+    rewards = task.rewards
+    exact = exact_solution(rewards, settings.gamma, slip=task.slip) if compare_exact else None
+    own, name = reference(rewards, settings, task.slip, q_star=exact) if exact is not None else (None, "Q*")
     training = train_q(
         rewards,
         settings,
         kernel=kernel,
-        slip=apartment.slip,
+        slip=task.slip,
         reference=normalize(own.q) if own is not None else None,
         progress=progress(settings.episodes) if progress is not None else None,
+        starts=task.starts,
     )
     convergence = None
     if exact is not None:
-        convergence = compare(rewards, training.q, exact.q, training.episodes, apartment.dusty)
+        convergence = judge(apartment, training.q, exact.q, training.episodes)
         if own is not None and own is not exact:
             convergence = replace(convergence, max_error=max_error(normalize(training.q), normalize(own.q)))
-    policy = Policy.from_training(apartment, training, settings, convergence)
+    shortest = shortest_tours(apartment.tour, exact.q) if exact is not None and apartment.clean == "all" else None
+    policy = Policy.from_values(
+        apartment,
+        training.q,
+        settings,
+        steps=training.steps,
+        episodes=training.episodes,
+        quality=MappingProxyType(convergence.as_dict()) if convergence is not None else None,
+        shortest=shortest,
+    )
     replaced = None
     if save_to is not None:
         replaced = _other_apartment(save_to, apartment)
@@ -224,17 +239,21 @@ def train_seeds(
     *,
     kernel: str = "auto",
     keep_curves: bool = False,
+    clean: str | None = None,
 ) -> SeedsReport:
     """``count`` runs; run i uses ``SeedSequence(seed).spawn(count)[i]``. Nothing is saved."""
-    apartment = apartment_of(apartment)
+    apartment = with_clean(apartment_of(apartment), clean)
     settings = settings_for(apartment, flags)
     exact, own = references(apartment, settings)
+    task = task_of(apartment)
     errors, optimal, episodes = np.zeros(count), np.zeros(count, dtype=np.int64), np.zeros(count, dtype=np.int64)
     curves = []
     judged = None
     for index, child in enumerate(spawned(settings.seed, count)):
-        training = train_q(apartment.rewards, settings, slip=apartment.slip, reference=own, seed=child, kernel=kernel)
-        judged = compare(apartment.rewards, training.q, exact, training.episodes, apartment.dusty)
+        training = train_q(
+            task.rewards, settings, slip=task.slip, reference=own, seed=child, kernel=kernel, starts=task.starts
+        )
+        judged = judge(apartment, training.q, exact, training.episodes)
         errors[index], optimal[index], episodes[index] = (
             max_error(normalize(training.q), own),
             judged.optimal_rooms,

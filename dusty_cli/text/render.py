@@ -20,8 +20,10 @@ from rich.text import Text
 from dusty_cli.learning.by_name import next_by_name, q_by_name, route_names
 from dusty_cli.learning.policy import DECIMALS, Policy, Route, summary_rooms
 from dusty_cli.learning.solver import Convergence
+from dusty_cli.learning.tours import TourRoute
 from dusty_cli.reading.jsontext import json_text
 from dusty_cli.run.limits import ROUTES_JSON_ROOMS
+from dusty_cli.text import tours
 from dusty_cli.text.lines import ARROW, BEST, NO_DOOR, Line, number, plural
 from dusty_cli.text.summary import (
     advice_text,
@@ -32,6 +34,7 @@ from dusty_cli.text.summary import (
     verdict_text,
 )
 from dusty_cli.text.tables import matrix_tables, print_matrix, shade
+from dusty_cli.text.tours import tour_text
 
 if TYPE_CHECKING:
     from dusty_cli.model.apartment import Apartment
@@ -65,8 +68,10 @@ def legend() -> str:
     return f"{BEST} best move from that room   {NO_DOOR} no door   values are Q / max Q, {DECIMALS} decimals"
 
 
-def route_text(policy: Policy, route: Route) -> str:
+def route_text(policy: Policy, route: Route | TourRoute) -> str:
     """A route for people, e.g. 'kitchen → living room → bedroom → children's room (3 moves)'."""
+    if isinstance(route, TourRoute):
+        return tour_text(policy, route)
     names = [policy.rooms[i] for i in route.rooms]
     start = names[0]
     if route.outcome == "already there":
@@ -106,11 +111,15 @@ def _mark(convergence: Convergence | None, room: int) -> str:
 
 
 def print_routes(
-    console: Console, policy: Policy, routes: Sequence[Route], title: str, convergence: Convergence | None = None
+    console: Console,
+    policy: Policy,
+    routes: Sequence[Route | TourRoute],
+    title: str,
+    convergence: Convergence | None = None,
 ) -> None:
     """One line per route; with ``convergence``, each starts with ✓ or ✗ (· where no dust can be reached)."""
     if convergence is not None:
-        title += " (✓ first move optimal, ✗ not, per the exact solution)"
+        title += tours.MARKS if policy.tour is not None else " (✓ first move optimal, ✗ not, per the exact solution)"
     console.print(Line(title, style="bold"), soft_wrap=True)
     for route in routes:
         console.print(Line("  " + _mark(convergence, route.rooms[0]) + route_text(policy, route)), soft_wrap=True)
@@ -124,9 +133,12 @@ def print_training(console: Console, report: TrainReport) -> None:
     convergence = report.convergence
     if report.exact is not None and not report.exact.converged:
         convergence = None  # no ✓/✗ against an exact solution that is not one
-    _print_table_and_routes(
-        console, report.apartment, report.policy, "Normalized Q (Q / max Q)", "Greedy routes", convergence
+    titles = (
+        ("Normalized Q (Q / max Q)", "Greedy routes")
+        if report.policy.tour is None
+        else (tours.table_title(exact=False), tours.ROUTES_TITLE)
     )
+    _print_table_and_routes(console, report.apartment, report.policy, *titles, convergence)
     if report.exact is not None and not report.exact.converged:
         console.print()
         console.print(
@@ -139,7 +151,10 @@ def print_training(console: Console, report: TrainReport) -> None:
         )
     elif report.convergence is not None:
         console.print()
-        console.print(Line(f"Convergence: {verdict_text(report.convergence)}", style="bold"), soft_wrap=True)
+        console.print(
+            Line(f"Convergence: {verdict_text(report.convergence, report.policy.tour is not None)}", style="bold"),
+            soft_wrap=True,
+        )
         if report.reference != "Q*":
             console.print(
                 Line(
@@ -223,8 +238,8 @@ def print_solution(console: Console, report: SolveReport) -> None:
         console,
         report.apartment,
         report.policy,
-        "Exact normalized Q* (Q* / max Q*)",
-        "Optimal routes (every equally good move is named)",
+        "Exact normalized Q* (Q* / max Q*)" if report.policy.tour is None else tours.table_title(exact=True),
+        "Optimal routes (every equally good move is named)" if report.policy.tour is None else tours.SOLVED_TITLE,
     )
 
 
@@ -306,6 +321,11 @@ def _values_json(
     }
     if all_routes or policy.n_rooms <= ROUTES_JSON_ROOMS:
         data["routes"] = routes_json(policy)
+    if policy.tour is not None:
+        data["clean"] = "all"
+        data["states"] = tours.state_values_json(policy)
+        if "routes" in data:
+            data["tours"] = [tours.tour_json(policy, policy.tour.route(room)) for room in range(policy.n_rooms)]
     return data
 
 
@@ -362,8 +382,10 @@ def seeds_json(report: SeedsReport) -> dict[str, Any]:
     }
 
 
-def route_json(policy: Policy, route: Route) -> dict[str, Any]:
+def route_json(policy: Policy, route: Route | TourRoute) -> dict[str, Any]:
     """The object ``dusty route --json`` prints for one start room."""
+    if isinstance(route, TourRoute):
+        return tours.tour_json(policy, route)
     return {
         "from": policy.rooms[route.rooms[0]],
         "route": route_names(policy, route),

@@ -52,10 +52,13 @@ def slip_text(slip: float | tuple[float, ...], joiner: str = "=") -> str:
 
 
 def apartment_facts(apartment: Apartment) -> str:
-    return (
+    facts = (
         f"{apartment.name}: {plural(len(apartment.rooms), 'room')}, {plural(len(apartment.doors), 'door')}, "
         f"dust in {_dust_text(apartment)}"
     )
+    if apartment.clean == "all":
+        facts += f"; clean all ({plural(apartment.tour.n_states, 'state')})"
+    return facts
 
 
 def trained_text(report: TrainReport) -> str:
@@ -106,12 +109,14 @@ def curve_text(curve: tuple[tuple[int, float], ...]) -> str:
     )
 
 
-def verdict_text(convergence: Convergence) -> str:
-    """'greedy route optimal from 7 of 7 rooms; largest error 0.0001', counting apart rooms that cannot reach dust."""
+def verdict_text(convergence: Convergence, tours: bool = False) -> str:
+    """'greedy route optimal from 7 of 7 rooms; largest error 0.0001', counting apart rooms that cannot reach dust
+    (with ``tours``: 'greedy tour shortest from ...', apart the rooms from which no tour cleans everything)."""
     counted = f"{convergence.optimal_rooms} of {plural(convergence.reaching_rooms, 'room')}"
     if convergence.cannot_reach:
-        counted += f" that can reach dust; {convergence.cannot_reach} cannot"
-    return f"greedy route optimal from {counted}; largest error {convergence.max_error:.4f}"
+        counted += f" that can {'clean everything' if tours else 'reach dust'}; {convergence.cannot_reach} cannot"
+    what = "greedy tour shortest" if tours else "greedy route optimal"
+    return f"{what} from {counted}; largest error {convergence.max_error:.4f}"
 
 
 def advice_text(advice: Advice) -> str:
