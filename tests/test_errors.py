@@ -145,13 +145,13 @@ APARTMENT_CASES = [
         "unknown-key",
         "rooms: [hallway, kitchen]\ndoor: []\ndusty: [kitchen]\n",
         "flat.yaml:2:1: unknown key 'door' in the apartment file; did you mean 'doors'? (the keys are 'name', "
-        "'rooms', 'doors', 'dusty', 'stay', 'slip', 'training', 'positions', 'grid')",
+        "'rooms', 'doors', 'dusty', 'stay', 'clean', 'slip', 'training', 'positions', 'grid')",
     ),
     (
         "unknown-key-unlike-any",
         "rooms: [hallway, kitchen]\ndoors: []\ndusty: [kitchen]\nwindows: 3\n",
         "flat.yaml:4:1: unknown key 'windows' in the apartment file; the keys are 'name', 'rooms', 'doors', 'dusty', "
-        "'stay', 'slip', 'training', 'positions', 'grid'",
+        "'stay', 'clean', 'slip', 'training', 'positions', 'grid'",
     ),
     (
         "unknown-training-key",

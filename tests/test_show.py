@@ -162,7 +162,7 @@ def test_show_refuses_a_bad_file_like_train(runner, workdir):
     assert result.exit_code == 1 and result.stdout == ""
     assert result.stderr == (
         "dusty: error: flat.yaml:2:1: unknown key 'door' in the apartment file; did you mean 'doors'? "
-        "(the keys are 'name', 'rooms', 'doors', 'dusty', 'stay', 'slip', 'training', 'positions', 'grid')\n"
+        "(the keys are 'name', 'rooms', 'doors', 'dusty', 'stay', 'clean', 'slip', 'training', 'positions', 'grid')\n"
     )
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dusty_cli.learning.policy import Policy, Route
+from dusty_cli.learning.tours import TourRoute
 
 
 def q_by_name(policy: Policy) -> dict[str, dict[str, float]]:
@@ -22,6 +23,6 @@ def next_by_name(policy: Policy) -> dict[str, str | None]:
     return {rooms[room]: (rooms[nxt] if nxt >= 0 else None) for room, nxt in enumerate(policy.greedy_next())}
 
 
-def route_names(policy: Policy, route: Route) -> list[str]:
+def route_names(policy: Policy, route: Route | TourRoute) -> list[str]:
     """The rooms of ``route`` by name, its start first."""
     return [policy.rooms[i] for i in route.rooms]

@@ -1,4 +1,4 @@
-# expect: unknown_key.yaml:4:1: unknown key 'door' in the apartment file; did you mean 'doors'? (the keys are 'name', 'rooms', 'doors', 'dusty', 'stay', 'slip', 'training', 'positions', 'grid')
+# expect: unknown_key.yaml:4:1: unknown key 'door' in the apartment file; did you mean 'doors'? (the keys are 'name', 'rooms', 'doors', 'dusty', 'stay', 'clean', 'slip', 'training', 'positions', 'grid')
 # schema: rejects
 rooms: [hallway, kitchen]
 door: [[hallway, kitchen]]
