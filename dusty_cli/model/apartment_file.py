@@ -130,7 +130,7 @@ class ApartmentReader(PositionsReader[Apartment]):
         name = self.text(top["name"][1], "'name'") if "name" in top else Path(self.source).stem
         stay = self.flag(top["stay"][1], "stay") if "stay" in top else False
         clean = (
-            self.clean(top["clean"][1], stay, len(self.rooms), door_a.size, len(dusty)) if "clean" in top else "first"
+            clean_of(self, top["clean"][1], stay, len(self.rooms), door_a.size, len(dusty)) if "clean" in top else "first"
         )
         slip = self.slip(top["slip"][1]) if "slip" in top else 0.0
         training, training_places = self.training(top["training"][1]) if "training" in top else ({}, {})
@@ -217,26 +217,8 @@ class ApartmentReader(PositionsReader[Apartment]):
 
     def read_clean(self, event: yaml.Event) -> yaml.Node:
         node = self.value(event)
-        self.clean_rule(node)
+        clean_rule(self, node)
         return node
-
-    def clean_rule(self, node: yaml.Node) -> str:
-        if not isinstance(node, yaml.ScalarNode) or node.value not in CLEAN_RULES:
-            shown_value = f"'{shown(node.value)}'" if isinstance(node, yaml.ScalarNode) else kind(node)
-            raise self.fail(node, f"'clean' must be first or all, not {shown_value}")
-        return str(node.value)
-
-    def clean(self, node: yaml.Node, stay: bool, n_rooms: int, n_doors: int, k: int) -> str:
-        """``clean: first`` or ``clean: all``, checked against the rest of the file (see ``model.tour``)."""
-        rule = self.clean_rule(node)
-        if rule == "all" and stay:
-            raise self.fail(
-                node, "'clean: all' and 'stay: true' do not go together (a tour ends once all is clean); remove one"
-            )
-        why = too_big(n_rooms, 2 * n_doors, k) if rule == "all" else None
-        if why is not None:
-            raise self.fail(node, why)
-        return rule
 
     # --- slip
 
@@ -339,3 +321,24 @@ def reachability_warnings(rooms: list[str], doors: np.ndarray, dusty: list[int])
     stranded = [rooms[i] for i in np.flatnonzero(~found & has_door).tolist()]
     if stranded:
         yield f"no dusty room can be reached from {quoted_names(stranded)}; their routes say 'no path'"
+
+
+def clean_rule(reader: ApartmentReader, node: yaml.Node) -> str:
+    """The file's ``clean``: ``first`` or ``all``."""
+    if not isinstance(node, yaml.ScalarNode) or node.value not in CLEAN_RULES:
+        shown_value = f"'{shown(node.value)}'" if isinstance(node, yaml.ScalarNode) else kind(node)
+        raise reader.fail(node, f"'clean' must be first or all, not {shown_value}")
+    return str(node.value)
+
+
+def clean_of(reader: ApartmentReader, node: yaml.Node, stay: bool, n_rooms: int, n_doors: int, k: int) -> str:
+    """``clean: first`` or ``clean: all``, checked against the rest of the file (see ``model.tour``)."""
+    rule = clean_rule(reader, node)
+    if rule == "all" and stay:
+        raise reader.fail(
+            node, "'clean: all' and 'stay: true' do not go together (a tour ends once all is clean); remove one"
+        )
+    why = too_big(n_rooms, 2 * n_doors, k) if rule == "all" else None
+    if why is not None:
+        raise reader.fail(node, why)
+    return rule
