@@ -4,7 +4,16 @@ from typing import Annotated, Any
 
 import typer
 
-from dusty_cli.cli.options import TRAINING_SETTINGS, ApartmentArg, JsonOpt, checked, command, with_settings
+from dusty_cli.cli.options import (
+    TRAINING_SETTINGS,
+    ApartmentArg,
+    CleanOpt,
+    JsonOpt,
+    checked,
+    clean_rule,
+    command,
+    with_settings,
+)
 from dusty_cli.cli.output import console, print_json
 from dusty_cli.errors import UsageError
 
@@ -50,6 +59,7 @@ def trace_command(
         int | None,
         typer.Option("--repeat", min=1, metavar="N", show_default="1", help="With --walk: replay it N times."),
     ] = None,
+    clean: CleanOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
     """Print the first episodes of training on APARTMENT move by move, each update with its numbers.
@@ -67,7 +77,7 @@ def trace_command(
     if rooms is not None and episodes is not None:
         raise UsageError("--episodes counts training's episodes; a --walk is replayed --repeat N times instead")
     given = {**flags, "episodes": episodes if episodes is not None else 2}
-    report = trace.trace(apartment, given, moves=moves, walk=rooms, repeat=repeat or 1)
+    report = trace.trace(apartment, given, moves=moves, walk=rooms, repeat=repeat or 1, clean=clean_rule(clean))
     lines.print_warnings(console(stderr=True), report.apartment)
     if as_json:
         print_json(text.trace_json(report))

@@ -13,6 +13,10 @@ So the table after N episodes is ``train --episodes N``'s, bit for bit.
 ``--walk`` replays a walk the user chose: the same loop, given draws that make
 its choices the walk's moves (and never slip); Double Q's coin and SARSA's last
 choice come from the seed's stream.
+
+With ``clean: all`` the loop runs on the augmented graph (``model.tour``): a step's
+``room``, ``move`` and ``taken`` are then states and their moves, which ``TraceReport.tour``
+turns back into rooms and dirty sets.
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ from dusty_cli.learning.solver import slip_per_room
 from dusty_cli.learning.trainer import Kernel, schedule
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.settings import Settings
+from dusty_cli.model.tour import Tour, task_of, with_clean
 from dusty_cli.names import find_room, listing, suggestion
 from dusty_cli.run.common import apartment_of, settings_for
 
@@ -83,7 +88,8 @@ class TraceStep:
     table: str
     """Double Q's table updated, 'A' or 'B'; '' for the other learners."""
     ended: str
-    """'dust', 'max steps', 'no door' when the episode ends with this move, else ''."""
+    """'dust' ('clean' with ``clean: all``: the last dusty room cleaned), 'max steps', 'no door' when the
+    episode ends with this move, else ''."""
 
     @property
     def slipped(self) -> bool:
@@ -105,6 +111,8 @@ class TraceReport:
     """The table after the last episode, aligned with ``Rewards.target``: ``train``'s, bit for bit."""
     walk: tuple[int, ...] | None = None
     """The walk replayed (rooms), or None for training's own moves."""
+    tour: Tour | None = None
+    """With ``clean: all``: the augmented graph whose states the steps' rooms and moves are."""
 
     @property
     def left_out(self) -> int:
@@ -119,13 +127,14 @@ def trace(
     walk: Sequence[str] | None = None,
     repeat: int = 1,
     first: int | None = None,
+    clean: str | None = None,
 ) -> TraceReport:
     """Trace the ``flags['episodes']`` episodes (2 when not given), or ``repeat`` replays of ``walk``.
 
     ``first`` traces only the first episodes of that run (its decay schedules are the whole run's):
-    what ``dusty report``'s episode player shows.
+    what ``dusty report``'s episode player shows. ``clean`` (``first`` or ``all``) replaces the file's rule.
     """
-    apartment = apartment_of(apartment)
+    apartment = with_clean(apartment_of(apartment), clean)
     given = dict(flags or {})
     if walk is not None:
         given["episodes"] = repeat
@@ -144,7 +153,14 @@ def trace(
     else:
         tracer.replay(rooms)
     return TraceReport(
-        apartment, settings, tuple(tracer.steps), tuple(tracer.starts), tracer.made, tracer.kernel.values(), rooms
+        apartment,
+        settings,
+        tuple(tracer.steps),
+        tuple(tracer.starts),
+        tracer.made,
+        tracer.kernel.values(),
+        rooms,
+        apartment.tour if apartment.clean == "all" else None,
     )
 
 
@@ -194,9 +210,11 @@ class Tracer:
 
     def __init__(self, apartment: Apartment, settings: Settings, keep: int | None, episodes: int) -> None:
         self.apartment, self.settings, self.keep = apartment, settings, keep
-        self.rewards = apartment.rewards
-        self.slip = slip_per_room(apartment.slip, self.rewards.n_rooms)
-        self.kernel = Kernel(self.rewards, settings, self.slip, "python", False)
+        task = task_of(apartment)
+        self.rewards = task.rewards
+        self.n_starts = len(apartment.rooms)
+        self.slip = slip_per_room(task.slip, self.rewards.n_rooms)
+        self.kernel = Kernel(self.rewards, settings, self.slip, "python", False, task.starts)
         self.draws = Draws(settings.seed)
         s = settings
         self.alphas = schedule(s.alpha, s.alpha_min, s.alpha_decay, s.episodes, 0, episodes)
@@ -216,7 +234,12 @@ class Tracer:
 
     def replay(self, rooms: tuple[int, ...]) -> None:
         """The walk, once per episode: its start room, then each of its moves, forced through the draws."""
-        moves = [self.move_between(a, b) for a, b in itertools.pairwise(rooms)]
+        moves, states = [], [rooms[0]]
+        for b in rooms[1:]:  # with clean: all, the walk's states follow from its rooms
+            if self.rewards.indptr[states[-1]] == self.rewards.indptr[states[-1] + 1]:
+                break  # all clean: the episode ends there (said below)
+            moves.append(self.move_between(states[-1], b))
+            states.append(int(self.rewards.target[moves[-1]]))
         for episode in range(len(self.alphas)):
             self.state = loop.new_state()
             self.state[loop.EPISODE] = episode
@@ -225,28 +248,31 @@ class Tracer:
                 raise UsageError(
                     "--walk: the walk's moves are explorations, so it needs --epsilon above 0 (1 is the default)"
                 )
-            self.forced([forced_pick(rooms[0], self.rewards.n_rooms)])
-            for index, move in enumerate(moves):
+            self.forced([forced_pick(rooms[0], self.n_starts)])
+            for index, move in enumerate([*moves, -1][: len(rooms) - 1]):
                 if self.state[loop.ROOM] < 0:
                     where = self.apartment.rooms[rooms[index]]
-                    why = f"--max-steps is {index}" if index == self.settings.max_steps else "it found dust"
+                    found = "it cleaned every dusty room" if self.apartment.clean == "all" else "it found dust"
+                    why = f"--max-steps is {index}" if index == self.settings.max_steps else found
                     moves_made = f"{index} move{'' if index == 1 else 's'}"
                     raise UsageError(
                         f"--walk: the episode ends in {where} after {moves_made} ({why}); end the walk there"
                     )
-                room = rooms[index]
+                room = states[index]
                 prefix: list[int] = []
                 if self.state[loop.CHOSEN] < 0:
                     prefix += self.choice_draws(room, move, epsilon)
                 if self.slip and self.slip[room] > 0.0:
                     prefix.append(NEVER_SLIPS)
                 if self.kernel.learner == loop.SARSA and index + 1 < len(moves):
-                    prefix += self.choice_draws(rooms[index + 1], moves[index + 1], epsilon)
+                    prefix += self.choice_draws(states[index + 1], moves[index + 1], epsilon)
                 self.forced(prefix)
 
     def move_between(self, a: int, b: int) -> int:
+        """The move out of state ``a`` into room ``b`` (a state is its room with ``clean: first``)."""
         lo = int(self.rewards.indptr[a])
-        return lo + self.rewards.target[self.rewards.moves(a)].tolist().index(b)
+        n = len(self.apartment.rooms)
+        return lo + [t % n for t in self.rewards.target[self.rewards.moves(a)].tolist()].index(b)
 
     def choice_draws(self, room: int, move: int, epsilon: float) -> list[int]:
         lo, k = int(self.rewards.indptr[room]), int(self.rewards.indptr[room + 1] - self.rewards.indptr[room])
@@ -348,7 +374,7 @@ class Tracer:
                 ahead = best0[nxt] if a_k > 0 else 0.0
         ended = ""
         if state[loop.ROOM] < 0:
-            ended = "dust" if r >= 1.0 else "max steps"
+            ended = ("clean" if self.apartment.clean == "all" else "dust") if r >= 1.0 else "max steps"
         elif a_k == 0:
             ended = "no door"
         return TraceStep(

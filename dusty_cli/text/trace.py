@@ -42,18 +42,30 @@ class Writer:
     def __init__(self, report: TraceReport) -> None:
         self.report = report
         self.rooms = report.apartment.rooms
-        rewards = report.apartment.rewards
-        self.target = rewards.target.tolist()
+        self.tour = report.tour
+        rewards = report.apartment.rewards if report.tour is None else report.tour.rewards
+        self.n = len(self.rooms)
+        self.target = [t % self.n for t in rewards.target.tolist()]
+        """The room each move goes into (with ``clean: all``, the room of the state it leads to)."""
+        self.into = rewards.target.tolist()
         self.source = rewards.source().tolist()
         self.learner = report.settings.learner
 
+    def state(self, state: int) -> str:
+        """A state for people: its room, and with ``clean: all`` the dusty rooms still dirty there."""
+        room = self.rooms[state % self.n]
+        if self.tour is None:
+            return room
+        dirty = self.tour.dirty(state)
+        return f"{room} [{', '.join(self.rooms[d] for d in dirty)} dirty]" if dirty else f"{room} [all clean]"
+
     def q(self, move: int, table: str = "") -> str:
-        return f"Q{('_' + table) if table else ''}({self.rooms[self.source[move]]}, {self.rooms[self.target[move]]})"
+        return f"Q{('_' + table) if table else ''}({self.state(self.source[move])}, {self.rooms[self.target[move]]})"
 
     def listed(self, kind: str, step: TraceStep, table: str = "") -> str:
         """'max[Q(b, a), Q(b, c)]', or 'max over 12 doors of Q(b, ·)'."""
         if len(step.ahead_moves) > MAX_LISTED:
-            room = self.rooms[self.target[step.taken]]
+            room = self.state(self.into[step.taken])
             name = f"Q_{table}" if table else "Q"
             return f"{kind} over {len(step.ahead_moves)} doors of {name}({room}, ·)"
         return f"{kind}[{', '.join(self.q(m, table) for m in step.ahead_moves)}]"
@@ -64,7 +76,7 @@ class Writer:
         if self.learner == "sarsa":
             return self.q(step.next_move)
         if self.learner == "expected-sarsa":  # both over the same doors: named once, by the room
-            e, room = value(step.epsilon), self.rooms[self.target[step.taken]]
+            e, room = value(step.epsilon), self.state(self.into[step.taken])
             return f"((1 − {e})·max Q({room}, ·) + {e}·mean Q({room}, ·))"
         if self.learner == "double-q":
             other = "B" if step.table == "A" else "A"
@@ -107,7 +119,7 @@ class Writer:
     def lines(self, step: TraceStep) -> list[str]:
         chosen_to = self.rooms[self.target[step.move]]
         head = (
-            f"{step.episode}.{step.step}  {self.rooms[step.room]} → {chosen_to}  {self.choice(step)}  "
+            f"{step.episode}.{step.step}  {self.state(step.room)} → {chosen_to}  {self.choice(step)}  "
             f"reward {value(step.reward)}"
         )
         out = [head]
@@ -125,14 +137,31 @@ class Writer:
             out.append(f"{INDENT}coin: table {step.table} is updated{best if step.next_move >= 0 else ''}")
         if self.learner == "sarsa" and step.next_move >= 0:
             out.append(f"{INDENT}next move chosen: {self.rooms[self.target[step.next_move]]}")
+        if self.tour is not None:
+            out.extend(self.cleaning(step))
         out.extend(INDENT + line for line in self.update(step))
-        if step.ended == "dust":
+        if step.ended == "clean":
+            out.append(f"{INDENT}every dusty room clean: episode {step.episode} ends after {plural(step.step, 'move')}")
+        elif step.ended == "dust":
             out.append(f"{INDENT}found dust: episode {step.episode} ends after {plural(step.step, 'move')}")
         elif step.ended == "max steps":
             out.append(f"{INDENT}max_steps reached: episode {step.episode} ends")
         elif step.ended == "no door":
             out.append(f"{INDENT}no door out of {self.rooms[self.target[step.taken]]}: the episode ends")
         return out
+
+    def cleaning(self, step: TraceStep) -> list[str]:
+        """With ``clean: all``: a line when the move made cleans a room."""
+        assert self.tour is not None
+        before, after = self.tour.dirty(step.room), self.tour.dirty(self.into[step.taken])
+        if before == after:
+            return []
+        left = ", ".join(self.rooms[d] for d in after)
+        return [f"{INDENT}cleans {self.rooms[self.target[step.taken]]}" + (f"; {left} still dirty" if left else "")]
+
+    def dirty(self, state: int) -> list[str]:
+        assert self.tour is not None
+        return [self.rooms[d] for d in self.tour.dirty(state)]
 
 
 def print_trace(console: Console, report: TraceReport) -> None:
@@ -151,7 +180,7 @@ def print_trace(console: Console, report: TraceReport) -> None:
         if step.step == 1:
             console.print()
             start = report.starts[step.episode - 1]
-            console.print(Line(f"Episode {step.episode} starts in {report.apartment.rooms[start]}.", style="bold"))
+            console.print(Line(f"Episode {step.episode} starts in {writer.state(start)}.", style="bold"))
         for line in writer.lines(step):
             for piece in wrapped(line, console.width):
                 console.print(Line(piece), soft_wrap=True)
@@ -183,13 +212,17 @@ def print_raw_table(console: Console, report: TraceReport) -> None:
     rooms = report.apartment.rooms
     episodes = report.settings.episodes
     title = f"Q after {plural(episodes, 'episode')}, raw values (train --episodes {episodes}'s table)"
+    rewards = report.apartment.rewards
+    q = report.q
+    if report.tour is not None:
+        title = f"Q of the start states (every dusty room dirty) after {plural(episodes, 'episode')}, raw values"
+        q = report.tour.start_values(q, rewards.indptr)
     if len(rooms) > TABLE_ROOMS:
         console.print(Line(f"{title}: {len(rooms)} rooms, too many to print; use --json"), soft_wrap=True)
         return
-    rewards = report.apartment.rewards
     rows: list[dict[int, float]] = [{} for _ in rooms]
     for move, (a, b) in enumerate(zip(rewards.source().tolist(), rewards.target.tolist())):
-        rows[a][b] = float(report.q[move])
+        rows[a][b] = float(q[move])
 
     def cell(row: int, column: int) -> Text:
         if column not in rows[row]:
@@ -203,12 +236,16 @@ def print_raw_table(console: Console, report: TraceReport) -> None:
 def step_json(writer: Writer, step: TraceStep) -> dict[str, Any]:
     rooms, target = writer.rooms, writer.target
     names: Sequence[str] = [rooms[target[m]] for m in step.ahead_moves]
+    tour = {}
+    if writer.tour is not None:  # clean: all: the dirty rooms before the move and after the move made
+        tour = {"dirty": writer.dirty(step.room), "dirty_after": writer.dirty(writer.into[step.taken])}
     return {
         "episode": step.episode,
         "step": step.step,
-        "room": rooms[step.room],
+        "room": rooms[step.room % writer.n],
         "move": rooms[target[step.move]],
         "moved_to": rooms[target[step.taken]],
+        **tour,
         "choice": step.choice,
         "explored": step.choice == "explore",
         "epsilon_draw": step.draw,
@@ -242,7 +279,7 @@ def page_words(report: PageReport) -> Words:
     run = report.run
     convergence = run.convergence
     assert convergence is not None
-    verdict = verdict_text(convergence)
+    verdict = verdict_text(convergence, tours=run.apartment.clean == "all")
     if report.seeds is not None:
         seeds = report.seeds
         verdict += f"; {seeds.optimal_runs} of {plural(seeds.count, 'run')} optimal from every room"
