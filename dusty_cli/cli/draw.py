@@ -5,7 +5,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from dusty_cli.cli.options import DEFAULT_POLICY, ApartmentArg, command, missing_policy_hint
+from dusty_cli.cli.options import DEFAULT_POLICY, ApartmentArg, CleanOpt, clean_rule, command, missing_policy_hint
 from dusty_cli.cli.output import console
 from dusty_cli.errors import DustyError, UsageError
 from dusty_cli.reading.files import same_file
@@ -56,6 +56,16 @@ def draw_command(
     exact: Annotated[
         bool, typer.Option("--exact", help="Draw the exact solution's values (see 'dusty solve').")
     ] = False,
+    clean: CleanOpt = None,
+    tour_from: Annotated[
+        str | None,
+        typer.Option(
+            "--tour-from",
+            metavar="ROOM",
+            show_default=False,
+            help="With clean: all, draw the tour from ROOM, its moves numbered in order, instead of every best move.",
+        ),
+    ] = None,
 ) -> None:
     """Draw APARTMENT: rooms shaded by their best value, doors, and the best move from each room as an arrow.
 
@@ -79,7 +89,14 @@ def draw_command(
     if target is not None and checked.source and same_file(target, checked.source):
         raise DustyError(f"{target}: is the apartment file itself; choose another name for the drawing")
     try:
-        report = picture.draw(checked, policy_path=policy_path, default_policy=DEFAULT_POLICY, exact=exact)
+        report = picture.draw(
+            checked,
+            policy_path=policy_path,
+            default_policy=DEFAULT_POLICY,
+            exact=exact,
+            clean=clean_rule(clean),
+            tour_from=tour_from,
+        )
     except PolicyNotFound:
         raise DustyError(missing_policy_hint(policy_path or DEFAULT_POLICY)) from None
     except picture.PolicyOfAnotherApartment as error:
@@ -136,4 +153,5 @@ def register(app: typer.Typer) -> None:
         "dusty draw apartments/seven_rooms.yaml",
         "dusty draw apartments/seven_rooms.yaml --exact --out seven.png",
         "dusty draw grid.yaml --policy runs/grid.json --out grid.dot",
+        "dusty draw flat.yaml --clean all --tour-from kitchen --out tour.png",
     )(draw_command)

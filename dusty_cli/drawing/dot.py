@@ -36,8 +36,10 @@ def scene_dot(scene: Scene, source_name: str = "drawing") -> str:
     for door in scene.doors:
         out.append(f"  {_q(names[door.a])} -> {_q(names[door.b])} [class=door];")
     out.append(f'  edge [dir=forward, color="{MOVE}", penwidth=2, arrowsize=0.8, constraint=false];')
+    steps = {(step.a, step.b): step.text for step in scene.steps}
     for move in scene.moves:
-        out.append(f"  {_q(names[move.a])} -> {_q(names[move.b])} [class=move];")
+        label = f", label={_label(steps[(move.a, move.b)])}" if (move.a, move.b) in steps else ""
+        out.append(f"  {_q(names[move.a])} -> {_q(names[move.b])} [class=move{label}];")
     out.append("}")
     return "\n".join(out) + "\n"
 

@@ -9,6 +9,9 @@ Conventions (documented in the README, checked by the tests):
 - every drawn best move is ``<g class="move" data-from="A" data-to="B">`` holding one
   ``<line>``, or one ``<path>`` (``M x y Q cx cy x y``) where a straight line would cross another
   room, from the box of A to the box of B, with the arrowhead marker at its end;
+- a drawn tour (``dusty draw --tour-from``) adds ``<g class="steps">`` last, holding one
+  ``<g class="step" data-from="A" data-to="B">`` per arrow of the tour: a ``<rect>`` and a
+  ``<text>`` with the numbers of the steps through that door;
 - no ``transform`` anywhere, so coordinates are what they say; names are escaped.
 """
 
@@ -58,6 +61,10 @@ def scene_svg(scene: Scene) -> str:
     for name in order:
         out.append(f'<g class="{name}">')
         out.extend(layers[name])
+        out.append("</g>")
+    if scene.steps:
+        out.append('<g class="steps">')
+        out.extend(_steps(scene))
         out.append("</g>")
     out.append("</svg>")
     return "\n".join(out) + "\n"
@@ -132,6 +139,22 @@ def _moves(scene: Scene) -> list[str]:
         lines.append(
             f'<g class="move" data-from={_a(names[move.a])} data-to={_a(names[move.b])}>'
             f"<title>{_t(names[move.a])} → {_t(names[move.b])}</title>{shape}</g>"
+        )
+    return lines
+
+
+def _steps(scene: Scene) -> list[str]:
+    names = [room.name for room in scene.rooms]
+    lines = []
+    for step in scene.steps:
+        width = len(step.text) * step.size * 0.62 + 6
+        height = step.size + 4
+        lines.append(
+            f'<g class="step" data-from={_a(names[step.a])} data-to={_a(names[step.b])}>'
+            f'<rect x="{_n(step.x - width / 2)}" y="{_n(step.y - height / 2)}" width="{_n(width)}" '
+            f'height="{_n(height)}" fill="#ffffff" stroke="{MOVE}" stroke-width="1"/>'
+            f'<text x="{_n(step.x)}" y="{_n(step.y + step.size * 0.36)}" font-size="{_n(step.size)}" '
+            f'text-anchor="middle" font-weight="bold" fill="{MOVE}">{_t(step.text)}</text></g>'
         )
     return lines
 

@@ -11,12 +11,15 @@ from enum import StrEnum
 from pathlib import Path
 
 from dusty_cli.errors import PolicyError, UsageError
-from dusty_cli.learning.policy import Policy
+from dusty_cli.learning.policy import Policy, Route
 from dusty_cli.learning.policy_file import PolicyNotFound, load_policy
 from dusty_cli.model.apartment import Apartment
+from dusty_cli.model.tour import with_clean
+from dusty_cli.names import find_room, suggestion
 from dusty_cli.run.common import apartment_of
 from dusty_cli.run.scene import Scene, build_scene
 from dusty_cli.run.solving import solve
+from dusty_cli.run.tour_scene import tour_scene
 
 DRAWING_FORMATS = ("svg", "dot", "png")
 """What ``dusty draw`` writes, chosen by the output file's suffix."""
@@ -33,6 +36,8 @@ class WhyExact(StrEnum):
     """The saved policy was trained on another apartment (``DrawReport.saved_of`` names it)."""
     OTHER_ROOMS = "other rooms"
     """The saved policy's rooms are not the file's rooms any more."""
+    OTHER_RULE = "other rule"
+    """The saved policy was trained with the other ``clean`` rule (a tour, or the first dust)."""
 
 
 @dataclass(frozen=True)
@@ -52,6 +57,8 @@ class DrawReport:
     scene: Scene
     saved_of: str | None = None
     """The apartment of the saved policy that was not drawn because it is of another apartment."""
+    tour_from: int | None = None
+    """With ``--tour-from``: the room whose tour is drawn, its moves numbered."""
 
 
 class PolicyOfAnotherApartment(UsageError):
@@ -68,25 +75,53 @@ def fits(policy: Policy, apartment: Apartment) -> bool:
     return policy.belongs_to(apartment) and tuple(policy.rooms) == tuple(apartment.rooms)
 
 
+def same_rule(policy: Policy, apartment: Apartment) -> bool:
+    """The policy was trained with the apartment's ``clean`` rule (a tour's values, or the first dust's)."""
+    return (policy.tour is not None) == (apartment.clean == "all")
+
+
+def rule_of(policy: Policy) -> str:
+    return "all" if policy.tour is not None else "first"
+
+
 def draw(
     apartment: Apartment | str | Path,
     *,
     policy_path: str | Path | None = None,
     default_policy: str | Path | None = None,
     exact: bool = False,
+    clean: str | None = None,
+    tour_from: str | None = None,
 ) -> DrawReport:
     """The scene of ``apartment`` with the values of a saved policy or of the exact solution.
 
     ``policy_path`` must belong to the apartment (``Policy.belongs_to``) and have its rooms; without it
     the policy at ``default_policy`` is drawn when it does, else the exact solution. ``exact`` draws the
-    exact solution whatever is saved.
+    exact solution whatever is saved. ``clean`` replaces the file's rule; ``tour_from`` (a room, with
+    ``clean: all``) draws that room's tour with its moves numbered instead of every best move.
     """
-    apartment = apartment_of(apartment)
+    apartment = with_clean(apartment_of(apartment), clean)
+    start = None
+    if tour_from is not None:
+        if apartment.clean != "all":
+            raise UsageError(
+                f"--tour-from {tour_from}: a tour cleans every dusty room, which needs 'clean: all'; "
+                "give --clean all or put 'clean: all' in the file"
+            )
+        start = find_room(apartment.rooms, tour_from)
+        if start is None:
+            raise UsageError(f"--tour-from: unknown room '{tour_from}'; {suggestion(tour_from, apartment.rooms)}")
     policy, path, why_exact, saved_of = None, None, WhyExact.ASKED, None
     if not exact and policy_path is not None:
         policy, path = load_policy(policy_path), str(policy_path)
         if not fits(policy, apartment):
             raise PolicyOfAnotherApartment(path, policy, apartment, policy.belongs_to(apartment))
+        if not same_rule(policy, apartment):
+            raise UsageError(
+                f"{path}: it was trained with 'clean: {rule_of(policy)}', not 'clean: {apartment.clean}'; "
+                f"train it with 'dusty train {apartment.source} --clean {apartment.clean}', "
+                "or draw the exact values with --exact"
+            )
     elif not exact and default_policy is not None:
         try:
             saved = load_policy(default_policy)
@@ -99,11 +134,19 @@ def draw(
                 why_exact, saved_of = WhyExact.OTHER_APARTMENT, saved.apartment
             elif not fits(saved, apartment):
                 why_exact = WhyExact.OTHER_ROOMS
+            elif not same_rule(saved, apartment):
+                why_exact = WhyExact.OTHER_RULE
             else:
                 policy, path = saved, str(default_policy)
     if policy is not None:  # it belongs: the same contents, or the same file changed since training (stale)
         stale, values, why = policy.is_stale(apartment), "saved policy", None
     else:
         policy, values, stale, why = solve(apartment).policy, "exact solution", False, why_exact
-    scene = build_scene(apartment, policy, f"the {values}" if path is None else f"the {values} {path}")
-    return DrawReport(apartment, policy, values, path, why, stale, scene, saved_of)
+    values_from = f"the {values}" if path is None else f"the {values} {path}"
+    if start is not None:
+        route = policy.route(start)
+        assert not isinstance(route, Route)  # a policy of clean: all walks tours
+        scene = tour_scene(apartment, policy, values_from, route)
+    else:
+        scene = build_scene(apartment, policy, values_from)
+    return DrawReport(apartment, policy, values, path, why, stale, scene, saved_of, start)

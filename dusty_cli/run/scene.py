@@ -121,6 +121,19 @@ class Swatch:
 
 
 @dataclass(frozen=True)
+class Step:
+    """A numbered label on a move of a drawn tour (``dusty draw --tour-from``): the steps that take that door."""
+
+    a: int
+    b: int
+    x: float
+    y: float
+    text: str
+    """The step numbers, e.g. '2' or '2, 6'."""
+    size: float
+
+
+@dataclass(frozen=True)
 class Scene:
     """Everything a renderer draws, in drawing order: swatches and texts (the legend), then
     doors, moves and rooms for a plan, or rooms, doors and moves for a grid."""
@@ -137,13 +150,23 @@ class Scene:
     swatches: tuple[Swatch, ...]
     legend_arrow: tuple[Point, Point]
     arrow_width: float
+    steps: tuple[Step, ...] = ()
+    """With ``--tour-from``: the tour's step numbers on its moves, drawn last."""
 
 
-def build_scene(apartment: Apartment, policy: Policy, values_from: str) -> Scene:
+def build_scene(
+    apartment: Apartment,
+    policy: Policy,
+    values_from: str,
+    arrows: Sequence[tuple[int, ...]] | None = None,
+    title: str | None = None,
+) -> Scene:
     """The drawing of ``apartment`` shaded and arrowed by ``policy``; ``values_from`` says whose values they are.
 
     Only moves through the apartment's doors are drawn: a policy trained before a door was taken
-    out (a stale one) has no arrow through the wall.
+    out (a stale one) has no arrow through the wall. ``arrows`` (per room, the rooms to draw a move
+    to) replaces the best moves (``run.tour_scene`` draws a tour so), ``title`` the title.
+    With ``clean: all`` a dusty room has moves too (its start state's) and gets its arrows.
     """
     if tuple(policy.rooms) != tuple(apartment.rooms):
         raise ValueError("the policy's rooms are not the apartment's rooms")
@@ -153,9 +176,11 @@ def build_scene(apartment: Apartment, policy: Policy, values_from: str) -> Scene
     span = (min(known), max(known)) if known else (0.0, 1.0)
     dusty = set(apartment.dusty)
     doors = {*apartment.doors, *((b, a) for a, b in apartment.doors)}
-    best = [() if room in dusty else through_doors(doors, room, policy.best_moves(room)) for room in range(n)]
+    ends = dusty if policy.tour is None else set()
+    chosen = arrows if arrows is not None else [() if room in ends else policy.best_moves(room) for room in range(n)]
+    best = [through_doors(doors, room, chosen[room]) for room in range(n)]
     cells = grid_cells(apartment.positions, apartment.doors) if apartment.positions else None
-    title = f"{apartment.name}: values from {values_from}"
+    title = title or f"{apartment.name}: values from {values_from}"
     if cells is not None:
         return _grid_scene(apartment, cells, values, span, dusty, best, title)
     return _plan_scene(apartment, values, span, dusty, best, title)

@@ -50,6 +50,7 @@ WHY_EXACT = {
     "no saved policy": "no saved policy",
     "unreadable": "the saved policy cannot be read",
     "other rooms": "the saved policy's rooms are not the file's rooms any more",
+    "other rule": "the saved policy was trained with the other 'clean' rule",
 }
 """Why the exact solution was drawn (``run.picture.WhyExact``), in words; 'other apartment' names it."""
 
