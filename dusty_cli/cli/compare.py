@@ -8,10 +8,12 @@ import typer
 from dusty_cli.cli.options import (
     TRAINING_SETTINGS,
     ApartmentArg,
+    CleanOpt,
     JsonOpt,
     KernelOpt,
     check_plot,
     checked,
+    clean_rule,
     command,
     plot_option,
     with_settings,
@@ -57,6 +59,7 @@ def compare_command(
     ] = 10,
     kernel: KernelOpt = KernelName.AUTO,
     plot: PlotOpt = None,
+    clean: CleanOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
     """Train several learners on APARTMENT, each on the same N streams, and compare them in one table.
@@ -72,7 +75,9 @@ def compare_command(
     names = learner_list(learners)
     check_plot(plot, apartment, chart="the learning curve", source_kind="apartment")
     with interruptible():
-        report = comparing.compare_learners(apartment, flags, names, seeds, kernel=kernel, keep_curves=plot is not None)
+        report = comparing.compare_learners(
+            apartment, flags, names, seeds, kernel=kernel, keep_curves=plot is not None, clean=clean_rule(clean)
+        )
     if plot is not None:
         from dusty_cli.drawing.chart import learners_svg
 

@@ -9,16 +9,15 @@ from typing import Any
 
 import numpy as np
 
-from dusty_cli.learning.solver import (
-    compare,
-    reference,
-)
+from dusty_cli.learning.solver import reference
 from dusty_cli.learning.solver import solve as exact_solution
+from dusty_cli.learning.tours import judge
 from dusty_cli.learning.trainer import check_window
 from dusty_cli.learning.trainer import train as train_q
 from dusty_cli.learning.values import max_error, normalize
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.settings import Learner, Settings
+from dusty_cli.model.tour import task_of, with_clean
 from dusty_cli.run.common import apartment_of, settings_for, spawned
 
 # ----------------------------------------------------------------------------
@@ -83,14 +82,17 @@ def compare_learners(
     *,
     kernel: str = "auto",
     keep_curves: bool = False,
+    clean: str | None = None,
 ) -> CompareReport:
     """Each of ``learners`` over ``count`` runs; run i of every learner uses ``SeedSequence(seed).spawn(count)[i]``.
 
     With ``keep_curves``, every run records its learning curve against the learner's own reference.
+    ``clean`` (``first`` or ``all``) replaces the file's rule.
     """
-    apartment = apartment_of(apartment)
+    apartment = with_clean(apartment_of(apartment), clean)
     base = settings_for(apartment, flags)
-    rewards, slip = apartment.rewards, apartment.slip
+    task = task_of(apartment)
+    rewards, slip = task.rewards, task.slip
     q_star = exact_solution(rewards, base.gamma, slip=slip)
     exact = normalize(q_star.q)
     results, judged = [], None
@@ -110,10 +112,11 @@ def compare_learners(
                 kernel=kernel,
                 returns=True,
                 reference=own_normalized if keep_curves else None,
+                starts=task.starts,
             )
             if keep_curves:
                 curves.append(training.curve)
-            judged = compare(rewards, training.q, q_star.q, training.episodes, apartment.dusty)
+            judged = judge(apartment, training.q, q_star.q, training.episodes)
             learned = normalize(training.q)
             own_errors[index], q_star_errors[index] = max_error(learned, own_normalized), max_error(learned, exact)
             optimal[index], episodes[index] = judged.optimal_rooms, training.episodes
