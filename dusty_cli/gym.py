@@ -30,6 +30,7 @@ from dusty_cli.errors import UsageError
 from dusty_cli.learning.solver import slip_per_room
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.settings import DEFAULTS
+from dusty_cli.model.tour import task_of, with_clean
 from dusty_cli.names import listing, room_index
 
 ENV_ID = "dusty/Apartment-v0"
@@ -79,8 +80,17 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
     starts; ``reset(options={"start": room})`` starts in ``room``, a name (matched as loosely
     as on the command line) or an index.
 
+    ## Cleaning every room: ``clean: all``
+    With ``clean: all`` (the file's, or ``clean="all"``) a state is the robot's room and the dusty
+    rooms still dirty (``dusty_cli.model.tour``): the observation is ``Discrete(rooms · 2^k)`` for k
+    dusty rooms, state ``room + rooms · cleaned`` (bit i of ``cleaned``: the i-th dusty room in room
+    order, the robot's own room counted), so a reset gives the start room's index. Actions are
+    rooms as above; ``info["dirty"]`` names the dusty rooms still dirty. Entering a dirty dusty
+    room cleans it; only the move that cleans the last one earns 1 and ends the episode. A start in
+    the only dusty room is clean at once: its first step ends the episode, earning 0.
+
     ## Episode End
-    Terminated after a move that earns 1 (the robot found dust). Truncated after
+    Terminated after a move that earns 1 (the robot found dust, or with ``clean: all`` cleaned the last room). Truncated after
     ``max_episode_steps`` moves (Gymnasium's ``TimeLimit``, given to ``gymnasium.make``),
     by default the apartment's ``max_steps`` (its training section, else 100); ``make``'s
     ``max_episode_steps=-1`` gets that default too. An environment built directly
@@ -95,6 +105,7 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
     env = gymnasium.make("dusty/Apartment-v0", apartment="apartments/seven_rooms.yaml")
     ```
     * ``apartment``: the path of an apartment file, or an ``Apartment`` from ``dusty_cli.load``.
+    * ``clean``: ``"first"`` or ``"all"``, instead of the file's ``clean`` (None: the file's).
     * ``render_mode``: ``"ansi"`` (text), ``"rgb_array"`` (the pixels of the PNG drawing of
       ``dusty draw --exact``, the robot's room filled amber; needs matplotlib, which the
       ``gym`` extra installs), or None.
@@ -102,21 +113,29 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
 
     metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 4}  # noqa: RUF012 (gymnasium.Env declares metadata as a plain dict attribute)
 
-    def __init__(self, apartment: Apartment | str | Path, render_mode: str | None = None) -> None:
+    def __init__(
+        self, apartment: Apartment | str | Path, render_mode: str | None = None, clean: str | None = None
+    ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise UsageError(f"unknown render mode '{render_mode}'; use one of 'ansi', 'rgb_array' or None")
-        self.apartment = run.apartment_of(apartment)
+        self.apartment = with_clean(run.apartment_of(apartment), clean)
         self.rooms = self.apartment.rooms
         self.max_steps = run.settings_for(self.apartment).max_steps
         """The episode length ``gymnasium.make`` gives by default: the apartment's ``max_steps``."""
-        rewards = self.apartment.rewards  # the model, compiled once: each room's moves, their targets and rewards
-        self._indptr: NDArray[np.int64] = rewards.indptr
-        self._target: NDArray[np.int64] = rewards.target
-        self._reward: NDArray[np.float64] = rewards.reward
-        self._slip = _slip_per_room(self.apartment)
+        self.tour = self.apartment.tour if self.apartment.clean == "all" else None
+        """With ``clean: all``, the states' graph (``model.tour.Tour``); None: the states are the rooms."""
+        task = task_of(self.apartment)  # the model, compiled once: each state's moves, their targets and rewards
+        self._indptr: NDArray[np.int64] = task.rewards.indptr
+        self._target: NDArray[np.int64] = task.rewards.target
+        self._into: NDArray[np.int64] = self._target % len(self.rooms)
+        """The room each move goes into (its target's room), in room order per state."""
+        self._reward: NDArray[np.float64] = task.rewards.reward
+        self._states = task.rewards.n_rooms
+        slips = slip_per_room(task.slip, self._states)
+        self._slip = np.asarray(slips, dtype=np.float64) if slips else np.zeros(self._states)
         self._dusty = np.zeros(len(self.rooms), dtype=bool)
         self._dusty[list(self.apartment.dusty)] = True
-        self.observation_space = spaces.Discrete(len(self.rooms))
+        self.observation_space = spaces.Discrete(self._states)
         self.action_space = spaces.Discrete(len(self.rooms))
         self.render_mode = render_mode
         self._room: int | None = None
@@ -133,8 +152,10 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
     def _move(self, room: int, action: int) -> Outcome:
         """Where ``action`` from ``room`` leads, what it earns, and whether that ends the episode."""
         lo, hi = int(self._indptr[room]), int(self._indptr[room + 1])
-        slot = lo + int(np.searchsorted(self._target[lo:hi], action))
-        if slot == hi or int(self._target[slot]) != action:
+        if lo == hi and self.tour is not None and self.tour.cleaned_of(room) == self.tour.full:
+            return room, 0.0, True  # clean at once (the only dusty room was the start)
+        slot = lo + int(np.searchsorted(self._into[lo:hi], action))
+        if slot == hi or int(self._into[slot]) != action:
             return room, NO_DOOR_REWARD, False
         return self._made(slot)
 
@@ -151,17 +172,20 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
         return self._move(room, action), p, [self._made(slot) for slot in range(lo, hi)] if p > 0.0 else []
 
     def _check_index(self, value: object, what: str) -> int:
-        """``value`` as a room's index, or the one error of a room or an action out of range."""
-        if isinstance(value, (int, np.integer)) and not isinstance(value, bool) and 0 <= value < len(self.rooms):
+        """``value`` as a room's (a state's) index, or the one error of a room or an action out of range."""
+        count = self._states if what == "room" else len(self.rooms)
+        if isinstance(value, (int, np.integer)) and not isinstance(value, bool) and 0 <= value < count:
             return int(value)
         shown = int(value) if isinstance(value, np.integer) else value
-        raise UsageError(f"the {what} must be a room index from 0 to {len(self.rooms) - 1}, not {shown!r}")
+        kind = "state" if self.tour is not None and what == "room" else "room"
+        raise UsageError(f"the {what} must be a {kind} index from 0 to {count - 1}, not {shown!r}")
 
     def action_mask(self, room: int) -> NDArray[np.int8]:
-        """1 for each room a door leads into from ``room`` (its own index too with ``stay`` in a dusty room)."""
+        """1 for each room a door leads into from ``room`` (its own index too with ``stay`` in a dusty room);
+        with ``clean: all``, ``room`` is a state (all zeros once everything is clean)."""
         room = self._check_index(room, "room")
         mask = np.zeros(len(self.rooms), dtype=np.int8)
-        mask[self._target[self._indptr[room] : self._indptr[room + 1]]] = 1
+        mask[self._into[self._indptr[room] : self._indptr[room + 1]]] = 1
         return mask
 
     def outcomes(self, room: int, action: int) -> list[Transition]:
@@ -183,12 +207,12 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
         """``P[room][action] = [(probability, next room, reward, terminated), ...]`` for planners: one
         outcome of probability 1.0 on a floor that does not slip. Built once, on first use.
 
-        It holds rooms x rooms entries: for a big apartment, read ``dusty_cli.solve`` instead.
+        It holds states x rooms entries: for a big apartment, read ``dusty_cli.solve`` instead.
         """
         if self._transitions is None:
             n = len(self.rooms)
             self._transitions = {
-                room: {action: self._outcomes(room, action) for action in range(n)} for room in range(n)
+                room: {action: self._outcomes(room, action) for action in range(n)} for room in range(self._states)
             }
         return self._transitions
 
@@ -244,7 +268,10 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
 
     def _info(self) -> dict[str, Any]:
         assert self._room is not None
-        return {"action_mask": self.action_mask(self._room), "room": self.rooms[self._room]}
+        info = {"action_mask": self.action_mask(self._room), "room": self.rooms[self._room % len(self.rooms)]}
+        if self.tour is not None:
+            info["dirty"] = [self.rooms[d] for d in self.tour.dirty(self._room)]
+        return info
 
     # ------------------------------------------------------------------
     # Rendering
@@ -264,39 +291,40 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
 
     def _text(self) -> str:
         assert self._room is not None
-        rooms, room = self.rooms, self._room
+        rooms, state = self.rooms, self._room
+        room = state % len(rooms)
         where = f"{rooms[room]} (dusty)" if self._dusty[room] else rooms[room]
         moves = f"{self._steps} move{'s' * (self._steps != 1)}"
         lines = [f"{self.apartment.name}: the robot is in the {where}, after {moves}"]
         if self._last is not None:
             before, reward = self._last
-            moved = "stayed (no door there)" if reward == NO_DOOR_REWARD else f"came from the {rooms[before]}"
+            moved = (
+                "stayed (no door there)" if reward == NO_DOOR_REWARD else f"came from the {rooms[before % len(rooms)]}"
+            )
             lines.append(f"last move: {moved}, reward {reward:g}")
-        doors = [rooms[i] for i in np.flatnonzero(self.action_mask(room))]
+        doors = [rooms[i] for i in np.flatnonzero(self.action_mask(state))] if self.tour is None else []
+        if self.tour is not None:  # every door of the room, also once everything is clean
+            doors = [rooms[i] for i in self.apartment.rewards.target[self.apartment.rewards.moves(room)].tolist()]
         lines.append(f"doors to: {_listing(doors)}")
-        lines.append(f"dust in: {_listing([rooms[i] for i in self.apartment.dusty])}")
+        dirty = self.apartment.dusty if self.tour is None else self.tour.dirty(state)
+        lines.append(f"{'dust in' if self.tour is None else 'still dirty'}: {_listing([rooms[i] for i in dirty])}")
         return "\n".join(lines) + "\n"
 
     def _pixels(self) -> NDArray[np.uint8]:
         assert self._room is not None
         if self._scene is None:
             self._scene = _drawing(self.apartment)
-        frame = self._frames.get(self._room)
+        room = self._room % len(self.rooms)
+        frame = self._frames.get(room)
         if frame is None:
-            frame = _frame(self._scene, self._room)
+            frame = _frame(self._scene, room)
             while self._frames and (len(self._frames) + 1) * frame.nbytes > FRAMES_KEPT:
                 self._frames.pop(next(iter(self._frames)))  # the oldest first
-            self._frames[self._room] = frame
+            self._frames[room] = frame
         return frame.copy()
 
     def close(self) -> None:
         self._frames.clear()
-
-
-def _slip_per_room(apartment: Apartment) -> NDArray[np.float64]:
-    """Each room's slip probability (the file's ``slip``: one number or one per room; 0 without it)."""
-    slips = slip_per_room(apartment.slip, len(apartment.rooms))
-    return np.asarray(slips, dtype=np.float64) if slips else np.zeros(len(apartment.rooms))
 
 
 def _listing(names: list[str], limit: int = 6) -> str:
