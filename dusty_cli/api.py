@@ -15,13 +15,22 @@ from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from functools import cached_property, partial
 from pathlib import Path
-from typing import Literal, TypedDict, TypeVar, Unpack
+from typing import Any, Literal, TypedDict, TypeVar, Unpack
 
 from dusty_cli import run
-from dusty_cli.errors import ArgumentTypeError, NoBestMove, NoDoor, PolicyError, SettingsError, UnknownRoom
+from dusty_cli.errors import (
+    ArgumentTypeError,
+    NoBestMove,
+    NoDoor,
+    PolicyError,
+    SettingsError,
+    UnknownRoom,
+    UsageError,
+)
 from dusty_cli.learning import policy as policies
-from dusty_cli.learning.by_name import next_by_name, q_by_name, route_names
+from dusty_cli.learning.by_name import next_by_name, q_by_name, route_names, tour_by_name
 from dusty_cli.learning.solver import Convergence
+from dusty_cli.learning.tours import TourRoute
 from dusty_cli.model.apartment import Apartment, ByName
 from dusty_cli.model.settings import SETTING_NAMES, Decay, Learner, Settings, check_setting
 from dusty_cli.names import listing, printable, room_index, suggestion
@@ -31,6 +40,8 @@ DecayName = Literal["none", "linear", "exponential"]
 """The values of ``epsilon_decay`` and ``alpha_decay`` (``model.settings.Decay``'s)."""
 LearnerName = Literal["q", "sarsa", "expected-sarsa", "double-q"]
 """The values of ``learner`` (``model.settings.Learner``'s)."""
+CleanRule = Literal["first", "all"]
+"""When an episode ends: at the first dust (``first``) or once every dusty room is clean (``all``, a tour)."""
 
 
 class TrainSettings(TypedDict, total=False):
@@ -185,8 +196,25 @@ class Result:
         return next_by_name(self.policy)
 
     def route(self, room: str) -> list[str]:
-        """The greedy route from ``room`` (matched loosely), starting with it, as in ``--json``'s ``routes``."""
+        """The greedy route from ``room`` (matched loosely), starting with it, as in ``--json``'s ``routes``
+        (with ``clean: all``, the tour's rooms until everything is clean)."""
         return route_names(self.policy, self.policy.route(self._index(room, "route")))
+
+    @property
+    def clean(self) -> CleanRule:
+        """The rule the policy was made with: ``"all"`` (tours) or ``"first"``."""
+        return "all" if self.policy.tour is not None else "first"
+
+    def tour(self, room: str) -> dict[str, Any]:
+        """With ``clean: all``: the greedy tour from ``room`` as ``--json``'s ``tours`` give it (``route``,
+        ``cleaned``, ``moves``, ``outcome``, ``shortest``, ``is_shortest``)."""
+        start = self._index(room, "tour")
+        route = self.policy.route(start)
+        if not isinstance(route, TourRoute):
+            raise UsageError(
+                "Result.tour: this policy ends at the first dust (clean='first'); train or solve with clean='all'"
+            )
+        return tour_by_name(self.policy, route)
 
     def best(self, room: str) -> list[str]:
         """Every best next room from ``room``: the best move and those tied with it, in room order."""
@@ -226,23 +254,35 @@ def load(path: str | Path) -> Apartment:
 
 
 def train(
-    apartment: Apartment | str | Path, *, kernel: Kernel = "auto", **settings: Unpack[TrainSettings]
+    apartment: Apartment | str | Path,
+    *,
+    kernel: Kernel = "auto",
+    clean: CleanRule | None = None,
+    **settings: Unpack[TrainSettings],
 ) -> TrainResult:
     """Train on ``apartment`` as ``dusty train`` does, compared with the exact table; nothing is saved.
 
     ``settings`` are the flags of ``dusty train`` as keyword arguments (``alpha=0.5``,
     ``until_converged=True``, ...); a setting left out or None comes from the file's
     ``training`` section, then the defaults. An unknown or invalid one raises ``SettingsError``.
+    ``clean`` (``"first"`` or ``"all"``) replaces the file's ``clean``, as ``--clean`` does.
     """
-    report = run.train(_apartment(apartment, "train"), _checked(settings), kernel=kernel)
+    checked = _apartment(apartment, "train")
+    report = run.train(checked, _checked(settings), kernel=kernel, clean=_clean(clean, "train"))
     assert report.convergence is not None  # compare_exact is run.train's default
     return TrainResult(report.policy, report.convergence, report)
 
 
-def solve(apartment: Apartment | str | Path, gamma: float | None = None) -> Result:
-    """The exact table ``dusty solve`` computes; ``gamma`` None takes the file's, else 0.95."""
-    report = run.solve(_apartment(apartment, "solve"), _checked({"gamma": gamma}))
+def solve(apartment: Apartment | str | Path, gamma: float | None = None, clean: CleanRule | None = None) -> Result:
+    """The exact table ``dusty solve`` computes; ``gamma`` None takes the file's, else 0.95; ``clean`` as for ``train``."""
+    report = run.solve(_apartment(apartment, "solve"), _checked({"gamma": gamma}), clean=_clean(clean, "solve"))
     return Result(report.policy)
+
+
+def _clean(value: object, function: str) -> str | None:
+    if value is None or (isinstance(value, str) and value in ("first", "all")):
+        return value
+    raise UsageError(f"{function}: clean must be 'first' or 'all' (or None for the file's), not {value!r}")
 
 
 def load_policy(path: str | Path) -> Result:

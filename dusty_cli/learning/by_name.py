@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from dusty_cli.learning.policy import Policy, Route
-from dusty_cli.learning.tours import TourRoute
+from dusty_cli.learning.tours import NO_TOUR, TourRoute
 
 
 def q_by_name(policy: Policy) -> dict[str, dict[str, float]]:
@@ -26,3 +28,17 @@ def next_by_name(policy: Policy) -> dict[str, str | None]:
 def route_names(policy: Policy, route: Route | TourRoute) -> list[str]:
     """The rooms of ``route`` by name, its start first."""
     return [policy.rooms[i] for i in route.rooms]
+
+
+def tour_by_name(policy: Policy, route: TourRoute) -> dict[str, Any]:
+    """A tour (``clean: all``) by name: its rooms, the rooms it cleaned in order, its moves, its outcome,
+    the shortest tour's moves per the exact solution (None when unknown or impossible) and whether it is as short."""
+    rooms = policy.rooms
+    return {
+        "route": [rooms[room] for room in route.rooms],
+        "cleaned": [rooms[route.rooms[i]] for i in route.cleaned],
+        "moves": route.moves,
+        "outcome": route.outcome,
+        "shortest": route.shortest if route.shortest is not None and route.shortest != NO_TOUR else None,
+        "is_shortest": route.is_shortest,
+    }

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+from dusty_cli.learning.by_name import tour_by_name
 from dusty_cli.learning.tours import NO_TOUR, TourRoute
 from dusty_cli.text.lines import plural
 
@@ -62,17 +63,8 @@ def _shortness(route: TourRoute) -> str:
 
 
 def tour_json(policy: Policy, route: TourRoute) -> dict[str, Any]:
-    """One tour for ``--json``: its rooms, the rooms it cleaned, its length and whether it is a shortest one."""
-    rooms = policy.rooms
-    return {
-        "from": rooms[route.rooms[0]],
-        "route": [rooms[room] for room in route.rooms],
-        "cleaned": [rooms[route.rooms[i]] for i in route.cleaned],
-        "moves": route.moves,
-        "outcome": route.outcome,
-        "shortest": route.shortest if route.shortest is not None and route.shortest != NO_TOUR else None,
-        "is_shortest": route.is_shortest,
-    }
+    """One tour for ``--json``: where it starts, then ``learning.by_name.tour_by_name``'s keys."""
+    return {"from": policy.rooms[route.rooms[0]], **tour_by_name(policy, route)}
 
 
 def state_values_json(policy: Policy) -> list[dict[str, Any]]:
