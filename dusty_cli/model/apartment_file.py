@@ -130,7 +130,9 @@ class ApartmentReader(PositionsReader[Apartment]):
         name = self.text(top["name"][1], "'name'") if "name" in top else Path(self.source).stem
         stay = self.flag(top["stay"][1], "stay") if "stay" in top else False
         clean = (
-            clean_of(self, top["clean"][1], stay, len(self.rooms), door_a.size, len(dusty)) if "clean" in top else "first"
+            clean_of(self, top["clean"][1], stay, len(self.rooms), door_a.size, len(dusty))
+            if "clean" in top
+            else "first"
         )
         slip = self.slip(top["slip"][1]) if "slip" in top else 0.0
         training, training_places = self.training(top["training"][1]) if "training" in top else ({}, {})

@@ -28,6 +28,11 @@ dusty: [bedroom]
 # With stay: true the robot may also stay in a dusty room (reward 1).
 stay: false
 
+# Optional: clean: all makes an episode go on until every dusty room is clean, so the robot learns
+# the shortest tour through them all (at most 12 dusty rooms, and not with stay: true).
+# The default, clean: first, ends it at the first dust.
+# clean: all
+
 # Optional: a slippery floor, the chance in [0, 1) that a move goes through a random door instead.
 # slip: 0.1
 

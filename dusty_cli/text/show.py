@@ -29,9 +29,20 @@ def apartment_text(apartment: Apartment) -> str:
     dusty = ", ".join(apartment.rooms[i] for i in apartment.dusty)
     rooms, doors = plural(len(apartment.rooms), "room"), plural(len(apartment.doors), "door")
     return (
-        f"{apartment.name} ({apartment.source}): {rooms}, {doors}, "
-        f"dust in {dusty}, stay: {'true' if apartment.stay else 'false'}"
-    ) + (f", {slip_text(apartment.slip, ': ')}" if apartment.slip else "")
+        (
+            f"{apartment.name} ({apartment.source}): {rooms}, {doors}, "
+            f"dust in {dusty}, stay: {'true' if apartment.stay else 'false'}"
+        )
+        + (f", {slip_text(apartment.slip, ': ')}" if apartment.slip else "")
+        + tour_text(apartment)
+    )
+
+
+def tour_text(apartment: Apartment) -> str:
+    """With ``clean: all``: the rule and how many states it makes (room x dirty set); else nothing."""
+    if apartment.clean != "all":
+        return ""
+    return f", clean: all ({plural(apartment.tour.n_states, 'state')}: rooms x 2^{len(apartment.dusty)} dirty sets)"
 
 
 def rooms_table(report: ShowReport) -> Table:
@@ -106,6 +117,15 @@ def print_apartment(console: Console, report: ShowReport) -> None:
     else:
         print_matrix(console, *reward_tables(console, report))
         console.print(Line(reward_legend(apartment), style="dim"))
+        if apartment.clean == "all":
+            console.print(
+                Line(
+                    "clean: all: entering a dirty dusty room cleans it; only the move that cleans the last one "
+                    "earns 1 (and ends the episode), every other door 0",
+                    style="dim",
+                ),
+                soft_wrap=True,
+            )
     console.print()
     if apartment.warnings:
         console.print(Line("Warnings", style="bold"))
@@ -125,6 +145,7 @@ def apartment_json(report: ShowReport) -> dict[str, Any]:
         "rooms": list(rooms),
         "dusty": [rooms[i] for i in apartment.dusty],
         "stay": apartment.stay,
+        **({"clean": "all", "states": apartment.tour.n_states} if apartment.clean == "all" else {}),
         **(
             {
                 "slip": apartment.slip
