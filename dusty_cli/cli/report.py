@@ -9,8 +9,10 @@ from dusty_cli.cli.options import (
     DEFAULT_POLICY,
     TRAINING_SETTINGS,
     ApartmentArg,
+    CleanOpt,
     KernelOpt,
     checked,
+    clean_rule,
     command,
     with_settings,
 )
@@ -51,6 +53,7 @@ def report_command(
     kernel: KernelOpt = KernelName.AUTO,
     policy: Annotated[Path, typer.Option("--policy", help="Where to save the trained policy.")] = DEFAULT_POLICY,
     no_save: Annotated[bool, typer.Option("--no-save", help="Save no policy (the saved one stays as it is).")] = False,
+    clean: CleanOpt = None,
 ) -> None:
     """Train on APARTMENT as 'dusty train' does and write the run as one offline HTML page.
 
@@ -69,7 +72,14 @@ def report_command(
     check_out(out, apartment)
     with progress(False) as bar, interruptible():
         made = reporting.report(
-            apartment, flags, out=out, seeds=seeds, kernel=kernel, save_to=None if no_save else policy, progress=bar
+            apartment,
+            flags,
+            out=out,
+            seeds=seeds,
+            kernel=kernel,
+            save_to=None if no_save else policy,
+            progress=bar,
+            clean=clean_rule(clean),
         )
     lines.print_warnings(console(stderr=True), made.run.apartment)
     try:

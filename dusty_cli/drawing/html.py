@@ -21,7 +21,6 @@ import numpy as np
 
 from dusty_cli.drawing.chart import curve_svg
 from dusty_cli.drawing.svg import scene_svg
-from dusty_cli.learning.values import normalize
 from dusty_cli.run.report import FULL_ROOMS, PageReport
 from dusty_cli.run.scene import Scene
 
@@ -277,10 +276,14 @@ def exact_section(report: PageReport) -> str:
     )
 
 
+START_NOTE = "The start states' values (every dusty room dirty), over the largest of every state's. "
+"""With ``clean: all``: what the tables of the page show."""
+
+
 def table_section(report: PageReport) -> str:
     apartment = report.run.apartment
     rewards = apartment.rewards
-    norm = normalize(report.run.policy.q)
+    norm = report.run.policy.normalized()
     names = apartment.rooms
     starred = set()
     for room in range(len(names)):
@@ -300,7 +303,8 @@ def table_section(report: PageReport) -> str:
         body = f"<table>{''.join(rows)}</table>"
     return (
         '<section id="q-table"><h2>Normalized Q-table</h2>'
-        '<p class="note">Q / max Q; bold (or *): a best move from that room; · no door.</p>'
+        f'<p class="note">{"" if report.run.policy.tour is None else START_NOTE}'
+        "Q / max Q; bold (or *): a best move from that room; · no door.</p>"
         f'<div class="scroll">{body}</div></section>'
     )
 
@@ -319,14 +323,14 @@ def page_data(report: PageReport, words: Words) -> dict[str, Any]:
     data: dict[str, Any] = {"rooms": list(apartment.rooms), "dusty": [int(r in dusty) for r in range(rewards.n_rooms)]}
     routes = report.routes
     assert routes is not None and report.trace is not None
-    reaching = [r for r in range(rewards.n_rooms) if routes[r].outcome == "dust"]
+    reaching = [r for r in range(rewards.n_rooms) if routes[r].outcome in ("dust", "clean")]
     start = max(reaching, key=lambda r: (routes[r].moves, -r)) if reaching else 0
     trace = report.trace
     data.update(
         source=rewards.source().tolist(),
         target=rewards.target.tolist(),
-        norm=_rounded(normalize(report.run.policy.q)),
-        exact=_rounded(normalize(report.exact.q)),
+        norm=_rounded(report.run.policy.normalized()),
+        exact=_rounded(report.exact.normalized()),
         centers=[robot_spot(r, report.scene.kind) for r in report.scene.rooms] if report.scene else None,
         routes=[list(route.rooms) for route in routes],
         outcomes=[route.outcome for route in routes],
@@ -334,12 +338,34 @@ def page_data(report: PageReport, words: Words) -> dict[str, Any]:
         trace={
             "starts": list(trace.starts),
             "steps": [
-                {"move": s.move, "taken": s.taken, "value": s.value, "head": head, "lines": list(lines)}
-                for s, (head, lines) in zip(trace.steps, words.steps, strict=True)
+                {"move": move, "taken": taken, "value": value, "head": head, "lines": list(lines)}
+                for (move, taken, value), (head, lines) in zip(player_steps(report), words.steps, strict=True)
             ],
         },
     )
     return data
+
+
+def player_steps(report: PageReport) -> list[tuple[int, int, float]]:
+    """Per traced step: the door chosen and the door taken (moves of the apartment) and the value the
+    page's raw table shows for the chosen door after it. With ``clean: all`` the steps are moves of
+    states (``model.tour``): each is the door of its room, and the table, being the start states',
+    changes only at a step out of a start state (every dusty room dirty)."""
+    trace = report.trace
+    assert trace is not None
+    tour = trace.tour
+    if tour is None:
+        return [(s.move, s.taken, s.value) for s in trace.steps]
+    plain, states = report.run.apartment.rewards.indptr, tour.rewards.indptr
+    shown: dict[int, float] = {}
+    steps = []
+    for s in trace.steps:
+        room = tour.room_of(s.room)
+        move, taken = (int(plain[room] + m - states[s.room]) for m in (s.move, s.taken))
+        if s.room < tour.n_rooms:
+            shown[move] = s.value
+        steps.append((move, taken, shown.get(move, 0.0)))
+    return steps
 
 
 def robot_spot(room: Any, kind: str) -> list[float]:

@@ -19,7 +19,9 @@ from dusty_cli import __version__
 from dusty_cli.errors import ApartmentError
 from dusty_cli.learning.policy import Policy, Route
 from dusty_cli.learning.solver import OPTIMAL_TOLERANCE
+from dusty_cli.learning.tours import TourRoute
 from dusty_cli.model.settings import DEFAULTS, Settings
+from dusty_cli.model.tour import with_clean
 from dusty_cli.run.common import ProgressFactory, apartment_of
 from dusty_cli.run.scene import Scene, build_scene
 from dusty_cli.run.solving import solve
@@ -43,8 +45,9 @@ class PageReport:
     """The drawing's scene, or None when the apartment cannot be drawn (``no_drawing`` says why)."""
     exact: Policy
     """The exact solution, as a policy (the learned-vs-exact table)."""
-    routes: tuple[Route, ...] | None
-    """Every room's greedy route from the learned policy (``dusty route --from``), or None above ``FULL_ROOMS``."""
+    routes: tuple[Route | TourRoute, ...] | None
+    """Every room's greedy route from the learned policy (``dusty route --from``; with ``clean: all`` its
+    tour), or None above ``FULL_ROOMS``."""
     trace: TraceReport | None
     """The first episodes, move by move, or None above ``FULL_ROOMS``."""
     seeds: SeedsReport | None
@@ -74,9 +77,12 @@ def report(
     kernel: str = "auto",
     save_to: str | Path | None = None,
     progress: ProgressFactory | None = None,
+    clean: str | None = None,
 ) -> PageReport:
-    """Train as ``train`` does (saving to ``save_to`` unless None), and gather what the page shows."""
-    apartment = apartment_of(apartment)
+    """Train as ``train`` does (saving to ``save_to`` unless None), and gather what the page shows;
+    ``clean`` (``first`` or ``all``) replaces the file's rule."""
+    read = apartment_of(apartment)
+    apartment = with_clean(read, clean)
     ran = train(apartment, flags, kernel=kernel, save_to=save_to, progress=progress)
     exact = solve(apartment, flags).policy
     full = apartment.rewards.n_rooms <= FULL_ROOMS
@@ -95,7 +101,9 @@ def report(
         routes=routes,
         trace=traced,
         seeds=spawned,
-        command=command_line(apartment.source, ran.settings, out, seeds, save_to is None, save_to),
+        command=command_line(
+            apartment.source, ran.settings, out, seeds, save_to is None, save_to, clean if clean != read.clean else None
+        ),
         no_drawing=no_drawing,
     )
 
@@ -107,9 +115,11 @@ def command_line(
     seeds: int | None,
     no_save: bool,
     policy: str | Path | None = None,
+    clean: str | None = None,
 ) -> str:
     """``dusty report`` with every setting that is not the default, so that it makes the same page again
-    (``policy``: where the policy was saved, named when it is not the default place)."""
+    (``policy``: where the policy was saved, named when it is not the default place; ``clean``: the
+    ``--clean`` given, when it is not the file's)."""
     words = ["dusty", "report", source]
     for name, value in settings.as_dict().items():
         if name == "seed" or value != getattr(DEFAULTS, name):
@@ -120,6 +130,8 @@ def command_line(
                 words += [flag, _number(value) if isinstance(value, float) else str(value)]
     if seeds is not None:
         words += ["--seeds", str(seeds)]
+    if clean is not None:
+        words += ["--clean", clean]
     words += ["--out", str(out)]
     if no_save:
         words.append("--no-save")

@@ -164,7 +164,9 @@
     var text = "step " + at + " of " + (rolloutRoute.length - 1) + ": in " + rooms[room];
     if (last) {
       var outcome = data.outcomes[rolloutRoute[0]];
-      text += outcome === "dust" || outcome === "already there" ? " (dust: the robot is done)" : " (" + outcome + ")";
+      if (outcome === "dust" || outcome === "already there") { text += " (dust: the robot is done)"; }
+      else if (outcome === "clean" || outcome === "already clean") { text += " (every dusty room clean: the robot is done)"; }
+      else { text += " (" + outcome + ")"; }
     }
     $("rollout-status").textContent = text;
     $("rollout-status").setAttribute("data-room", rooms[room]);
