@@ -53,6 +53,9 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import scale  # noqa: E402  (bench/scale.py, beside this script)
+
 SEVEN_ROOMS = ROOT / "apartments" / "seven_rooms.yaml"
 ARTICLE_NUMBERS = ROOT / "tests" / "data" / "article_numbers.json"
 SIZES = (7, 100, 1_000, 10_000, 100_000)
@@ -163,11 +166,11 @@ class Contenders:
         return run
 
     def compiled_loop(self):
-        """The compiled kernel's loop alone (``loop.run`` compiled), on the pre-generated draws (as the C loop)."""
+        """The compiled kernel's loop alone (``loop.learn`` compiled), on the pre-generated draws (as the C loop)."""
         import numpy as np
 
         from dusty_cli.learning import loop
-        from dusty_cli.learning.kernel_compiled import run as compiled_run
+        from dusty_cli.learning.kernel_compiled import learn as compiled_learn
         from dusty_cli.learning.trainer import discount_table
 
         s = self.settings
@@ -198,7 +201,7 @@ class Contenders:
             )
             state = np.array(loop.new_state(), dtype=np.int64)
             start = time.perf_counter_ns()
-            steps = compiled_run(graph, table, stream, state, plan)
+            steps = compiled_learn(graph, table, stream, state, plan)
             ns = time.perf_counter_ns() - start
             assert state[loop.EPISODE] == s.episodes
             self.results["compiled loop"] = table[0]
@@ -380,7 +383,7 @@ def side_by_side(repeats: int, folder: Path, smoke: bool = False) -> list[str]:
     ]
     if compiled:
         lines.append(row('dusty `train(kernel="compiled")`, warm', "compiled"))
-        lines.append(row("compiled loop alone (`kernel_compiled.run` on pre-made draws)", "compiled loop"))
+        lines.append(row("compiled loop alone (`kernel_compiled.learn` on pre-made draws)", "compiled loop"))
     if c_loop is not None:
         lines.append(row("C loop (`bench/c_loop.c` on pre-made draws)", "C loop"))
         lines.append(
@@ -442,6 +445,53 @@ def side_by_side(repeats: int, folder: Path, smoke: bool = False) -> list[str]:
     return lines
 
 
+LONG_EPISODES = 110_000
+"""seven_rooms episodes for the long run: a little over 10^6 moves."""
+
+
+def long_run(repeats: int, folder: Path) -> list[str]:
+    """The compiled kernel on a run of more than a million moves, against the C loop on pre-made draws."""
+    import numpy as np
+
+    from dusty_cli.model.apartment import load_apartment
+
+    if not compiled_installed():
+        return ["The long run was not measured: numba is not installed.", ""]
+    c_loop, how = build_c_loop(folder)
+    if c_loop is None:
+        return [f"The long run was not measured: {how}.", ""]
+    rewards = load_apartment(SEVEN_ROOMS).rewards
+    contenders = Contenders(rewards, settings_for(LONG_EPISODES), c_loop)
+    plan = {
+        "compiled": contenders.train("compiled"),
+        "compiled loop": contenders.compiled_loop(),
+        "C loop": contenders.c(),
+    }
+    for run in plan.values():  # warm-up
+        _, moves = run()
+    timed: dict[str, list[float]] = {name: [] for name in plan}
+    for _ in range(repeats):
+        for name, run in plan.items():
+            timed[name].append(median_ns_per_move(run, 3)[0])
+    ns = {name: statistics.median(values) for name, values in timed.items()}
+    same = all(np.array_equal(q, contenders.results["compiled"]) for q in contenders.results.values())
+    c_ns = ns["C loop"]
+    return [
+        f"### A long run: seven_rooms, {LONG_EPISODES:,} episodes ({moves:,} moves)",
+        "",
+        "| implementation | ns per move | vs C loop |",
+        "| --- | ---: | ---: |",
+        f'| dusty `train(kernel="compiled")`, warm | {ns["compiled"]:.2f} | {ns["compiled"] / c_ns:.2f}x |',
+        f"| compiled loop alone, on pre-made draws | {ns['compiled loop']:.2f} | {ns['compiled loop'] / c_ns:.2f}x |",
+        f"| C loop, on pre-made draws | {c_ns:.2f} | 1.00x |",
+        "",
+        f"Medians over {repeats} rounds of 3 runs each; the three tables are bit-identical: "
+        f"{'yes' if same else '**no**'}. The compiled kernel's line is the whole `train` call (numpy's generator "
+        "making the draws in chunks, the loop, the setup); the C loop reads draws made beforehand.",
+        "",
+    ]
+
+
 # ----------------------------------------------------------------------------
 # The learners and slip
 
@@ -474,7 +524,7 @@ def draws_per_move(rewards, settings, slip: float) -> float:
         discount_table(s.gamma, s.max_steps),
     )
     state = loop.new_state()
-    moves = loop.run(graph, table, stream, state, plan)
+    moves = loop.learn(graph, table, stream, state, plan)
     assert state[loop.EPISODE] == s.episodes
     return state[loop.POS] / moves
 
@@ -618,12 +668,20 @@ def child(path: str, episodes: int) -> None:
         train(rewards, settings, kernel="compiled")  # loads (or compiles) the kernel; not timed
         compiled_ns = warm("compiled")
         compiled_marginal = marginal("compiled")
+    text_map = Path(path).with_suffix(".map.yaml")
+    map_load_s = None
+    if text_map.exists():
+        before_map = time.perf_counter_ns()
+        same = load_apartment(text_map)
+        map_load_s = (time.perf_counter_ns() - before_map) / 1e9
+        assert same.rooms == apartment.rooms and same.doors == apartment.doors, "the text map is the same plan"
     print(
         json.dumps(
             {
                 "rooms": len(apartment.rooms),
                 "doors": len(apartment.doors),
                 "load_s": (loaded - start) / 1e9,
+                "map_load_s": map_load_s,
                 "compile_s": (compiled - loaded) / 1e9,
                 "train_s": (trained - compiled) / 1e9,
                 "total_s": (trained - start) / 1e9,
@@ -684,7 +742,9 @@ def sweep(sizes: list[int], repeats: int, article_max: int, article_repeats: int
         for size in sizes:
             width, height = grid_shape(size)
             path = Path(folder) / f"grid_{width}x{height}.yaml"
-            write_atomic(path, grid_plan(width, height, seed=0).to_yaml())
+            plan = grid_plan(width, height, seed=0)
+            write_atomic(path, plan.to_yaml())
+            write_atomic(path.with_suffix(".map.yaml"), plan.to_grid_yaml())  # the same plan as a text map
             runs = []
             for _ in range(repeats):
                 out = subprocess.run(
@@ -719,10 +779,10 @@ def sweep(sizes: list[int], repeats: int, article_max: int, article_repeats: int
     lines = [
         f"### Size sweep: generated grids, one dusty room, {SWEEP_EPISODES:,} episodes, max_steps 100",
         "",
-        "| rooms | grid | doors | file MiB | load s | train s | ns/move | vs fastest | compiled ns/move | vs fastest "
+        "| rooms | grid | doors | file MiB | load s | text map load s | train s | ns/move | vs fastest | compiled ns/move | vs fastest "
         "| marginal ns/move | vs cheapest | compiled marginal | vs cheapest "
         "| load + train s | peak RSS MiB | article ns/move | speed-up |",
-        "| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: "
+        "| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: "
         "| ---: | ---: |",
     ]
     for row in rows:
@@ -741,6 +801,7 @@ def sweep(sizes: list[int], repeats: int, article_max: int, article_repeats: int
         )
         lines.append(
             f"| {row['rooms']:,.0f} | {row['shape']} | {row['doors']:,.0f} | {row['mib']:.2f} | {row['load_s']:.3f} "
+            f"| {row['map_load_s']:.3f} "
             f"| {row['train_s']:.3f} | {row['ns_per_move']:,.0f} | {row['ns_per_move'] / fastest:.2f}x | {fast_text} "
             f"| {extra_text} | {row['total_s']:.2f} | {row['peak_rss_mib']:,.0f} | {versus} |"
         )
@@ -1115,14 +1176,30 @@ def main() -> None:
         "--skip",
         action="append",
         default=[],
-        choices=["side", "sweep", "startup", "draw", "engines"],
+        choices=[
+            "side",
+            "long",
+            "sweep",
+            "startup",
+            "draw",
+            "engines",
+            "commands",
+            "exact",
+            "seeds",
+            "converge",
+            "maps",
+        ],
         help="leave a part out (repeatable)",
     )
     parser.add_argument("--child", nargs=2, metavar=("PATH", "EPISODES"), help=argparse.SUPPRESS)
     parser.add_argument("--first-call", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--stages", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
+    parser.add_argument("--solve-child", nargs=2, type=int, metavar=("WIDTH", "HEIGHT"), help=argparse.SUPPRESS)
     args = parser.parse_args()
     sys.path.insert(0, str(ROOT))  # dusty_cli from this checkout, installed or not
+    if args.solve_child:
+        scale.solve_child(*args.solve_child)
+        return
     if args.child:
         child(args.child[0], int(args.child[1]))
         return
@@ -1139,7 +1216,7 @@ def main() -> None:
     else:
         sizes = [s for s in SIZES if not args.quick or s <= 10_000]
     if args.smoke:
-        repeats, args.skip = 1, ["sweep", "startup", "engines"]
+        repeats, args.skip = 1, ["long", "sweep", "startup", "engines", "commands", "exact", "seeds", "converge"]
     lines = ["## dusty benchmarks", "", *machine()]
     if "side" not in args.skip:
         with tempfile.TemporaryDirectory(prefix="dusty-bench-c-") as folder:
@@ -1147,6 +1224,13 @@ def main() -> None:
         lines += learners(repeats, smoke=args.smoke)
         print("\n".join(lines), flush=True)
         lines = []
+    if "long" not in args.skip:
+        with tempfile.TemporaryDirectory(prefix="dusty-bench-c-") as folder:
+            print("\n".join(long_run(max(1, min(repeats, 3)), Path(folder))), flush=True)
+    if "exact" not in args.skip:
+        side = 300 if args.quick else 1000
+        print("\n".join(scale.exact_at_scale(run_measured, dusty_command(), side, side)), flush=True)
+        print("\n".join(scale.versus_mdptoolbox((2_500, 10_000) if args.quick else (10_000, 40_000))), flush=True)
     if "sweep" not in args.skip:
         lines += sweep(sizes, max(1, min(repeats, 3)), args.article_max, max(1, min(repeats, 3)))
         print("\n".join(lines), flush=True)
@@ -1155,6 +1239,17 @@ def main() -> None:
         print("\n".join(startup(runs)), flush=True)
     if "draw" not in args.skip:
         print("\n".join(drawings(max(1, min(repeats, 3)), args.quick, smoke=args.smoke)), flush=True)
+    if "commands" not in args.skip:
+        sizes = (100, 1_000, 10_000) if args.quick else scale.COMMAND_SIZES
+        print("\n".join(scale.every_command(sizes, max(1, min(repeats, 3)), run_measured, dusty_command())), flush=True)
+    if "seeds" not in args.skip:
+        print("\n".join(scale.seeds_on_two_cores(run_measured, dusty_command(), 30 if args.quick else 100)), flush=True)
+    if "converge" not in args.skip:
+        print("\n".join(scale.until_converged(run_measured, dusty_command(), 30 if args.quick else 316)), flush=True)
+    if "maps" not in args.skip:  # bench_maps.py: finding rooms in real maps, import speed
+        from bench_maps import maps_section
+
+        print("\n".join(maps_section(max(1, min(repeats, 3)), args.quick, smoke=args.smoke)), flush=True)
     if "engines" not in args.skip:
         with tempfile.TemporaryDirectory(prefix="dusty-bench-sweep-") as folder:
             smaller = {"tiny_runs": 256, "memory_runs": (500, 4_000)} if args.quick else {}

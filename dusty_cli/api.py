@@ -29,13 +29,13 @@ from dusty_cli.errors import (
 )
 from dusty_cli.learning import policy as policies
 from dusty_cli.learning.by_name import next_by_name, q_by_name, route_names, tour_by_name
+from dusty_cli.learning.kernel_names import Kernel
 from dusty_cli.learning.solver import Convergence
 from dusty_cli.learning.tours import TourRoute
 from dusty_cli.model.apartment import Apartment, ByName
 from dusty_cli.model.settings import SETTING_NAMES, Decay, Learner, Settings, check_setting
 from dusty_cli.names import listing, printable, room_index, suggestion
 
-Kernel = Literal["auto", "python", "compiled"]
 DecayName = Literal["none", "linear", "exponential"]
 """The values of ``epsilon_decay`` and ``alpha_decay`` (``model.settings.Decay``'s)."""
 LearnerName = Literal["q", "sarsa", "expected-sarsa", "double-q"]

@@ -75,4 +75,6 @@ def test_every_command_module_is_registered_in_the_order_of_the_help(runner):
     section = runner.invoke(app, ["--help"]).stdout.split("Commands:\n")[1]
     listed = [line.split()[0] for line in section.splitlines() if line.startswith("  ")]
     groups = ["generate"]  # click lists the groups of commands after the commands
-    assert listed == [name for name in cli.COMMANDS if name not in groups] + groups
+    named = {"importmap": "import"}  # 'import' is a Python keyword, so its module has another name
+    commands = [named.get(name, name) for name in cli.COMMANDS]
+    assert listed == [name for name in commands if name not in groups] + groups

@@ -18,9 +18,10 @@ import yaml
 from dusty_cli.errors import SettingsError
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.apartment_rooms import quoted_names
-from dusty_cli.model.graph import adjacency, reached
+from dusty_cli.model.graph import labels
 from dusty_cli.model.grid import CELLS_SAID, GridRooms, grid_rooms
 from dusty_cli.model.line_lists import Listed, Retry, door_arrays, positions_of, take_rooms
+from dusty_cli.model.mapkey import MapSection, map_reference
 from dusty_cli.model.positions import PositionsReader
 from dusty_cli.model.settings import SETTING_NAMES, check_setting, describe, maximum, upper_bound
 from dusty_cli.model.tour import CLEAN_RULES, too_big
@@ -39,7 +40,7 @@ from dusty_cli.reading.yamlread import (
     shown,
 )
 
-TOP_KEYS = ("name", "rooms", "doors", "dusty", "stay", "clean", "slip", "training", "positions", "grid")
+TOP_KEYS = ("name", "rooms", "doors", "dusty", "stay", "clean", "slip", "training", "positions", "grid", "map")
 """The keys of an apartment file."""
 REQUIRED_KEYS = ("rooms", "doors", "dusty")
 """The keys every apartment file has, unless it has a ``grid`` (which stands for all three)."""
@@ -56,7 +57,7 @@ _HOW_TO = {
 }
 
 
-class ApartmentReader(PositionsReader[Apartment]):
+class ApartmentReader(MapSection, PositionsReader[Apartment]):
     """Turns the parser's event stream into an Apartment, checking each value as it arrives.
 
     Nothing is built for what the format cannot hold: a list where a name belongs, a
@@ -160,6 +161,7 @@ class ApartmentReader(PositionsReader[Apartment]):
             digest=self.digest,
             path=self.path,
             warnings=tuple(reachability_warnings(rooms, np.stack([door_a, door_b], axis=1), dusty)),
+            map=map_reference(top["map"][1], self.source, self.fail) if "map" in top else None,
         )
 
     # --- grid
@@ -314,12 +316,12 @@ def _too_large(written: int | Digits, name: str) -> bool:
 
 def reachability_warnings(rooms: list[str], doors: np.ndarray, dusty: list[int]) -> Iterator[str]:
     """Warn about rooms without doors and rooms from which no dusty room can be reached (``doors``: pairs)."""
-    indptr, targets = adjacency(len(rooms), doors)
-    has_door = np.diff(indptr) > 0
+    has_door = np.bincount(doors.ravel(), minlength=len(rooms)) > 0
     lonely = [rooms[i] for i in np.flatnonzero(~has_door).tolist()]
     if lonely:
         yield f"{quoted_names(lonely)} {'has' if len(lonely) == 1 else 'have'} no door; add doors or remove the room"
-    found = reached(indptr, targets, dusty)
+    part = labels(len(rooms), doors[:, 0], doors[:, 1])
+    found = np.isin(part, part[np.asarray(dusty, dtype=np.int64)])
     stranded = [rooms[i] for i in np.flatnonzero(~found & has_door).tolist()]
     if stranded:
         yield f"no dusty room can be reached from {quoted_names(stranded)}; their routes say 'no path'"

@@ -10,12 +10,12 @@ from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
 
-from dusty_cli.errors import PolicyError, UsageError
+from dusty_cli.errors import PolicyError, UnknownRoom, UsageError
 from dusty_cli.learning.policy import Policy, Route
 from dusty_cli.learning.policy_file import PolicyNotFound, load_policy
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.tour import with_clean
-from dusty_cli.names import find_room, suggestion
+from dusty_cli.names import room_index
 from dusty_cli.run.common import apartment_of
 from dusty_cli.run.scene import Scene, build_scene
 from dusty_cli.run.solving import solve
@@ -108,9 +108,10 @@ def draw(
                 f"--tour-from {tour_from}: a tour cleans every dusty room, which needs 'clean: all'; "
                 "give --clean all or put 'clean: all' in the file"
             )
-        start = find_room(apartment.rooms, tour_from)
-        if start is None:
-            raise UsageError(f"--tour-from: unknown room '{tour_from}'; {suggestion(tour_from, apartment.rooms)}")
+        try:
+            start = room_index(apartment.rooms, tour_from)
+        except UnknownRoom as error:
+            raise UsageError(f"--tour-from: {error}") from None
     policy, path, why_exact, saved_of = None, None, WhyExact.ASKED, None
     if not exact and policy_path is not None:
         policy, path = load_policy(policy_path), str(policy_path)

@@ -23,9 +23,6 @@ from dusty_cli.model.settings import Settings
 from dusty_cli.model.tour import task_of, with_clean
 from dusty_cli.run.common import apartment_of, settings_for, spawned_child
 
-# ----------------------------------------------------------------------------
-# sweep
-
 
 @dataclass(frozen=True)
 class RunResult:

@@ -12,6 +12,7 @@ import numpy as np
 
 from dusty_cli.learning.policy import Policy, trained_on
 from dusty_cli.learning.policy_file import peek_apartment, save_policy
+from dusty_cli.learning.seeds import train_each
 from dusty_cli.learning.solver import (
     Convergence,
     Solution,
@@ -27,9 +28,6 @@ from dusty_cli.model.settings import Settings
 from dusty_cli.model.tour import task_of, with_clean
 from dusty_cli.run.common import ProgressFactory, apartment_of, settings_for, spawned
 from dusty_cli.run.sweeping import references
-
-# ----------------------------------------------------------------------------
-# train
 
 
 @dataclass(frozen=True)
@@ -249,10 +247,17 @@ def train_seeds(
     errors, optimal, episodes = np.zeros(count), np.zeros(count, dtype=np.int64), np.zeros(count, dtype=np.int64)
     curves = []
     judged = None
-    for index, child in enumerate(spawned(settings.seed, count)):
-        training = train_q(
-            task.rewards, settings, slip=task.slip, reference=own, seed=child, kernel=kernel, starts=task.starts
-        )
+    runs = train_each(
+        task.rewards,
+        settings,
+        spawned(settings.seed, count),
+        count,
+        slip=task.slip,
+        reference=own,
+        kernel=kernel,
+        starts=task.starts,
+    )
+    for index, training in enumerate(runs):
         judged = judge(apartment, training.q, exact, training.episodes)
         errors[index], optimal[index], episodes[index] = (
             max_error(normalize(training.q), own),

@@ -268,7 +268,7 @@ def print_route_report(console: Console, report: RouteReport) -> None:
     if report.one:
         console.print(Line(route_text(policy, report.routes[0])), soft_wrap=True)
         return
-    title = f"Greedy routes in {policy.apartment}"
+    title = f"Greedy {'routes' if policy.tour is None else 'tours'} in {policy.apartment}"
     if len(report.routes) < policy.n_rooms:
         title += (
             f", from {len(report.routes)} of {policy.n_rooms} rooms (--from ROOM for one, --routes all for every room)"
