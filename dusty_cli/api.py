@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import cached_property, partial
 from pathlib import Path
@@ -268,15 +269,32 @@ def train(
     ``clean`` (``"first"`` or ``"all"``) replaces the file's ``clean``, as ``--clean`` does.
     """
     checked = _apartment(apartment, "train")
-    report = run.train(checked, _checked(settings), kernel=kernel, clean=_clean(clean, "train"))
+    rule = _clean(clean, "train")
+    with _clean_said("train"):
+        report = run.train(checked, _checked(settings), kernel=kernel, clean=rule)
     assert report.convergence is not None  # compare_exact is run.train's default
     return TrainResult(report.policy, report.convergence, report)
 
 
 def solve(apartment: Apartment | str | Path, gamma: float | None = None, clean: CleanRule | None = None) -> Result:
     """The exact table ``dusty solve`` computes; ``gamma`` None takes the file's, else 0.95; ``clean`` as for ``train``."""
-    report = run.solve(_apartment(apartment, "solve"), _checked({"gamma": gamma}), clean=_clean(clean, "solve"))
+    checked, rule = _apartment(apartment, "solve"), _clean(clean, "solve")
+    with _clean_said("solve"):
+        report = run.solve(checked, _checked({"gamma": gamma}), clean=rule)
     return Result(report.policy)
+
+
+@contextmanager
+def _clean_said(function: str) -> Iterator[None]:
+    """The run layer's ``--clean all: …`` refusals, worded for the API's ``clean='all'``."""
+    try:
+        yield
+    except UsageError as error:
+        text = str(error)
+        if not text.startswith("--clean all: "):
+            raise
+        text = text.removeprefix("--clean all: ").replace("leave out --clean all", "pass clean=None")
+        raise UsageError(f"{function}: clean='all': {text}") from None
 
 
 def _clean(value: object, function: str) -> str | None:

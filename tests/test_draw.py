@@ -213,7 +213,7 @@ def test_help_ends_with_examples(runner):
     result = runner.invoke(app, ["draw", "--help"])
     assert result.exit_code == 0
     examples = result.stdout.rsplit("Examples:", 1)[1].strip().splitlines()
-    assert len(examples) == 3 and all(line.strip().startswith("dusty draw ") for line in examples)
+    assert len(examples) == 4 and all(line.strip().startswith("dusty draw ") for line in examples)
 
 
 # ----------------------------------------------------------------------------

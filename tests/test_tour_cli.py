@@ -178,6 +178,13 @@ def test_the_api_trains_and_solves_tours(flat):
         dusty_cli.solve("flat.yaml", clean="every")  # type: ignore[arg-type]
     with pytest.raises(dusty_cli.UsageError, match=r"Result\.tour: this policy ends at the first dust"):
         dusty_cli.solve("plain.yaml").tour("hallway")
+    (flat / "stay.yaml").write_text(FLAT + "stay: true\n")
+    with pytest.raises(dusty_cli.UsageError) as refused:
+        dusty_cli.train("stay.yaml", clean="all")
+    assert str(refused.value) == (
+        "train: clean='all': stay.yaml has 'stay: true', which a tour cannot use (it ends once all is clean); "
+        "remove 'stay' from the file or pass clean=None"
+    )
 
 
 def test_a_saved_tour_policy_loads_with_its_tours(runner, flat):

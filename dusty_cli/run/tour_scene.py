@@ -21,6 +21,8 @@ if TYPE_CHECKING:
 
 LABEL_OFFSET = 11.0
 """How far a plan's step label sits to the right of its arrow (opposite arrows keep their labels apart)."""
+GRID_PART = 0.4
+"""Where along a grid arrow (from the tile's middle to its edge) its label sits: off the tile's texts."""
 
 
 def tour_scene(apartment: Apartment, policy: Policy, values_from: str, route: TourRoute) -> Scene:
@@ -43,14 +45,15 @@ def tour_scene(apartment: Apartment, policy: Policy, values_from: str, route: To
 
 
 def _label(move: Move, text: str, size: float, kind: str) -> Step:
-    """The label of ``move``: halfway along it, a plan's moved to the arrow's right."""
+    """The label of ``move``: halfway along a plan's arrow and moved to its right, or ``GRID_PART`` along a tile's."""
     points = move.points
     if len(points) == 3:
         (x0, y0), (cx, cy), (x2, y2) = points
         x, y = 0.25 * x0 + 0.5 * cx + 0.25 * x2, 0.25 * y0 + 0.5 * cy + 0.25 * y2
     else:
         (x0, y0), (x2, y2) = points
-        x, y = (x0 + x2) / 2, (y0 + y2) / 2
+        part = 0.5 if kind == "plan" else GRID_PART
+        x, y = x0 + (x2 - x0) * part, y0 + (y2 - y0) * part
     if kind == "plan":
         dx, dy = x2 - x0, y2 - y0
         length = math.hypot(dx, dy) or 1.0
