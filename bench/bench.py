@@ -1188,6 +1188,7 @@ def main() -> None:
             "seeds",
             "converge",
             "maps",
+            "tours",
         ],
         help="leave a part out (repeatable)",
     )
@@ -1250,6 +1251,10 @@ def main() -> None:
         from bench_maps import maps_section
 
         print("\n".join(maps_section(max(1, min(repeats, 3)), args.quick, smoke=args.smoke)), flush=True)
+    if "tours" not in args.skip:  # bench_tours.py: what clean: all costs per move, exact tours up to 12 dusty rooms
+        from bench_tours import tours_section
+
+        print("\n".join(tours_section(max(1, min(repeats, 3)), args.quick, smoke=args.smoke)), flush=True)
     if "engines" not in args.skip:
         with tempfile.TemporaryDirectory(prefix="dusty-bench-sweep-") as folder:
             smaller = {"tiny_runs": 256, "memory_runs": (500, 4_000)} if args.quick else {}

@@ -286,45 +286,47 @@ class ApartmentEnv(gymnasium.Env[np.int64, np.int64]):
         if self._room is None:
             raise gymnasium.error.ResetNeeded("call reset() before render()")
         if self.render_mode == "ansi":
-            return self._text()
-        return self._pixels()
-
-    def _text(self) -> str:
-        assert self._room is not None
-        rooms, state = self.rooms, self._room
-        room = state % len(rooms)
-        where = f"{rooms[room]} (dusty)" if self._dusty[room] else rooms[room]
-        moves = f"{self._steps} move{'s' * (self._steps != 1)}"
-        lines = [f"{self.apartment.name}: the robot is in the {where}, after {moves}"]
-        if self._last is not None:
-            before, reward = self._last
-            moved = (
-                "stayed (no door there)" if reward == NO_DOOR_REWARD else f"came from the {rooms[before % len(rooms)]}"
-            )
-            lines.append(f"last move: {moved}, reward {reward:g}")
-        doors = [rooms[i] for i in np.flatnonzero(self.action_mask(state))] if self.tour is None else []
-        if self.tour is not None:  # every door of the room, also once everything is clean
-            doors = [rooms[i] for i in self.apartment.rewards.target[self.apartment.rewards.moves(room)].tolist()]
-        lines.append(f"doors to: {_listing(doors)}")
-        dirty = self.apartment.dusty if self.tour is None else self.tour.dirty(state)
-        lines.append(f"{'dust in' if self.tour is None else 'still dirty'}: {_listing([rooms[i] for i in dirty])}")
-        return "\n".join(lines) + "\n"
-
-    def _pixels(self) -> NDArray[np.uint8]:
-        assert self._room is not None
-        if self._scene is None:
-            self._scene = _drawing(self.apartment)
-        room = self._room % len(self.rooms)
-        frame = self._frames.get(room)
-        if frame is None:
-            frame = _frame(self._scene, room)
-            while self._frames and (len(self._frames) + 1) * frame.nbytes > FRAMES_KEPT:
-                self._frames.pop(next(iter(self._frames)))  # the oldest first
-            self._frames[room] = frame
-        return frame.copy()
+            return _text(self)
+        return _pixels(self)
 
     def close(self) -> None:
         self._frames.clear()
+
+
+def _text(env: ApartmentEnv) -> str:
+    """The ansi frame: where the robot is, its last move, its doors, the dust (or what is still dirty)."""
+    assert env._room is not None
+    rooms, state = env.rooms, env._room
+    room = state % len(rooms)
+    where = f"{rooms[room]} (dusty)" if env._dusty[room] else rooms[room]
+    moves = f"{env._steps} move{'s' * (env._steps != 1)}"
+    lines = [f"{env.apartment.name}: the robot is in the {where}, after {moves}"]
+    if env._last is not None:
+        before, reward = env._last
+        moved = "stayed (no door there)" if reward == NO_DOOR_REWARD else f"came from the {rooms[before % len(rooms)]}"
+        lines.append(f"last move: {moved}, reward {reward:g}")
+    doors = [rooms[i] for i in np.flatnonzero(env.action_mask(state))] if env.tour is None else []
+    if env.tour is not None:  # every door of the room, also once everything is clean
+        doors = [rooms[i] for i in env.apartment.rewards.target[env.apartment.rewards.moves(room)].tolist()]
+    lines.append(f"doors to: {_listing(doors)}")
+    dirty = env.apartment.dusty if env.tour is None else env.tour.dirty(state)
+    lines.append(f"{'dust in' if env.tour is None else 'still dirty'}: {_listing([rooms[i] for i in dirty])}")
+    return "\n".join(lines) + "\n"
+
+
+def _pixels(env: ApartmentEnv) -> NDArray[np.uint8]:
+    """The rgb_array frame of the robot's room, painted once per room and kept (see ``FRAMES_KEPT``)."""
+    assert env._room is not None
+    if env._scene is None:
+        env._scene = _drawing(env.apartment)
+    room = env._room % len(env.rooms)
+    frame = env._frames.get(room)
+    if frame is None:
+        frame = _frame(env._scene, room)
+        while env._frames and (len(env._frames) + 1) * frame.nbytes > FRAMES_KEPT:
+            env._frames.pop(next(iter(env._frames)))  # the oldest first
+        env._frames[room] = frame
+    return frame.copy()
 
 
 def _listing(names: list[str], limit: int = 6) -> str:

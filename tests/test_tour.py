@@ -155,3 +155,25 @@ def test_clean_first_is_the_plain_graph():
     text = "rooms: [a, b]\ndoors: [[a, b]]\ndusty: [b]\n"
     assert parse_apartment(text).clean == "first"
     assert parse_apartment(text + "clean: first\n").clean == "first"
+
+
+@pytest.mark.parametrize("learner", ["q", "sarsa", "expected-sarsa", "double-q"])
+def test_every_learner_trains_tours_alike_in_both_kernels_with_slip(learner):
+    pytest.importorskip("numba")
+    from dusty_cli.model.tour import task_of
+
+    text = random_plan(9, 3, seed=5, dusty=3).to_yaml() + "clean: all\nslip: 0.2\n"
+    task = task_of(parse_apartment(text, source="slippery.yaml"))
+    settings = Settings(episodes=300, max_steps=60, seed=3, learner=learner)
+    python = train(task.rewards, settings, slip=task.slip, starts=task.starts, kernel="python")
+    compiled = train(task.rewards, settings, slip=task.slip, starts=task.starts, kernel="compiled")
+    assert python.steps == compiled.steps and np.array_equal(python.q, compiled.q)
+    assert python.q.any()
+
+
+def test_episodes_start_only_in_the_start_states():
+    from dusty_cli.run.trace import trace
+
+    apartment = generated(7, 3)
+    traced = trace(apartment, {"episodes": 200, "max_steps": 5}, moves=0)
+    assert len(traced.starts) == 200 and set(traced.starts) == set(range(len(apartment.rooms)))

@@ -231,3 +231,19 @@ def test_the_gym_environment_of_one_dusty_room_started_there_ends_at_once(workdi
     assert info["dirty"] == []
     _, reward, terminated, _, _ = env.step(0)
     assert reward == 0.0 and terminated
+
+
+def test_a_sweep_trains_an_apartment_of_clean_all_as_train_seeds_does(runner, flat):
+    from dusty_cli import run
+
+    (flat / "sweep.yaml").write_text("apartments: [flat.yaml, plain.yaml]\nsettings:\n  episodes: 300\nseeds: 3\n")
+    invoke(runner, "sweep", "sweep.yaml", "--jobs", "1")
+    lines = [json.loads(line) for line in (flat / "sweep.results.jsonl").read_text().splitlines()]
+    for name in ("flat", "plain"):
+        swept = sorted((line for line in lines if line["apartment"]["name"] == name), key=lambda r: r["seed_index"])
+        seeds = run.train_seeds(f"{name}.yaml", {"episodes": 300}, 3)
+        assert [line["optimal_rooms"] for line in swept] == seeds.optimal_rooms.tolist()
+        assert [line["max_error"] for line in swept] == seeds.max_error.tolist()
+    tour_steps = [line["steps"] for line in lines if line["apartment"]["name"] == "flat"]
+    plain_steps = [line["steps"] for line in lines if line["apartment"]["name"] == "plain"]
+    assert min(tour_steps) > max(plain_steps)  # a tour takes more moves than a walk to the nearest dust

@@ -150,14 +150,14 @@ class Scene:
     swatches: tuple[Swatch, ...]
     legend_arrow: tuple[Point, Point]
     arrow_width: float
-    steps: tuple[Step, ...] = ()
-    """With ``--tour-from``: the tour's step numbers on its moves, drawn last."""
     outlines: tuple[tuple[tuple[tuple[float, float], ...], ...], ...] = ()
     """A map drawing's rooms as their real shapes: per room, its rings of points (``run.mapscene``)."""
     anchors: tuple[tuple[float, float], ...] = ()
     """A map drawing's label point of each room, well inside its shape."""
     walls: tuple[tuple[tuple[float, float], ...], ...] = ()
     """A map drawing's walls: rings of points around the map's wall pixels."""
+    steps: tuple[Step, ...] = ()
+    """With ``--tour-from``: the tour's step numbers on its moves, drawn last."""
 
 
 def build_scene(
