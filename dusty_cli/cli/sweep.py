@@ -13,6 +13,7 @@ from dusty_cli.errors import UsageError
 from dusty_cli.learning.kernel_names import KernelName
 
 SCHEDULER_ENV = "DUSTY_SCHEDULER"
+"""``sweeps.engines.SCHEDULER_ENV`` (a test keeps them equal): the help needs it before any sweep module is imported."""
 
 PlotOpt = Annotated[
     Path | None, plot_option("Also draw the summary as an SVG chart: per combination, the runs' largest error.")
@@ -63,8 +64,7 @@ def sweep_command(
 
     if scheduler is not None and not scheduler.strip():
         scheduler = None
-    if jobs is not None and scheduler is not None:
-        raise UsageError(f"give --jobs for local runs or --scheduler (or {SCHEDULER_ENV}) for a Dask cluster, not both")
+    sweeps.check_engine(jobs, scheduler)
     if plot is not None and check:
         raise UsageError("--plot draws the results of a sweep, and --check runs none; leave one of them out")
     check_plot(plot, sweep_file, chart="the summary chart", source_kind="sweep")
@@ -74,7 +74,8 @@ def sweep_command(
     if check:
         checked = sweeps.sweep(sweep_file, out=out, check=True)
         for place in checked.plan.apartments:
-            print_warnings(err, place.apartment)
+            if place.warned is not None:
+                print_warnings(err, place.warned)
         if as_json:
             print_json(render_sweep.sweep_check_json(checked))
         else:
@@ -84,22 +85,21 @@ def sweep_command(
 
     try:
         with progress_bar(err, wanted(as_json, err.is_terminal, os.environ), label="sweep") as progress:
-            report = sweeps.sweep(sweep_file, out=out, jobs=jobs, scheduler=scheduler, kernel=kernel, progress=progress)
+            report = sweeps.sweep(
+                sweep_file, out=out, jobs=jobs, scheduler=scheduler, kernel=kernel, progress=progress, plot=plot
+            )
     except KeyboardInterrupt:
-        raise Interrupted(
-            "sweep interrupted; the runs that finished are in the results file, run the same command again to resume"
-        ) from None
+        raise Interrupted(sweeps.resume_message("interrupted")) from None
     except Signalled as caught:  # SIGTERM and the like: the same, with exit code 128 + N
-        stopped = Interrupted(
-            f"sweep stopped by {caught.name}; the runs that finished are in the results file, "
-            "run the same command again to resume"
-        )
+        stopped = Interrupted(sweeps.resume_message(f"stopped by {caught.name}"))
         stopped.exit_code = 128 + caught.signum
         raise stopped from None
     for place in report.plan.apartments:
-        print_warnings(err, place.apartment)
+        if place.warned is not None:
+            print_warnings(err, place.warned)
     if plot is not None:
         write_chart(plot, render_sweep.summary_svg(report))
+        err.print(render_sweep.plot_line(report, str(plot)), soft_wrap=True)
     if as_json:
         print_json(render_sweep.sweep_json(report))
     else:
