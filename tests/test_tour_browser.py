@@ -59,9 +59,9 @@ def test_the_rollout_walks_the_whole_tour(opened):
     page.click("#rollout-last")
     status = page.locator("#rollout-status")
     assert "every dusty room clean: the robot is done" in status.inner_text()
-    route = made.run.policy.route(0)
+    route = made.trained.policy.route(0)
     assert status.inner_text().startswith(f"step {route.moves} of {route.moves}")
-    assert status.get_attribute("data-room") == made.run.apartment.rooms[route.rooms[-1]]
+    assert status.get_attribute("data-room") == made.trained.apartment.rooms[route.rooms[-1]]
 
 
 def test_the_episode_player_moves_the_robot_room_by_room_and_names_the_dirty_rooms(opened):
