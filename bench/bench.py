@@ -1169,7 +1169,19 @@ def main() -> None:
         "--skip",
         action="append",
         default=[],
-        choices=["side", "long", "sweep", "startup", "draw", "engines", "commands", "exact", "seeds", "converge", "maps"],
+        choices=[
+            "side",
+            "long",
+            "sweep",
+            "startup",
+            "draw",
+            "engines",
+            "commands",
+            "exact",
+            "seeds",
+            "converge",
+            "maps",
+        ],
         help="leave a part out (repeatable)",
     )
     parser.add_argument("--child", nargs=2, metavar=("PATH", "EPISODES"), help=argparse.SUPPRESS)

@@ -187,6 +187,27 @@ def test_show_lists_each_room_s_area_in_square_metres(runner, workdir):
     assert float(rows[0][4]) + float(rows[1][3]) == pytest.approx(floor * 0.0025, abs=0.01)
 
 
+def test_cells_are_a_grid_text_map_when_every_two_neighbours_are_joined_else_listed(runner, workdir):
+    write_pgm(workdir / "plan.pgm", two_rooms())
+    for size, out in (("0.05", "pixels.yaml"), ("0.25", "squares.yaml")):
+        result = runner.invoke(app, ["import", "plan.pgm", "--cells", size, "--dust", "r2c3", "--out", out])
+        assert result.exit_code == 0, result.stderr
+    # at the pixel size every two floor pixels side by side touch: the file is the format's text map
+    pixels = (workdir / "pixels.yaml").read_text(encoding="utf-8")
+    assert "\ngrid: |\n" in pixels and "\nrooms:" not in pixels and "\ndoors:" not in pixels
+    rows = pixels.split("\ngrid: |\n")[1].split("\n\n")[0].splitlines()
+    assert rows[1] == "  .." + "D" + "." * 36 + "#" + "." * 38 and len(rows) == 38  # the wall at x = 40
+    apartment = load_apartment(workdir / "pixels.yaml")
+    assert len(apartment.rooms) == 78 * 38 - 38 + 16 and [apartment.rooms[d] for d in apartment.dusty] == ["r2c3"]
+    # squares of 5 pixels end at the wall (x = 36..40 holds it): neighbours across it are not joined,
+    # which a text map cannot say, so the file lists rooms and doors
+    squares = (workdir / "squares.yaml").read_text(encoding="utf-8")
+    assert "\ngrid:" not in squares and "\nrooms:\n" in squares and "which a grid text map cannot say" in squares
+    apartment = load_apartment(workdir / "squares.yaml")
+    doors = {frozenset((apartment.rooms[a], apartment.rooms[b])) for a, b in apartment.doors}
+    assert frozenset(("r1c8", "r1c9")) not in doors and frozenset(("r4c8", "r4c9")) in doors  # the door: y 12..27
+
+
 def test_cells_mode_is_drawn_as_the_heat_map(runner, workdir):
     write_pgm(workdir / "plan.pgm", two_rooms())
     result = runner.invoke(app, ["import", "plan.pgm", "--cells", "0.25", "--dust", "r1c1", "--out", "cells.yaml"])

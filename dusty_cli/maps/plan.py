@@ -64,11 +64,14 @@ class Plan:
     @property
     def areas(self) -> np.ndarray:
         """Each room's floor area in m²."""
-        return self.pixels * self.grid.resolution**2
+        areas: np.ndarray = self.pixels * self.grid.resolution**2
+        return areas
 
     @property
     def door_widths(self) -> np.ndarray:
-        return self.door_edges * self.grid.resolution
+        """Each door's width in metres: the pixel edges its two rooms share, times the pixel size."""
+        widths: np.ndarray = self.door_edges * self.grid.resolution
+        return widths
 
     def positions(self) -> np.ndarray:
         """Each room's position: [column, row] in cells mode, else its centre in metres from the map's
@@ -76,7 +79,8 @@ class Plan:
         if self.cells is not None:
             return self.cells.astype(np.float64)
         offset = np.array([self.grid.x0, self.grid.y0], dtype=np.float64)
-        return np.round((self.centres + offset) * self.grid.resolution, 4)
+        metres: np.ndarray = np.round((self.centres + offset) * self.grid.resolution, 4)
+        return metres
 
     def room_at(self, column: int, row: int) -> int | None:
         """The room holding the array pixel (column, row), or None."""
@@ -200,8 +204,8 @@ def _cells_plan(grid: MapGrid, reachable: np.ndarray, dropped: int, size: float,
     labels[ys, xs] = index[cell] + 1
     touching = contacts(labels)
     # the largest part of the squares' door graph
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
+    from scipy.sparse import coo_matrix  # type: ignore[import-untyped]
+    from scipy.sparse.csgraph import connected_components  # type: ignore[import-untyped]
 
     n = int(kept.sum())
     graph = coo_matrix((np.ones(len(touching.pairs)), tuple((touching.pairs - 1).T)), shape=(n, n))

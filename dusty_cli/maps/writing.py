@@ -6,6 +6,8 @@ import json
 import re
 from collections.abc import Iterator, Sequence
 
+import numpy as np
+
 from dusty_cli.maps.plan import Plan
 from dusty_cli.maps.segment import CORE_AREA, HOLE_AREA, MIN_ROOM_AREA
 
@@ -57,11 +59,14 @@ def apartment_text(
     yield from _mode_lines(plan)
     yield "# Check it with 'dusty show FILE', train with 'dusty train FILE', draw it with 'dusty draw FILE'.\n"
     yield f"name: {scalar(name)}\n\n"
-    yield from _rooms(plan)
-    yield from _doors(plan)
-    yield "\n# Entering a dusty room earns reward 1.\n"
-    yield "dusty: [" + ", ".join(scalar(rooms[d]) for d in dusty) + "]\n\n"
-    yield from _positions(plan)
+    if as_text_map(plan):
+        yield from _text_map(plan, dusty)
+    else:
+        yield from _rooms(plan)
+        yield from _doors(plan)
+        yield "\n# Entering a dusty room earns reward 1.\n"
+        yield "dusty: [" + ", ".join(scalar(rooms[d]) for d in dusty) + "]\n\n"
+        yield from _positions(plan)
     yield "\n# The map this file was made from, relative to this file; 'dusty draw' draws the rooms' real shapes from it.\n"
     yield "map:\n"
     yield f"  file: {scalar(map_file)}\n"
@@ -97,8 +102,47 @@ def _mode_lines(plan: Plan) -> Iterator[str]:
         )
     if plan.mode != "cells":
         yield f"# A door joins two rooms that touch along at least {number(plan.door_width)} m; its width is beside it.\n"
+    elif as_text_map(plan):
+        yield "# A door joins two squares side by side or one above the other whose floor touches: here every such pair.\n"
     else:
-        yield "# A door joins two squares side by side or one above the other whose floor touches.\n"
+        yield (
+            "# A door joins two squares side by side or one above the other whose floor touches; some such pairs\n"
+            "# are walled off, which a grid text map cannot say, so the rooms and doors are listed.\n"
+        )
+
+
+def _square_table(plan: Plan) -> np.ndarray:
+    """bool (rows, columns): which squares of a cells-mode plan are rooms."""
+    assert plan.cells is not None, "a cells-mode plan has squares"
+    columns, rows = plan.cells.max(axis=0) + 1 if len(plan.cells) else (0, 0)
+    table = np.zeros((int(rows), int(columns)), dtype=bool)
+    table[plan.cells[:, 1], plan.cells[:, 0]] = True
+    return table
+
+
+def as_text_map(plan: Plan) -> bool:
+    """Whether a plan is written as a ``grid:`` text map: in cells mode, when its doors are exactly the text
+    map's (every two squares side by side or one above the other are joined, as always at the pixel size)."""
+    if plan.mode != "cells" or plan.cells is None:
+        return False
+    table = _square_table(plan)
+    neighbours = int((table[:, :-1] & table[:, 1:]).sum() + (table[:-1, :] & table[1:, :]).sum())
+    return neighbours == len(plan.doors)
+
+
+def _text_map(plan: Plan, dusty: Sequence[int]) -> Iterator[str]:
+    """The squares as a ``grid:`` block: '.' a room, 'D' a dusty one, '#' no room (the format's text map)."""
+    assert plan.cells is not None, "a cells-mode plan has squares"
+    table = np.where(_square_table(plan), ord("."), ord("#")).astype(np.uint8)
+    marked = plan.cells[list(dusty)]
+    table[marked[:, 1], marked[:, 0]] = ord("D")
+    yield (
+        "# The squares as a text map, row by row: '.' a room, 'D' a dusty room (entering it earns reward 1),\n"
+        "# '#' no room; room rNcM is row N, column M from the top left, at position [M - 1, N - 1].\n"
+    )
+    yield "grid: |\n"
+    for row in table:
+        yield "  " + row.tobytes().decode("ascii") + "\n"
 
 
 def _rooms(plan: Plan) -> Iterator[str]:

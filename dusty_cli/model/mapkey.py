@@ -12,7 +12,7 @@ import os
 import re
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import yaml
 
@@ -95,7 +95,7 @@ def read_map_section(reader: Any, event: yaml.Event) -> yaml.Node:
     if isinstance(event, yaml.ScalarEvent):
         node: yaml.Node = reader.scalar(event)
         return node
-    node = reader.stub(event)
+    node = cast(yaml.Node, reader.stub(event))
     if not isinstance(event, yaml.MappingStartEvent):
         reader.skip()
         raise reader.fail(node, "'map' must be the map's path, or a mapping like map: {file: flat.json, mode: rooms}")

@@ -3,7 +3,7 @@
 The map (the apartment's ``map:`` key) is read again and its plan made again as ``dusty import`` made
 it; each room's pixels are traced into an outline (``maps.outline``) and shaded by the room's value,
 the map's walls are drawn dark over them, each door is a light line where its two rooms touch, and
-each best move an arrow from the room's centre through the door's middle to just inside the next
+each best move an arrow from beside the room's name through the door's middle to just inside the next
 room. Like the other scenes, nothing is decided here: values and moves come from the policy.
 """
 
@@ -28,9 +28,9 @@ PAGE = 960.0
 FONT = 11.0
 DOOR_COLOUR = "#fff8e1"
 ENTRY = 0.4
+"""Metres past a door's middle where a move's arrow ends, inside the next room."""
 HOLE = 6.0
 """Pixels: holes in a room smaller than this are not cut out of its shape (the walls drawn over it show them)."""
-"""Metres past a door's middle where a move's arrow ends, inside the next room."""
 
 
 Point = tuple[float, float]
@@ -100,7 +100,7 @@ def map_scene(
         doors.append(Door(a, b, x1, y1, x2, y2, _r(max(2.0, scale * 0.8)), DOOR_COLOUR))
     arrows = _Arrows(plan, match, page, scale, lines)
     moves = [
-        Move(a, b, arrows.points(a, b, anchors), _r(max(1.5, min(3.0, scale * 0.6))))
+        Move(a, b, _clear_of_label(arrows.points(a, b, anchors), rooms[a]), _r(max(1.5, min(3.0, scale * 0.6))))
         for a in range(len(rooms))
         for b in best[a]
     ]
@@ -137,6 +137,25 @@ def _label(
     if fits < min(4, len(name)) or fits < len(note):
         return "", FONT
     return (name if len(name) <= fits else name[: max(1, fits - 1)] + "…"), FONT
+
+
+def _clear_of_label(points: tuple[Point, ...], room: Room) -> tuple[Point, ...]:
+    """The arrow ``points`` with its start moved from the room's label point, along its first leg, to just
+    outside the name and value written there (at most 60% of the way to its next point)."""
+    if not room.label:
+        return points
+    (x0, y0), (x1, y1) = points[0], points[1]
+    length = math.hypot(x1 - x0, y1 - y0)
+    if length == 0:
+        return points
+    dx, dy = (x1 - x0) / length, (y1 - y0) / length
+    font = room.font_size
+    half = max(len(room.label) * font, len(room.note) * (font - 2)) * CHAR_WIDTH / 2 + 3
+    above, below = 2 + 0.8 * font + 3, font + 0.3 * (font - 2) + 3  # the name's top, the value's bottom
+    reach = [half / abs(dx)] if dx else []
+    reach += [(above if dy < 0 else below) / abs(dy)] if dy else []
+    step = min(min(reach), 0.6 * length)
+    return ((_r(x0 + dx * step), _r(y0 + dy * step)), *points[1:])
 
 
 def _door_lines(plan: Plan) -> Lines:
