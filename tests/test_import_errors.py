@@ -95,7 +95,7 @@ BAD_MAPS = [
         "pgm-cut-short",
         "plan.pgm",
         pgm(4, 4, b"\xff" * 5),
-        "plan.pgm: not a readable image (the PGM is cut short: 5 of 16 bytes of pixels)",
+        "plan.pgm: not a readable image (the PGM is cut short: 5 of 16 bytes of pixels); save it again",
     ),
     (
         "black-image",

@@ -26,15 +26,15 @@ HOLE_AREA = 1.0
 stay walls)."""
 CORE_AREA = 0.05
 """m²: a part of the floor this large, wider than the narrowing where it meets another, is a room's seed."""
-MIN_ROOM_AREA = 1.0
-"""m²: a smaller room found joins its neighbour."""
+MIN_ROOM_AREA = 1.5
+"""m²: a smaller room found joins its neighbour (a small WC is about this size)."""
 COMPACTNESS = 0.01
 """The watershed's compactness: a little, so that rooms in open spaces are split by straight lines."""
 STEP = 0.5
+"""Pixels of distance per flooding level."""
 NARROWING = 0.9
 """A narrowing splits two parts when it is at most this fraction of each part's widest place (its distance
 to the walls), so a corridor's bulges at its doors do not split it."""
-"""Pixels of distance per flooding level."""
 
 
 def find_rooms(free: np.ndarray, resolution: float, door_width: float) -> np.ndarray:

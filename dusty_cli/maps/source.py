@@ -192,30 +192,30 @@ def _pgm(data: bytes, where: str) -> np.ndarray:
     while len(fields) < 3:
         match = re.compile(rb"(?:\s+|#[^\n]*\n?)*([0-9]+)").match(data, position)
         if match is None:
-            raise MapError(f"{where}: not a readable image (a PGM header without its width, height and maximum)")
+            raise MapError(f"{where}: not a readable image (a PGM header without its width, height and maximum); save it again")
         fields.append(match.group(1))
         position = match.end()
     width, height, top = (int(f) for f in fields)
     _check_size(width, height, where)
     if not 0 < top < 65536:
-        raise MapError(f"{where}: not a readable image (a PGM maximum of {top})")
+        raise MapError(f"{where}: not a readable image (a PGM maximum of {top}); save it again")
     if data[:2] == b"P5":
         body = data[position + 1 :]
         size = 2 if top > 255 else 1
         if len(body) < width * height * size:
             raise MapError(
                 f"{where}: not a readable image (the PGM is cut short: {len(body):,} of "
-                f"{width * height * size:,} bytes of pixels)"
+                f"{width * height * size:,} bytes of pixels); save it again"
             )
         values = np.frombuffer(body, dtype=">u2" if size == 2 else np.uint8, count=width * height)
     else:
         numbers = data[position:].split()
         if len(numbers) < width * height:
-            raise MapError(f"{where}: not a readable image (the PGM has {len(numbers):,} of {width * height:,} values)")
+            raise MapError(f"{where}: not a readable image (the PGM has {len(numbers):,} of {width * height:,} values); save it again")
         try:
             values = np.array([int(v) for v in numbers[: width * height]], dtype=np.int64)
         except ValueError:
-            raise MapError(f"{where}: not a readable image (a PGM value that is not a number)") from None
+            raise MapError(f"{where}: not a readable image (a PGM value that is not a number); save it again") from None
     values = values.reshape(height, width).astype(np.float64)
     grey: np.ndarray = np.clip(values / top * 255.0 + 0.5, 0, 255).astype(np.uint8)
     return grey
