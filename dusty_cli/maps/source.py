@@ -192,7 +192,9 @@ def _pgm(data: bytes, where: str) -> np.ndarray:
     while len(fields) < 3:
         match = re.compile(rb"(?:\s+|#[^\n]*\n?)*([0-9]+)").match(data, position)
         if match is None:
-            raise MapError(f"{where}: not a readable image (a PGM header without its width, height and maximum); save it again")
+            raise MapError(
+                f"{where}: not a readable image (a PGM header without its width, height and maximum); save it again"
+            )
         fields.append(match.group(1))
         position = match.end()
     width, height, top = (int(f) for f in fields)
@@ -211,7 +213,9 @@ def _pgm(data: bytes, where: str) -> np.ndarray:
     else:
         numbers = data[position:].split()
         if len(numbers) < width * height:
-            raise MapError(f"{where}: not a readable image (the PGM has {len(numbers):,} of {width * height:,} values); save it again")
+            raise MapError(
+                f"{where}: not a readable image (the PGM has {len(numbers):,} of {width * height:,} values); save it again"
+            )
         try:
             values = np.array([int(v) for v in numbers[: width * height]], dtype=np.int64)
         except ValueError:
