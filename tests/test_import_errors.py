@@ -228,3 +228,31 @@ def test_a_huge_png_is_refused_from_its_header_with_bounded_memory(tmp_path):
         "home or give it at a coarser resolution"
     )
     assert int(peak) < 250  # MiB: the pixels were never decoded
+
+
+def _without(monkeypatch, *packages: str) -> None:
+    """Importing any of ``packages`` (or their modules) now raises ImportError, as without the extra."""
+    for name in [*packages, *(n for n in sys.modules if n.split(".")[0] in packages)]:
+        monkeypatch.setitem(sys.modules, name, None)
+
+
+EXTRA = "install it with pip install 'dusty[maps]'"
+
+
+def test_without_the_maps_extra_import_and_draw_say_how_to_install_it(runner, workdir, monkeypatch):
+    (workdir / "plan.pgm").write_bytes(pgm(40, 20, bytes([254]) * 800))
+    assert runner.invoke(app, ["import", "plan.pgm", "--dust", "room 1", "--out", "flat.yaml"]).exit_code == 0
+    with monkeypatch.context() as patch:
+        _without(patch, "scipy", "skimage")
+        result = runner.invoke(app, ["import", "plan.pgm", "--dust", "room 1", "--out", "again.yaml"])
+        assert (result.exit_code, result.stderr) == (1, f"dusty: error: reading a map needs the maps extra; {EXTRA}\n")
+        drawn = runner.invoke(app, ["draw", "flat.yaml", "--exact", "--out", "flat.svg"])
+        assert (drawn.exit_code, drawn.stderr) == (1, f"dusty: error: reading a map needs the maps extra; {EXTRA}\n")
+    assert not (workdir / "again.yaml").exists() and not (workdir / "flat.svg").exists()
+
+
+def test_a_png_map_without_pillow_says_how_to_install_it(runner, workdir, monkeypatch):
+    (workdir / "plan.png").write_bytes(b"\x89PNG\r\n\x1a\n" + bytes(64))
+    _without(monkeypatch, "PIL")
+    result = runner.invoke(app, ["import", "plan.png", "--dust", "room 1"])
+    assert (result.exit_code, result.stderr) == (1, f"dusty: error: reading a PNG map needs the maps extra; {EXTRA}\n")

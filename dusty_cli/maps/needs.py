@@ -34,7 +34,7 @@ def skimage_or_scipy(module: str) -> ModuleType:
     try:
         return importlib.import_module(module)
     except ImportError:
-        raise MissingMapsExtra(f"importing a map needs the maps extra; install it with {INSTALL_HINT}") from None
+        raise MissingMapsExtra(f"reading a map needs the maps extra; install it with {INSTALL_HINT}") from None
 
 
 def pillow() -> ModuleType:
