@@ -9,8 +9,10 @@ from dusty_cli.cli.options import (
     DEFAULT_POLICY,
     TRAINING_SETTINGS,
     ApartmentArg,
+    CleanOpt,
     KernelOpt,
     checked,
+    clean_rule,
     command,
     output_name,
     with_settings,
@@ -57,6 +59,7 @@ def report_command(
         ),
     ] = None,
     no_save: Annotated[bool, typer.Option("--no-save", help="Save no policy (the saved one stays as it is).")] = False,
+    clean: CleanOpt = None,
 ) -> None:
     """Train on APARTMENT as 'dusty train' does and write the run as one offline HTML page.
 
@@ -83,6 +86,7 @@ def report_command(
             kernel=kernel,
             save_to=None if saving is None else saving.path,
             progress=bar,
+            clean=clean_rule(clean),
         )
     lines.print_warnings(console(stderr=True), made.run.apartment)
     try:
