@@ -255,6 +255,19 @@ def test_the_drawing_of_a_real_flat_keeps_the_svg_conventions_and_follows_train(
             if texts:
                 point = (float(texts[0].get("x")), float(texts[0].get("y")) + 2)
                 assert in_shape(point, drawing.shapes[element.get("data-room")])
+    # each arrow starts clear of its room's name and value (a narrow estimate of the text's extent)
+    labels = {}
+    for element in drawing.root.iter("{http://www.w3.org/2000/svg}g"):
+        texts = element.findall("{http://www.w3.org/2000/svg}text")
+        if "room" in (element.get("class") or "").split() and len(texts) == 2:
+            (name, note), size = texts, float(texts[0].get("font-size"))
+            half = max(len(name.text), len(note.text)) * size * 0.5 / 2
+            top, bottom = float(name.get("y")) - 0.7 * size, float(note.get("y")) + 0.2 * size
+            labels[element.get("data-room")] = (float(name.get("x")) - half, top, float(name.get("x")) + half, bottom)
+    assert set(labels) == set(apartment.rooms)
+    for source, _, (x, y), _ in drawing.moves:
+        left, top, right, bottom = labels[source]
+        assert not (left <= x <= right and top <= y <= bottom), source
 
 
 @needs_maps
