@@ -113,6 +113,14 @@ def test_a_ros_map_is_read_with_y_upward_and_its_pixels_are_image_rows(tmp_path)
         import_map(tmp_path / "map.yaml", dust_at=[(0.5, 0.1)])  # the lower half is wall
 
 
+def test_an_image_s_grey_205_is_unknown_so_a_wall_as_map_saver_writes_it(tmp_path):
+    # a map_saver PGM read as a plain image: 254 free, 205 unknown, 0 occupied
+    rows = [[254] * 10 + [205] * 10 + [0] * 2 + [206] * 3 for _ in range(8)]
+    (tmp_path / "saved.pgm").write_bytes(b"P5\n25 8\n255\n" + bytes(v for row in rows for v in row))
+    report = import_json(import_map(tmp_path / "saved.pgm", dust=["room 1"]))
+    assert [room["area"] for room in report["rooms"]] == [pytest.approx(8 * 10 * 0.05**2)]
+
+
 def test_the_format_is_recognised_from_the_content_not_the_name(tmp_path):
     write_pgm(tmp_path / "plan.dat", two_rooms())
     write_valetudo(tmp_path / "map.txt", [("A", [(0, y, 10) for y in range(20)])])

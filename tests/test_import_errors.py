@@ -101,7 +101,7 @@ BAD_MAPS = [
         "black-image",
         "plan.pgm",
         pgm(3, 3, bytes(9)),
-        "plan.pgm: the map has no free space (no pixel is floor); floor must be light (grey 205 or more of 255), walls dark",
+        "plan.pgm: the map has no free space (no pixel is floor); floor must be light (grey above 205 of 255), walls dark",
     ),
     (
         "huge-pgm",

@@ -29,8 +29,8 @@ MAX_YAML_BYTES = 1024 * 1024
 MIN_RESOLUTION, MAX_RESOLUTION = 0.001, 10.0
 """Metres per pixel dusty accepts: from a millimetre to ten metres."""
 FREE_LEVEL = 205
-"""A plain image's pixel is floor from this grey value up (of 255): ROS's free threshold, so map_saver's
-grey 205 for 'unknown' is a wall, and only light pixels are floor."""
+"""A plain image's pixel is floor when its grey value (of 255) is above this: ROS's free threshold, so
+map_saver's grey 205 for 'unknown' is a wall, and only light pixels are floor."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -228,7 +228,7 @@ def _pgm(data: bytes, where: str) -> np.ndarray:
 def _image_map(data: bytes, where: str, path: str, resolution: float) -> MapGrid:
     grey = grey_pixels(data, where)
     check_resolution(resolution, where)
-    free = grey >= FREE_LEVEL
+    free = grey > FREE_LEVEL
     return _cropped("image", path, where, free, ~free, resolution)
 
 
@@ -263,7 +263,7 @@ def _cropped(
 
 
 _FREE_HINT = {
-    "image": f"floor must be light (grey {FREE_LEVEL} or more of 255), walls dark",
+    "image": f"floor must be light (grey above {FREE_LEVEL} of 255), walls dark",
     "ros": "free pixels are those below free_thresh",
     "valetudo": "it needs a floor or segment layer",
 }
