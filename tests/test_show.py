@@ -81,6 +81,21 @@ def test_json_doors_go_both_ways_and_follow_room_order(runner, workdir):
     assert data["dusty"] == ["children's room"] and data["stay"] is False and data["warnings"] == []
 
 
+def test_dusty_rooms_are_in_room_order_in_show_train_solve_json_and_the_api(runner, workdir):
+    (workdir / "two.yaml").write_text(
+        "rooms: [a, b, c, d]\ndoors: [[a, b], [b, c], [c, d]]\ndusty: [d, b]\n", encoding="utf-8"
+    )
+    printed = {
+        command: json.loads(runner.invoke(app, [command, "two.yaml", "--json", *extra]).stdout)["dusty"]
+        for command, extra in [("show", []), ("train", ["--episodes", "20", "--no-save"]), ("solve", [])]
+    }
+    assert printed == {"show": ["b", "d"], "train": ["b", "d"], "solve": ["b", "d"]}
+    shown = runner.invoke(app, ["show", "two.yaml"]).stdout
+    assert "dust in b, d," in shown.splitlines()[0]
+    apartment = load_apartment(workdir / "two.yaml")
+    assert apartment.dusty == (1, 3) and apartment.by_name.dusty == ("b", "d")
+
+
 def test_the_text_marks_dusty_rooms_and_labels_the_matrix():
     text = rendered(load_apartment(APARTMENTS / "seven_rooms.yaml"))
     lines = text.splitlines()

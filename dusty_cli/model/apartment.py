@@ -43,7 +43,8 @@ class Apartment:
 
     Rooms:    ``rooms`` in file order; that order is the order of every matrix.
     Doors:    ``doors`` as pairs of room indices; each door goes both ways.
-    Dust:     ``dusty`` room indices; entering one earns reward 1.
+    Dust:     ``dusty`` room indices, in room order (whatever order the file lists
+              them in); entering one earns reward 1.
     Stay:     with ``stay``, the robot may also stay in a dusty room (reward 1).
     Slip:     ``slip`` is the chance in [0, 1) that a move goes through a random
               door of its room instead of the chosen one: one number for every
@@ -74,6 +75,10 @@ class Apartment:
     warnings: tuple[str, ...] = ()
     map: MapReference | None = None
     """The map the apartment was imported from (``dusty import``), or None."""
+
+    def __post_init__(self) -> None:
+        # one order of the dusty rooms everywhere (show, train, solve, policies): the rooms' own
+        object.__setattr__(self, "dusty", tuple(sorted(self.dusty)))
 
     @cached_property
     def rewards(self) -> Rewards:
@@ -124,7 +129,7 @@ class ByName:
 
     rooms: tuple[str, ...]
     dusty: tuple[str, ...]
-    """The dusty rooms, in the order the file lists them."""
+    """The dusty rooms, in room order."""
     doors: tuple[tuple[str, str], ...]
     """Each door as the pair of rooms it joins, as the file writes it."""
     positions: Mapping[str, tuple[float, float]] | None
