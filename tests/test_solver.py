@@ -89,3 +89,31 @@ def test_a_route_one_move_longer_is_not_optimal_even_when_it_is_only_1e3_worse()
     learned[rewards.indptr[1] + 1] = 1.0  # room 1 goes straight to the dust: right
     learned[rewards.indptr[2]] = 1.0  # room 2 goes to 0, as good as going to 1 (an exact tie)
     assert compare(rewards, learned, exact, 1).optimal == (False, True, True)
+
+
+@pytest.mark.parametrize(("gamma", "decimals"), [(0.95, 10), (0.999, 9), (0.5, 12), (0.0, 12), (0.99, 10)])
+def test_exact_decimals_are_what_the_stopping_rule_guarantees(gamma, decimals):
+    from dusty_cli.learning.solver import TOLERANCE, exact_decimals
+
+    assert exact_decimals(gamma) == decimals
+    assert 10.0 ** -exact_decimals(gamma) >= TOLERANCE * max(1.0, gamma / (1 - gamma))
+
+
+@pytest.mark.parametrize("gamma", ["0.95", "0.9", "0.999"])
+def test_solve_json_reads_as_the_closed_form_powers_of_gamma(runner, workdir, gamma):
+    import json
+
+    from dusty_cli.cli import app
+
+    from dusty_cli.learning.solver import exact_decimals
+
+    result = runner.invoke(app, ["solve", str(APARTMENTS / "five_rooms.yaml"), "--json", "--gamma", gamma])
+    assert result.exit_code == 0, result.output
+    q = json.loads(result.stdout)["q"]
+    g = float(gamma)
+    decimals = exact_decimals(g)
+    # the five rooms: one move from dust is 1, two moves gamma, three gamma squared (normalized by max Q = 1)
+    assert q["hallway"] == {"bathroom": round(g * g, decimals), "bedroom": round(g, decimals), "living room": 1.0}
+    assert q["bathroom"] == {"hallway": round(g, decimals)}
+    assert f'"bathroom": {round(g * g, decimals)!r}' in result.stdout
+    assert all(value == round(value, decimals) for moves in q.values() for value in moves.values())

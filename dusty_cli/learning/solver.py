@@ -23,6 +23,7 @@ epsilon converge to the same equation with the epsilon-greedy policy's value
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -43,6 +44,15 @@ if TYPE_CHECKING:
 
 TOLERANCE = 1e-12
 """Value iteration stops once no value changes by more than this (times max(1, max |Q|))."""
+
+def exact_decimals(gamma: float) -> int:
+    """How many decimals of an exact normalized value the stopping rule guarantees at ``gamma``: value
+    iteration that changes nothing by more than ``TOLERANCE`` is within ``TOLERANCE * gamma / (1 - gamma)``
+    of Q* (a contraction by gamma), so that many decimals are right: 10 at the article's 0.95 (a bound
+    of 1.9e-11), 9 at 0.999, 12 up to gamma 0.5."""
+    bound = TOLERANCE * max(1.0, gamma / (1.0 - gamma))
+    return max(0, math.floor(-math.log10(bound)))
+
 
 MAX_ITERATIONS = 200_000
 """Value iteration gives up after this many sweeps and says it did not converge."""

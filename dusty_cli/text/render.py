@@ -19,7 +19,7 @@ from rich.text import Text
 
 from dusty_cli.learning.by_name import next_by_name, q_by_name, route_names
 from dusty_cli.learning.policy import DECIMALS, Policy, Route, summary_rooms
-from dusty_cli.learning.solver import Convergence
+from dusty_cli.learning.solver import Convergence, exact_decimals
 from dusty_cli.reading.jsontext import json_text
 from dusty_cli.run.limits import ROUTES_JSON_ROOMS
 from dusty_cli.text.lines import ARROW, BEST, NO_DOOR, Line, number, plural
@@ -336,6 +336,8 @@ def solution_json(report: SolveReport, all_routes: bool = False) -> dict[str, An
     """The object ``dusty solve --json`` prints: the keys of ``train --json`` that apply, and iterations."""
     policy = report.policy
     data = _values_json(policy.apartment, policy, {"gamma": report.settings.gamma}, all_routes)
+    decimals = exact_decimals(report.settings.gamma)  # so that 0.9024999999982 reads as the closed form 0.9025
+    data["q"] = {room: {to: round(value, decimals) for to, value in moves.items()} for room, moves in data["q"].items()}
     if "routes" in data:
         data["optimal_next"] = {
             policy.rooms[room]: [policy.rooms[i] for i in policy.best_moves(room)] for room in range(policy.n_rooms)
