@@ -104,7 +104,6 @@ def test_solve_json_reads_as_the_closed_form_powers_of_gamma(runner, workdir, ga
     import json
 
     from dusty_cli.cli import app
-
     from dusty_cli.learning.solver import exact_decimals
 
     result = runner.invoke(app, ["solve", str(APARTMENTS / "five_rooms.yaml"), "--json", "--gamma", gamma])

@@ -13,6 +13,7 @@ import importlib
 
 import typer
 
+from dusty_cli.cli.options import examples_epilog, plain_metavars
 from dusty_cli.cli.process import DustyGroup, no_click_file_checks, root_options
 
 COMMANDS = (
@@ -40,6 +41,13 @@ app = typer.Typer(
     add_completion=True,
     pretty_exceptions_enable=False,
     rich_markup_mode=None,
+    epilog=examples_epilog(
+        "dusty init flat.yaml",
+        "dusty show apartments/seven_rooms.yaml",
+        "dusty train apartments/seven_rooms.yaml",
+        "dusty route --from kitchen",
+        "dusty COMMAND --help",
+    ),
 )
 
 
@@ -49,6 +57,7 @@ def register_commands(group: typer.Typer) -> None:
     for command in COMMANDS:
         importlib.import_module(f"{__name__}.{command}").register(group)
     no_click_file_checks(group)
+    plain_metavars(group)
 
 
 register_commands(app)

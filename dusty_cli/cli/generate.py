@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from dusty_cli.cli.options import command
+from dusty_cli.cli.options import command, examples_epilog
 from dusty_cli.errors import DustyError, UsageError
 
 if TYPE_CHECKING:
@@ -153,6 +153,11 @@ def register(app: typer.Typer) -> None:
         help="Write a generated apartment file: a grid, a building or a random floor plan.",
         no_args_is_help=True,
         rich_markup_mode=None,
+        epilog=examples_epilog(
+            "dusty generate grid 5 5 --out grid.yaml",
+            "dusty generate building --floors 3 --rooms-per-floor 6 --out house.yaml",
+            "dusty generate random --rooms 50 --extra-doors 20 --seed 1 --out random.yaml",
+        ),
     )
     app.add_typer(generate_app, name="generate")
     command(

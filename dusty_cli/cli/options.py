@@ -33,7 +33,23 @@ class DustyCommand(TyperCommand):
     and whose help shows every default one way, ``[default: …]``."""
 
     def get_help(self, ctx: Any) -> str:  # a click Context (typer brings its own click)
-        return re.sub(r"\[default:(\s+)\(([^)]*)\)\]", r"[default:\1\2]", super().get_help(ctx))
+        return re.sub(r"\[default:(\s+)\(([^)]*)\)([;\]])", r"[default:\1\2\3", super().get_help(ctx))
+
+    def format_options(self, ctx: Any, formatter: Any) -> None:
+        """The Arguments and Options sections, each argument named once by its plain word (``APARTMENT``, not
+        typer's ``APARTMENT <path>``); an option's value is named by ``METAVARS``."""
+        sections: dict[str, list[tuple[str, str]]] = {"argument": [], "option": []}
+        for param in self.get_params(ctx):
+            record = param.get_help_record(ctx)
+            if record is None or param.param_type_name not in sections:
+                continue
+            if param.param_type_name == "argument":
+                record = (str(param.metavar or param.name.upper()).strip("[]"), record[1])
+            sections[param.param_type_name].append(record)
+        for title, kind in (("Arguments", "argument"), ("Options", "option")):
+            if sections[kind]:
+                with formatter.section(title):
+                    formatter.write_dl(sections[kind])
 
     def collect_usage_pieces(self, ctx: Any) -> list[str]:
         pieces = [self.options_metavar] if self.options_metavar else []
@@ -44,12 +60,61 @@ class DustyCommand(TyperCommand):
         return pieces
 
 
+def examples_epilog(*examples: str) -> str:
+    """A help's Examples section listing ``examples``, one per line."""
+    examples_text = "\n".join(f"  {example}" for example in examples)
+    return f"Examples:\n\n\b\n{examples_text}"  # \b: click keeps the lines
+
+
 def command(group: typer.Typer, name: str, *examples: str) -> Callable[[Command], Command]:
     """Register a command on ``group``; its help ends with an Examples section listing ``examples``."""
-    examples_text = "\n".join(f"  {example}" for example in examples)
-    return group.command(
-        name, cls=DustyCommand, epilog=f"Examples:\n\n\b\n{examples_text}"
-    )  # \b: click keeps the lines
+    return group.command(name, cls=DustyCommand, epilog=examples_epilog(*examples))
+
+
+METAVARS = {
+    **dict.fromkeys(("--out", "--policy", "--plot"), "FILE"),
+    **dict.fromkeys(
+        ("--seeds", "--seed", "--episodes", "--max-steps", "--check-every", "--moves", "--repeat", "--jobs"), "N"
+    ),
+    **dict.fromkeys(("--dusty", "--floors", "--rooms-per-floor", "--rooms", "--extra-doors"), "N"),
+    **dict.fromkeys(("--alpha", "--gamma", "--epsilon", "--epsilon-min", "--alpha-min", "--tol"), "NUMBER"),
+    **dict.fromkeys(("--epsilon-decay", "--alpha-decay"), "SCHEDULE"),
+    **dict.fromkeys(("--resolution", "--door-width"), "METRES"),
+    **dict.fromkeys(("--from", "--dust", "--dusty-room"), "ROOM"),
+    "--learner": "LEARNER",
+    "--learners": "LEARNERS",
+    "--kernel": "KERNEL",
+    "--routes": "WHICH",
+    "--walk": "ROOMS",
+    "--dust-at": "X,Y",
+    "--cells": "SIZE",
+    "--name": "NAME",
+    "--scheduler": "ADDRESS",
+}
+"""The one name of each option's value, in every command's help: plain upper-case words."""
+
+
+def plain_metavars(typer_app: typer.Typer) -> None:
+    """Name every option's value by ``METAVARS`` (the same option, the same word, in every command), when the
+    commands are registered: typer reads each parameter's ParameterInfo when it builds the command."""
+    from typer.models import OptionInfo
+
+    apps = [typer_app]
+    while apps:
+        current = apps.pop()
+        apps.extend(group.typer_instance for group in current.registered_groups if group.typer_instance)
+        for registered in current.registered_commands:
+            if registered.callback is None:
+                continue
+            for parameter in inspect.signature(registered.callback).parameters.values():
+                extras = getattr(parameter.annotation, "__metadata__", ())
+                for info in (parameter.default, *extras):
+                    if isinstance(info, OptionInfo):
+                        # under Annotated, typer reads a first argument '--out' as the declaration
+                        decls = [*info.param_decls, *([info.default] if isinstance(info.default, str) else [])]
+                        flags = [decl.split("/")[0] for decl in decls if decl.startswith("--")]
+                        if flags and flags[0] in METAVARS:
+                            info.metavar = METAVARS[flags[0]]
 
 
 # ----------------------------------------------------------------------------
@@ -93,15 +158,15 @@ def setting_option(name: str) -> Any:
     """The typed option of setting ``name``: its help, default and check come from ``dusty_cli.model.settings``."""
     default = getattr(DEFAULTS, name)
     if name in CHOICES:
-        choices = "|".join(CHOICES[name])
-        option = typer.Option(flag(name), help=DOCS[name], parser=checked(name), metavar=f"<{choices}>")
+        values = [str(value) for value in CHOICES[name]]
+        listed = all(value in DOCS[name] for value in values)
+        help = DOCS[name] if listed else f"{DOCS[name]} One of: {', '.join(values)}."
+        option = typer.Option(flag(name), help=help, parser=checked(name))
         return Annotated[CHOICES[name], option]
     if isinstance(default, bool):
         return Annotated[bool, typer.Option(f"{flag(name)}/--no-{flag(name)[2:]}", help=DOCS[name])]
-    kind, metavar = (int, "<int>") if name in ("episodes", "max_steps", "seed", "check_every") else (float, "<float>")
-    option = typer.Option(
-        flag(name), help=DOCS[name], parser=checked(name), metavar=metavar, show_default=default is not None
-    )
+    kind = int if name in ("episodes", "max_steps", "seed", "check_every") else float
+    option = typer.Option(flag(name), help=DOCS[name], parser=checked(name), show_default=default is not None)
     return Annotated[kind | None, option]
 
 

@@ -41,9 +41,9 @@ def trace_command(
         str | None,
         typer.Option(
             "--walk",
-            metavar="ROOM,ROOM,…",
             show_default=False,
-            help="Replay this walk (each step through a door) instead of training's random moves.",
+            help="Replay this walk, rooms separated by commas (each step through a door), instead of training's "
+            "random moves.",
         ),
     ] = None,
     repeat: Annotated[

@@ -45,6 +45,7 @@ if TYPE_CHECKING:
 TOLERANCE = 1e-12
 """Value iteration stops once no value changes by more than this (times max(1, max |Q|))."""
 
+
 def exact_decimals(gamma: float) -> int:
     """How many decimals of an exact normalized value the stopping rule guarantees at ``gamma``: value
     iteration that changes nothing by more than ``TOLERANCE`` is within ``TOLERANCE * gamma / (1 - gamma)``
