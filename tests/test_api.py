@@ -15,6 +15,7 @@ import pytest
 from conftest import APARTMENTS, ROOT, copy_apartment
 
 import dusty_cli
+from dusty_cli.learning.solver import exact_decimals
 from dusty_cli.cli import app
 from dusty_cli.errors import ApartmentError, PolicyError, SettingsError, UsageError
 from dusty_cli.model.settings import SETTING_NAMES
@@ -89,7 +90,9 @@ def test_solve_gives_what_solve_json_prints(runner, workdir):
     path = copy_apartment(workdir, "seven_rooms")
     shown = cli_json(runner, "solve", path, "--gamma", "0.8")
     result = dusty_cli.solve(dusty_cli.load(path), gamma=0.8)
-    assert (result.q, result.next, result.quality) == (shown["q"], shown["next"], None)
+    decimals = exact_decimals(0.8)  # --json rounds to what the solver guarantees; the API keeps every digit
+    rounded = {room: {to: round(value, decimals) for to, value in moves.items()} for room, moves in result.q.items()}
+    assert (rounded, result.next, result.quality) == (shown["q"], shown["next"], None)
     assert not isinstance(result, dusty_cli.TrainResult) and not hasattr(result, "convergence")
     assert {room: result.best(room) for room in result.rooms} == shown["optimal_next"]
 

@@ -72,7 +72,7 @@ def test_every_command_module_is_registered_in_the_order_of_the_help(runner):
     plumbing = {"__init__", "process", "options", "output"}
     modules = {p.stem for p in Path(cli.__file__).parent.glob("*.py")} - plumbing
     assert sorted(cli.COMMANDS) == sorted(modules)
-    section = runner.invoke(app, ["--help"]).stdout.split("Commands:\n")[1]
+    section = runner.invoke(app, ["--help"]).stdout.split("Commands:\n")[1].split("\n\n")[0]
     listed = [line.split()[0] for line in section.splitlines() if line.startswith("  ")]
     groups = ["generate"]  # click lists the groups of commands after the commands
     named = {"importmap": "import"}  # 'import' is a Python keyword, so its module has another name

@@ -50,7 +50,8 @@ def test_train_reports_convergence_honestly(runner, workdir):
     # max_error is the largest gap between the printed q and the exact normalized table
     exact = json.loads(runner.invoke(app, ["solve", path, "--json"]).stdout)["q"]
     gap = max(abs(full["q"][a][b] - exact[a][b]) for a in exact for b in exact[a])
-    assert full["convergence"]["max_error"] == pytest.approx(gap, abs=1e-15)
+    # (solve --json rounds to 10 decimals at gamma 0.95, what its stopping rule guarantees)
+    assert full["convergence"]["max_error"] == pytest.approx(gap, abs=1e-10)
     assert full["curve"][-1] == [1000, full["convergence"]["max_error"]]
     assert [point[0] for point in full["curve"]] == list(range(100, 1001, 100))
 

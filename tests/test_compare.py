@@ -145,8 +145,8 @@ def test_solve_and_train_use_the_slippery_floor(runner, workdir, wet):
     source = rewards.source()
     names = ["a", "b", "c", "d"]
     assert np.allclose(
-        [table[names[s]][names[t]] for s, t in zip(source, rewards.target)], expected, rtol=0, atol=1e-12
-    )
+        [table[names[s]][names[t]] for s, t in zip(source, rewards.target)], expected, rtol=0, atol=1e-10
+    )  # solve --json rounds to the 10 decimals its stopping rule guarantees at gamma 0.95
     assert not np.allclose(expected, normalize(solve(rewards, 0.95).q), rtol=0, atol=1e-3)
     trained = json.loads(runner.invoke(app, ["train", wet, "--episodes", "200", "--json", "--no-save"]).stdout)
     assert trained["steps"] == train(rewards, Settings(episodes=200), slip=0.2).steps
