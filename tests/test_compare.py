@@ -210,9 +210,9 @@ def test_compare_plot_draws_each_learners_median_curve_against_its_own_reference
     assert "q" in legend and "sarsa" in legend
 
 
-def test_compare_plot_must_be_svg(runner, workdir, wet):
-    result = runner.invoke(app, ["compare", wet, "--plot", "c.png"])
+def test_compare_plot_must_be_svg_or_png(runner, workdir, wet):
+    result = runner.invoke(app, ["compare", wet, "--plot", "c.gif"])
     assert (result.exit_code, result.stderr) == (
         2,
-        "dusty: error: --plot c.png: the learning curve is written as SVG; end the name with .svg\n",
+        "dusty: error: --plot c.gif: the learning curve is written as SVG or PNG; end the name with .svg or .png\n",
     )

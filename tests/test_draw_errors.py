@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+import shutil
 import sys
 
 import pytest
-from conftest import copy_apartment
+from conftest import APARTMENTS, copy_apartment
 
 from dusty_cli.cli import app
 from dusty_cli.errors import ApartmentError
@@ -259,12 +260,13 @@ def test_png_without_the_extra_says_how_to_install_it(runner, workdir, monkeypat
 
 PLOT_CASES = [
     (
-        ["--plot", "curve.png"],
-        "dusty: error: --plot curve.png: the learning curve is written as SVG; end the name with .svg",
+        ["--plot", "curve.jpg"],
+        "dusty: error: --plot curve.jpg: the learning curve is written as SVG or PNG; end the name with .svg or .png",
     ),
     (
         ["--plot", "apartments/seven_rooms.yaml"],
-        "dusty: error: --plot apartments/seven_rooms.yaml: the learning curve is written as SVG; end the name with .svg",
+        "dusty: error: --plot apartments/seven_rooms.yaml: the learning curve is written as SVG or PNG; end the "
+        "name with .svg or .png",
     ),
     (
         ["--plot", "taken/curve.svg"],
@@ -281,3 +283,51 @@ def test_bad_plot_names_are_one_line(runner, workdir, args, message):
     assert result.exit_code == (1 if "cannot write" in message else 2)
     assert result.stderr == message + "\n"
     assert not (workdir / ".dusty").exists()  # refused before training: nothing saved
+
+
+PLOTTING = [
+    (["train", "flat.yaml", "--episodes", "50", "--no-save"], "dusty train: drew the learning curve to {}"),
+    (["train", "flat.yaml", "--episodes", "50", "--seeds", "2"], "dusty train: drew the learning curve to {}"),
+    (
+        ["compare", "flat.yaml", "--episodes", "50", "--seeds", "2"],
+        "dusty compare: drew the learners' learning curves to {}",
+    ),
+    (["sweep", "sweep.yaml"], "dusty sweep: drew the summary chart to {}"),
+]
+
+
+@pytest.mark.parametrize("suffix", ["svg", "png"])
+@pytest.mark.parametrize("args, said", PLOTTING, ids=[" ".join(args[:1] + args[-2:]) for args, _ in PLOTTING])
+def test_every_plot_says_on_stderr_where_it_went_and_png_names_get_png(runner, workdir, args, said, suffix):
+    if suffix == "png":
+        pytest.importorskip("matplotlib")
+    shutil.copy(APARTMENTS / "five_rooms.yaml", workdir / "flat.yaml")
+    (workdir / "sweep.yaml").write_text(
+        "apartments: [flat.yaml]\nsettings: {episodes: 50, alpha: [0.5, 0.8]}\nseeds: 2\n", encoding="utf-8"
+    )
+    target = f"charts/chart.{suffix}"
+    (workdir / "charts").mkdir()
+    result = runner.invoke(app, [*args, "--plot", target])
+    assert result.exit_code == 0, result.output
+    assert said.format(target) in result.stderr.splitlines()
+    assert said.format(target) not in result.stdout
+    data = (workdir / target).read_bytes()
+    if suffix == "png":
+        assert data.startswith(b"\x89PNG\r\n\x1a\n")
+    else:
+        assert b"<svg" in data[:100] and data.rstrip().endswith(b"</svg>")
+
+
+def test_a_png_chart_without_the_extra_says_how_to_install_it_before_training(runner, workdir, monkeypatch):
+    shutil.copy(APARTMENTS / "five_rooms.yaml", workdir / "flat.yaml")
+    for name in ["matplotlib", *(name for name in sys.modules if name.startswith("matplotlib."))]:
+        monkeypatch.setitem(sys.modules, name, None)
+    result = runner.invoke(app, ["train", "flat.yaml", "--plot", "curve.png"])
+    assert result.exit_code == 1
+    assert result.stderr == "dusty: error: PNG drawings need the png extra; install it with pip install 'dusty[png]'\n"
+    assert not (workdir / ".dusty").exists() and not (workdir / "curve.png").exists()
+
+
+def test_compare_help_says_it_overlays_the_learners(runner):
+    text = " ".join(runner.invoke(app, ["compare", "--help"], env={"COLUMNS": "200"}).stdout.split())
+    assert "overlaid on one chart" in text and "side by side" not in text

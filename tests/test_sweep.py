@@ -495,7 +495,10 @@ def test_plot_draws_the_summary_as_svg_the_same_whatever_ran_it(runner, sweep_fi
 @pytest.mark.parametrize(
     ("extra", "message"),
     [
-        (["--plot", "chart.png"], "--plot chart.png: the summary chart is written as SVG; end the name with .svg"),
+        (
+            ["--plot", "chart.pdf"],
+            "--plot chart.pdf: the summary chart is written as SVG or PNG; end the name with .svg or .png",
+        ),
         (
             ["--plot", "chart.svg", "--check"],
             "--plot draws the results of a sweep, and --check runs none; leave one of them out",

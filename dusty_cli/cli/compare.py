@@ -10,10 +10,12 @@ from dusty_cli.cli.options import (
     ApartmentArg,
     JsonOpt,
     KernelOpt,
+    chart_content,
     check_plot,
     checked,
     command,
     plot_option,
+    say_chart,
     with_settings,
 )
 from dusty_cli.cli.output import console, interruptible, print_json
@@ -21,7 +23,12 @@ from dusty_cli.errors import UsageError
 from dusty_cli.learning.kernel_names import KernelName
 from dusty_cli.reading.outputs import Output, write_outputs
 
-PlotOpt = Annotated[Path | None, plot_option("Also draw each learner's median learning curve, side by side, as SVG.")]
+PlotOpt = Annotated[
+    Path | None,
+    plot_option(
+        "Also draw every learner's median learning curve, overlaid on one chart: .svg, or .png with the png extra."
+    ),
+]
 
 
 def learner_list(text: str) -> tuple[str, ...]:
@@ -79,8 +86,10 @@ def compare_command(
         svg = learners_svg(
             [(r.learner, r.curves or ()) for r in report.learners], f"{report.apartment.name}: {seeds} runs per learner"
         )
-        write_outputs([(Output(plot, "the chart", "--plot"), svg)])
+        write_outputs([(Output(plot, "the chart", "--plot"), chart_content(plot, svg))])
     print_warnings(console(stderr=True), report.apartment)
+    if plot is not None:
+        say_chart("compare", "the learners' learning curves", plot)
     if as_json:
         print_json(compare_json(report))
     else:

@@ -16,10 +16,10 @@ from typing import Annotated, Any, TypeVar
 import typer
 from typer.core import TyperCommand
 
-from dusty_cli.errors import DustyError, UsageError
+from dusty_cli.errors import UsageError
 from dusty_cli.learning.kernel_names import KernelName
 from dusty_cli.model.settings import CHOICES, DEFAULTS, DOCS
-from dusty_cli.reading.outputs import Output, check_outputs
+from dusty_cli.reading.outputs import Output, check_outputs, write_outputs
 from dusty_cli.run.limits import ROUTES_ROOMS
 
 DEFAULT_POLICY = Path(".dusty/policy.json")
@@ -289,7 +289,8 @@ def output_name(flag: str) -> Callable[[str | Path], Path]:
 
 
 def plot_option(help: str) -> Any:
-    """The ``--plot FILE.svg`` option, with ``help`` saying what its chart shows; see ``check_plot``.
+    """The ``--plot FILE`` option (.svg, or .png with the png extra), with ``help`` saying what its chart shows;
+    see ``check_plot``.
     A command declares ``Annotated[Path | None, plot_option("...")]``."""
     return typer.Option("--plot", metavar="FILE.svg", show_default=False, help=help, parser=output_name("--plot"))
 
@@ -300,24 +301,44 @@ def plot_output(plot: Path | None) -> Output | None:
 
 
 def check_plot(plot: Path | None, source: Path, *, chart: str, source_kind: str) -> None:
-    """Refuse a --plot name that is not .svg, or that is the input file, or that cannot be written,
-    before anything runs (``outputs.check_outputs``). ``chart`` names what is drawn ('the learning
-    curve'), ``source_kind`` the input ('apartment')."""
+    """Refuse a --plot name that is neither .svg nor .png (PNG needs the png extra), or that is the input
+    file, or that cannot be written, before anything runs (``outputs.check_outputs``). ``chart`` names what
+    is drawn ('the learning curve'), ``source_kind`` the input ('apartment')."""
     if plot is None:
         return
-    if plot.suffix.lower() != ".svg":
-        raise UsageError(f"--plot {plot}: {chart} is written as SVG; end the name with .svg")
+    suffix = plot.suffix.lower()
+    if suffix not in (".svg", ".png"):
+        raise UsageError(f"--plot {plot}: {chart} is written as SVG or PNG; end the name with .svg or .png")
+    if suffix == ".png":
+        from dusty_cli.drawing.png import require
+
+        require()
     check_outputs([plot_output(plot)], [(source, source_kind)])
 
 
-def write_chart(plot: Path, svg: str) -> None:
-    """Write a --plot chart, atomically."""
-    from dusty_cli.reading.files import cannot_write, write_atomic
+def chart_content(plot: Path, svg: str) -> str | bytes:
+    """A --plot chart as its file holds it: the SVG, or the PNG drawn from it for a .png name."""
+    if plot.suffix.lower() != ".png":
+        return svg
+    from dusty_cli.drawing.png import render_png
 
-    try:
-        write_atomic(plot, svg)
-    except OSError as error:
-        raise DustyError(cannot_write(plot, "the chart", error, "choose another place with --plot")) from None
+    return render_png(svg)
+
+
+def say_chart(command: str, chart: str, plot: Path) -> None:
+    """Say on stderr where a --plot chart went, as ``dusty draw`` does: 'dusty train: drew the learning
+    curve to curve.svg'."""
+    from dusty_cli.cli.output import console
+    from dusty_cli.names import printable
+    from dusty_cli.text.messages import chart_text
+
+    console(stderr=True).print(printable(chart_text(command, chart, str(plot))), markup=False, soft_wrap=True)
+
+
+def write_chart(plot: Path, svg: str, *, command: str, chart: str) -> None:
+    """Write a --plot chart (SVG, or PNG by its name), atomically, and say where it went."""
+    write_outputs([(Output(plot, "the chart", "--plot"), chart_content(plot, svg))])
+    say_chart(command, chart, plot)
 
 
 def missing_policy_hint(path: Path) -> str:

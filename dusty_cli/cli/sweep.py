@@ -15,7 +15,10 @@ from dusty_cli.learning.kernel_names import KernelName
 SCHEDULER_ENV = "DUSTY_SCHEDULER"
 
 PlotOpt = Annotated[
-    Path | None, plot_option("Also draw the summary as an SVG chart: per combination, the runs' largest error.")
+    Path | None,
+    plot_option(
+        "Also draw the summary as a chart, per combination the runs' largest error: .svg, or .png with the png extra."
+    ),
 ]
 
 
@@ -99,7 +102,7 @@ def sweep_command(
     for place in report.plan.apartments:
         print_warnings(err, place.apartment)
     if plot is not None:
-        write_chart(plot, render_sweep.summary_svg(report))
+        write_chart(plot, render_sweep.summary_svg(report), command="sweep", chart="the summary chart")
     if as_json:
         print_json(render_sweep.sweep_json(report))
     else:

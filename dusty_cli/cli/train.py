@@ -14,12 +14,14 @@ from dusty_cli.cli.options import (
     KernelOpt,
     Routes,
     RoutesOpt,
+    chart_content,
     check_plot,
     checked,
     command,
     output_name,
     plot_option,
     plot_output,
+    say_chart,
     with_settings,
 )
 from dusty_cli.cli.output import console, interruptible, print_json, progress
@@ -30,7 +32,11 @@ if TYPE_CHECKING:
     from dusty_cli.model.apartment import Apartment
 
 PlotOpt = Annotated[
-    Path | None, plot_option("Also write the learning curve as an SVG chart (with --seeds: every run and the median).")
+    Path | None,
+    plot_option(
+        "Also draw the learning curve (with --seeds: every run and the median) as a chart: .svg, or .png with the "
+        "png extra."
+    ),
 ]
 
 
@@ -83,6 +89,7 @@ def train_command(
             seeds_report = training.train_seeds(apartment, flags, seeds, kernel=kernel, keep_curves=plot is not None)
         write_outputs(chart(plot, seeds_report.apartment, seeds_report.curves or ()))
         lines.print_warnings(err, seeds_report.apartment)
+        said(plot)
         if as_json:
             print_json(render.seeds_json(seeds_report))
         else:
@@ -96,6 +103,7 @@ def train_command(
     else:
         write_outputs(charts)
     lines.print_warnings(err, report.apartment)
+    said(plot)
     if as_json:
         print_json(render.training_json(report, all_routes=routes == Routes.ALL))
     else:
@@ -111,7 +119,13 @@ def chart(
     from dusty_cli.drawing.chart import curve_svg
 
     runs = f"{len(curves)} runs" if len(curves) > 1 else "learning curve"
-    return [(Output(plot, "the chart", "--plot"), curve_svg(curves, f"{apartment.name}: {runs}"))]
+    return [(Output(plot, "the chart", "--plot"), chart_content(plot, curve_svg(curves, f"{apartment.name}: {runs}")))]
+
+
+def said(plot: Path | None) -> None:
+    """Say on stderr where the chart went (nothing without --plot)."""
+    if plot is not None:
+        say_chart("train", "the learning curve", plot)
 
 
 def register(app: typer.Typer) -> None:

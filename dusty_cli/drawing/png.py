@@ -92,12 +92,14 @@ class _Fill:
 
 @dataclass
 class _Layer:
-    """One top-level group of the SVG, painted filled rings and rectangles first, then lines, then texts."""
+    """One top-level group of the SVG, painted filled rings and rectangles first, then lines, then dots
+    (circles, as a chart's median marks), then texts."""
 
     fills: list[_Fill] = field(default_factory=list)
     rects: list[_Rect] = field(default_factory=list)
     segments: list[_Segment] = field(default_factory=list)
     labels: list[_Label] = field(default_factory=list)
+    dots: list[_Fill] = field(default_factory=list)
 
 
 @dataclass(frozen=True)
@@ -239,6 +241,9 @@ def _paint(shapes: _Shapes, scale: float) -> tuple[Any, Any]:
                         np.array(heads), closed=True, facecolors=rgba(head_colours), edgecolors="none", zorder=depth
                     )
                 )
+        if layer.dots:
+            depth += 1
+            _paint_fills(axes, layer.dots, rgba, depth)
         readable = [label for label in layer.labels if label.size * scale >= SMALLEST_TEXT]
         if readable:
             depth += 1
@@ -320,7 +325,7 @@ def _read(svg: str) -> _Shapes:
         layer = _Layer()
         for element in top.iter():
             _add(layer, element, inherited_font)
-        if layer.fills or layer.rects or layer.segments or layer.labels:
+        if layer.fills or layer.rects or layer.segments or layer.labels or layer.dots:
             layers.append(layer)
     return _Shapes(float(root.get("width", 0)), float(root.get("height", 0)), layers)
 
@@ -373,6 +378,12 @@ def _add(layer: _Layer, element: ET.Element, inherited_font: str | None) -> None
             layer.segments.append(_Segment(x1, y1, x2, y2, colour, width, arrow and k == len(corners) - 2))
     elif tag == "path" and get("fill-rule") == "evenodd":  # closed rings: a map drawing's shapes (mapsvg)
         layer.fills.append(_fill(get))
+    elif tag == "circle":  # a dot, as a polygon of 32 corners
+        cx, cy, r = float(get("cx", 0)), float(get("cy", 0)), float(get("r", 0))
+        ring = [(cx + r * math.cos(k * math.pi / 16), cy + r * math.sin(k * math.pi / 16)) for k in range(32)]
+        stroke = get("stroke", "none")
+        width = float(get("stroke-width", 0)) if stroke != "none" else 0.0
+        layer.dots.append(_Fill([ring], get("fill", "#000000"), stroke, width))
     elif tag == "text" and element.text:
         anchor = {"middle": "center", "end": "right"}.get(get("text-anchor", "start"), "left")
         layer.labels.append(

@@ -54,6 +54,11 @@ WHY_EXACT = {
 """Why the exact solution was drawn (``run.picture.WhyExact``), in words; 'other apartment' names it."""
 
 
+def chart_text(command: str, chart: str, where: str) -> str:
+    """Where a ``--plot`` chart went: 'dusty train: drew the learning curve to curve.svg'."""
+    return f"dusty {command}: drew {chart} to {where}"
+
+
 def drew_text(report: DrawReport, where: str) -> str:
     """What ``dusty draw`` drew, with whose values, and where it went."""
     if report.policy_path is not None:
