@@ -15,9 +15,9 @@ import pytest
 from conftest import APARTMENTS, ROOT, copy_apartment
 
 import dusty_cli
-from dusty_cli.learning.solver import exact_decimals
 from dusty_cli.cli import app
 from dusty_cli.errors import ApartmentError, PolicyError, SettingsError, UsageError
+from dusty_cli.learning.solver import exact_decimals
 from dusty_cli.model.settings import SETTING_NAMES
 
 SEVEN = APARTMENTS / "seven_rooms.yaml"
