@@ -292,7 +292,7 @@ PLOTTING = [
         ["compare", "flat.yaml", "--episodes", "50", "--seeds", "2"],
         "dusty compare: drew the learners' learning curves to {}",
     ),
-    (["sweep", "sweep.yaml"], "dusty sweep: drew the summary chart to {}"),
+    (["sweep", "sweep.yaml"], "dusty sweep: drew the summary of sweep.yaml to {}"),
 ]
 
 

@@ -335,10 +335,9 @@ def say_chart(command: str, chart: str, plot: Path) -> None:
     console(stderr=True).print(printable(chart_text(command, chart, str(plot))), markup=False, soft_wrap=True)
 
 
-def write_chart(plot: Path, svg: str, *, command: str, chart: str) -> None:
-    """Write a --plot chart (SVG, or PNG by its name), atomically, and say where it went."""
+def write_chart(plot: Path, svg: str) -> None:
+    """Write a --plot chart (SVG, or PNG by its name), atomically."""
     write_outputs([(Output(plot, "the chart", "--plot"), chart_content(plot, svg))])
-    say_chart(command, chart, plot)
 
 
 def missing_policy_hint(path: Path) -> str:
