@@ -1517,6 +1517,63 @@ def test_out_needs_only_to_be_writable(shared):
     )
 
 
+def run_unprivileged(args, cwd):
+    """``dusty ARGS`` run as its own process by a user without privileges: as root (as CI runs), through
+    ``setpriv --reuid=nobody --regid=nogroup --clear-groups``; as anyone else, as that user. Skips when
+    nobody cannot run this Python (an interpreter under a folder only root may enter)."""
+    env = {k: v for k, v in os.environ.items() if k != "DUSTY_DEBUG"}
+    env["PYTHONPATH"] = str(ROOT)
+    command = [sys.executable, "-m", "dusty_cli", *args]
+    if os.geteuid() == 0:
+        if shutil.which("setpriv") is None:
+            pytest.skip("setpriv is not installed")
+        drop = ["setpriv", "--reuid=nobody", "--regid=nogroup", "--clear-groups"]
+        probe = subprocess.run(
+            [*drop, sys.executable, "-c", "import dusty_cli"], capture_output=True, env=env, cwd=cwd, check=False
+        )
+        if probe.returncode != 0:
+            pytest.skip(f"the user nobody cannot run {sys.executable} with dusty here")
+        command = [*drop, *command]
+    return subprocess.run(command, capture_output=True, text=True, env=env, cwd=cwd, timeout=120, check=False)
+
+
+@pytest.fixture
+def open_folder():
+    """A temp folder the user nobody can enter and write (the path to it is traversable too)."""
+    import tempfile
+
+    folder = Path(tempfile.mkdtemp(prefix="dusty-nobody-"))
+    folder.chmod(0o777)
+    yield folder
+    shutil.rmtree(folder, ignore_errors=True)
+
+
+def test_a_locked_file_is_dustys_message_and_exit_1_for_a_user_without_privileges(open_folder):
+    shutil.copy(APARTMENTS / "five_rooms.yaml", open_folder / "locked.yaml")
+    (open_folder / "locked.yaml").chmod(0)
+    done = run_unprivileged(["show", "locked.yaml"], open_folder)
+    assert (done.returncode, done.stderr, done.stdout) == (
+        1,
+        "dusty: error: locked.yaml: permission denied; make the file readable\n",
+        "",
+    )
+
+
+def test_a_write_only_out_is_written_by_a_user_without_privileges(open_folder):
+    shutil.copy(APARTMENTS / "five_rooms.yaml", open_folder / "flat.yaml")
+    (open_folder / "flat.yaml").chmod(0o644)
+    (open_folder / "w").mkdir()
+    (open_folder / "w").chmod(0o777)
+    (open_folder / "w" / "wo.json").write_text("{}", encoding="utf-8")
+    (open_folder / "w" / "wo.json").chmod(0o222)  # anyone may write it, nobody may read it
+    done = run_unprivileged(["train", "flat.yaml", "--episodes", "5", "--out", "w/wo.json"], open_folder)
+    assert (done.returncode, done.stderr) == (0, ""), done.stderr
+    assert "Saved the policy to w/wo.json" in done.stdout
+    (open_folder / "w" / "wo.json").chmod(0o644)
+    saved = json.loads((open_folder / "w" / "wo.json").read_text(encoding="utf-8"))
+    assert saved["format"] == "dusty-policy" and saved["rooms"][0] == "hallway"
+
+
 # ----------------------------------------------------------------------------
 # Never damage what is not a policy file
 
