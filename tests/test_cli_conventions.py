@@ -1,8 +1,12 @@
 """The conventions of a well-made command line: init, shell completion."""
 
 import os
+import shutil
+import subprocess
+import sys
 
-from conftest import copy_apartment
+import pytest
+from conftest import ROOT, copy_apartment
 
 from dusty_cli.cli import app
 
@@ -78,3 +82,52 @@ def test_every_command_module_is_registered_in_the_order_of_the_help(runner):
     named = {"importmap": "import"}  # 'import' is a Python keyword, so its module has another name
     commands = [named.get(name, name) for name in cli.COMMANDS]
     assert listed == [name for name in commands if name not in groups] + groups
+
+
+BASH_TAB = """
+source "$1"
+COMP_WORDS=("${@:2}")
+COMP_CWORD=$(( $# - 2 ))
+_dusty_completion dusty
+for reply in "${COMPREPLY[@]}"; do
+    printf '%s\\n' "$reply"
+    eval "set -- $reply"  # the word the shell reads back from what the completion inserted
+    printf 'read back: [%s] (%s word)\\n' "$*" "$#"
+done
+"""
+
+
+@pytest.mark.skipif(shutil.which("bash") is None, reason="needs bash")
+def test_bash_completion_escapes_rooms_with_spaces_and_apostrophes_so_the_shell_reads_them_back(runner, workdir):
+    path = copy_apartment(workdir, "seven_rooms")
+    assert runner.invoke(app, ["train", path, "--episodes", "50"]).exit_code == 0
+    (workdir / "my flats").mkdir()
+    shutil.copy(workdir / path, workdir / "Ann's flat.yaml")
+    bin_dir = workdir / "bin"
+    bin_dir.mkdir()
+    (bin_dir / "dusty").write_text(f'#!/bin/sh\nexec {sys.executable} -m dusty_cli "$@"\n', encoding="utf-8")
+    (bin_dir / "dusty").chmod(0o755)
+    env = {**os.environ, "PATH": f"{bin_dir}:{os.environ['PATH']}", "PYTHONPATH": str(ROOT)}
+    env.pop("_DUSTY_COMPLETE", None)
+    script = subprocess.run(
+        [str(bin_dir / "dusty")], env={**env, "_DUSTY_COMPLETE": "source_bash"}, capture_output=True, text=True
+    )
+    assert script.returncode == 0 and "complete" in script.stdout, script.stderr
+    (workdir / "completion.bash").write_text(script.stdout, encoding="utf-8")
+
+    def tab(*words):
+        done = subprocess.run(
+            ["bash", "--norc", "-c", BASH_TAB, "tab", str(workdir / "completion.bash"), "dusty", *words],
+            env=env,
+            capture_output=True,
+            text=True,
+            cwd=workdir,
+            timeout=60,
+        )
+        assert done.returncode == 0, done.stderr
+        return done.stdout.splitlines()
+
+    assert tab("route", "--from", "livi") == ["living\\ room", "read back: [living room] (1 word)"]
+    assert tab("route", "--from", "chi") == ["children\\'s\\ room", "read back: [children's room] (1 word)"]
+    assert tab("show", "my") == ["my\\ flats/", "read back: [my flats/] (1 word)"]
+    assert tab("show", "Ann") == ["Ann\\'s\\ flat.yaml", "read back: [Ann's flat.yaml] (1 word)"]

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import functools
 import inspect
+import os
 import re
 from collections.abc import Callable
 from enum import StrEnum
@@ -224,6 +225,20 @@ class Routes(StrEnum):
     ALL = "all"
 
 
+COMPLETE_ENV = "_DUSTY_COMPLETE"
+"""What dusty's completion scripts set when they ask for completions: ``complete_bash``, ``complete_zsh``, ..."""
+
+
+def as_typed(values: list[str]) -> list[str]:
+    """Completions as the shell must insert them. Bash inserts a completion as it is, so a name with a
+    space or an apostrophe is escaped (``children\\'s\\ room``) to stay one word; zsh quotes what it
+    inserts itself, so its completions stay as they are (typer's zsh script loses an apostrophe, which
+    no value can avoid)."""
+    if os.environ.get(COMPLETE_ENV) != "complete_bash":
+        return values
+    return [re.sub(r"([^\w./:@%+=,~-])", r"\\\1", value) for value in values]
+
+
 def complete_apartment(incomplete: str) -> list[str]:
     """Apartment files (``.yaml``, ``.yml``) and folders that start like ``incomplete``."""
     folder, _, stem = incomplete.rpartition("/")
@@ -241,7 +256,7 @@ def complete_apartment(incomplete: str) -> list[str]:
             found.append(shown + "/")
         elif entry.suffix in (".yaml", ".yml"):
             found.append(shown)
-    return found
+    return as_typed(found)
 
 
 def apartment_argument(help: str = "The apartment YAML file.") -> Any:

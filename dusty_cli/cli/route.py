@@ -5,7 +5,15 @@ from typing import Annotated
 
 import typer
 
-from dusty_cli.cli.options import DEFAULT_POLICY, JsonOpt, Routes, RoutesOpt, command, missing_policy_hint
+from dusty_cli.cli.options import (
+    DEFAULT_POLICY,
+    JsonOpt,
+    Routes,
+    RoutesOpt,
+    as_typed,
+    command,
+    missing_policy_hint,
+)
 from dusty_cli.cli.output import console, print_json
 from dusty_cli.errors import DustyError, UnknownRoom, UsageError
 
@@ -21,7 +29,7 @@ def complete_room(ctx: typer.Context, incomplete: str) -> list[str]:
     if not isinstance(rooms, list):
         return []
     typed = incomplete.casefold()
-    return [room for room in rooms if isinstance(room, str) and room.casefold().startswith(typed)]
+    return as_typed([room for room in rooms if isinstance(room, str) and room.casefold().startswith(typed)])
 
 
 def route_command(
