@@ -174,7 +174,13 @@ class Contenders:
         from dusty_cli.learning.trainer import discount_table
 
         s = self.settings
-        graph = (self.indptr.astype(np.int32), self.target.astype(np.int32), self.reward, np.zeros(0))
+        graph = (
+            self.indptr.astype(np.int32),
+            self.target.astype(np.int32),
+            self.reward,
+            np.zeros(0),
+            len(self.indptr) - 1,
+        )
         stream = (self.draws >> np.uint64(11)).astype(np.int64)
         plan = (
             self.alphas,
@@ -506,6 +512,7 @@ def draws_per_move(rewards, settings, slip: float) -> float:
         rewards.target.tolist(),
         rewards.reward.tolist(),
         [slip] * n_rooms if slip else [],
+        n_rooms,
     )
     table = ([0.0] * n_moves, [0.0] * n_rooms, [0.0] * twin, [0] * n_moves, [0.0])
     plan = (
@@ -1169,7 +1176,20 @@ def main() -> None:
         "--skip",
         action="append",
         default=[],
-        choices=["side", "long", "sweep", "startup", "draw", "engines", "commands", "exact", "seeds", "converge", "maps"],
+        choices=[
+            "side",
+            "long",
+            "sweep",
+            "startup",
+            "draw",
+            "engines",
+            "commands",
+            "exact",
+            "seeds",
+            "converge",
+            "maps",
+            "tours",
+        ],
         help="leave a part out (repeatable)",
     )
     parser.add_argument("--child", nargs=2, metavar=("PATH", "EPISODES"), help=argparse.SUPPRESS)
@@ -1231,6 +1251,10 @@ def main() -> None:
         from bench_maps import maps_section
 
         print("\n".join(maps_section(max(1, min(repeats, 3)), args.quick, smoke=args.smoke)), flush=True)
+    if "tours" not in args.skip:  # bench_tours.py: what clean: all costs per move, exact tours up to 12 dusty rooms
+        from bench_tours import tours_section
+
+        print("\n".join(tours_section(max(1, min(repeats, 3)), args.quick, smoke=args.smoke)), flush=True)
     if "engines" not in args.skip:
         with tempfile.TemporaryDirectory(prefix="dusty-bench-sweep-") as folder:
             smaller = {"tiny_runs": 256, "memory_runs": (500, 4_000)} if args.quick else {}

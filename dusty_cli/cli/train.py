@@ -10,6 +10,7 @@ from dusty_cli.cli.options import (
     DEFAULT_POLICY,
     TRAINING_SETTINGS,
     ApartmentArg,
+    CleanOpt,
     JsonOpt,
     KernelOpt,
     Routes,
@@ -17,6 +18,7 @@ from dusty_cli.cli.options import (
     chart_content,
     check_plot,
     checked,
+    clean_rule,
     command,
     output_name,
     plot_option,
@@ -68,6 +70,7 @@ def train_command(
     ] = None,
     no_save: Annotated[bool, typer.Option("--no-save", help="Save nothing (the saved policy stays as it is).")] = False,
     plot: PlotOpt = None,
+    clean: CleanOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
     """Train Q-learning on APARTMENT, print the normalized Q-table and routes, and save the policy.
@@ -86,7 +89,9 @@ def train_command(
     check_outputs([saving, plot_output(plot)], [(apartment, "apartment")])
     if seeds is not None:
         with interruptible():
-            seeds_report = training.train_seeds(apartment, flags, seeds, kernel=kernel, keep_curves=plot is not None)
+            seeds_report = training.train_seeds(
+                apartment, flags, seeds, kernel=kernel, keep_curves=plot is not None, clean=clean_rule(clean)
+            )
         write_outputs(chart(plot, seeds_report.apartment, seeds_report.curves or ()))
         lines.print_warnings(err, seeds_report.apartment)
         said(plot)
@@ -96,7 +101,7 @@ def train_command(
             render.print_seeds(console(), seeds_report)
         return
     with progress(as_json) as bar, interruptible():
-        report = training.train(apartment, flags, kernel=kernel, progress=bar)
+        report = training.train(apartment, flags, kernel=kernel, progress=bar, clean=clean_rule(clean))
     charts = chart(plot, report.apartment, [report.training.curve])
     if saving is not None:
         report = training.save(report, saving, charts)
