@@ -177,3 +177,15 @@ def test_episodes_start_only_in_the_start_states():
     apartment = generated(7, 3)
     traced = trace(apartment, {"episodes": 200, "max_steps": 5}, moves=0)
     assert len(traced.starts) == 200 and set(traced.starts) == set(range(len(apartment.rooms)))
+
+
+def test_too_many_moves_are_refused_with_the_size_in_the_file_and_by_the_flag():
+    from dusty_cli.errors import UsageError
+    from dusty_cli.model.tour import MAX_TOUR_MOVES, with_clean
+
+    text = random_plan(1001, 0, seed=0, dusty=12).to_yaml()  # 1,000 doors: 2,000 moves, 2**12 times
+    why = rf"'clean: all' with 12 dusty rooms would take 8,192,000 moves, more than {MAX_TOUR_MOVES:,}"
+    with pytest.raises(ApartmentError, match=why):
+        parse_apartment(text + "clean: all\n", source="big.yaml")
+    with pytest.raises(UsageError, match=rf"^--clean all: big.yaml: {why}"):
+        with_clean(parse_apartment(text, source="big.yaml"), "all")

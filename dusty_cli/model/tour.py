@@ -40,8 +40,9 @@ CLEAN_RULES = ("first", "all")
 MAX_TOUR_DUSTY = 12
 """``clean: all`` takes at most this many dusty rooms (2**12 = 4,096 states per room)."""
 
-MAX_TOUR_MOVES = 64_000_000
-"""... and at most this many moves in the augmented graph (2**k x the moves of the apartment)."""
+MAX_TOUR_MOVES = 8_000_000
+"""... and at most this many moves in the augmented graph (2**k x the moves of the apartment): solving
+one of 8 million moves takes about 1 GiB (bench/bench_tours.py; a 20 x 20 grid with 12 dusty rooms has 6.2 million)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -114,6 +115,11 @@ class Tour:
             if state in seen or (limit is not None and len(states) > limit):
                 return tuple(states), "loop"
             seen.add(state)
+
+
+def tour_states(apartment: Apartment) -> int:
+    """The states of ``apartment``'s ``clean: all`` task, rooms x 2**k, counted without compiling it."""
+    return len(apartment.rooms) << len(apartment.dusty)
 
 
 def tour_size(n_rooms: int, n_moves: int, k: int) -> tuple[int, int]:

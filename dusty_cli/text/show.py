@@ -9,6 +9,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
+from dusty_cli.model.tour import tour_states
 from dusty_cli.names import printable
 from dusty_cli.reading.jsontext import json_text
 
@@ -42,7 +43,7 @@ def tour_text(apartment: Apartment) -> str:
     """With ``clean: all``: the rule and how many states it makes (room x dirty set); else nothing."""
     if apartment.clean != "all":
         return ""
-    return f", clean: all ({plural(apartment.tour.n_states, 'state')}: rooms x 2^{len(apartment.dusty)} dirty sets)"
+    return f", clean: all ({plural(tour_states(apartment), 'state')}: rooms x 2^{len(apartment.dusty)} dirty sets)"
 
 
 def rooms_table(report: ShowReport) -> Table:
@@ -154,7 +155,7 @@ def apartment_json(report: ShowReport) -> dict[str, Any]:
         "rooms": list(rooms),
         "dusty": [rooms[i] for i in apartment.dusty],
         "stay": apartment.stay,
-        **({"clean": "all", "states": apartment.tour.n_states} if apartment.clean == "all" else {}),
+        **({"clean": "all", "states": tour_states(apartment)} if apartment.clean == "all" else {}),
         **(
             {
                 "slip": apartment.slip

@@ -6,6 +6,7 @@ import math
 from typing import TYPE_CHECKING
 
 from dusty_cli.learning.solver import Convergence
+from dusty_cli.model.tour import tour_states
 from dusty_cli.names import listing
 from dusty_cli.text.lines import number, plural
 
@@ -57,7 +58,7 @@ def apartment_facts(apartment: Apartment) -> str:
         f"dust in {_dust_text(apartment)}"
     )
     if apartment.clean == "all":
-        facts += f"; clean all ({plural(apartment.tour.n_states, 'state')})"
+        facts += f"; clean all ({plural(tour_states(apartment), 'state')})"
     return facts
 
 
