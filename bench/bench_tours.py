@@ -57,6 +57,13 @@ def per_move(repeats: int, episodes: int) -> list[str]:
     return lines
 
 
+def peak_mib() -> float:
+    """This process's peak resident memory so far (the sizes run from small to large, so the last row's is its own)."""
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
 def exact(sizes: tuple[int, ...]) -> list[str]:
     from dusty_cli.learning.solver import solve
     from dusty_cli.model.tour import compile_tour
@@ -65,8 +72,8 @@ def exact(sizes: tuple[int, ...]) -> list[str]:
         "",
         f"Exact tours on a {SIDE} x {SIDE} grid (gamma 0.95), one run each:",
         "",
-        "| dusty rooms | states | moves | graph MiB | compile s | solve s | sweeps |",
-        "| ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+        "| dusty rooms | states | moves | graph MiB | compile s | solve s | sweeps | peak MiB so far |",
+        "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
     for k in sizes:
         apartment = grid(k, "all")
@@ -81,7 +88,7 @@ def exact(sizes: tuple[int, ...]) -> list[str]:
         assert solution.converged
         lines.append(
             f"| {k} | {rewards.n_rooms:,} | {rewards.n_moves:,} | {size:.1f} | {compiled:.2f} | {solved:.2f} "
-            f"| {solution.iterations:,} |"
+            f"| {solution.iterations:,} | {peak_mib():,.0f} |"
         )
     return lines
 
