@@ -113,6 +113,14 @@ def test_a_ros_map_is_read_with_y_upward_and_its_pixels_are_image_rows(tmp_path)
         import_map(tmp_path / "map.yaml", dust_at=[(0.5, 0.1)])  # the lower half is wall
 
 
+def test_an_image_s_grey_205_is_unknown_so_a_wall_as_map_saver_writes_it(tmp_path):
+    # a map_saver PGM read as a plain image: 254 free, 205 unknown, 0 occupied
+    rows = [[254] * 10 + [205] * 10 + [0] * 2 + [206] * 3 for _ in range(8)]
+    (tmp_path / "saved.pgm").write_bytes(b"P5\n25 8\n255\n" + bytes(v for row in rows for v in row))
+    report = import_json(import_map(tmp_path / "saved.pgm", dust=["room 1"]))
+    assert [room["area"] for room in report["rooms"]] == [pytest.approx(8 * 10 * 0.05**2)]
+
+
 def test_the_format_is_recognised_from_the_content_not_the_name(tmp_path):
     write_pgm(tmp_path / "plan.dat", two_rooms())
     write_valetudo(tmp_path / "map.txt", [("A", [(0, y, 10) for y in range(20)])])
@@ -187,6 +195,27 @@ def test_show_lists_each_room_s_area_in_square_metres(runner, workdir):
     assert float(rows[0][4]) + float(rows[1][3]) == pytest.approx(floor * 0.0025, abs=0.01)
 
 
+def test_cells_are_a_grid_text_map_when_every_two_neighbours_are_joined_else_listed(runner, workdir):
+    write_pgm(workdir / "plan.pgm", two_rooms())
+    for size, out in (("0.05", "pixels.yaml"), ("0.25", "squares.yaml")):
+        result = runner.invoke(app, ["import", "plan.pgm", "--cells", size, "--dust", "r2c3", "--out", out])
+        assert result.exit_code == 0, result.stderr
+    # at the pixel size every two floor pixels side by side touch: the file is the format's text map
+    pixels = (workdir / "pixels.yaml").read_text(encoding="utf-8")
+    assert "\ngrid: |\n" in pixels and "\nrooms:" not in pixels and "\ndoors:" not in pixels
+    rows = pixels.split("\ngrid: |\n")[1].split("\n\n")[0].splitlines()
+    assert rows[1] == "  .." + "D" + "." * 36 + "#" + "." * 38 and len(rows) == 38  # the wall at x = 40
+    apartment = load_apartment(workdir / "pixels.yaml")
+    assert len(apartment.rooms) == 78 * 38 - 38 + 16 and [apartment.rooms[d] for d in apartment.dusty] == ["r2c3"]
+    # squares of 5 pixels end at the wall (x = 36..40 holds it): neighbours across it are not joined,
+    # which a text map cannot say, so the file lists rooms and doors
+    squares = (workdir / "squares.yaml").read_text(encoding="utf-8")
+    assert "\ngrid:" not in squares and "\nrooms:\n" in squares and "which a grid text map cannot say" in squares
+    apartment = load_apartment(workdir / "squares.yaml")
+    doors = {frozenset((apartment.rooms[a], apartment.rooms[b])) for a, b in apartment.doors}
+    assert frozenset(("r1c8", "r1c9")) not in doors and frozenset(("r4c8", "r4c9")) in doors  # the door: y 12..27
+
+
 def test_cells_mode_is_drawn_as_the_heat_map(runner, workdir):
     write_pgm(workdir / "plan.pgm", two_rooms())
     result = runner.invoke(app, ["import", "plan.pgm", "--cells", "0.25", "--dust", "r1c1", "--out", "cells.yaml"])
@@ -234,6 +263,19 @@ def test_the_drawing_of_a_real_flat_keeps_the_svg_conventions_and_follows_train(
             if texts:
                 point = (float(texts[0].get("x")), float(texts[0].get("y")) + 2)
                 assert in_shape(point, drawing.shapes[element.get("data-room")])
+    # each arrow starts clear of its room's name and value (a narrow estimate of the text's extent)
+    labels = {}
+    for element in drawing.root.iter("{http://www.w3.org/2000/svg}g"):
+        texts = element.findall("{http://www.w3.org/2000/svg}text")
+        if "room" in (element.get("class") or "").split() and len(texts) == 2:
+            (name, note), size = texts, float(texts[0].get("font-size"))
+            half = max(len(name.text), len(note.text)) * size * 0.5 / 2
+            top, bottom = float(name.get("y")) - 0.7 * size, float(note.get("y")) + 0.2 * size
+            labels[element.get("data-room")] = (float(name.get("x")) - half, top, float(name.get("x")) + half, bottom)
+    assert set(labels) == set(apartment.rooms)
+    for source, _, (x, y), _ in drawing.moves:
+        left, top, right, bottom = labels[source]
+        assert not (left <= x <= right and top <= y <= bottom), source
 
 
 @needs_maps

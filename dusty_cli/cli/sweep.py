@@ -16,7 +16,10 @@ SCHEDULER_ENV = "DUSTY_SCHEDULER"
 """``sweeps.engines.SCHEDULER_ENV`` (a test keeps them equal): the help needs it before any sweep module is imported."""
 
 PlotOpt = Annotated[
-    Path | None, plot_option("Also draw the summary as an SVG chart: per combination, the runs' largest error.")
+    Path | None,
+    plot_option(
+        "Also draw the summary as a chart, per combination the runs' largest error: .svg, or .png with the png extra."
+    ),
 ]
 
 

@@ -69,6 +69,7 @@ class Plan:
 
     @property
     def door_widths(self) -> np.ndarray:
+        """Each door's width in metres: the pixel edges its two rooms share, times the pixel size."""
         widths: np.ndarray = self.door_edges * self.grid.resolution
         return widths
 
@@ -78,8 +79,8 @@ class Plan:
         if self.cells is not None:
             return self.cells.astype(np.float64)
         offset = np.array([self.grid.x0, self.grid.y0], dtype=np.float64)
-        centres: np.ndarray = np.round((self.centres + offset) * self.grid.resolution, 4)
-        return centres
+        metres: np.ndarray = np.round((self.centres + offset) * self.grid.resolution, 4)
+        return metres
 
     def room_at(self, column: int, row: int) -> int | None:
         """The room holding the array pixel (column, row), or None."""
