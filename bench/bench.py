@@ -187,7 +187,13 @@ class Contenders:
         from dusty_cli.learning.trainer import discount_table
 
         s = self.settings
-        graph = (self.indptr.astype(np.int32), self.target.astype(np.int32), self.reward, np.zeros(0))
+        graph = (
+            self.indptr.astype(np.int32),
+            self.target.astype(np.int32),
+            self.reward,
+            np.zeros(0),
+            len(self.indptr) - 1,
+        )
         stream = (self.draws >> np.uint64(11)).astype(np.int64)
         plan = (
             self.alphas,
@@ -519,6 +525,7 @@ def draws_per_move(rewards, settings, slip: float) -> float:
         rewards.target.tolist(),
         rewards.reward.tolist(),
         [slip] * n_rooms if slip else [],
+        n_rooms,
     )
     table = ([0.0] * n_moves, [0.0] * n_rooms, [0.0] * twin, [0] * n_moves, [0.0])
     plan = (
@@ -1182,7 +1189,20 @@ def main() -> None:
         "--skip",
         action="append",
         default=[],
-        choices=["side", "long", "sweep", "startup", "draw", "engines", "commands", "exact", "seeds", "converge"],
+        choices=[
+            "side",
+            "long",
+            "sweep",
+            "startup",
+            "draw",
+            "engines",
+            "commands",
+            "exact",
+            "seeds",
+            "converge",
+            "maps",
+            "tours",
+        ],
         help="leave a part out (repeatable)",
     )
     parser.add_argument("--child", nargs=2, metavar=("PATH", "EPISODES"), help=argparse.SUPPRESS)
@@ -1240,6 +1260,14 @@ def main() -> None:
         print("\n".join(scale.seeds_on_two_cores(run_measured, dusty_command(), 30 if args.quick else 100)), flush=True)
     if "converge" not in args.skip:
         print("\n".join(scale.until_converged(run_measured, dusty_command(), 30 if args.quick else 316)), flush=True)
+    if "maps" not in args.skip:  # bench_maps.py: finding rooms in real maps, import speed
+        from bench_maps import maps_section
+
+        print("\n".join(maps_section(max(1, min(repeats, 3)), args.quick, smoke=args.smoke)), flush=True)
+    if "tours" not in args.skip:  # bench_tours.py: what clean: all costs per move, exact tours up to 12 dusty rooms
+        from bench_tours import tours_section
+
+        print("\n".join(tours_section(max(1, min(repeats, 3)), args.quick, smoke=args.smoke)), flush=True)
     if "engines" not in args.skip:
         with tempfile.TemporaryDirectory(prefix="dusty-bench-sweep-") as folder:
             smaller = {"tiny_runs": 256, "memory_runs": (500, 4_000)} if args.quick else {}

@@ -17,6 +17,7 @@ from conftest import APARTMENTS, ROOT, copy_apartment
 import dusty_cli
 from dusty_cli.cli import app
 from dusty_cli.errors import ApartmentError, PolicyError, SettingsError, UsageError
+from dusty_cli.learning.solver import exact_decimals
 from dusty_cli.model.settings import SETTING_NAMES
 
 SEVEN = APARTMENTS / "seven_rooms.yaml"
@@ -89,7 +90,9 @@ def test_solve_gives_what_solve_json_prints(runner, workdir):
     path = copy_apartment(workdir, "seven_rooms")
     shown = cli_json(runner, "solve", path, "--gamma", "0.8")
     result = dusty_cli.solve(dusty_cli.load(path), gamma=0.8)
-    assert (result.q, result.next, result.quality) == (shown["q"], shown["next"], None)
+    decimals = exact_decimals(0.8)  # --json rounds to what the solver guarantees; the API keeps every digit
+    rounded = {room: {to: round(value, decimals) for to, value in moves.items()} for room, moves in result.q.items()}
+    assert (rounded, result.next, result.quality) == (shown["q"], shown["next"], None)
     assert not isinstance(result, dusty_cli.TrainResult) and not hasattr(result, "convergence")
     assert {room: result.best(room) for room in result.rooms} == shown["optimal_next"]
 
@@ -319,8 +322,11 @@ def test_save_and_load_policy_name_the_apis_arguments_not_flags(tmp_path):
 def test_the_command_lines_wording_stays_the_command_lines(runner, workdir):
     path = copy_apartment(workdir, "seven_rooms")
     result = runner.invoke(app, ["train", path, "--out", path])
-    assert result.exit_code == 1
-    assert result.stderr.strip().endswith("not a place for the policy; choose another --out")
+    assert result.exit_code == 2
+    assert (
+        result.stderr.strip()
+        == f"dusty: error: --out {path}: is the apartment file itself; choose another name for the policy"
+    )
 
 
 def test_the_decay_and_learner_literals_are_the_settings_values():
@@ -356,7 +362,7 @@ def test_training_from_python_never_imports_rich():
 
 
 def test_every_export_resolves_and_an_unknown_name_is_an_attribute_error():
-    assert set(dusty_cli.__all__) == {"__version__", *dusty_cli._EXPORTS}
+    assert set(dusty_cli.__all__) == {"__version__", *dusty_cli._EXPORTS}  # private: the lazy table __all__ must match
     for name in dusty_cli.__all__:
         assert getattr(dusty_cli, name) is not None
     assert set(dusty_cli.__all__) <= set(dir(dusty_cli))

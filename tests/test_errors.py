@@ -11,6 +11,7 @@ from __future__ import annotations
 import errno
 import json
 import os
+import shlex
 import shutil
 import subprocess
 import sys
@@ -145,13 +146,13 @@ APARTMENT_CASES = [
         "unknown-key",
         "rooms: [hallway, kitchen]\ndoor: []\ndusty: [kitchen]\n",
         "flat.yaml:2:1: unknown key 'door' in the apartment file; did you mean 'doors'? (the keys are 'name', "
-        "'rooms', 'doors', 'dusty', 'stay', 'slip', 'training', 'positions', 'grid')",
+        "'rooms', 'doors', 'dusty', 'stay', 'clean', 'slip', 'training', 'positions', 'grid', 'map')",
     ),
     (
         "unknown-key-unlike-any",
         "rooms: [hallway, kitchen]\ndoors: []\ndusty: [kitchen]\nwindows: 3\n",
         "flat.yaml:4:1: unknown key 'windows' in the apartment file; the keys are 'name', 'rooms', 'doors', 'dusty', "
-        "'stay', 'slip', 'training', 'positions', 'grid'",
+        "'stay', 'clean', 'slip', 'training', 'positions', 'grid', 'map'",
     ),
     (
         "unknown-training-key",
@@ -689,6 +690,35 @@ def test_missing_file(tmp_path):
     assert file_error(path) == f"{path}: no such file; check the path (bundled examples are in apartments/)"
 
 
+def test_a_missing_file_suggests_the_file_beside_it_with_the_other_suffix_or_a_close_name(tmp_path):
+    (tmp_path / "myflat.yaml").write_text(BASE, encoding="utf-8")
+    (tmp_path / "house.yml").write_text(BASE, encoding="utf-8")
+    (tmp_path / "notes.txt").write_text("", encoding="utf-8")
+    expected = {
+        "myflat.yml": "myflat.yaml",
+        "myflat": "myflat.yaml",
+        "myflt.yaml": "myflat.yaml",
+        "house.yaml": "house.yml",
+        "notes.yaml": None,  # not an apartment file
+        "elsewhere.yaml": None,
+    }
+    for typed, meant in expected.items():
+        path = tmp_path / typed
+        remedy = (
+            f"did you mean {tmp_path / meant}?" if meant else "check the path (bundled examples are in apartments/)"
+        )
+        assert file_error(path) == f"{path}: no such file; {remedy}"
+
+
+def test_train_suggests_the_yaml_file_when_given_the_yml_name(runner, workdir):
+    (workdir / "myflat.yaml").write_text(BASE, encoding="utf-8")
+    result = runner.invoke(app, ["train", "myflat.yml"])
+    assert (result.exit_code, result.stderr) == (
+        1,
+        "dusty: error: myflat.yml: no such file; did you mean myflat.yaml?\n",
+    )
+
+
 def test_a_directory(tmp_path):
     assert file_error(tmp_path) == f"{tmp_path}: is a directory, not an apartment file; give the path of a .yaml file"
 
@@ -1214,9 +1244,9 @@ def test_out_may_not_overwrite_the_apartment_file(runner, workdir):
     shutil.copy(APARTMENTS / "five_rooms.yaml", workdir / "flat.yaml")
     before = (workdir / "flat.yaml").read_bytes()
     result = runner.invoke(app, ["train", "flat.yaml", "--episodes", "5", "--out", "./flat.yaml"])
-    assert result.exit_code == 1
+    assert result.exit_code == 2
     assert result.stderr == (
-        "dusty: error: flat.yaml: is the apartment file itself, not a place for the policy; choose another --out\n"
+        "dusty: error: --out flat.yaml: is the apartment file itself; choose another name for the policy\n"
     )
     assert (workdir / "flat.yaml").read_bytes() == before
 
@@ -1487,6 +1517,63 @@ def test_out_needs_only_to_be_writable(shared):
     )
 
 
+def run_unprivileged(args, cwd):
+    """``dusty ARGS`` run as its own process by a user without privileges: as root (as CI runs), through
+    ``setpriv --reuid=nobody --regid=nogroup --clear-groups``; as anyone else, as that user. Skips when
+    nobody cannot run this Python (an interpreter under a folder only root may enter)."""
+    env = {k: v for k, v in os.environ.items() if k != "DUSTY_DEBUG"}
+    env["PYTHONPATH"] = str(ROOT)
+    command = [sys.executable, "-m", "dusty_cli", *args]
+    if os.geteuid() == 0:
+        if shutil.which("setpriv") is None:
+            pytest.skip("setpriv is not installed")
+        drop = ["setpriv", "--reuid=nobody", "--regid=nogroup", "--clear-groups"]
+        probe = subprocess.run(
+            [*drop, sys.executable, "-c", "import dusty_cli"], capture_output=True, env=env, cwd=cwd, check=False
+        )
+        if probe.returncode != 0:
+            pytest.skip(f"the user nobody cannot run {sys.executable} with dusty here")
+        command = [*drop, *command]
+    return subprocess.run(command, capture_output=True, text=True, env=env, cwd=cwd, timeout=120, check=False)
+
+
+@pytest.fixture
+def open_folder():
+    """A temp folder the user nobody can enter and write (the path to it is traversable too)."""
+    import tempfile
+
+    folder = Path(tempfile.mkdtemp(prefix="dusty-nobody-"))
+    folder.chmod(0o777)
+    yield folder
+    shutil.rmtree(folder, ignore_errors=True)
+
+
+def test_a_locked_file_is_dustys_message_and_exit_1_for_a_user_without_privileges(open_folder):
+    shutil.copy(APARTMENTS / "five_rooms.yaml", open_folder / "locked.yaml")
+    (open_folder / "locked.yaml").chmod(0)
+    done = run_unprivileged(["show", "locked.yaml"], open_folder)
+    assert (done.returncode, done.stderr, done.stdout) == (
+        1,
+        "dusty: error: locked.yaml: permission denied; make the file readable\n",
+        "",
+    )
+
+
+def test_a_write_only_out_is_written_by_a_user_without_privileges(open_folder):
+    shutil.copy(APARTMENTS / "five_rooms.yaml", open_folder / "flat.yaml")
+    (open_folder / "flat.yaml").chmod(0o644)
+    (open_folder / "w").mkdir()
+    (open_folder / "w").chmod(0o777)
+    (open_folder / "w" / "wo.json").write_text("{}", encoding="utf-8")
+    (open_folder / "w" / "wo.json").chmod(0o222)  # anyone may write it, nobody may read it
+    done = run_unprivileged(["train", "flat.yaml", "--episodes", "5", "--out", "w/wo.json"], open_folder)
+    assert (done.returncode, done.stderr) == (0, ""), done.stderr
+    assert "Saved the policy to w/wo.json" in done.stdout
+    (open_folder / "w" / "wo.json").chmod(0o644)
+    saved = json.loads((open_folder / "w" / "wo.json").read_text(encoding="utf-8"))
+    assert saved["format"] == "dusty-policy" and saved["rooms"][0] == "hallway"
+
+
 # ----------------------------------------------------------------------------
 # Never damage what is not a policy file
 
@@ -1645,7 +1732,7 @@ OUTPUT_COMMANDS = [
     "code, why",
     [
         (errno.ENOSPC, "No space left on device"),
-        (errno.EPIPE, "the reader closed the pipe"),
+        (errno.EPIPE, None),  # the reader left: dusty stops quietly, exit 0
         (errno.EIO, "Input/output error"),
     ],
     ids=["full", "broken-pipe", "io-error"],
@@ -1665,6 +1752,9 @@ def test_every_command_says_when_its_output_cannot_be_written(trained, monkeypat
             monkeypatch.setenv(key, value)
     with pytest.raises(SystemExit) as leaving:
         app(args, prog_name="dusty")
+    if why is None:
+        assert (leaving.value.code, errors.getvalue()) == (0, "")
+        return
     assert (leaving.value.code, errors.getvalue()) == (
         1,
         f"dusty: error: cannot write the output ({why}); nothing more was printed\n",
@@ -1728,10 +1818,20 @@ def test_a_full_disk_a_closed_stdout_and_a_broken_pipe_for_real(trained):
         check=False,
     )
     os.close(writer)
-    assert (done.returncode, done.stderr) == (
-        1,
-        "dusty: error: cannot write the output (the reader closed the pipe); nothing more was printed\n",
-    )
+    assert (done.returncode, done.stderr) == (0, "")  # the reader closed the pipe: a quiet stop
+
+
+@pytest.mark.parametrize("args", [["show", "big.yaml"], ["show", "--json", "big.yaml"]])
+def test_a_pipe_into_head_stops_dusty_quietly_with_exit_0_under_pipefail(trained, args):
+    work = trained.parent.parent
+    made = run_dusty("generate", "grid", "60", "60", "--out", "big.yaml", cwd=work)
+    assert made.returncode == 0, made.stderr
+    # show's output of 3600 rooms is far more than a pipe holds: head leaves while dusty still writes
+    command = " ".join(shlex.quote(part) for part in [sys.executable, "-m", "dusty_cli", *args])
+    script = f"set -o pipefail; {command} | head -1; echo status=$?"
+    done = subprocess.run(["bash", "-c", script], capture_output=True, text=True, cwd=work, timeout=120, check=False)
+    assert done.stderr == ""
+    assert done.stdout.splitlines()[-1] == "status=0" and len(done.stdout.splitlines()) == 2
 
 
 def test_a_terminal_that_cannot_encode_gets_ascii_stand_ins(trained):
@@ -1870,7 +1970,7 @@ def test_millions_of_tiny_nodes_at_the_size_limit_cost_little_memory(tmp_path):
     [
         (["generate", "grid", "2", "2", "--out", "out.yaml"], "the apartment file", "check the path"),
         (["init", "out.yaml"], "the file", "check the path"),
-        (["draw", "flat.yaml", "--out", "out.svg"], "the drawing", "choose another place"),
+        (["draw", "flat.yaml", "--out", "out.svg"], "the drawing", "choose another place with --out"),
         (["train", "flat.yaml", "--no-save", "--plot", "out.svg"], "the chart", "choose another place with --plot"),
         (["train", "flat.yaml", "--out", "out.json"], "the policy", "choose another place with --out"),
     ],
@@ -1883,8 +1983,11 @@ def test_every_failed_write_says_why_in_the_same_words(runner, workdir, monkeypa
     def refused(path, *rest, **options):
         raise PermissionError(errno.EACCES, "Permission denied", str(path))
 
+    import dusty_cli.reading.outputs as outputs
+
     monkeypatch.setattr(files, "write_atomic", refused)
     monkeypatch.setattr(files, "write_new", refused)
+    monkeypatch.setattr(outputs, "stage", refused)  # a command's outputs written together (write_outputs)
     if args[0] == "train" and "--plot" not in args:
         import dusty_cli.learning.policy_file as policy_file
 

@@ -13,9 +13,23 @@ import importlib
 
 import typer
 
+from dusty_cli.cli.options import examples_epilog, plain_metavars
 from dusty_cli.cli.process import DustyGroup, no_click_file_checks, root_options
 
-COMMANDS = ("train", "trace", "solve", "route", "show", "init", "generate", "compare", "draw", "report", "sweep")
+COMMANDS = (
+    "train",
+    "trace",
+    "solve",
+    "route",
+    "show",
+    "init",
+    "generate",
+    "importmap",
+    "compare",
+    "draw",
+    "report",
+    "sweep",
+)
 """The command modules of this package, each with ``register(app)``, in the order ``dusty --help`` lists them
 (click lists a group of commands, like ``generate``, after the commands)."""
 
@@ -27,6 +41,13 @@ app = typer.Typer(
     add_completion=True,
     pretty_exceptions_enable=False,
     rich_markup_mode=None,
+    epilog=examples_epilog(
+        "dusty init flat.yaml",
+        "dusty show apartments/seven_rooms.yaml",
+        "dusty train apartments/seven_rooms.yaml",
+        "dusty route --from kitchen",
+        "dusty COMMAND --help",
+    ),
 )
 
 
@@ -36,6 +57,7 @@ def register_commands(group: typer.Typer) -> None:
     for command in COMMANDS:
         importlib.import_module(f"{__name__}.{command}").register(group)
     no_click_file_checks(group)
+    plain_metavars(group)
 
 
 register_commands(app)

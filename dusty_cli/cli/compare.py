@@ -8,20 +8,29 @@ import typer
 from dusty_cli.cli.options import (
     TRAINING_SETTINGS,
     ApartmentArg,
+    CleanOpt,
     JsonOpt,
     KernelOpt,
+    chart_content,
     check_plot,
     checked,
+    clean_rule,
     command,
     plot_option,
+    say_chart,
     with_settings,
-    write_chart,
 )
 from dusty_cli.cli.output import console, interruptible, print_json
 from dusty_cli.errors import UsageError
 from dusty_cli.learning.kernel_names import KernelName
+from dusty_cli.reading.outputs import Output, write_outputs
 
-PlotOpt = Annotated[Path | None, plot_option("Also draw each learner's median learning curve, side by side, as SVG.")]
+PlotOpt = Annotated[
+    Path | None,
+    plot_option(
+        "Also draw every learner's median learning curve, overlaid on one chart: .svg, or .png with the png extra."
+    ),
+]
 
 
 def learner_list(text: str) -> tuple[str, ...]:
@@ -57,6 +66,7 @@ def compare_command(
     ] = 10,
     kernel: KernelOpt = KernelName.AUTO,
     plot: PlotOpt = None,
+    clean: CleanOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
     """Train several learners on APARTMENT, each on the same N streams, and compare them in one table.
@@ -72,18 +82,19 @@ def compare_command(
     names = learner_list(learners)
     check_plot(plot, apartment, chart="the learning curve", source_kind="apartment")
     with interruptible():
-        report = comparing.compare_learners(apartment, flags, names, seeds, kernel=kernel, keep_curves=plot is not None)
+        report = comparing.compare_learners(
+            apartment, flags, names, seeds, kernel=kernel, keep_curves=plot is not None, clean=clean_rule(clean)
+        )
     if plot is not None:
         from dusty_cli.drawing.chart import learners_svg
 
-        write_chart(
-            plot,
-            learners_svg(
-                [(r.learner, r.curves or ()) for r in report.learners],
-                f"{report.apartment.name}: {seeds} runs per learner",
-            ),
+        svg = learners_svg(
+            [(r.learner, r.curves or ()) for r in report.learners], f"{report.apartment.name}: {seeds} runs per learner"
         )
+        write_outputs([(Output(plot, "the chart", "--plot"), chart_content(plot, svg))])
     print_warnings(console(stderr=True), report.apartment)
+    if plot is not None:
+        say_chart("compare", "the learners' learning curves", plot)
     if as_json:
         print_json(compare_json(report))
     else:

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from dusty_cli.cli.options import command
+from dusty_cli.cli.options import command, examples_epilog
 from dusty_cli.errors import DustyError, UsageError
 
 if TYPE_CHECKING:
@@ -62,9 +62,12 @@ def plan_flags() -> Iterator[None]:
 def write_generated(plan: "Floorplan", out: Path | None, text_map: bool = False) -> None:
     """Print the plan's YAML (a grid's as a text map with ``text_map``), or write it to ``out`` and say so."""
     from dusty_cli.model.apartment import MAX_FILE_BYTES
+    from dusty_cli.model.template import schema_line
     from dusty_cli.names import printable
 
-    text = plan.to_grid_yaml() if text_map else plan.to_yaml()
+    # the schema line is relative to the file's folder (printed: to the current one, where '>' writes)
+    modeline = schema_line(out if out is not None else Path("generated.yaml"))
+    text = plan.to_grid_yaml(modeline) if text_map else plan.to_yaml(modeline)
     size = len(text.encode("utf-8"))
     if size > MAX_FILE_BYTES:
         raise UsageError(
@@ -150,6 +153,11 @@ def register(app: typer.Typer) -> None:
         help="Write a generated apartment file: a grid, a building or a random floor plan.",
         no_args_is_help=True,
         rich_markup_mode=None,
+        epilog=examples_epilog(
+            "dusty generate grid 5 5 --out grid.yaml",
+            "dusty generate building --floors 3 --rooms-per-floor 6 --out house.yaml",
+            "dusty generate random --rooms 50 --extra-doors 20 --seed 1 --out random.yaml",
+        ),
     )
     app.add_typer(generate_app, name="generate")
     command(

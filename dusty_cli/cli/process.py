@@ -51,12 +51,13 @@ class DustyGroup(TyperGroup):
     """Runs a command and reports every failure as one line on stderr, with exit codes 0, 1, 2, 130
     (Ctrl-C) and 128 + N for the termination signal N (SIGTERM, SIGHUP, SIGQUIT)."""
 
-    def main(  # type: ignore[override]
+    def main(
         self,
         args: Sequence[str] | None = None,
         prog_name: str | None = None,
         complete_var: str | None = None,
         standalone_mode: bool = True,
+        windows_expand_args: bool = True,
         **extra: Any,
     ) -> NoReturn:
         from dusty_cli.reading.files import TERMINATING, Signalled, raise_on_signal
@@ -66,7 +67,7 @@ class DustyGroup(TyperGroup):
             with contextlib.suppress(ValueError, OSError):  # not the main thread
                 previous[signum] = signal.signal(signum, raise_on_signal)
         try:
-            self.run_command(args, prog_name, complete_var, **extra)
+            self.run_command(args, prog_name, complete_var, windows_expand_args=windows_expand_args, **extra)
         except KeyboardInterrupt:  # Ctrl-C before or after the command ran
             fail("dusty: interrupted", 130)
         except Signalled as caught:
@@ -91,8 +92,11 @@ class DustyGroup(TyperGroup):
             # happened (an OSError of errno EPIPE is a BrokenPipeError)
             if isinstance(leaving.__context__, BrokenPipeError):
                 output_failed(BrokenPipeError(errno.EPIPE, "Broken pipe"))
-                fail("dusty: error: cannot write the output (the reader closed the pipe); nothing more was printed", 1)
+                reader_left()
             raise
+        except BrokenPipeError as error:
+            output_failed(error)
+            reader_left()
         except OSError as error:
             if not output_failed(error):
                 if Debug.on:
@@ -119,6 +123,13 @@ class DustyGroup(TyperGroup):
         if code == 130:  # typer turns Ctrl-C outside training into a silent exit 130
             fail("dusty: interrupted", 130)
         sys.exit(code if isinstance(code, int) else 0)
+
+
+def reader_left() -> NoReturn:
+    """The reader of stdout closed the pipe (``dusty train ... | head -1``): it has what it wanted, so stop
+    quietly with exit 0, as ``head`` expects, rather than fail a ``set -o pipefail`` script. Files were
+    written before any output, so nothing is lost."""
+    sys.exit(0)
 
 
 def internal(error: BaseException) -> NoReturn:

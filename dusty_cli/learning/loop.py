@@ -9,8 +9,10 @@ documented in ``dusty_cli.learning.trainer``.
 
 The loop reads four small groups, so that it stays one readable function:
 
-- ``graph`` = (indptr, target, reward, slip): the reward graph (``Rewards``) and
-  the slip probability of each room (empty when no room slips);
+- ``graph`` = (indptr, target, reward, slip, starts): the reward graph (``Rewards``),
+  the slip probability of each room (empty when no room slips) and the number of
+  start rooms: an episode starts in one of the rooms ``0 .. starts - 1`` (every room
+  with ``clean: first``; the start states of the augmented graph with ``clean: all``);
 - ``table`` = (q, best, twin, tied, earned): the learned value of each move, each
   room's largest value (a cache), Double Q-learning's two tables one after the
   other (empty for the other learners), scratch room for the moves tied for a
@@ -36,16 +38,22 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # the loop runs on lists (the Python kernel) and on arrays (the compiled one)
-    from typing import TypeAlias
+    from typing import Protocol, TypeAlias
 
     import numpy as np
     from numpy.typing import NDArray
 
     Ints: TypeAlias = list[int] | NDArray[np.int32] | NDArray[np.int64]
     Floats: TypeAlias = list[float] | NDArray[np.float64]
-    Graph: TypeAlias = tuple[Ints, Ints, Floats, Floats]
+    Graph: TypeAlias = tuple[Ints, Ints, Floats, Floats, int]
     Table: TypeAlias = tuple[Floats, Floats, Floats, Ints, Floats]
     Plan: TypeAlias = tuple[Floats, Floats, float, int, int, Floats]
+
+    class Values(Protocol):
+        """Values the helpers only read: a list, an array, or ``dusty trace``'s view of a table before a move."""
+
+        def __getitem__(self, index: int, /) -> float: ...
+
 
 UNIT = 2.0**-53
 """A draw ``y`` as a uniform number in [0, 1) is ``y * UNIT`` (see ``dusty_cli.learning.draws``)."""
@@ -87,7 +95,7 @@ def new_state() -> list[int]:
     return [0, 0, -1, 0, -1, -1, -1]
 
 
-def choose(stream, pos, q, best, tied, room, lo, k, epsilon):  # type: (Ints, int, Floats, Floats, Ints, int, int, int, float) -> tuple[int, int]
+def choose(stream, pos, q, best, tied, room, lo, k, epsilon):  # type: (Ints, int, Values, Values, Ints, int, int, int, float) -> tuple[int, int]
     """An epsilon-greedy choice among the moves ``lo .. lo + k - 1`` of ``room``; returns (move, pos).
 
     While epsilon is 1, one pick among the moves. Otherwise one ``u`` (explore when
@@ -112,7 +120,7 @@ def choose(stream, pos, q, best, tied, room, lo, k, epsilon):  # type: (Ints, in
     return tied[pick(stream[pos + 1], count)], pos + 2
 
 
-def room_max(values: Floats, lo: int, k: int) -> float:
+def room_max(values: Values, lo: int, k: int) -> float:
     """The largest of ``values[lo : lo + k]`` (``k`` >= 1), scanning in room order."""
     top = values[lo]
     for i in range(lo + 1, lo + k):
@@ -121,7 +129,7 @@ def room_max(values: Floats, lo: int, k: int) -> float:
     return top
 
 
-def first_argmax(values: Floats, lo: int, k: int) -> int:
+def first_argmax(values: Values, lo: int, k: int) -> int:
     """The first slot of ``lo .. lo + k - 1`` holding their largest value (``k`` >= 1)."""
     found = lo
     for i in range(lo + 1, lo + k):
@@ -136,10 +144,9 @@ def learn(graph: Graph, table: Table, stream: Ints, state: Ints, plan: Plan) -> 
     On return ``state`` says where to go on: ``state[EPISODE] == len(alphas)`` when every
     episode ran, else the caller makes ``MOST_DRAWS`` more draws available and calls again.
     """
-    indptr, target, reward, slip = graph
+    indptr, target, reward, slip, starts = graph
     q, best, twin, tied, earned = table
     alphas, epsilons, gamma, max_steps, learner, discounts = plan
-    n_rooms = len(indptr) - 1
     n_moves = len(target)
     slippery = len(slip) > 0
     plain = learner == Q_LEARNING
@@ -150,7 +157,7 @@ def learn(graph: Graph, table: Table, stream: Ints, state: Ints, plan: Plan) -> 
         if room < 0:  # a new episode: its start room
             if len(stream) - pos < MOST_DRAWS:
                 break
-            room = pick(stream[pos], n_rooms)
+            room = pick(stream[pos], starts)
             pos += 1
             step = 0
             chosen = -1

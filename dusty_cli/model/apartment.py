@@ -21,14 +21,18 @@ from dataclasses import dataclass, field, fields
 from functools import cached_property
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from dusty_cli.errors import ApartmentError
+from dusty_cli.maps.reference import MapReference
 from dusty_cli.model.limits import MAX_DOORS, MAX_ROOMS
 from dusty_cli.model.rewards import Rewards
 from dusty_cli.names import printable
 from dusty_cli.reading.files import NotARegularFile, TooBig, read_bounded, reason
 from dusty_cli.reading.yamlread import check_characters, check_tabs, position
+
+if TYPE_CHECKING:
+    from dusty_cli.model.tour import Tour
 
 __all__ = ["MAX_DOORS", "MAX_FILE_BYTES", "MAX_ROOMS", "Apartment", "ByName", "load_apartment", "parse_apartment"]
 
@@ -42,8 +46,11 @@ class Apartment:
 
     Rooms:    ``rooms`` in file order; that order is the order of every matrix.
     Doors:    ``doors`` as pairs of room indices; each door goes both ways.
-    Dust:     ``dusty`` room indices; entering one earns reward 1.
+    Dust:     ``dusty`` room indices, in room order (whatever order the file lists
+              them in); entering one earns reward 1.
     Stay:     with ``stay``, the robot may also stay in a dusty room (reward 1).
+    Clean:    ``clean`` is ``first`` (an episode ends at the first dust) or ``all``
+              (it ends once every dusty room is clean: ``tour`` is its augmented graph).
     Slip:     ``slip`` is the chance in [0, 1) that a move goes through a random
               door of its room instead of the chosen one: one number for every
               room, or a tuple with one per room (in room order).
@@ -71,6 +78,20 @@ class Apartment:
     path: str | None = None
     """The file's absolute path when it was read from a regular file (None from a pipe or a device)."""
     warnings: tuple[str, ...] = ()
+    map: MapReference | None = None
+    """The map the apartment was imported from (``dusty import``), or None."""
+    clean: str = "first"
+
+    @cached_property
+    def tour(self) -> Tour:
+        """The ``clean: all`` task compiled (``model.tour``); callers check ``tour.too_big`` first."""
+        from dusty_cli.model.tour import compile_tour
+
+        return compile_tour(self)
+
+    def __post_init__(self) -> None:
+        # one order of the dusty rooms everywhere (show, train, solve, policies): the rooms' own
+        object.__setattr__(self, "dusty", tuple(sorted(self.dusty)))
 
     @cached_property
     def rewards(self) -> Rewards:
@@ -121,7 +142,7 @@ class ByName:
 
     rooms: tuple[str, ...]
     dusty: tuple[str, ...]
-    """The dusty rooms, in the order the file lists them."""
+    """The dusty rooms, in room order."""
     doors: tuple[tuple[str, str], ...]
     """Each door as the pair of rooms it joins, as the file writes it."""
     positions: Mapping[str, tuple[float, float]] | None
@@ -170,6 +191,9 @@ def load_apartment(path: str | Path) -> Apartment:
 def _cannot_read(where: str, path: str | Path, error: OSError) -> str:
     code = error.errno
     if code == errno.ENOENT:
+        nearby = _nearby_apartment(str(path))
+        if nearby is not None:
+            return f"{where}: no such file; did you mean {printable(nearby)}?"
         return f"{where}: no such file; check the path (bundled examples are in apartments/)"
     if code in (errno.EACCES, errno.EPERM):
         if _folder_blocks(path):
@@ -180,6 +204,35 @@ def _cannot_read(where: str, path: str | Path, error: OSError) -> str:
     if code == errno.ENOTDIR:
         return f"{where}: a part of the path is a file, not a folder; check the path"
     return f"{where}: cannot read the file ({reason(error)}); check the path"
+
+
+_NEARBY_SCAN = 2000
+"""At most this many entries of a folder are looked at for a file a missing path may have meant."""
+
+
+def _nearby_apartment(path: str) -> str | None:
+    """The apartment file a missing ``path`` probably meant, spelled as the path was: the same name with
+    the other suffix (``flat.yml`` for ``flat.yaml`` and back), else a close name among the folder's
+    ``.yaml``/``.yml`` files; None when there is none."""
+    import difflib
+    import itertools
+
+    folder, name = os.path.split(path)
+    stem, suffix = os.path.splitext(name)
+    if not stem or suffix.lower() not in (".yaml", ".yml", ""):
+        return None
+    try:
+        with os.scandir(folder or ".") as entries:
+            names = [
+                entry.name
+                for entry in itertools.islice(entries, _NEARBY_SCAN)
+                if entry.name.lower().endswith((".yaml", ".yml")) and entry.is_file()
+            ]
+    except OSError:
+        return None
+    same_stem = sorted(other for other in names if os.path.splitext(other)[0] == stem)
+    close = same_stem or difflib.get_close_matches(name, sorted(names), n=1, cutoff=0.8)
+    return os.path.join(folder, close[0]) if close else None
 
 
 def _folder_blocks(path: str | Path) -> bool:
@@ -233,30 +286,3 @@ def parse_apartment(data: bytes | str, source: str = "<apartment>", path: str | 
     finally:
         if collecting:
             gc.enable()
-
-
-# TEMPORARY for sweeps: the old private names, until dusty_cli/sweeps moves onto reading.yamlread.
-_OLD_NAMES = {
-    "_Reader": ("dusty_cli.model.apartment_file", "ApartmentReader"),
-    "_YAML": ("dusty_cli.reading.yamlread", "TAG"),
-    "_Digits": ("dusty_cli.reading.yamlread", "Digits"),
-    "_Surprise": ("dusty_cli.reading.yamlread", "Surprise"),
-    "_check_characters": ("dusty_cli.reading.yamlread", "check_characters"),
-    "_check_tabs": ("dusty_cli.reading.yamlread", "check_tabs"),
-    "_digits_shown": ("dusty_cli.reading.yamlread", "digits_shown"),
-    "_kind": ("dusty_cli.reading.yamlread", "kind"),
-    "_line": ("dusty_cli.reading.yamlread", "line"),
-    "_mark": ("dusty_cli.reading.yamlread", "mark"),
-    "_number": ("dusty_cli.reading.yamlread", "number"),
-    "_place": ("dusty_cli.reading.yamlread", "place"),
-    "_shown": ("dusty_cli.reading.yamlread", "shown"),
-}
-
-
-def __getattr__(name: str) -> Any:  # TEMPORARY for sweeps (lazy: apartment_file imports this module)
-    if name in _OLD_NAMES:
-        import importlib
-
-        module, attribute = _OLD_NAMES[name]
-        return getattr(importlib.import_module(module), attribute)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,7 +1,7 @@
 """The apartment file's sections, read on ``yamlread.EventReader``: YAML events -> a checked ``Apartment``.
 
 Rooms, doors and dusty are read in ``apartment_rooms``, positions in ``positions``; this
-module reads the rest (name, stay, slip, training), checks what needs every section
+module reads the rest (name, stay, clean, slip, training), checks what needs every section
 (``build``) and warns about rooms without doors or without a way to dust.
 """
 
@@ -21,8 +21,10 @@ from dusty_cli.model.apartment_rooms import quoted_names
 from dusty_cli.model.graph import labels
 from dusty_cli.model.grid import CELLS_SAID, GridRooms, grid_rooms
 from dusty_cli.model.line_lists import Listed, Retry, door_arrays, positions_of, take_rooms
+from dusty_cli.model.mapkey import MapSection, map_reference
 from dusty_cli.model.positions import PositionsReader
 from dusty_cli.model.settings import SETTING_NAMES, check_setting, describe, maximum, upper_bound
+from dusty_cli.model.tour import CLEAN_RULES, too_big
 from dusty_cli.reading.yamlread import (
     TAG,
     Digits,
@@ -38,7 +40,7 @@ from dusty_cli.reading.yamlread import (
     shown,
 )
 
-TOP_KEYS = ("name", "rooms", "doors", "dusty", "stay", "slip", "training", "positions", "grid")
+TOP_KEYS = ("name", "rooms", "doors", "dusty", "stay", "clean", "slip", "training", "positions", "grid", "map")
 """The keys of an apartment file."""
 REQUIRED_KEYS = ("rooms", "doors", "dusty")
 """The keys every apartment file has, unless it has a ``grid`` (which stands for all three)."""
@@ -55,7 +57,7 @@ _HOW_TO = {
 }
 
 
-class ApartmentReader(PositionsReader[Apartment]):
+class ApartmentReader(MapSection, PositionsReader[Apartment]):
     """Turns the parser's event stream into an Apartment, checking each value as it arrives.
 
     Nothing is built for what the format cannot hold: a list where a name belongs, a
@@ -128,6 +130,11 @@ class ApartmentReader(PositionsReader[Apartment]):
             door_a, door_b = np.asarray(self.door_a, dtype=np.int64), np.asarray(self.door_b, dtype=np.int64)
         name = self.text(top["name"][1], "'name'") if "name" in top else Path(self.source).stem
         stay = self.flag(top["stay"][1], "stay") if "stay" in top else False
+        clean = (
+            clean_of(self, top["clean"][1], stay, len(self.rooms), door_a.size, len(dusty))
+            if "clean" in top
+            else "first"
+        )
         slip = self.slip(top["slip"][1]) if "slip" in top else 0.0
         training, training_places = self.training(top["training"][1]) if "training" in top else ({}, {})
         positions: tuple[tuple[float, float], ...] | None
@@ -145,6 +152,7 @@ class ApartmentReader(PositionsReader[Apartment]):
             doors=tuple(doors),
             dusty=tuple(dusty),
             stay=stay,
+            clean=clean,
             slip=slip,
             training=MappingProxyType(training),
             training_places=MappingProxyType(training_places),
@@ -153,6 +161,7 @@ class ApartmentReader(PositionsReader[Apartment]):
             digest=self.digest,
             path=self.path,
             warnings=tuple(reachability_warnings(rooms, np.stack([door_a, door_b], axis=1), dusty)),
+            map=map_reference(top["map"][1], self.source, self.fail) if "map" in top else None,
         )
 
     # --- grid
@@ -208,6 +217,11 @@ class ApartmentReader(PositionsReader[Apartment]):
     def read_stay(self, event: yaml.Event) -> yaml.Node:
         node = self.value(event)
         self.flag(node, "stay")
+        return node
+
+    def read_clean(self, event: yaml.Event) -> yaml.Node:
+        node = self.value(event)
+        clean_rule(self, node)
         return node
 
     # --- slip
@@ -311,3 +325,24 @@ def reachability_warnings(rooms: list[str], doors: np.ndarray, dusty: list[int])
     stranded = [rooms[i] for i in np.flatnonzero(~found & has_door).tolist()]
     if stranded:
         yield f"no dusty room can be reached from {quoted_names(stranded)}; their routes say 'no path'"
+
+
+def clean_rule(reader: ApartmentReader, node: yaml.Node) -> str:
+    """The file's ``clean``: ``first`` or ``all``."""
+    if not isinstance(node, yaml.ScalarNode) or node.value not in CLEAN_RULES:
+        shown_value = f"'{shown(node.value)}'" if isinstance(node, yaml.ScalarNode) else kind(node)
+        raise reader.fail(node, f"'clean' must be first or all, not {shown_value}")
+    return str(node.value)
+
+
+def clean_of(reader: ApartmentReader, node: yaml.Node, stay: bool, n_rooms: int, n_doors: int, k: int) -> str:
+    """``clean: first`` or ``clean: all``, checked against the rest of the file (see ``model.tour``)."""
+    rule = clean_rule(reader, node)
+    if rule == "all" and stay:
+        raise reader.fail(
+            node, "'clean: all' and 'stay: true' do not go together (a tour ends once all is clean); remove one"
+        )
+    why = too_big(n_rooms, 2 * n_doors, k) if rule == "all" else None
+    if why is not None:
+        raise reader.fail(node, why)
+    return rule

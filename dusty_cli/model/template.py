@@ -28,6 +28,11 @@ dusty: [bedroom]
 # With stay: true the robot may also stay in a dusty room (reward 1).
 stay: false
 
+# Optional: clean: all makes an episode go on until every dusty room is clean, so the robot learns
+# the shortest tour through them all (at most 12 dusty rooms, and not with stay: true).
+# The default, clean: first, ends it at the first dust.
+# clean: all
+
 # Optional: a slippery floor, the chance in [0, 1) that a move goes through a random door instead.
 # slip: 0.1
 
@@ -59,7 +64,18 @@ def template(path: str | Path) -> str:
     """The template for a file at ``path``, its schema line pointing at dusty's JSON Schema when it is at hand."""
     path = Path(path)
     body = BODY.format(name=str(path))
+    line = schema_line(path)
+    return body if line is None else f"{line}\n{body}"
+
+
+def schema_line(path: str | Path) -> str | None:
+    """The line that points editors at dusty's JSON Schema from a file at ``path`` (by a path relative to the
+    file's folder); None when the schema is not at hand (an install without the repository's ``schema/``
+    folder) or has no relative path from there (another drive)."""
     if not SCHEMA.is_file():
-        return body
-    schema = os.path.relpath(SCHEMA, path.resolve().parent)
-    return f"# yaml-language-server: $schema={schema}\n{body}"
+        return None
+    try:
+        schema = os.path.relpath(SCHEMA, Path(path).resolve().parent)
+    except ValueError:
+        return None
+    return f"# yaml-language-server: $schema={Path(schema).as_posix()}"

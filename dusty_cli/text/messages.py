@@ -9,7 +9,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from dusty_cli.text.lines import plural
+from dusty_cli.names import plural
 
 if TYPE_CHECKING:
     from dusty_cli.learning.policy import Policy
@@ -50,8 +50,14 @@ WHY_EXACT = {
     "no saved policy": "no saved policy",
     "unreadable": "the saved policy cannot be read",
     "other rooms": "the saved policy's rooms are not the file's rooms any more",
+    "other rule": "the saved policy was trained with the other 'clean' rule",
 }
 """Why the exact solution was drawn (``run.picture.WhyExact``), in words; 'other apartment' names it."""
+
+
+def chart_text(command: str, chart: str, where: str) -> str:
+    """Where a ``--plot`` chart went: 'dusty train: drew the learning curve to curve.svg'."""
+    return f"dusty {command}: drew {chart} to {where}"
 
 
 def drew_text(report: DrawReport, where: str) -> str:

@@ -9,14 +9,16 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
+from dusty_cli.model.tour import tour_states
 from dusty_cli.names import printable
 from dusty_cli.reading.jsontext import json_text
 
 if TYPE_CHECKING:
     from dusty_cli.model.apartment import Apartment
     from dusty_cli.run import ShowReport
+from dusty_cli.names import plural
 from dusty_cli.run.limits import MAX_MATRIX_ROOMS
-from dusty_cli.text.lines import Line, number, plural
+from dusty_cli.text.lines import Line, number
 from dusty_cli.text.render import TABLE_ROOMS
 from dusty_cli.text.summary import slip_text
 from dusty_cli.text.tables import matrix_tables, print_matrix
@@ -29,20 +31,35 @@ def apartment_text(apartment: Apartment) -> str:
     dusty = ", ".join(apartment.rooms[i] for i in apartment.dusty)
     rooms, doors = plural(len(apartment.rooms), "room"), plural(len(apartment.doors), "door")
     return (
-        f"{apartment.name} ({apartment.source}): {rooms}, {doors}, "
-        f"dust in {dusty}, stay: {'true' if apartment.stay else 'false'}"
-    ) + (f", {slip_text(apartment.slip, ': ')}" if apartment.slip else "")
+        (
+            f"{apartment.name} ({apartment.source}): {rooms}, {doors}, "
+            f"dust in {dusty}, stay: {'true' if apartment.stay else 'false'}"
+        )
+        + (f", {slip_text(apartment.slip, ': ')}" if apartment.slip else "")
+        + tour_text(apartment)
+    )
+
+
+def tour_text(apartment: Apartment) -> str:
+    """With ``clean: all``: the rule and how many states it makes (room x dirty set); else nothing."""
+    if apartment.clean != "all":
+        return ""
+    return f", clean: all ({plural(tour_states(apartment), 'state')}: rooms x 2^{len(apartment.dusty)} dirty sets)"
 
 
 def rooms_table(report: ShowReport) -> Table:
-    """A row per room, in file order: its number, its name, whether it is dusty, and its doors."""
+    """A row per room, in file order: its number, its name, whether it is dusty, its floor area (of a map's
+    apartment), its position and its doors."""
     apartment = report.apartment
+    areas = report.areas
     table = Table(
         title="Rooms and doors", title_justify="left", header_style="bold", box=box.SIMPLE_HEAD, pad_edge=False
     )
     table.add_column("#", justify="right", no_wrap=True)
     table.add_column("room", overflow="fold")  # fold, never cut: every name is shown whole
     table.add_column("dust")
+    if areas is not None:
+        table.add_column("m²", justify="right", no_wrap=True)
     if apartment.positions is not None:
         table.add_column("x, y", justify="right", no_wrap=True)
     table.add_column("doors to", overflow="fold")
@@ -51,7 +68,10 @@ def rooms_table(report: ShowReport) -> Table:
         mark = ("dusty, may stay" if apartment.stay else "dusty") if room in dusty else ""
         doors = Text(", ".join(apartment.rooms[i] for i in others)) if others else Text("no door", style="dim")
         where = [_point(apartment.positions[room])] if apartment.positions is not None else []
-        table.add_row(str(room), Text(apartment.rooms[room]), mark, *where, doors)  # Text: a name is never markup
+        area = [f"{areas[room]:.2f}"] if areas is not None else []
+        table.add_row(
+            str(room), Text(apartment.rooms[room]), mark, *area, *where, doors
+        )  # Text: a name is never markup
     return table
 
 
@@ -95,6 +115,8 @@ def print_apartment(console: Console, report: ShowReport) -> None:
     n = len(apartment.rooms)
     if n <= MAX_MATRIX_ROOMS:
         console.print(rooms_table(report))
+        if report.map_problem is not None:
+            console.print(Line(f"No areas: {report.map_problem}", style="yellow"), soft_wrap=True)
     else:  # one plain line per room: a table of this size would take rich seconds to lay out
         console.print(Line("Rooms and doors (# room [dusty]: doors to)", style="bold"))
         console.print(Text("\n".join(printable(line) for line in room_lines(report))), soft_wrap=True)
@@ -106,6 +128,15 @@ def print_apartment(console: Console, report: ShowReport) -> None:
     else:
         print_matrix(console, *reward_tables(console, report))
         console.print(Line(reward_legend(apartment), style="dim"))
+        if apartment.clean == "all":
+            console.print(
+                Line(
+                    "clean: all: entering a dirty dusty room cleans it; only the move that cleans the last one "
+                    "earns 1 (and ends the episode), every other door 0",
+                    style="dim",
+                ),
+                soft_wrap=True,
+            )
     console.print()
     if apartment.warnings:
         console.print(Line("Warnings", style="bold"))
@@ -125,6 +156,7 @@ def apartment_json(report: ShowReport) -> dict[str, Any]:
         "rooms": list(rooms),
         "dusty": [rooms[i] for i in apartment.dusty],
         "stay": apartment.stay,
+        **({"clean": "all", "states": tour_states(apartment)} if apartment.clean == "all" else {}),
         **(
             {
                 "slip": apartment.slip
