@@ -82,7 +82,7 @@ PADDED_MIN_MOVES = 256
 
 def slip_per_room(slip: Slip, n_rooms: int) -> tuple[float, ...]:
     """The slip probability of each room, from None, one number or one per room; () when no room slips."""
-    if slip is None or (np.isscalar(slip) and float(slip) == 0.0):
+    if slip is None or (isinstance(slip, (int, float, np.number)) and slip == 0):
         return ()
     rooms = (float(slip),) * n_rooms if isinstance(slip, (int, float, np.number)) else tuple(float(p) for p in slip)
     if len(rooms) != n_rooms or not all(0.0 <= p < 1.0 for p in rooms):
