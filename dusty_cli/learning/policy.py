@@ -146,9 +146,14 @@ class Policy:
     @property
     def doors(self) -> tuple[tuple[int, int], ...]:
         """The doors as room pairs ``(a, b)`` with ``a < b``, read from the moves (stay moves left out)."""
+        pairs = self.door_array()
+        return tuple(zip(pairs[:, 0].tolist(), pairs[:, 1].tolist()))
+
+    def door_array(self) -> np.ndarray:
+        """``doors`` as a ``(doors, 2)`` int64 array, in the same order."""
         source = np.repeat(np.arange(self.n_rooms), np.diff(self.indptr))
         forward = source < self.target
-        return tuple(zip(source[forward].tolist(), self.target[forward].tolist()))
+        return np.stack([source[forward], self.target[forward]], axis=1).astype(np.int64)
 
     def normalized(self) -> np.ndarray:
         """Q / max Q per move; all zeros while nothing has been learned."""

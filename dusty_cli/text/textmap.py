@@ -33,10 +33,7 @@ def map_lines(policy: Policy, width: int, height: int | None = None) -> list[str
     """
     if not policy.positions:
         return []
-    source = np.repeat(np.arange(policy.n_rooms), np.diff(policy.indptr))
-    forward = source < policy.target
-    doors = np.stack([source[forward], policy.target[forward]], axis=1)
-    cells = grid_cell_array(policy.positions, doors)
+    cells = grid_cell_array(policy.positions, policy.door_array())
     if cells is None:
         return []
     columns, rows = (cells.max(axis=0) + 1).tolist()
