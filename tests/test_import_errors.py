@@ -201,10 +201,32 @@ def test_a_map_that_is_the_out_file_is_refused(runner, workdir):
     tiny_floor(workdir)
     result = runner.invoke(app, ["import", "plan.pgm", "--dust", "room 1", "--out", "plan.pgm"])
     assert (result.exit_code, result.stderr) == (
-        1,
-        "dusty: error: plan.pgm: is the map itself; choose another name for the apartment file\n",
+        2,
+        "dusty: error: --out plan.pgm: is the map file itself; choose another name for the apartment\n",
     )
     assert (workdir / "plan.pgm").read_bytes().startswith(b"P5")
+
+
+@pytest.mark.parametrize(
+    ("out", "message"),
+    [
+        ("", "--out is empty; give a file name"),
+        ("flat.yaml/", "--out flat.yaml/: ends in '/', which names a folder; give a file name (without the '/')"),
+    ],
+)
+def test_an_out_that_names_no_file_is_refused_before_reading_the_map(runner, workdir, out, message):
+    tiny_floor(workdir)
+    result = runner.invoke(app, ["import", "plan.pgm", "--dust", "room 1", "--out", out])
+    assert (result.exit_code, result.stderr) == (2, f"dusty: error: {message}\n")
+    assert sorted(p.name for p in workdir.iterdir()) == ["plan.pgm"]
+
+
+def test_out_dash_prints_the_file_as_without_out(runner, workdir):
+    tiny_floor(workdir)
+    printed = runner.invoke(app, ["import", "plan.pgm", "--dust", "room 1"])
+    dashed = runner.invoke(app, ["import", "plan.pgm", "--dust", "room 1", "--out", "-"])
+    assert dashed.exit_code == 0 and dashed.stdout == printed.stdout and "\nrooms:\n" in dashed.stdout
+    assert sorted(p.name for p in workdir.iterdir()) == ["plan.pgm"]
 
 
 def test_a_huge_png_is_refused_from_its_header_with_bounded_memory(tmp_path):

@@ -9,6 +9,7 @@ import typer
 from dusty_cli.cli.options import command, json_option
 from dusty_cli.cli.output import console
 from dusty_cli.errors import UsageError
+from dusty_cli.reading.outputs import Output, check_outputs
 
 
 def point(text: str) -> tuple[float, float]:
@@ -37,9 +38,12 @@ def import_command(
         ),
     ],
     out: Annotated[
-        Path | None,
+        str | None,
         typer.Option(
-            "--out", metavar="APARTMENT.yaml", show_default=False, help="Write the apartment here (default: print it)."
+            "--out",
+            metavar="APARTMENT.yaml",
+            show_default=False,
+            help="Write the apartment here (default, or '-': print it).",
         ),
     ] = None,
     dust: Annotated[
@@ -88,6 +92,9 @@ def import_command(
     if rooms and cells is not None:
         raise UsageError("give either --rooms or --cells SIZE, not both")
     points = [point(text) for text in dust_at or ()]
+    if out == "-":  # the file is printed, as without --out
+        out = None
+    check_outputs([Output(out, "the apartment", "--out")] if out is not None else [], [(map_path, "map")])
     report = importmap.import_map(
         map_path,
         out=out,

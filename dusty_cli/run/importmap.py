@@ -44,8 +44,6 @@ def import_map(
 ) -> ImportReport:
     """Read the map at ``map_path``, make its plan and the apartment file (written to ``out``, else kept as text)."""
     _check_flags(dust, dust_at, cells, door_width, resolution)
-    if out is not None and Path(out).exists() and Path(out).resolve() == Path(map_path).resolve():
-        raise DustyError(f"{printable(str(out))}: is the map itself; choose another name for the apartment file")
     grid = read_map(map_path, resolution)
     if resolution is not None and grid.format != "image":
         raise UsageError(
