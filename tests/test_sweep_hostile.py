@@ -461,6 +461,43 @@ def test_a_scheduler_that_goes_away_mid_sweep_is_one_line_and_the_runs_stay(tmp_
     assert kept and all(sweeps.results.parse_line(line + b"\n") for line in kept)
 
 
+@linux_only
+def test_a_scheduler_process_killed_mid_sweep_is_one_line_from_the_command(tmp_path):
+    pytest.importorskip("distributed")
+    make_sweep(tmp_path, LONG)
+    bin_dir = Path(PYTHON).parent
+    if not (bin_dir / "dask").exists():
+        pytest.skip("the dask command is not installed beside this Python")
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL, "cwd": tmp_path, "env": env}
+    address_file = tmp_path / "scheduler.json"
+    scheduler = subprocess.Popen(
+        [bin_dir / "dask", "scheduler", "--port", "0", "--no-dashboard", "--scheduler-file", address_file], **quiet
+    )
+    worker = None
+    try:
+        _wait_for(lambda: address_file.exists() and address_file.stat().st_size > 0)
+        address = json.loads(address_file.read_text())["address"]
+        worker = subprocess.Popen(
+            [bin_dir / "dask", "worker", address, "--nworkers", "1", "--nthreads", "1", "--no-dashboard"], **quiet
+        )
+        process = dusty("sweep", "sweep.yaml", "--scheduler", address, cwd=tmp_path)
+        results = tmp_path / "sweep.results.jsonl"
+        _wait_for(lambda: results.exists() and results.read_bytes().count(b"\n") >= 1)
+        scheduler.kill()
+        code, _, err = finished(process, timeout=60)
+    finally:
+        for child in (scheduler, worker):
+            if child is not None and child.poll() is None:
+                child.kill()
+                child.wait(timeout=30)
+    assert code == 1
+    assert err.startswith("dusty: error: lost the Dask scheduler (") and err.count("\n") == 1, err
+    assert err.endswith("); the runs that finished are in the results file; run the sweep again to resume\n")
+    kept = results.read_bytes().splitlines()
+    assert kept and all(sweeps.results.parse_line(line + b"\n") for line in kept)
+
+
 # ----------------------------------------------------------------------------
 # apartments: globs and what is not a file
 

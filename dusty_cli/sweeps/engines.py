@@ -11,6 +11,7 @@ elsewhere, the pipe closing). The parent watches each process, so a killed one i
 
 from __future__ import annotations
 
+import logging
 import math
 import os
 import re
@@ -218,8 +219,16 @@ class DaskEngine:
             raise SweepError(
                 f"running a sweep on a Dask cluster needs the dask extra; install it with {DASK_EXTRA}"
             ) from None
-        self.client, self.owned = self._connect(scheduler)
-        self.workers = max(1, sum(self.client.nthreads().values()))
+        self.quieted: int | None = None
+        if isinstance(scheduler, str):  # dusty's own client: its errors are dusty's one line, not Dask's log
+            self.quieted = logging.root.manager.disable
+            logging.disable(logging.CRITICAL)
+        try:
+            self.client, self.owned = self._connect(scheduler)
+            self.workers = max(1, sum(self.client.nthreads().values()))
+        except BaseException:
+            self._speak()
+            raise
 
     def _connect(self, scheduler: Any) -> tuple[Any, bool]:
         from distributed import Client
@@ -245,8 +254,7 @@ class DaskEngine:
         except DustyError:
             raise
         except (OSError, TimeoutError, CancelledError, Cancelled) as error:  # the scheduler went away
-            reason = " ".join(str(error).split()) or type(error).__name__
-            raise SweepError(f"lost the Dask scheduler ({reason}); {RESUME}") from None
+            raise SweepError(f"lost the Dask scheduler ({lost_reason(error)}); {RESUME}") from None
         except Exception as error:
             if type(error).__name__ not in ("KilledWorker", "FutureCancelledError"):
                 raise
@@ -287,6 +295,22 @@ class DaskEngine:
                 self.client.close(timeout=CONNECT_SECONDS)
             except Exception:
                 pass
+        self._speak()
+
+    def _speak(self) -> None:
+        """Give the process its logging back as it was before this engine quieted Dask's."""
+        if self.quieted is not None:
+            logging.disable(self.quieted)
+            self.quieted = None
+
+
+def lost_reason(error: BaseException) -> str:
+    """Why the scheduler went away, in a few words: Dask's reason for a cancelled future (without its key
+    and advice), else the error's own text."""
+    reason = getattr(error, "reason", None)
+    if isinstance(reason, str) and reason:
+        return reason.replace("-", " ")
+    return " ".join(str(error).split()) or type(error).__name__
 
 
 def worker_signals() -> None:
