@@ -243,6 +243,11 @@ def test_a_policy_path_that_is_not_a_small_regular_file_is_refused_unread(tmp_pa
 @pytest.mark.parametrize(
     "change, message",
     [
+        (lambda d: d.update(quality={}), "'quality' must hold max_error, optimal_rooms, rooms"),
+        (
+            lambda d: (d["moves"]["target"].__setitem__(0, 0), d["q"].__setitem__(0, 99.0)),
+            "a room that is not dusty has a move back into itself (only a dusty room may stay)",
+        ),
         (lambda d: d["apartment"].update(source=12), "'apartment.source' must be text without NUL characters, or null"),
         (
             lambda d: d["apartment"].update(path="/tmp/a\0b"),
@@ -267,6 +272,8 @@ def test_a_policy_path_that_is_not_a_small_regular_file_is_refused_unread(tmp_pa
         ),
     ],
     ids=[
+        "quality-empty",
+        "best-move-into-itself",
         "source-a-number",
         "path-with-nul",
         "path-relative",
@@ -286,3 +293,38 @@ def test_policy_fields_of_the_wrong_type_are_refused(tmp_path, change, message):
     with pytest.raises(PolicyError) as caught:
         load_policy(path)
     assert str(caught.value) == f"{path}: damaged policy: {message}; retrain to replace it"
+
+
+def test_a_big_policy_of_tiny_values_is_refused_by_its_shape_in_bounded_memory(tmp_path):
+    """A file under the size limit with far more values than a policy of the largest apartment has is
+    refused before it is decoded: 200 MB of zeros once took ten times that to decode."""
+    import subprocess
+    import sys
+
+    from conftest import ROOT
+
+    data = trained_on(APARTMENTS / "five_rooms.yaml").to_json()
+    data["q"] = []
+    head = json.dumps(data).replace('"q": []', '"q": [0')
+    path = tmp_path / "big.json"
+    with path.open("w", encoding="ascii") as out:
+        out.write(head.split('"q": [0')[0] + '"q": [0')
+        block = ",0" * (1 << 20)
+        for _ in range(100):  # 100 M values, 200 MB
+            out.write(block)
+        out.write("]" + head.split('"q": [0')[1])
+    assert path.stat().st_size < MAX_POLICY_BYTES
+    cap = 1 << 30
+    code = (
+        f"import resource; resource.setrlimit(resource.RLIMIT_AS, ({cap}, {cap}))\n"
+        "import sys\nfrom dusty_cli.errors import PolicyError\nfrom dusty_cli.learning.policy_file import load_policy\n"
+        "try:\n    load_policy(sys.argv[1])\nexcept PolicyError as error:\n    print(error)\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    done = subprocess.run([sys.executable, "-c", code, str(path)], env=env, capture_output=True, timeout=120)
+    assert (done.returncode, done.stderr.decode()[-500:]) == (0, "")
+    values = head.count(",") + 100 * (1 << 20) + 1
+    assert done.stdout.decode() == (
+        f"{path}: not a dusty policy: it holds {values:,} values, more than a policy of the largest apartment "
+        "dusty reads can hold (15,001,000); retrain to replace it\n"
+    )

@@ -22,6 +22,7 @@ import numpy as np
 from dusty_cli import __version__
 from dusty_cli.errors import PolicyError, SettingsError
 from dusty_cli.learning.policy import FORMAT, READABLE_VERSIONS, Policy
+from dusty_cli.model.limits import MAX_DOORS, MAX_ROOMS
 from dusty_cli.model.settings import SETTING_NAMES, Settings, check_setting
 from dusty_cli.names import printable
 from dusty_cli.reading.files import (
@@ -39,6 +40,13 @@ from dusty_cli.reading.jsontext import json_text
 MAX_POLICY_BYTES = 256 * 1024 * 1024
 """Policy files larger than this (256 MiB) are refused before reading; the policy of the largest
 apartment dusty reads (1,000,000 rooms, 2,000,000 doors) stays well below it."""
+MAX_POLICY_VALUES = 7 * MAX_ROOMS + 4 * MAX_DOORS + 1_000
+"""The most values (numbers and names) a policy of the largest apartment holds: per room its name, a
+dusty mark, an ``indptr`` entry, a move to stay (target and value) and two coordinates; per door two
+moves, each a target and a value; and a few fields besides. A file with more is refused before it is
+decoded, so a small file of tiny values cannot take many times its size to read."""
+QUALITY_KEYS = frozenset({"max_error", "optimal_rooms", "rooms"})
+"""What a policy's ``quality`` holds at least (what ``dusty route`` says of the policy)."""
 
 
 class PolicyNotFound(PolicyError):
@@ -105,6 +113,12 @@ def load_policy(path: str | Path) -> Policy:
         raise PolicyError(f"{where}: cannot read the policy ({reason(error)}); check the path") from None
     except ValueError:
         raise PolicyError(f"{where}: the path holds a NUL character; check the path") from None
+    values = data.count(b",") + 1  # at least as many commas as values less one (a name may hold more)
+    if values > MAX_POLICY_VALUES:
+        raise PolicyError(
+            f"{where}: not a dusty policy: it holds {values:,} values, more than a policy of the largest "
+            f"apartment dusty reads can hold ({MAX_POLICY_VALUES:,}); retrain to replace it"
+        )
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError:
@@ -163,6 +177,9 @@ def _parse_policy(data: Any, where: str) -> Policy:
             raise bad(f"Q has {len(q)} values and {len(target)} targets, but the rooms' moves need {indptr[-1]}")
         if len(target) and (target.min() < 0 or target.max() >= n):
             raise bad("a move leads to a room that does not exist")
+        sources = np.repeat(np.arange(n), np.diff(indptr))
+        if not set(sources[target == sources].tolist()) <= {index[d] for d in dusty}:
+            raise bad("a room that is not dusty has a move back into itself (only a dusty room may stay)")
         if not np.all(np.isfinite(q)):
             raise bad("Q holds a value that is not a finite number")
         raw_settings = data["settings"]
@@ -190,6 +207,8 @@ def _parse_policy(data: Any, where: str) -> Policy:
             and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in quality.values())
         ):
             raise bad("'quality' must be a mapping of numbers")
+        if quality is not None and not QUALITY_KEYS <= quality.keys():
+            raise bad(f"'quality' must hold {', '.join(sorted(QUALITY_KEYS))}")
         positions = _positions(data.get("positions"), len(rooms), bad)
         if any(not isinstance(v, int) or isinstance(v, bool) or not 0 <= v < 2**63 for v in (steps, episodes)):
             raise bad("'steps' and 'episodes' must be whole numbers from 0 to below 2**63")
