@@ -461,6 +461,25 @@ def test_a_scheduler_that_goes_away_mid_sweep_is_one_line_and_the_runs_stay(tmp_
     assert kept and all(sweeps.results.parse_line(line + b"\n") for line in kept)
 
 
+def test_a_scheduler_that_is_not_there_is_one_line_and_a_prompt_exit(small):
+    pytest.importorskip("distributed")
+    import socket
+
+    with socket.socket() as taken:  # bound, never listening: every connection is refused
+        taken.bind(("127.0.0.1", 0))
+        address = f"tcp://127.0.0.1:{taken.getsockname()[1]}"
+        started = time.monotonic()
+        code, out, err = finished(dusty("sweep", "sweep.yaml", "--scheduler", address, cwd=small.parent), timeout=60)
+        seconds = time.monotonic() - started
+    assert (code, out) == (1, "")
+    assert err == (
+        f"dusty: error: cannot reach the Dask scheduler at {address} (Timed out trying to connect to {address} "
+        f"after {sweeps.engines.CONNECT_SECONDS} s); start one with 'dask scheduler' or check the address\n"
+    )
+    assert seconds < sweeps.engines.CONNECT_SECONDS + 20  # no wait for a client's teardown after the line
+    assert not small.with_name("sweep.results.jsonl").exists()
+
+
 @linux_only
 def test_a_scheduler_process_killed_mid_sweep_is_one_line_from_the_command(tmp_path):
     pytest.importorskip("distributed")
