@@ -10,7 +10,13 @@ from plans import rewards_from_matrix
 
 from dusty_cli.errors import PolicyError
 from dusty_cli.learning.policy import Policy
-from dusty_cli.learning.policy_file import MAX_POLICY_BYTES, PolicyNotFound, load_policy, save_policy
+from dusty_cli.learning.policy_file import (
+    MAX_POLICY_BYTES,
+    MAX_POLICY_VALUES,
+    PolicyNotFound,
+    load_policy,
+    save_policy,
+)
 from dusty_cli.learning.trainer import train
 from dusty_cli.model.apartment import MAX_FILE_BYTES, load_apartment, parse_apartment
 from dusty_cli.model.settings import Settings
@@ -326,5 +332,5 @@ def test_a_big_policy_of_tiny_values_is_refused_by_its_shape_in_bounded_memory(t
     values = head.count(",") + 100 * (1 << 20) + 1
     assert done.stdout.decode() == (
         f"{path}: not a dusty policy: it holds {values:,} values, more than a policy of the largest apartment "
-        "dusty reads can hold (15,001,000); retrain to replace it\n"
+        f"dusty reads can hold ({MAX_POLICY_VALUES:,}); retrain to replace it\n"
     )

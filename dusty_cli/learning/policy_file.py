@@ -24,6 +24,7 @@ from dusty_cli.errors import PolicyError, SettingsError
 from dusty_cli.learning.policy import FORMAT, READABLE_VERSIONS, Policy
 from dusty_cli.model.limits import MAX_DOORS, MAX_ROOMS
 from dusty_cli.model.settings import SETTING_NAMES, Settings, check_setting
+from dusty_cli.model.tour import MAX_TOUR_MOVES
 from dusty_cli.names import printable
 from dusty_cli.reading.files import (
     NotARegularFile,
@@ -40,11 +41,12 @@ from dusty_cli.reading.jsontext import json_text
 MAX_POLICY_BYTES = 256 * 1024 * 1024
 """Policy files larger than this (256 MiB) are refused before reading; the policy of the largest
 apartment dusty reads (1,000,000 rooms, 2,000,000 doors) stays well below it."""
-MAX_POLICY_VALUES = 7 * MAX_ROOMS + 4 * MAX_DOORS + 1_000
+MAX_POLICY_VALUES = 7 * MAX_ROOMS + 4 * MAX_DOORS + MAX_TOUR_MOVES + MAX_ROOMS + 1_000
 """The most values (numbers and names) a policy of the largest apartment holds: per room its name, a
 dusty mark, an ``indptr`` entry, a move to stay (target and value) and two coordinates; per door two
-moves, each a target and a value; and a few fields besides. A file with more is refused before it is
-decoded, so a small file of tiny values cannot take many times its size to read."""
+moves, each a target and a value; a ``clean: all`` tour's value per move of its states and shortest
+length per room; and a few fields besides. A file with more is refused before it is decoded, so a
+small file of tiny values cannot take many times its size to read."""
 QUALITY_KEYS = frozenset({"max_error", "optimal_rooms", "rooms"})
 """What a policy's ``quality`` holds at least (what ``dusty route`` says of the policy)."""
 
@@ -210,6 +212,7 @@ def _parse_policy(data: Any, where: str) -> Policy:
         if quality is not None and not QUALITY_KEYS <= quality.keys():
             raise bad(f"'quality' must hold {', '.join(sorted(QUALITY_KEYS))}")
         positions = _positions(data.get("positions"), len(rooms), bad)
+        tour = _tour(data.get("tour"), indptr, target, sorted(index[d] for d in dusty), bad)
         if any(not isinstance(v, int) or isinstance(v, bool) or not 0 <= v < 2**63 for v in (steps, episodes)):
             raise bad("'steps' and 'episodes' must be whole numbers from 0 to below 2**63")
         for array in (indptr, target, q):
@@ -230,6 +233,7 @@ def _parse_policy(data: Any, where: str) -> Policy:
             version=str(data.get("dusty_version", "?")),
             positions=positions,
             quality=MappingProxyType(quality) if quality is not None else None,
+            tour=tour,
         )
     except KeyError as error:
         raise bad(f"the key {error} is missing") from None
@@ -250,6 +254,38 @@ def _int_array(value: Any, bad: Callable[[str], PolicyError], what: str) -> np.n
     if not isinstance(value, list) or not all(isinstance(v, int) and not isinstance(v, bool) for v in value):
         raise bad(f"{what} must be a list of whole numbers")
     return np.asarray(value, dtype=np.int64)
+
+
+def _tour(
+    value: Any, indptr: np.ndarray, target: np.ndarray, dusty: list[int], bad: Callable[[str], PolicyError]
+) -> Any:
+    """A policy's optional 'tour' (``clean: all``): every state's values, rebuilt on the augmented graph of its moves."""
+    if value is None:
+        return None
+    from dusty_cli.learning.tours import NO_TOUR, TourValues
+    from dusty_cli.model.rewards import Rewards
+    from dusty_cli.model.tour import too_big, tour_of
+
+    if not isinstance(value, dict) or value.get("clean") != "all":
+        raise bad('\'tour\' must be a mapping with "clean": "all"')
+    n = len(indptr) - 1
+    if too_big(n, len(target), len(dusty)) is not None or np.any(target == np.repeat(np.arange(n), np.diff(indptr))):
+        raise bad("'tour' does not fit the policy's rooms and dusty rooms")
+    tour = tour_of(Rewards(indptr=indptr, target=target, reward=np.zeros(len(target))), dusty)
+    q = value["q"]
+    if not isinstance(q, list) or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in q):
+        raise bad("'tour.q' must be a list of numbers")
+    values = np.asarray(q, dtype=np.float64)
+    if len(values) != tour.rewards.n_moves or not np.all(np.isfinite(values)):
+        raise bad(f"'tour.q' must hold {tour.rewards.n_moves:,} finite numbers, one per move of the tour's states")
+    shortest = value.get("shortest")
+    if shortest is not None:
+        shortest = _int_array(shortest, bad, "'tour.shortest'")
+        if len(shortest) != n or np.any(shortest < NO_TOUR):
+            raise bad(f"'tour.shortest' must give one length per room ({n})")
+        shortest = tuple(int(v) for v in shortest)
+    values.setflags(write=False)
+    return TourValues(tour, values, shortest)
 
 
 def _positions(value: Any, n_rooms: int, bad: Callable[[str], PolicyError]) -> tuple[tuple[float, float], ...] | None:
