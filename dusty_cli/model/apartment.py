@@ -46,7 +46,8 @@ class Apartment:
 
     Rooms:    ``rooms`` in file order; that order is the order of every matrix.
     Doors:    ``doors`` as pairs of room indices; each door goes both ways.
-    Dust:     ``dusty`` room indices; entering one earns reward 1.
+    Dust:     ``dusty`` room indices, in room order (whatever order the file lists
+              them in); entering one earns reward 1.
     Stay:     with ``stay``, the robot may also stay in a dusty room (reward 1).
     Clean:    ``clean`` is ``first`` (an episode ends at the first dust) or ``all``
               (it ends once every dusty room is clean: ``tour`` is its augmented graph).
@@ -87,6 +88,10 @@ class Apartment:
         from dusty_cli.model.tour import compile_tour
 
         return compile_tour(self)
+
+    def __post_init__(self) -> None:
+        # one order of the dusty rooms everywhere (show, train, solve, policies): the rooms' own
+        object.__setattr__(self, "dusty", tuple(sorted(self.dusty)))
 
     @cached_property
     def rewards(self) -> Rewards:
@@ -137,7 +142,7 @@ class ByName:
 
     rooms: tuple[str, ...]
     dusty: tuple[str, ...]
-    """The dusty rooms, in the order the file lists them."""
+    """The dusty rooms, in room order."""
     doors: tuple[tuple[str, str], ...]
     """Each door as the pair of rooms it joins, as the file writes it."""
     positions: Mapping[str, tuple[float, float]] | None
