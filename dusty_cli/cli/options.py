@@ -113,7 +113,7 @@ def plain_metavars(typer_app: typer.Typer) -> None:
                 for info in (parameter.default, *extras):
                     if isinstance(info, OptionInfo):
                         # under Annotated, typer reads a first argument '--out' as the declaration
-                        decls = [*info.param_decls, *([info.default] if isinstance(info.default, str) else [])]
+                        decls = [*(info.param_decls or ()), *([info.default] if isinstance(info.default, str) else [])]
                         flags = [decl.split("/")[0] for decl in decls if decl.startswith("--")]
                         if flags and flags[0] in METAVARS:
                             info.metavar = METAVARS[flags[0]]
@@ -204,7 +204,7 @@ def with_settings(*names: str) -> Callable[[Callable[..., None]], Callable[..., 
             command(flags=flags, **kwargs)
 
         new_signature = signature.replace(parameters=[context, *kept, *added])
-        wrapper.__signature__ = new_signature  # type: ignore[attr-defined]
+        wrapper.__signature__ = new_signature  # type: ignore[attr-defined]  # inspect.signature reads it; typing declares no such attribute
         wrapper.__annotations__ = {p.name: p.annotation for p in new_signature.parameters.values()}
         return wrapper
 

@@ -99,6 +99,10 @@ class Tour:
                 shown[int(plain_indptr[room]) : int(plain_indptr[room + 1])] = q[lo:hi]
         return shown
 
+    def door_of(self, move: int, state: int, plain: Rewards) -> int:
+        """The apartment's own move (of ``plain``, its reward graph) that ``move``, a move of ``state``, makes."""
+        return int(plain.indptr[self.room_of(state)] + move - self.rewards.indptr[state])
+
     def walk(self, q: np.ndarray, start: int, limit: int | None = None) -> tuple[tuple[int, ...], str]:
         """The greedy states from ``start``'s start state: ``"clean"`` (everything cleaned), ``"loop"``
         (a state came back) or ``"no path"`` (a state without a move of positive value)."""
