@@ -62,6 +62,8 @@ def test_the_rollout_walks_the_whole_tour(opened):
     route = made.run.policy.route(0)
     assert status.inner_text().startswith(f"step {route.moves} of {route.moves}")
     assert status.get_attribute("data-room") == made.run.apartment.rooms[route.rooms[-1]]
+    page.click('#drawing g.room[data-room="hallway"]')
+    assert page.locator("#route-text").inner_text().startswith("greedy tour from hallway: hallway → ")
 
 
 def test_the_episode_player_moves_the_robot_room_by_room_and_names_the_dirty_rooms(opened):

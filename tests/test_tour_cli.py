@@ -106,6 +106,7 @@ def test_draw_tour_from_numbers_every_move_of_the_tour(runner, flat):
     result = invoke(runner, "draw", "flat.yaml", "--exact", "--tour-from", "Hallway", "--out", "-")
     svg = result.stdout
     assert "the tour from hallway (6 moves)" in svg
+    assert ">tour move</text>" in svg and ">best move</text>" not in svg
     steps = re.findall(r'<g class="step" data-from="([^"]+)" data-to="([^"]+)">.*?>([0-9, ]+)</text></g>', svg)
     numbered = sorted((int(n), a, b) for a, b, text in steps for n in text.split(", "))
     assert [n for n, _, _ in numbered] == list(range(1, 7))

@@ -21,6 +21,8 @@ if TYPE_CHECKING:
 
 LABEL_OFFSET = 11.0
 """How far a plan's step label sits to the right of its arrow (opposite arrows keep their labels apart)."""
+TOUR_KEY = "tour move"
+"""What the legend calls the arrow in a drawn tour (``best move`` elsewhere; as long, so the key keeps its places)."""
 GRID_PART = 0.4
 """Where along a grid arrow (from the tile's middle to its edge) its label sits: off the tile's texts."""
 
@@ -41,7 +43,8 @@ def tour_scene(apartment: Apartment, policy: Policy, values_from: str, route: To
         for move in scene.moves
         if (move.a, move.b) in taken
     )
-    return replace(scene, steps=steps)
+    texts = tuple(replace(text, text=TOUR_KEY) if text.text == "best move" else text for text in scene.texts)
+    return replace(scene, steps=steps, texts=texts)
 
 
 def _label(move: Move, text: str, size: float, kind: str) -> Step:

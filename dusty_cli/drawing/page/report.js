@@ -53,7 +53,8 @@
     var route = data.routes[i];
     var words = route.map(function (room) { return rooms[room]; }).join(" → ");
     var moves = route.length - 1;
-    return "greedy route from " + rooms[i] + ": " + words + " (" + moves + (moves === 1 ? " move" : " moves") + ", " + data.outcomes[i] + ")";
+    var tour = data.outcomes[i] === "clean" || data.outcomes[i] === "already clean";
+    return "greedy " + (tour ? "tour" : "route") + " from " + rooms[i] + ": " + words + " (" + moves + (moves === 1 ? " move" : " moves") + ", " + data.outcomes[i] + ")";
   }
 
   // ---------------------------------------------------------------- click: highlight its greedy route
