@@ -7,6 +7,7 @@ from pathlib import Path
 
 from dusty_cli.learning.policy import Policy, Route, summary_rooms
 from dusty_cli.learning.policy_file import load_policy
+from dusty_cli.learning.tours import TourRoute
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.names import room_index
 from dusty_cli.run.limits import ROUTES_ROOMS
@@ -18,7 +19,8 @@ class RouteReport:
     """Greedy routes read from a policy: from one room, or from every room (a few above ``ROUTES_ROOMS``)."""
 
     policy: Policy
-    routes: tuple[Route, ...]
+    routes: tuple[Route | TourRoute, ...]
+    """A tour's routes (``clean: all``) visit every dusty room."""
     one: bool
     """True when one start room was asked for."""
     stale: bool

@@ -7,8 +7,8 @@ from typing import TYPE_CHECKING
 
 from dusty_cli.learning.solver import Convergence
 from dusty_cli.model.tour import tour_states
-from dusty_cli.names import listing
-from dusty_cli.text.lines import number, plural
+from dusty_cli.names import listing, plural
+from dusty_cli.text.lines import number
 
 if TYPE_CHECKING:
     from dusty_cli.model.apartment import Apartment

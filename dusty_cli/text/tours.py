@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, Any
 
 from dusty_cli.learning.by_name import tour_by_name
 from dusty_cli.learning.tours import NO_TOUR, TourRoute
-from dusty_cli.text.lines import plural
+from dusty_cli.names import plural
 
 if TYPE_CHECKING:
     from dusty_cli.learning.policy import Policy
@@ -74,16 +74,15 @@ def state_values_json(policy: Policy) -> list[dict[str, Any]]:
     assert policy.tour is not None
     tour, rooms = policy.tour.tour, policy.rooms
     values = normalize(policy.tour.q)
-    indptr, target = tour.rewards.indptr, tour.rewards.target
     states: dict[tuple[int, tuple[int, ...]], dict[str, Any]] = {}
     for state in range(tour.n_states):
-        lo, hi = int(indptr[state]), int(indptr[state + 1])
+        exits = tour.rewards.exits(state)
         key = (tour.room_of(state), tour.dirty(state))
-        if hi == lo or key in states:  # a dusty start room is the state of that room just cleaned
+        if not exits or key in states:  # a dusty start room is the state of that room just cleaned
             continue
         states[key] = {
             "room": rooms[key[0]],
             "dirty": [rooms[room] for room in key[1]],
-            "q": {rooms[tour.room_of(int(target[i]))]: float(values[i]) for i in range(lo, hi)},
+            "q": {rooms[tour.room_of(into)]: float(values[i]) for i, into in exits},
         }
     return list(states.values())
