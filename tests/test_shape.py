@@ -1,5 +1,6 @@
 """The package keeps its shape: the stages import one way, no module reaches into another's private
-names, and no module grows past about 500 lines, no class past about 250 (docs/development.md)."""
+names, no module grows past about 500 lines, no class past about 250, and ruff finds nothing to lint
+or format (docs/development.md)."""
 
 import ast
 import os
@@ -15,16 +16,11 @@ PACKAGE = ROOT / "dusty_cli"
 MAX_LINES = 500
 MAX_CLASS_LINES = 250
 
-# Modules still over the limit, each being split by the engineer who owns it (issue 16). Remove an
-# entry when its module is split; nothing else belongs here.
-TOO_LONG = {}
-
-# Classes still over the limit, being split by the engineer who owns them (issue 16).
-LONG_CLASSES = {}
-
-# Modules that still reach into another module's private names, with the names; each is being
-# rewritten on the public names by the engineer who owns it (issue 16).
-PRIVATE_USERS = {}
+# Modules over the limit, classes over the limit and modules using another's private names, each
+# with the reason it must be so. Empty: every module and class fits and uses public names only.
+TOO_LONG: dict[str, str] = {}
+LONG_CLASSES: dict[str, str] = {}
+PRIVATE_USERS: dict[str, str] = {}
 
 
 def modules() -> list[Path]:
@@ -69,7 +65,7 @@ def private_uses(path: Path) -> list[str]:
                 continue
             for alias in node.names:
                 if private(alias.name) and source != here:
-                    found.append(f"line {node.lineno}: from {source} import {alias.name}")
+                    found.append(f"line {getattr(alias, 'lineno', node.lineno)}: from {source} import {alias.name}")
                 if is_module(f"{source}.{alias.name}"):
                     modules_named[alias.asname or alias.name] = f"{source}.{alias.name}"
         elif isinstance(node, ast.Import):
@@ -107,18 +103,40 @@ def dotted_name(node: ast.expr) -> str | None:
 
 def test_the_stages_import_one_way():
     pytest.importorskip("importlinter")
-    linter = shutil.which("lint-imports", path=os.pathsep.join([str(Path(sys.executable).parent), os.environ["PATH"]]))
-    if linter is None:
-        pytest.skip("lint-imports is not installed (pip install 'dusty[test]')")
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
-    result = subprocess.run([linter], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+    result = subprocess.run([tool("lint-imports")], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stdout + result.stderr
     assert "0 broken" in result.stdout
+
+
+def tool(name: str) -> str:
+    """The command ``name`` of this environment (or of PATH), or a skip naming the extra that installs it."""
+    found = shutil.which(name, path=os.pathsep.join([str(Path(sys.executable).parent), os.environ["PATH"]]))
+    if found is None:
+        pytest.skip(f"{name} is not installed (pip install 'dusty[test]')")
+    return found
+
+
+@pytest.mark.parametrize("check", [["check", "."], ["format", "--check", "."]], ids=["lint", "format"])
+def test_ruff_finds_nothing_to_change(check):
+    result = subprocess.run([tool("ruff"), *check, "--no-cache"], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stdout + result.stderr
 
 
 def test_no_module_uses_another_modules_private_names():
     found = {relative(path): uses for path in modules() if (uses := private_uses(path))}
     assert {path: uses for path, uses in found.items() if path not in PRIVATE_USERS} == {}
+
+
+def test_a_test_says_why_it_uses_a_private_name():
+    # Tests use the public names too; where one cannot, the line says why ('# private: ...').
+    unexplained = {}
+    for path in sorted((ROOT / "tests").glob("*.py")):
+        lines = path.read_text(encoding="utf-8").splitlines()
+        uses = [use for use in private_uses(path) if "# private:" not in lines[int(use.split(":")[0][5:]) - 1]]
+        if uses:
+            unexplained[relative(path)] = uses
+    assert unexplained == {}
 
 
 def test_no_module_is_over_500_lines():
@@ -135,6 +153,34 @@ def test_no_class_is_over_250_lines():
             if isinstance(node, ast.ClassDef) and (n := node.end_lineno - node.lineno + 1) > MAX_CLASS_LINES:
                 long[f"{relative(path)}:{node.name}"] = n
     assert {name: n for name, n in long.items() if name not in LONG_CLASSES} == {}
+
+
+def csr_reads(path: Path) -> list[str]:
+    """Each read of the reward graph's arrays: ``.indptr`` anywhere, ``rewards.target``/``.reward``, ``.source()``."""
+    found: list[tuple[int, str]] = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if not isinstance(node, ast.Attribute):
+            continue
+        owner = dotted_name(node.value) or ""
+        if node.attr == "indptr" or (node.attr in ("target", "reward", "source") and owner.split(".")[-1] == "rewards"):
+            found.append((node.lineno, f"line {node.lineno}: {owner}.{node.attr}"))
+    return [text for _, text in sorted(found)]
+
+
+def test_renderers_read_no_arrays_of_the_reward_graph():
+    # Renderers read reports and the reward graph's named views (Rewards.exits, Rewards.pairs).
+    renderers = [p for stage in ("drawing", "text") for p in sorted((PACKAGE / stage).rglob("*.py"))]
+    assert {relative(p): reads for p in renderers if (reads := csr_reads(p))} == {}
+
+
+def test_no_module_but_a_package_gives_names_through_getattr():
+    # A module-level __getattr__ is how a package exports lazily; anywhere else it hides an old name.
+    found = []
+    for path in modules():
+        for node in ast.parse(path.read_text(encoding="utf-8")).body:
+            if isinstance(node, ast.FunctionDef) and node.name == "__getattr__" and path.name != "__init__.py":
+                found.append(relative(path))
+    assert found == []
 
 
 # The checks themselves: each finds what it is for.
@@ -159,4 +205,17 @@ def test_the_private_name_check_finds_imports_and_attributes(tmp_path, monkeypat
         "line 5: apartment._mark",
         "line 5: ap._n",
         "line 5: rel._shown",
+    ]
+
+
+def test_the_reward_graph_check_finds_array_reads(tmp_path):
+    module = tmp_path / "renderer.py"
+    module.write_text(
+        "a = apartment.rewards.indptr[0]\nb = rewards.target\nc = self.rewards.source()\nd = step.target, rewards.exits(0)\n",
+        encoding="utf-8",
+    )
+    assert csr_reads(module) == [
+        "line 1: apartment.rewards.indptr",
+        "line 2: rewards.target",
+        "line 3: self.rewards.source",
     ]
