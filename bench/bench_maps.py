@@ -214,7 +214,7 @@ def _first(path: Path, cells: float | None = None) -> str:
 def cells_speed(repeats: int, quick: bool) -> list[str]:
     lines = [
         "Cells mode at 0.05 m: `dusty import --cells 0.05` (wall, peak RSS), the file, `dusty show` loading it, and "
-        "`dusty train --episodes 100 --no-save` on it.",
+        "`dusty train --episodes 2000 --no-save` on it (as the 10^5-room grid of the main table).",
         "",
         "| map | squares | doors | import s | import MiB | file MiB | show s | train s | train MiB |",
         "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
@@ -236,7 +236,7 @@ def cells_speed(repeats: int, quick: bool) -> list[str]:
             apartment = load_apartment(out)
             show, _ = measured([*dusty(), "show", str(out)], folder)
             train, train_rss = measured(
-                [*dusty(), "train", str(out), "--episodes", "100", "--no-save", "--json"], folder
+                [*dusty(), "train", str(out), "--episodes", "2000", "--no-save"], folder
             )
             lines.append(
                 f"| {name} | {len(apartment.rooms):,} | {len(apartment.doors):,} | {wall:.2f} | {rss:.0f} | "
