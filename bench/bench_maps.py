@@ -235,9 +235,7 @@ def cells_speed(repeats: int, quick: bool) -> list[str]:
 
             apartment = load_apartment(out)
             show, _ = measured([*dusty(), "show", str(out)], folder)
-            train, train_rss = measured(
-                [*dusty(), "train", str(out), "--episodes", "2000", "--no-save"], folder
-            )
+            train, train_rss = measured([*dusty(), "train", str(out), "--episodes", "2000", "--no-save"], folder)
             lines.append(
                 f"| {name} | {len(apartment.rooms):,} | {len(apartment.doors):,} | {wall:.2f} | {rss:.0f} | "
                 f"{out.stat().st_size / 2**20:.1f} | {show:.2f} | {train:.2f} | {train_rss:.0f} |"
