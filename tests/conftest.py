@@ -80,3 +80,11 @@ def grid_rewards(width: int, height: int, dusty: int):
 def neighbours(apartment, room: int) -> list[int]:
     """The rooms one door away from ``room``, in room order (read from the doors themselves)."""
     return sorted(b if a == room else a for a, b in apartment.doors if room in (a, b))
+
+
+def unwrapped(text: str) -> str:
+    """Text output with every line dusty wrapped to the width joined back into one (a continued line
+    starts with four spaces and goes on after a space)."""
+    import re
+
+    return re.sub(r"\n    (?=\S)", " ", text)

@@ -4,7 +4,7 @@ import json
 
 import numpy as np
 import pytest
-from conftest import copy_apartment
+from conftest import copy_apartment, unwrapped
 
 from dusty_cli.cli import app
 
@@ -72,8 +72,10 @@ def test_until_converged_stops_early_and_says_so(runner, workdir):
     text = runner.invoke(
         app, ["train", path, "--until-converged", "--episodes", "100000", "--tol", "0.001", "--check-every", "50"]
     ).stdout
-    assert "until converged (tol=0.001, check every 50)" in text.splitlines()[0]
-    assert "stopped early, the table changed by less than 0.001 over the last 50 episodes (cap 100000)" in text
+    assert "until converged (tol=0.001, check every 50)" in unwrapped(text).splitlines()[0]
+    assert "stopped early, the table changed by less than 0.001 over the last 50 episodes (cap 100000)" in unwrapped(
+        text
+    )
 
 
 def test_exploration_flags_show_in_the_settings_line_and_change_the_run(runner, workdir):
@@ -95,8 +97,10 @@ def test_exploration_flags_show_in_the_settings_line_and_change_the_run(runner, 
             "0.2",
         ],
     ).stdout
-    assert text.splitlines()[0].endswith(
-        "alpha=0.8→0.2 exponential gamma=0.95 episodes=1000 max_steps=100 seed=0 epsilon=0.9→0.1 linear"
+    assert (
+        unwrapped(text)
+        .splitlines()[0]
+        .endswith("alpha=0.8→0.2 exponential gamma=0.95 episodes=1000 max_steps=100 seed=0 epsilon=0.9→0.1 linear")
     )
     file = workdir / path
     file.write_text(file.read_text(encoding="utf-8") + "  epsilon: 0.5\n", encoding="utf-8")

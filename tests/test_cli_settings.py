@@ -3,6 +3,7 @@
 import json
 
 import pytest
+from conftest import unwrapped
 
 from dusty_cli.cli import app
 
@@ -62,7 +63,7 @@ def test_replacing_another_apartments_policy_says_which_one(runner, flat, workdi
     )
     assert runner.invoke(app, ["train", "other.yaml"]).exit_code == 0
     result = runner.invoke(app, ["train", flat, "--alpha", "0.95"])
-    assert result.stdout.splitlines()[-1] == (
+    assert unwrapped(result.stdout).splitlines()[-1] == (
         "Saved the policy to .dusty/policy.json (it replaced the policy of Other flat); "
         "'dusty route --from ROOM' reads it."
     )

@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 import pytest
+from conftest import unwrapped
 from rich.console import Console
 
 from dusty_cli import run
@@ -53,7 +54,7 @@ def test_compare_text_names_every_learner_in_one_table(workdir, wet):
     report = run.compare_learners(wet, FLAGS, ("q", "sarsa", "expected-sarsa", "double-q"), 2)
     console = Console(width=100, no_color=True, record=True)
     print_compare(console, report)
-    lines = console.export_text().splitlines()
+    lines = unwrapped(console.export_text()).splitlines()
     assert lines[0] == (
         "wet: 4 rooms, 4 doors, dust in d | alpha=0.8 gamma=0.95 episodes=400 max_steps=100 seed=0 epsilon=0.3 slip=0.2"
     )
@@ -116,7 +117,7 @@ def test_an_unknown_learner_flag_is_a_usage_error(runner, workdir, wet):
 def test_train_names_the_learner_and_the_slip_on_its_first_line(runner, workdir, wet):
     result = runner.invoke(app, ["train", wet, "--learner", "sarsa", "--episodes", "300", "--no-save"])
     assert result.exit_code == 0, result.output
-    lines = result.stdout.splitlines()
+    lines = unwrapped(result.stdout).splitlines()
     assert lines[0] == (
         "wet: 4 rooms, 4 doors, dust in d | alpha=0.8 gamma=0.95 episodes=300 max_steps=100 seed=0 "
         "epsilon=1 learner=sarsa slip=0.2"
@@ -127,14 +128,14 @@ def test_train_names_the_learner_and_the_slip_on_its_first_line(runner, workdir,
     ) in lines
     (workdir / "dry.yaml").write_text(WET.replace("slip: 0.2\n", ""), encoding="utf-8")
     plain = runner.invoke(app, ["train", "dry.yaml", "--episodes", "300", "--no-save"])
-    assert plain.stdout.splitlines()[0].endswith("seed=0 epsilon=1")
+    assert unwrapped(plain.stdout).splitlines()[0].endswith("seed=0 epsilon=1")
     assert "measured against" not in plain.stdout
 
 
 def test_a_per_room_slip_is_summed_up_on_the_first_line(runner, workdir):
     (workdir / "flat.yaml").write_text(WET.replace("slip: 0.2", "slip: {A: 0.3, c: 0.1}"), encoding="utf-8")
     result = runner.invoke(app, ["train", "flat.yaml", "--episodes", "50", "--no-save"])
-    assert result.stdout.splitlines()[0].endswith("epsilon=1 slip=up to 0.3 in 2 rooms")
+    assert unwrapped(result.stdout).splitlines()[0].endswith("epsilon=1 slip=up to 0.3 in 2 rooms")
 
 
 def test_solve_and_train_use_the_slippery_floor(runner, workdir, wet):
@@ -154,7 +155,9 @@ def test_solve_and_train_use_the_slippery_floor(runner, workdir, wet):
 
 def test_show_tells_the_slip(runner, workdir, wet):
     text = runner.invoke(app, ["show", wet])
-    assert text.stdout.splitlines()[0] == "wet (wet.yaml): 4 rooms, 4 doors, dust in d, stay: false, slip: 0.2"
+    assert (
+        unwrapped(text.stdout).splitlines()[0] == "wet (wet.yaml): 4 rooms, 4 doors, dust in d, stay: false, slip: 0.2"
+    )
     (workdir / "rooms.yaml").write_text(WET.replace("slip: 0.2", "slip: {B: 0.3}"), encoding="utf-8")
     data = json.loads(runner.invoke(app, ["show", "rooms.yaml", "--json"]).stdout)
     assert data["slip"] == {"b": 0.3}
@@ -164,7 +167,7 @@ def test_show_tells_the_slip(runner, workdir, wet):
 
 def test_on_a_slippery_floor_the_advice_recommends_a_decaying_alpha(runner, workdir, wet):
     result = runner.invoke(app, ["train", wet, "--episodes", "300", "--until-converged", "--no-save"])
-    lines = result.stdout.splitlines()
+    lines = unwrapped(result.stdout).splitlines()
     assert "Trained" in lines[1] and lines[1].endswith("reached the cap before the table settled (tol 0.0001).")
     advice = [line for line in lines if line.startswith("Advice: ")]
     assert advice == [
@@ -183,8 +186,8 @@ def test_compare_tables_fit_narrow_terminals_without_cutting_a_number(workdir, w
     console = Console(width=width, no_color=True, record=True)
     print_compare(console, report)
     text = console.export_text()
-    table_lines = text.split("Optimal runs:")[0].splitlines()[2:]  # past the settings lines (one line each)
-    assert max(len(line) for line in table_lines) <= width and "…" not in text
+    table_lines = text.split("Optimal runs:")[0].splitlines()
+    assert all(len(line) <= width or " " not in line.strip() for line in table_lines) and "…" not in text
     for runs in report.learners:  # every median is printed whole, somewhere
         assert f"{float(np.median(runs.max_error_q_star)):.4f}" in text
         assert f"{float(np.median(runs.mean_return)):.4f}" in text

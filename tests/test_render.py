@@ -3,7 +3,7 @@
 import io
 
 import pytest
-from conftest import APARTMENTS
+from conftest import APARTMENTS, unwrapped
 from rich.console import Console
 
 from dusty_cli import run
@@ -55,7 +55,9 @@ def test_a_narrow_console_gets_column_blocks_with_every_value_and_star(report, w
 
 def test_below_forty_columns_a_line_says_what_was_left_out(report):
     text = table_text(report, 20)
-    assert text.endswith("Normalized Q: 7 of 7 columns do not fit 20 columns; widen the terminal or use --json\n")
+    assert unwrapped(text).endswith(
+        "Normalized Q: 7 of 7 columns do not fit 20 columns; widen the terminal or use --json\n"
+    )
 
 
 def test_route_text_names_ties_in_room_order_and_counts_moves(report):
@@ -226,7 +228,7 @@ def test_above_thirty_rooms_train_prints_a_summary_with_routes_from_evenly_space
     report = run.train(apartment, {"episodes": 300})
     out = console(100)
     print_training(out, report)
-    lines = out.file.getvalue().splitlines()
+    lines = unwrapped(out.file.getvalue()).splitlines()
     assert lines[3] == (
         "36 rooms is more than 30: showing a summary instead of the table. 'dusty route --from ROOM' gives any "
         "room's route; --json gives every value."
@@ -244,6 +246,6 @@ def test_a_file_name_with_terminal_escapes_is_printed_escaped(workdir):
     odd.write_text("rooms: [a, b]\ndoors: [[a, b]]\ndusty: [b]\n", encoding="utf-8")
     out = console()
     print_apartment(out, run.show(str(odd)))
-    first = out.file.getvalue().splitlines()[0]
+    first = unwrapped(out.file.getvalue()).splitlines()[0]
     assert "\x1b" not in out.file.getvalue() and "\x07" not in out.file.getvalue()
     assert "flat\\x1b]0;pwned\\x07.yaml" in first

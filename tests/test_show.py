@@ -7,7 +7,7 @@ import json
 
 import numpy as np
 import pytest
-from conftest import APARTMENTS, copy_apartment
+from conftest import APARTMENTS, copy_apartment, unwrapped
 from rich.console import Console
 
 from dusty_cli.cli import app
@@ -98,7 +98,7 @@ def test_dusty_rooms_are_in_room_order_in_show_train_solve_json_and_the_api(runn
 
 def test_the_text_marks_dusty_rooms_and_labels_the_matrix():
     text = rendered(load_apartment(APARTMENTS / "seven_rooms.yaml"))
-    lines = text.splitlines()
+    lines = unwrapped(text).splitlines()
     assert lines[0] == (
         "Seven-room test apartment (" + str(APARTMENTS / "seven_rooms.yaml") + "): 7 rooms, 8 doors, "
         "dust in children's room, stay: false"
@@ -128,12 +128,12 @@ def test_a_narrow_console_splits_the_matrix_into_column_blocks_that_keep_every_c
     study_cells = [cell for block in blocks for cell in block[-1].split()[1:]]
     assert study_cells == ["-1", "-1", "-1", "-1", "0", "1", "-1"]  # every column, in order, once
     assert "Reward matrix R, columns 1–" in text
-    assert max(len(line) for line in text.splitlines()[1:]) <= 40 and "…" not in text
+    assert all(len(line) <= 40 or " " not in line.strip() for line in text.splitlines()) and "…" not in text
 
 
 def test_below_the_narrowest_width_a_line_says_what_was_left_out():
     text = rendered(load_apartment(APARTMENTS / "seven_rooms.yaml"), width=16)
-    assert "Reward matrix R: 7 of 7 columns do not fit 16 columns; widen the terminal or use --json" in text
+    assert "Reward matrix R: 7 of 7 columns do not fit 16 columns; widen the terminal or use --json" in unwrapped(text)
 
 
 def test_a_matrix_of_more_than_thirty_rooms_points_to_json():
@@ -141,7 +141,9 @@ def test_a_matrix_of_more_than_thirty_rooms_points_to_json():
     doors = "".join(f"  - [room {i}, room {i + 1}]\n" for i in range(39))
     apartment = parse_apartment(f"rooms: [{', '.join(rooms)}]\ndoors:\n{doors}dusty: [room 0]\n", source="long.yaml")
     text = rendered(apartment, width=80)
-    assert "  40 x 40 cells are more than a terminal shows; 'dusty show --json' gives R as a list of rows" in text
+    assert "  40 x 40 cells are more than a terminal shows; 'dusty show --json' gives R as a list of rows" in unwrapped(
+        text
+    )
     assert len(apartment_json(shown(apartment))["R"]) == 40
 
 

@@ -14,7 +14,7 @@ from rich.console import Console
 from rich.table import Table
 
 from dusty_cli.model.settings import Learner
-from dusty_cli.text.lines import Line, plural
+from dusty_cli.text.lines import plural, print_wrapped
 from dusty_cli.text.render import min_median_max
 from dusty_cli.text.summary import settings_text
 from dusty_cli.text.tables import column_blocks, print_matrix
@@ -96,13 +96,11 @@ def print_compare(console: Console, report: CompareReport) -> None:
     """The text output of ``dusty compare``."""
     settings = report.settings
     shared = replace(settings, learner=Learner.Q)  # every learner runs them; the table names the learners
-    console.print(Line(settings_text(report.apartment, shared, report.window)), soft_wrap=True)
-    console.print(
-        Line(
-            f"{plural(report.count, 'run')} per learner, the same streams for each: SeedSequence({settings.seed})"
-            f".spawn({report.count}); nothing saved."
-        ),
-        soft_wrap=True,
+    print_wrapped(console, settings_text(report.apartment, shared, report.window))
+    print_wrapped(
+        console,
+        f"{plural(report.count, 'run')} per learner, the same streams for each: SeedSequence({settings.seed})"
+        f".spawn({report.count}); nothing saved.",
     )
     console.print()
     for index, (tables, left_out) in enumerate(compare_tables(console, report)):
@@ -111,22 +109,18 @@ def print_compare(console: Console, report: CompareReport) -> None:
         print_matrix(console, tables, left_out)
     console.print()
     every = "every room that can reach dust" if report.cannot_reach else "every room"
-    console.print(
-        Line(
-            f"Optimal runs: the greedy route is optimal (against Q*) from {every}. Errors: the largest "
-            "difference of the final normalized table from the learner's own reference (own ref) and from Q*."
-        ),
-        soft_wrap=True,
+    print_wrapped(
+        console,
+        f"Optimal runs: the greedy route is optimal (against Q*) from {every}. Errors: the largest "
+        "difference of the final normalized table from the learner's own reference (own ref) and from Q*.",
     )
     for runs in report.learners:
         if runs.reference != "Q*":
-            console.print(Line(f"{runs.learner}'s own reference: {runs.reference}."), soft_wrap=True)
-    console.print(
-        Line(
-            "Episodes: episodes run (fewer than the cap when --until-converged stopped early). Return: the "
-            "discounted reward per training episode, gamma^(t-1) for dust found at move t, on average."
-        ),
-        soft_wrap=True,
+            print_wrapped(console, f"{runs.learner}'s own reference: {runs.reference}.")
+    print_wrapped(
+        console,
+        "Episodes: episodes run (fewer than the cap when --until-converged stopped early). Return: the "
+        "discounted reward per training episode, gamma^(t-1) for dust found at move t, on average.",
     )
 
 

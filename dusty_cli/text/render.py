@@ -24,7 +24,7 @@ from dusty_cli.learning.tours import TourRoute
 from dusty_cli.reading.jsontext import json_text
 from dusty_cli.run.limits import ROUTES_JSON_ROOMS
 from dusty_cli.text import tours
-from dusty_cli.text.lines import ARROW, BEST, NO_DOOR, Line, number, plural
+from dusty_cli.text.lines import ARROW, BEST, NO_DOOR, Line, number, plural, print_wrapped
 from dusty_cli.text.summary import (
     advice_text,
     apartment_facts,
@@ -120,15 +120,15 @@ def print_routes(
     """One line per route; with ``convergence``, each starts with ✓ or ✗ (· where no dust can be reached)."""
     if convergence is not None:
         title += tours.MARKS if policy.tour is not None else " (✓ first move optimal, ✗ not, per the exact solution)"
-    console.print(Line(title, style="bold"), soft_wrap=True)
+    print_wrapped(console, title, "bold")
     for route in routes:
-        console.print(Line("  " + _mark(convergence, route.rooms[0]) + route_text(policy, route)), soft_wrap=True)
+        print_wrapped(console, "  " + _mark(convergence, route.rooms[0]) + route_text(policy, route))
 
 
 def print_training(console: Console, report: TrainReport) -> None:
     """The text output of ``dusty train``."""
-    console.print(Line(settings_text(report.apartment, report.settings, report.window)), soft_wrap=True)
-    console.print(Line(trained_text(report)), soft_wrap=True)
+    print_wrapped(console, settings_text(report.apartment, report.settings, report.window))
+    print_wrapped(console, trained_text(report))
     console.print()
     convergence = report.convergence
     if report.exact is not None and not report.exact.converged:
@@ -141,39 +141,35 @@ def print_training(console: Console, report: TrainReport) -> None:
     _print_table_and_routes(console, report.apartment, report.policy, *titles, convergence)
     if report.exact is not None and not report.exact.converged:
         console.print()
-        console.print(
-            Line(
-                f"Convergence: not judged; the exact solution did not converge within {report.exact.iterations} "
-                "iterations (see 'dusty solve')",
-                style="bold",
-            ),
-            soft_wrap=True,
+        print_wrapped(
+            console,
+            f"Convergence: not judged; the exact solution did not converge within {report.exact.iterations} "
+            "iterations (see 'dusty solve')",
+            "bold",
         )
     elif report.convergence is not None:
         console.print()
-        console.print(
-            Line(f"Convergence: {verdict_text(report.convergence, report.policy.tour is not None)}", style="bold"),
-            soft_wrap=True,
+        print_wrapped(
+            console, f"Convergence: {verdict_text(report.convergence, report.policy.tour is not None)}", "bold"
         )
         if report.reference != "Q*":
-            console.print(
-                Line(
-                    f"The errors are measured against {report.reference}, the table {report.settings.learner} "
-                    "converges to; the routes are marked against Q*."
-                ),
-                soft_wrap=True,
+            print_wrapped(
+                console,
+                f"The errors are measured against {report.reference}, the table {report.settings.learner} "
+                "converges to; the routes are marked against Q*.",
             )
         if report.training.curve:
-            console.print(Line(curve_text(report.training.curve)), soft_wrap=True)
+            print_wrapped(console, curve_text(report.training.curve))
     if report.advice is not None:
-        console.print(Line(advice_text(report.advice)), soft_wrap=True)
+        print_wrapped(console, advice_text(report.advice))
     console.print()
     if report.saved_to is None:
-        console.print(Line("Nothing saved (--no-save)."), soft_wrap=True)
+        print_wrapped(console, "Nothing saved (--no-save).")
         return
     replaced = f" (it replaced the policy of {report.replaced})" if report.replaced else ""
-    console.print(
-        Line(f"Saved the policy to {report.saved_to}{replaced}; 'dusty route --from ROOM' reads it."), soft_wrap=True
+    print_wrapped(
+        console,
+        f"Saved the policy to {report.saved_to}{replaced}; 'dusty route --from ROOM' reads it.",
     )
 
 
@@ -187,7 +183,7 @@ def _print_table_and_routes(
 ) -> None:
     """The table, its legend and every route; above TABLE_ROOMS rooms a note and a few routes instead."""
     if policy.n_rooms > TABLE_ROOMS:
-        console.print(Line(summary_note(policy)), soft_wrap=True)
+        print_wrapped(console, summary_note(policy))
         console.print()
         print_map(console, policy)
         sample = summary_rooms(policy.n_rooms)
@@ -195,7 +191,7 @@ def _print_table_and_routes(
         print_routes(console, policy, [policy.route(room) for room in sample], title, convergence)
         return
     print_matrix(console, *q_tables(console, policy, table_title))
-    console.print(Line(legend(), style="dim"))
+    print_wrapped(console, legend(), "dim")
     console.print()
     print_map(console, policy)
     print_routes(console, policy, policy.routes(), routes_title, convergence)
@@ -210,7 +206,7 @@ def print_map(console: Console, policy: Policy) -> None:
         return
     console.print(Line("Map", style="bold"))
     for line in lines:
-        console.print(Line(line), soft_wrap=True)
+        console.print(Line(line), soft_wrap=True)  # a row of the map: never wrapped
     console.print()
 
 
@@ -223,7 +219,7 @@ def summary_note(policy: Policy) -> str:
 
 def print_solution(console: Console, report: SolveReport) -> None:
     """The text output of ``dusty solve``: the exact table and every optimal route."""
-    console.print(Line(f"{apartment_facts(report.apartment)} | gamma={number(report.settings.gamma)}"), soft_wrap=True)
+    print_wrapped(console, f"{apartment_facts(report.apartment)} | gamma={number(report.settings.gamma)}")
     solution = report.solution
     if solution.converged:
         status = f"Exact solution by value iteration: converged in {solution.iterations} iterations."
@@ -232,7 +228,7 @@ def print_solution(console: Console, report: SolveReport) -> None:
             f"Value iteration did NOT converge within {solution.iterations} iterations; "
             "the values below are its last sweep."
         )
-    console.print(Line(status), soft_wrap=True)
+    print_wrapped(console, status)
     console.print()
     _print_table_and_routes(
         console,
@@ -246,15 +242,15 @@ def print_solution(console: Console, report: SolveReport) -> None:
 def print_seeds(console: Console, report: SeedsReport) -> None:
     """The text output of ``dusty train --seeds N``: how the runs agree."""
     count = report.count
-    console.print(Line(settings_text(report.apartment, report.settings)), soft_wrap=True)
+    print_wrapped(console, settings_text(report.apartment, report.settings))
     low, middle, high = min_median_max(report.max_error)
-    console.print(
-        Line(f"{count} runs, streams from SeedSequence({report.settings.seed}).spawn({count}); nothing saved."),
-        soft_wrap=True,
+    print_wrapped(
+        console,
+        f"{count} runs, streams from SeedSequence({report.settings.seed}).spawn({count}); nothing saved.",
     )
     every = "every room that can reach dust" if report.cannot_reach else "every room"
-    console.print(Line(f"Optimal from {every} in {report.optimal_runs} of {count} runs.", style="bold"), soft_wrap=True)
-    console.print(Line(f"Largest error: min {low:.4f}, median {middle:.4f}, max {high:.4f}."), soft_wrap=True)
+    print_wrapped(console, f"Optimal from {every} in {report.optimal_runs} of {count} runs.", "bold")
+    print_wrapped(console, f"Largest error: min {low:.4f}, median {middle:.4f}, max {high:.4f}.")
 
 
 def min_median_max(values: np.ndarray) -> tuple[float, float, float]:
@@ -266,14 +262,14 @@ def print_route_report(console: Console, report: RouteReport) -> None:
     """The text output of ``dusty route``: one route, or every route under a heading naming the policy."""
     policy = report.policy
     if report.one:
-        console.print(Line(route_text(policy, report.routes[0])), soft_wrap=True)
+        print_wrapped(console, route_text(policy, report.routes[0]))
         return
     title = f"Greedy {'routes' if policy.tour is None else 'tours'} in {policy.apartment}"
     if len(report.routes) < policy.n_rooms:
         title += (
             f", from {len(report.routes)} of {policy.n_rooms} rooms (--from ROOM for one, --routes all for every room)"
         )
-    console.print(Line(policy_origin_text(report)), soft_wrap=True)
+    print_wrapped(console, policy_origin_text(report))
     console.print()
     print_map(console, policy)
     print_routes(console, policy, report.routes, title)

@@ -17,10 +17,10 @@ if TYPE_CHECKING:
     from dusty_cli.model.apartment import Apartment
     from dusty_cli.run import ShowReport
 from dusty_cli.run.limits import MAX_MATRIX_ROOMS
-from dusty_cli.text.lines import Line, number, plural
+from dusty_cli.text.lines import Line, number, plural, print_wrapped
 from dusty_cli.text.render import TABLE_ROOMS
 from dusty_cli.text.summary import slip_text
-from dusty_cli.text.tables import matrix_tables, print_matrix
+from dusty_cli.text.tables import fits_width, matrix_tables, print_matrix
 
 REWARD_TITLE = "Reward matrix R"
 
@@ -78,14 +78,23 @@ def _point(point: tuple[float, float]) -> str:
     return ", ".join(number(value) for value in point)
 
 
-def room_lines(report: ShowReport) -> list[str]:
+def room_lines(report: ShowReport, places: bool = False) -> list[str]:
+    """A line per room: its number, name, dust mark and doors; with ``places``, also its floor area and
+    position, as the table shows them (``  0 hallway (12.50 m² x=1 y=0): kitchen``)."""
     apartment = report.apartment
     dusty, width = set(apartment.dusty), len(str(len(apartment.rooms) - 1))
     lines = []
     for room, others in enumerate(report.doors):
         mark = (" [dusty, may stay]" if apartment.stay else " [dusty]") if room in dusty else ""
         doors = ", ".join(apartment.rooms[i] for i in others) if others else "no door"
-        lines.append(f"  {room:>{width}} {apartment.rooms[room]}{mark}: {doors}")
+        where = []
+        if places and report.areas is not None:
+            where.append(f"{report.areas[room]:.2f} m²")
+        if places and apartment.positions is not None:
+            x, y = apartment.positions[room]
+            where.append(f"x={number(x)} y={number(y)}")
+        place = f" ({' '.join(where)})" if where else ""
+        lines.append(f"  {room:>{width}} {apartment.rooms[room]}{mark}{place}: {doors}")
     return lines
 
 
@@ -109,38 +118,43 @@ def reward_legend(apartment: Apartment) -> str:
 def print_apartment(console: Console, report: ShowReport) -> None:
     """The text output of ``dusty show``."""
     apartment = report.apartment
-    console.print(Line(apartment_text(apartment)), soft_wrap=True)
+    print_wrapped(console, apartment_text(apartment))
     console.print()
     n = len(apartment.rooms)
-    if n <= MAX_MATRIX_ROOMS:
-        console.print(rooms_table(report))
+    table = rooms_table(report) if n <= MAX_MATRIX_ROOMS else None
+    if table is not None and fits_width(console, table):
+        console.print(table)
         if report.map_problem is not None:
-            console.print(Line(f"No areas: {report.map_problem}", style="yellow"), soft_wrap=True)
+            print_wrapped(console, f"No areas: {report.map_problem}", "yellow")
+    elif table is not None:  # too wide for the terminal: a line per room, wrapped at its commas, no name cut
+        shown = [word for word, there in (("m²", report.areas), ("x y", apartment.positions)) if there is not None]
+        extra = f" ({' '.join(shown)})" if shown else ""
+        print_wrapped(console, f"Rooms and doors (# room [dusty]{extra}: doors to)", "bold")
+        for line in room_lines(report, places=True):
+            print_wrapped(console, line)
     else:  # one plain line per room: a table of this size would take rich seconds to lay out
         console.print(Line("Rooms and doors (# room [dusty]: doors to)", style="bold"))
         console.print(Text("\n".join(printable(line) for line in room_lines(report))), soft_wrap=True)
     console.print()
     if n > TABLE_ROOMS:
         where = "'dusty show --json' gives R as a list of rows" if n <= MAX_MATRIX_ROOMS else "the doors above give it"
-        console.print(Line(REWARD_TITLE, style="bold"), soft_wrap=True)
-        console.print(Line(f"  {n} x {n} cells are more than a terminal shows; {where}"), soft_wrap=True)
+        print_wrapped(console, REWARD_TITLE, "bold")
+        print_wrapped(console, f"  {n} x {n} cells are more than a terminal shows; {where}")
     else:
         print_matrix(console, *reward_tables(console, report))
-        console.print(Line(reward_legend(apartment), style="dim"))
+        print_wrapped(console, reward_legend(apartment), "dim")
         if apartment.clean == "all":
-            console.print(
-                Line(
-                    "clean: all: entering a dirty dusty room cleans it; only the move that cleans the last one "
-                    "earns 1 (and ends the episode), every other door 0",
-                    style="dim",
-                ),
-                soft_wrap=True,
+            print_wrapped(
+                console,
+                "clean: all: entering a dirty dusty room cleans it; only the move that cleans the last one "
+                "earns 1 (and ends the episode), every other door 0",
+                "dim",
             )
     console.print()
     if apartment.warnings:
         console.print(Line("Warnings", style="bold"))
         for warning in apartment.warnings:
-            console.print(Line(f"  {warning}", style="yellow"), soft_wrap=True)
+            print_wrapped(console, f"  {warning}", "yellow")
     else:
         console.print(Line("No warnings: every room has a door and a way to dust."))
 

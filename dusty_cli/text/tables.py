@@ -16,7 +16,7 @@ from rich.text import Text
 
 if TYPE_CHECKING:
     pass
-from dusty_cli.text.lines import Line
+from dusty_cli.text.lines import print_wrapped
 
 NARROWEST = 40
 """Tables are split into column blocks down to this width; below it, a line says what was left out."""
@@ -121,8 +121,8 @@ def print_matrix(console: Console, tables: list[Table], left_out: str | None) ->
         if index:
             console.print()
         title, table.title = table.title, None
-        console.print(Line(str(title), style="bold"))
+        print_wrapped(console, str(title), "bold")
         console.print(table)
         table.title = title
     if left_out is not None:
-        console.print(Line(left_out), soft_wrap=True)
+        print_wrapped(console, left_out)

@@ -18,7 +18,7 @@ from rich.text import Text
 from dusty_cli.drawing.html import Words
 from dusty_cli.run.report import PageReport
 from dusty_cli.run.trace import TraceReport, TraceStep
-from dusty_cli.text.lines import Line, plural
+from dusty_cli.text.lines import Line, plural, print_wrapped
 from dusty_cli.text.render import TABLE_ROOMS, settings_text, verdict_text
 from dusty_cli.text.tables import matrix_tables, print_matrix
 
@@ -168,7 +168,7 @@ def print_trace(console: Console, report: TraceReport) -> None:
     """The trace for people: the settings, each move as a line group, then the table it ends with."""
     writer = Writer(report)
     s = report.settings
-    console.print(Line(settings_text(report.apartment, s)), soft_wrap=True)
+    print_wrapped(console, settings_text(report.apartment, s))
     if report.walk:
         walk = " → ".join(report.apartment.rooms[r] for r in report.walk)
         what = f"{plural(s.episodes, 'replay')} of the walk {walk}"
@@ -218,7 +218,7 @@ def print_raw_table(console: Console, report: TraceReport) -> None:
         title = f"Q of the start states (every dusty room dirty) after {plural(episodes, 'episode')}, raw values"
         q = report.tour.start_values(q, rewards.indptr)
     if len(rooms) > TABLE_ROOMS:
-        console.print(Line(f"{title}: {len(rooms)} rooms, too many to print; use --json"), soft_wrap=True)
+        print_wrapped(console, f"{title}: {len(rooms)} rooms, too many to print; use --json")
         return
     rows: list[dict[int, float]] = [{} for _ in rooms]
     for move, (a, b) in enumerate(zip(rewards.source().tolist(), rewards.target.tolist())):
