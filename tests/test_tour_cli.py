@@ -6,6 +6,7 @@ import json
 import re
 
 import pytest
+from conftest import unwrapped
 
 import dusty_cli
 from dusty_cli.cli import app
@@ -160,7 +161,7 @@ def test_compare_judges_tours(runner, flat):
 
 def test_show_says_the_rule_and_its_states(runner, flat):
     text = invoke(runner, "show", "flat.yaml").stdout
-    assert "clean: all (40 states: rooms x 2^3 dirty sets)" in text.splitlines()[0]
+    assert "clean: all (40 states: rooms x 2^3 dirty sets)" in unwrapped(text).splitlines()[0]
     data = json.loads(invoke(runner, "show", "flat.yaml", "--json").stdout)
     assert data["clean"] == "all" and data["states"] == 40
     assert "clean" not in json.loads(invoke(runner, "show", "plain.yaml", "--json").stdout)
