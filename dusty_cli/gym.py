@@ -31,7 +31,7 @@ from dusty_cli.learning.solver import slip_per_room
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.settings import DEFAULTS
 from dusty_cli.model.tour import task_of, with_clean
-from dusty_cli.names import listing, room_index
+from dusty_cli.names import listing, plural, room_index
 
 ENV_ID = "dusty/Apartment-v0"
 
@@ -299,7 +299,7 @@ def _text(env: ApartmentEnv) -> str:
     rooms, state = env.rooms, env._room
     room = state % len(rooms)
     where = f"{rooms[room]} (dusty)" if env._dusty[room] else rooms[room]
-    moves = f"{env._steps} move{'s' * (env._steps != 1)}"
+    moves = plural(env._steps, "move")
     lines = [f"{env.apartment.name}: the robot is in the {where}, after {moves}"]
     if env._last is not None:
         before, reward = env._last

@@ -21,6 +21,7 @@ import numpy as np
 
 from dusty_cli.drawing.chart import curve_svg
 from dusty_cli.drawing.svg import scene_svg
+from dusty_cli.model.rewards import Rewards
 from dusty_cli.run.report import FULL_ROOMS, PageReport
 from dusty_cli.run.scene import Scene
 
@@ -51,7 +52,7 @@ def asset(name: str) -> str:
 
 def page(report: PageReport, words: Words) -> str:
     """The whole page as text."""
-    apartment = report.run.apartment
+    apartment = report.trained.apartment
     title = f"dusty report: {apartment.name}"
     parts = [
         "<!DOCTYPE html>",
@@ -99,7 +100,7 @@ def page(report: PageReport, words: Words) -> str:
 
 
 def header(report: PageReport, words: Words) -> str:
-    run = report.run
+    run = report.trained
     apartment = run.apartment
     saved = f"saved to <code>{escape(run.saved_to)}</code>" if run.saved_to else "not saved (--no-save)"
     verdict = "good" if words.good else "bad"
@@ -185,7 +186,7 @@ def episodes_section(report: PageReport) -> str:
 
 def player_table(report: PageReport) -> str:
     """The raw table the episode player fills in: every cell has its move's number in ``data-move``."""
-    apartment = report.run.apartment
+    apartment = report.trained.apartment
     rewards = apartment.rewards
     names = apartment.rooms
     if len(names) <= PLAYER_MATRIX_ROOMS:
@@ -193,8 +194,8 @@ def player_table(report: PageReport) -> str:
     rows = []
     for room, name in enumerate(names):
         cells = "".join(
-            f'<td class="row">→ {escape(names[int(rewards.target[m])])}</td><td data-move="{m}">0.0000</td>'
-            for m in range(int(rewards.indptr[room]), int(rewards.indptr[room + 1]))
+            f'<td class="row">→ {escape(names[other])}</td><td data-move="{m}">0.0000</td>'
+            for m, other in rewards.exits(room)
         )
         rows.append(
             f'<tr data-room="{escape(name)}" data-sparse="1" hidden><th class="row">{escape(name)}</th>{cells}</tr>'
@@ -202,12 +203,12 @@ def player_table(report: PageReport) -> str:
     return "<table>" + "".join(rows) + "</table>"
 
 
-def matrix(names: Sequence[str], rewards: Any, cell: Any, best: Any = None) -> str:
+def matrix(names: Sequence[str], rewards: Rewards, cell: Any, best: Any = None) -> str:
     """A room x room table in column blocks of ``BLOCK_COLUMNS``; ``cell(move)`` gives (text, attributes)."""
     n = len(names)
-    slot = {}
-    for move, (a, b) in enumerate(zip(rewards.source().tolist(), rewards.target.tolist(), strict=True)):
-        slot[a, b] = move
+    slot: dict[tuple[int, int], int] = {}
+    for index, pair in enumerate(rewards.pairs()):
+        slot[pair] = index
     blocks = (
         [(0, n)] if n <= BLOCK_COLUMNS + 2 else [(s, min(n, s + BLOCK_COLUMNS)) for s in range(0, n, BLOCK_COLUMNS)]
     )
@@ -246,11 +247,11 @@ def curve_section(report: PageReport, words: Words) -> str:
 
 
 def exact_section(report: PageReport) -> str:
-    run = report.run
+    run = report.trained
     convergence = run.convergence
     assert convergence is not None
     names = run.apartment.rooms
-    learned, exact = report.run.policy, report.exact
+    learned, exact = report.trained.policy, report.exact
     rows = []
     for room, name in enumerate(names):
         if room in set(run.apartment.dusty):
@@ -281,29 +282,27 @@ START_NOTE = "The start states' values (every dusty room dirty), over the larges
 
 
 def table_section(report: PageReport) -> str:
-    apartment = report.run.apartment
+    apartment = report.trained.apartment
     rewards = apartment.rewards
-    norm = report.run.policy.normalized()
+    norm = report.trained.policy.normalized()
     names = apartment.rooms
-    starred = set()
+    starred: set[int] = set()
     for room in range(len(names)):
-        lo = int(rewards.indptr[room])
-        for other in report.run.policy.best_moves(room):
-            starred.add(lo + rewards.target[rewards.moves(room)].tolist().index(other))
+        slot_into = {other: m for m, other in reversed(rewards.exits(room))}  # the first move into each room
+        starred.update(slot_into[other] for other in report.trained.policy.best_moves(room))
     if len(names) <= MATRIX_ROOMS:
         body = matrix(names, rewards, lambda move: (f"{norm[move]:.4f}", ""), lambda move: move in starred)
     else:
         rows = []
         for room, name in enumerate(names):
             cells = ", ".join(
-                f"{escape(names[int(rewards.target[m])])} {norm[m]:.4f}{'*' if m in starred else ''}"
-                for m in range(int(rewards.indptr[room]), int(rewards.indptr[room + 1]))
+                f"{escape(names[other])} {norm[m]:.4f}{'*' if m in starred else ''}" for m, other in rewards.exits(room)
             )
             rows.append(f'<tr><th class="row">{escape(name)}</th><td class="row">{cells}</td></tr>')
         body = f"<table>{''.join(rows)}</table>"
     return (
         '<section id="q-table"><h2>Normalized Q-table</h2>'
-        f'<p class="note">{"" if report.run.policy.tour is None else START_NOTE}'
+        f'<p class="note">{"" if report.trained.policy.tour is None else START_NOTE}'
         "Q / max Q; bold (or *): a best move from that room; · no door.</p>"
         f'<div class="scroll">{body}</div></section>'
     )
@@ -315,7 +314,7 @@ def page_json(report: PageReport, words: Words) -> str:
 
 
 def page_data(report: PageReport, words: Words) -> dict[str, Any]:
-    apartment = report.run.apartment
+    apartment = report.trained.apartment
     rewards = apartment.rewards
     dusty = set(apartment.dusty)
     if not report.full:
@@ -326,10 +325,11 @@ def page_data(report: PageReport, words: Words) -> dict[str, Any]:
     reaching = [r for r in range(rewards.n_rooms) if routes[r].outcome in ("dust", "clean")]
     start = max(reaching, key=lambda r: (routes[r].moves, -r)) if reaching else 0
     trace = report.trace
+    pairs = rewards.pairs()
     data.update(
-        source=rewards.source().tolist(),
-        target=rewards.target.tolist(),
-        norm=_rounded(report.run.policy.normalized()),
+        source=[a for a, _ in pairs],
+        target=[b for _, b in pairs],
+        norm=_rounded(report.trained.policy.normalized()),
         exact=_rounded(report.exact.normalized()),
         centers=[robot_spot(r, report.scene.kind) for r in report.scene.rooms] if report.scene else None,
         routes=[list(route.rooms) for route in routes],
@@ -356,12 +356,11 @@ def player_steps(report: PageReport) -> list[tuple[int, int, float]]:
     tour = trace.tour
     if tour is None:
         return [(s.move, s.taken, s.value) for s in trace.steps]
-    plain, states = report.run.apartment.rewards.indptr, tour.rewards.indptr
+    plain = report.trained.apartment.rewards
     shown: dict[int, float] = {}
     steps = []
     for s in trace.steps:
-        room = tour.room_of(s.room)
-        move, taken = (int(plain[room] + m - states[s.room]) for m in (s.move, s.taken))
+        move, taken = (tour.door_of(m, s.room, plain) for m in (s.move, s.taken))
         if s.room < tour.n_rooms:
             shown[move] = s.value
         steps.append((move, taken, shown.get(move, 0.0)))

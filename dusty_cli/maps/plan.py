@@ -204,6 +204,7 @@ def _cells_plan(grid: MapGrid, reachable: np.ndarray, dropped: int, size: float,
     labels[ys, xs] = index[cell] + 1
     touching = contacts(labels)
     # the largest part of the squares' door graph
+    # scipy ships no type hints
     from scipy.sparse import coo_matrix  # type: ignore[import-untyped]
     from scipy.sparse.csgraph import connected_components  # type: ignore[import-untyped]
 

@@ -11,13 +11,14 @@ elsewhere, the pipe closing). The parent watches each process, so a killed one i
 
 from __future__ import annotations
 
+import logging
 import math
 import os
 import re
 import signal
 import socket
 import time
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Generator, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -42,12 +43,14 @@ Task = tuple[str, str, Mapping[str, Any], int]
 """One run for a worker: its key, its apartment's digest, its combination (flags) and its seed index."""
 Outcome = tuple[str, dict[str, Any], float, str]
 """What a worker hands back per run: its key, its outcome, the seconds it took, and the worker (host:pid)."""
+Outcomes = Generator[list[Outcome], None, None]
+"""An engine's outcomes, batch by batch: a generator, so that closing it stops the engine's work."""
 
 
 class Engine(Protocol):
     workers: int
 
-    def map(self, payload: Payload, batches: Iterator[list[Task]], seeds: int, kernel: str) -> Iterator[list[Outcome]]:
+    def map(self, payload: Payload, batches: Iterator[list[Task]], seeds: int, kernel: str) -> Outcomes:
         """The outcomes of each batch, in the order batches finish."""
         ...
 
@@ -218,8 +221,16 @@ class DaskEngine:
             raise SweepError(
                 f"running a sweep on a Dask cluster needs the dask extra; install it with {DASK_EXTRA}"
             ) from None
-        self.client, self.owned = self._connect(scheduler)
-        self.workers = max(1, sum(self.client.nthreads().values()))
+        self.quieted: int | None = None
+        if isinstance(scheduler, str):  # dusty's own client: its errors are dusty's one line, not Dask's log
+            self.quieted = logging.root.manager.disable
+            logging.disable(logging.CRITICAL)
+        try:
+            self.client, self.owned = self._connect(scheduler)
+            self.workers = max(1, sum(self.client.nthreads().values()))
+        except BaseException:
+            self._speak()
+            raise
 
     def _connect(self, scheduler: Any) -> tuple[Any, bool]:
         from distributed import Client
@@ -228,7 +239,9 @@ class DaskEngine:
             return scheduler, False
         check_address(scheduler)
         try:
-            return Client(scheduler, timeout=f"{CONNECT_SECONDS}s", set_as_default=False), True
+            # distributed gives no type hints for Client and as_completed (below)
+            client = Client(scheduler, timeout=f"{CONNECT_SECONDS}s", set_as_default=False)  # type: ignore[no-untyped-call]
+            return client, True
         except (OSError, TimeoutError, ValueError, TypeError) as error:
             reason = " ".join(str(error).split()) or type(error).__name__
             raise SweepError(
@@ -236,7 +249,7 @@ class DaskEngine:
                 "'dask scheduler' or check the address"
             ) from None
 
-    def map(self, payload: Payload, batches: Iterator[list[Task]], seeds: int, kernel: str) -> Iterator[list[Outcome]]:
+    def map(self, payload: Payload, batches: Iterator[list[Task]], seeds: int, kernel: str) -> Outcomes:
         from asyncio import CancelledError as Cancelled
         from concurrent.futures import CancelledError
 
@@ -245,8 +258,7 @@ class DaskEngine:
         except DustyError:
             raise
         except (OSError, TimeoutError, CancelledError, Cancelled) as error:  # the scheduler went away
-            reason = " ".join(str(error).split()) or type(error).__name__
-            raise SweepError(f"lost the Dask scheduler ({reason}); {RESUME}") from None
+            raise SweepError(f"lost the Dask scheduler ({lost_reason(error)}); {RESUME}") from None
         except Exception as error:
             if type(error).__name__ not in ("KilledWorker", "FutureCancelledError"):
                 raise
@@ -261,12 +273,12 @@ class DaskEngine:
         pending: list[Any] = []
         try:
             shared = client.scatter(payload, broadcast=True, hash=False)
-            queue = as_completed(loop=client.loop)  # this client's loop: it need not be the default client
+            queue = as_completed(loop=client.loop)  # type: ignore[no-untyped-call]  # this client's loop, not the default client's
             for batch in batches:
                 future = client.submit(run_batch, shared, batch, seeds, kernel, pure=False)
                 pending.append(future)
-                queue.add(future)
-                if queue.count() >= 2 * threads:
+                queue.add(future)  # type: ignore[no-untyped-call]
+                if queue.count() >= 2 * threads:  # type: ignore[no-untyped-call]
                     finished = next(queue)
                     pending.remove(finished)
                     yield finished.result()
@@ -287,6 +299,22 @@ class DaskEngine:
                 self.client.close(timeout=CONNECT_SECONDS)
             except Exception:
                 pass
+        self._speak()
+
+    def _speak(self) -> None:
+        """Give the process its logging back as it was before this engine quieted Dask's."""
+        if self.quieted is not None:
+            logging.disable(self.quieted)
+            self.quieted = None
+
+
+def lost_reason(error: BaseException) -> str:
+    """Why the scheduler went away, in a few words: Dask's reason for a cancelled future (without its key
+    and advice), else the error's own text."""
+    reason = getattr(error, "reason", None)
+    if isinstance(reason, str) and reason:
+        return reason.replace("-", " ")
+    return " ".join(str(error).split()) or type(error).__name__
 
 
 def worker_signals() -> None:

@@ -1,4 +1,4 @@
-"""The small pieces of every text output: a safe line, plurals, numbers, warnings, table marks."""
+"""The small pieces of every text output: a safe line, numbers, warnings, table marks (plurals: ``names.plural``)."""
 
 from __future__ import annotations
 
@@ -66,11 +66,6 @@ def print_wrapped(console: Console, text: str, style: str = "", indent: str = IN
 NO_DOOR = "·"
 BEST = "*"
 ARROW = " → "
-
-
-def plural(count: int, noun: str) -> str:
-    """'1 door', '2 doors'."""
-    return f"{count} {noun}{'' if count == 1 else 's'}"
 
 
 def number(value: float) -> str:

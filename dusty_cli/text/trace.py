@@ -16,10 +16,12 @@ from rich.console import Console
 from rich.text import Text
 
 from dusty_cli.drawing.html import Words
+from dusty_cli.names import plural
 from dusty_cli.run.report import PageReport
 from dusty_cli.run.trace import TraceReport, TraceStep
-from dusty_cli.text.lines import Line, plural, print_wrapped
-from dusty_cli.text.render import TABLE_ROOMS, settings_text, verdict_text
+from dusty_cli.text.lines import Line, print_wrapped
+from dusty_cli.text.render import TABLE_ROOMS
+from dusty_cli.text.summary import settings_text, verdict_text
 from dusty_cli.text.tables import matrix_tables, print_matrix
 
 MAX_LISTED = 4
@@ -44,11 +46,13 @@ class Writer:
         self.rooms = report.apartment.rooms
         self.tour = report.tour
         rewards = report.apartment.rewards if report.tour is None else report.tour.rewards
+        pairs = rewards.pairs()
         self.n = len(self.rooms)
-        self.target = [t % self.n for t in rewards.target.tolist()]
+        self.source = [a for a, _ in pairs]
+        self.into = [b for _, b in pairs]
+        """The state each move leads to."""
+        self.target = [b % self.n for b in self.into]
         """The room each move goes into (with ``clean: all``, the room of the state it leads to)."""
-        self.into = rewards.target.tolist()
-        self.source = rewards.source().tolist()
         self.learner = report.settings.learner
 
     def state(self, state: int) -> str:
@@ -212,16 +216,14 @@ def print_raw_table(console: Console, report: TraceReport) -> None:
     rooms = report.apartment.rooms
     episodes = report.settings.episodes
     title = f"Q after {plural(episodes, 'episode')}, raw values (train --episodes {episodes}'s table)"
-    rewards = report.apartment.rewards
-    q = report.q
+    q = report.table
     if report.tour is not None:
         title = f"Q of the start states (every dusty room dirty) after {plural(episodes, 'episode')}, raw values"
-        q = report.tour.start_values(q, rewards.indptr)
     if len(rooms) > TABLE_ROOMS:
         print_wrapped(console, f"{title}: {len(rooms)} rooms, too many to print; use --json")
         return
     rows: list[dict[int, float]] = [{} for _ in rooms]
-    for move, (a, b) in enumerate(zip(rewards.source().tolist(), rewards.target.tolist())):
+    for move, (a, b) in enumerate(report.apartment.rewards.pairs()):
         rows[a][b] = float(q[move])
 
     def cell(row: int, column: int) -> Text:
@@ -276,7 +278,7 @@ def trace_json(report: TraceReport) -> list[dict[str, Any]]:
 
 def page_words(report: PageReport) -> Words:
     """What ``dusty report``'s page says in words: the same as the terminal's train and trace."""
-    run = report.run
+    run = report.trained
     convergence = run.convergence
     assert convergence is not None
     verdict = verdict_text(convergence, tours=run.apartment.clean == "all")
