@@ -19,7 +19,7 @@ from dusty_cli.drawing.html import Words
 from dusty_cli.names import plural
 from dusty_cli.run.report import PageReport
 from dusty_cli.run.trace import TraceReport, TraceStep
-from dusty_cli.text.lines import Line
+from dusty_cli.text.lines import Line, print_wrapped
 from dusty_cli.text.render import TABLE_ROOMS
 from dusty_cli.text.summary import settings_text, verdict_text
 from dusty_cli.text.tables import matrix_tables, print_matrix
@@ -172,7 +172,7 @@ def print_trace(console: Console, report: TraceReport) -> None:
     """The trace for people: the settings, each move as a line group, then the table it ends with."""
     writer = Writer(report)
     s = report.settings
-    console.print(Line(settings_text(report.apartment, s)), soft_wrap=True)
+    print_wrapped(console, settings_text(report.apartment, s))
     if report.walk:
         walk = " → ".join(report.apartment.rooms[r] for r in report.walk)
         what = f"{plural(s.episodes, 'replay')} of the walk {walk}"
@@ -220,7 +220,7 @@ def print_raw_table(console: Console, report: TraceReport) -> None:
     if report.tour is not None:
         title = f"Q of the start states (every dusty room dirty) after {plural(episodes, 'episode')}, raw values"
     if len(rooms) > TABLE_ROOMS:
-        console.print(Line(f"{title}: {len(rooms)} rooms, too many to print; use --json"), soft_wrap=True)
+        print_wrapped(console, f"{title}: {len(rooms)} rooms, too many to print; use --json")
         return
     rows: list[dict[int, float]] = [{} for _ in rooms]
     for move, (a, b) in enumerate(report.apartment.rewards.pairs()):
