@@ -6,6 +6,7 @@ import json
 import re
 
 import pytest
+from conftest import unwrapped
 
 import dusty_cli
 from dusty_cli.cli import app
@@ -106,6 +107,7 @@ def test_draw_tour_from_numbers_every_move_of_the_tour(runner, flat):
     result = invoke(runner, "draw", "flat.yaml", "--exact", "--tour-from", "Hallway", "--out", "-")
     svg = result.stdout
     assert "the tour from hallway (6 moves)" in svg
+    assert ">tour move</text>" in svg and ">best move</text>" not in svg
     steps = re.findall(r'<g class="step" data-from="([^"]+)" data-to="([^"]+)">.*?>([0-9, ]+)</text></g>', svg)
     numbered = sorted((int(n), a, b) for a, b, text in steps for n in text.split(", "))
     assert [n for n, _, _ in numbered] == list(range(1, 7))
@@ -160,7 +162,7 @@ def test_compare_judges_tours(runner, flat):
 
 def test_show_says_the_rule_and_its_states(runner, flat):
     text = invoke(runner, "show", "flat.yaml").stdout
-    assert "clean: all (40 states: rooms x 2^3 dirty sets)" in text.splitlines()[0]
+    assert "clean: all (40 states: rooms x 2^3 dirty sets)" in unwrapped(text).splitlines()[0]
     data = json.loads(invoke(runner, "show", "flat.yaml", "--json").stdout)
     assert data["clean"] == "all" and data["states"] == 40
     assert "clean" not in json.loads(invoke(runner, "show", "plain.yaml", "--json").stdout)
