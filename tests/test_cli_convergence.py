@@ -78,6 +78,20 @@ def test_until_converged_stops_early_and_says_so(runner, workdir):
     )
 
 
+@pytest.mark.parametrize("extra", [["--seeds", "2"], ["--check-every", "50"]])
+def test_seeds_and_report_headers_name_the_check_window(runner, workdir, extra):
+    # train --seeds and report's page said "check every None": the header names the window used.
+    path = copy_apartment(workdir, "seven_rooms")
+    window = "50" if "--check-every" in extra else "100"
+    text = runner.invoke(app, ["train", path, "--until-converged", "--no-save", *extra]).stdout
+    assert f"until converged (tol=0.0001, check every {window})" in unwrapped(text).splitlines()[0]
+    page = workdir / "run.html"
+    result = runner.invoke(app, ["report", path, "--until-converged", "--no-save", "--out", str(page), *extra])
+    assert result.exit_code == 0, result.output
+    html = page.read_text(encoding="utf-8")
+    assert f"check every {window})" in html and "check every None" not in html
+
+
 def test_exploration_flags_show_in_the_settings_line_and_change_the_run(runner, workdir):
     path = copy_apartment(workdir, "seven_rooms")
     text = runner.invoke(

@@ -218,6 +218,8 @@ class SeedsReport:
     cannot_reach: int
     curves: tuple[tuple[tuple[int, float], ...], ...] | None
     """Each run's learning curve, when ``keep_curves`` asked for them."""
+    window: int
+    """Episodes per check window (early stopping, learning curve), the same for every run."""
 
     @property
     def count(self) -> int:
@@ -285,4 +287,5 @@ def train_seeds(
         judged.reaching_rooms,
         judged.cannot_reach,
         tuple(curves) if keep_curves else None,
+        check_window(settings, task.rewards.n_rooms),
     )

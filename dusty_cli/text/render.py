@@ -243,7 +243,7 @@ def print_solution(console: Console, report: SolveReport) -> None:
 def print_seeds(console: Console, report: SeedsReport) -> None:
     """The text output of ``dusty train --seeds N``: how the runs agree."""
     count = report.count
-    print_wrapped(console, settings_text(report.apartment, report.settings))
+    print_wrapped(console, settings_text(report.apartment, report.settings, report.window))
     low, middle, high = min_median_max(report.max_error)
     print_wrapped(
         console,

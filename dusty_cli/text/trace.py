@@ -293,4 +293,4 @@ def page_words(report: PageReport) -> Words:
             for lines in (writer.lines(step) for step in report.trace.steps)
         )
     curve = f"{run.apartment.name}: largest error vs {run.reference}"
-    return Words(settings_text(run.apartment, run.settings), verdict, convergence.all_optimal, steps, curve)
+    return Words(settings_text(run.apartment, run.settings, run.window), verdict, convergence.all_optimal, steps, curve)
