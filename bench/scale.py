@@ -238,7 +238,7 @@ def mdptoolbox_mdp(rewards: Any) -> tuple[list[Any], Any]:
     return transitions, reward
 
 
-def versus_mdptoolbox(sizes: tuple[int, ...] = (10_000, 40_000), budget: float = 400.0) -> list[str]:
+def versus_mdptoolbox(sizes: tuple[int, ...] = (10_000, 40_000)) -> list[str]:
     """dusty's exact value iteration against mdptoolbox-hiive's ValueIteration, end to end from the reward graph."""
     try:
         from hiive.mdptoolbox.mdp import ValueIteration
@@ -264,18 +264,9 @@ def versus_mdptoolbox(sizes: tuple[int, ...] = (10_000, 40_000), budget: float =
         "machine and gigabytes at 40,000. *largest difference* is over the rooms' values, V(s) = max_a Q(s, a).",
         "",
         "| rooms | dusty s | mdptoolbox s (build / constructor / run) | dusty faster | largest difference |",
-    ]
-    theirs = 0.0
-    out += [
         "| ---: | ---: | ---: | ---: | ---: |",
     ]
-    for number, size in enumerate(sizes):
-        if number and theirs * (size / sizes[number - 1]) ** 2 > budget:  # its constructor grows as rooms squared
-            out.append(
-                f"| {size:,} | not run: mdptoolbox took {theirs:.0f} s at {sizes[number - 1]:,} rooms, its constructor "
-                f"grows as the rooms squared (about {theirs * (size / sizes[number - 1]) ** 2:.0f} s here) | | | |"
-            )
-            continue
+    for size in sizes:
         width, height = grid_shape(size)
         rewards = grid_rewards(width, height, generated_dusty(width, height))
         start = time.perf_counter()
