@@ -73,7 +73,7 @@ def test_every_command_module_is_registered_in_the_order_of_the_help(runner):
 
     from dusty_cli import cli
 
-    plumbing = {"__init__", "process", "options", "output"}
+    plumbing = {"__init__", "process", "options", "output", "completion"}
     modules = {p.stem for p in Path(cli.__file__).parent.glob("*.py")} - plumbing
     assert sorted(cli.COMMANDS) == sorted(modules)
     section = runner.invoke(app, ["--help"]).stdout.split("Commands:\n")[1].split("\n\n")[0]
@@ -131,3 +131,70 @@ def test_bash_completion_escapes_rooms_with_spaces_and_apostrophes_so_the_shell_
     assert tab("route", "--from", "chi") == ["children\\'s\\ room", "read back: [children's room] (1 word)"]
     assert tab("show", "my") == ["my\\ flats/", "read back: [my flats/] (1 word)"]
     assert tab("show", "Ann") == ["Ann\\'s\\ flat.yaml", "read back: [Ann's flat.yaml] (1 word)"]
+
+
+ZSH_TAB = r"""
+# Type "$2<TAB>" in an interactive zsh whose fpath holds the completion function _dusty (folder $1), then print
+# the line zsh made and the last word of it as zsh reads it back.
+zmodload zsh/zpty
+zpty -b tab zsh -f -i
+zpty -w tab "PS1=''; fpath=(${(q)1} \$fpath); autoload -Uz compinit; compinit -u -D"
+zpty -w tab 'show-line() {
+  local -a read=("${(@Q)${(z)BUFFER}}")
+  zle -I; print -r -- "${:-LI}NE<$BUFFER> ${:-LA}ST<${read[-1]}> (${#read} words)${:-EN}D"; zle send-break
+}; zle -N show-line; bindkey "^X" show-line'
+zpty -w -n tab "$2"$'\t\C-x'
+local out
+zpty -r -m tab out '*LINE<*END*' || exit 1
+print -r -- "LINE<${${out##*LINE<}%%END*}"
+zpty -d tab
+"""
+
+
+@pytest.mark.skipif(shutil.which("zsh") is None, reason="needs zsh")
+def test_zsh_completion_quotes_rooms_with_spaces_and_apostrophes_so_the_shell_reads_them_back(runner, workdir):
+    path = copy_apartment(workdir, "seven_rooms")
+    assert runner.invoke(app, ["train", path, "--episodes", "50"]).exit_code == 0
+    (workdir / "my flats").mkdir()
+    shutil.copy(workdir / path, workdir / "Ann's flat.yaml")
+    bin_dir = workdir / "bin"
+    bin_dir.mkdir()
+    (bin_dir / "dusty").write_text(f'#!/bin/sh\nexec {sys.executable} -m dusty_cli "$@"\n', encoding="utf-8")
+    (bin_dir / "dusty").chmod(0o755)
+    home = workdir / "home"
+    home.mkdir()
+    env = {**os.environ, "PATH": f"{bin_dir}:{os.environ['PATH']}", "PYTHONPATH": str(ROOT), "HOME": str(home)}
+    env.pop("_DUSTY_COMPLETE", None)
+    # what --show-completion and --install-completion give for zsh is dusty's script, the one zsh asks to source
+    source = subprocess.run(["dusty"], env={**env, "_DUSTY_COMPLETE": "source_zsh"}, capture_output=True, text=True)
+    assert source.returncode == 0 and "compadd" in source.stdout, source.stderr
+    no_detection = {**env, "_TYPER_COMPLETE_TEST_DISABLE_SHELL_DETECTION": "1"}
+    shown = subprocess.run(["dusty", "--show-completion", "zsh"], env=no_detection, capture_output=True, text=True)
+    assert (shown.returncode, shown.stdout) == (0, source.stdout), shown.stderr
+    installed = subprocess.run(
+        ["dusty", "--install-completion", "zsh"], env=no_detection, capture_output=True, text=True
+    )
+    assert installed.returncode == 0 and "zsh completion installed in" in installed.stdout, installed.stderr
+    assert (home / ".zfunc" / "_dusty").read_text(encoding="utf-8") == source.stdout
+    assert "fpath+=~/.zfunc" in (home / ".zshrc").read_text(encoding="utf-8")
+
+    def tab(line):
+        done = subprocess.run(
+            ["zsh", "-f", "-c", ZSH_TAB, "tab", str(home / ".zfunc"), line],
+            env={**env, "TERM": "dumb"},
+            capture_output=True,
+            text=True,
+            cwd=workdir,
+            timeout=60,
+        )
+        assert done.returncode == 0, done.stdout + done.stderr
+        return done.stdout.strip()
+
+    assert tab(f"dusty route {path} --from chil") == (
+        f"LINE<dusty route {path} --from children\\'s\\ room > LAST<children's room> (5 words)"
+    )
+    assert tab("dusty route --from livi") == "LINE<dusty route --from living\\ room > LAST<living room> (4 words)"
+    assert tab("dusty show my") == "LINE<dusty show my\\ flats/> LAST<my flats/> (3 words)"
+    assert tab("dusty show Ann") == "LINE<dusty show Ann\\'s\\ flat.yaml > LAST<Ann's flat.yaml> (3 words)"
+    assert tab("dusty tra") == "LINE<dusty tra> LAST<tra> (2 words)"  # train and trace: zsh lists them
+    assert tab("dusty route --js") == "LINE<dusty route --json > LAST<--json> (3 words)"

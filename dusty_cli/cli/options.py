@@ -233,8 +233,7 @@ COMPLETE_ENV = "_DUSTY_COMPLETE"
 def as_typed(values: list[str]) -> list[str]:
     """Completions as the shell must insert them. Bash inserts a completion as it is, so a name with a
     space or an apostrophe is escaped (``children\\'s\\ room``) to stay one word; zsh quotes what it
-    inserts itself, so its completions stay as they are (typer's zsh script loses an apostrophe, which
-    no value can avoid)."""
+    inserts itself (dusty's zsh script, ``dusty_cli.cli.completion``, hands it the values as they are)."""
     if os.environ.get(COMPLETE_ENV) != "complete_bash":
         return values
     return [re.sub(r"([^\w./:@%+=,~-])", r"\\\1", value) for value in values]

@@ -80,8 +80,11 @@ class DustyGroup(TyperGroup):
     def run_command(
         self, args: Sequence[str] | None, prog_name: str | None, complete_var: str | None, **extra: Any
     ) -> NoReturn:
+        from dusty_cli.cli.completion import use_dusty_zsh_completion
+
         check_streams()
         Debug.on = debug_from_environment()
+        use_dusty_zsh_completion(self)
         try:
             code = super().main(
                 args=args, prog_name=prog_name or "dusty", complete_var=complete_var, standalone_mode=False, **extra
