@@ -163,7 +163,7 @@ CASES = [
         "settings-unknown",
         "apartments: [flats/a.yaml]\nsettings:\n  alfa: 0.5\n",
         "rejects",
-        "sweep.yaml:3:3: unknown key 'alfa' in 'settings'; did you mean 'alpha'? (the keys are 'alpha', 'gamma', 'episodes', 'max_steps', 'seed', 'epsilon', 'epsilon_decay', 'epsilon_min', 'alpha_decay', 'alpha_min', 'until_converged', 'tol', 'check_every', 'learner')",
+        "sweep.yaml:3:3: unknown key 'alfa' in 'settings'; did you mean 'alpha'? (the keys are 'alpha', 'gamma', 'episodes', 'max_steps', 'seed', 'epsilon', 'epsilon_decay', 'epsilon_min', 'alpha_decay', 'alpha_min', 'until_converged', 'tol', 'check_every', 'learner', 'clean')",
     ),
     (
         "settings-range",
@@ -206,6 +206,32 @@ CASES = [
         "apartments: [flats/a.yaml]\nsettings:\n  alpha: [[0.5]]\n",
         "rejects",
         "sweep.yaml:3:11: in 'settings': a value of alpha must be a number in (0, 1], not a list",
+    ),
+    (
+        "clean-unknown",
+        "apartments: [flats/a.yaml]\nsettings:\n  clean: some\n",
+        "rejects",
+        "sweep.yaml:3:10: in 'settings': clean must be first or all, not 'some'",
+    ),
+    (
+        "clean-item",
+        "apartments: [flats/a.yaml]\nsettings:\n  clean: [first, 1]\n",
+        "rejects",
+        "sweep.yaml:3:18: in 'settings': clean must be first or all, not '1'",
+    ),
+    (
+        "clean-dup",
+        "apartments: [flats/a.yaml]\nsettings:\n  clean: [all, first,\n          all]\n",
+        "rejects",
+        "sweep.yaml:4:11: in 'settings': clean lists all twice (first on line 3); list each value once",
+    ),
+    (
+        "clean-too-many-dusty",
+        "apartments: [{generate: grid, width: 4, height: 4, dusty: 13}]\nsettings:\n  clean: [first, all]\n",
+        "beyond",
+        "sweep.yaml:3:10: in 'settings': clean all does not work on sweep.yaml:1:14 (dusty generate grid 4 4 --seed 0 "
+        "--dusty 13): 'clean: all' takes at most 12 dusty rooms and this apartment has 13 (131,072 states, 393,216 "
+        "moves); mark fewer rooms dusty or use 'clean: first'",
     ),
     (
         "settings-decay",
@@ -376,7 +402,8 @@ def test_the_schema_knows_every_setting_and_generator():
     from dusty_cli.model.settings import SETTING_NAMES
 
     schema = VALIDATOR.schema
-    assert list(schema["properties"]["settings"]["properties"]) == list(SETTING_NAMES)
+    assert list(schema["properties"]["settings"]["properties"]) == [*SETTING_NAMES, "clean"]
+    assert list(schema["properties"]["settings"]["properties"]) == list(sweeps.SWEPT_NAMES)
     kinds = [
         item["properties"]["generate"]["const"] for item in schema["properties"]["apartments"]["items"]["oneOf"][1:]
     ]

@@ -6,7 +6,16 @@ from typing import Annotated
 
 import typer
 
-from dusty_cli.cli.options import JsonOpt, KernelOpt, check_plot, command, plot_option, write_chart
+from dusty_cli.cli.options import (
+    CleanOpt,
+    JsonOpt,
+    KernelOpt,
+    check_plot,
+    clean_rule,
+    command,
+    plot_option,
+    write_chart,
+)
 from dusty_cli.cli.output import console, print_json
 from dusty_cli.cli.process import Interrupted
 from dusty_cli.errors import UsageError
@@ -54,6 +63,7 @@ def sweep_command(
         bool, typer.Option("--check", help="Only check the sweep file and its apartments; run nothing.")
     ] = False,
     plot: PlotOpt = None,
+    clean: CleanOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
     """Train every apartment x settings combination x seed of a sweep file, on every core or a Dask cluster.
@@ -75,7 +85,7 @@ def sweep_command(
 
     err = console(stderr=True)
     if check:
-        checked = sweeps.sweep(sweep_file, out=out, check=True)
+        checked = sweeps.sweep(sweep_file, out=out, check=True, clean=clean_rule(clean))
         for place in checked.plan.apartments:
             if place.warned is not None:
                 print_warnings(err, place.warned)
@@ -89,7 +99,14 @@ def sweep_command(
     try:
         with progress_bar(err, wanted(as_json, err.is_terminal, os.environ), label="sweep") as progress:
             report = sweeps.sweep(
-                sweep_file, out=out, jobs=jobs, scheduler=scheduler, kernel=kernel, progress=progress, plot=plot
+                sweep_file,
+                out=out,
+                jobs=jobs,
+                scheduler=scheduler,
+                kernel=kernel,
+                progress=progress,
+                plot=plot,
+                clean=clean_rule(clean),
             )
     except KeyboardInterrupt:
         raise Interrupted(sweeps.resume_message("interrupted")) from None
@@ -117,5 +134,6 @@ def register(app: typer.Typer) -> None:
         "dusty sweep sweeps/calibrate.yaml --jobs 2 --json",
         "dusty sweep sweeps/calibrate.yaml --check",
         "dusty sweep sweeps/calibrate.yaml --plot summary.svg",
+        "dusty sweep sweeps/calibrate.yaml --clean all",
         "dusty sweep sweeps/calibrate.yaml --scheduler tcp://scheduler:8786",
     )(sweep_command)

@@ -13,7 +13,8 @@ of seeds. Each run is one call of ``run.sweep_run``; run i of a combination uses
 
 The results file holds one line per run and nothing else, so it is reproducible
 byte for byte. A run's key is a hash of its apartment's digest, its resolved
-settings and its seed index: a rerun skips the keys already in the file.
+settings (and its rule, when ``--clean`` or the file's ``clean`` makes it another
+than the apartment file's own) and its seed index: a rerun skips the keys already in the file.
 
 Nothing here prints.
 """
@@ -36,9 +37,18 @@ from dusty_cli.sweeps.engines import (
     outcome_of,
     run_batch,
 )
-from dusty_cli.sweeps.file import GENERATOR_COMMON, GENERATORS, MAX_SEEDS, MAX_SWEEP_BYTES, load_sweep, parse_sweep
+from dusty_cli.sweeps.file import (
+    GENERATOR_COMMON,
+    GENERATORS,
+    MAX_SEEDS,
+    MAX_SWEEP_BYTES,
+    SWEPT_NAMES,
+    load_sweep,
+    parse_sweep,
+)
 from dusty_cli.sweeps.local import LocalEngine
 from dusty_cli.sweeps.plan import (
+    CLEAN,
     KEY_LENGTH,
     MAX_COMBINATIONS,
     MAX_RUNS,
@@ -63,6 +73,7 @@ from dusty_cli.sweeps.work import (
 
 __all__ = [
     "BATCH_SECONDS",
+    "CLEAN",
     "DASK_EXTRA",
     "GENERATORS",
     "GENERATOR_COMMON",
@@ -76,6 +87,7 @@ __all__ = [
     "MAX_SWEEP_BYTES",
     "RESUME",
     "SCHEDULER_ENV",
+    "SWEPT_NAMES",
     "BatchSizes",
     "CombinationSummary",
     "DaskEngine",

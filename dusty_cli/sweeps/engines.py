@@ -24,8 +24,9 @@ from typing import Any, Protocol
 
 from dusty_cli.errors import DustyError, UsageError
 from dusty_cli.model.apartment import Apartment, parse_apartment
+from dusty_cli.model.tour import with_clean
 from dusty_cli.reading.files import TERMINATING
-from dusty_cli.sweeps.plan import Recipe, SweepError, canonical
+from dusty_cli.sweeps.plan import Recipe, SweepError, canonical, split_clean
 
 BATCH_SECONDS = 0.1
 """A batch of runs should take about this long: long enough that handing it out costs little, short
@@ -40,7 +41,8 @@ CONNECT_SECONDS = 5
 """How long dusty tries to reach a Dask scheduler."""
 
 Task = tuple[str, str, Mapping[str, Any], int]
-"""One run for a worker: its key, its apartment's digest, its combination (flags) and its seed index."""
+"""One run for a worker: its key, its apartment's digest, its combination (flags, and ``clean`` when the
+rule is swept) and its seed index."""
 Outcome = tuple[str, dict[str, Any], float, str]
 """What a worker hands back per run: its key, its outcome, the seconds it took, and the worker (host:pid)."""
 Outcomes = Generator[list[Outcome], None, None]
@@ -79,8 +81,9 @@ def run_batch(payload: Payload, batch: Sequence[Task], seeds: int, kernel: str) 
 
     worker = f"{socket.gethostname()}:{os.getpid()}"
     outcomes = []
-    for key, digest, flags, seed_index in batch:
+    for key, digest, combo, seed_index in batch:
         started = time.perf_counter()
+        rule, flags = split_clean(combo)
         apartment = _parsed.get(digest)
         if apartment is None:
             data, source = payload.apartments[digest]
@@ -88,15 +91,16 @@ def run_batch(payload: Payload, batch: Sequence[Task], seeds: int, kernel: str) 
             apartment = _parsed[digest] = parse_apartment(text, source=source)
             if len(_parsed) > _PARSED_KEPT:
                 _parsed.pop(next(iter(_parsed)))
-        settings = run.settings_for(apartment, flags)
-        # what the runs are judged against depends on the apartment and the settings, not on the seed
-        judge = (digest, canonical({**settings.as_dict(), "seed": None}))
+        ruled = with_clean(apartment, rule)
+        settings = run.settings_for(ruled, flags)
+        # what the runs are judged against depends on the apartment, its rule and the settings, not on the seed
+        judge = (digest, canonical({**settings.as_dict(), "seed": None, "clean": ruled.clean}))
         judged_by = _judges.get(judge)
         if judged_by is None:
-            judged_by = _judges[judge] = run.references(apartment, settings)
+            judged_by = _judges[judge] = run.references(ruled, settings)
             if len(_judges) > _JUDGES_KEPT:
                 _judges.pop(next(iter(_judges)))
-        result = run.sweep_run(apartment, flags, seed_index, seeds, kernel=kernel, judged_by=judged_by)
+        result = run.sweep_run(ruled, flags, seed_index, seeds, kernel=kernel, judged_by=judged_by)
         outcomes.append((key, outcome_of(result), time.perf_counter() - started, worker))
     return outcomes
 

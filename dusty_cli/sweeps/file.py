@@ -14,13 +14,15 @@ from typing import Any
 
 import yaml
 
-from dusty_cli.errors import SettingsError
+from dusty_cli.errors import SettingsError, UsageError
 from dusty_cli.model.settings import SETTING_NAMES, check_setting, describe
+from dusty_cli.model.tour import CLEAN_RULES, too_big, with_clean
 from dusty_cli.names import printable
 from dusty_cli.reading import yamlread
 from dusty_cli.reading.files import TooBig, read_bounded, reason
 from dusty_cli.reading.yamlread import Pair
 from dusty_cli.sweeps.plan import (
+    CLEAN,
     MAX_COMBINATIONS,
     MAX_RUNS,
     SweepApartment,
@@ -36,12 +38,15 @@ MAX_SWEEP_BYTES = 1024 * 1024
 """Sweep files larger than this (1 MiB) are refused before parsing."""
 MAX_SEEDS = 1_000_000
 TOP_KEYS = ("apartments", "settings", "seeds")
+SWEPT_NAMES = (*SETTING_NAMES, CLEAN)
+"""What the settings section may list: the training settings, and the episode's rule."""
 
 
-def load_sweep(path: str | Path, out: str | Path | None = None) -> SweepPlan:
+def load_sweep(path: str | Path, out: str | Path | None = None, clean: str | None = None) -> SweepPlan:
     """Read and check the sweep file at ``path``, load its apartments and check every combination on each.
 
-    ``out`` is the results file (default: beside the sweep file); a glob never takes it in."""
+    ``out`` is the results file (default: beside the sweep file); a glob never takes it in. ``clean``
+    (``--clean``) sweeps that one rule, as a file's ``clean: RULE`` in its settings would."""
     where = printable(str(path))
     try:
         data, _ = read_bounded(path, MAX_SWEEP_BYTES, regular_only=True)
@@ -55,11 +60,17 @@ def load_sweep(path: str | Path, out: str | Path | None = None) -> SweepPlan:
     except OSError as error:
         raise SweepError(f"{where}: cannot read the sweep file ({reason(error)}); check the path") from None
     results = Path(out) if out is not None else default_out(path)
-    return parse_sweep(data, source=str(path), folder=Path(path).parent, outputs=(results, times_path(results)))
+    return parse_sweep(
+        data, source=str(path), folder=Path(path).parent, outputs=(results, times_path(results)), clean=clean
+    )
 
 
 def parse_sweep(
-    data: bytes | str, source: str = "<sweep>", folder: str | Path = ".", outputs: tuple[Path, ...] = ()
+    data: bytes | str,
+    source: str = "<sweep>",
+    folder: str | Path = ".",
+    outputs: tuple[Path, ...] = (),
+    clean: str | None = None,
 ) -> SweepPlan:
     """Check sweep YAML; apartment paths and globs are relative to ``folder``; globs never take in ``outputs``."""
     raw = data.encode("utf-8") if isinstance(data, str) else data
@@ -72,7 +83,11 @@ def parse_sweep(
         raise SweepError(f"{source}: the file is empty; a sweep needs apartments (and settings and seeds)")
     yamlread.check_characters(text, source, SweepError)
     yamlread.check_tabs(text, source, SweepError)
-    return _SweepReader(source, Path(folder), outputs).read(text)
+    if clean is not None and clean not in CLEAN_RULES:
+        raise UsageError(f"--clean {clean}: unknown rule; use first or all")
+    reader = _SweepReader(source, Path(folder), outputs)
+    reader.clean = clean
+    return reader.read(text)
 
 
 class _SweepReader(SectionReader):
@@ -84,6 +99,8 @@ class _SweepReader(SectionReader):
     needs = "a sweep needs apartments (and settings and seeds)"
     one_document = "a sweep file holds one, so remove the '---' line and what follows"
     top_keys = TOP_KEYS
+    clean: str | None = None
+    """``--clean``: the one rule swept, or None."""
 
     def section(self, key: yaml.ScalarNode, event: yaml.Event) -> yaml.Node:
         return self.whole_node(event, f"'{key.value}'")
@@ -98,6 +115,13 @@ class _SweepReader(SectionReader):
                 "like apartments: [apartments/*.yaml]"
             )
         swept, values, nodes = self.settings(top["settings"][1]) if "settings" in top else ((), (), {})
+        if self.clean is not None:
+            if CLEAN in nodes:
+                raise UsageError(
+                    f"--clean {self.clean}: {yamlread.place(self.source, nodes[CLEAN])}: the sweep file lists "
+                    "clean in its settings already; leave out --clean, or clean in the file"
+                )
+            swept, values = (*swept, CLEAN), (*values, (self.clean,))
         seeds = self.seeds(top["seeds"][1]) if "seeds" in top else 1
         combinations = math.prod(len(v) for v in values)
         if combinations > MAX_COMBINATIONS:
@@ -123,8 +147,30 @@ class _SweepReader(SectionReader):
                     "list fewer apartments, values or seeds",
                 )
         plan = SweepPlan(self.source, tuple(places), swept, values, seeds, duplicates)
+        self.check_rules(plan, nodes.get(CLEAN))
         self.check_combinations(plan, nodes, top)
         return plan
+
+    def check_rules(self, plan: SweepPlan, node: yaml.Node | None) -> None:
+        """Every apartment can take every swept rule: a tour (``all``) refuses ``stay: true`` and too many
+        dusty rooms. ``node`` is the file's ``clean`` (None: ``--clean``, whose errors are a usage error)."""
+        if CLEAN not in plan.swept or "all" not in plan.values[plan.swept.index(CLEAN)]:
+            return
+        for place in plan.apartments:
+            if place.clean == "all":
+                continue
+            apartment = place.apartment
+            if node is None:
+                with_clean(apartment, "all")
+                continue
+            why = (
+                "it has 'stay: true', which a tour cannot use (it ends once all is clean); "
+                "remove 'stay' from the file or sweep only clean: first"
+                if apartment.stay
+                else too_big(len(apartment.rooms), 2 * len(apartment.doors), len(apartment.dusty))
+            )
+            if why is not None:
+                raise self.fail(node, f"in 'settings': clean all does not work on {place.source}: {why}")
 
     def check_combinations(self, plan: SweepPlan, nodes: Mapping[str, yaml.Node], top: dict[str, Pair]) -> None:
         """Every combination on every apartment, once per distinct training section (which alone can change it)."""
@@ -152,7 +198,7 @@ class _SweepReader(SectionReader):
     # --- settings and seeds
 
     def settings(self, node: yaml.Node) -> tuple[tuple[str, ...], tuple[tuple[Any, ...], ...], dict[str, yaml.Node]]:
-        entries = self.mapping(node, "'settings'", SETTING_NAMES)
+        entries = self.mapping(node, "'settings'", SWEPT_NAMES)
         values: list[tuple[Any, ...]] = []
         for name, (_, value) in entries.items():
             items = value.value if isinstance(value, yaml.SequenceNode) else [value]
@@ -172,6 +218,16 @@ class _SweepReader(SectionReader):
         return tuple(entries), tuple(values), {name: entries[name][1] for name in entries}
 
     def setting(self, name: str, node: yaml.Node) -> Any:
+        if name == CLEAN:
+            if (
+                not isinstance(node, yaml.ScalarNode)
+                or node.tag != yamlread.TAG + "str"
+                or node.value not in CLEAN_RULES
+            ):
+                plain = isinstance(node, yaml.ScalarNode) and node.tag == yamlread.TAG + "str"
+                shown = f"'{yamlread.shown(node.value)}'" if plain else yamlread.kind(node)
+                raise self.fail(node, f"in 'settings': clean must be first or all, not {shown}")
+            return node.value
         if node.tag == yamlread.TAG + "null" and name != "check_every":
             raise self.fail(node, f"in 'settings': {name} has no value; give {describe(name)}, or a list of them")
         if not isinstance(node, yaml.ScalarNode):
@@ -201,4 +257,4 @@ def _shown(value: Any) -> str:
     return str(value).lower() if isinstance(value, bool) else str(value)
 
 
-__all__ = ["GENERATORS", "GENERATOR_COMMON", "MAX_SEEDS", "MAX_SWEEP_BYTES", "load_sweep", "parse_sweep"]
+__all__ = ["GENERATORS", "GENERATOR_COMMON", "MAX_SEEDS", "MAX_SWEEP_BYTES", "SWEPT_NAMES", "load_sweep", "parse_sweep"]

@@ -30,6 +30,9 @@ KEY_LENGTH = 32
 
 _ABSENT = {name: getattr(DEFAULTS, name) for name in SETTING_NAMES if name not in DEFAULTS.as_dict()}
 """Settings that ``Settings.as_dict`` leaves out when they have their default (``learner`` q)."""
+CLEAN = "clean"
+"""The swept name of the episode's rule (``first`` or ``all``): the sweep file's ``settings`` may list it, and
+``--clean`` sweeps it with one value. It is no training setting: a run takes it apart from its flags."""
 
 
 class SweepError(DustyError):
@@ -41,9 +44,22 @@ def canonical(data: Any) -> str:
     return json.dumps(data, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False)
 
 
-def key_prefix(digest: str, settings: Mapping[str, Any]) -> bytes:
-    """What every run key of one apartment and resolved settings (``Settings.as_dict``) starts from."""
-    return canonical({"apartment": digest, "settings": dict(settings)}).encode("utf-8")
+def key_prefix(digest: str, settings: Mapping[str, Any], clean: str | None = None) -> bytes:
+    """What every run key of one apartment and resolved settings (``Settings.as_dict``) starts from.
+
+    ``clean`` is the rule when it is not the apartment file's own (None: the file's, as every key before
+    the rule could be swept)."""
+    data: dict[str, Any] = {"apartment": digest, "settings": dict(settings)}
+    if clean is not None:
+        data[CLEAN] = clean
+    return canonical(data).encode("utf-8")
+
+
+def split_clean(combo: Mapping[str, Any]) -> tuple[str | None, dict[str, Any]]:
+    """A combination's rule (None: not swept, the apartment file's) and its training flags."""
+    flags = dict(combo)
+    rule = flags.pop(CLEAN, None)
+    return rule, flags
 
 
 def run_key(prefix: bytes, seed_index: int) -> str:
@@ -88,6 +104,8 @@ class SweepApartment:
     doors: int
     source: str
     """Where the apartment comes from, as its messages name it."""
+    clean: str = "first"
+    """The apartment file's own rule (``clean: all`` in it, else first; a generated one's is first)."""
     training: Mapping[str, Any] = field(default_factory=dict)
     """Its file's training section (the combinations go over it)."""
     training_places: Mapping[str, str] = field(default_factory=dict)
@@ -205,11 +223,17 @@ class SweepPlan:
             self._settings[(apartment, combination)] = found
         return found
 
+    def clean_of(self, apartment: int, combination: int) -> str | None:
+        """The rule a results line records for a run: the combination's when it is not the apartment file's own
+        (None: the file's own rule, which a line without ``clean`` ran with)."""
+        rule = self.combinations[combination].get(CLEAN) if CLEAN in self.swept else None
+        return rule if rule is not None and rule != self.apartments[apartment].clean else None
+
     def specs(self) -> Iterator[RunSpec]:
         """Every run of the plan, apartment by apartment, combination by combination, seed by seed."""
         for a, place in enumerate(self.apartments):
             for c in range(len(self.combinations)):
-                prefix = key_prefix(place.digest, self.settings_of(a, c).as_dict())
+                prefix = key_prefix(place.digest, self.settings_of(a, c).as_dict(), self.clean_of(a, c))
                 for index in range(self.seeds):
                     yield RunSpec(run_key(prefix, index), a, c, index)
 
@@ -219,9 +243,11 @@ class SweepPlan:
         if apartment is None or not 0 <= record["seed_index"] < self.seeds:
             return None
         written = record["settings"]
+        rule = record.get(CLEAN, self.apartments[apartment].clean)
         positions = []
         for name, forms in zip(self.swept, self._forms):
-            at = forms.get(canonical(written.get(name, _ABSENT.get(name))))
+            value = rule if name == CLEAN else written.get(name, _ABSENT.get(name))
+            at = forms.get(canonical(value))
             if at is None:  # a null flag (check_every) leaves the file's value
                 at = forms.get("null")
             if at is None:
@@ -230,6 +256,8 @@ class SweepPlan:
         combination = self.combinations.index_of(positions)
         if canonical(self.settings_of(apartment, combination).as_dict()) != canonical(written):
             return None
+        if record.get(CLEAN) != self.clean_of(apartment, combination):
+            return None  # another rule than this plan's (without a swept rule: the file's own)
         return combination
 
 
@@ -240,7 +268,7 @@ def _as_recorded(name: str, value: Any) -> Any:
 
 def resolved(combo: Mapping[str, Any], place: SweepApartment) -> Settings:
     """The settings of a combination on an apartment: the combination over its file's training section."""
-    return resolve(combo, place.training, place.training_places, place.source)
+    return resolve(split_clean(combo)[1], place.training, place.training_places, place.source)
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,7 @@ from typing import IO, Any
 from dusty_cli.errors import UsageError
 from dusty_cli.names import printable
 from dusty_cli.reading.files import kind_of, reason
-from dusty_cli.sweeps.plan import KEY_LENGTH, RunSpec, SweepError, SweepPlan, key_prefix, run_key, times_path
+from dusty_cli.sweeps.plan import CLEAN, KEY_LENGTH, RunSpec, SweepError, SweepPlan, key_prefix, run_key, times_path
 
 MAX_LINE_BYTES = 1 << 20
 """A results line is at most this long (1 MiB); a longer one is not a sweep result, and is never read whole."""
@@ -39,14 +39,19 @@ _HEX = frozenset("0123456789abcdef")
 
 
 def result_line(plan: SweepPlan, spec: RunSpec, outcome: Mapping[str, Any]) -> str:
-    """The results line of a run: the key first (so sorting lines sorts keys), then what the run was and did."""
-    record = {
+    """The results line of a run: the key first (so sorting lines sorts keys), then what the run was and did.
+
+    ``clean`` follows the settings only when the run's rule is not its apartment file's own."""
+    record: dict[str, Any] = {
         "key": spec.key,
         "apartment": plan.apartments[spec.apartment].record,
         "settings": plan.settings_of(spec.apartment, spec.combination).as_dict(),
-        "seed_index": spec.seed_index,
-        **outcome,
     }
+    rule = plan.clean_of(spec.apartment, spec.combination)
+    if rule is not None:
+        record[CLEAN] = rule
+    record["seed_index"] = spec.seed_index
+    record.update(outcome)
     return json.dumps(record, separators=(",", ":"), ensure_ascii=False, allow_nan=False) + "\n"
 
 
@@ -83,6 +88,9 @@ _OUTCOME: dict[str, Callable[[Any], bool]] = {
 }
 RESULT_FIELDS = ("key", "apartment", "settings", "seed_index", *_OUTCOME)
 """The fields of a results line, in the order they are written."""
+CLEAN_FIELDS = ("key", "apartment", "settings", CLEAN, "seed_index", *_OUTCOME)
+"""The fields of a line whose rule is not its apartment file's own (``clean`` after the settings)."""
+CLEAN_RULES = ("first", "all")
 
 
 def _setting_value(value: Any) -> bool:
@@ -97,7 +105,10 @@ def _setting_value(value: Any) -> bool:
 def is_result(record: Any) -> bool:
     """True when ``record`` (a parsed line) is a sweep result: every field there with its type and range, and
     its key the hash of its apartment, settings and seed index (a line copied under another key is not)."""
-    if type(record) is not dict or tuple(record) != RESULT_FIELDS:
+    if type(record) is not dict or tuple(record) not in (RESULT_FIELDS, CLEAN_FIELDS):
+        return False
+    clean = record.get(CLEAN)
+    if clean is not None and (type(clean) is not str or clean not in CLEAN_RULES):
         return False
     apartment, settings = record["apartment"], record["settings"]
     if not (
@@ -114,7 +125,7 @@ def is_result(record: Any) -> bool:
         and all(check(record[name]) for name, check in _OUTCOME.items())
     ):
         return False
-    return bool(record["key"] == run_key(key_prefix(apartment["sha256"], settings), record["seed_index"]))
+    return bool(record["key"] == run_key(key_prefix(apartment["sha256"], settings, clean), record["seed_index"]))
 
 
 def parse_line(line: bytes) -> dict[str, Any] | None:

@@ -147,6 +147,7 @@ class SectionReader(yamlread.EventReader[SweepPlan]):
             rooms=len(apartment.rooms),
             doors=len(apartment.doors),
             source=str(path),
+            clean=apartment.clean,
             training=apartment.training,
             training_places=apartment.training_places,
             kept=apartment,

@@ -190,6 +190,7 @@ def sweep(
     progress: ProgressFactory | None = None,
     check: bool = False,
     plot: str | Path | None = None,
+    clean: str | None = None,
 ) -> SweepReport:
     """Run the sweep file at ``path`` (only the runs its results file lacks) and summarize it.
 
@@ -200,7 +201,7 @@ def sweep(
     """
     check_engine(jobs, scheduler)
     results = Path(out) if out is not None else default_out(path)
-    plan = load_sweep(path, results)
+    plan = load_sweep(path, results, clean)
     store.check_outputs(results, inputs_of(plan), Path(plot) if plot is not None else None)
     if check:
         return SweepReport(plan, str(results), None, count_done(plan, results), 0, None)
