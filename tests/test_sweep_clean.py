@@ -190,3 +190,18 @@ def test_a_dask_cluster_carries_the_rule(folder):
     for line in lines(folder / "dask.jsonl"):
         assert line["clean"] == "all" and line["max_error"] == tours.numbers(line["seed_index"])["max_error"]
     assert remote.summary == local.summary
+
+
+def test_clean_all_in_the_settings_on_an_apartment_that_stays_is_refused_at_its_place(folder):
+    (folder / "flat.yaml").write_text(FLAT.replace("name: flat\n", "name: flat\nstay: true\n"), encoding="utf-8")
+    (folder / "sweep.yaml").write_text(
+        SWEEP.replace("  episodes: 20\n", "  episodes: 20\n  clean: [first, all]\n"), encoding="utf-8"
+    )
+    with pytest.raises(sweeps.SweepError) as raised:
+        sweeps.load_sweep("sweep.yaml")
+    assert str(raised.value) == (
+        "sweep.yaml:5:10: in 'settings': clean all does not work on flat.yaml: it has 'stay: true', which a tour "
+        "cannot use (it ends once all is clean); remove 'stay' from the file or sweep only clean: first"
+    )
+    (folder / "sweep.yaml").write_text(SWEEP.replace("  episodes: 20\n", "  episodes: 20\n  clean: first\n"))
+    assert sweeps.load_sweep("sweep.yaml").runs == 3  # the first dust works with stay
