@@ -123,9 +123,9 @@ def test_two_sweeps_at_once_one_runs_and_the_other_exits_1(tmp_path):
     first = dusty("sweep", "sweep.yaml", "--jobs", "1", cwd=tmp_path)
     try:
         results = tmp_path / "sweep.results.jsonl"
-        _wait_for(lambda: results.exists())
+        _wait_for(lambda: _locked_by(results, first.pid))  # the file alone exists a moment before its lock
         code, _, err = finished(dusty("sweep", "sweep.yaml", "--jobs", "1", cwd=tmp_path))
-        assert code == 1 and f"another sweep (pid {first.pid} on " in err and err.count("\n") == 1
+        assert code == 1 and f"another sweep (pid {first.pid} on " in err and err.count("\n") == 1, err
     finally:
         first.send_signal(signal.SIGTERM)
         finished(first)
@@ -326,6 +326,20 @@ def _children(pid: int) -> list[int]:
     except OSError:
         return []
     return [int(child) for child in text.split()]
+
+
+def _locked_by(results: Path, pid: int) -> bool:
+    """Whether process ``pid`` holds the sweep's lock on ``results`` (as the second sweep would find it)."""
+    from dusty_cli.sweeps import results as store
+
+    try:
+        handle = os.open(results, os.O_RDONLY)
+    except FileNotFoundError:
+        return False
+    try:
+        return store.lock_holder(handle) == pid
+    finally:
+        os.close(handle)
 
 
 def _wait_for(condition, timeout: float = 60) -> None:
