@@ -894,14 +894,15 @@ STAGES = (
         "dusty: train, recording the learning curve (its first call imports numpy.random)",
     ),
     ("dusty_cli.learning.solver", "compare", "dusty: compare with the exact solution"),
-    ("dusty_cli.learning.policy", "save_policy", "dusty: save the policy"),
+    ("dusty_cli.reading.outputs", "write_outputs", "dusty: save the policy"),
     ("dusty_cli.text.render", "print_training", "dusty: print the table, routes and report"),
 )
 DUSTY_MODULES = (
     "dusty_cli.model.apartment",
     "dusty_cli.learning.solver",
     "dusty_cli.learning.trainer",
-    "dusty_cli.learning.policy",
+    "dusty_cli.learning.policy_file",
+    "dusty_cli.run.training",
     "dusty_cli.text.render",
 )
 
@@ -934,7 +935,13 @@ def stages_child(args: list[str]) -> None:
             finally:
                 spent[_label] = spent.get(_label, 0.0) + time.perf_counter() - began
 
-        setattr(module, function_name, functools.wraps(function)(timed))
+        wrapped = functools.wraps(function)(timed)
+        for loaded in list(sys.modules.values()):  # where it is defined and every module that imported it
+            if getattr(loaded, "__name__", "").startswith("dusty_cli"):
+                for attribute, value in list(vars(loaded).items()):
+                    if value is function:
+                        setattr(loaded, attribute, wrapped)
+        setattr(module, function_name, wrapped)
     sys.argv = ["dusty", *args]
     start = time.perf_counter()
     try:

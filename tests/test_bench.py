@@ -27,3 +27,20 @@ def test_the_benchmark_smoke_run_works_and_its_tables_agree():
         if row.startswith(("| q |", "| sarsa |", "| expected-sarsa |", "| double-q |"))
     ]
     assert sorted(set(learners)) == ["| double-q", "| expected-sarsa", "| q", "| sarsa"], done.stdout
+
+
+def test_the_start_up_parts_time_every_stage_of_one_train():
+    # The start-up part wraps dusty's functions by name; a rename or a moved import must fail here, not mid-bench.
+    import json
+
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "bench" / "bench.py"), "--stages", "train", "apartments/seven_rooms.yaml"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=ROOT,
+    )
+    assert done.returncode == 0, done.stderr
+    spent = json.loads(done.stdout)
+    labels = [label for label in spent if label.startswith("dusty: ") and not label.startswith("dusty: import")]
+    assert len(labels) == 6 and all(spent[label] > 0 for label in labels), spent
