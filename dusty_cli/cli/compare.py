@@ -53,14 +53,13 @@ def compare_command(
     apartment: ApartmentArg,
     flags: dict[str, Any],
     learners: Annotated[
-        str, typer.Option("--learners", metavar="NAMES", help="The learners to compare, separated by commas.")
+        str, typer.Option("--learners", help="The learners to compare, separated by commas.")
     ] = "q,sarsa,expected-sarsa,double-q",
     seeds: Annotated[
         int,
         typer.Option(
             "--seeds",
             parser=checked("seeds"),
-            metavar="N",
             help="Runs per learner, on streams spawned from --seed (the same for every learner), at most 1,000,000.",
         ),
     ] = 10,

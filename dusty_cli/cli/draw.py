@@ -41,7 +41,6 @@ def draw_command(
         str | None,
         typer.Option(
             "--out",
-            metavar="FILE",
             show_default="STEM.svg, STEM being APARTMENT's name without .yaml",
             help="The drawing: .svg, .dot (Graphviz) or .png (needs the png extra); - writes SVG to stdout.",
         ),
@@ -50,7 +49,6 @@ def draw_command(
         Path | None,
         typer.Option(
             "--policy",
-            metavar="PATH",
             show_default=False,
             help=f"Draw this saved policy (it must be of APARTMENT). Default: {DEFAULT_POLICY} when it is.",
         ),
@@ -63,7 +61,6 @@ def draw_command(
         str | None,
         typer.Option(
             "--tour-from",
-            metavar="ROOM",
             show_default=False,
             help="With clean: all, draw the tour from ROOM, its moves numbered in order, instead of every best move.",
         ),

@@ -14,14 +14,11 @@ if TYPE_CHECKING:
     from dusty_cli.run.generate import Floorplan
 
 GenSeed = Annotated[int, typer.Option("--seed", help="Seed that picks the dusty rooms (and a random plan's doors).")]
-GenDusty = Annotated[
-    int | None, typer.Option("--dusty", metavar="N", help="How many dusty rooms the seed picks.", show_default="1")
-]
+GenDusty = Annotated[int | None, typer.Option("--dusty", help="How many dusty rooms the seed picks.", show_default="1")]
 GenDustyRoom = Annotated[
     list[str] | None,
     typer.Option(
         "--dusty-room",
-        metavar="NAME",
         help="A dusty room by name, instead of --dusty (repeat for more).",
         show_default=False,
     ),

@@ -41,20 +41,18 @@ def import_command(
         str | None,
         typer.Option(
             "--out",
-            metavar="APARTMENT.yaml",
             show_default=False,
             help="Write the apartment here (default, or '-': print it).",
         ),
     ] = None,
     dust: Annotated[
         list[str] | None,
-        typer.Option("--dust", metavar="ROOM", show_default=False, help="A dusty room, by name (repeat for more)."),
+        typer.Option("--dust", show_default=False, help="A dusty room, by name (repeat for more)."),
     ] = None,
     dust_at: Annotated[
         list[str] | None,
         typer.Option(
             "--dust-at",
-            metavar="X,Y",
             show_default=False,
             help="The room holding this point is dusty: Valetudo centimetres, ROS map-frame metres, image metres.",
         ),
@@ -66,18 +64,17 @@ def import_command(
         float | None,
         typer.Option(
             "--cells",
-            metavar="SIZE",
             show_default=False,
             help="Cells mode: every free square of SIZE metres is a room.",
         ),
     ] = None,
     resolution: Annotated[
         float | None,
-        typer.Option("--resolution", metavar="M", show_default="0.05", help="Metres per pixel of a plain image."),
+        typer.Option("--resolution", show_default="0.05", help="Metres per pixel of a plain image."),
     ] = None,
     door_width: Annotated[
         float,
-        typer.Option("--door-width", metavar="M", help="Rooms share a door where they touch along this many metres."),
+        typer.Option("--door-width", help="Rooms share a door where they touch along this many metres."),
     ] = 0.6,
     as_json: Annotated[bool, json_option("Print what the import found as JSON (rooms, areas, doors, pixels).")] = False,
 ) -> None:

@@ -307,7 +307,7 @@ def plot_option(help: str) -> Any:
     """The ``--plot FILE`` option (.svg, or .png with the png extra), with ``help`` saying what its chart shows;
     see ``check_plot``.
     A command declares ``Annotated[Path | None, plot_option("...")]``."""
-    return typer.Option("--plot", metavar="FILE.svg", show_default=False, help=help, parser=output_name("--plot"))
+    return typer.Option("--plot", show_default=False, help=help, parser=output_name("--plot"))
 
 
 def plot_output(plot: Path | None) -> Output | None:

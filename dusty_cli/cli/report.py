@@ -35,15 +35,14 @@ def check_out(out: Path, apartment: Path, policy: Output | None) -> None:
 def report_command(
     apartment: ApartmentArg,
     flags: dict[str, Any],
-    out: Annotated[
-        Path, typer.Option("--out", metavar="FILE.html", help="Where to write the page.", parser=output_name("--out"))
-    ] = Path("run.html"),
+    out: Annotated[Path, typer.Option("--out", help="Where to write the page.", parser=output_name("--out"))] = Path(
+        "run.html"
+    ),
     seeds: Annotated[
         int | None,
         typer.Option(
             "--seeds",
             parser=checked("seeds"),
-            metavar="N",
             help="Also train N runs (streams spawned from --seed) and draw every run's learning curve and their median.",
         ),
     ] = None,
@@ -52,7 +51,6 @@ def report_command(
         Path | None,
         typer.Option(
             "--policy",
-            metavar="<path>",
             help="Where to save the trained policy.",
             parser=output_name("--policy"),
             show_default=str(DEFAULT_POLICY),

@@ -45,7 +45,6 @@ def route_command(
         str | None,
         typer.Option(
             "--from",
-            metavar="ROOM",
             autocompletion=complete_room,
             show_default="every room",
             help="The room to start from (case, spaces, '-' and '_' don't matter).",

@@ -44,16 +44,13 @@ def sweep_command(
     ] = None,
     jobs: Annotated[
         int | None,
-        typer.Option(
-            "--jobs", "-j", min=1, max=4096, metavar="N", help="Local processes to run on.", show_default="every core"
-        ),
+        typer.Option("--jobs", "-j", min=1, max=4096, help="Local processes to run on.", show_default="every core"),
     ] = None,
     scheduler: Annotated[
         str | None,
         typer.Option(
             "--scheduler",
             envvar=SCHEDULER_ENV,
-            metavar="tcp://HOST:8786",
             show_default="run locally",
             help=f"Run on the Dask cluster of this scheduler (or set {SCHEDULER_ENV}); needs dusty[dask].",
         ),

@@ -37,14 +37,13 @@ def trace_command(
         typer.Option(
             "--episodes",
             parser=checked("episodes"),
-            metavar="N",
             show_default="2",
             help="Episodes to trace, at most 10,000.",
         ),
     ] = None,
     moves: Annotated[
         int | None,
-        typer.Option("--moves", min=0, metavar="N", show_default="every move", help="Show at most N moves."),
+        typer.Option("--moves", min=0, show_default="every move", help="Show at most N moves."),
     ] = None,
     walk: Annotated[
         str | None,
@@ -57,7 +56,7 @@ def trace_command(
     ] = None,
     repeat: Annotated[
         int | None,
-        typer.Option("--repeat", min=1, metavar="N", show_default="1", help="With --walk: replay it N times."),
+        typer.Option("--repeat", min=1, show_default="1", help="With --walk: replay it N times."),
     ] = None,
     clean: CleanOpt = None,
     as_json: JsonOpt = False,

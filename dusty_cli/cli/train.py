@@ -51,7 +51,6 @@ def train_command(
         typer.Option(
             "--seeds",
             parser=checked("seeds"),
-            metavar="N",
             help="Train N independent runs (streams spawned from --seed), at most 1,000,000, and compare them; "
             "saves nothing.",
         ),
@@ -62,7 +61,6 @@ def train_command(
         Path | None,
         typer.Option(
             "--out",
-            metavar="<path>",
             help="Where to save the trained policy.",
             parser=output_name("--out"),
             show_default=str(DEFAULT_POLICY),
