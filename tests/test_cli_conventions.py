@@ -97,8 +97,9 @@ done
 """
 
 
-@pytest.mark.skipif(shutil.which("bash") is None, reason="needs bash")
-def test_bash_completion_escapes_rooms_with_spaces_and_apostrophes_so_the_shell_reads_them_back(runner, workdir):
+def _completion_folder(runner, workdir):
+    """A trained seven_rooms copy, a folder and a file whose names need quoting, and a ``dusty`` on a bin
+    folder for a shell to run; returns the apartment's path and that bin folder."""
     path = copy_apartment(workdir, "seven_rooms")
     assert runner.invoke(app, ["train", path, "--episodes", "50"]).exit_code == 0
     (workdir / "my flats").mkdir()
@@ -107,6 +108,12 @@ def test_bash_completion_escapes_rooms_with_spaces_and_apostrophes_so_the_shell_
     bin_dir.mkdir()
     (bin_dir / "dusty").write_text(f'#!/bin/sh\nexec {sys.executable} -m dusty_cli "$@"\n', encoding="utf-8")
     (bin_dir / "dusty").chmod(0o755)
+    return path, bin_dir
+
+
+@pytest.mark.skipif(shutil.which("bash") is None, reason="needs bash")
+def test_bash_completion_escapes_rooms_with_spaces_and_apostrophes_so_the_shell_reads_them_back(runner, workdir):
+    _, bin_dir = _completion_folder(runner, workdir)
     env = {**os.environ, "PATH": f"{bin_dir}:{os.environ['PATH']}", "PYTHONPATH": str(ROOT)}
     env.pop("_DUSTY_COMPLETE", None)
     script = subprocess.run(
@@ -153,14 +160,7 @@ zpty -d tab
 
 @pytest.mark.skipif(shutil.which("zsh") is None, reason="needs zsh")
 def test_zsh_completion_quotes_rooms_with_spaces_and_apostrophes_so_the_shell_reads_them_back(runner, workdir):
-    path = copy_apartment(workdir, "seven_rooms")
-    assert runner.invoke(app, ["train", path, "--episodes", "50"]).exit_code == 0
-    (workdir / "my flats").mkdir()
-    shutil.copy(workdir / path, workdir / "Ann's flat.yaml")
-    bin_dir = workdir / "bin"
-    bin_dir.mkdir()
-    (bin_dir / "dusty").write_text(f'#!/bin/sh\nexec {sys.executable} -m dusty_cli "$@"\n', encoding="utf-8")
-    (bin_dir / "dusty").chmod(0o755)
+    path, bin_dir = _completion_folder(runner, workdir)
     home = workdir / "home"
     home.mkdir()
     env = {**os.environ, "PATH": f"{bin_dir}:{os.environ['PATH']}", "PYTHONPATH": str(ROOT), "HOME": str(home)}
