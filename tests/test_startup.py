@@ -69,3 +69,47 @@ print(",".join(sorted(m for m in sys.modules if m == "rich" or m.startswith(("ri
     result = subprocess.run([sys.executable, "-c", check], capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
     assert result.stdout == "\n"
+
+
+# What one `dusty train` of a rooms-and-doors apartment never needs: the --seeds runs and the sweep's
+# references, text maps, imported maps, the summaries of several runs, numpy's typing aliases.
+TRAIN_NEVER = (
+    "dusty_cli.run.training_seeds",
+    "dusty_cli.run.sweeping",
+    "dusty_cli.learning.seeds",
+    "dusty_cli.model.grid",
+    "dusty_cli.maps.reference",
+    "statistics",
+    "numpy.typing",
+)
+
+_TRAIN_REPORT = f"""
+import atexit, sys
+atexit.register(lambda: print("imported:" + ",".join(m for m in {TRAIN_NEVER!r} if m in sys.modules)))
+sys.argv = ["dusty", *sys.argv[1:]]
+from dusty_cli.cli import main
+main()
+"""
+
+
+def train_imports(tmp_path, *args):
+    """The modules of ``TRAIN_NEVER`` that ``dusty train seven_rooms.yaml ARGS`` imported."""
+    from conftest import APARTMENTS
+
+    command = [sys.executable, "-c", _TRAIN_REPORT, "train", str(APARTMENTS / "seven_rooms.yaml"), *args]
+    result = subprocess.run(command, capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "Greedy routes" in result.stdout or "runs" in result.stdout
+    return result.stdout.splitlines()[-1].removeprefix("imported:").split(",")
+
+
+def test_one_training_run_imports_only_what_it_needs(tmp_path):
+    assert train_imports(tmp_path, "--episodes", "200") == [""]
+    assert (tmp_path / ".dusty" / "policy.json").is_file()  # the run saved its policy, as a plain train does
+
+
+def test_the_train_report_sees_the_modules_of_several_runs(tmp_path):
+    imported = train_imports(tmp_path, "--seeds", "2", "--episodes", "50")
+    assert {"dusty_cli.run.training_seeds", "dusty_cli.learning.seeds", "dusty_cli.run.sweeping", "statistics"} <= set(
+        imported
+    )

@@ -86,8 +86,10 @@ def train_command(
         saving = Output(out or DEFAULT_POLICY, "the policy", "--out", default=out is None)
     check_outputs([saving, plot_output(plot)], [(apartment, "apartment")])
     if seeds is not None:
+        from dusty_cli.run import training_seeds
+
         with interruptible():
-            seeds_report = training.train_seeds(
+            seeds_report = training_seeds.train_seeds(
                 apartment, flags, seeds, kernel=kernel, keep_curves=plot is not None, clean=clean_rule(clean)
             )
         write_outputs(chart(plot, seeds_report.apartment, seeds_report.curves or ()))

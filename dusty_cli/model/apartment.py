@@ -24,7 +24,6 @@ from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
 from dusty_cli.errors import ApartmentError
-from dusty_cli.maps.reference import MapReference
 from dusty_cli.model.limits import MAX_DOORS, MAX_ROOMS
 from dusty_cli.model.rewards import Rewards
 from dusty_cli.names import printable
@@ -32,6 +31,7 @@ from dusty_cli.reading.files import NotARegularFile, TooBig, read_bounded, reaso
 from dusty_cli.reading.yamlread import check_characters, check_tabs, position
 
 if TYPE_CHECKING:
+    from dusty_cli.maps.reference import MapReference
     from dusty_cli.model.tour import Tour
 
 __all__ = ["MAX_DOORS", "MAX_FILE_BYTES", "MAX_ROOMS", "Apartment", "ByName", "load_apartment", "parse_apartment"]

@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import yaml
@@ -19,7 +19,6 @@ from dusty_cli.errors import SettingsError
 from dusty_cli.model.apartment import Apartment
 from dusty_cli.model.apartment_rooms import quoted_names
 from dusty_cli.model.graph import labels
-from dusty_cli.model.grid import CELLS_SAID, GridRooms, grid_rooms
 from dusty_cli.model.line_lists import Listed, Retry, door_arrays, positions_of, take_rooms
 from dusty_cli.model.mapkey import MapSection, map_reference
 from dusty_cli.model.positions import PositionsReader
@@ -39,6 +38,9 @@ from dusty_cli.reading.yamlread import (
     place,
     shown,
 )
+
+if TYPE_CHECKING:
+    from dusty_cli.model.grid import GridRooms
 
 TOP_KEYS = ("name", "rooms", "doors", "dusty", "stay", "clean", "slip", "training", "positions", "grid", "map")
 """The keys of an apartment file."""
@@ -168,6 +170,8 @@ class ApartmentReader(MapSection, PositionsReader[Apartment]):
 
     def read_grid(self, event: yaml.Event) -> yaml.Node:
         """The text map: a literal block of rows, read at once (see ``grid``)."""
+        from dusty_cli.model.grid import CELLS_SAID, grid_rooms  # only a text map needs it
+
         node = self.value(event)
         if not isinstance(node, yaml.ScalarNode) or node.style != "|":
             raise self.fail(

@@ -16,13 +16,16 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import NDArray
 
 from dusty_cli.model.graph import adjacency, components, distances
 
-Floats = NDArray[np.float64]
+if TYPE_CHECKING:
+    from numpy.typing import NDArray
+
+    Floats = NDArray[np.float64]
 
 MAX_AUTO_ROOMS = 500
 """Above this many rooms the automatic layout is neither fast nor readable: positions are asked for."""

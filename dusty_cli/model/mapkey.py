@@ -12,14 +12,16 @@ import os
 import re
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import yaml
 
 from dusty_cli.errors import DustyError
-from dusty_cli.maps.reference import MAP_KEYS, MAP_MODES, MapReference
 from dusty_cli.names import suggestion
 from dusty_cli.reading.yamlread import EventReader
+
+if TYPE_CHECKING:
+    from dusty_cli.maps.reference import MapReference
 
 _DECIMAL = re.compile(r"[0-9]+(?:\.[0-9]*)?(?:[eE][-+]?[0-9]+)?|\.[0-9]+(?:[eE][-+]?[0-9]+)?")
 
@@ -28,6 +30,8 @@ Fail = Callable[[yaml.Node, str], DustyError]
 
 def map_reference(node: yaml.Node, source: str, fail: Fail) -> MapReference:
     """The ``map:`` value ``node`` of the apartment file ``source``; ``fail`` makes an error at a node."""
+    from dusty_cli.maps.reference import MAP_KEYS, MAP_MODES, MapReference  # only a file with a map needs it
+
     if isinstance(node, yaml.ScalarNode):
         return MapReference(_file(node, fail), _beside(source, node.value))
     if not isinstance(node, yaml.MappingNode):
@@ -94,6 +98,8 @@ class MapSection:
 def read_map_section(reader: EventReader[Any], event: yaml.Event) -> yaml.Node:
     """A scalar, or a mapping of at most ``len(MAP_KEYS)`` scalar keys and values; anything else is refused at
     its first event. ``reader`` is the apartment reader (its ``next``, ``scalar``, ``stub``, ``skip``, ``fail``)."""
+    from dusty_cli.maps.reference import MAP_KEYS
+
     if isinstance(event, yaml.ScalarEvent):
         node: yaml.Node = reader.scalar(event)
         return node

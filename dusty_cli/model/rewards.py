@@ -16,9 +16,12 @@ Storing moves instead of an N x N matrix keeps memory proportional to the doors.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import ArrayLike
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
 NO_DOOR = -1.0
 """The value the article's matrix uses for a move that does not exist."""

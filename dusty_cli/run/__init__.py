@@ -32,7 +32,8 @@ if TYPE_CHECKING:
     from dusty_cli.run.showing import ShowReport, show
     from dusty_cli.run.solving import SolveReport, solve
     from dusty_cli.run.sweeping import RunResult, references, sweep_run
-    from dusty_cli.run.training import Advice, SeedsReport, TrainReport, advice, farthest_dust, train, train_seeds
+    from dusty_cli.run.training import Advice, TrainReport, advice, farthest_dust, train
+    from dusty_cli.run.training_seeds import SeedsReport, train_seeds
 
 _HOMES = {
     "dusty_cli.run.common": ("ProgressFactory", "apartment_of", "settings_for", "spawned", "spawned_child"),
@@ -44,15 +45,8 @@ _HOMES = {
     "dusty_cli.run.showing": ("ShowReport", "show"),
     "dusty_cli.run.solving": ("SolveReport", "solve"),
     "dusty_cli.run.sweeping": ("RunResult", "references", "sweep_run"),
-    "dusty_cli.run.training": (
-        "Advice",
-        "SeedsReport",
-        "TrainReport",
-        "advice",
-        "farthest_dust",
-        "train",
-        "train_seeds",
-    ),
+    "dusty_cli.run.training": ("Advice", "TrainReport", "advice", "farthest_dust", "train"),
+    "dusty_cli.run.training_seeds": ("SeedsReport", "train_seeds"),
 }
 """Where each exported name lives."""
 

@@ -26,7 +26,8 @@ from dusty_cli.run.common import ProgressFactory, apartment_of
 from dusty_cli.run.scene import Scene, build_scene
 from dusty_cli.run.solving import solve
 from dusty_cli.run.trace import TraceReport, trace
-from dusty_cli.run.training import SeedsReport, TrainReport, train, train_seeds
+from dusty_cli.run.training import TrainReport, train
+from dusty_cli.run.training_seeds import SeedsReport, train_seeds
 
 FULL_ROOMS = 1000
 """Above this many rooms the page keeps the drawing, the curve and the verdict only."""

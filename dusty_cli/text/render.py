@@ -7,7 +7,6 @@ caller passes one in, so tests render at a fixed width without colour.
 
 from __future__ import annotations
 
-import statistics
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -22,7 +21,6 @@ from dusty_cli.learning.policy import DECIMALS, Policy, Route, summary_rooms
 from dusty_cli.learning.solver import Convergence, exact_decimals
 from dusty_cli.learning.tours import TourRoute
 from dusty_cli.names import plural
-from dusty_cli.reading.jsontext import json_text
 from dusty_cli.run.limits import ROUTES_JSON_ROOMS
 from dusty_cli.text import tours
 from dusty_cli.text.lines import ARROW, BEST, NO_DOOR, Line, number, print_wrapped
@@ -256,6 +254,8 @@ def print_seeds(console: Console, report: SeedsReport) -> None:
 
 def min_median_max(values: np.ndarray) -> tuple[float, float, float]:
     """Min, median and max of an array of numbers (the spread of a set of runs)."""
+    import statistics  # only the summaries of several runs need it
+
     return float(values.min()), float(statistics.median(values.tolist())), float(values.max())
 
 
@@ -401,4 +401,6 @@ def route_report_json(report: RouteReport) -> Any:
 
 def dumps(data: Any) -> str:
     """JSON text as every ``--json`` prints it: indented, names as written (not escaped to ASCII)."""
+    from dusty_cli.reading.jsontext import json_text
+
     return json_text(data)
