@@ -7,6 +7,7 @@ from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
 from rich import box
+from rich.cells import cell_len
 from rich.color import Color
 from rich.console import Console
 from rich.measure import Measurement
@@ -104,15 +105,26 @@ def fits_width(console: Console, table: Table) -> bool:
 def matrix(
     title: str, labels: Sequence[str], cell: Callable[[int, int], Text], cell_width: int, start: int, stop: int
 ) -> Table:
+    """The table of columns ``start:stop``, each column as wide as its widest text (``widest``), so that rich
+    need not measure its cells: a table is printed only where it fits whole (``column_blocks``)."""
     table = Table(header_style="bold", box=box.SIMPLE_HEAD, pad_edge=False, padding=0)
     table.title = title  # printed above the table by print_matrix, wrapped at the console's width
-    table.add_column(Text("from \\ to"), style="bold", no_wrap=True)
-    for column in range(start, stop):
+    heads = [Text(label) for label in labels]
+    rows = [[cell(row, column) for column in range(start, stop)] for row in range(len(labels))]
+    corner = Text("from \\ to")
+    table.add_column(corner, style="bold", no_wrap=True, width=widest([corner, *heads]))
+    for at, column in enumerate(range(start, stop)):
         width = max(cell_width, *(len(word) for word in labels[column].split()))
-        table.add_column(Text(labels[column]), justify="right", min_width=width)
-    for row, label in enumerate(labels):
-        table.add_row(Text(label), *(cell(row, column) for column in range(start, stop)))
+        shown = widest([heads[column], *(row[at] for row in rows)])
+        table.add_column(heads[column], justify="right", min_width=width, width=max(width, shown))
+    for label, row_cells in zip(labels, rows, strict=True):
+        table.add_row(Text(label), *row_cells)
     return table
+
+
+def widest(texts: Sequence[Text]) -> int:
+    """The widest line of ``texts`` in cells: what rich measures as a column's natural width (at least 1)."""
+    return max(1, max((cell_len(line) for text in texts for line in text.plain.splitlines()), default=0))
 
 
 def print_matrix(console: Console, tables: list[Table], left_out: str | None) -> None:
