@@ -219,3 +219,39 @@ def test_compare_plot_must_be_svg_or_png(runner, workdir, wet):
         2,
         "dusty: error: --plot c.gif: the learning curve is written as SVG or PNG; end the name with .svg or .png\n",
     )
+
+
+def same_runs(first, second) -> bool:
+    arrays = ("max_error", "max_error_q_star", "optimal_rooms", "episodes_run", "mean_return")
+    return (first.learner, first.reference, first.curves) == (second.learner, second.reference, second.curves) and all(
+        np.array_equal(getattr(first, name), getattr(second, name)) for name in arrays
+    )
+
+
+@pytest.mark.parametrize("keep_curves", [False, True])
+def test_compare_gives_the_same_report_in_two_processes_as_in_one(workdir, wet, keep_curves):
+    learners = ("sarsa", "q", "expected-sarsa", "double-q")
+    one = run.compare_learners(wet, FLAGS, learners, 5, keep_curves=keep_curves, jobs=1)
+    two = run.compare_learners(wet, FLAGS, learners, 5, keep_curves=keep_curves, jobs=2)
+    assert [r.learner for r in two.learners] == list(learners)
+    assert all(same_runs(a, b) for a, b in zip(one.learners, two.learners, strict=True))
+    assert (one.reaching_rooms, one.cannot_reach, one.window) == (two.reaching_rooms, two.cannot_reach, two.window)
+    assert (one.learners[0].curves is not None) == keep_curves
+    assert len({float(e) for r in one.learners for e in r.max_error}) > 1  # the runs differ, so the order is checked
+
+
+@pytest.mark.parametrize("keep_curves", [False, True])
+def test_compare_solves_each_fixed_point_once(workdir, wet, monkeypatch, keep_curves):
+    from dusty_cli.run import comparing
+
+    solved = []
+
+    def counted(rewards, gamma, **options):
+        solved.append(options.get("epsilon", 0.0))
+        return solve(rewards, gamma, **options)
+
+    monkeypatch.setattr(comparing, "exact_solution", counted)
+    learners = ("q", "sarsa", "expected-sarsa", "double-q")
+    report = run.compare_learners(wet, FLAGS, learners, 2, keep_curves=keep_curves, jobs=1)
+    assert sorted(solved) == [0.0, 0.3]  # Q*, and the epsilon-greedy point SARSA and Expected SARSA share
+    assert [r.reference for r in report.learners] == ["Q*", *["the epsilon-greedy fixed point (epsilon=0.3)"] * 2, "Q*"]

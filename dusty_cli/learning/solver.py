@@ -189,12 +189,21 @@ def reference(
     or ``epsilon_min`` when it decays), which is Q* when that epsilon is 0. ``q_star``,
     when given, is Q* already solved (returned as it is when it is the reference).
     """
+    epsilon = reference_epsilon(settings)
+    if epsilon > 0 or q_star is None:
+        return solve(rewards, settings.gamma, slip=slip, epsilon=epsilon), reference_name(epsilon)
+    return q_star, reference_name(epsilon)
+
+
+def reference_epsilon(settings: Settings) -> float:
+    """The epsilon of the policy whose fixed point ``settings.learner`` converges to (0: Q*); see ``reference``."""
     final = settings.epsilon if settings.epsilon_decay == "none" else settings.epsilon_min
-    if settings.learner in ("sarsa", "expected-sarsa") and final > 0:
-        return solve(
-            rewards, settings.gamma, slip=slip, epsilon=final
-        ), f"the epsilon-greedy fixed point (epsilon={final:g})"
-    return (q_star if q_star is not None else solve(rewards, settings.gamma, slip=slip)), "Q*"
+    return float(final) if settings.learner in ("sarsa", "expected-sarsa") and final > 0 else 0.0
+
+
+def reference_name(epsilon: float) -> str:
+    """The name reports give the fixed point at ``epsilon`` (``reference_epsilon``)."""
+    return f"the epsilon-greedy fixed point (epsilon={epsilon:g})" if epsilon > 0 else "Q*"
 
 
 def _solve_padded(
