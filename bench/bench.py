@@ -1264,7 +1264,14 @@ def main() -> None:
         sizes = (100, 1_000, 10_000) if args.quick else scale.COMMAND_SIZES
         print("\n".join(scale.every_command(sizes, max(1, min(repeats, 3)), run_measured, dusty_command())), flush=True)
     if "seeds" not in args.skip:
-        print("\n".join(scale.seeds_on_two_cores(run_measured, dusty_command(), 30 if args.quick else 100)), flush=True)
+        print(
+            "\n".join(
+                scale.seeds_on_two_cores(
+                    run_measured, dusty_command(), 30 if args.quick else 100, 1 if args.quick else 5
+                )
+            ),
+            flush=True,
+        )
     if "converge" not in args.skip:
         print("\n".join(scale.until_converged(run_measured, dusty_command(), 30 if args.quick else 316)), flush=True)
     if "maps" not in args.skip:  # bench_maps.py: finding rooms in real maps, import speed

@@ -350,8 +350,17 @@ def check_cost(side: int, episodes: int) -> tuple[int, float]:
     return max(1, episodes // window), statistics.median(times)
 
 
-def seeds_on_two_cores(measured: Callable[..., tuple[float, float]], dusty: list[str], side: int = 100) -> list[str]:
-    """``train --seeds 8`` and ``compare`` on a side x side grid: on one core (``taskset -c 0``) and on all."""
+def seeds_on_two_cores(
+    measured: Callable[..., tuple[float, float]], dusty: list[str], side: int = 100, rounds: int = 5
+) -> list[str]:
+    """``train --seeds 8`` and ``compare`` on a side x side grid: on one core (``taskset -c 0``) and on all.
+
+    Each command runs once on one core and once free before it is timed (the outputs compared, and the
+    bytecode cache of the timed runs filled: the first timed run paid for compiling every module), then
+    ``rounds`` times pinned and free in turn; medians. Beside them, the same command with one run of one
+    episode on one core: the start-up, the loading and the solving that one process does whatever the cores,
+    which bounds the speed-up (Amdahl: with that part s of a one-core time t, two cores give at most
+    t / (s + (t - s) / 2))."""
     import shutil
 
     if shutil.which("taskset") is None:
@@ -360,10 +369,13 @@ def seeds_on_two_cores(measured: Callable[..., tuple[float, float]], dusty: list
         f"### Several seeds on two cores: a {side} x {side} grid",
         "",
         "Each command end to end, pinned to one core with `taskset -c 0` (so dusty runs its seeds one by one) and "
-        "free to use both (it runs them in two forked processes); the output is compared byte for byte.",
+        "free to use both (it runs them in two forked processes); the output is compared byte for byte. "
+        f"Medians of {rounds} interleaved rounds after a warm-up. Serial part: the same command with "
+        "`--seeds 1 --episodes 1` on one core (start-up, loading, Q*); bound: the speed-up two cores could give "
+        "if all the rest were shared perfectly.",
         "",
-        "| command | one core s | two cores s | speed-up | same output | peak RSS MiB (two cores) |",
-        "| --- | ---: | ---: | ---: | --- | ---: |",
+        "| command | one core s | two cores s | speed-up | serial part s | bound | same output | peak RSS MiB (two cores) |",
+        "| --- | ---: | ---: | ---: | ---: | ---: | --- | ---: |",
     ]
     with tempfile.TemporaryDirectory(prefix="dusty-bench-seeds-") as name:
         folder = Path(name)
@@ -371,16 +383,32 @@ def seeds_on_two_cores(measured: Callable[..., tuple[float, float]], dusty: list
         subprocess.run(
             [*dusty, "generate", "grid", str(side), str(side), "--out", str(path)], check=True, capture_output=True
         )
-        for label, argv in (
-            ("`train --seeds 8`", ["train", str(path), "--seeds", "8"]),
-            ("`compare --seeds 8` (q, sarsa)", ["compare", str(path), "--seeds", "8", "--learners", "q,sarsa"]),
+        for label, argv, serial_argv in (
+            ("`train --seeds 8`", ["train", str(path), "--seeds", "8"], ["train", str(path)]),
+            (
+                "`compare --seeds 8` (q, sarsa)",
+                ["compare", str(path), "--seeds", "8", "--learners", "q,sarsa"],
+                ["compare", str(path), "--learners", "q"],
+            ),
         ):
             pinned, free = ["taskset", "-c", "0", *dusty, *argv], [*dusty, *argv]
+            alone = ["taskset", "-c", "0", *dusty, *serial_argv, "--seeds", "1", "--episodes", "1"]
             texts = [subprocess.run(c, capture_output=True, check=True, cwd=folder).stdout for c in (pinned, free)]
-            one, two = measured(pinned, str(folder)), measured(free, str(folder))
+            for command in (pinned, free, alone):  # warm-up: the timed runs' bytecode cache
+                measured(command, str(folder))
+            ones, twos, serials, peak = [], [], [], 0.0
+            for _ in range(rounds):
+                ones.append(measured(pinned, str(folder))[0])
+                two = measured(free, str(folder))
+                twos.append(two[0])
+                peak = max(peak, two[1])
+                serials.append(measured(alone, str(folder))[0])
+            one, two_s, serial = statistics.median(ones), statistics.median(twos), statistics.median(serials)
+            bound = one / (serial + max(0.0, one - serial) / 2)
             out.append(
-                f"| {label} | {one[0]:.2f} | {two[0]:.2f} | {one[0] / two[0]:.2f}x | "
-                f"{'yes' if texts[0] == texts[1] else '**no**'} | {two[1]:,.0f} |"
+                f"| {label} | {one:.2f} | {two_s:.2f} | {one / two_s:.2f}x | {serial:.2f} | {bound:.2f}x | "
+                f"{'yes' if texts[0] == texts[1] else '**no**'} | {peak:,.0f} |"
             )
+    out.append(f"Load average at the end: {' '.join(Path('/proc/loadavg').read_text().split()[:3])}.")
     out.append("")
     return out
