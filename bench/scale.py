@@ -350,6 +350,11 @@ def check_cost(side: int, episodes: int) -> tuple[int, float]:
     return max(1, episodes // window), statistics.median(times)
 
 
+LONGER_EPISODES = 5_000
+"""The seeds part also times both commands with this many episodes a run: five times the work, the same
+serial part."""
+
+
 def seeds_on_two_cores(
     measured: Callable[..., tuple[float, float]], dusty: list[str], side: int = 100, rounds: int = 5
 ) -> list[str]:
@@ -360,7 +365,7 @@ def seeds_on_two_cores(
     ``rounds`` times pinned and free in turn; medians. Beside them, the same command with one run of one
     episode on one core: the start-up, the loading and the solving that one process does whatever the cores,
     which bounds the speed-up (Amdahl: with that part s of a one-core time t, two cores give at most
-    t / (s + (t - s) / 2))."""
+    t / (s + (t - s) / 2)). Then the same with ``LONGER_EPISODES`` episodes a run."""
     import shutil
 
     if shutil.which("taskset") is None:
@@ -383,19 +388,26 @@ def seeds_on_two_cores(
         subprocess.run(
             [*dusty, "generate", "grid", str(side), str(side), "--out", str(path)], check=True, capture_output=True
         )
-        for label, argv, serial_argv in (
-            ("`train --seeds 8`", ["train", str(path), "--seeds", "8"], ["train", str(path)]),
-            (
-                "`compare --seeds 8` (q, sarsa)",
-                ["compare", str(path), "--seeds", "8", "--learners", "q,sarsa"],
-                ["compare", str(path), "--learners", "q"],
-            ),
-        ):
+        commands = []
+        for extra in ([], ["--episodes", str(LONGER_EPISODES)]):
+            shown = f" --episodes {LONGER_EPISODES:,}" if extra else ""
+            commands += [
+                (f"`train --seeds 8{shown}`", ["train", str(path), "--seeds", "8", *extra], ["train", str(path)]),
+                (
+                    f"`compare --seeds 8{shown}` (q, sarsa)",
+                    ["compare", str(path), "--seeds", "8", "--learners", "q,sarsa", *extra],
+                    ["compare", str(path), "--learners", "q"],
+                ),
+            ]
+        warm: set[str] = set()
+        for label, argv, serial_argv in commands:
             pinned, free = ["taskset", "-c", "0", *dusty, *argv], [*dusty, *argv]
             alone = ["taskset", "-c", "0", *dusty, *serial_argv, "--seeds", "1", "--episodes", "1"]
             texts = [subprocess.run(c, capture_output=True, check=True, cwd=folder).stdout for c in (pinned, free)]
-            for command in (pinned, free, alone):  # warm-up: the timed runs' bytecode cache
-                measured(command, str(folder))
+            if argv[0] not in warm:  # warm-up: the timed runs' bytecode cache, once per command
+                warm.add(argv[0])
+                for command in (pinned, free, alone):
+                    measured(command, str(folder))
             ones, twos, serials, peak = [], [], [], 0.0
             for _ in range(rounds):
                 ones.append(measured(pinned, str(folder))[0])
