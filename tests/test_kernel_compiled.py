@@ -60,7 +60,9 @@ def test_auto_picks_the_compiled_kernel_only_for_big_jobs():
 def test_the_compiled_kernel_is_the_loop_itself_compiled():
     from dusty_cli.learning import kernel_compiled, loop
 
-    assert kernel_compiled.learn.py_func is loop.learn
+    for learner in (loop.Q_LEARNING, loop.SARSA, loop.EXPECTED_SARSA, loop.DOUBLE_Q):
+        for slippery in (False, True):
+            assert kernel_compiled.compiled(learner, slippery).py_func is loop.loop_for(learner, slippery)
 
 
 LEARNER_SETTINGS = [

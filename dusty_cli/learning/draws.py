@@ -16,6 +16,7 @@ never changes a result. numpy is imported only when a stream is made.
 
 from __future__ import annotations
 
+import functools
 from typing import TYPE_CHECKING, Any
 
 from dusty_cli.learning.loop import UNIT, pick  # they live with the loop, so that numba's cache sees their changes
@@ -25,7 +26,7 @@ if TYPE_CHECKING:
     import numpy as np
     from numpy.typing import NDArray
 
-__all__ = ["ARRAY_CHUNK", "CHUNK", "FIRST_CHUNK", "UNIT", "Draws", "pick"]
+__all__ = ["ARRAY_CHUNK", "CHUNK", "FIRST_CHUNK", "UNIT", "Draws", "pick", "seed_sequence"]
 
 CHUNK = 1 << 13
 """Raw draws fetched from the bit generator at a time for the list stream, at most: 64 KiB, small enough
@@ -35,6 +36,15 @@ FIRST_CHUNK = 1 << 12
 ARRAY_CHUNK = 1 << 16
 """The most draws fetched at a time for the compiled kernel's array stream (512 KiB): each fetch costs a
 call of the compiled loop, so its chunks are larger; memory still never depends on the run's length."""
+
+
+@functools.lru_cache(maxsize=64)
+def seed_sequence(seed: int) -> np.random.SeedSequence:
+    """numpy's ``SeedSequence(seed)``, made once per seed: ``PCG64(seed)`` makes the same one each time, and
+    making it is a tenth of a short compiled run's fixed cost. (Only read: ``PCG64`` never spawns from it.)"""
+    import numpy as np
+
+    return np.random.SeedSequence(seed)
 
 
 class Draws:
@@ -50,7 +60,7 @@ class Draws:
 
         self._np = np
         self._shift = np.uint64(11)
-        self._bits = np.random.PCG64(seed)
+        self._bits = np.random.PCG64(seed_sequence(seed) if isinstance(seed, int) else seed)
         self._next = min(FIRST_CHUNK, CHUNK)
         self._ahead: Any = None  # with ``prefetch``: the thread making the next chunk, and its future
         self.buffer: list[int] | NDArray[np.int64] = []

@@ -8,6 +8,7 @@ does so when numba is installed and the job is big enough.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from typing import Any
 
@@ -38,8 +39,19 @@ def _inlined(helper: Callable[..., Any]) -> None:
 for _helper in (loop.pick, loop.choose, loop.room_max, loop.first_argmax):
     _inlined(_helper)
 
-learn = njit(cache=True, nogil=True, _nrt=False)(loop.learn)  # type: ignore[call-overload]  # _nrt: as above
-"""``loop.learn`` as machine code, for arrays: int32 rooms and moves, float64 values, int64 draws."""
+
+@functools.cache
+def compiled(learner: int, slippery: bool) -> loop.Learn:
+    """``loop.loop_for(learner, slippery)`` as machine code, for arrays: int32 rooms and moves, float64
+    values, int64 draws. Each pair compiles (or loads from numba's cache) on its first call."""
+    function: loop.Learn = njit(cache=True, nogil=True, _nrt=False)(loop.loop_for(learner, slippery))  # type: ignore[call-overload]  # _nrt: as above
+    return function
+
+
+def learn(graph: loop.Graph, table: loop.Table, stream: loop.Ints, state: loop.Ints, plan: loop.Plan) -> int:
+    """``loop.learn`` compiled: the plan's learner on the graph's floor (``compiled``)."""
+    return compiled(plan[4], len(graph[3]) > 0)(graph, table, stream, state, plan)
+
 
 sweep_padded = njit(cache=True, nogil=True)(solver.sweep_padded)
 """One sweep of the exact solver's padded layout (``solver.sweep_padded``) as machine code."""

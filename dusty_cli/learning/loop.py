@@ -2,7 +2,7 @@
 
 ``learn`` is the whole learner: the Python kernel calls it on lists, and
 ``kernel_compiled`` hands this same function to ``numba.njit`` and calls it on
-arrays. Both make the same draws and the same floating-point operations in the
+arrays (one compiled copy per learner and floor, ``loop_for``: the source is one). Both make the same draws and the same floating-point operations in the
 same order, so they give bit-identical tables and step counts. The rules it
 follows (update, exploration, slip, learners, the order of the draws) are
 documented in ``dusty_cli.learning.trainer``.
@@ -35,9 +35,11 @@ change of the file that holds the function it compiles).
 
 from __future__ import annotations
 
+import functools
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # the loop runs on lists (the Python kernel) and on arrays (the compiled one)
+    from collections.abc import Callable
     from typing import Protocol, TypeAlias
 
     import numpy as np
@@ -48,6 +50,7 @@ if TYPE_CHECKING:  # the loop runs on lists (the Python kernel) and on arrays (t
     Graph: TypeAlias = tuple[Ints, Ints, Floats, Floats, int]
     Table: TypeAlias = tuple[Floats, Floats, Floats, Ints, Floats]
     Plan: TypeAlias = tuple[Floats, Floats, float, int, int, Floats]
+    Learn: TypeAlias = Callable[[Graph, Table, Ints, Ints, Plan], int]
 
     class Values(Protocol):
         """Values the helpers only read: a list, an array, or ``dusty trace``'s view of a table before a move."""
@@ -143,114 +146,133 @@ def learn(graph: Graph, table: Table, stream: Ints, state: Ints, plan: Plan) -> 
 
     On return ``state`` says where to go on: ``state[EPISODE] == len(alphas)`` when every
     episode ran, else the caller makes ``MOST_DRAWS`` more draws available and calls again.
+    It runs ``loop_for`` the plan's learner and the graph's floor.
     """
-    indptr, target, reward, slip, starts = graph
-    q, best, twin, tied, earned = table
-    alphas, epsilons, gamma, max_steps, learner, discounts = plan
-    n_moves = len(target)
-    slippery = len(slip) > 0
+    return loop_for(plan[4], len(graph[3]) > 0)(graph, table, stream, state, plan)
+
+
+@functools.cache
+def loop_for(learner: int, slippery: bool) -> Learn:
+    """The one loop with its learner and its floor fixed: ``learn`` for plans of ``learner`` on graphs whose
+    rooms slip (``slippery``: ``slip`` is not empty) or do not.
+
+    The two are constants of the closure, so numba compiles each pair apart and drops the branches of
+    the other learners and of slipping floors (a branch that is never taken still cost the compiled loop
+    about a tenth of its time); in Python they are the same tests as before. Cached: one function a pair.
+    """
     plain = learner == Q_LEARNING
-    pos, episode, room, step, chosen = state[POS], state[EPISODE], state[ROOM], state[STEP], state[CHOSEN]
-    moves = 0
-    move = taken = -1
-    while episode < len(alphas):
-        if room < 0:  # a new episode: its start room
-            if len(stream) - pos < MOST_DRAWS:
-                break
-            room = pick(stream[pos], starts)
-            pos += 1
-            step = 0
-            chosen = -1
-        budget = (len(stream) - pos) // MOST_DRAWS
-        if budget == 0:
-            break
-        if budget > max_steps - step:
-            budget = max_steps - step
-        alpha = alphas[episode]
-        epsilon = epsilons[episode]
-        keep = 1.0 - alpha
-        made = 0
-        ended = False
-        for _ in range(budget):
-            lo = indptr[room]
-            k = indptr[room + 1] - lo
-            if k == 0:
-                ended = True
-                break
-            if chosen < 0:
-                if epsilon >= 1.0:  # choose's first case and pick() spelled out: two calls a move cost Python 15%
-                    move = lo + (((stream[pos] >> 21) * k) >> 32)
-                    pos += 1
-                else:
-                    move, pos = choose(stream, pos, q, best, tied, room, lo, k, epsilon)
-            else:
-                move = chosen
+    sarsa = learner == SARSA
+    double = learner == DOUBLE_Q
+
+    def learn(graph: Graph, table: Table, stream: Ints, state: Ints, plan: Plan) -> int:
+        """``learn`` for this learner and floor (the plan's learner and the graph's slip are these)."""
+        indptr, target, reward, slip, starts = graph
+        q, best, twin, tied, earned = table
+        alphas, epsilons, gamma, max_steps, _, discounts = plan
+        n_moves = len(target)
+        pos, episode, room, step, chosen = state[POS], state[EPISODE], state[ROOM], state[STEP], state[CHOSEN]
+        moves = 0
+        move = taken = -1
+        while episode < len(alphas):
+            if room < 0:  # a new episode: its start room
+                if len(stream) - pos < MOST_DRAWS:
+                    break
+                room = pick(stream[pos], starts)
+                pos += 1
+                step = 0
                 chosen = -1
-            taken = move  # the move actually made: the chosen one, unless the floor slips
-            if slippery:
-                p = slip[room]
-                if p > 0.0:
-                    if stream[pos] * UNIT < p:
-                        taken = lo + pick(stream[pos + 1], k)
-                        pos += 2
-                    else:
-                        pos += 1
-            nxt = target[taken]
-            r = reward[taken]
-            old = q[move]
-            if plain:
-                new = keep * old + alpha * (r + gamma * best[nxt])
-            else:
-                ahead_lo = indptr[nxt]
-                ahead_k = indptr[nxt + 1] - ahead_lo
-                if learner == DOUBLE_Q:
-                    # One coin: 0 updates the first table, 1 the second; each bootstraps on the
-                    # other table's value of its own best move (the first one in room order).
-                    if pick(stream[pos], 2) == 0:
-                        own, other = 0, n_moves
-                    else:
-                        own, other = n_moves, 0
-                    pos += 1
-                    ahead = 0.0
-                    if ahead_k > 0:
-                        ahead = twin[other + first_argmax(twin, own + ahead_lo, ahead_k) - own]
-                    twin[own + move] = keep * twin[own + move] + alpha * (r + gamma * ahead)
-                    new = twin[move] + twin[n_moves + move]
-                else:
-                    ahead = 0.0
-                    if ahead_k > 0:
-                        if learner == SARSA:
-                            chosen, pos = choose(stream, pos, q, best, tied, nxt, ahead_lo, ahead_k, epsilon)
-                            ahead = q[chosen]
-                        else:  # Expected SARSA: the mean of the epsilon-greedy policy's values
-                            total = 0.0
-                            for i in range(ahead_lo, ahead_lo + ahead_k):
-                                total += q[i]
-                            ahead = (1.0 - epsilon) * best[nxt] + epsilon * (total / ahead_k)
-                    new = keep * old + alpha * (r + gamma * ahead)
-            q[move] = new
-            if new > best[room]:
-                best[room] = new
-            elif old == best[room] and new < old:
-                best[room] = room_max(q, lo, k)
-            made += 1
-            if r >= 1.0:
-                ended = True
-                if len(discounts) > 0:
-                    t = step + made - 1
-                    earned[0] += discounts[t] if t < len(discounts) else gamma ** float(t)
+            budget = (len(stream) - pos) // MOST_DRAWS
+            if budget == 0:
                 break
-            room = nxt
-        step += made
-        moves += made
-        if ended or step == max_steps:
-            room = -1
-            episode += 1
-    state[POS] = pos
-    state[EPISODE] = episode
-    state[ROOM] = room
-    state[STEP] = step
-    state[CHOSEN] = chosen
-    state[MOVE] = move
-    state[TAKEN] = taken
-    return moves
+            if budget > max_steps - step:
+                budget = max_steps - step
+            alpha = alphas[episode]
+            epsilon = epsilons[episode]
+            keep = 1.0 - alpha
+            made = 0
+            ended = False
+            for _ in range(budget):
+                lo = indptr[room]
+                k = indptr[room + 1] - lo
+                if k == 0:
+                    ended = True
+                    break
+                if not sarsa or chosen < 0:  # only SARSA chooses ahead
+                    if epsilon >= 1.0:  # choose's first case and pick() spelled out: two calls a move cost Python 15%
+                        move = lo + (((stream[pos] >> 21) * k) >> 32)
+                        pos += 1
+                    else:
+                        move, pos = choose(stream, pos, q, best, tied, room, lo, k, epsilon)
+                else:
+                    move = chosen
+                    chosen = -1
+                taken = move  # the move actually made: the chosen one, unless the floor slips
+                if slippery:
+                    p = slip[room]
+                    if p > 0.0:
+                        if stream[pos] * UNIT < p:
+                            taken = lo + pick(stream[pos + 1], k)
+                            pos += 2
+                        else:
+                            pos += 1
+                nxt = target[taken]
+                r = reward[taken]
+                old = q[move]
+                if plain:
+                    new = keep * old + alpha * (r + gamma * best[nxt])
+                else:
+                    ahead_lo = indptr[nxt]
+                    ahead_k = indptr[nxt + 1] - ahead_lo
+                    if double:
+                        # One coin: 0 updates the first table, 1 the second; each bootstraps on the
+                        # other table's value of its own best move (the first one in room order).
+                        if pick(stream[pos], 2) == 0:
+                            own, other = 0, n_moves
+                        else:
+                            own, other = n_moves, 0
+                        pos += 1
+                        ahead = 0.0
+                        if ahead_k > 0:
+                            ahead = twin[other + first_argmax(twin, own + ahead_lo, ahead_k) - own]
+                        twin[own + move] = keep * twin[own + move] + alpha * (r + gamma * ahead)
+                        new = twin[move] + twin[n_moves + move]
+                    else:
+                        ahead = 0.0
+                        if ahead_k > 0:
+                            if sarsa:
+                                chosen, pos = choose(stream, pos, q, best, tied, nxt, ahead_lo, ahead_k, epsilon)
+                                ahead = q[chosen]
+                            else:  # Expected SARSA: the mean of the epsilon-greedy policy's values
+                                total = 0.0
+                                for i in range(ahead_lo, ahead_lo + ahead_k):
+                                    total += q[i]
+                                ahead = (1.0 - epsilon) * best[nxt] + epsilon * (total / ahead_k)
+                        new = keep * old + alpha * (r + gamma * ahead)
+                q[move] = new
+                if new > best[room]:
+                    best[room] = new
+                elif old == best[room] and new < old:
+                    best[room] = room_max(q, lo, k)
+                made += 1
+                if r >= 1.0:
+                    ended = True
+                    if len(discounts) > 0:
+                        t = step + made - 1
+                        earned[0] += discounts[t] if t < len(discounts) else gamma ** float(t)
+                    break
+                room = nxt
+            step += made
+            moves += made
+            if ended or step == max_steps:
+                room = -1
+                episode += 1
+        state[POS] = pos
+        state[EPISODE] = episode
+        state[ROOM] = room
+        state[STEP] = step
+        state[CHOSEN] = chosen
+        state[MOVE] = move
+        state[TAKEN] = taken
+        return moves
+
+    return learn

@@ -317,7 +317,7 @@ class Learning:
         n_rooms, n_moves = rewards.n_rooms, rewards.n_moves
         twin = 2 * n_moves if self.learner == loop.DOUBLE_Q else 0
         indptr = rewards.indptr
-        tied = max(1, int((indptr[1:] - indptr[:-1]).max())) if n_rooms else 1
+        tied = max(1, rewards.most_moves)
         self.drawn = 0
         """Draws the loop read so far (with ``self.ended``, how the compiled kernel sizes its fetches)."""
         self.ended = 0
@@ -326,7 +326,7 @@ class Learning:
         self.table: loop.Table
         self.discounts: loop.Floats
         if self.compiled:
-            from dusty_cli.learning.kernel_compiled import learn
+            from dusty_cli.learning.kernel_compiled import compiled
 
             # 32-bit room and move numbers halve the memory the loop walks through (apartments stay far
             # below 2**31 moves); the values stay float64, so results are unchanged.
@@ -344,7 +344,7 @@ class Learning:
                 np.zeros(tied, dtype=np.int64),
                 np.zeros(1),
             )
-            self._learn: Callable[[loop.Graph, loop.Table, loop.Ints, loop.Ints, loop.Plan], int] = learn
+            self._learn: loop.Learn = compiled(self.learner, bool(slip))
             self.discounts = np.array(discounts, dtype=np.float64)
         else:
             self.graph = (
@@ -355,7 +355,7 @@ class Learning:
                 n_rooms if starts is None else starts,
             )
             self.table = ([0.0] * n_moves, [0.0] * n_rooms, [0.0] * twin, [0] * tied, [0.0])
-            self._learn = loop.learn
+            self._learn = loop.loop_for(self.learner, bool(slip))
             self.discounts = discounts
 
     def values(self) -> np.ndarray:
@@ -421,8 +421,15 @@ def discount_table(gamma: float, max_steps: int) -> list[float]:
 def schedule_array(start: float, floor: float, decay: str, episodes: int, first: int, stop: int) -> np.ndarray:
     """``schedule`` as an array for the compiled kernel; a constant one without a Python list."""
     if decay == "none" or episodes == 1:
-        return np.full(stop - first, float(start))
+        return constant_array(stop - first, float(start))
     values = schedule(start, floor, decay, episodes, first, stop)
     if values and values[0] == values[-1]:  # equal ends of a monotone schedule: constant
-        return np.full(len(values), values[0])
+        return constant_array(len(values), values[0])
     return np.asarray(values, dtype=np.float64)
+
+
+def constant_array(size: int, value: float) -> np.ndarray:
+    """``np.full(size, value)`` without its Python wrapper (a few microseconds of a short compiled run)."""
+    values = np.empty(size)
+    values.fill(value)
+    return values

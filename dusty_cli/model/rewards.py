@@ -15,6 +15,7 @@ Storing moves instead of an N x N matrix keeps memory proportional to the doors.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,6 +40,11 @@ class Rewards:
     @property
     def n_moves(self) -> int:
         return len(self.target)
+
+    @functools.cached_property
+    def most_moves(self) -> int:
+        """The most moves out of one room (0 without rooms); worked out once."""
+        return int(np.diff(self.indptr).max()) if self.n_rooms else 0
 
     def moves(self, room: int) -> slice:
         """The slots of the moves out of ``room``."""
