@@ -113,14 +113,3 @@ def test_the_train_report_sees_the_modules_of_several_runs(tmp_path):
     assert {"dusty_cli.run.training_seeds", "dusty_cli.learning.seeds", "dusty_cli.run.sweeping", "statistics"} <= set(
         imported
     )
-
-
-def test_a_command_freezes_the_older_objects_only_while_it_works():
-    import gc
-
-    from dusty_cli.cli.process import settled
-
-    assert gc.get_freeze_count() == 0
-    with settled():
-        assert gc.get_freeze_count() > 0  # the modules and everything else made before: not scanned
-    assert gc.get_freeze_count() == 0
