@@ -17,7 +17,6 @@ from typing import Annotated, Any, TypeVar
 import typer
 from typer.core import TyperCommand
 
-from dusty_cli.cli.process import settled
 from dusty_cli.errors import UsageError
 from dusty_cli.learning.kernel_names import KernelName
 from dusty_cli.model.settings import CHOICES, DEFAULTS, DOCS
@@ -202,8 +201,7 @@ def with_settings(*names: str) -> Callable[[Callable[..., None]], Callable[..., 
         def wrapper(_context: typer.Context, **kwargs: Any) -> None:
             values = {name: kwargs.pop(name) for name in names}
             flags = {name: value if given(_context, name) else None for name, value in values.items()}
-            with settled():
-                command(flags=flags, **kwargs)
+            command(flags=flags, **kwargs)
 
         new_signature = signature.replace(parameters=[context, *kept, *added])
         wrapper.__signature__ = new_signature  # type: ignore[attr-defined]  # inspect.signature reads it; typing declares no such attribute

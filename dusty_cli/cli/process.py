@@ -10,12 +10,11 @@ from __future__ import annotations
 import codecs
 import contextlib
 import errno
-import gc
 import inspect
 import os
 import signal
 import sys
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from types import FrameType
 from typing import Annotated, Any, NoReturn
 
@@ -27,18 +26,6 @@ from dusty_cli.errors import DustyError
 
 DEBUG_ENV = "DUSTY_DEBUG"
 """Set to anything but '' or '0', an internal error shows its traceback (as ``--debug`` does)."""
-
-
-@contextlib.contextmanager
-def settled() -> Iterator[None]:
-    """While a command works, the cyclic garbage collector leaves alone every object made before it (the
-    modules, typer's parsing), which all live at least as long as the command: its collections then scan
-    only the command's own objects. They are scanned again once it is done (nothing is kept for good)."""
-    gc.freeze()
-    try:
-        yield
-    finally:
-        gc.unfreeze()
 
 
 def debug_from_environment() -> bool:
