@@ -249,9 +249,9 @@ def loop_for(learner: int, slippery: bool) -> Learn:
                                 ahead = (1.0 - epsilon) * best[nxt] + epsilon * (total / ahead_k)
                         new = keep * old + alpha * (r + gamma * ahead)
                 q[move] = new
-                if new > best[room]:
-                    best[room] = new
-                elif old == best[room] and new < old:
+                top = best[room]
+                best[room] = new if new > top else top  # a store either way: numba makes it a select, not a branch
+                if new < old and old == top:  # the room's best went down: look again
                     best[room] = room_max(q, lo, k)
                 made += 1
                 if r >= 1.0:
