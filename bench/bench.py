@@ -443,9 +443,10 @@ def side_by_side(repeats: int, folder: Path, smoke: bool = False) -> list[str]:
     if compiled and c_loop is not None:
         lines += [
             f"Against dusty's targets: the compiled kernel is {article / ns['compiled']:,.0f}x the article's listing "
-            f"per move (target: at least 1000x) and {ns['compiled'] / c_ns:.2f}x the C loop "
-            f"({ns['compiled'] / (c_ns + ns['generator']):.2f}x the C loop plus the generator; target: within about "
-            f"2x); its loop alone is {ns['compiled loop'] / c_ns:.2f}x the C loop. The default Python kernel is "
+            f"per move (target: at least 1500x) and {ns['compiled'] / c_ns:.2f}x the C loop "
+            f"({ns['compiled'] / (c_ns + ns['generator']):.2f}x the C loop plus the generator; on a run this short "
+            f"the kernel's fixed work counts, the long run below holds the 1.5x target); its loop alone is "
+            f"{ns['compiled loop'] / c_ns:.2f}x the C loop. The default Python kernel is "
             f"{article / ns['python']:,.0f}x the article's listing (target: at least 30x).",
             "",
         ]
@@ -500,7 +501,8 @@ def long_run(repeats: int, folder: Path) -> list[str]:
         "",
         f"Medians over {repeats} rounds of 3 runs each; the three tables are bit-identical: "
         f"{'yes' if same else '**no**'}. The compiled kernel's line is the whole `train` call (numpy's generator "
-        "making the draws in chunks, the loop, the setup); the C loop reads draws made beforehand.",
+        "making the draws in chunks, the loop, the setup); the C loop reads draws made beforehand. Target: the "
+        f"compiled kernel within 1.5x of the C loop; it is {ns['compiled'] / c_ns:.2f}x.",
         "",
     ]
 

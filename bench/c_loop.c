@@ -60,9 +60,9 @@ int64_t dusty_c_train(const int64_t *indptr, const int64_t *target, const double
             const double r = reward[move], old = q[move];
             const double value = keep * old + alpha * (r + gamma * best[next]);
             q[move] = value;
-            if (value > best[room]) {
-                best[room] = value;
-            } else if (old == best[room] && value < old) {
+            const double top = best[room];
+            best[room] = value > top ? value : top; /* a store either way, as dusty's loop does */
+            if (value < old && old == top) {
                 double m = q[lo];
                 for (int64_t i = lo + 1; i < lo + k; i++)
                     if (q[i] > m)
