@@ -118,11 +118,12 @@ class ApartmentReader(MapSection, PositionsReader[Apartment]):
         for key in REQUIRED_KEYS if "grid" not in top else ():
             if key not in top:
                 raise self.error(f"{self.where}: missing key '{key}'; {_HOW_TO[key]}")
+        pairs = None
         if self.grid is not None:
             dusty = self.grid_dust(self.grid, top["grid"][1])
             door_a, door_b = self.grid.door_a, self.grid.door_b
         elif "doors" in self.taken:
-            door_a, door_b = door_arrays(self, self.taken["doors"])
+            door_a, door_b, pairs = door_arrays(self, self.taken["doors"])
             dusty = self.dusty()
         else:
             self.add_pending_doors()
@@ -145,11 +146,10 @@ class ApartmentReader(MapSection, PositionsReader[Apartment]):
         if self.grid is not None:
             positions = self.grid.positions
         rooms = self.rooms
-        doors = list(zip(door_a.tolist(), door_b.tolist()))
         return Apartment(
             name=name,
             rooms=tuple(rooms),
-            doors=tuple(doors),
+            doors=pairs if pairs is not None else tuple(zip(door_a.tolist(), door_b.tolist())),
             dusty=tuple(dusty),
             stay=stay,
             clean=clean,

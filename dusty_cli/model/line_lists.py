@@ -1,4 +1,4 @@
-"""A short way for the long lists of a generated apartment file: one item per line, read by patterns.
+"""A short way for the long lists of a generated apartment file: one item per line, read in bulk.
 
 ``dusty generate`` (and most hand-written files) write ``rooms``, ``doors`` and ``positions``
 as block lists of one plain item per line::
@@ -12,10 +12,13 @@ as block lists of one plain item per line::
 
 Reading them as YAML costs four or five parser events per item. ``prescan`` finds such a
 section (the key alone on its line at column 0, then only lines of exactly that shape, one
-indentation, up to the next line at column 0), reads its items with one regular expression
-and blanks its lines in the text handed to the YAML parser (so every other line keeps its
-number). The items are plain names of letters, digits and single spaces and plain decimal
-numbers, which YAML reads as the text written, so the result is the same apartment.
+indentation, up to the next line at column 0), splits out the items of all its lines at once
+with string methods (checking that each line holds them in exactly that shape), and blanks
+its lines in the text handed to the YAML parser (so every other line keeps its number).
+The items are plain names of letters, digits and single spaces and plain decimal numbers,
+which YAML reads as the text written, so the result is the same apartment. The reader then
+checks the items of a section together (with numpy where it pays) as it would check them
+one by one.
 
 The short way only ever accepts: the reader uses a section only where the parser confirms
 its key at that line at the top of the document with nothing after it (``Listed.line``),
@@ -27,6 +30,7 @@ usual way, which gives the usual message.
 from __future__ import annotations
 
 import re
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any
 
@@ -37,14 +41,25 @@ from dusty_cli.model.limits import MAX_DOORS, MAX_ROOMS
 from dusty_cli.model.positions import MAX_COORDINATE, MIN_SPREAD, too_close
 from dusty_cli.names import normalize_name
 
-_NAME = r"[A-Za-z0-9]+(?: [A-Za-z0-9]+)*"
-_NUMBER = r"-?(?:0|[1-9][0-9]{0,15})(?:\.[0-9]{1,17})?"
-_ITEMS = {
-    "rooms": re.compile(rf"^( +)- ({_NAME})$", re.M),
-    "doors": re.compile(rf"^( +)- \[({_NAME}), ({_NAME})\]$", re.M),
-    "positions": re.compile(rf"^( +)({_NAME}): \[({_NUMBER}), ({_NUMBER})\]$", re.M),
+_NUMBER = re.compile(r"-?(?:0|[1-9][0-9]{0,15})(?:\.[0-9]{1,17})?")
+"""A plain decimal number, as YAML reads it (matched whole)."""
+_DIGIT_BYTES = b"0123456789\n"
+"""The characters of whole numbers joined by line breaks."""
+_NAME_BYTES = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789 \n"
+"""The characters of plain names joined by line breaks."""
+_LEADING_ZERO = re.compile(r"\n0[0-9]")
+_INDENT = re.compile(" *")
+_SHAPES = {
+    "rooms": ("- ", (), ""),
+    "doors": ("- [", (", ",), "]"),
+    "positions": ("", (": [", ", "), "]"),
 }
-_KEY = re.compile(r"^(rooms|doors|positions):\n", re.M)
+"""Each section's line: what comes after the indentation, between the items and at the end."""
+_ITEMS = {"rooms": ("name",), "doors": ("name", "name"), "positions": ("name", "number", "number")}
+"""What each item of a section's line is."""
+_KEY = re.compile(r"(rooms|doors|positions):(?=\n)")
+_LINE_AT_0 = re.compile(r"\n[^ \n]")
+"""A line that starts at column 0 (found from the line break before it)."""
 
 
 class Retry(Exception):
@@ -53,29 +68,24 @@ class Retry(Exception):
 
 @dataclass(frozen=True)
 class Listed:
-    """A section read by its pattern: the key's line (from 0) and the items' fields, one tuple per line."""
+    """A section read in bulk: the key's line (from 0) and its items by column, one item a line in each:
+    the rooms; a door's two rooms; the room, x and y of a position."""
 
     line: int
-    items: list[tuple[str, ...]]
+    columns: list[list[str]]
 
 
 def prescan(text: str) -> tuple[str, dict[str, Listed]]:
     """The text with the sections of one item per line blanked, and those sections' items by key."""
     found: dict[str, Listed] = {}
     blanks: list[tuple[int, int]] = []
-    for key in _KEY.finditer(text):
-        name = key.group(1)
-        start = key.end()
-        after = re.compile(r"^[^ \n]", re.M).search(text, start)
-        end = after.start() if after else len(text)
-        body = text[start:end]
-        if name in found or not body:
+    for name, at, start, end in _sections(text):
+        if name in found or end == start:
             continue
-        pattern = _ITEMS[name]
-        items = pattern.findall(body)
-        if len(items) != body.count("\n") + (not body.endswith("\n")) or len({i[0] for i in items}) != 1:
+        columns = _columns(text[start:end], name)
+        if columns is None:
             continue  # some line is not of the short shape: read this section the usual way
-        found[name] = Listed(text.count("\n", 0, key.start()), [item[1:] for item in items])
+        found[name] = Listed(text.count("\n", 0, at), columns)
         blanks.append((start, end))
     if not found:
         return text, {}
@@ -88,6 +98,90 @@ def prescan(text: str) -> tuple[str, dict[str, Listed]]:
     return "".join(parts), found
 
 
+def _sections(text: str) -> Iterable[tuple[str, int, int, int]]:
+    """Each line ``rooms:``, ``doors:`` or ``positions:``: its key, where the line starts, and where the lines
+    after it start and end (at the next line at column 0)."""
+    at = 0  # where a line at column 0 (or the text) starts
+    while True:
+        after = _LINE_AT_0.search(text, at)
+        end = after.start() + 1 if after else len(text)
+        key = _KEY.match(text, at)
+        if key:
+            yield key.group(1), at, key.end() + 1, end
+        if after is None:
+            return
+        at = end
+
+
+def _columns(body: str, name: str) -> list[list[str]] | None:
+    """The items of ``body``'s lines by column (every line's first item, then every line's second, ...), when
+    every line has the section's short shape and each item is plain (``_names``, ``_numbers``); else None."""
+    lead, between, end = _SHAPES[name]
+    text = body if body.endswith("\n") else body + "\n"
+    indent = _INDENT.match(text).end()  # type: ignore[union-attr]  # (it always matches)
+    head, tail = " " * indent + lead, end + "\n"
+    if not indent or len(text) < len(head) + len(tail) or not text.startswith(head) or not text.endswith(tail):
+        return None
+    lines = text.count("\n")
+    inner, gap = text[len(head) : len(text) - len(tail)], tail + head
+    if inner.count(gap) != lines - 1:
+        return None  # some line does not start or end as the shape says
+    # Now every line break of ``inner`` is in a gap between two lines: what is left is telling each
+    # line's items apart.
+    if not between:
+        columns = [inner.split(gap)]
+    elif len(between) == 1:
+        # Two items a line with an empty token between lines: a line with more or fewer separators than
+        # one puts a token where the empty one belongs or an empty one where an item belongs.
+        tokens = inner.replace(gap, "\n\n").replace(between[0], "\n").split("\n")
+        if len(tokens) != 3 * lines - 1 or any(tokens[2::3]):
+            return None
+        columns = [tokens[0::3], tokens[1::3]]
+    else:
+        width = len(between) + 1
+        joined = inner.replace(gap, "\n")
+        for mark in between:
+            joined = joined.replace(mark, "\n")
+        fields = joined.split("\n")
+        if len(fields) != lines * width:
+            return None
+        columns = [fields[item::width] for item in range(width)]
+        inside: Iterable[str] = columns[-1]  # each line's items written back, from the last
+        for item in range(width - 2, -1, -1):
+            inside = map(between[item].join, zip(columns[item], inside))
+        if gap.join(inside) != inner:
+            return None  # the separators were not in the order the shape puts them
+    plain = {"name": _names, "number": _numbers}
+    return columns if all(plain[kind](column) for kind, column in zip(_ITEMS[name], columns)) else None
+
+
+def _names(names: list[str]) -> bool:
+    """True when every name is plain: letters and digits, with single spaces between words."""
+    joined = "\n".join(names)
+    if not all(names) or not joined.isascii():
+        return False
+    raw = joined.encode("ascii")
+    if raw.translate(None, _NAME_BYTES):
+        return False
+    if b" " in raw:
+        return not (b"  " in raw or b" \n" in raw or b"\n " in raw or raw.startswith(b" ") or raw.endswith(b" "))
+    return True
+
+
+def _numbers(numbers: list[str]) -> bool:
+    """True when every number is a plain decimal (``_NUMBER``); whole numbers are checked at once."""
+    joined = "\n".join(numbers)
+    if (
+        all(numbers)
+        and joined.isascii()
+        and not joined.encode("ascii").translate(None, _DIGIT_BYTES)
+        and max(map(len, numbers)) <= 16
+        and not _LEADING_ZERO.search("\n" + joined)
+    ):
+        return True  # digits only, at most 16, no leading zero: each one matches _NUMBER
+    return all(map(_NUMBER.fullmatch, numbers))
+
+
 # ----------------------------------------------------------------------------
 # The sections' items, checked as the event reader checks them (any doubt: Retry)
 
@@ -95,59 +189,89 @@ def prescan(text: str) -> tuple[str, dict[str, Listed]]:
 def take_rooms(reader: RoomsReader[Any], listed: Listed) -> None:
     """The rooms, as ``read_rooms`` reads plain names."""
     rooms, index, room_lines = reader.rooms, reader.index, reader.room_lines
-    line = listed.line + 2
-    for (room,) in listed.items:
-        key = room if room.isalnum() and room.lower() == room else normalize_name(room)
-        if key == room:
-            key = room
-        if not key or key in index or len(rooms) >= MAX_ROOMS:
-            raise Retry
-        index[key] = len(rooms)
-        room_lines.append(line)
-        rooms.append(room)
-        line += 1
+    (names,) = listed.columns
+    first = listed.line + 2
+    if len(rooms) + len(names) > MAX_ROOMS:
+        raise Retry
+    together = "".join(names)
+    if not rooms and not index and together.isalnum() and together.lower() == together:
+        index.update(zip(names, range(len(names))))  # each name is its own normalized name
+        if len(index) != len(names):
+            raise Retry  # a room twice
+        rooms.extend(names)
+        room_lines.frombytes(np.arange(first, first + len(names), dtype=room_lines.typecode).tobytes())
+    else:
+        for line, room in enumerate(names, start=first):
+            key = room if room.isalnum() and room.lower() == room else normalize_name(room)
+            if key == room:
+                key = room
+            if not key or key in index:
+                raise Retry
+            index[key] = len(rooms)
+            room_lines.append(line)
+            rooms.append(room)
     reader.rooms_read = True
 
 
-def door_arrays(reader: RoomsReader[Any], listed: Listed) -> tuple[np.ndarray, np.ndarray]:
-    """The doors as two arrays of room indices, in file order, once the rooms are known."""
-    if len(listed.items) > MAX_DOORS:
+def door_arrays(reader: RoomsReader[Any], listed: Listed) -> tuple[np.ndarray, np.ndarray, tuple[tuple[int, int], ...]]:
+    """The doors as two arrays of room indices and as pairs of them, in file order, once the rooms are known."""
+    first, second = listed.columns
+    if len(first) > MAX_DOORS:
         raise Retry
-    names = [name for pair in listed.items for name in pair]
-    found = [reader.index.get(name) for name in names]
-    if None in found:
-        found = [_room(reader, name) for name in names]
-    pairs = np.asarray(found, dtype=np.int64).reshape(-1, 2)
-    a, b = pairs[:, 0], pairs[:, 1]
-    keys = (np.minimum(a, b) << 21) | np.maximum(a, b)
-    if bool(np.any(a == b)) or np.unique(keys).size != keys.size:
-        raise Retry
-    return a, b
+    ones, others = _indices(reader, first), _indices(reader, second)
+    a, b = np.asarray(ones, dtype=np.int64), np.asarray(others, dtype=np.int64)
+    keys = np.sort((np.minimum(a, b) << 21) | np.maximum(a, b))
+    if bool(np.any(a == b)) or bool(np.any(keys[1:] == keys[:-1])):
+        raise Retry  # a door to itself, or a door twice
+    return a, b, tuple(zip(ones, others))
 
 
 def positions_of(reader: RoomsReader[Any], listed: Listed) -> tuple[tuple[float, float], ...]:
     """Each room's point in room order, as ``positions`` checks them."""
-    places: dict[int, tuple[float, float]] = {}
-    for name, x, y in listed.items:
-        room = reader.index.get(name)
-        if room is None:
-            room = _room(reader, name)
-        point = (float(x) + 0.0, float(y) + 0.0)
-        if room in places or abs(point[0]) > MAX_COORDINATE or abs(point[1]) > MAX_COORDINATE:
-            raise Retry
-        places[room] = point
-    points = list(places.values())
-    if len(places) != len(reader.rooms) or len(set(points)) != len(points):
+    names, xs, ys = listed.columns
+    count = len(reader.rooms)
+    if len(names) != count or not count:
+        raise Retry  # not one position per room
+    rooms = np.asarray(_indices(reader, names), dtype=np.int64)
+    if int(np.bincount(rooms, minlength=count).max()) > 1:
+        raise Retry  # a room twice
+    x = _floats(xs) + 0.0  # -0.0 is the point 0.0
+    y = _floats(ys) + 0.0
+    if float(np.abs(x).max()) > MAX_COORDINATE or float(np.abs(y).max()) > MAX_COORDINATE:
         raise Retry
-    xs, ys = [x for x, _ in points], [y for _, y in points]
-    spread = max(max(xs) - min(xs), max(ys) - min(ys))
-    if 0 < spread < MIN_SPREAD or too_close(points) is not None:
+    order = np.lexsort((y, x))
+    if bool(np.any((np.diff(x[order]) == 0) & (np.diff(y[order]) == 0))):
+        raise Retry  # two rooms on one point
+    spread = max(float(x.max() - x.min()), float(y.max() - y.min()))
+    if 0 < spread < MIN_SPREAD or too_close(np.stack([x, y], axis=1)) is not None:
         raise Retry
-    return tuple(places[i] for i in range(len(reader.rooms)))
+    by_room_x, by_room_y = np.empty(count), np.empty(count)
+    by_room_x[rooms], by_room_y[rooms] = x, y
+    return tuple(zip(by_room_x.tolist(), by_room_y.tolist()))
+
+
+def _indices(reader: RoomsReader[Any], names: list[str]) -> list[int]:
+    """The indices of the rooms ``names`` name (the index's own int objects: no new ones)."""
+    look_up: Callable[[str], int] = reader.index.__getitem__
+    try:
+        return list(map(look_up, names))
+    except KeyError:
+        return [_room(reader, name) for name in names]
+
+
+def _floats(numbers: list[str]) -> np.ndarray:
+    """The numbers (``_NUMBER``) as floats; whole ones (at most 16 digits) go through int, which is faster
+    and gives the same float."""
+    try:
+        return np.fromiter(map(int, numbers), dtype=np.int64, count=len(numbers)).astype(np.float64)
+    except ValueError:
+        return np.fromiter(map(float, numbers), dtype=np.float64, count=len(numbers))
 
 
 def _room(reader: RoomsReader[Any], name: str) -> int:
-    found = reader.index.get(normalize_name(name))
+    found = reader.index.get(name)
+    if found is None:
+        found = reader.index.get(normalize_name(name))
     if found is None:
         raise Retry
     return found

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import yaml
 
@@ -11,6 +11,10 @@ from dusty_cli.model.apartment_rooms import DoorsReader, quoted_names
 from dusty_cli.model.limits import MAX_ROOMS
 from dusty_cli.names import plural
 from dusty_cli.reading.yamlread import PLAIN_DECIMAL, SHORT_LIST, TAG, Surprise, kind, line, number, shown
+
+if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import NDArray
 
 T = TypeVar("T")
 
@@ -170,11 +174,11 @@ def _spread(points: list[Point]) -> float:
     return max(max(xs) - min(xs), max(ys) - min(ys))
 
 
-def too_close(points: list[Point]) -> tuple[int, int, float] | None:
+def too_close(points: list[Point] | NDArray[np.float64]) -> tuple[int, int, float] | None:
     """Two points (by index, the second listed later) closer than ``CLOSEST`` times the spread along both x
     and y, with the spread (the larger of the width and the height), or None. Linear memory, n log n time:
     the points are put in square cells of that size; two in one cell are too close, else each cell's
-    neighbours are looked up in the sorted cells."""
+    neighbours are looked up in the sorted cells. ``points``: a list of ``(x, y)`` or an array of n rows of two."""
     import numpy as np
 
     if len(points) < 2:

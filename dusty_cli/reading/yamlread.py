@@ -68,6 +68,8 @@ Pair = tuple[yaml.Node, yaml.Node]
 
 # The characters a YAML stream may not hold (YAML 1.1, section 5.1), as PyYAML checks them.
 _NOT_PRINTABLE = re.compile("[^\x09\x0a\x0d\x20-\x7e\x85\xa0-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
+# The ASCII characters a YAML stream may hold: a text of ASCII only is checked against these, faster.
+_ASCII_ALLOWED = bytes(range(0x20, 0x7F)) + b"\t\n\r"
 # What YAML counts as a line break: a Windows, a Unix or an old Mac line end, NEL, LS and PS.
 BREAK = re.compile("\r\n|[\r\n\x85\u2028\u2029]")
 """What YAML counts as a line break."""
@@ -95,6 +97,8 @@ def syntax_error(error: yaml.MarkedYAMLError, text: str, where: str) -> str:
 
 def check_characters(text: str, where: str, error: type[DustyError] = ApartmentError) -> None:
     """Refuse the first character a YAML stream may not hold, at its line and column."""
+    if text.isascii() and not text.encode("ascii").translate(None, _ASCII_ALLOWED):
+        return  # every character allowed, found without the slower search below
     found = _NOT_PRINTABLE.search(text)
     if found:
         line, column = position(text, found.start())
