@@ -39,7 +39,6 @@ import numpy as np
 from dusty_cli.model.apartment_rooms import RoomsReader
 from dusty_cli.model.limits import MAX_DOORS, MAX_ROOMS
 from dusty_cli.model.positions import MAX_COORDINATE, MIN_SPREAD, too_close
-from dusty_cli.names import normalize_name
 
 _NUMBER = re.compile(r"-?(?:0|[1-9][0-9]{0,15})(?:\.[0-9]{1,17})?")
 """A plain decimal number, as YAML reads it (matched whole)."""
@@ -187,29 +186,19 @@ def _numbers(numbers: list[str]) -> bool:
 
 
 def take_rooms(reader: RoomsReader[Any], listed: Listed) -> None:
-    """The rooms, as ``read_rooms`` reads plain names."""
+    """The rooms, as ``read_rooms`` reads plain names. A plain name's normalized name (``normalize_name``,
+    the room's key in the index) is the name in lower case."""
     rooms, index, room_lines = reader.rooms, reader.index, reader.room_lines
     (names,) = listed.columns
-    first = listed.line + 2
-    if len(rooms) + len(names) > MAX_ROOMS:
+    if rooms or index or len(names) > MAX_ROOMS:
         raise Retry
-    together = "".join(names)
-    if not rooms and not index and together.isalnum() and together.lower() == together:
-        index.update(zip(names, range(len(names))))  # each name is its own normalized name
-        if len(index) != len(names):
-            raise Retry  # a room twice
-        rooms.extend(names)
-        room_lines.frombytes(np.arange(first, first + len(names), dtype=room_lines.typecode).tobytes())
-    else:
-        for line, room in enumerate(names, start=first):
-            key = room if room.isalnum() and room.lower() == room else normalize_name(room)
-            if key == room:
-                key = room
-            if not key or key in index:
-                raise Retry
-            index[key] = len(rooms)
-            room_lines.append(line)
-            rooms.append(room)
+    keys = _lower(names)
+    index.update(zip(keys, range(len(names))))
+    if len(index) != len(names):
+        raise Retry  # a room twice
+    rooms.extend(names)
+    first = listed.line + 2
+    room_lines.frombytes(np.arange(first, first + len(names), dtype=room_lines.typecode).tobytes())
     reader.rooms_read = True
 
 
@@ -251,12 +240,24 @@ def positions_of(reader: RoomsReader[Any], listed: Listed) -> tuple[tuple[float,
 
 
 def _indices(reader: RoomsReader[Any], names: list[str]) -> list[int]:
-    """The indices of the rooms ``names`` name (the index's own int objects: no new ones)."""
+    """The indices of the rooms ``names`` name, matched as the event reader matches them: as written, else by
+    the normalized name, which for a plain name is the name in lower case (the index's own int objects)."""
     look_up: Callable[[str], int] = reader.index.__getitem__
     try:
         return list(map(look_up, names))
     except KeyError:
-        return [_room(reader, name) for name in names]
+        pass
+    try:
+        return list(map(look_up, _lower(names)))
+    except KeyError:
+        raise Retry from None  # an unknown room
+
+
+def _lower(names: list[str]) -> list[str]:
+    """The plain ``names`` in lower case (the same list when they are)."""
+    joined = "\n".join(names)
+    lowered = joined.lower()
+    return names if lowered == joined else lowered.split("\n")
 
 
 def _floats(numbers: list[str]) -> np.ndarray:
@@ -266,12 +267,3 @@ def _floats(numbers: list[str]) -> np.ndarray:
         return np.fromiter(map(int, numbers), dtype=np.int64, count=len(numbers)).astype(np.float64)
     except ValueError:
         return np.fromiter(map(float, numbers), dtype=np.float64, count=len(numbers))
-
-
-def _room(reader: RoomsReader[Any], name: str) -> int:
-    found = reader.index.get(name)
-    if found is None:
-        found = reader.index.get(normalize_name(name))
-    if found is None:
-        raise Retry
-    return found
