@@ -33,6 +33,9 @@ CHUNK = 1 << 13
 for the allocator to reuse memory instead of mapping fresh pages for every chunk."""
 FIRST_CHUNK = 1 << 12
 """The first fetch is this small (a short run needs few draws); each next one doubles, up to the chunk."""
+LEAD = 8
+"""Free slots before each chunk of the array stream, for the draws the loop left unread in the one before
+(fewer than ``loop.MOST_DRAWS``): the chunk is made after them instead of being copied behind them."""
 ARRAY_CHUNK = 1 << 16
 """The most draws fetched at a time for the compiled kernel's array stream (512 KiB): each fetch costs a
 call of the compiled loop, so its chunks are larger; memory still never depends on the run's length."""
@@ -71,6 +74,24 @@ class Draws:
         self._np.right_shift(raw, self._shift, out=raw)  # in place: y < 2**53 reads the same as int64
         return raw.view(self._np.int64)
 
+    def _block(self, size: int) -> NDArray[np.int64]:
+        """``size`` fresh draws for the array stream, after ``LEAD`` free slots (see ``_joined``)."""
+        np = self._np
+        block: NDArray[numpy.int64] = np.empty(LEAD + size, dtype=np.int64)
+        np.right_shift(self._bits.random_raw(size), self._shift, out=block[LEAD:].view(np.uint64))
+        return block
+
+    def _joined(self, buffer: NDArray[np.int64], block: NDArray[np.int64]) -> NDArray[np.int64]:
+        """The unread rest of ``buffer`` followed by ``block``'s draws: the rest (the loop leaves fewer than
+        ``MOST_DRAWS``) goes into the block's free slots, so the chunk itself is never copied."""
+        rest = buffer[self.pos :]
+        self.pos = 0
+        if len(rest) > LEAD:
+            return self._np.concatenate([rest, block[LEAD:]])
+        start = LEAD - len(rest)
+        block[start:LEAD] = rest
+        return block[start:]
+
     def __call__(self, k: int) -> int:
         """One of ``k`` choices, ``0 <= draw < k``."""
         self.ensure(1)
@@ -96,7 +117,7 @@ class Draws:
             from concurrent.futures import ThreadPoolExecutor
 
             maker = ThreadPoolExecutor(1, thread_name_prefix="dusty-draws")
-            self._ahead = (maker, maker.submit(self._fetch, ARRAY_CHUNK))
+            self._ahead = (maker, maker.submit(self._block, ARRAY_CHUNK))
 
     def close(self) -> None:
         """Stop the ``prefetch`` thread, if there is one."""
@@ -115,18 +136,15 @@ class Draws:
         )
         if len(buffer) - self.pos < needed and self._ahead is not None:
             maker, future = self._ahead
-            fresh = future.result()
-            self._ahead = (maker, maker.submit(self._fetch, ARRAY_CHUNK))
-            buffer = np.concatenate([buffer[self.pos :], fresh]) if self.pos < len(buffer) else fresh
-            self.pos = 0
+            block = future.result()
+            self._ahead = (maker, maker.submit(self._block, ARRAY_CHUNK))
+            buffer = self._joined(buffer, block)
         elif len(buffer) - self.pos < needed:
             if wanted:
                 size = max(needed, min(wanted, ARRAY_CHUNK))
             else:
                 size = max(self._next, needed)
                 self._next = min(2 * self._next, ARRAY_CHUNK)
-            fresh = self._fetch(size)
-            buffer = np.concatenate([buffer[self.pos :], fresh]) if self.pos < len(buffer) else fresh
-            self.pos = 0
+            buffer = self._joined(buffer, self._block(size))
         self.buffer = buffer
         return buffer
