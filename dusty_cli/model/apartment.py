@@ -265,7 +265,7 @@ def parse_apartment(data: bytes | str, source: str = "<apartment>", path: str | 
             f"{where}:{line}:{column}: the file is not UTF-8 text (the byte 0x{raw[error.start]:02x} here); "
             "save it as UTF-8"
         ) from None
-    if not text.strip():
+    if not text or text.isspace():  # (strip would copy the text)
         raise ApartmentError(f"{where}: the file is empty; an apartment needs rooms, doors and dusty")
     check_characters(text, where)
     check_tabs(text, where)

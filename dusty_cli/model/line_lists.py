@@ -77,51 +77,52 @@ class Listed:
 def prescan(text: str) -> tuple[str, dict[str, Listed]]:
     """The text with the sections of one item per line blanked, and those sections' items by key."""
     found: dict[str, Listed] = {}
-    blanks: list[tuple[int, int]] = []
-    for name, at, start, end in _sections(text):
+    blanks: list[tuple[int, int, int]] = []
+    for name, line, start, end, breaks in _sections(text):
         if name in found or end == start:
             continue
-        columns = _columns(text[start:end], name)
+        columns = _columns(text[start:end], name, breaks)
         if columns is None:
             continue  # some line is not of the short shape: read this section the usual way
-        found[name] = Listed(text.count("\n", 0, at), columns)
-        blanks.append((start, end))
+        found[name] = Listed(line, columns)
+        blanks.append((start, end, breaks))
     if not found:
         return text, {}
     parts, at = [], 0
-    for start, end in blanks:
+    for start, end, breaks in blanks:
         parts.append(text[at:start])
-        parts.append("\n" * text.count("\n", start, end))
+        parts.append("\n" * breaks)
         at = end
     parts.append(text[at:])
     return "".join(parts), found
 
 
-def _sections(text: str) -> Iterable[tuple[str, int, int, int]]:
-    """Each line ``rooms:``, ``doors:`` or ``positions:``: its key, where the line starts, and where the lines
-    after it start and end (at the next line at column 0)."""
-    at = 0  # where a line at column 0 (or the text) starts
+def _sections(text: str) -> Iterable[tuple[str, int, int, int, int]]:
+    """Each line ``rooms:``, ``doors:`` or ``positions:``: its key, its line (from 0), where the lines after it
+    start and end (at the next line at column 0) and how many line breaks they hold."""
+    at, line = 0, 0  # where a line at column 0 (or the text) starts, and its line
     while True:
         after = _LINE_AT_0.search(text, at)
         end = after.start() + 1 if after else len(text)
+        breaks = text.count("\n", at, end)
         key = _KEY.match(text, at)
         if key:
-            yield key.group(1), at, key.end() + 1, end
+            yield key.group(1), line, key.end() + 1, end, breaks - 1
         if after is None:
             return
-        at = end
+        at, line = end, line + breaks
 
 
-def _columns(body: str, name: str) -> list[list[str]] | None:
-    """The items of ``body``'s lines by column (every line's first item, then every line's second, ...), when
-    every line has the section's short shape and each item is plain (``_names``, ``_numbers``); else None."""
+def _columns(body: str, name: str, breaks: int) -> list[list[str]] | None:
+    """The items of ``body``'s lines (``breaks`` line breaks) by column (every line's first item, then every
+    line's second, ...), when every line has the section's short shape and each item is plain (``_names``,
+    ``_numbers``); else None."""
     lead, between, end = _SHAPES[name]
-    text = body if body.endswith("\n") else body + "\n"
+    text, lines = (body, breaks) if body.endswith("\n") else (body + "\n", breaks + 1)
     indent = _INDENT.match(text).end()  # type: ignore[union-attr]  # (it always matches)
     head, tail = " " * indent + lead, end + "\n"
     if not indent or len(text) < len(head) + len(tail) or not text.startswith(head) or not text.endswith(tail):
         return None
-    lines = text.count("\n")
     inner, gap = text[len(head) : len(text) - len(tail)], tail + head
     if inner.count(gap) != lines - 1:
         return None  # some line does not start or end as the shape says
@@ -221,9 +222,12 @@ def positions_of(reader: RoomsReader[Any], listed: Listed) -> tuple[tuple[float,
     count = len(reader.rooms)
     if len(names) != count or not count:
         raise Retry  # not one position per room
-    rooms = np.asarray(_indices(reader, names), dtype=np.int64)
-    if int(np.bincount(rooms, minlength=count).max()) > 1:
-        raise Retry  # a room twice
+    if names == reader.rooms:  # in the rooms' order, as dusty writes them
+        rooms = np.arange(count)
+    else:
+        rooms = np.asarray(_indices(reader, names), dtype=np.int64)
+        if int(np.bincount(rooms, minlength=count).max()) > 1:
+            raise Retry  # a room twice
     x = _floats(xs) + 0.0  # -0.0 is the point 0.0
     y = _floats(ys) + 0.0
     if float(np.abs(x).max()) > MAX_COORDINATE or float(np.abs(y).max()) > MAX_COORDINATE:
