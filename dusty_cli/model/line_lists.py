@@ -81,7 +81,7 @@ def prescan(text: str) -> tuple[str, dict[str, Listed]]:
     for name, line, start, end, breaks in _sections(text):
         if name in found or end == start:
             continue
-        columns = _columns(text[start:end], name, breaks)
+        columns = _columns(text, start, end, name, breaks)
         if columns is None:
             continue  # some line is not of the short shape: read this section the usual way
         found[name] = Listed(line, columns)
@@ -113,43 +113,48 @@ def _sections(text: str) -> Iterable[tuple[str, int, int, int, int]]:
         at, line = end, line + breaks
 
 
-def _columns(body: str, name: str, breaks: int) -> list[list[str]] | None:
-    """The items of ``body``'s lines (``breaks`` line breaks) by column (every line's first item, then every
-    line's second, ...), when every line has the section's short shape and each item is plain (``_names``,
-    ``_numbers``); else None."""
-    lead, between, end = _SHAPES[name]
-    text, lines = (body, breaks) if body.endswith("\n") else (body + "\n", breaks + 1)
-    indent = _INDENT.match(text).end()  # type: ignore[union-attr]  # (it always matches)
-    head, tail = " " * indent + lead, end + "\n"
-    if not indent or len(text) < len(head) + len(tail) or not text.startswith(head) or not text.endswith(tail):
+def _columns(text: str, start: int, end: int, name: str, breaks: int) -> list[list[str]] | None:
+    """The items of the lines of ``text[start:end]`` (``breaks`` line breaks) by column (every line's first
+    item, then every line's second, ...), when every line has the section's short shape and each item is
+    plain (``_names``, ``_numbers``); else None. (It slices the text as little as it can: a file can be big.)"""
+    lead, between, close = _SHAPES[name]
+    closed = text.endswith("\n", start, end)  # (not when the text ends without a line break)
+    lines = breaks if closed else breaks + 1
+    indent = _INDENT.match(text, start, end).end() - start  # type: ignore[union-attr]  # (it always matches)
+    head, tail = " " * indent + lead, close + "\n"
+    last = tail if closed else close  # how the last line ends
+    first, stop = start + len(head), end - len(last)
+    if not indent or stop < first or not text.startswith(head, start, end) or not text.endswith(last, start, end):
         return None
-    inner, gap = text[len(head) : len(text) - len(tail)], tail + head
-    if inner.count(gap) != lines - 1:
+    gap = tail + head
+    if text.count(gap, first, stop) != lines - 1:
         return None  # some line does not start or end as the shape says
-    # Now every line break of ``inner`` is in a gap between two lines: what is left is telling each
-    # line's items apart.
+    # Now every line break between ``first`` and ``stop`` is in a gap between two lines: what is left is
+    # telling each line's items apart.
     if not between:
-        columns = [inner.split(gap)]
+        columns = [text[first:stop].split(gap)]
     elif len(between) == 1:
-        # Two items a line with an empty token between lines: a line with more or fewer separators than
-        # one puts a token where the empty one belongs or an empty one where an item belongs.
-        tokens = inner.replace(gap, "\n\n").replace(between[0], "\n").split("\n")
+        # The gaps become empty tokens. No item is empty (``_names``), so with the count of tokens right
+        # every empty token is at a gap's place, every third: two items a line, one separator between.
+        tokens = text[first:stop].replace(gap, "\n\n").replace(between[0], "\n").split("\n")
         if len(tokens) != 3 * lines - 1 or any(tokens[2::3]):
             return None
         columns = [tokens[0::3], tokens[1::3]]
     else:
         width = len(between) + 1
-        joined = inner.replace(gap, "\n")
+        joined = text[first:stop].replace(gap, "\n")
         for mark in between:
             joined = joined.replace(mark, "\n")
         fields = joined.split("\n")
+        del joined
         if len(fields) != lines * width:
             return None
         columns = [fields[item::width] for item in range(width)]
         inside: Iterable[str] = columns[-1]  # each line's items written back, from the last
         for item in range(width - 2, -1, -1):
             inside = map(between[item].join, zip(columns[item], inside))
-        if gap.join(inside) != inner:
+        written = gap.join(inside)
+        if len(written) != stop - first or not text.startswith(written, first, stop):
             return None  # the separators were not in the order the shape puts them
     plain = {"name": _names, "number": _numbers}
     return columns if all(plain[kind](column) for kind, column in zip(_ITEMS[name], columns)) else None
