@@ -267,7 +267,7 @@ def parse_apartment(data: bytes | str, source: str = "<apartment>", path: str | 
         ) from None
     if not text or text.isspace():  # (strip would copy the text)
         raise ApartmentError(f"{where}: the file is empty; an apartment needs rooms, doors and dusty")
-    check_characters(text, where)
+    check_characters(text, where, data=raw)
     check_tabs(text, where)
     from dusty_cli.model.apartment_file import ApartmentReader
     from dusty_cli.model.line_lists import Retry, prescan

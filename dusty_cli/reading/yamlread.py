@@ -95,10 +95,15 @@ def syntax_error(error: yaml.MarkedYAMLError, text: str, where: str) -> str:
     return explain(error, lines(text), where)
 
 
-def check_characters(text: str, where: str, error: type[DustyError] = ApartmentError) -> None:
-    """Refuse the first character a YAML stream may not hold, at its line and column."""
-    if text.isascii() and not text.encode("ascii").translate(None, _ASCII_ALLOWED):
-        return  # every character allowed, found without the slower search below
+def check_characters(
+    text: str, where: str, error: type[DustyError] = ApartmentError, data: bytes | None = None
+) -> None:
+    """Refuse the first character a YAML stream may not hold, at its line and column. ``data``: the text's
+    bytes as read, if at hand (an ASCII text is then checked on them, without a copy of the text)."""
+    if text.isascii():
+        written = data if data is not None and len(data) == len(text) else text.encode("ascii")
+        if not written.translate(None, _ASCII_ALLOWED):
+            return  # every character allowed, found without the slower search below
     found = _NOT_PRINTABLE.search(text)
     if found:
         line, column = position(text, found.start())
