@@ -77,78 +77,84 @@ class Listed:
 def prescan(text: str) -> tuple[str, dict[str, Listed]]:
     """The text with the sections of one item per line blanked, and those sections' items by key."""
     found: dict[str, Listed] = {}
-    blanks: list[tuple[int, int]] = []
-    for name, at, start, end in _sections(text):
+    blanks: list[tuple[int, int, int]] = []
+    for name, line, start, end, breaks in _sections(text):
         if name in found or end == start:
             continue
-        columns = _columns(text[start:end], name)
+        columns = _columns(text, start, end, name, breaks)
         if columns is None:
             continue  # some line is not of the short shape: read this section the usual way
-        found[name] = Listed(text.count("\n", 0, at), columns)
-        blanks.append((start, end))
+        found[name] = Listed(line, columns)
+        blanks.append((start, end, breaks))
     if not found:
         return text, {}
     parts, at = [], 0
-    for start, end in blanks:
+    for start, end, breaks in blanks:
         parts.append(text[at:start])
-        parts.append("\n" * text.count("\n", start, end))
+        parts.append("\n" * breaks)
         at = end
     parts.append(text[at:])
     return "".join(parts), found
 
 
-def _sections(text: str) -> Iterable[tuple[str, int, int, int]]:
-    """Each line ``rooms:``, ``doors:`` or ``positions:``: its key, where the line starts, and where the lines
-    after it start and end (at the next line at column 0)."""
-    at = 0  # where a line at column 0 (or the text) starts
+def _sections(text: str) -> Iterable[tuple[str, int, int, int, int]]:
+    """Each line ``rooms:``, ``doors:`` or ``positions:``: its key, its line (from 0), where the lines after it
+    start and end (at the next line at column 0) and how many line breaks they hold."""
+    at, line = 0, 0  # where a line at column 0 (or the text) starts, and its line
     while True:
         after = _LINE_AT_0.search(text, at)
         end = after.start() + 1 if after else len(text)
+        breaks = text.count("\n", at, end)
         key = _KEY.match(text, at)
         if key:
-            yield key.group(1), at, key.end() + 1, end
+            yield key.group(1), line, key.end() + 1, end, breaks - 1
         if after is None:
             return
-        at = end
+        at, line = end, line + breaks
 
 
-def _columns(body: str, name: str) -> list[list[str]] | None:
-    """The items of ``body``'s lines by column (every line's first item, then every line's second, ...), when
-    every line has the section's short shape and each item is plain (``_names``, ``_numbers``); else None."""
-    lead, between, end = _SHAPES[name]
-    text = body if body.endswith("\n") else body + "\n"
-    indent = _INDENT.match(text).end()  # type: ignore[union-attr]  # (it always matches)
-    head, tail = " " * indent + lead, end + "\n"
-    if not indent or len(text) < len(head) + len(tail) or not text.startswith(head) or not text.endswith(tail):
+def _columns(text: str, start: int, end: int, name: str, breaks: int) -> list[list[str]] | None:
+    """The items of the lines of ``text[start:end]`` (``breaks`` line breaks) by column (every line's first
+    item, then every line's second, ...), when every line has the section's short shape and each item is
+    plain (``_names``, ``_numbers``); else None. (It slices the text as little as it can: a file can be big.)"""
+    lead, between, close = _SHAPES[name]
+    closed = text.endswith("\n", start, end)  # (not when the text ends without a line break)
+    lines = breaks if closed else breaks + 1
+    indent = _INDENT.match(text, start, end).end() - start  # type: ignore[union-attr]  # (it always matches)
+    head, tail = " " * indent + lead, close + "\n"
+    last = tail if closed else close  # how the last line ends
+    first, stop = start + len(head), end - len(last)
+    if not indent or stop < first or not text.startswith(head, start, end) or not text.endswith(last, start, end):
         return None
-    lines = text.count("\n")
-    inner, gap = text[len(head) : len(text) - len(tail)], tail + head
-    if inner.count(gap) != lines - 1:
+    gap = tail + head
+    if text.count(gap, first, stop) != lines - 1:
         return None  # some line does not start or end as the shape says
-    # Now every line break of ``inner`` is in a gap between two lines: what is left is telling each
-    # line's items apart.
+    # Now every line break between ``first`` and ``stop`` is in a gap between two lines: what is left is
+    # telling each line's items apart.
     if not between:
-        columns = [inner.split(gap)]
+        columns = [text[first:stop].split(gap)]
     elif len(between) == 1:
-        # Two items a line with an empty token between lines: a line with more or fewer separators than
-        # one puts a token where the empty one belongs or an empty one where an item belongs.
-        tokens = inner.replace(gap, "\n\n").replace(between[0], "\n").split("\n")
+        # The gaps become empty tokens. No item is empty (``_names``), so with the count of tokens right
+        # every empty token is at a gap's place, every third: two items a line, one separator between.
+        tokens = text[first:stop].replace(gap, "\n\n").replace(between[0], "\n").split("\n")
         if len(tokens) != 3 * lines - 1 or any(tokens[2::3]):
             return None
         columns = [tokens[0::3], tokens[1::3]]
     else:
         width = len(between) + 1
-        joined = inner.replace(gap, "\n")
+        joined = text[first:stop].replace(gap, "\n")
         for mark in between:
             joined = joined.replace(mark, "\n")
         fields = joined.split("\n")
+        del joined
         if len(fields) != lines * width:
             return None
         columns = [fields[item::width] for item in range(width)]
         inside: Iterable[str] = columns[-1]  # each line's items written back, from the last
         for item in range(width - 2, -1, -1):
             inside = map(between[item].join, zip(columns[item], inside))
-        if gap.join(inside) != inner:
+        written = gap.join(inside)
+        if len(written) != stop - first or not text.startswith(written, first, stop):
             return None  # the separators were not in the order the shape puts them
     plain = {"name": _names, "number": _numbers}
     return columns if all(plain[kind](column) for kind, column in zip(_ITEMS[name], columns)) else None
@@ -221,9 +227,12 @@ def positions_of(reader: RoomsReader[Any], listed: Listed) -> tuple[tuple[float,
     count = len(reader.rooms)
     if len(names) != count or not count:
         raise Retry  # not one position per room
-    rooms = np.asarray(_indices(reader, names), dtype=np.int64)
-    if int(np.bincount(rooms, minlength=count).max()) > 1:
-        raise Retry  # a room twice
+    if names == reader.rooms:  # in the rooms' order, as dusty writes them
+        rooms = np.arange(count)
+    else:
+        rooms = np.asarray(_indices(reader, names), dtype=np.int64)
+        if int(np.bincount(rooms, minlength=count).max()) > 1:
+            raise Retry  # a room twice
     x = _floats(xs) + 0.0  # -0.0 is the point 0.0
     y = _floats(ys) + 0.0
     if float(np.abs(x).max()) > MAX_COORDINATE or float(np.abs(y).max()) > MAX_COORDINATE:
