@@ -136,9 +136,10 @@ AUTO_COMPILED_MOVES = 4_000_000
 import and cached-compile load cost more than they save."""
 
 
-PREFETCH_DRAWS = 1 << 20
-"""Once a compiled run has read this many draws (tens of milliseconds of work), the rest are made on
-a thread ahead of the loop (``Draws.prefetch``), where a second core is free to make them."""
+PREFETCH_DRAWS = 1 << 17
+"""Once a compiled run has read this many draws (a few milliseconds of work, against a tenth of one to
+start the thread), the rest are made on a thread ahead of the loop (``Draws.prefetch``), where a second
+core is free to make them: on seven_rooms' run of a million moves, 17.3 ns a move fell to 12.8."""
 
 
 @functools.cache
