@@ -1275,7 +1275,10 @@ def main() -> None:
             flush=True,
         )
     if "converge" not in args.skip:
-        print("\n".join(scale.until_converged(run_measured, dusty_command(), 30 if args.quick else 316)), flush=True)
+        with tempfile.TemporaryDirectory(prefix="dusty-bench-c-") as c_folder:
+            c_loop, _ = build_c_loop(Path(c_folder))
+            side = 30 if args.quick else 316
+            print("\n".join(scale.until_converged(run_measured, dusty_command(), side, c_loop=c_loop)), flush=True)
     if "maps" not in args.skip:  # bench_maps.py: finding rooms in real maps, import speed
         from bench_maps import maps_section
 

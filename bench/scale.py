@@ -294,9 +294,15 @@ def versus_mdptoolbox(sizes: tuple[int, ...] = (10_000, 40_000)) -> list[str]:
 
 
 def until_converged(
-    measured: Callable[..., tuple[float, float]], dusty: list[str], side: int = 316, cap: int = 100_000_000
+    measured: Callable[..., tuple[float, float]],
+    dusty: list[str],
+    side: int = 316,
+    cap: int = 100_000_000,
+    c_loop: Any = None,
 ) -> list[str]:
-    """``dusty train --until-converged`` on a side x side grid, end to end, with its verdict."""
+    """``dusty train --until-converged`` on a side x side grid, end to end, with its verdict; then, with
+    ``c_loop`` (bench/c_loop.c), the same episodes in C on draws made beforehand: what the run's learning
+    alone costs in plain C, without making the draws."""
     with tempfile.TemporaryDirectory(prefix="dusty-bench-converge-") as name:
         folder = Path(name)
         path = folder / "grid.yaml"
@@ -322,6 +328,52 @@ def until_converged(
         f"checks (the learning curve and the stopping rule, once per window of 10 x rooms episodes) cost "
         f"{check_s * 1000:.1f} ms each, measured apart on tables of this size: {checks * check_s:.2f} s in all, "
         f"{100 * checks * check_s / seconds:.2f}% of the run (target: at most 5%).",
+        "",
+        *c_floor(c_loop, side, int(convergence.get("episodes_run", 0)), int(report.get("steps", -1))),
+    ]
+
+
+def c_floor(c_loop: Any, side: int, episodes: int, steps: int, window: int = 50_000) -> list[str]:
+    """The C loop on the first ``episodes`` episodes of the run (default settings, seed 0), fed draws made
+    beforehand, ``window`` episodes at a time; its own time only (the draws are made between the calls)."""
+    import ctypes
+
+    import numpy as np
+
+    from dusty_cli.model.settings import Settings
+
+    if c_loop is None or episodes <= 0:
+        return []
+    s = Settings()
+    rewards = grid_rewards(side, side, generated_dusty(side, side))
+    indptr = np.ascontiguousarray(rewards.indptr, dtype=np.int64)
+    target = np.ascontiguousarray(rewards.target, dtype=np.int64)
+    reward = np.ascontiguousarray(rewards.reward, dtype=np.float64)
+    q, best = np.zeros(rewards.n_moves), np.zeros(rewards.n_rooms)
+    tied = np.empty(max(1, rewards.most_moves), dtype=np.int64)
+    alphas, epsilons = np.full(window, s.alpha), np.full(window, s.epsilon)
+    bits = np.random.PCG64(s.seed)
+    size = window * (1 + 2 * s.max_steps) + 6 * s.max_steps
+    rest = np.empty(0, dtype=np.uint64)
+    used = ctypes.c_int64(0)
+    seconds, moves, done = 0.0, 0, 0
+    while done < episodes:
+        count = min(window, episodes - done)
+        draws = np.concatenate([rest, bits.random_raw(size - len(rest))])
+        start = time.perf_counter()
+        made = c_loop(
+            indptr.ctypes.data, target.ctypes.data, reward.ctypes.data, q.ctypes.data, best.ctypes.data,
+            draws.ctypes.data, len(draws), alphas.ctypes.data, epsilons.ctypes.data, count, s.gamma,
+            s.max_steps, rewards.n_rooms, tied.ctypes.data, ctypes.byref(used),
+        )  # fmt: skip
+        seconds += time.perf_counter() - start
+        assert made >= 0, "the C loop ran out of draws"
+        moves, done, rest = moves + made, done + count, draws[used.value :].copy()
+    same = "the same moves as dusty's run" if moves == steps else f"**not** dusty's {steps:,} moves"
+    return [
+        f"The same {episodes:,} episodes in plain C (`bench/c_loop.c`, the Q-learning path of the loop) on draws "
+        f"made beforehand, {window:,} episodes at a time: {seconds:.1f} s of the C loop alone "
+        f"({1e9 * seconds / max(moves, 1):.1f} ns per move, {moves:,} moves: {same}), before making one draw.",
         "",
     ]
 
