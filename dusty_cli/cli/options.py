@@ -17,6 +17,7 @@ from typing import Annotated, Any, TypeVar
 import typer
 from typer.core import TyperCommand
 
+from dusty_cli.cli.process import parameter_infos
 from dusty_cli.errors import UsageError
 from dusty_cli.learning.kernel_names import KernelName
 from dusty_cli.model.settings import CHOICES, DEFAULTS, DOCS
@@ -101,22 +102,12 @@ def plain_metavars(typer_app: typer.Typer) -> None:
     commands are registered: typer reads each parameter's ParameterInfo when it builds the command."""
     from typer.models import OptionInfo
 
-    apps = [typer_app]
-    while apps:
-        current = apps.pop()
-        apps.extend(group.typer_instance for group in current.registered_groups if group.typer_instance)
-        for registered in current.registered_commands:
-            if registered.callback is None:
-                continue
-            for parameter in inspect.signature(registered.callback).parameters.values():
-                extras = getattr(parameter.annotation, "__metadata__", ())
-                for info in (parameter.default, *extras):
-                    if isinstance(info, OptionInfo):
-                        # under Annotated, typer reads a first argument '--out' as the declaration
-                        decls = [*(info.param_decls or ()), *([info.default] if isinstance(info.default, str) else [])]
-                        flags = [decl.split("/")[0] for decl in decls if decl.startswith("--")]
-                        if flags and flags[0] in METAVARS:
-                            info.metavar = METAVARS[flags[0]]
+    for info in parameter_infos(typer_app, OptionInfo):
+        # under Annotated, typer reads a first argument '--out' as the declaration
+        decls = [*(info.param_decls or ()), *([info.default] if isinstance(info.default, str) else [])]
+        flags = [decl.split("/")[0] for decl in decls if decl.startswith("--")]
+        if flags and flags[0] in METAVARS:
+            info.metavar = METAVARS[flags[0]]
 
 
 # ----------------------------------------------------------------------------

@@ -14,15 +14,17 @@ import inspect
 import os
 import signal
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from types import FrameType
-from typing import Annotated, Any, NoReturn
+from typing import Annotated, Any, NoReturn, TypeVar
 
 import typer
 from typer.core import TyperGroup
 
 from dusty_cli import __version__
 from dusty_cli.errors import DustyError
+
+InfoT = TypeVar("InfoT")
 
 DEBUG_ENV = "DUSTY_DEBUG"
 """Set to anything but '' or '0', an internal error shows its traceback (as ``--debug`` does)."""
@@ -250,6 +252,13 @@ def no_click_file_checks(typer_app: typer.Typer) -> None:
     once, when the commands are registered, is enough."""
     from typer.models import ParameterInfo
 
+    for info in parameter_infos(typer_app, ParameterInfo):
+        info.readable = info.writable = False
+
+
+def parameter_infos(typer_app: typer.Typer, kind: type[InfoT]) -> Iterator[InfoT]:
+    """Every ``kind`` (typer's ``ParameterInfo`` or ``OptionInfo``) that a command of ``typer_app`` or of its
+    groups declares, as a default or under ``Annotated``: what typer reads when it builds each command."""
     apps = [typer_app]
     while apps:
         current = apps.pop()
@@ -260,8 +269,8 @@ def no_click_file_checks(typer_app: typer.Typer) -> None:
             for parameter in inspect.signature(command.callback).parameters.values():
                 extras = getattr(parameter.annotation, "__metadata__", ())  # Annotated[Path, typer.Option(...)]
                 for info in (parameter.default, *extras):
-                    if isinstance(info, ParameterInfo):
-                        info.readable = info.writable = False
+                    if isinstance(info, kind):
+                        yield info
 
 
 def show_version(value: bool) -> None:
