@@ -77,6 +77,18 @@ def grid_rewards(width: int, height: int, dusty: int):
     return Rewards.from_edges(width * height, source, target, [1.0 if t == dusty else 0.0 for t in target])
 
 
+TOUR_FLAT = """\
+rooms: [hallway, kitchen, bathroom, bedroom, living room]
+doors:
+  - [hallway, kitchen]
+  - [hallway, bathroom]
+  - [hallway, bedroom]
+  - [bedroom, living room]
+dusty: [kitchen, bathroom, living room]
+"""
+"""A hallway with three dusty rooms around it: from the hallway, the shortest tour takes 6 moves."""
+
+
 def neighbours(apartment, room: int) -> list[int]:
     """The rooms one door away from ``room``, in room order (read from the doors themselves)."""
     return sorted(b if a == room else a for a, b in apartment.doors if room in (a, b))

@@ -10,21 +10,13 @@ import json
 from pathlib import Path
 
 import pytest
+from conftest import TOUR_FLAT
 
 from dusty_cli import run
 from dusty_cli import sweeps as sweeps
 from dusty_cli.cli import app
 
-FLAT = """\
-name: flat
-rooms: [hallway, kitchen, bathroom, bedroom, living room]
-doors:
-  - [hallway, kitchen]
-  - [hallway, bathroom]
-  - [hallway, bedroom]
-  - [bedroom, living room]
-dusty: [kitchen, bathroom, living room]
-"""
+FLAT = "name: flat\n" + TOUR_FLAT
 SWEEP = "apartments: [flat.yaml]\nsettings:\n  alpha: 0.5\n  episodes: 20\nseeds: 3\n"
 FLAGS = {"alpha": 0.5, "episodes": 20}
 

@@ -6,21 +6,12 @@ import json
 import re
 
 import pytest
-from conftest import unwrapped
+from conftest import TOUR_FLAT, unwrapped
 
 import dusty_cli
 from dusty_cli.cli import app
 
-FLAT = """\
-rooms: [hallway, kitchen, bathroom, bedroom, living room]
-doors:
-  - [hallway, kitchen]
-  - [hallway, bathroom]
-  - [hallway, bedroom]
-  - [bedroom, living room]
-dusty: [kitchen, bathroom, living room]
-"""
-"""A hallway with three dusty rooms around it: from the hallway, the shortest tour takes 6 moves."""
+FLAT = TOUR_FLAT
 
 SHORTEST = {"hallway": 6, "kitchen": 5, "bathroom": 5, "bedroom": 6, "living room": 5}
 """Counted by hand: out to one side room and back, the other, then bedroom and living room (or the reverse)."""
