@@ -82,8 +82,9 @@ class Draws:
         return block
 
     def _joined(self, buffer: NDArray[np.int64], block: NDArray[np.int64]) -> NDArray[np.int64]:
-        """The unread rest of ``buffer`` followed by ``block``'s draws: the rest (the loop leaves fewer than
-        ``MOST_DRAWS``) goes into the block's free slots, so the chunk itself is never copied."""
+        """The unread rest of ``buffer`` followed by ``block``'s draws, read from its start (``pos`` becomes 0):
+        the rest (the loop leaves fewer than ``MOST_DRAWS``) goes into the block's free slots, so the chunk
+        itself is never copied."""
         rest = buffer[self.pos :]
         self.pos = 0
         if len(rest) > LEAD:
